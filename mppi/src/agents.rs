@@ -1,0 +1,162 @@
+//! Other agents (pedestrians): observed tracks in, predicted states per horizon step out.
+
+use crate::error::PredictError;
+
+/// Position and velocity of an agent at one time.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct AgentState {
+    /// Position (m).
+    pub position: [f32; 2],
+    /// Velocity (m/s).
+    pub velocity: [f32; 2],
+}
+
+impl AgentState {
+    /// A state from its components.
+    pub const fn new(x: f32, y: f32, vx: f32, vy: f32) -> Self {
+        Self { position: [x, y], velocity: [vx, vy] }
+    }
+}
+
+/// The observed history of one agent: positions at strictly increasing times.
+#[derive(Debug, Clone, Copy)]
+pub struct Track<'a> {
+    /// Identifier of the agent (an oracle uses it to look up the true model).
+    pub id: usize,
+    /// Observation times (s), strictly increasing.
+    pub times: &'a [f32],
+    /// Observed positions (m), one per time.
+    pub positions: &'a [[f32; 2]],
+}
+
+impl Track<'_> {
+    /// Checks lengths and times; returns the number of observations.
+    pub fn validate(&self) -> Result<usize, PredictError> {
+        let id = self.id;
+        if self.times.len() != self.positions.len() {
+            return Err(PredictError::Length {
+                id,
+                what: format!("{} times but {} positions", self.times.len(), self.positions.len()),
+            });
+        }
+        if self.times.is_empty() {
+            return Err(PredictError::EmptyTrack { id });
+        }
+        let ordered = self.times.iter().all(|t| t.is_finite())
+            && self.times.windows(2).all(|w| w[1] > w[0])
+            && self.positions.iter().flatten().all(|p| p.is_finite());
+        if ordered { Ok(self.times.len()) } else { Err(PredictError::BadTimes { id }) }
+    }
+}
+
+/// Turns an agent's observed track into predicted states at given times.
+///
+/// Implement this for your own predictor; see `mppi-predictors` for constant velocity,
+/// circular-orbit fitting and the oracle of the paper's setting.
+pub trait Predictor: Send + Sync {
+    /// A short name for reports.
+    fn name(&self) -> &str;
+
+    /// Writes the predicted state at each of `times` (absolute seconds) into `out`.
+    fn predict(&self, track: &Track<'_>, times: &[f32], out: &mut [AgentState]) -> Result<(), PredictError>;
+}
+
+/// Current and predicted states of every agent for one solve.
+///
+/// Prediction `t` of every agent is taken at `times()[t]`, which the controller asks for with
+/// [`crate::Controller::prediction_times`]: one time per costed rollout point.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct AgentPredictions {
+    times: Vec<f32>,
+    current: Vec<AgentState>,
+    /// Agent-major: `predicted[agent * steps + t]`.
+    predicted: Vec<AgentState>,
+}
+
+impl AgentPredictions {
+    /// No agents (usable in statics).
+    pub const EMPTY: Self = Self { times: Vec::new(), current: Vec::new(), predicted: Vec::new() };
+
+    /// No agents.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Sets the times and current states, resizing storage (allocation-free once large enough).
+    /// Predictions start as copies of the current states; fill them with
+    /// [`AgentPredictions::agent_mut`] or [`AgentPredictions::predict_with`].
+    pub fn reset(&mut self, times: &[f32], current: &[AgentState]) {
+        self.times.clear();
+        self.times.extend_from_slice(times);
+        self.current.clear();
+        self.current.extend_from_slice(current);
+        self.predicted.clear();
+        for s in current {
+            self.predicted.extend(std::iter::repeat_n(*s, times.len()));
+        }
+    }
+
+    /// Builds predictions from a closure giving agent `i` at step `t`.
+    pub fn from_fn(times: &[f32], current: &[AgentState], mut f: impl FnMut(usize, usize) -> AgentState) -> Self {
+        let mut p = Self::new();
+        p.reset(times, current);
+        for i in 0..current.len() {
+            for (t, s) in p.agent_mut(i).iter_mut().enumerate() {
+                *s = f(i, t);
+            }
+        }
+        p
+    }
+
+    /// Fills every agent's predictions with `predictor` from its track.
+    pub fn predict_with(&mut self, predictor: &dyn Predictor, tracks: &[Track<'_>]) -> Result<(), PredictError> {
+        for (i, track) in tracks.iter().enumerate() {
+            let steps = self.times.len();
+            let (times, predicted) = (&self.times, &mut self.predicted);
+            predictor.predict(track, times, &mut predicted[i * steps..(i + 1) * steps])?;
+        }
+        Ok(())
+    }
+
+    /// Number of agents.
+    pub fn len(&self) -> usize {
+        self.current.len()
+    }
+
+    /// True when there are no agents.
+    pub fn is_empty(&self) -> bool {
+        self.current.is_empty()
+    }
+
+    /// Number of prediction steps.
+    pub fn steps(&self) -> usize {
+        self.times.len()
+    }
+
+    /// Prediction times (s).
+    pub fn times(&self) -> &[f32] {
+        &self.times
+    }
+
+    /// Current states of every agent.
+    pub fn current(&self) -> &[AgentState] {
+        &self.current
+    }
+
+    /// Predictions of agent `i`, one per step.
+    pub fn agent(&self, i: usize) -> &[AgentState] {
+        let s = self.steps();
+        &self.predicted[i * s..(i + 1) * s]
+    }
+
+    /// Mutable predictions of agent `i`.
+    pub fn agent_mut(&mut self, i: usize) -> &mut [AgentState] {
+        let s = self.steps();
+        &mut self.predicted[i * s..(i + 1) * s]
+    }
+
+    /// Agent `i` at step `t`.
+    pub fn at(&self, i: usize, t: usize) -> AgentState {
+        self.predicted[i * self.steps() + t]
+    }
+}

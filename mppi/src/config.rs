@@ -1,0 +1,242 @@
+//! The controller's configuration, its two presets, and its validation.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{ConfigError, ensure, ensure_positive};
+
+/// Which rollout states are costed.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RolloutPoints {
+    /// The `horizon` states reached after each control (textbook MPPI).
+    #[default]
+    AfterEachControl,
+    /// The current state and the next `horizon - 1` states: only `horizon - 1` transitions
+    /// are integrated and the last control is never applied (the paper's reference code).
+    FromCurrent,
+}
+
+impl RolloutPoints {
+    /// Time of costed point `t` relative to the solve (s).
+    pub fn offset(self, t: usize, dt: f32) -> f32 {
+        match self {
+            Self::AfterEachControl => (t + 1) as f32 * dt,
+            Self::FromCurrent => t as f32 * dt,
+        }
+    }
+}
+
+/// MPPI settings. Build with [`MppiConfig::paper`] or [`MppiConfig::for_bounds`] and adjust
+/// fields; [`MppiConfig::validate`] (called by the controller) rejects bad values by name.
+///
+/// The update is the weighted average of the clipped samples,
+/// `u* = clip(sum_k w_k clip(U + eps_k) / update_divisor)`, which equals the textbook
+/// `U + sum_k w_k eps_k` with `eps_k` the clipped perturbation when `update_divisor = 1`.
+///
+/// ```
+/// let paper = mppi::MppiConfig::paper();
+/// assert_eq!((paper.samples, paper.horizon), (512, 40));
+/// assert!(paper.validate().is_ok());
+/// let mut bad = paper.clone();
+/// bad.temperature = 0.0;
+/// assert_eq!(bad.validate().unwrap_err().field(), Some("temperature"));
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MppiConfig {
+    /// Number of sampled rollouts K.
+    pub samples: usize,
+    /// Number of controls in the nominal sequence T (and of costed points).
+    pub horizon: usize,
+    /// Time step (s).
+    pub dt: f32,
+    /// Temperature lambda of the softmin weights `exp(-(S - min S) / lambda)`.
+    pub temperature: f32,
+    /// Standard deviation of the Gaussian noise per control channel.
+    pub noise_sigma: Vec<f32>,
+    /// Lower control bound per channel.
+    pub control_min: Vec<f32>,
+    /// Upper control bound per channel.
+    pub control_max: Vec<f32>,
+    /// Initial nominal control per channel; `None`: the value nearest zero within the bounds.
+    #[serde(default)]
+    pub initial_control: Option<Vec<f32>>,
+    /// Seed of the counter-based noise.
+    #[serde(default)]
+    pub seed: u64,
+    /// Shift the nominal one step after each solve (warm start), repeating the last control.
+    #[serde(default = "default_true")]
+    pub shift_nominal: bool,
+    /// Which rollout states are costed.
+    #[serde(default)]
+    pub rollout_points: RolloutPoints,
+    /// Predictions for costed point `t` are taken this many steps later than the point's own
+    /// time (the paper's reference compares point t with the agent at (t + 1) dt).
+    #[serde(default)]
+    pub prediction_lead_steps: u32,
+    /// Divisor of the weighted average (the reference divides by 1.0001).
+    #[serde(default = "default_one")]
+    pub update_divisor: f32,
+}
+
+fn default_true() -> bool {
+    true
+}
+
+fn default_one() -> f32 {
+    1.0
+}
+
+impl MppiConfig {
+    /// The paper's preset: the reference implementation's settings and quirks
+    /// (K = 512, 40 points with 39 transitions, dt 0.1, lambda 1000, noise variances 60 and 40,
+    /// no shift, predictions one step ahead, update divided by 1.0001, zero initial nominal),
+    /// for the unicycle's controls (speed in [1e-6, 2] m/s, yaw rate in [-1.5, 1.5] rad/s).
+    pub fn paper() -> Self {
+        Self {
+            samples: 512,
+            horizon: 40,
+            dt: 0.1,
+            temperature: 1000.0,
+            noise_sigma: vec![60f32.sqrt(), 40f32.sqrt()],
+            control_min: vec![1e-6, -1.5],
+            control_max: vec![2.0, 1.5],
+            initial_control: Some(vec![0.0, 0.0]),
+            seed: 0,
+            shift_nominal: false,
+            rollout_points: RolloutPoints::FromCurrent,
+            prediction_lead_steps: 1,
+            update_divisor: 1.0001,
+        }
+    }
+
+    /// The library default for controls bounded by `control_min` and `control_max`: K = 512,
+    /// T = 40, dt = 0.1, lambda = 1, noise sigma a quarter of each control range, shifted warm
+    /// start, textbook rollout points.
+    pub fn for_bounds(control_min: &[f32], control_max: &[f32]) -> Self {
+        Self {
+            samples: 512,
+            horizon: 40,
+            dt: 0.1,
+            temperature: 1.0,
+            noise_sigma: control_min.iter().zip(control_max).map(|(lo, hi)| 0.25 * (hi - lo)).collect(),
+            control_min: control_min.to_vec(),
+            control_max: control_max.to_vec(),
+            initial_control: None,
+            seed: 0,
+            shift_nominal: true,
+            rollout_points: RolloutPoints::AfterEachControl,
+            prediction_lead_steps: 0,
+            update_divisor: 1.0,
+        }
+    }
+
+    /// Number of control channels.
+    pub fn control_dim(&self) -> usize {
+        self.control_min.len()
+    }
+
+    /// The initial nominal control per channel.
+    pub fn initial_control(&self) -> Vec<f32> {
+        match &self.initial_control {
+            Some(u) => u.clone(),
+            None => self.control_min.iter().zip(&self.control_max).map(|(lo, hi)| 0f32.clamp(*lo, *hi)).collect(),
+        }
+    }
+
+    /// Checks every field; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        ensure(self.samples > 0, "samples", self.samples, "must be at least 1")?;
+        ensure(self.horizon > 0, "horizon", self.horizon, "must be at least 1")?;
+        ensure(
+            self.rollout_points != RolloutPoints::FromCurrent || self.horizon >= 2,
+            "horizon",
+            self.horizon,
+            "must be at least 2 with rollout_points = from_current",
+        )?;
+        ensure_positive("dt", self.dt)?;
+        ensure_positive("temperature", self.temperature)?;
+        ensure_positive("update_divisor", self.update_divisor)?;
+        let nu = self.control_dim();
+        ensure(nu > 0, "control_min", &self.control_min, "needs at least one channel")?;
+        for (field, v) in [("control_max", &self.control_max), ("noise_sigma", &self.noise_sigma)] {
+            if v.len() != nu {
+                return Err(ConfigError::Dimension { what: format!("{field} (control channels)"), expected: nu, got: v.len() });
+            }
+        }
+        for (j, ((lo, hi), s)) in self.control_min.iter().zip(&self.control_max).zip(&self.noise_sigma).enumerate() {
+            ensure(lo.is_finite(), &format!("control_min[{j}]"), lo, "must be finite")?;
+            ensure(hi.is_finite(), &format!("control_max[{j}]"), hi, "must be finite")?;
+            ensure(lo <= hi, &format!("control_min[{j}]"), (lo, hi), "must not exceed control_max")?;
+            ensure(s.is_finite() && *s >= 0.0, &format!("noise_sigma[{j}]"), s, "must be finite and >= 0")?;
+        }
+        if let Some(u) = &self.initial_control {
+            if u.len() != nu {
+                return Err(ConfigError::Dimension { what: "initial_control (control channels)".into(), expected: nu, got: u.len() });
+            }
+            ensure(u.iter().all(|v| v.is_finite()), "initial_control", u, "must be finite")?;
+        }
+        ensure(
+            crate::noise::NoiseLayout::new(self.samples, self.horizon, nu).is_some(),
+            "samples",
+            (self.samples, self.horizon),
+            "samples * horizon * ceil(channels / 2) must fit the 2^32 noise counters",
+        )?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn field_of(mutate: impl FnOnce(&mut MppiConfig)) -> String {
+        let mut c = MppiConfig::paper();
+        mutate(&mut c);
+        match c.validate().unwrap_err() {
+            ConfigError::Invalid { field, .. } => field,
+            ConfigError::Dimension { what, .. } => what,
+            other => panic!("unexpected {other}"),
+        }
+    }
+
+    #[test]
+    fn each_bad_value_names_its_field() {
+        assert_eq!(field_of(|c| c.samples = 0), "samples");
+        assert_eq!(field_of(|c| c.horizon = 0), "horizon");
+        assert_eq!(field_of(|c| c.dt = 0.0), "dt");
+        assert_eq!(field_of(|c| c.dt = -0.1), "dt");
+        assert_eq!(field_of(|c| c.temperature = -1.0), "temperature");
+        assert_eq!(field_of(|c| c.temperature = f32::NAN), "temperature");
+        assert_eq!(field_of(|c| c.noise_sigma[1] = -1.0), "noise_sigma[1]");
+        assert_eq!(field_of(|c| c.control_min[0] = 3.0), "control_min[0]");
+        assert_eq!(field_of(|c| c.control_max[1] = f32::INFINITY), "control_max[1]");
+        assert_eq!(field_of(|c| c.noise_sigma.push(1.0)), "noise_sigma (control channels)");
+        assert_eq!(field_of(|c| c.initial_control = Some(vec![0.0])), "initial_control (control channels)");
+        assert_eq!(field_of(|c| c.samples = usize::MAX / 4), "samples");
+    }
+
+    #[test]
+    fn presets_are_valid_and_round_trip() {
+        for c in [MppiConfig::paper(), MppiConfig::for_bounds(&[-1.0], &[1.0])] {
+            c.validate().unwrap();
+            let json = serde_json::to_string(&c).unwrap();
+            assert_eq!(serde_json::from_str::<MppiConfig>(&json).unwrap(), c);
+        }
+    }
+
+    #[test]
+    fn misspelt_field_is_rejected() {
+        let mut v = serde_json::to_value(MppiConfig::paper()).unwrap();
+        v.as_object_mut().unwrap().insert("temprature".into(), 1.0.into());
+        let err = serde_json::from_value::<MppiConfig>(v).unwrap_err().to_string();
+        assert!(err.contains("temprature"), "{err}");
+    }
+
+    #[test]
+    fn default_initial_control_is_clipped_zero() {
+        let c = MppiConfig::for_bounds(&[0.5, -1.0], &[2.0, 1.0]);
+        assert_eq!(c.initial_control(), vec![0.5, 0.0]);
+        assert_eq!(MppiConfig::paper().initial_control(), vec![0.0, 0.0]);
+    }
+}

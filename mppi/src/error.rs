@@ -1,0 +1,134 @@
+//! Typed errors: configuration errors name the field and the bad value; solve errors say why
+//! a solve could not produce an update.
+
+use std::fmt::Debug;
+
+/// A configuration that cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ConfigError {
+    /// A field holds a value outside its domain.
+    #[error("invalid {field} = {value}: {reason}")]
+    Invalid {
+        /// Dotted path of the field, e.g. `mppi.temperature`.
+        field: String,
+        /// The offending value as written.
+        value: String,
+        /// What the value must satisfy.
+        reason: String,
+    },
+    /// Two parts disagree on a dimension.
+    #[error("dimension mismatch in {what}: expected {expected}, got {got}")]
+    Dimension {
+        /// Which part and which dimension.
+        what: String,
+        /// The dimension required.
+        expected: usize,
+        /// The dimension found.
+        got: usize,
+    },
+    /// A config file could not be read or parsed (unknown kind, misspelt field, bad syntax).
+    #[error("config {source_name}: {message}")]
+    Parse {
+        /// File name or other description of the input.
+        source_name: String,
+        /// The parser's message, which names the unknown kind or field.
+        message: String,
+    },
+}
+
+impl ConfigError {
+    /// An [`ConfigError::Invalid`] error.
+    pub fn invalid(field: impl Into<String>, value: impl Debug, reason: impl Into<String>) -> Self {
+        Self::Invalid { field: field.into(), value: format!("{value:?}"), reason: reason.into() }
+    }
+
+    /// The field an [`ConfigError::Invalid`] error names, if any.
+    pub fn field(&self) -> Option<&str> {
+        match self {
+            Self::Invalid { field, .. } => Some(field),
+            _ => None,
+        }
+    }
+}
+
+/// Fails with [`ConfigError::Invalid`] unless `ok`.
+pub fn ensure(ok: bool, field: &str, value: impl Debug, reason: &str) -> Result<(), ConfigError> {
+    if ok { Ok(()) } else { Err(ConfigError::invalid(field, value, reason)) }
+}
+
+/// Fails unless `value` is finite.
+pub fn ensure_finite(field: &str, value: f32) -> Result<(), ConfigError> {
+    ensure(value.is_finite(), field, value, "must be finite")
+}
+
+/// Fails unless `value` is finite and strictly positive.
+pub fn ensure_positive(field: &str, value: f32) -> Result<(), ConfigError> {
+    ensure(value.is_finite() && value > 0.0, field, value, "must be finite and > 0")
+}
+
+/// Fails unless `value` is finite and non-negative.
+pub fn ensure_non_negative(field: &str, value: f32) -> Result<(), ConfigError> {
+    ensure(value.is_finite() && value >= 0.0, field, value, "must be finite and >= 0")
+}
+
+/// Fails unless `got == expected`.
+pub fn ensure_dim(what: &str, expected: usize, got: usize) -> Result<(), ConfigError> {
+    if expected == got {
+        Ok(())
+    } else {
+        Err(ConfigError::Dimension { what: what.into(), expected, got })
+    }
+}
+
+/// A solve that produced no update; the controller keeps its previous nominal.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SolveError {
+    /// Every rollout cost was NaN or infinite.
+    #[error("all {samples} rollout costs are non-finite; the previous nominal is kept")]
+    AllNonFinite {
+        /// Number of rollouts evaluated.
+        samples: usize,
+    },
+    /// The context's state has the wrong length or is not finite.
+    #[error("bad current state: {0}")]
+    State(String),
+    /// A cost could not use the solve's context (e.g. predictions of the wrong length).
+    #[error("cost {cost}: {message}")]
+    Context {
+        /// The cost's name.
+        cost: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// A prediction that could not be made from the given track.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PredictError {
+    /// The track has no observations.
+    #[error("track {id} has no observations")]
+    EmptyTrack {
+        /// The track's id.
+        id: usize,
+    },
+    /// Observation times are not strictly increasing or not finite.
+    #[error("track {id}: observation times must be finite and strictly increasing")]
+    BadTimes {
+        /// The track's id.
+        id: usize,
+    },
+    /// Times and positions differ in length, or the output slice has the wrong length.
+    #[error("track {id}: {what}")]
+    Length {
+        /// The track's id.
+        id: usize,
+        /// Which lengths disagree.
+        what: String,
+    },
+    /// An oracle was asked about an agent it has no model for.
+    #[error("no motion model for agent {id}")]
+    UnknownAgent {
+        /// The agent's id.
+        id: usize,
+    },
+}

@@ -1,0 +1,66 @@
+//! Core of the MPPI framework: the traits a user implements, the controller, its config and
+//! presets, counter-based noise, vectorisable math, and the rollout kernel every CPU backend
+//! shares.
+//!
+//! - [`Dynamics`] and [`Cost`] work on chunks of rollouts in structure-of-arrays form
+//!   ([`Batch`]); [`FnDynamics`] and [`FnCost`] adapt per-sample closures.
+//! - [`Predictor`] turns observed [`Track`]s into [`AgentPredictions`] at the times the
+//!   controller asks for; a solve receives them in its [`SolveContext`].
+//! - [`Controller`] samples K control sequences around its nominal with noise keyed by
+//!   (seed, solve, rollout, step, channel) ([`noise`]), evaluates them with a [`Backend`],
+//!   weighs them with a softmin of temperature lambda, and updates the nominal. Results are
+//!   bit-identical for any backend chunking or thread count.
+//! - [`MppiConfig::paper`] reproduces the paper's reference implementation, quirks as named
+//!   options; [`MppiConfig::for_bounds`] is the library default.
+//!
+//! ```
+//! use mppi::{Controller, FnCost, FnDynamics, MppiConfig, Problem, SerialBackend, SolveContext};
+//! // A point mass on a line: state (position, velocity), control acceleration in [-1, 1].
+//! let model = FnDynamics::new("double integrator", 2, 1, |x: &mut [f32], u: &[f32], dt| {
+//!     x[1] += u[0] * dt;
+//!     x[0] += x[1] * dt;
+//! })
+//! .unwrap();
+//! let cost = FnCost::new("reach 1 m", |x: &[f32], _u: &[f32], _t| (x[0] - 1.0).powi(2) + 0.1 * x[1].powi(2));
+//! let mut config = MppiConfig::for_bounds(&[-1.0], &[1.0]);
+//! config.temperature = 0.05;
+//! let mut ctrl = Controller::new(config, Problem::new(model).with_cost(cost), SerialBackend::default()).unwrap();
+//! let mut x = [0.0f32, 0.0];
+//! for _ in 0..60 {
+//!     let u = ctrl.solve(&SolveContext::new(0.0, &x)).unwrap().command()[0];
+//!     x[1] += u * 0.1;
+//!     x[0] += x[1] * 0.1;
+//! }
+//! assert!((x[0] - 1.0).abs() < 0.15, "position {}", x[0]);
+//! ```
+
+pub mod agents;
+pub mod backend;
+pub mod batch;
+pub mod config;
+pub mod context;
+pub mod controller;
+pub mod cost;
+pub mod dynamics;
+pub mod error;
+pub mod math;
+pub mod noise;
+pub mod problem;
+pub mod report;
+pub mod rollout;
+pub mod simd;
+pub mod spec;
+
+pub use agents::{AgentPredictions, AgentState, Predictor, Track};
+pub use backend::{Backend, SerialBackend};
+pub use batch::{Batch, BatchMut};
+pub use config::{MppiConfig, RolloutPoints};
+pub use context::SolveContext;
+pub use controller::Controller;
+pub use cost::{Cost, FnCost};
+pub use dynamics::{Dynamics, FnDynamics};
+pub use error::{ConfigError, PredictError, SolveError};
+pub use problem::Problem;
+pub use report::SolveReport;
+pub use rollout::{RolloutJob, Workspace};
+pub use spec::{CostSpec, DynamicsSpec, PredictorSpec, ProblemSpec};

@@ -1,0 +1,80 @@
+//! What a solve reports: cost statistics, the command, trajectories for figures.
+
+use serde::Serialize;
+
+/// The outcome of one solve, owned by the controller and overwritten by the next solve (no
+/// allocation per solve).
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct SolveReport {
+    /// Index of this solve since the controller was built or reset.
+    pub solve_index: u64,
+    /// Lowest finite rollout cost.
+    pub min_cost: f32,
+    /// Mean of the finite rollout costs.
+    pub mean_cost: f32,
+    /// Effective sample size `1 / sum w^2` of the weights (1 to K).
+    pub effective_sample_size: f32,
+    /// Number of rollouts whose cost was NaN or infinite (excluded from the weights).
+    pub non_finite: usize,
+    /// Index of the lowest-cost rollout.
+    pub best_rollout: usize,
+    /// Cost of each term for the lowest-cost rollout, in the problem's cost order.
+    pub best_terms: Vec<f32>,
+    /// Temperature used for the weights.
+    pub temperature: f32,
+    /// The updated control sequence (time-major, `horizon * channels`); its first control is
+    /// the command.
+    pub optimal: Vec<f32>,
+    /// Cost of the updated sequence, evaluated from the current state.
+    pub nominal_cost: f32,
+    /// States at the costed points of the updated sequence (point-major, `horizon * states`).
+    pub trajectory: Vec<f32>,
+    /// Indices of the recorded rollouts (see `Controller::record_rollouts`).
+    pub rollout_indices: Vec<usize>,
+    /// States at the costed points of each recorded rollout (rollout-, then point-major).
+    pub rollouts: Vec<f32>,
+    state_dim: usize,
+    control_dim: usize,
+}
+
+impl SolveReport {
+    pub(crate) fn new(state_dim: usize, control_dim: usize, horizon: usize, terms: usize) -> Self {
+        Self {
+            best_terms: vec![0.0; terms],
+            optimal: vec![0.0; horizon * control_dim],
+            trajectory: Vec::with_capacity(horizon * state_dim),
+            state_dim,
+            control_dim,
+            ..Self::default()
+        }
+    }
+
+    pub(crate) fn reserve_rollouts(&mut self, count: usize) {
+        self.rollout_indices.reserve(count);
+        self.rollouts.reserve(count * self.trajectory.capacity());
+    }
+
+    /// The control to apply now.
+    pub fn command(&self) -> &[f32] {
+        &self.optimal[..self.control_dim]
+    }
+
+    /// State of the updated sequence at costed point `t`.
+    pub fn trajectory_point(&self, t: usize) -> &[f32] {
+        &self.trajectory[t * self.state_dim..(t + 1) * self.state_dim]
+    }
+
+    /// Number of costed points per trajectory.
+    pub fn points(&self) -> usize {
+        self.trajectory.len() / self.state_dim.max(1)
+    }
+
+    /// The recorded rollouts as `(index, points)` with each point a state slice.
+    pub fn recorded_rollouts(&self) -> impl Iterator<Item = (usize, impl Iterator<Item = &[f32]>)> {
+        let per = self.points() * self.state_dim;
+        self.rollout_indices
+            .iter()
+            .zip(self.rollouts.chunks_exact(per.max(1)))
+            .map(move |(k, r)| (*k, r.chunks_exact(self.state_dim)))
+    }
+}

@@ -1,0 +1,69 @@
+//! Runtime selection of the widest vector instructions for hot loops.
+//!
+//! A default x86-64 build uses only SSE2. [`vectorized`] runs a closure inside a function
+//! compiled for AVX-512 or AVX2 when the CPU has them, so the loops inlined into it use the
+//! wide registers. The arithmetic is the same IEEE f32 operations (no fused multiply-add is
+//! generated without an explicit `mul_add`), so results are bit-identical on every path.
+//!
+//! ```
+//! let mut xs = [1.0f32; 100];
+//! mppi::simd::vectorized(|| xs.iter_mut().for_each(|x| *x = mppi::math::exp(*x)));
+//! assert!((xs[0] - std::f32::consts::E).abs() < 1e-6);
+//! ```
+
+/// The instruction set a closure given to [`vectorized`] runs with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Level {
+    /// The build's baseline (SSE2 on a default x86-64 build).
+    Baseline,
+    /// AVX2 with FMA available.
+    Avx2,
+    /// AVX-512 (F, VL, DQ, BW).
+    Avx512,
+}
+
+/// The best level this CPU supports (cached by the standard library's detection).
+#[inline]
+pub fn level() -> Level {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::is_x86_feature_detected!("avx512f")
+            && std::is_x86_feature_detected!("avx512vl")
+            && std::is_x86_feature_detected!("avx512dq")
+            && std::is_x86_feature_detected!("avx512bw")
+        {
+            return Level::Avx512;
+        }
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            return Level::Avx2;
+        }
+    }
+    Level::Baseline
+}
+
+/// Runs `f` compiled for the widest vector instructions the CPU has.
+#[inline(always)]
+pub fn vectorized<R>(f: impl FnOnce() -> R) -> R {
+    #[cfg(target_arch = "x86_64")]
+    {
+        match level() {
+            // SAFETY: the CPU supports the features these functions are compiled for.
+            Level::Avx512 => return unsafe { run_avx512(f) },
+            Level::Avx2 => return unsafe { run_avx2(f) },
+            Level::Baseline => {}
+        }
+    }
+    f()
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma,bmi1,bmi2,popcnt")]
+unsafe fn run_avx512<R>(f: impl FnOnce() -> R) -> R {
+    f()
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma,bmi1,bmi2,popcnt")]
+unsafe fn run_avx2<R>(f: impl FnOnce() -> R) -> R {
+    f()
+}
