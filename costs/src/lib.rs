@@ -1,1 +1,80 @@
+//! Cost terms for the MPPI framework. The first two state components are the planar
+//! position (x, y) in every term here.
+//!
+//! | term | per rollout | spec `kind` |
+//! |---|---|---|
+//! | [`Pgif`] | `w sum_t sum_i exp(-((d_par / s_par)^2 + (d_perp / s_perp)^2) / 2)` around predicted pedestrians | `pgif` |
+//! | [`StaticObstacles`] | `w sum_t sum_i max(0, r^2 - |p_t - h_i|^2)` at current positions | `static_obstacles` |
+//! | [`GoalDistance`] | `w min_t |p_t - g|` | `goal_distance` |
+//! | [`TerminalGoal`] | `w |p_T - g|^2` | `terminal_goal` |
+//! | [`PathDeviation`] | `w sqrt(sum_t e_t^2)` or `w sum_t e_t^2`, `e_t` the distance to a polyline | `path_deviation` |
+//! | [`ControlEffort`] | `sum_t sum_j w_j u_j^2` | `control_effort` |
+//!
+//! ```
+//! use mppi_costs::{GoalDistance, PgifConfig};
+//! let goal = GoalDistance { goal: [14.0, 0.0], weight: 1000.0 };
+//! let pgif = PgifConfig::paper().build().unwrap();
+//! # let _ = (goal, pgif);
+//! ```
 
+pub mod control_effort;
+pub mod goal;
+pub mod path;
+pub mod pgif;
+pub mod static_obstacles;
+pub mod terminal;
+
+pub use control_effort::ControlEffort;
+pub use goal::GoalDistance;
+pub use path::{PathDeviation, PathForm};
+pub use pgif::{Pgif, PgifConfig, StandingPedestrians};
+pub use static_obstacles::{StaticObstacles, StaticObstaclesConfig};
+pub use terminal::TerminalGoal;
+
+use mppi::error::{ConfigError, ensure, ensure_non_negative};
+use mppi::{AgentPredictions, SolveError};
+
+/// Planar terms need the position in state components 0 and 1.
+fn check_planar(name: &str, state_dim: usize) -> Result<(), ConfigError> {
+    ensure(state_dim >= 2, &format!("{name}.state_dim"), state_dim, "planar costs need (x, y) as state components 0 and 1")
+}
+
+/// Weights must be finite and non-negative.
+fn check_weight(name: &str, weight: f32) -> Result<(), ConfigError> {
+    ensure_non_negative(&format!("{name}.weight"), weight)
+}
+
+/// A point must be finite.
+fn check_point(field: &str, p: [f32; 2]) -> Result<(), ConfigError> {
+    ensure(p.iter().all(|v| v.is_finite()), field, p, "must be finite")
+}
+
+/// Agent predictions must cover every costed point.
+fn check_predictions(name: &str, agents: &AgentPredictions, points: usize) -> Result<(), SolveError> {
+    if agents.is_empty() || agents.steps() >= points {
+        Ok(())
+    } else {
+        Err(SolveError::Context {
+            cost: name.into(),
+            message: format!("predictions cover {} steps, the horizon has {points} points", agents.steps()),
+        })
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod test_util {
+    use mppi::{Batch, Cost};
+
+    /// Running cost of `cost` at `point` for single positions, finished.
+    pub fn running_at(cost: &dyn Cost, point: usize, positions: &[[f32; 2]]) -> Vec<f32> {
+        let n = positions.len();
+        let mut state: Vec<f32> = positions.iter().map(|p| p[0]).collect();
+        state.extend(positions.iter().map(|p| p[1]));
+        state.extend(std::iter::repeat_n(0.0, n));
+        let control = vec![0.0; 2 * n];
+        let mut acc = vec![cost.initial(); n];
+        cost.running(point, &Batch::new(&state, n), &Batch::new(&control, n), &mut acc);
+        cost.finish(&mut acc);
+        acc
+    }
+}

@@ -1,0 +1,55 @@
+//! Quadratic control effort.
+
+use mppi::error::ensure_non_negative;
+use mppi::{Batch, ConfigError, Cost, CostSpec};
+use serde::{Deserialize, Serialize};
+
+/// `sum_t sum_j weights[j] * u_j^2` over the controls applied at the costed points.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControlEffort {
+    /// Weight per control channel.
+    pub weights: Vec<f32>,
+}
+
+impl Cost for ControlEffort {
+    fn name(&self) -> &str {
+        "control_effort"
+    }
+
+    fn check_dims(&self, _state_dim: usize, control_dim: usize) -> Result<(), ConfigError> {
+        mppi::error::ensure_dim("control_effort.weights", control_dim, self.weights.len())
+    }
+
+    fn running(&self, _point: usize, _state: &Batch<'_>, control: &Batch<'_>, acc: &mut [f32]) {
+        for (j, &w) in self.weights.iter().enumerate() {
+            for (a, &u) in acc.iter_mut().zip(control.column(j)) {
+                *a += w * u * u;
+            }
+        }
+    }
+}
+
+#[typetag::serde(name = "control_effort")]
+impl CostSpec for ControlEffort {
+    fn build(&self) -> Result<Box<dyn Cost>, ConfigError> {
+        for (j, &w) in self.weights.iter().enumerate() {
+            ensure_non_negative(&format!("control_effort.weights[{j}]"), w)?;
+        }
+        Ok(Box::new(self.clone()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn weighted_squares_per_channel() {
+        let cost = ControlEffort { weights: vec![1.0, 0.5] };
+        let mut acc = [0.0, 0.0];
+        cost.running(0, &Batch::new(&[0.0; 6], 2), &Batch::new(&[1.0, 2.0, 2.0, 0.0], 2), &mut acc);
+        assert_eq!(acc, [3.0, 4.0]);
+        assert!(cost.check_dims(3, 3).is_err());
+    }
+}

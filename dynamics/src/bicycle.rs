@@ -1,0 +1,89 @@
+//! A kinematic bicycle (car-like robot), integrated at the rear axle.
+
+use mppi::error::ensure_positive;
+use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, math};
+use serde::{Deserialize, Serialize};
+
+/// Kinematic bicycle: state (x, y, psi, v), controls (acceleration a, steering angle delta).
+/// Semi-implicit Euler: `v' = v + a dt`, `psi' = psi + v' tan(delta) / L dt`,
+/// `x' = x + v' cos(psi') dt`, `y' = y + v' sin(psi') dt`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KinematicBicycle {
+    /// Distance between the axles L (m).
+    pub wheelbase: f32,
+}
+
+impl KinematicBicycle {
+    /// A bicycle with wheelbase `wheelbase` metres; it must be finite and positive.
+    pub fn new(wheelbase: f32) -> Result<Self, ConfigError> {
+        ensure_positive("kinematic_bicycle.wheelbase", wheelbase)?;
+        Ok(Self { wheelbase })
+    }
+}
+
+impl Dynamics for KinematicBicycle {
+    fn name(&self) -> &str {
+        "kinematic_bicycle"
+    }
+
+    fn state_dim(&self) -> usize {
+        4
+    }
+
+    fn control_dim(&self) -> usize {
+        2
+    }
+
+    fn step(&self, state: &mut BatchMut<'_>, control: &Batch<'_>, dt: f32) {
+        let [x, y, psi, v] = state.columns_mut();
+        let [accel, steer] = control.columns();
+        let inv_l = 1.0 / self.wheelbase;
+        mppi::simd::vectorized(|| {
+            for (k, ((a, d), v)) in accel.iter().zip(steer).zip(v.iter_mut()).enumerate() {
+                *v += a * dt;
+                let (sd, cd) = math::sincos(*d);
+                psi[k] += *v * (sd / cd) * inv_l * dt;
+                let (s, c) = math::sincos(psi[k]);
+                x[k] += *v * c * dt;
+                y[k] += *v * s * dt;
+            }
+        });
+    }
+}
+
+#[typetag::serde(name = "kinematic_bicycle")]
+impl DynamicsSpec for KinematicBicycle {
+    fn build(&self) -> Result<Box<dyn Dynamics>, ConfigError> {
+        Ok(Box::new(Self::new(self.wheelbase)?))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mppi::dynamics::step_single;
+
+    #[test]
+    fn straight_line_with_acceleration() {
+        let car = KinematicBicycle::new(2.0).unwrap();
+        let mut s = [0.0, 0.0, 0.0, 1.0];
+        step_single(&car, &mut s, &[2.0, 0.0], 0.5);
+        assert_eq!(s, [1.0, 0.0, 0.0, 2.0]);
+    }
+
+    #[test]
+    fn steady_turn_has_the_kinematic_radius() {
+        // Yaw rate v tan(delta) / L: with v = 2, delta = atan(0.5), L = 2 it is 0.5 rad/s.
+        let car = KinematicBicycle::new(2.0).unwrap();
+        let mut s = [0.0, 0.0, 0.0, 2.0];
+        step_single(&car, &mut s, &[0.0, 0.5f32.atan()], 0.1);
+        assert!((s[2] - 0.05).abs() < 1e-6, "{s:?}");
+    }
+
+    #[test]
+    fn wheelbase_must_be_positive() {
+        assert_eq!(KinematicBicycle::new(0.0).unwrap_err().field(), Some("kinematic_bicycle.wheelbase"));
+        assert!(KinematicBicycle::new(f32::NAN).is_err());
+    }
+}
