@@ -1,1 +1,75 @@
+//! The rayon CPU backend for the MPPI framework.
+//!
+//! Rollouts are split into chunks small enough to stay in cache; each chunk is one rayon task
+//! that integrates its rollouts and applies every cost while the chunk is hot. Each chunk owns
+//! its scratch buffers, allocated when the controller is built, so a solve allocates nothing.
+//! Costs are computed per rollout independently of the chunking, so the result is
+//! bit-identical to [`mppi::SerialBackend`] for any chunk size and thread count.
+//!
+//! ```
+//! use mppi::{Controller, FnCost, FnDynamics, MppiConfig, Problem, SolveContext};
+//! use mppi_cpu::RayonBackend;
+//! let model = FnDynamics::new("integrator", 1, 1, |x: &mut [f32], u: &[f32], dt| x[0] += u[0] * dt).unwrap();
+//! let problem = Problem::new(model).with_cost(FnCost::new("to one", |x: &[f32], _, _| (x[0] - 1.0).powi(2)));
+//! let backend = RayonBackend::new(2, 64).unwrap();
+//! let mut ctrl = Controller::new(MppiConfig::for_bounds(&[-1.0], &[1.0]), problem, backend).unwrap();
+//! let report = ctrl.solve(&SolveContext::new(0.0, &[0.0])).unwrap();
+//! assert!(report.command()[0] > 0.0);
+//! ```
 
+use mppi::{Backend, ConfigError, Problem, RolloutJob, Workspace};
+use rayon::prelude::*;
+
+/// Evaluates chunks of rollouts in parallel on its own rayon thread pool.
+pub struct RayonBackend {
+    pool: rayon::ThreadPool,
+    chunk: usize,
+    workspaces: Vec<Workspace>,
+}
+
+impl RayonBackend {
+    /// Default chunk: 64 rollouts keep a chunk's columns in L1.
+    pub const DEFAULT_CHUNK: usize = 64;
+
+    /// A backend with `threads` workers (0: one per core) and chunks of `chunk` rollouts.
+    pub fn new(threads: usize, chunk: usize) -> Result<Self, ConfigError> {
+        mppi::error::ensure(chunk > 0, "backend.chunk", chunk, "must be at least 1")?;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .thread_name(|i| format!("mppi-cpu-{i}"))
+            .build()
+            .map_err(|e| ConfigError::invalid("backend.threads", threads, e.to_string()))?;
+        Ok(Self { pool, chunk, workspaces: Vec::new() })
+    }
+
+    /// Number of worker threads.
+    pub fn threads(&self) -> usize {
+        self.pool.current_num_threads()
+    }
+
+    /// Rollouts per chunk.
+    pub fn chunk(&self) -> usize {
+        self.chunk
+    }
+}
+
+impl Backend for RayonBackend {
+    fn name(&self) -> &str {
+        "rayon"
+    }
+
+    fn prepare(&mut self, problem: &Problem, samples: usize) {
+        let chunk = self.chunk.min(samples);
+        self.workspaces = (0..samples.div_ceil(chunk)).map(|_| Workspace::new(problem, chunk)).collect();
+    }
+
+    fn evaluate(&mut self, job: &RolloutJob<'_>, costs: &mut [f32]) {
+        let chunk = self.workspaces[0].capacity();
+        let workspaces = &mut self.workspaces;
+        self.pool.install(|| {
+            workspaces.par_iter_mut().zip(costs.par_chunks_mut(chunk)).enumerate().for_each(|(i, (ws, out))| {
+                job.evaluate(i * chunk, ws, out);
+            });
+        });
+    }
+}

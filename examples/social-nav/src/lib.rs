@@ -1,5 +1,27 @@
-//! The paper's social-navigation benchmark: seeded scenarios and figures for comparing
-//! PGIF MPPI with vanilla MPPI.
+//! The paper's social-navigation benchmark: PGIF MPPI against vanilla MPPI among seeded
+//! crowds of linear and circular pedestrians (Table 1 and Figures 1-3).
+//!
+//! - [`scenario`]: the reference's scene generator, bit-exact with numpy's legacy MT19937.
+//! - [`config`]: planner, episode rules and methods; [`config::BenchmarkConfig::paper`] is the
+//!   default and `configs/paper.toml` spells it out.
+//! - [`episode`]: one episode of the reference's simulator loop with oracle predictions.
+//! - [`benchmark`]: many episodes in parallel and their per-(method, level) summaries.
+//! - [`output`], [`figures`]: the files and figures a run writes.
+//!
+//! ```
+//! use social_nav::{benchmark::noise_seed, config::BenchmarkConfig, episode::{run_episode, Recording}, scenario::{generate, Level}};
+//! let config = BenchmarkConfig::paper();
+//! let scene = generate(Level::Easy, 0);
+//! let pgif = config.method("pgif").unwrap();
+//! let episode = run_episode(&config, pgif, &scene, noise_seed(0, 0), mppi::SerialBackend::default(), Recording::default()).unwrap();
+//! assert!(episode.result.steps > 0);
+//! ```
 
+pub mod benchmark;
+pub mod config;
+pub mod episode;
 pub mod figures;
+pub mod output;
+pub mod paper;
 pub mod scenario;
+pub mod stats;

@@ -1,0 +1,201 @@
+//! Many episodes: every (level, scene seed, noise seed, method), in parallel, then summaries
+//! per (method, level).
+
+use mppi::{ConfigError, SerialBackend};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::config::BenchmarkConfig;
+use crate::episode::{EpisodeResult, Outcome, Recording, run_episode};
+use crate::paper::{PaperRow, published};
+use crate::scenario::{Level, Scene, generate};
+use crate::stats;
+
+/// Which episodes to run.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RunPlan {
+    /// Levels, in order.
+    pub levels: Vec<Level>,
+    /// Scene seeds (the paper: 0..100).
+    pub seeds: Vec<u32>,
+    /// Planner noise seeds per scene (repeats); see [`noise_seed`].
+    pub noise_seeds: u32,
+}
+
+impl RunPlan {
+    /// The paper's run: all levels, seeds 0..100, one noise seed.
+    pub fn paper() -> Self {
+        Self { levels: Level::ALL.to_vec(), seeds: (0..100).collect(), noise_seeds: 1 }
+    }
+}
+
+/// The planner's noise seed for scene seed `seed` and repeat `repeat`: `1000 * seed + repeat`.
+/// Fixed before any run; both methods share it (common random numbers).
+pub fn noise_seed(seed: u32, repeat: u32) -> u64 {
+    1000 * u64::from(seed) + u64::from(repeat)
+}
+
+/// One finished episode.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EpisodeRecord {
+    /// Method name.
+    pub method: String,
+    /// Scene level.
+    pub level: Level,
+    /// Scene seed.
+    pub seed: u32,
+    /// Repeat index (0-based).
+    pub repeat: u32,
+    /// Planner noise seed.
+    pub noise_seed: u64,
+    /// Measurements.
+    pub result: EpisodeResult,
+}
+
+/// The scenes of `plan`, level-major.
+pub fn scenes(plan: &RunPlan) -> Vec<Scene> {
+    plan.levels.iter().flat_map(|&l| plan.seeds.iter().map(move |&s| generate(l, s))).collect()
+}
+
+/// Runs every episode of `plan` on `threads` threads (0: one per core), one single-threaded
+/// controller per episode, calling `done` after each. Records come back in a fixed order
+/// (level, seed, repeat, method) whatever the scheduling.
+pub fn run_benchmark(
+    config: &BenchmarkConfig,
+    plan: &RunPlan,
+    threads: usize,
+    done: &(dyn Fn() + Sync),
+) -> Result<Vec<EpisodeRecord>, ConfigError> {
+    config.validate()?;
+    let scenes = scenes(plan);
+    let mut jobs = Vec::new();
+    for scene in &scenes {
+        for repeat in 0..plan.noise_seeds {
+            for method in &config.methods {
+                jobs.push((scene, repeat, method));
+            }
+        }
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| ConfigError::invalid("threads", threads, e.to_string()))?;
+    pool.install(|| {
+        jobs.par_iter()
+            .map(|&(scene, repeat, method)| {
+                let seed = noise_seed(scene.seed, repeat);
+                let episode = run_episode(config, method, scene, seed, SerialBackend::default(), Recording::default())?;
+                done();
+                Ok(EpisodeRecord {
+                    method: method.name.clone(),
+                    level: scene.level,
+                    seed: scene.seed,
+                    repeat,
+                    noise_seed: seed,
+                    result: episode.result,
+                })
+            })
+            .collect()
+    })
+}
+
+/// Results of one (method, level).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// Method name.
+    pub method: String,
+    /// Level.
+    pub level: Level,
+    /// Episodes (scenes times noise seeds).
+    pub episodes: usize,
+    /// Noise seeds per scene.
+    pub noise_seeds: u32,
+    /// Share of successes (0..1).
+    pub success_rate: f64,
+    /// Share of collisions (0..1).
+    pub collision_rate: f64,
+    /// Share of timeouts (0..1).
+    pub timeout_rate: f64,
+    /// 95 % interval of the success rate.
+    pub success_rate_ci95: [f64; 2],
+    /// 95 % interval of the collision rate.
+    pub collision_rate_ci95: [f64; 2],
+    /// 95 % interval of the timeout rate.
+    pub timeout_rate_ci95: [f64; 2],
+    /// How the intervals were computed.
+    pub interval_method: &'static str,
+    /// Mean path length over all episodes, failures included (the paper's figure; m).
+    pub path_length_mean: f64,
+    /// Mean path length over successful episodes (m), if any.
+    pub path_length_success_mean: Option<f64>,
+    /// Mean over episodes of the smallest robot-pedestrian distance (m).
+    pub min_distance_mean: f64,
+    /// Smallest robot-pedestrian distance over all episodes (m).
+    pub min_distance_min: f64,
+    /// Mean planning time per step (ms), over all steps.
+    pub ms_per_step_mean: f64,
+    /// 95th percentile of the planning time per step (ms).
+    pub ms_per_step_p95: f64,
+    /// Mean number of steps per episode.
+    pub steps_mean: f64,
+    /// Solves with no finite rollout cost, summed over episodes.
+    pub failed_solves: usize,
+    /// The paper's published row, where there is one.
+    pub paper: Option<PaperRow>,
+}
+
+/// One summary per (method, level), methods in config order, levels in plan order.
+pub fn summarize(config: &BenchmarkConfig, plan: &RunPlan, records: &[EpisodeRecord]) -> Vec<Summary> {
+    let mut out = Vec::new();
+    for method in &config.methods {
+        for &level in &plan.levels {
+            let rs: Vec<&EpisodeRecord> = records.iter().filter(|r| r.method == method.name && r.level == level).collect();
+            if rs.is_empty() {
+                continue;
+            }
+            out.push(summary_of(&method.name, level, plan.noise_seeds, &rs));
+        }
+    }
+    out
+}
+
+fn summary_of(method: &str, level: Level, noise_seeds: u32, rs: &[&EpisodeRecord]) -> Summary {
+    let n = rs.len();
+    let count = |o: Outcome| rs.iter().filter(|r| r.result.outcome == o).count();
+    let rate = |o: Outcome| count(o) as f64 / n as f64;
+    let per_repeat = |o: Outcome| -> Vec<f64> {
+        (0..noise_seeds)
+            .map(|rep| {
+                let of: Vec<_> = rs.iter().filter(|r| r.repeat == rep).collect();
+                of.iter().filter(|r| r.result.outcome == o).count() as f64 / of.len().max(1) as f64
+            })
+            .collect()
+    };
+    let interval = |o: Outcome| stats::t_interval(&per_repeat(o)).unwrap_or_else(|| stats::wilson_interval(count(o), n));
+    let paths: Vec<f64> = rs.iter().map(|r| r.result.path_length).collect();
+    let success_paths: Vec<f64> = rs.iter().filter(|r| r.result.outcome == Outcome::Success).map(|r| r.result.path_length).collect();
+    let min_d: Vec<f64> = rs.iter().map(|r| r.result.min_distance).collect();
+    let ms: Vec<f64> = rs.iter().flat_map(|r| r.result.step_ms.iter().copied()).collect();
+    Summary {
+        method: method.into(),
+        level,
+        episodes: n,
+        noise_seeds,
+        success_rate: rate(Outcome::Success),
+        collision_rate: rate(Outcome::Collision),
+        timeout_rate: rate(Outcome::Timeout),
+        success_rate_ci95: interval(Outcome::Success),
+        collision_rate_ci95: interval(Outcome::Collision),
+        timeout_rate_ci95: interval(Outcome::Timeout),
+        interval_method: if noise_seeds >= 2 { "student t over noise seeds" } else { "wilson score over episodes" },
+        path_length_mean: stats::mean(&paths),
+        path_length_success_mean: (!success_paths.is_empty()).then(|| stats::mean(&success_paths)),
+        min_distance_mean: stats::mean(&min_d),
+        min_distance_min: min_d.iter().copied().fold(f64::INFINITY, f64::min),
+        ms_per_step_mean: stats::mean(&ms),
+        ms_per_step_p95: stats::quantile(&ms, 0.95),
+        steps_mean: rs.iter().map(|r| r.result.steps as f64).sum::<f64>() / n as f64,
+        failed_solves: rs.iter().map(|r| r.result.failed_solves).sum(),
+        paper: published(method, level),
+    }
+}

@@ -1,0 +1,173 @@
+//! Benchmark configuration: the planner, the episode rules and the compared methods.
+//!
+//! The built-in default, [`BenchmarkConfig::paper`], is the paper's reference setup
+//! (shared/REFERENCE.md); `configs/paper.toml` spells out the same values, cost lists by
+//! `kind`, and any field can be changed there without recompiling.
+
+use std::path::Path;
+
+use mppi::error::{ConfigError, ensure, ensure_positive};
+use mppi::{CostSpec, MppiConfig, Problem};
+use mppi_costs::{GoalDistance, PathDeviation, PathForm, PgifConfig, StaticObstaclesConfig, TerminalGoal};
+use mppi_dynamics::Unicycle;
+use serde::{Deserialize, Serialize};
+
+// typetag registers cost kinds at link time: keep the crates that define them linked.
+use mppi_costs as _;
+
+/// The episode rules of the paper's simulator.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EpisodeConfig {
+    /// Planning steps before a timeout (reference: 200, i.e. 20 s at dt 0.1).
+    pub max_steps: usize,
+    /// Robot-to-pedestrian centre distance that counts as a collision (m; 0.25 + 0.30).
+    pub collision_distance: f64,
+    /// Distance to the goal that counts as success (m).
+    pub goal_tolerance: f64,
+    /// The applied heading advances by dt times the mean of this many leading yaw rates of
+    /// the optimal sequence (reference: 3; 1 applies the first control as planned).
+    pub heading_yaw_rates: usize,
+}
+
+impl EpisodeConfig {
+    /// The reference simulator's rules.
+    pub fn paper() -> Self {
+        Self { max_steps: 200, collision_distance: 0.55, goal_tolerance: 0.5, heading_yaw_rates: 3 }
+    }
+}
+
+/// One compared planner: a name and its cost terms (dynamics: the unicycle).
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MethodConfig {
+    /// Name used in outputs (e.g. `vanilla`, `pgif`).
+    pub name: String,
+    /// Cost terms by `kind`.
+    pub costs: Vec<Box<dyn CostSpec>>,
+}
+
+impl MethodConfig {
+    /// Builds the method's problem.
+    pub fn problem(&self) -> Result<Problem, ConfigError> {
+        let costs = self.costs.iter().map(|c| c.build()).collect::<Result<_, _>>()?;
+        Ok(Problem::from_boxed(Box::new(Unicycle), costs))
+    }
+}
+
+/// Everything a benchmark run needs besides the seeds.
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BenchmarkConfig {
+    /// The MPPI settings shared by every method; `mppi.dt` is also the simulator's step.
+    pub mppi: MppiConfig,
+    /// Episode rules.
+    pub episode: EpisodeConfig,
+    /// The compared methods, all run on the same scenes.
+    pub methods: Vec<MethodConfig>,
+}
+
+/// The reference's goal, terminal and path terms (shared by both methods).
+fn navigation_costs() -> Vec<Box<dyn CostSpec>> {
+    let goal = [14.0, 0.0];
+    vec![
+        Box::new(GoalDistance { goal, weight: 1000.0 }),
+        Box::new(TerminalGoal { goal, weight: 1000.0 }),
+        Box::new(PathDeviation { path: vec![[0.0, 0.0], [15.0, 0.0]], weight: 5000.0, form: PathForm::Norm, extend_ends: true }),
+    ]
+}
+
+impl BenchmarkConfig {
+    /// The paper's setup: the paper MPPI preset, the reference's episode rules, and the two
+    /// methods of Table 1: `vanilla` (static obstacles at current positions) and `pgif`.
+    pub fn paper() -> Self {
+        let mut vanilla = navigation_costs();
+        vanilla.push(Box::new(StaticObstaclesConfig::paper()));
+        let mut pgif = navigation_costs();
+        pgif.push(Box::new(PgifConfig::paper()));
+        Self {
+            mppi: MppiConfig::paper(),
+            episode: EpisodeConfig::paper(),
+            methods: vec![MethodConfig { name: "vanilla".into(), costs: vanilla }, MethodConfig { name: "pgif".into(), costs: pgif }],
+        }
+    }
+
+    /// Parses a TOML config; errors name the file and the bad field or kind.
+    pub fn from_toml(text: &str, source_name: &str) -> Result<Self, ConfigError> {
+        let config: Self =
+            toml::from_str(text).map_err(|e| ConfigError::Parse { source_name: source_name.into(), message: e.to_string() })?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Reads and parses a TOML config file.
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Parse { source_name: name.clone(), message: e.to_string() })?;
+        Self::from_toml(&text, &name)
+    }
+
+    /// The config as TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("configs serialise")
+    }
+
+    /// Checks every part, building each method's problem once.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.mppi.validate()?;
+        let e = &self.episode;
+        ensure(e.max_steps > 0, "episode.max_steps", e.max_steps, "must be at least 1")?;
+        ensure_positive("episode.collision_distance", e.collision_distance as f32)?;
+        ensure_positive("episode.goal_tolerance", e.goal_tolerance as f32)?;
+        ensure(
+            (1..=self.mppi.horizon).contains(&e.heading_yaw_rates),
+            "episode.heading_yaw_rates",
+            e.heading_yaw_rates,
+            "must be between 1 and the horizon",
+        )?;
+        ensure(!self.methods.is_empty(), "methods", self.methods.len(), "needs at least one method")?;
+        for (i, m) in self.methods.iter().enumerate() {
+            ensure(
+                !self.methods[..i].iter().any(|o| o.name == m.name),
+                "methods.name",
+                &m.name,
+                "method names must be unique",
+            )?;
+            m.problem()?.check(self.mppi.control_dim())?;
+        }
+        Ok(())
+    }
+
+    /// The method called `name`.
+    pub fn method(&self, name: &str) -> Option<&MethodConfig> {
+        self.methods.iter().find(|m| m.name == name)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shipped() -> String {
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/paper.toml")).unwrap()
+    }
+
+    #[test]
+    fn shipped_paper_config_equals_the_built_in_default() {
+        let file = BenchmarkConfig::from_toml(&shipped(), "paper.toml").unwrap();
+        let as_json = |c: &BenchmarkConfig| serde_json::to_value(c).unwrap();
+        assert_eq!(as_json(&file), as_json(&BenchmarkConfig::paper()));
+    }
+
+    #[test]
+    fn unknown_kind_and_misspelt_field_are_named() {
+        let bad_kind = shipped().replacen("kind = \"pgif\"", "kind = \"pgiff\"", 1);
+        let err = BenchmarkConfig::from_toml(&bad_kind, "x.toml").unwrap_err().to_string();
+        assert!(err.contains("pgiff") && err.contains("x.toml"), "{err}");
+        let bad_field = shipped().replacen("temperature", "temprature", 1);
+        let err = BenchmarkConfig::from_toml(&bad_field, "y.toml").unwrap_err().to_string();
+        assert!(err.contains("temprature"), "{err}");
+        let bad_value = shipped().replacen("temperature = 1000.0", "temperature = -1.0", 1);
+        assert_eq!(BenchmarkConfig::from_toml(&bad_value, "z.toml").unwrap_err().field(), Some("temperature"));
+    }
+}

@@ -1,0 +1,255 @@
+//! One episode of the paper's simulator: predict, plan, move the robot, move the pedestrians,
+//! check collision, then the goal.
+
+use std::time::Instant;
+
+use mppi::{AgentPredictions, AgentState, Backend, ConfigError, Controller, Predictor, SolveContext, SolveError, Track};
+use mppi_predictors::{MotionModel, Oracle};
+use serde::{Deserialize, Serialize};
+
+use crate::config::{BenchmarkConfig, MethodConfig};
+use crate::figures::{EpisodeTrace, Heatmap, PlanningSnapshot};
+use crate::scenario::{PedestrianMotion, Scene};
+
+/// How an episode ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Outcome {
+    /// Within the goal tolerance without a collision.
+    Success,
+    /// A pedestrian centre came within the collision distance.
+    Collision,
+    /// Neither within the step limit.
+    Timeout,
+}
+
+impl Outcome {
+    /// All outcomes, in report order.
+    pub const ALL: [Outcome; 3] = [Outcome::Success, Outcome::Collision, Outcome::Timeout];
+
+    /// Lowercase name.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Outcome::Success => "success",
+            Outcome::Collision => "collision",
+            Outcome::Timeout => "timeout",
+        }
+    }
+}
+
+/// The measurements of one episode.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeResult {
+    /// How it ended.
+    pub outcome: Outcome,
+    /// Planning steps taken.
+    pub steps: usize,
+    /// Sum of the robot's step-to-step distances (m).
+    pub path_length: f64,
+    /// Smallest robot-to-pedestrian centre distance seen after any step (m; infinite with no
+    /// pedestrians).
+    pub min_distance: f64,
+    /// Planning wall time of each step (ms): prediction and solve.
+    pub step_ms: Vec<f64>,
+    /// Solves whose every rollout cost was non-finite (the previous plan was kept).
+    pub failed_solves: usize,
+}
+
+impl EpisodeResult {
+    /// Mean planning time per step (ms).
+    pub fn mean_ms(&self) -> f64 {
+        self.step_ms.iter().sum::<f64>() / self.step_ms.len().max(1) as f64
+    }
+}
+
+/// What to record besides the measurements.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Recording {
+    /// Keep the robot and pedestrian traces.
+    pub trace: bool,
+    /// Take a planning snapshot (rollouts every `rollout_stride`, field) at this step.
+    pub snapshot_step: Option<usize>,
+    /// Stride of the recorded rollouts in the snapshot.
+    pub rollout_stride: usize,
+}
+
+/// An episode's measurements and what was recorded.
+#[derive(Debug, Clone)]
+pub struct Episode {
+    /// The measurements.
+    pub result: EpisodeResult,
+    /// Robot and pedestrian traces, if recorded.
+    pub trace: Option<EpisodeTrace>,
+    /// The planning snapshot, if recorded and reached.
+    pub snapshot: Option<PlanningSnapshot>,
+}
+
+/// The scene's pedestrians as the oracle's exact motion models.
+pub fn motion_models(scene: &Scene) -> Vec<MotionModel> {
+    scene
+        .pedestrians
+        .iter()
+        .map(|p| match p {
+            PedestrianMotion::Linear(l) => MotionModel::Linear { position: [l.x0, l.y0], velocity: [l.vx, l.vy] },
+            PedestrianMotion::Circular(c) => {
+                MotionModel::Circular { center: [c.cx, c.cy], radius: c.radius, omega: c.omega, theta0: c.theta0 }
+            }
+        })
+        .collect()
+}
+
+/// The robot's move under the optimal sequence `optimal` (time-major speed, yaw rate): the
+/// heading advances by dt times the mean of the first `yaw_rates` yaw rates, then the
+/// position by the first speed along the new heading (semi-implicit Euler).
+pub fn robot_step(pose: [f64; 3], optimal: &[f32], dt: f64, yaw_rates: usize) -> [f64; 3] {
+    let n = yaw_rates.min(optimal.len() / 2).max(1);
+    let omega = (0..n).map(|t| f64::from(optimal[2 * t + 1])).sum::<f64>() / n as f64;
+    let v = f64::from(optimal[0]);
+    let psi = pose[2] + omega * dt;
+    [pose[0] + v * psi.cos() * dt, pose[1] + v * psi.sin() * dt, psi]
+}
+
+/// Runs `method` on `scene` with planner noise seed `noise_seed`, with `backend`.
+pub fn run_episode<B: Backend>(
+    config: &BenchmarkConfig,
+    method: &MethodConfig,
+    scene: &Scene,
+    noise_seed: u64,
+    backend: B,
+    recording: Recording,
+) -> Result<Episode, ConfigError> {
+    let mut mppi_config = config.mppi.clone();
+    mppi_config.seed = noise_seed;
+    let dt = f64::from(mppi_config.dt);
+    let rules = &config.episode;
+    let mut controller = Controller::new(mppi_config, method.problem()?, backend)?;
+    if recording.snapshot_step.is_some() {
+        controller.record_rollouts(recording.rollout_stride.max(1));
+    }
+    let oracle = Oracle::new(motion_models(scene));
+    let tracks: Vec<Track<'_>> = (0..oracle.models.len()).map(|id| Track { id, times: &[], positions: &[] }).collect();
+    let mut agents = AgentPredictions::new();
+    let mut current = vec![AgentState::default(); tracks.len()];
+    let mut times: Vec<f32> = Vec::with_capacity(config.mppi.horizon);
+
+    let mut pose = scene.robot_start;
+    let mut result = EpisodeResult {
+        outcome: Outcome::Timeout,
+        steps: 0,
+        path_length: 0.0,
+        min_distance: f64::INFINITY,
+        step_ms: Vec::with_capacity(rules.max_steps),
+        failed_solves: 0,
+    };
+    let mut trace = recording.trace.then(|| EpisodeTrace {
+        title: format!("{} on {} seed {}", method.name, scene.level, scene.seed),
+        robot: vec![[pose[0], pose[1]]],
+        pedestrians: oracle.models.iter().map(|m| vec![m.state_at(0.0).0]).collect(),
+        goal: scene.goal,
+        outcome: String::new(),
+        dt,
+    });
+    let mut snapshot = None;
+    let mut optimal = controller.nominal().to_vec();
+
+    for step in 0..rules.max_steps {
+        let now = step as f64 * dt;
+        let started = Instant::now();
+        for (c, m) in current.iter_mut().zip(&oracle.models) {
+            *c = m.agent_state(now);
+        }
+        times.clear();
+        times.extend(controller.prediction_offsets().map(|o| (now + f64::from(o)) as f32));
+        agents.reset(&times, &current);
+        agents.predict_with(&oracle as &dyn Predictor, &tracks).expect("the oracle has a model for every track");
+        let state = [pose[0] as f32, pose[1] as f32, pose[2] as f32];
+        match controller.solve(&SolveContext::new(now as f32, &state).with_agents(&agents)) {
+            Ok(report) => {
+                optimal.copy_from_slice(&report.optimal);
+                if recording.snapshot_step == Some(step) {
+                    snapshot = Some(planning_snapshot(method, scene, step, now, pose, report, &agents));
+                }
+            }
+            // Keep executing the previous plan, as a robot would, and count it.
+            Err(SolveError::AllNonFinite { .. }) => result.failed_solves += 1,
+            Err(e) => unreachable!("state and predictions are well-formed: {e}"),
+        }
+        result.step_ms.push(started.elapsed().as_secs_f64() * 1e3);
+        result.steps = step + 1;
+
+        let next = robot_step(pose, &optimal, dt, rules.heading_yaw_rates);
+        result.path_length += (next[0] - pose[0]).hypot(next[1] - pose[1]);
+        pose = next;
+        let later = now + dt;
+        let peds: Vec<[f64; 2]> = oracle.models.iter().map(|m| m.state_at(later).0).collect();
+        if let Some(tr) = trace.as_mut() {
+            tr.robot.push([pose[0], pose[1]]);
+            for (t, p) in tr.pedestrians.iter_mut().zip(&peds) {
+                t.push(*p);
+            }
+        }
+        let nearest = peds.iter().map(|p| (p[0] - pose[0]).hypot(p[1] - pose[1])).fold(f64::INFINITY, f64::min);
+        result.min_distance = result.min_distance.min(nearest);
+        if nearest < rules.collision_distance {
+            result.outcome = Outcome::Collision;
+            break;
+        }
+        if (pose[0] - scene.goal[0]).hypot(pose[1] - scene.goal[1]) < rules.goal_tolerance {
+            result.outcome = Outcome::Success;
+            break;
+        }
+    }
+    if let Some(tr) = trace.as_mut() {
+        tr.outcome = format!("{} after {} steps ({:.1} s)", result.outcome.as_str(), result.steps, result.steps as f64 * dt);
+    }
+    Ok(Episode { result, trace, snapshot })
+}
+
+/// The paper's Fig. 1 data at one planning step: rollouts, the chosen trajectory, the
+/// pedestrians with their predictions, and the PGIF field at the first prediction step.
+fn planning_snapshot(
+    method: &MethodConfig,
+    scene: &Scene,
+    step: usize,
+    now: f64,
+    pose: [f64; 3],
+    report: &mppi::SolveReport,
+    agents: &AgentPredictions,
+) -> PlanningSnapshot {
+    let xy = |s: &[f32]| [f64::from(s[0]), f64::from(s[1])];
+    let rollouts = report.recorded_rollouts().map(|(_, points)| points.map(xy).collect()).collect();
+    let chosen = (0..report.points()).map(|t| xy(report.trajectory_point(t))).collect();
+    let pgif = mppi_costs::PgifConfig { weight: 1.0, ..mppi_costs::PgifConfig::paper() }.build().expect("paper parameters are valid");
+    let fields: Vec<_> = agents.current().iter().map(|a| pgif.field(a.position, a.velocity)).collect();
+    let field = Heatmap::from_fn(-1.0..16.0, -5.0..5.0, 170, 100, |x, y| {
+        fields.iter().map(|f| f64::from(mppi_costs::Pgif::value(f, x as f32, y as f32))).sum()
+    });
+    let f64s = |p: [f32; 2]| [f64::from(p[0]), f64::from(p[1])];
+    PlanningSnapshot {
+        title: format!("{} on {} seed {}, step {step} (t = {now:.1} s)", method.name, scene.level, scene.seed),
+        robot: pose,
+        goal: scene.goal,
+        rollouts,
+        chosen,
+        pedestrians: agents.current().iter().map(|a| f64s(a.position)).collect(),
+        pedestrian_velocities: agents.current().iter().map(|a| f64s(a.velocity)).collect(),
+        predictions: (0..agents.len()).map(|i| agents.agent(i).iter().map(|a| f64s(a.position)).collect()).collect(),
+        field,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn robot_step_uses_the_mean_of_three_yaw_rates() {
+        let optimal = [1.0, 0.3, 2.0, 0.6, 2.0, 0.9, 2.0, 1.2];
+        let next = robot_step([1.0, 2.0, 0.5], &optimal, 0.1, 3);
+        let psi = 0.5 + 0.1 * 0.6f64;
+        assert!((next[2] - psi).abs() < 1e-7);
+        assert!((next[0] - (1.0 + 0.1 * psi.cos())).abs() < 1e-7 && (next[1] - (2.0 + 0.1 * psi.sin())).abs() < 1e-7);
+        let plain = robot_step([0.0, 0.0, 0.0], &optimal, 0.1, 1);
+        assert!((plain[2] - 0.1 * 0.3f32 as f64).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,141 @@
+//! `social-nav`: reproduce the paper's Table 1 and Figures 1-3.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::Parser;
+use indicatif::{ProgressBar, ProgressStyle};
+use social_nav::benchmark::{RunPlan, noise_seed, run_benchmark, scenes, summarize};
+use social_nav::config::BenchmarkConfig;
+use social_nav::episode::{Outcome, Recording, run_episode};
+use social_nav::figures::{plot_episode, plot_planning_snapshot};
+use social_nav::output;
+use social_nav::scenario::{Level, generate};
+
+/// Runs the paper's social-navigation benchmark (vanilla MPPI vs PGIF MPPI) and writes
+/// summary.json, episodes.csv, scenes.json, table.md and figures into --out.
+#[derive(Debug, Parser)]
+#[command(version, about)]
+struct Args {
+    /// Benchmark config (TOML); default: the paper preset (configs/paper.toml).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Output folder.
+    #[arg(long, default_value = "results/paper")]
+    out: PathBuf,
+    /// Number of scene seeds per level, starting at --first-seed.
+    #[arg(long, default_value_t = 100)]
+    seeds: u32,
+    /// First scene seed.
+    #[arg(long, default_value_t = 0)]
+    first_seed: u32,
+    /// Levels to run, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "easy,medium,hard")]
+    levels: Vec<Level>,
+    /// Planner noise seeds per scene; rates get 95 % intervals over them when >= 2.
+    #[arg(long, default_value_t = 1)]
+    noise_seeds: u32,
+    /// Worker threads for episodes (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    /// Level of the figures' scene.
+    #[arg(long, default_value = "medium")]
+    figure_level: Level,
+    /// Seed of the figures' scene; default: the first seed of the run where vanilla collides
+    /// and PGIF succeeds (or the first seed).
+    #[arg(long)]
+    figure_seed: Option<u32>,
+    /// Planning step shown in Fig. 1.
+    #[arg(long, default_value_t = 20)]
+    figure_step: usize,
+    /// Skip the figures.
+    #[arg(long)]
+    no_figures: bool,
+    /// Print the built-in config as TOML and exit.
+    #[arg(long)]
+    print_config: bool,
+}
+
+fn main() {
+    if let Err(e) = run(Args::parse()) {
+        eprintln!("error: {e}");
+        std::process::exit(1);
+    }
+}
+
+fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
+    let config = match &args.config {
+        Some(path) => BenchmarkConfig::load(path)?,
+        None => BenchmarkConfig::paper(),
+    };
+    if args.print_config {
+        print!("{}", config.to_toml());
+        return Ok(());
+    }
+    if args.seeds == 0 || args.noise_seeds == 0 {
+        return Err("--seeds and --noise-seeds must be at least 1".into());
+    }
+    let plan = RunPlan {
+        levels: args.levels.clone(),
+        seeds: (args.first_seed..args.first_seed + args.seeds).collect(),
+        noise_seeds: args.noise_seeds,
+    };
+    let total = plan.levels.len() * plan.seeds.len() * plan.noise_seeds as usize * config.methods.len();
+    let bar = ProgressBar::new(total as u64);
+    bar.set_style(ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} episodes ({eta} left)")?.progress_chars("=> "));
+    let started = Instant::now();
+    let records = run_benchmark(&config, &plan, args.threads, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    let wall = started.elapsed().as_secs_f64();
+    let summaries = summarize(&config, &plan, &records);
+    let mut files = output::write_all(&args.out, &scenes(&plan), &records, &summaries)?;
+    if !args.no_figures {
+        files.extend(figures(&args, &config, &records)?);
+    }
+    println!("{}", output::markdown_table(&summaries));
+    println!("{total} episodes in {wall:.1} s wall time on {} threads.", rayon_threads(args.threads));
+    for f in files {
+        println!("wrote {}", f.display());
+    }
+    Ok(())
+}
+
+fn rayon_threads(requested: usize) -> usize {
+    if requested == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { requested }
+}
+
+/// Fig. 1 (a PGIF planning step), Fig. 2 (vanilla's run) and Fig. 3 (PGIF's run) of one scene.
+fn figures(
+    args: &Args,
+    config: &BenchmarkConfig,
+    records: &[social_nav::benchmark::EpisodeRecord],
+) -> Result<Vec<std::path::PathBuf>, Box<dyn std::error::Error>> {
+    let outcome = |method: &str, seed: u32| {
+        records
+            .iter()
+            .find(|r| r.method == method && r.level == args.figure_level && r.seed == seed && r.repeat == 0)
+            .map(|r| r.result.outcome)
+    };
+    let seed = args.figure_seed.unwrap_or_else(|| {
+        let candidates = (args.first_seed..args.first_seed + args.seeds).collect::<Vec<_>>();
+        candidates
+            .iter()
+            .copied()
+            .find(|&s| outcome("vanilla", s) == Some(Outcome::Collision) && outcome("pgif", s) == Some(Outcome::Success))
+            .unwrap_or(args.first_seed)
+    });
+    let scene = generate(args.figure_level, seed);
+    let mut files = Vec::new();
+    for (index, method) in config.methods.iter().enumerate() {
+        let recording = Recording { trace: true, snapshot_step: Some(args.figure_step), rollout_stride: 4 };
+        let episode = run_episode(config, method, &scene, noise_seed(seed, 0), mppi::SerialBackend::default(), recording)?;
+        let trace = episode.trace.expect("recorded");
+        files.extend(plot_episode(&trace, &args.out.join(format!("fig{}_{}_trace", index + 2, method.name)))?);
+        if method.name == "pgif" {
+            if let Some(snap) = episode.snapshot {
+                files.extend(plot_planning_snapshot(&snap, &args.out.join("fig1_pgif_planning_step"))?);
+            }
+        }
+    }
+    Ok(files)
+}

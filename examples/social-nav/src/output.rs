@@ -1,0 +1,99 @@
+//! Output files: summary.json, episodes.csv, scenes.json, and the markdown table.
+
+use std::fmt::Write as _;
+use std::io;
+use std::path::{Path, PathBuf};
+
+use crate::benchmark::{EpisodeRecord, Summary};
+use crate::scenario::Scene;
+
+/// Writes `contents` to `dir/name`, naming the file on error.
+fn write(dir: &Path, name: &str, contents: &str) -> io::Result<PathBuf> {
+    let path = dir.join(name);
+    std::fs::write(&path, contents).map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))?;
+    Ok(path)
+}
+
+/// One CSV row per episode: method, level, seed, repeat, noise seed, outcome, steps, path
+/// length, minimum distance, failed solves, ms per step (mean). Deterministic for fixed seeds
+/// except the last column, which is a wall-clock measurement.
+pub fn episodes_csv(records: &[EpisodeRecord]) -> String {
+    let mut s = String::from("method,level,seed,repeat,noise_seed,outcome,steps,path_length,min_distance,failed_solves,ms_per_step\n");
+    for r in records {
+        let e = &r.result;
+        writeln!(
+            s,
+            "{},{},{},{},{},{},{},{:.6},{:.6},{},{:.4}",
+            r.method,
+            r.level,
+            r.seed,
+            r.repeat,
+            r.noise_seed,
+            e.outcome.as_str(),
+            e.steps,
+            e.path_length,
+            e.min_distance,
+            e.failed_solves,
+            e.mean_ms()
+        )
+        .expect("writing to a String");
+    }
+    s
+}
+
+fn pct(x: f64) -> String {
+    format!("{:.0}", 100.0 * x)
+}
+
+/// The results beside the paper's Table 1, as markdown.
+pub fn markdown_table(summaries: &[Summary]) -> String {
+    let mut s = String::new();
+    s.push_str("| method | level | success % (paper) | collision % (paper) | timeout % (paper) | path all, m (paper) | path successes, m | min dist, m | ms/step mean / p95 (paper GPU) |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|\n");
+    for x in summaries {
+        let paper = |f: fn(&crate::paper::PaperRow) -> f64, digits: usize| {
+            x.paper.as_ref().map_or("-".to_string(), |p| format!("{:.*}", digits, f(p)))
+        };
+        let ci = |c: [f64; 2]| format!("[{}, {}]", pct(c[0]), pct(c[1]));
+        writeln!(
+            s,
+            "| {} | {} | {} {} ({}) | {} {} ({}) | {} {} ({}) | {:.2} ({}) | {} | {:.2} | {:.3} / {:.3} ({}) |",
+            x.method,
+            x.level,
+            pct(x.success_rate),
+            ci(x.success_rate_ci95),
+            paper(|p| p.success, 0),
+            pct(x.collision_rate),
+            ci(x.collision_rate_ci95),
+            paper(|p| p.collision, 0),
+            pct(x.timeout_rate),
+            ci(x.timeout_rate_ci95),
+            paper(|p| p.timeout, 0),
+            x.path_length_mean,
+            paper(|p| p.path_length, 2),
+            x.path_length_success_mean.map_or("-".into(), |v| format!("{v:.2}")),
+            x.min_distance_mean,
+            x.ms_per_step_mean,
+            x.ms_per_step_p95,
+            paper(|p| p.ms_per_step, 2),
+        )
+        .expect("writing to a String");
+    }
+    s
+}
+
+/// Writes summary.json, episodes.csv, scenes.json and table.md into `dir` (created if needed).
+pub fn write_all(dir: &Path, scenes: &[Scene], records: &[EpisodeRecord], summaries: &[Summary]) -> io::Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir).map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", dir.display())))?;
+    Ok(vec![
+        write(dir, "summary.json", &to_json(summaries))?,
+        write(dir, "episodes.csv", &episodes_csv(records))?,
+        write(dir, "scenes.json", &to_json(scenes))?,
+        write(dir, "table.md", &markdown_table(summaries))?,
+    ])
+}
+
+/// Pretty JSON (infinite distances become null).
+fn to_json<T: serde::Serialize + ?Sized>(value: &T) -> String {
+    serde_json::to_string_pretty(value).expect("outputs serialise")
+}
