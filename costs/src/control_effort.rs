@@ -46,9 +46,16 @@ mod tests {
 
     #[test]
     fn weighted_squares_per_channel() {
-        let cost = ControlEffort { weights: vec![1.0, 0.5] };
+        let cost = ControlEffort {
+            weights: vec![1.0, 0.5],
+        };
         let mut acc = [0.0, 0.0];
-        cost.running(0, &Batch::new(&[0.0; 6], 2), &Batch::new(&[1.0, 2.0, 2.0, 0.0], 2), &mut acc);
+        cost.running(
+            0,
+            &Batch::new(&[0.0; 6], 2),
+            &Batch::new(&[1.0, 2.0, 2.0, 0.0], 2),
+            &mut acc,
+        );
         assert_eq!(acc, [3.0, 4.0]);
         assert!(cost.check_dims(3, 3).is_err());
     }

@@ -57,10 +57,18 @@ mod tests {
 
     #[test]
     fn minimum_over_points() {
-        let cost = GoalDistance { goal: [3.0, 4.0], weight: 10.0 };
+        let cost = GoalDistance {
+            goal: [3.0, 4.0],
+            weight: 10.0,
+        };
         let mut acc = [cost.initial()];
         for p in [[0.0f32, 0.0], [3.0, 1.0], [6.0, 8.0]] {
-            cost.running(0, &Batch::new(&[p[0], p[1], 0.0], 1), &Batch::new(&[0.0, 0.0], 1), &mut acc);
+            cost.running(
+                0,
+                &Batch::new(&[p[0], p[1], 0.0], 1),
+                &Batch::new(&[0.0, 0.0], 1),
+                &mut acc,
+            );
         }
         cost.finish(&mut acc);
         assert_eq!(acc, [30.0]);

@@ -36,7 +36,12 @@ use mppi::{AgentPredictions, SolveError};
 
 /// Planar terms need the position in state components 0 and 1.
 fn check_planar(name: &str, state_dim: usize) -> Result<(), ConfigError> {
-    ensure(state_dim >= 2, &format!("{name}.state_dim"), state_dim, "planar costs need (x, y) as state components 0 and 1")
+    ensure(
+        state_dim >= 2,
+        &format!("{name}.state_dim"),
+        state_dim,
+        "planar costs need (x, y) as state components 0 and 1",
+    )
 }
 
 /// Weights must be finite and non-negative.
@@ -56,7 +61,10 @@ fn check_predictions(name: &str, agents: &AgentPredictions, points: usize) -> Re
     } else {
         Err(SolveError::Context {
             cost: name.into(),
-            message: format!("predictions cover {} steps, the horizon has {points} points", agents.steps()),
+            message: format!(
+                "predictions cover {} steps, the horizon has {points} points",
+                agents.steps()
+            ),
         })
     }
 }

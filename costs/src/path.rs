@@ -37,8 +37,18 @@ impl PathDeviation {
     /// Checks the polyline and weight.
     pub fn validate(&self) -> Result<(), ConfigError> {
         crate::check_weight("path_deviation", self.weight)?;
-        ensure(self.path.len() >= 2, "path_deviation.path", &self.path, "needs at least two vertices")?;
-        ensure(self.path.iter().flatten().all(|v| v.is_finite()), "path_deviation.path", &self.path, "must be finite")?;
+        ensure(
+            self.path.len() >= 2,
+            "path_deviation.path",
+            &self.path,
+            "needs at least two vertices",
+        )?;
+        ensure(
+            self.path.iter().flatten().all(|v| v.is_finite()),
+            "path_deviation.path",
+            &self.path,
+            "must be finite",
+        )?;
         ensure(
             self.path.windows(2).all(|w| w[0] != w[1]),
             "path_deviation.path",
@@ -56,8 +66,16 @@ impl PathDeviation {
             let ([ax, ay], [bx, by]) = (w[0], w[1]);
             let (dx, dy) = (bx - ax, by - ay);
             let t = ((x - ax) * dx + (y - ay) * dy) / (dx * dx + dy * dy);
-            let lo = if self.extend_ends && s == 0 { f32::NEG_INFINITY } else { 0.0 };
-            let hi = if self.extend_ends && s == last { f32::INFINITY } else { 1.0 };
+            let lo = if self.extend_ends && s == 0 {
+                f32::NEG_INFINITY
+            } else {
+                0.0
+            };
+            let hi = if self.extend_ends && s == last {
+                f32::INFINITY
+            } else {
+                1.0
+            };
             let t = t.clamp(lo, hi);
             let (ex, ey) = (x - (ax + t * dx), y - (ay + t * dy));
             best = best.min(ex * ex + ey * ey);
@@ -86,7 +104,12 @@ impl Cost for PathDeviation {
 
     fn finish(&self, acc: &mut [f32]) {
         for a in acc {
-            *a = self.weight * if self.form == PathForm::Norm { mppi::math::sqrt(*a) } else { *a };
+            *a = self.weight
+                * if self.form == PathForm::Norm {
+                    mppi::math::sqrt(*a)
+                } else {
+                    *a
+                };
         }
     }
 }
@@ -106,7 +129,12 @@ mod tests {
     fn total(cost: &PathDeviation, points: &[[f32; 2]]) -> f32 {
         let mut acc = [0.0];
         for p in points {
-            cost.running(0, &Batch::new(&[p[0], p[1], 0.0], 1), &Batch::new(&[0.0, 0.0], 1), &mut acc);
+            cost.running(
+                0,
+                &Batch::new(&[p[0], p[1], 0.0], 1),
+                &Batch::new(&[0.0, 0.0], 1),
+                &mut acc,
+            );
         }
         cost.finish(&mut acc);
         acc[0]
@@ -114,26 +142,47 @@ mod tests {
 
     #[test]
     fn norm_and_sum_of_squares_of_lateral_errors() {
-        let line = PathDeviation { path: vec![[0.0, 0.0], [15.0, 0.0]], weight: 2.0, form: PathForm::Norm, extend_ends: true };
+        let line = PathDeviation {
+            path: vec![[0.0, 0.0], [15.0, 0.0]],
+            weight: 2.0,
+            form: PathForm::Norm,
+            extend_ends: true,
+        };
         // e = 3 and 4 (one point beyond the end: still lateral with extend_ends): 2 sqrt(25).
         assert_eq!(total(&line, &[[1.0, 3.0], [20.0, -4.0]]), 10.0);
-        let squares = PathDeviation { form: PathForm::SumOfSquares, ..line.clone() };
+        let squares = PathDeviation {
+            form: PathForm::SumOfSquares,
+            ..line.clone()
+        };
         assert_eq!(total(&squares, &[[1.0, 3.0], [20.0, -4.0]]), 50.0);
-        let clipped = PathDeviation { extend_ends: false, ..squares };
+        let clipped = PathDeviation {
+            extend_ends: false,
+            ..squares
+        };
         // Beyond the end the distance is to the end vertex: 25 + 16.
         assert_eq!(total(&clipped, &[[20.0, -4.0]]), 2.0 * 41.0);
     }
 
     #[test]
     fn corner_of_a_polyline() {
-        let l = PathDeviation { path: vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]], weight: 1.0, form: PathForm::SumOfSquares, extend_ends: false };
+        let l = PathDeviation {
+            path: vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]],
+            weight: 1.0,
+            form: PathForm::SumOfSquares,
+            extend_ends: false,
+        };
         assert!((total(&l, &[[2.0, 0.5]]) - 1.0).abs() < 1e-6);
         assert!((total(&l, &[[0.5, 0.25]]) - 0.0625).abs() < 1e-6);
     }
 
     #[test]
     fn degenerate_paths_are_rejected() {
-        let mut p = PathDeviation { path: vec![[0.0, 0.0]], weight: 1.0, form: PathForm::Norm, extend_ends: false };
+        let mut p = PathDeviation {
+            path: vec![[0.0, 0.0]],
+            weight: 1.0,
+            form: PathForm::Norm,
+            extend_ends: false,
+        };
         assert!(p.validate().is_err());
         p.path = vec![[0.0, 0.0], [0.0, 0.0]];
         assert!(p.validate().is_err());

@@ -74,7 +74,11 @@ impl PgifConfig {
             ensure_positive("pgif.standing.blend_speed", blend_speed)?;
             ensure_positive("pgif.standing.sigma", sigma)?;
         }
-        Ok(Pgif { config: *self, fields: Vec::new(), agents: 0 })
+        Ok(Pgif {
+            config: *self,
+            fields: Vec::new(),
+            agents: 0,
+        })
     }
 }
 
@@ -82,7 +86,13 @@ impl Default for PgifConfig {
     /// The paper's parameters, with standing pedestrians blended into an isotropic Gaussian
     /// of the lateral spread below 0.2 m/s.
     fn default() -> Self {
-        Self { standing: StandingPedestrians::Isotropic { blend_speed: 0.2, sigma: 0.6 }, ..Self::paper() }
+        Self {
+            standing: StandingPedestrians::Isotropic {
+                blend_speed: 0.2,
+                sigma: 0.6,
+            },
+            ..Self::paper()
+        }
     }
 }
 
@@ -129,11 +139,17 @@ impl Pgif {
         let c = &self.config;
         let speed = velocity[0].hypot(velocity[1]);
         let s = speed + c.speed_epsilon;
-        let (ux, uy) = if s > 0.0 { (velocity[0] / s, velocity[1] / s) } else { (0.0, 0.0) };
+        let (ux, uy) = if s > 0.0 {
+            (velocity[0] / s, velocity[1] / s)
+        } else {
+            (0.0, 0.0)
+        };
         let sigma_front = c.sigma_front + c.front_speed_gain * s;
         let (blend, iso) = match c.standing {
             StandingPedestrians::Reference => (1.0, 0.0),
-            StandingPedestrians::Isotropic { blend_speed, sigma } => ((speed / blend_speed).min(1.0), 0.5 / (sigma * sigma)),
+            StandingPedestrians::Isotropic { blend_speed, sigma } => {
+                ((speed / blend_speed).min(1.0), 0.5 / (sigma * sigma))
+            }
         };
         Field {
             hx: at[0],
@@ -156,7 +172,11 @@ impl Pgif {
         let across = dy * f.ux - dx * f.uy;
         let a = if along >= 0.0 { f.front } else { f.back };
         let aniso = math::exp(-(along * along * a + across * across * f.perp));
-        if f.blend >= 1.0 { aniso } else { f.blend * aniso + (1.0 - f.blend) * math::exp(-(dx * dx + dy * dy) * f.iso) }
+        if f.blend >= 1.0 {
+            aniso
+        } else {
+            f.blend * aniso + (1.0 - f.blend) * math::exp(-(dx * dx + dy * dy) * f.iso)
+        }
     }
 }
 
@@ -225,12 +245,18 @@ mod tests {
         let current = [AgentState::new(h[0], h[1], v[0], v[1])];
         let times: Vec<f32> = (0..points).map(|t| t as f32).collect();
         let agents = AgentPredictions::from_fn(&times, &current, |_, _| current[0]);
-        cost.prepare(&SolveContext::new(0.0, &state).with_agents(&agents), points).unwrap();
+        cost.prepare(&SolveContext::new(0.0, &state).with_agents(&agents), points)
+            .unwrap();
     }
 
     #[test]
     fn hand_computed_values_ahead_behind_beside() {
-        let mut cost = PgifConfig { weight: 1.0, ..PgifConfig::paper() }.build().unwrap();
+        let mut cost = PgifConfig {
+            weight: 1.0,
+            ..PgifConfig::paper()
+        }
+        .build()
+        .unwrap();
         // Pedestrian at the origin walking +x at 1 m/s: s_par ahead = 1.7, behind 0.5.
         one_agent(&mut cost, [0.0, 0.0], [1.0, 0.0], 1);
         let probes = [[1.0, 0.0], [-1.0, 0.0], [0.0, 0.6], [0.5, -0.3]];
@@ -249,7 +275,12 @@ mod tests {
 
     #[test]
     fn forward_spread_grows_with_speed() {
-        let mut cost = PgifConfig { weight: 1.0, ..PgifConfig::paper() }.build().unwrap();
+        let mut cost = PgifConfig {
+            weight: 1.0,
+            ..PgifConfig::paper()
+        }
+        .build()
+        .unwrap();
         let ahead = |cost: &mut Pgif, speed: f32| {
             one_agent(cost, [0.0, 0.0], [0.0, speed], 1);
             running_at(cost, 0, &[[0.0, 2.0]])[0]
@@ -261,19 +292,34 @@ mod tests {
 
     #[test]
     fn standing_pedestrian_is_visible_by_default_and_invisible_in_the_reference() {
-        let mut lib = PgifConfig { weight: 1.0, ..PgifConfig::default() }.build().unwrap();
+        let mut lib = PgifConfig {
+            weight: 1.0,
+            ..PgifConfig::default()
+        }
+        .build()
+        .unwrap();
         one_agent(&mut lib, [3.0, 1.0], [0.0, 0.0], 1);
         let v = running_at(&lib, 0, &[[3.0, 1.0], [5.0, 1.0]]);
         assert!((v[0] - 1.0).abs() < 1e-6 && v[0] > v[1], "{v:?}");
         assert!((v[1] as f64 - (-0.5f64 * (2.0f64 / 0.6).powi(2)).exp()).abs() < 1e-6);
-        let mut paper = PgifConfig { weight: 1.0, ..PgifConfig::paper() }.build().unwrap();
+        let mut paper = PgifConfig {
+            weight: 1.0,
+            ..PgifConfig::paper()
+        }
+        .build()
+        .unwrap();
         one_agent(&mut paper, [3.0, 1.0], [0.0, 0.0], 1);
         assert_eq!(running_at(&paper, 0, &[[3.0, 1.0], [5.0, 1.0]]), vec![1.0, 1.0]);
     }
 
     #[test]
     fn blend_is_continuous_in_speed() {
-        let mut cost = PgifConfig { weight: 1.0, ..PgifConfig::default() }.build().unwrap();
+        let mut cost = PgifConfig {
+            weight: 1.0,
+            ..PgifConfig::default()
+        }
+        .build()
+        .unwrap();
         let at = |cost: &mut Pgif, speed: f32| {
             one_agent(cost, [0.0, 0.0], [speed, 0.0], 1);
             running_at(cost, 0, &[[0.8, 0.3]])[0]
@@ -286,14 +332,28 @@ mod tests {
 
     #[test]
     fn sums_over_pedestrians_and_points_with_weight() {
-        let mut cost = PgifConfig { weight: 10.0, ..PgifConfig::paper() }.build().unwrap();
+        let mut cost = PgifConfig {
+            weight: 10.0,
+            ..PgifConfig::paper()
+        }
+        .build()
+        .unwrap();
         let state = [0.0; 3];
-        let current = [AgentState::new(1.0, 0.0, 0.0, 1.0), AgentState::new(0.0, 1.0, -1.0, 0.0)];
+        let current = [
+            AgentState::new(1.0, 0.0, 0.0, 1.0),
+            AgentState::new(0.0, 1.0, -1.0, 0.0),
+        ];
         let agents = AgentPredictions::from_fn(&[0.1, 0.2], &current, |i, t| {
             let c = current[i];
-            AgentState::new(c.position[0] + t as f32 * 0.5, c.position[1], c.velocity[0], c.velocity[1])
+            AgentState::new(
+                c.position[0] + t as f32 * 0.5,
+                c.position[1],
+                c.velocity[0],
+                c.velocity[1],
+            )
         });
-        cost.prepare(&SolveContext::new(0.0, &state).with_agents(&agents), 2).unwrap();
+        cost.prepare(&SolveContext::new(0.0, &state).with_agents(&agents), 2)
+            .unwrap();
         let xs = [0.3f32, 0.0, 0.0, 0.0];
         let mut acc = [0.0f32];
         let st = [xs[0], xs[1], 0.0];
@@ -310,7 +370,12 @@ mod tests {
                 hand += reference([0.3, 0.0], f(s.position), f(s.velocity));
             }
         }
-        assert!((acc[0] as f64 - 10.0 * hand).abs() < 1e-4, "{} vs {}", acc[0], 10.0 * hand);
+        assert!(
+            (acc[0] as f64 - 10.0 * hand).abs() < 1e-4,
+            "{} vs {}",
+            acc[0],
+            10.0 * hand
+        );
     }
 
     #[test]
@@ -318,8 +383,29 @@ mod tests {
         let mut cost = PgifConfig::paper().build().unwrap();
         let state = [0.0; 3];
         let agents = AgentPredictions::from_fn(&[0.1], &[AgentState::default()], |_, _| AgentState::default());
-        assert!(cost.prepare(&SolveContext::new(0.0, &state).with_agents(&agents), 2).is_err());
-        assert_eq!(PgifConfig { weight: f32::NAN, ..PgifConfig::paper() }.build().unwrap_err().field(), Some("pgif.weight"));
-        assert_eq!(PgifConfig { sigma_perp: 0.0, ..PgifConfig::paper() }.build().unwrap_err().field(), Some("pgif.sigma_perp"));
+        assert!(
+            cost.prepare(&SolveContext::new(0.0, &state).with_agents(&agents), 2)
+                .is_err()
+        );
+        assert_eq!(
+            PgifConfig {
+                weight: f32::NAN,
+                ..PgifConfig::paper()
+            }
+            .build()
+            .unwrap_err()
+            .field(),
+            Some("pgif.weight")
+        );
+        assert_eq!(
+            PgifConfig {
+                sigma_perp: 0.0,
+                ..PgifConfig::paper()
+            }
+            .build()
+            .unwrap_err()
+            .field(),
+            Some("pgif.sigma_perp")
+        );
     }
 }

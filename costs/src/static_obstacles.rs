@@ -18,14 +18,20 @@ pub struct StaticObstaclesConfig {
 impl StaticObstaclesConfig {
     /// The reference's baseline: weight 1e6, radius 0.5 m.
     pub fn paper() -> Self {
-        Self { weight: 1e6, radius: 0.5 }
+        Self {
+            weight: 1e6,
+            radius: 0.5,
+        }
     }
 
     /// Validates and builds the cost.
     pub fn build(&self) -> Result<StaticObstacles, ConfigError> {
         crate::check_weight("static_obstacles", self.weight)?;
         ensure_positive("static_obstacles.radius", self.radius)?;
-        Ok(StaticObstacles { config: *self, obstacles: Vec::new() })
+        Ok(StaticObstacles {
+            config: *self,
+            obstacles: Vec::new(),
+        })
     }
 }
 
@@ -84,12 +90,21 @@ mod tests {
 
     #[test]
     fn penalty_inside_the_radius_only() {
-        let mut cost = StaticObstaclesConfig { weight: 2.0, radius: 0.5 }.build().unwrap();
+        let mut cost = StaticObstaclesConfig {
+            weight: 2.0,
+            radius: 0.5,
+        }
+        .build()
+        .unwrap();
         let current = [AgentState::new(1.0, 1.0, 5.0, 0.0)];
         let agents = AgentPredictions::from_fn(&[0.1], &current, |_, _| AgentState::new(9.0, 9.0, 0.0, 0.0));
-        cost.prepare(&SolveContext::new(0.0, &[0.0; 3]).with_agents(&agents), 1).unwrap();
+        cost.prepare(&SolveContext::new(0.0, &[0.0; 3]).with_agents(&agents), 1)
+            .unwrap();
         let v = running_at(&cost, 0, &[[1.0, 1.0], [1.3, 1.0], [1.6, 1.0]]);
         // 2 (0.25 - 0), 2 (0.25 - 0.09), 0: current positions, not predictions.
-        assert!((v[0] - 0.5).abs() < 1e-6 && (v[1] - 0.32).abs() < 1e-6 && v[2] == 0.0, "{v:?}");
+        assert!(
+            (v[0] - 0.5).abs() < 1e-6 && (v[1] - 0.32).abs() < 1e-6 && v[2] == 0.0,
+            "{v:?}"
+        );
     }
 }

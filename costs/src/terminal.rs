@@ -47,7 +47,10 @@ mod tests {
 
     #[test]
     fn squared_distance_of_the_final_state() {
-        let cost = TerminalGoal { goal: [1.0, 1.0], weight: 2.0 };
+        let cost = TerminalGoal {
+            goal: [1.0, 1.0],
+            weight: 2.0,
+        };
         let mut acc = [0.0];
         cost.terminal(&Batch::new(&[4.0, 5.0, 0.0], 1), &mut acc);
         assert_eq!(acc, [50.0]);

@@ -83,7 +83,10 @@ mod tests {
 
     #[test]
     fn wheelbase_must_be_positive() {
-        assert_eq!(KinematicBicycle::new(0.0).unwrap_err().field(), Some("kinematic_bicycle.wheelbase"));
+        assert_eq!(
+            KinematicBicycle::new(0.0).unwrap_err().field(),
+            Some("kinematic_bicycle.wheelbase")
+        );
         assert!(KinematicBicycle::new(f32::NAN).is_err());
     }
 }

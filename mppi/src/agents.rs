@@ -14,7 +14,10 @@ pub struct AgentState {
 impl AgentState {
     /// A state from its components.
     pub const fn new(x: f32, y: f32, vx: f32, vy: f32) -> Self {
-        Self { position: [x, y], velocity: [vx, vy] }
+        Self {
+            position: [x, y],
+            velocity: [vx, vy],
+        }
     }
 }
 
@@ -45,7 +48,11 @@ impl Track<'_> {
         let ordered = self.times.iter().all(|t| t.is_finite())
             && self.times.windows(2).all(|w| w[1] > w[0])
             && self.positions.iter().flatten().all(|p| p.is_finite());
-        if ordered { Ok(self.times.len()) } else { Err(PredictError::BadTimes { id }) }
+        if ordered {
+            Ok(self.times.len())
+        } else {
+            Err(PredictError::BadTimes { id })
+        }
     }
 }
 
@@ -75,7 +82,11 @@ pub struct AgentPredictions {
 
 impl AgentPredictions {
     /// No agents (usable in statics).
-    pub const EMPTY: Self = Self { times: Vec::new(), current: Vec::new(), predicted: Vec::new() };
+    pub const EMPTY: Self = Self {
+        times: Vec::new(),
+        current: Vec::new(),
+        predicted: Vec::new(),
+    };
 
     /// No agents.
     pub fn new() -> Self {
@@ -110,10 +121,16 @@ impl AgentPredictions {
 
     /// Fills every agent's predictions with `predictor` from its track.
     pub fn predict_with(&mut self, predictor: &dyn Predictor, tracks: &[Track<'_>]) -> Result<(), PredictError> {
+        if tracks.len() != self.len() {
+            let id = tracks.get(self.len()).map_or(tracks.len(), |t| t.id);
+            return Err(PredictError::Length {
+                id,
+                what: format!("{} tracks for {} agents", tracks.len(), self.len()),
+            });
+        }
+        let steps = self.times.len();
         for (i, track) in tracks.iter().enumerate() {
-            let steps = self.times.len();
-            let (times, predicted) = (&self.times, &mut self.predicted);
-            predictor.predict(track, times, &mut predicted[i * steps..(i + 1) * steps])?;
+            predictor.predict(track, &self.times, &mut self.predicted[i * steps..(i + 1) * steps])?;
         }
         Ok(())
     }

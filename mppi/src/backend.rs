@@ -31,7 +31,10 @@ impl SerialBackend {
 
     /// A serial backend with chunks of `chunk` rollouts (at least 1).
     pub fn new(chunk: usize) -> Self {
-        Self { chunk: chunk.max(1), workspace: None }
+        Self {
+            chunk: chunk.max(1),
+            workspace: None,
+        }
     }
 }
 
@@ -51,7 +54,10 @@ impl Backend for SerialBackend {
     }
 
     fn evaluate(&mut self, job: &RolloutJob<'_>, costs: &mut [f32]) {
-        let ws = self.workspace.as_mut().expect("SerialBackend::prepare is called by Controller::new");
+        let ws = self
+            .workspace
+            .as_mut()
+            .expect("SerialBackend::prepare is called by Controller::new");
         let chunk = ws.capacity();
         for (i, out) in costs.chunks_mut(chunk).enumerate() {
             job.evaluate(i * chunk, ws, out);

@@ -28,7 +28,11 @@ impl<'a> Batch<'a> {
     /// # Panics
     /// If `len` is zero or does not divide `data.len()`.
     pub fn new(data: &'a [f32], len: usize) -> Self {
-        assert!(len > 0 && data.len().is_multiple_of(len), "batch of {} values is not a whole number of {len}-rollout columns", data.len());
+        assert!(
+            len > 0 && data.len().is_multiple_of(len),
+            "batch of {} values is not a whole number of {len}-rollout columns",
+            data.len()
+        );
         Self { data, len }
     }
 
@@ -84,7 +88,11 @@ impl<'a> BatchMut<'a> {
     /// # Panics
     /// If `len` is zero or does not divide `data.len()`.
     pub fn new(data: &'a mut [f32], len: usize) -> Self {
-        assert!(len > 0 && data.len().is_multiple_of(len), "batch of {} values is not a whole number of {len}-rollout columns", data.len());
+        assert!(
+            len > 0 && data.len().is_multiple_of(len),
+            "batch of {} values is not a whole number of {len}-rollout columns",
+            data.len()
+        );
         Self { data, len }
     }
 
@@ -105,7 +113,10 @@ impl<'a> BatchMut<'a> {
 
     /// A read-only view.
     pub fn as_batch(&self) -> Batch<'_> {
-        Batch { data: self.data, len: self.len }
+        Batch {
+            data: self.data,
+            len: self.len,
+        }
     }
 
     /// Component `i` of every rollout.

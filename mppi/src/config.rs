@@ -119,7 +119,11 @@ impl MppiConfig {
             horizon: 40,
             dt: 0.1,
             temperature: 1.0,
-            noise_sigma: control_min.iter().zip(control_max).map(|(lo, hi)| 0.25 * (hi - lo)).collect(),
+            noise_sigma: control_min
+                .iter()
+                .zip(control_max)
+                .map(|(lo, hi)| 0.25 * (hi - lo))
+                .collect(),
             control_min: control_min.to_vec(),
             control_max: control_max.to_vec(),
             initial_control: None,
@@ -140,7 +144,12 @@ impl MppiConfig {
     pub fn initial_control(&self) -> Vec<f32> {
         match &self.initial_control {
             Some(u) => u.clone(),
-            None => self.control_min.iter().zip(&self.control_max).map(|(lo, hi)| 0f32.clamp(*lo, *hi)).collect(),
+            None => self
+                .control_min
+                .iter()
+                .zip(&self.control_max)
+                .map(|(lo, hi)| 0f32.clamp(*lo, *hi))
+                .collect(),
         }
     }
 
@@ -161,18 +170,42 @@ impl MppiConfig {
         ensure(nu > 0, "control_min", &self.control_min, "needs at least one channel")?;
         for (field, v) in [("control_max", &self.control_max), ("noise_sigma", &self.noise_sigma)] {
             if v.len() != nu {
-                return Err(ConfigError::Dimension { what: format!("{field} (control channels)"), expected: nu, got: v.len() });
+                return Err(ConfigError::Dimension {
+                    what: format!("{field} (control channels)"),
+                    expected: nu,
+                    got: v.len(),
+                });
             }
         }
-        for (j, ((lo, hi), s)) in self.control_min.iter().zip(&self.control_max).zip(&self.noise_sigma).enumerate() {
+        for (j, ((lo, hi), s)) in self
+            .control_min
+            .iter()
+            .zip(&self.control_max)
+            .zip(&self.noise_sigma)
+            .enumerate()
+        {
             ensure(lo.is_finite(), &format!("control_min[{j}]"), lo, "must be finite")?;
             ensure(hi.is_finite(), &format!("control_max[{j}]"), hi, "must be finite")?;
-            ensure(lo <= hi, &format!("control_min[{j}]"), (lo, hi), "must not exceed control_max")?;
-            ensure(s.is_finite() && *s >= 0.0, &format!("noise_sigma[{j}]"), s, "must be finite and >= 0")?;
+            ensure(
+                lo <= hi,
+                &format!("control_min[{j}]"),
+                (lo, hi),
+                "must not exceed control_max",
+            )?;
+            ensure(
+                s.is_finite() && *s >= 0.0,
+                &format!("noise_sigma[{j}]"),
+                s,
+                "must be finite and >= 0",
+            )?;
         }
         if let Some(u) = &self.initial_control {
             if u.len() != nu {
-                return Err(ConfigError::Dimension { what: "initial_control (control channels)".into(), expected: nu, got: u.len() });
+                return Err(ConfigError::Dimension {
+                    what: "initial_control (control channels)".into(),
+                    expected: nu,
+                    got: u.len(),
+                });
             }
             ensure(u.iter().all(|v| v.is_finite()), "initial_control", u, "must be finite")?;
         }
@@ -212,7 +245,10 @@ mod tests {
         assert_eq!(field_of(|c| c.control_min[0] = 3.0), "control_min[0]");
         assert_eq!(field_of(|c| c.control_max[1] = f32::INFINITY), "control_max[1]");
         assert_eq!(field_of(|c| c.noise_sigma.push(1.0)), "noise_sigma (control channels)");
-        assert_eq!(field_of(|c| c.initial_control = Some(vec![0.0])), "initial_control (control channels)");
+        assert_eq!(
+            field_of(|c| c.initial_control = Some(vec![0.0])),
+            "initial_control (control channels)"
+        );
         assert_eq!(field_of(|c| c.samples = usize::MAX / 4), "samples");
     }
 

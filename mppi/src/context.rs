@@ -17,7 +17,11 @@ impl<'a> SolveContext<'a> {
     /// A context with no other agents.
     pub fn new(time: f32, state: &'a [f32]) -> Self {
         static NO_AGENTS: AgentPredictions = AgentPredictions::EMPTY;
-        Self { time, state, agents: &NO_AGENTS }
+        Self {
+            time,
+            state,
+            agents: &NO_AGENTS,
+        }
     }
 
     /// The same context with `agents`.

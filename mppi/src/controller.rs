@@ -105,7 +105,12 @@ impl<B: Backend> Controller<B> {
     /// Replaces the nominal (e.g. with a safety-filtered command); length `horizon * channels`.
     pub fn set_nominal(&mut self, nominal: &[f32]) -> Result<(), ConfigError> {
         crate::error::ensure_dim("nominal length", self.nominal.len(), nominal.len())?;
-        crate::error::ensure(nominal.iter().all(|u| u.is_finite()), "nominal", nominal, "must be finite")?;
+        crate::error::ensure(
+            nominal.iter().all(|u| u.is_finite()),
+            "nominal",
+            nominal,
+            "must be finite",
+        )?;
         self.nominal.copy_from_slice(nominal);
         Ok(())
     }
@@ -125,7 +130,11 @@ impl<B: Backend> Controller<B> {
     /// Also record every `stride`-th sampled rollout in the report (0: none). Allocates once.
     pub fn record_rollouts(&mut self, stride: usize) {
         self.rollout_stride = stride;
-        let count = if stride == 0 { 0 } else { self.config.samples.div_ceil(stride) };
+        let count = if stride == 0 {
+            0
+        } else {
+            self.config.samples.div_ceil(stride)
+        };
         self.report.reserve_rollouts(count);
     }
 
@@ -146,7 +155,10 @@ impl<B: Backend> Controller<B> {
     pub fn solve(&mut self, ctx: &SolveContext<'_>) -> Result<&SolveReport, SolveError> {
         let nx = self.problem.dynamics().state_dim();
         if ctx.state.len() != nx {
-            return Err(SolveError::State(format!("{} components, the model has {nx}", ctx.state.len())));
+            return Err(SolveError::State(format!(
+                "{} components, the model has {nx}",
+                ctx.state.len()
+            )));
         }
         if !ctx.state.iter().all(|x| x.is_finite()) {
             return Err(SolveError::State(format!("not finite: {:?}", ctx.state)));
@@ -157,7 +169,14 @@ impl<B: Backend> Controller<B> {
         }
         let key = NoiseKey::new(self.config.seed, self.solve_index);
         self.solve_index += 1;
-        let job = make_job(&self.config, &self.problem, &self.nominal, self.layout, ctx.state, Some(key));
+        let job = make_job(
+            &self.config,
+            &self.problem,
+            &self.nominal,
+            self.layout,
+            ctx.state,
+            Some(key),
+        );
         self.backend.evaluate(&job, &mut self.costs);
         let stats = weigh(&self.costs, self.config.temperature, &mut self.weights)?;
         self.accumulate_update(ctx.state, key);
@@ -175,7 +194,14 @@ impl<B: Backend> Controller<B> {
     /// runs over rollouts in index order, so the result is independent of chunking.
     fn accumulate_update(&mut self, state: &[f32], key: NoiseKey) {
         let nu = self.config.control_dim();
-        let job = make_job(&self.config, &self.problem, &self.nominal, self.layout, state, Some(key));
+        let job = make_job(
+            &self.config,
+            &self.problem,
+            &self.nominal,
+            self.layout,
+            state,
+            Some(key),
+        );
         self.update.fill(0.0);
         for (k, &w) in self.weights.iter().enumerate().filter(|(_, w)| **w > 0.0) {
             for (i, u) in self.update.iter_mut().enumerate() {
@@ -198,7 +224,14 @@ impl<B: Backend> Controller<B> {
     /// nominal they were sampled from.
     fn report_samples(&mut self, state: &[f32], key: NoiseKey, best: usize) {
         let nx = state.len();
-        let sampled = make_job(&self.config, &self.problem, &self.nominal, self.layout, state, Some(key));
+        let sampled = make_job(
+            &self.config,
+            &self.problem,
+            &self.nominal,
+            self.layout,
+            state,
+            Some(key),
+        );
         let report = &mut self.report;
         sampled.evaluate(best, &mut self.replay, &mut self.replay_cost);
         for (i, v) in report.best_terms.iter_mut().enumerate() {
@@ -253,7 +286,11 @@ fn make_job<'a>(
         problem,
         state,
         nominal,
-        sampling: key.map(|key| Sampling { key, layout, sigma: &c.noise_sigma }),
+        sampling: key.map(|key| Sampling {
+            key,
+            layout,
+            sigma: &c.noise_sigma,
+        }),
         control_min: &c.control_min,
         control_max: &c.control_max,
         horizon: c.horizon,
@@ -296,8 +333,13 @@ fn weigh(costs: &[f32], temperature: f32, weights: &mut [f32]) -> Result<WeightS
     }
     let inv = 1.0 / temperature;
     for (w, &c) in weights.iter_mut().zip(costs) {
-        let arg = (c - min) * inv;
-        *w = if c.is_finite() && arg <= WEIGHT_CUTOFF { crate::math::exp(-arg) } else { 0.0 };
+        // The best cost gets exp(0) even where 1 / temperature overflows (0 * inf is NaN).
+        let arg = if c == min { 0.0 } else { (c - min) * inv };
+        *w = if c.is_finite() && arg <= WEIGHT_CUTOFF {
+            crate::math::exp(-arg)
+        } else {
+            0.0
+        };
     }
     let total: f64 = weights.iter().map(|&w| f64::from(w)).sum();
     let mut sum_sq = 0.0f64;
@@ -341,7 +383,10 @@ mod tests {
     #[test]
     fn all_non_finite_is_an_error() {
         let mut w = [0.0; 2];
-        assert_eq!(weigh(&[f32::NAN, f32::INFINITY], 1.0, &mut w).unwrap_err(), SolveError::AllNonFinite { samples: 2 });
+        assert_eq!(
+            weigh(&[f32::NAN, f32::INFINITY], 1.0, &mut w).unwrap_err(),
+            SolveError::AllNonFinite { samples: 2 }
+        );
     }
 
     #[test]

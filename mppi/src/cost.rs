@@ -66,8 +66,15 @@ pub struct FnCost {
 
 impl FnCost {
     /// A running cost from `running(state, control, point)`.
-    pub fn new(name: impl Into<String>, running: impl Fn(&[f32], &[f32], usize) -> f32 + Send + Sync + 'static) -> Self {
-        Self { name: name.into(), running: Box::new(running), terminal: None }
+    pub fn new(
+        name: impl Into<String>,
+        running: impl Fn(&[f32], &[f32], usize) -> f32 + Send + Sync + 'static,
+    ) -> Self {
+        Self {
+            name: name.into(),
+            running: Box::new(running),
+            terminal: None,
+        }
     }
 
     /// Adds a terminal cost `terminal(final_state)`.

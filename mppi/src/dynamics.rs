@@ -56,8 +56,18 @@ where
     pub fn new(name: impl Into<String>, state_dim: usize, control_dim: usize, f: F) -> Result<Self, ConfigError> {
         let ok = |d: usize| d > 0 && d <= MAX_SAMPLE_DIM;
         ensure(ok(state_dim), "dynamics.state_dim", state_dim, "must be in 1..=32")?;
-        ensure(ok(control_dim), "dynamics.control_dim", control_dim, "must be in 1..=32")?;
-        Ok(Self { name: name.into(), state_dim, control_dim, f })
+        ensure(
+            ok(control_dim),
+            "dynamics.control_dim",
+            control_dim,
+            "must be in 1..=32",
+        )?;
+        Ok(Self {
+            name: name.into(),
+            state_dim,
+            control_dim,
+            f,
+        })
     }
 }
 

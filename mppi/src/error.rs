@@ -39,7 +39,11 @@ pub enum ConfigError {
 impl ConfigError {
     /// An [`ConfigError::Invalid`] error.
     pub fn invalid(field: impl Into<String>, value: impl Debug, reason: impl Into<String>) -> Self {
-        Self::Invalid { field: field.into(), value: format!("{value:?}"), reason: reason.into() }
+        Self::Invalid {
+            field: field.into(),
+            value: format!("{value:?}"),
+            reason: reason.into(),
+        }
     }
 
     /// The field an [`ConfigError::Invalid`] error names, if any.
@@ -53,7 +57,11 @@ impl ConfigError {
 
 /// Fails with [`ConfigError::Invalid`] unless `ok`.
 pub fn ensure(ok: bool, field: &str, value: impl Debug, reason: &str) -> Result<(), ConfigError> {
-    if ok { Ok(()) } else { Err(ConfigError::invalid(field, value, reason)) }
+    if ok {
+        Ok(())
+    } else {
+        Err(ConfigError::invalid(field, value, reason))
+    }
 }
 
 /// Fails unless `value` is finite.
@@ -68,7 +76,12 @@ pub fn ensure_positive(field: &str, value: f32) -> Result<(), ConfigError> {
 
 /// Fails unless `value` is finite and non-negative.
 pub fn ensure_non_negative(field: &str, value: f32) -> Result<(), ConfigError> {
-    ensure(value.is_finite() && value >= 0.0, field, value, "must be finite and >= 0")
+    ensure(
+        value.is_finite() && value >= 0.0,
+        field,
+        value,
+        "must be finite and >= 0",
+    )
 }
 
 /// Fails unless `got == expected`.
@@ -76,7 +89,11 @@ pub fn ensure_dim(what: &str, expected: usize, got: usize) -> Result<(), ConfigE
     if expected == got {
         Ok(())
     } else {
-        Err(ConfigError::Dimension { what: what.into(), expected, got })
+        Err(ConfigError::Dimension {
+            what: what.into(),
+            expected,
+            got,
+        })
     }
 }
 

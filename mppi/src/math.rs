@@ -43,9 +43,7 @@ pub fn exp(x: f32) -> f32 {
     let p = 1.0
         + r * (1.0
             + r * (0.5
-                + r * (1.0 / 6.0
-                    + r * (1.0 / 24.0
-                        + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r * (1.0 / 5040.0)))))));
+                + r * (1.0 / 6.0 + r * (1.0 / 24.0 + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r * (1.0 / 5040.0)))))));
     let scale = f32::from_bits(((ni + 127) as u32) << 23);
     let y = p * scale;
     if x < -87.33 { 0.0 } else { y }
@@ -67,8 +65,7 @@ pub fn ln(x: f32) -> f32 {
     let s = (m - 1.0) / (m + 1.0);
     let s2 = s * s;
     // ln(m) = 2 atanh(s) = 2 (s + s^3/3 + ... + s^9/9); next term below 1e-9.
-    let series =
-        2.0 * s * (1.0 + s2 * (1.0 / 3.0 + s2 * (1.0 / 5.0 + s2 * (1.0 / 7.0 + s2 * (1.0 / 9.0)))));
+    let series = 2.0 * s * (1.0 + s2 * (1.0 / 3.0 + s2 * (1.0 / 5.0 + s2 * (1.0 / 7.0 + s2 * (1.0 / 9.0)))));
     e * LN2_HI + (series + e * LN2_LO)
 }
 
@@ -76,14 +73,9 @@ pub fn ln(x: f32) -> f32 {
 #[inline(always)]
 fn sincos_reduced(r: f32) -> (f32, f32) {
     let r2 = r * r;
-    let s = r
-        * (1.0
-            + r2 * (-1.0 / 6.0
-                + r2 * (1.0 / 120.0 + r2 * (-1.0 / 5040.0 + r2 * (1.0 / 362_880.0)))));
-    let c = 1.0
-        + r2 * (-0.5
-            + r2 * (1.0 / 24.0
-                + r2 * (-1.0 / 720.0 + r2 * (1.0 / 40_320.0 + r2 * (-1.0 / 3_628_800.0)))));
+    let s = r * (1.0 + r2 * (-1.0 / 6.0 + r2 * (1.0 / 120.0 + r2 * (-1.0 / 5040.0 + r2 * (1.0 / 362_880.0)))));
+    let c =
+        1.0 + r2 * (-0.5 + r2 * (1.0 / 24.0 + r2 * (-1.0 / 720.0 + r2 * (1.0 / 40_320.0 + r2 * (-1.0 / 3_628_800.0)))));
     (s, c)
 }
 
@@ -101,8 +93,8 @@ pub fn sincos(x: f32) -> (f32, f32) {
     const TWO_OVER_PI: f32 = std::f32::consts::FRAC_2_PI;
     // pi/2 split in three parts so that q * part is exact for |q| < 2^12.
     const PIO2_A: f32 = 1.570_312_5;
-    const PIO2_B: f32 = 4.837_512_969_970_703e-4;
-    const PIO2_C: f32 = 7.549_789_954_891_882e-8;
+    const PIO2_B: f32 = f32::from_bits(0x39fd_a000); // 4.8375130e-4
+    const PIO2_C: f32 = f32::from_bits(0x33a2_2169); // 7.5497901e-8
     let (q, qi) = round_with_bits(x * TWO_OVER_PI);
     let r = ((x - q * PIO2_A) - q * PIO2_B) - q * PIO2_C;
     let (s, c) = sincos_reduced(r);

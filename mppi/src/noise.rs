@@ -70,7 +70,11 @@ impl NoiseKey {
 
     /// A stream of words starting at `counter`, usable with any of rand's distributions.
     pub fn stream(self, counter: u32) -> NoiseStream {
-        NoiseStream { key: self, counter, spare: None }
+        NoiseStream {
+            key: self,
+            counter,
+            spare: None,
+        }
     }
 }
 
@@ -109,10 +113,11 @@ impl NoiseLayout {
     /// when the counter space (2^32 pairs) is too small.
     pub fn new(rollouts: usize, steps: usize, channels: usize) -> Option<Self> {
         let pairs = channels.div_ceil(2);
-        let total = (rollouts as u64)
-            .checked_mul(steps as u64)?
-            .checked_mul(pairs as u64)?;
-        (total <= u64::from(u32::MAX)).then_some(Self { steps: steps as u32, pairs: pairs as u32 })
+        let total = (rollouts as u64).checked_mul(steps as u64)?.checked_mul(pairs as u64)?;
+        (total <= u64::from(u32::MAX)).then_some(Self {
+            steps: steps as u32,
+            pairs: pairs as u32,
+        })
     }
 
     /// Counter of the pair holding `channel` of `step` of `rollout`.

@@ -62,7 +62,11 @@ impl Problem {
     /// Checks every cost against the model's dimensions and `control_dim`.
     pub fn check(&self, control_dim: usize) -> Result<(), ConfigError> {
         let (nx, nu) = (self.dynamics.state_dim(), self.dynamics.control_dim());
-        crate::error::ensure_dim(&format!("control channels of {} vs config", self.dynamics.name()), nu, control_dim)?;
+        crate::error::ensure_dim(
+            &format!("control channels of {} vs config", self.dynamics.name()),
+            nu,
+            control_dim,
+        )?;
         crate::error::ensure(nx > 0, "dynamics.state_dim", nx, "must be at least 1")?;
         self.costs.iter().try_for_each(|c| c.check_dims(nx, nu))
     }

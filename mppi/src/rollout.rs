@@ -115,9 +115,19 @@ impl RolloutJob<'_> {
     ///
     /// Each rollout's arithmetic is independent of the chunk it is in, so results are
     /// bit-identical for any chunking.
-    pub fn evaluate_observed(&self, first: usize, ws: &mut Workspace, costs: &mut [f32], mut observe: impl FnMut(usize, &Batch<'_>)) {
+    pub fn evaluate_observed(
+        &self,
+        first: usize,
+        ws: &mut Workspace,
+        costs: &mut [f32],
+        mut observe: impl FnMut(usize, &Batch<'_>),
+    ) {
         let n = costs.len();
-        assert!(n > 0 && n <= ws.capacity, "chunk of {n} rollouts exceeds workspace of {}", ws.capacity);
+        assert!(
+            n > 0 && n <= ws.capacity,
+            "chunk of {n} rollouts exceeds workspace of {}",
+            ws.capacity
+        );
         let dynamics = self.problem.dynamics();
         let terms = self.problem.costs();
         let (nx, nu) = (dynamics.state_dim(), dynamics.control_dim());
@@ -130,13 +140,14 @@ impl RolloutJob<'_> {
         for (column, term) in acc.chunks_exact_mut(n).zip(terms) {
             column.fill(term.initial());
         }
-        let cost_point = |t: usize, state: &[f32], control: &[f32], acc: &mut [f32], observe: &mut dyn FnMut(usize, &Batch<'_>)| {
-            let (xs, us) = (Batch::new(state, n), Batch::new(control, n));
-            observe(t, &xs);
-            for (term, a) in terms.iter().zip(acc.chunks_exact_mut(n)) {
-                term.running(t, &xs, &us, a);
-            }
-        };
+        let cost_point =
+            |t: usize, state: &[f32], control: &[f32], acc: &mut [f32], observe: &mut dyn FnMut(usize, &Batch<'_>)| {
+                let (xs, us) = (Batch::new(state, n), Batch::new(control, n));
+                observe(t, &xs);
+                for (term, a) in terms.iter().zip(acc.chunks_exact_mut(n)) {
+                    term.running(t, &xs, &us, a);
+                }
+            };
         for t in 0..self.horizon {
             self.fill_controls(first, t, control, n);
             match self.points {

@@ -21,7 +21,10 @@ pub struct CircularOrbit {
 
 impl Default for CircularOrbit {
     fn default() -> Self {
-        Self { window: 8, max_radius: 50.0 }
+        Self {
+            window: 8,
+            max_radius: 50.0,
+        }
     }
 }
 
@@ -53,7 +56,9 @@ impl CircularOrbit {
         // Centre the data for conditioning, then solve the 3x3 normal equations of
         // x^2 + y^2 = a x + b y + c.
         let m = pts.len() as f64;
-        let (mx, my) = pts.iter().fold((0.0, 0.0), |(sx, sy), p| (sx + p[0] as f64 / m, sy + p[1] as f64 / m));
+        let (mx, my) = pts
+            .iter()
+            .fold((0.0, 0.0), |(sx, sy), p| (sx + p[0] as f64 / m, sy + p[1] as f64 / m));
         let mut ata = [[0.0f64; 3]; 3];
         let mut atb = [0.0f64; 3];
         for p in pts {
@@ -66,7 +71,9 @@ impl CircularOrbit {
                 atb[i] += row[i] * (x * x + y * y);
             }
         }
-        let Some([a, b, c]) = solve3(ata, atb) else { return Ok(None) };
+        let Some([a, b, c]) = solve3(ata, atb) else {
+            return Ok(None);
+        };
         let (cx, cy) = (a / 2.0, b / 2.0);
         let radius = (c + cx * cx + cy * cy).sqrt();
         if !radius.is_finite() || radius > self.max_radius as f64 {
@@ -121,7 +128,10 @@ impl Predictor for CircularOrbit {
     fn predict(&self, track: &Track<'_>, times: &[f32], out: &mut [AgentState]) -> Result<(), PredictError> {
         crate::check_output(track.id, times, out)?;
         let Some(o) = self.fit(track)? else {
-            return ConstantVelocity { window: self.window.max(1) - 1 }.predict(track, times, out);
+            return ConstantVelocity {
+                window: self.window.max(1) - 1,
+            }
+            .predict(track, times, out);
         };
         for (s, &t) in out.iter_mut().zip(times) {
             let (sn, cs) = (o.theta0 + o.omega * (t as f64 - o.t0)).sin_cos();
@@ -139,7 +149,12 @@ impl Predictor for CircularOrbit {
 #[typetag::serde(name = "circular_orbit")]
 impl PredictorSpec for CircularOrbit {
     fn build(&self) -> Result<Box<dyn Predictor>, ConfigError> {
-        ensure(self.window >= 3, "circular_orbit.window", self.window, "must be at least 3")?;
+        ensure(
+            self.window >= 3,
+            "circular_orbit.window",
+            self.window,
+            "must be at least 3",
+        )?;
         mppi::error::ensure_positive("circular_orbit.max_radius", self.max_radius)?;
         Ok(Box::new(*self))
     }
@@ -152,12 +167,24 @@ mod tests {
 
     #[test]
     fn recovers_a_true_orbit() {
-        let truth = MotionModel::Circular { center: [4.0, -1.0], radius: 1.6, omega: 0.6, theta0: 0.3 };
+        let truth = MotionModel::Circular {
+            center: [4.0, -1.0],
+            radius: 1.6,
+            omega: 0.6,
+            theta0: 0.3,
+        };
         let times: Vec<f32> = (0..8).map(|i| i as f32 * 0.4).collect();
         let positions: Vec<[f32; 2]> = times.iter().map(|&t| truth.agent_state(t as f64).position).collect();
-        let track = Track { id: 0, times: &times, positions: &positions };
+        let track = Track {
+            id: 0,
+            times: &times,
+            positions: &positions,
+        };
         let orbit = CircularOrbit::default().fit(&track).unwrap().unwrap();
-        assert!((orbit.radius - 1.6).abs() < 1e-3 && (orbit.omega - 0.6).abs() < 1e-3, "{orbit:?}");
+        assert!(
+            (orbit.radius - 1.6).abs() < 1e-3 && (orbit.omega - 0.6).abs() < 1e-3,
+            "{orbit:?}"
+        );
         let mut out = [AgentState::default(); 1];
         CircularOrbit::default().predict(&track, &[6.0], &mut out).unwrap();
         let exact = truth.agent_state(6.0);
@@ -169,7 +196,11 @@ mod tests {
     fn straight_track_falls_back_to_constant_velocity() {
         let times = [0.0, 1.0, 2.0, 3.0];
         let positions = [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0]];
-        let track = Track { id: 0, times: &times, positions: &positions };
+        let track = Track {
+            id: 0,
+            times: &times,
+            positions: &positions,
+        };
         assert_eq!(CircularOrbit::default().fit(&track).unwrap(), None);
         let mut out = [AgentState::default(); 1];
         CircularOrbit::default().predict(&track, &[5.0], &mut out).unwrap();

@@ -31,6 +31,9 @@ fn check_output(id: usize, times: &[f32], out: &[AgentState]) -> Result<(), Pred
     if times.len() == out.len() {
         Ok(())
     } else {
-        Err(PredictError::Length { id, what: format!("{} times but {} output slots", times.len(), out.len()) })
+        Err(PredictError::Length {
+            id,
+            what: format!("{} times but {} output slots", times.len(), out.len()),
+        })
     }
 }

@@ -12,7 +12,8 @@ pub fn displacement_errors(predicted: &[[f32; 2]], truth: &[[f32; 2]]) -> Option
     if predicted.len() != truth.len() || predicted.is_empty() {
         return None;
     }
-    let dist = |(p, q): (&[f32; 2], &[f32; 2])| (f64::from(p[0]) - f64::from(q[0])).hypot(f64::from(p[1]) - f64::from(q[1]));
+    let dist =
+        |(p, q): (&[f32; 2], &[f32; 2])| (f64::from(p[0]) - f64::from(q[0])).hypot(f64::from(p[1]) - f64::from(q[1]));
     let total: f64 = predicted.iter().zip(truth).map(dist).sum();
     let last = dist((&predicted[predicted.len() - 1], &truth[truth.len() - 1]));
     Some((total / predicted.len() as f64, last))

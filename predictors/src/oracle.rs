@@ -31,8 +31,16 @@ impl MotionModel {
     /// Exact state at time `t` (s), in f64.
     pub fn state_at(&self, t: f64) -> ([f64; 2], [f64; 2]) {
         match *self {
-            Self::Linear { position: p, velocity: v } => ([p[0] + v[0] * t, p[1] + v[1] * t], v),
-            Self::Circular { center: c, radius: r, omega, theta0 } => {
+            Self::Linear {
+                position: p,
+                velocity: v,
+            } => ([p[0] + v[0] * t, p[1] + v[1] * t], v),
+            Self::Circular {
+                center: c,
+                radius: r,
+                omega,
+                theta0,
+            } => {
                 let (s, co) = (theta0 + omega * t).sin_cos();
                 ([c[0] + r * co, c[1] + r * s], [-r * omega * s, r * omega * co])
             }
@@ -68,7 +76,10 @@ impl Predictor for Oracle {
 
     fn predict(&self, track: &Track<'_>, times: &[f32], out: &mut [AgentState]) -> Result<(), PredictError> {
         crate::check_output(track.id, times, out)?;
-        let model = self.models.get(track.id).ok_or(PredictError::UnknownAgent { id: track.id })?;
+        let model = self
+            .models
+            .get(track.id)
+            .ok_or(PredictError::UnknownAgent { id: track.id })?;
         for (o, &t) in out.iter_mut().zip(times) {
             *o = model.agent_state(f64::from(t));
         }
@@ -82,7 +93,12 @@ mod tests {
 
     #[test]
     fn circular_orbit_closed_form() {
-        let m = MotionModel::Circular { center: [5.0, 0.5], radius: 1.5, omega: -0.5, theta0: 1.0 };
+        let m = MotionModel::Circular {
+            center: [5.0, 0.5],
+            radius: 1.5,
+            omega: -0.5,
+            theta0: 1.0,
+        };
         let (p, v) = m.state_at(2.0);
         // theta = 1 - 0.5 * 2 = 0: on the +x side, moving in -y (clockwise).
         assert!((p[0] - 6.5).abs() < 1e-12 && (p[1] - 0.5).abs() < 1e-12);
@@ -91,12 +107,28 @@ mod tests {
 
     #[test]
     fn oracle_ignores_history_and_rejects_unknown_agents() {
-        let oracle = Oracle::new(vec![MotionModel::Linear { position: [1.0, 2.0], velocity: [0.5, -1.0] }]);
-        let track = Track { id: 0, times: &[], positions: &[] };
+        let oracle = Oracle::new(vec![MotionModel::Linear {
+            position: [1.0, 2.0],
+            velocity: [0.5, -1.0],
+        }]);
+        let track = Track {
+            id: 0,
+            times: &[],
+            positions: &[],
+        };
         let mut out = [AgentState::default(); 2];
         oracle.predict(&track, &[0.0, 2.0], &mut out).unwrap();
-        assert_eq!(out, [AgentState::new(1.0, 2.0, 0.5, -1.0), AgentState::new(2.0, 0.0, 0.5, -1.0)]);
+        assert_eq!(
+            out,
+            [
+                AgentState::new(1.0, 2.0, 0.5, -1.0),
+                AgentState::new(2.0, 0.0, 0.5, -1.0)
+            ]
+        );
         let other = Track { id: 1, ..track };
-        assert_eq!(oracle.predict(&other, &[0.0, 1.0], &mut out), Err(PredictError::UnknownAgent { id: 1 }));
+        assert_eq!(
+            oracle.predict(&other, &[0.0, 1.0], &mut out),
+            Err(PredictError::UnknownAgent { id: 1 })
+        );
     }
 }

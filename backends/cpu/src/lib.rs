@@ -39,7 +39,11 @@ impl RayonBackend {
             .thread_name(|i| format!("mppi-cpu-{i}"))
             .build()
             .map_err(|e| ConfigError::invalid("backend.threads", threads, e.to_string()))?;
-        Ok(Self { pool, chunk, workspaces: Vec::new() })
+        Ok(Self {
+            pool,
+            chunk,
+            workspaces: Vec::new(),
+        })
     }
 
     /// Number of worker threads.
@@ -60,16 +64,22 @@ impl Backend for RayonBackend {
 
     fn prepare(&mut self, problem: &Problem, samples: usize) {
         let chunk = self.chunk.min(samples);
-        self.workspaces = (0..samples.div_ceil(chunk)).map(|_| Workspace::new(problem, chunk)).collect();
+        self.workspaces = (0..samples.div_ceil(chunk))
+            .map(|_| Workspace::new(problem, chunk))
+            .collect();
     }
 
     fn evaluate(&mut self, job: &RolloutJob<'_>, costs: &mut [f32]) {
         let chunk = self.workspaces[0].capacity();
         let workspaces = &mut self.workspaces;
         self.pool.install(|| {
-            workspaces.par_iter_mut().zip(costs.par_chunks_mut(chunk)).enumerate().for_each(|(i, (ws, out))| {
-                job.evaluate(i * chunk, ws, out);
-            });
+            workspaces
+                .par_iter_mut()
+                .zip(costs.par_chunks_mut(chunk))
+                .enumerate()
+                .for_each(|(i, (ws, out))| {
+                    job.evaluate(i * chunk, ws, out);
+                });
         });
     }
 }

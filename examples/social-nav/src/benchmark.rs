@@ -25,7 +25,11 @@ pub struct RunPlan {
 impl RunPlan {
     /// The paper's run: all levels, seeds 0..100, one noise seed.
     pub fn paper() -> Self {
-        Self { levels: Level::ALL.to_vec(), seeds: (0..100).collect(), noise_seeds: 1 }
+        Self {
+            levels: Level::ALL.to_vec(),
+            seeds: (0..100).collect(),
+            noise_seeds: 1,
+        }
     }
 }
 
@@ -54,7 +58,10 @@ pub struct EpisodeRecord {
 
 /// The scenes of `plan`, level-major.
 pub fn scenes(plan: &RunPlan) -> Vec<Scene> {
-    plan.levels.iter().flat_map(|&l| plan.seeds.iter().map(move |&s| generate(l, s))).collect()
+    plan.levels
+        .iter()
+        .flat_map(|&l| plan.seeds.iter().map(move |&s| generate(l, s)))
+        .collect()
 }
 
 /// Runs every episode of `plan` on `threads` threads (0: one per core), one single-threaded
@@ -84,7 +91,14 @@ pub fn run_benchmark(
         jobs.par_iter()
             .map(|&(scene, repeat, method)| {
                 let seed = noise_seed(scene.seed, repeat);
-                let episode = run_episode(config, method, scene, seed, SerialBackend::default(), Recording::default())?;
+                let episode = run_episode(
+                    config,
+                    method,
+                    scene,
+                    seed,
+                    SerialBackend::default(),
+                    Recording::default(),
+                )?;
                 done();
                 Ok(EpisodeRecord {
                     method: method.name.clone(),
@@ -149,7 +163,10 @@ pub fn summarize(config: &BenchmarkConfig, plan: &RunPlan, records: &[EpisodeRec
     let mut out = Vec::new();
     for method in &config.methods {
         for &level in &plan.levels {
-            let rs: Vec<&EpisodeRecord> = records.iter().filter(|r| r.method == method.name && r.level == level).collect();
+            let rs: Vec<&EpisodeRecord> = records
+                .iter()
+                .filter(|r| r.method == method.name && r.level == level)
+                .collect();
             if rs.is_empty() {
                 continue;
             }
@@ -171,9 +188,14 @@ fn summary_of(method: &str, level: Level, noise_seeds: u32, rs: &[&EpisodeRecord
             })
             .collect()
     };
-    let interval = |o: Outcome| stats::t_interval(&per_repeat(o)).unwrap_or_else(|| stats::wilson_interval(count(o), n));
+    let interval =
+        |o: Outcome| stats::t_interval(&per_repeat(o)).unwrap_or_else(|| stats::wilson_interval(count(o), n));
     let paths: Vec<f64> = rs.iter().map(|r| r.result.path_length).collect();
-    let success_paths: Vec<f64> = rs.iter().filter(|r| r.result.outcome == Outcome::Success).map(|r| r.result.path_length).collect();
+    let success_paths: Vec<f64> = rs
+        .iter()
+        .filter(|r| r.result.outcome == Outcome::Success)
+        .map(|r| r.result.path_length)
+        .collect();
     let min_d: Vec<f64> = rs.iter().map(|r| r.result.min_distance).collect();
     let ms: Vec<f64> = rs.iter().flat_map(|r| r.result.step_ms.iter().copied()).collect();
     Summary {
@@ -187,7 +209,11 @@ fn summary_of(method: &str, level: Level, noise_seeds: u32, rs: &[&EpisodeRecord
         success_rate_ci95: interval(Outcome::Success),
         collision_rate_ci95: interval(Outcome::Collision),
         timeout_rate_ci95: interval(Outcome::Timeout),
-        interval_method: if noise_seeds >= 2 { "student t over noise seeds" } else { "wilson score over episodes" },
+        interval_method: if noise_seeds >= 2 {
+            "student t over noise seeds"
+        } else {
+            "wilson score over episodes"
+        },
         path_length_mean: stats::mean(&paths),
         path_length_success_mean: (!success_paths.is_empty()).then(|| stats::mean(&success_paths)),
         min_distance_mean: stats::mean(&min_d),

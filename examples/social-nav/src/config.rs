@@ -33,7 +33,12 @@ pub struct EpisodeConfig {
 impl EpisodeConfig {
     /// The reference simulator's rules.
     pub fn paper() -> Self {
-        Self { max_steps: 200, collision_distance: 0.55, goal_tolerance: 0.5, heading_yaw_rates: 3 }
+        Self {
+            max_steps: 200,
+            collision_distance: 0.55,
+            goal_tolerance: 0.5,
+            heading_yaw_rates: 3,
+        }
     }
 }
 
@@ -73,7 +78,12 @@ fn navigation_costs() -> Vec<Box<dyn CostSpec>> {
     vec![
         Box::new(GoalDistance { goal, weight: 1000.0 }),
         Box::new(TerminalGoal { goal, weight: 1000.0 }),
-        Box::new(PathDeviation { path: vec![[0.0, 0.0], [15.0, 0.0]], weight: 5000.0, form: PathForm::Norm, extend_ends: true }),
+        Box::new(PathDeviation {
+            path: vec![[0.0, 0.0], [15.0, 0.0]],
+            weight: 5000.0,
+            form: PathForm::Norm,
+            extend_ends: true,
+        }),
     ]
 }
 
@@ -88,14 +98,25 @@ impl BenchmarkConfig {
         Self {
             mppi: MppiConfig::paper(),
             episode: EpisodeConfig::paper(),
-            methods: vec![MethodConfig { name: "vanilla".into(), costs: vanilla }, MethodConfig { name: "pgif".into(), costs: pgif }],
+            methods: vec![
+                MethodConfig {
+                    name: "vanilla".into(),
+                    costs: vanilla,
+                },
+                MethodConfig {
+                    name: "pgif".into(),
+                    costs: pgif,
+                },
+            ],
         }
     }
 
     /// Parses a TOML config; errors name the file and the bad field or kind.
     pub fn from_toml(text: &str, source_name: &str) -> Result<Self, ConfigError> {
-        let config: Self =
-            toml::from_str(text).map_err(|e| ConfigError::Parse { source_name: source_name.into(), message: e.to_string() })?;
+        let config: Self = toml::from_str(text).map_err(|e| ConfigError::Parse {
+            source_name: source_name.into(),
+            message: e.to_string(),
+        })?;
         config.validate()?;
         Ok(config)
     }
@@ -103,7 +124,10 @@ impl BenchmarkConfig {
     /// Reads and parses a TOML config file.
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Parse { source_name: name.clone(), message: e.to_string() })?;
+        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Parse {
+            source_name: name.clone(),
+            message: e.to_string(),
+        })?;
         Self::from_toml(&text, &name)
     }
 
@@ -125,7 +149,12 @@ impl BenchmarkConfig {
             e.heading_yaw_rates,
             "must be between 1 and the horizon",
         )?;
-        ensure(!self.methods.is_empty(), "methods", self.methods.len(), "needs at least one method")?;
+        ensure(
+            !self.methods.is_empty(),
+            "methods",
+            self.methods.len(),
+            "needs at least one method",
+        )?;
         for (i, m) in self.methods.iter().enumerate() {
             ensure(
                 !self.methods[..i].iter().any(|o| o.name == m.name),
@@ -165,9 +194,14 @@ mod tests {
         let err = BenchmarkConfig::from_toml(&bad_kind, "x.toml").unwrap_err().to_string();
         assert!(err.contains("pgiff") && err.contains("x.toml"), "{err}");
         let bad_field = shipped().replacen("temperature", "temprature", 1);
-        let err = BenchmarkConfig::from_toml(&bad_field, "y.toml").unwrap_err().to_string();
+        let err = BenchmarkConfig::from_toml(&bad_field, "y.toml")
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("temprature"), "{err}");
         let bad_value = shipped().replacen("temperature = 1000.0", "temperature = -1.0", 1);
-        assert_eq!(BenchmarkConfig::from_toml(&bad_value, "z.toml").unwrap_err().field(), Some("temperature"));
+        assert_eq!(
+            BenchmarkConfig::from_toml(&bad_value, "z.toml").unwrap_err().field(),
+            Some("temperature")
+        );
     }
 }

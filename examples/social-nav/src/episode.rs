@@ -3,7 +3,9 @@
 
 use std::time::Instant;
 
-use mppi::{AgentPredictions, AgentState, Backend, ConfigError, Controller, Predictor, SolveContext, SolveError, Track};
+use mppi::{
+    AgentPredictions, AgentState, Backend, ConfigError, Controller, Predictor, SolveContext, SolveError, Track,
+};
 use mppi_predictors::{MotionModel, Oracle};
 use serde::{Deserialize, Serialize};
 
@@ -90,10 +92,16 @@ pub fn motion_models(scene: &Scene) -> Vec<MotionModel> {
         .pedestrians
         .iter()
         .map(|p| match p {
-            PedestrianMotion::Linear(l) => MotionModel::Linear { position: [l.x0, l.y0], velocity: [l.vx, l.vy] },
-            PedestrianMotion::Circular(c) => {
-                MotionModel::Circular { center: [c.cx, c.cy], radius: c.radius, omega: c.omega, theta0: c.theta0 }
-            }
+            PedestrianMotion::Linear(l) => MotionModel::Linear {
+                position: [l.x0, l.y0],
+                velocity: [l.vx, l.vy],
+            },
+            PedestrianMotion::Circular(c) => MotionModel::Circular {
+                center: [c.cx, c.cy],
+                radius: c.radius,
+                omega: c.omega,
+                theta0: c.theta0,
+            },
         })
         .collect()
 }
@@ -127,7 +135,13 @@ pub fn run_episode<B: Backend>(
         controller.record_rollouts(recording.rollout_stride.max(1));
     }
     let oracle = Oracle::new(motion_models(scene));
-    let tracks: Vec<Track<'_>> = (0..oracle.models.len()).map(|id| Track { id, times: &[], positions: &[] }).collect();
+    let tracks: Vec<Track<'_>> = (0..oracle.models.len())
+        .map(|id| Track {
+            id,
+            times: &[],
+            positions: &[],
+        })
+        .collect();
     let mut agents = AgentPredictions::new();
     let mut current = vec![AgentState::default(); tracks.len()];
     let mut times: Vec<f32> = Vec::with_capacity(config.mppi.horizon);
@@ -161,7 +175,9 @@ pub fn run_episode<B: Backend>(
         times.clear();
         times.extend(controller.prediction_offsets().map(|o| (now + f64::from(o)) as f32));
         agents.reset(&times, &current);
-        agents.predict_with(&oracle as &dyn Predictor, &tracks).expect("the oracle has a model for every track");
+        agents
+            .predict_with(&oracle as &dyn Predictor, &tracks)
+            .expect("the oracle has a model for every track");
         let state = [pose[0] as f32, pose[1] as f32, pose[2] as f32];
         match controller.solve(&SolveContext::new(now as f32, &state).with_agents(&agents)) {
             Ok(report) => {
@@ -188,7 +204,10 @@ pub fn run_episode<B: Backend>(
                 t.push(*p);
             }
         }
-        let nearest = peds.iter().map(|p| (p[0] - pose[0]).hypot(p[1] - pose[1])).fold(f64::INFINITY, f64::min);
+        let nearest = peds
+            .iter()
+            .map(|p| (p[0] - pose[0]).hypot(p[1] - pose[1]))
+            .fold(f64::INFINITY, f64::min);
         result.min_distance = result.min_distance.min(nearest);
         if nearest < rules.collision_distance {
             result.outcome = Outcome::Collision;
@@ -200,9 +219,18 @@ pub fn run_episode<B: Backend>(
         }
     }
     if let Some(tr) = trace.as_mut() {
-        tr.outcome = format!("{} after {} steps ({:.1} s)", result.outcome.as_str(), result.steps, result.steps as f64 * dt);
+        tr.outcome = format!(
+            "{} after {} steps ({:.1} s)",
+            result.outcome.as_str(),
+            result.steps,
+            result.steps as f64 * dt
+        );
     }
-    Ok(Episode { result, trace, snapshot })
+    Ok(Episode {
+        result,
+        trace,
+        snapshot,
+    })
 }
 
 /// The paper's Fig. 1 data at one planning step: rollouts, the chosen trajectory, the
@@ -217,23 +245,43 @@ fn planning_snapshot(
     agents: &AgentPredictions,
 ) -> PlanningSnapshot {
     let xy = |s: &[f32]| [f64::from(s[0]), f64::from(s[1])];
-    let rollouts = report.recorded_rollouts().map(|(_, points)| points.map(xy).collect()).collect();
+    let rollouts = report
+        .recorded_rollouts()
+        .map(|(_, points)| points.map(xy).collect())
+        .collect();
     let chosen = (0..report.points()).map(|t| xy(report.trajectory_point(t))).collect();
-    let pgif = mppi_costs::PgifConfig { weight: 1.0, ..mppi_costs::PgifConfig::paper() }.build().expect("paper parameters are valid");
-    let fields: Vec<_> = agents.current().iter().map(|a| pgif.field(a.position, a.velocity)).collect();
+    let pgif = mppi_costs::PgifConfig {
+        weight: 1.0,
+        ..mppi_costs::PgifConfig::paper()
+    }
+    .build()
+    .expect("paper parameters are valid");
+    let fields: Vec<_> = agents
+        .current()
+        .iter()
+        .map(|a| pgif.field(a.position, a.velocity))
+        .collect();
     let field = Heatmap::from_fn(-1.0..16.0, -5.0..5.0, 170, 100, |x, y| {
-        fields.iter().map(|f| f64::from(mppi_costs::Pgif::value(f, x as f32, y as f32))).sum()
+        fields
+            .iter()
+            .map(|f| f64::from(mppi_costs::Pgif::value(f, x as f32, y as f32)))
+            .sum()
     });
     let f64s = |p: [f32; 2]| [f64::from(p[0]), f64::from(p[1])];
     PlanningSnapshot {
-        title: format!("{} on {} seed {}, step {step} (t = {now:.1} s)", method.name, scene.level, scene.seed),
+        title: format!(
+            "{} on {} seed {}, step {step} (t = {now:.1} s)",
+            method.name, scene.level, scene.seed
+        ),
         robot: pose,
         goal: scene.goal,
         rollouts,
         chosen,
         pedestrians: agents.current().iter().map(|a| f64s(a.position)).collect(),
         pedestrian_velocities: agents.current().iter().map(|a| f64s(a.velocity)).collect(),
-        predictions: (0..agents.len()).map(|i| agents.agent(i).iter().map(|a| f64s(a.position)).collect()).collect(),
+        predictions: (0..agents.len())
+            .map(|i| agents.agent(i).iter().map(|a| f64s(a.position)).collect())
+            .collect(),
         field,
     }
 }

@@ -63,13 +63,7 @@ pub struct Heatmap {
 
 impl Heatmap {
     /// Samples `f(x, y)` at every cell centre.
-    pub fn from_fn(
-        x: Range<f64>,
-        y: Range<f64>,
-        nx: usize,
-        ny: usize,
-        mut f: impl FnMut(f64, f64) -> f64,
-    ) -> Self {
+    pub fn from_fn(x: Range<f64>, y: Range<f64>, nx: usize, ny: usize, mut f: impl FnMut(f64, f64) -> f64) -> Self {
         let mut map = Heatmap {
             x_min: x.start,
             x_max: x.end,
@@ -91,10 +85,7 @@ impl Heatmap {
     /// Centre of cell `(i, j)` (column `i`, row `j`).
     pub fn cell_centre(&self, i: usize, j: usize) -> [f64; 2] {
         let (dx, dy) = self.cell_size();
-        [
-            self.x_min + (i as f64 + 0.5) * dx,
-            self.y_min + (j as f64 + 0.5) * dy,
-        ]
+        [self.x_min + (i as f64 + 0.5) * dx, self.y_min + (j as f64 + 0.5) * dy]
     }
 
     fn cell_size(&self) -> (f64, f64) {
@@ -195,10 +186,7 @@ pub enum FigureError {
 }
 
 /// Writes `stem.png` and `stem.svg`: rollouts and plan on the left, the field on the right.
-pub fn plot_planning_snapshot(
-    snap: &PlanningSnapshot,
-    stem: &Path,
-) -> Result<Vec<PathBuf>, FigureError> {
+pub fn plot_planning_snapshot(snap: &PlanningSnapshot, stem: &Path) -> Result<Vec<PathBuf>, FigureError> {
     snap.field.validate()?;
     render(snap, stem)
 }
@@ -262,8 +250,7 @@ fn render<F: Figure>(figure: &F, stem: &Path) -> Result<Vec<PathBuf>, FigureErro
 
 fn ensure_font() -> Result<(), FigureError> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
-    let ok = *REGISTERED
-        .get_or_init(|| register_font(FONT, FontStyle::Normal, dejavu::sans::regular()).is_ok());
+    let ok = *REGISTERED.get_or_init(|| register_font(FONT, FontStyle::Normal, dejavu::sans::regular()).is_ok());
     ok.then_some(()).ok_or(FigureError::Font)
 }
 
@@ -434,31 +421,21 @@ impl Figure for EpisodeTrace {
             }))?;
         }
         chart.draw_series(timed(&self.robot).into_iter().map(|(p, c)| {
-            EmptyElement::at(p)
-                + Circle::new((0, 0), 5, c.filled())
-                + Circle::new((0, 0), 5, BLACK.stroke_width(1))
+            EmptyElement::at(p) + Circle::new((0, 0), 5, c.filled()) + Circle::new((0, 0), 5, BLACK.stroke_width(1))
         }))?;
 
         let ped_final = PEDESTRIAN_COLOUR.stroke_width(2);
         let finals = self.pedestrians.iter().filter_map(|p| p.last());
-        chart.draw_series(
-            finals.map(|&p| PathElement::new(circle(p, PEDESTRIAN_RADIUS), ped_final)),
-        )?;
+        chart.draw_series(finals.map(|&p| PathElement::new(circle(p, PEDESTRIAN_RADIUS), ped_final)))?;
         if let (Some(&start), Some(&end)) = (self.robot.first(), self.robot.last()) {
             let half = 0.15;
-            let corners = [
-                (start[0] - half, start[1] - half),
-                (start[0] + half, start[1] + half),
-            ];
+            let corners = [(start[0] - half, start[1] - half), (start[0] + half, start[1] + half)];
             chart
                 .draw_series([Rectangle::new(corners, BLACK.filled())])?
                 .label("robot start")
                 .legend(|(x, y)| Rectangle::new([(x + 5, y - 5), (x + 15, y + 5)], BLACK.filled()));
             chart
-                .draw_series([Polygon::new(
-                    circle(end, ROBOT_RADIUS),
-                    ROBOT_COLOUR.mix(0.6).filled(),
-                )])?
+                .draw_series([Polygon::new(circle(end, ROBOT_RADIUS), ROBOT_COLOUR.mix(0.6).filled())])?
                 .label("final positions (to scale)")
                 .legend(|(x, y)| Circle::new((x + 10, y), 6, ROBOT_COLOUR.mix(0.6).filled()));
         }
@@ -509,11 +486,7 @@ impl Bounds {
 
     fn padded(self, pad: f64) -> Self {
         let grow = |(lo, hi): (f64, f64)| {
-            if lo <= hi {
-                (lo - pad, hi + pad)
-            } else {
-                (-1.0, 1.0)
-            }
+            if lo <= hi { (lo - pad, hi + pad) } else { (-1.0, 1.0) }
         };
         Bounds {
             x: grow(self.x),
@@ -562,10 +535,7 @@ fn draw_mesh<DB: DrawingBackend>(chart: &mut MetricChart<'_, DB>, grid: bool) ->
     mesh.draw()
 }
 
-fn draw_goal<DB: DrawingBackend>(
-    chart: &mut MetricChart<'_, DB>,
-    goal: [f64; 2],
-) -> DrawResult<DB> {
+fn draw_goal<DB: DrawingBackend>(chart: &mut MetricChart<'_, DB>, goal: [f64; 2]) -> DrawResult<DB> {
     let style = GOAL_COLOUR.stroke_width(3);
     let ring = circle(goal, GOAL_RADIUS);
     chart.draw_series([PathElement::new(ring, GOAL_COLOUR.stroke_width(2))])?;
@@ -589,10 +559,7 @@ fn heat_cells(field: &Heatmap, scale: &ColourScale) -> Vec<Rectangle<(f64, f64)>
         for i in 1..=field.nx {
             let next = row.get(i).map(|&v| scale.colour(v));
             if next != Some(colour) {
-                cells.push(Rectangle::new(
-                    [(x(start), y0), (x(i), y0 + dy)],
-                    colour.filled(),
-                ));
+                cells.push(Rectangle::new([(x(start), y0), (x(i), y0 + dy)], colour.filled()));
                 if let Some(next) = next {
                     (start, colour) = (i, next);
                 }
@@ -608,20 +575,14 @@ enum ColourScale {
     /// `log10(max(v, floor))` over `[lo, hi]` (exponents).
     Log { lo: f64, hi: f64 },
     /// `v` over `[lo, hi]`.
-    Linear {
-        lo: f64,
-        hi: f64,
-        label: &'static str,
-    },
+    Linear { lo: f64, hi: f64, label: &'static str },
 }
 
 impl ColourScale {
     /// Log scale for a non-negative field with a positive maximum, linear otherwise.
     fn of(values: &[f64]) -> Self {
         let finite = values.iter().copied().filter(|v| v.is_finite());
-        let (lo, hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-            (lo.min(v), hi.max(v))
-        });
+        let (lo, hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
         if lo >= 0.0 && hi > 0.0 {
             let hi = hi.log10();
             ColourScale::Log {
@@ -682,10 +643,7 @@ impl ColourScale {
 }
 
 /// A vertical colour legend for `scale`, aligned with a [`metric_chart`] beside it.
-fn colour_bar<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    scale: &ColourScale,
-) -> DrawResult<DB> {
+fn colour_bar<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, scale: &ColourScale) -> DrawResult<DB> {
     let (lo, hi) = scale.range();
     let mut chart = ChartBuilder::on(area)
         .margin(MARGIN)
@@ -707,10 +665,7 @@ fn colour_bar<DB: DrawingBackend>(
     chart.draw_series((0..steps).map(|k| {
         let t = lo + (f64::from(k) + 0.5) * h;
         let y0 = lo + f64::from(k) * h;
-        Rectangle::new(
-            [(0.0, y0), (1.0, y0 + h)],
-            scale.colour_of_scaled(t).filled(),
-        )
+        Rectangle::new([(0.0, y0), (1.0, y0 + h)], scale.colour_of_scaled(t).filled())
     }))?;
     Ok(())
 }
@@ -744,10 +699,7 @@ fn arrow(from: [f64; 2], to: [f64; 2], style: ShapeStyle) -> PathElement<(f64, f
     let back = |angle: f64| {
         let (s, c) = angle.sin_cos();
         let (ux, uy) = (dx / len, dy / len);
-        (
-            to[0] - head * (c * ux - s * uy),
-            to[1] - head * (s * ux + c * uy),
-        )
+        (to[0] - head * (c * ux - s * uy), to[1] - head * (s * ux + c * uy))
     };
     let tip = xy(&to);
     PathElement::new(vec![xy(&from), tip, back(0.45), tip, back(-0.45)], style)
@@ -781,11 +733,7 @@ mod tests {
         assert_eq!(png_size(&std::fs::read(&paths[0]).unwrap()), size);
         let svg = std::fs::read_to_string(&paths[1]).unwrap();
         assert!(svg.contains("<svg"));
-        assert!(
-            svg.contains(title),
-            "title missing from {}",
-            paths[1].display()
-        );
+        assert!(svg.contains(title), "title missing from {}", paths[1].display());
     }
 
     fn snapshot() -> PlanningSnapshot {
@@ -810,17 +758,12 @@ mod tests {
                 (0..40)
                     .map(|t| {
                         let t = f64::from(t) * 0.1;
-                        [
-                            robot[0] + 1.5 * t * (w * t).cos(),
-                            robot[1] + 1.5 * t * (w * t).sin(),
-                        ]
+                        [robot[0] + 1.5 * t * (w * t).cos(), robot[1] + 1.5 * t * (w * t).sin()]
                     })
                     .collect()
             })
             .collect();
-        let chosen = (0..40)
-            .map(|t| [robot[0] + 0.15 * f64::from(t), robot[1]])
-            .collect();
+        let chosen = (0..40).map(|t| [robot[0] + 0.15 * f64::from(t), robot[1]]).collect();
         let field = Heatmap::from_fn(0.0..10.0, -4.0..4.0, 80, 64, |x, y| {
             pedestrians
                 .iter()
@@ -912,10 +855,7 @@ mod tests {
         snap.field.values.pop();
         let err = plot_planning_snapshot(&snap, Path::new("unused")).unwrap_err();
         assert!(matches!(err, FigureError::InvalidData(_)), "{err}");
-        let trace = EpisodeTrace {
-            dt: 0.0,
-            ..episode()
-        };
+        let trace = EpisodeTrace { dt: 0.0, ..episode() };
         assert!(matches!(
             plot_episode(&trace, Path::new("unused")),
             Err(FigureError::InvalidData(_))

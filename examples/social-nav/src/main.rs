@@ -82,7 +82,10 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     };
     let total = plan.levels.len() * plan.seeds.len() * plan.noise_seeds as usize * config.methods.len();
     let bar = ProgressBar::new(total as u64);
-    bar.set_style(ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} episodes ({eta} left)")?.progress_chars("=> "));
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} episodes ({eta} left)")?
+            .progress_chars("=> "),
+    );
     let started = Instant::now();
     let records = run_benchmark(&config, &plan, args.threads, &|| bar.inc(1))?;
     bar.finish_and_clear();
@@ -93,7 +96,10 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         files.extend(figures(&args, &config, &records)?);
     }
     println!("{}", output::markdown_table(&summaries));
-    println!("{total} episodes in {wall:.1} s wall time on {} threads.", rayon_threads(args.threads));
+    println!(
+        "{total} episodes in {wall:.1} s wall time on {} threads.",
+        rayon_threads(args.threads)
+    );
     for f in files {
         println!("wrote {}", f.display());
     }
@@ -101,7 +107,11 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
 }
 
 fn rayon_threads(requested: usize) -> usize {
-    if requested == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { requested }
+    if requested == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        requested
+    }
 }
 
 /// Fig. 1 (a PGIF planning step), Fig. 2 (vanilla's run) and Fig. 3 (PGIF's run) of one scene.
@@ -121,20 +131,39 @@ fn figures(
         candidates
             .iter()
             .copied()
-            .find(|&s| outcome("vanilla", s) == Some(Outcome::Collision) && outcome("pgif", s) == Some(Outcome::Success))
+            .find(|&s| {
+                outcome("vanilla", s) == Some(Outcome::Collision) && outcome("pgif", s) == Some(Outcome::Success)
+            })
             .unwrap_or(args.first_seed)
     });
     let scene = generate(args.figure_level, seed);
     let mut files = Vec::new();
     for (index, method) in config.methods.iter().enumerate() {
-        let recording = Recording { trace: true, snapshot_step: Some(args.figure_step), rollout_stride: 4 };
-        let episode = run_episode(config, method, &scene, noise_seed(seed, 0), mppi::SerialBackend::default(), recording)?;
+        let recording = Recording {
+            trace: true,
+            snapshot_step: Some(args.figure_step),
+            rollout_stride: 4,
+        };
+        let episode = run_episode(
+            config,
+            method,
+            &scene,
+            noise_seed(seed, 0),
+            mppi::SerialBackend::default(),
+            recording,
+        )?;
         let trace = episode.trace.expect("recorded");
-        files.extend(plot_episode(&trace, &args.out.join(format!("fig{}_{}_trace", index + 2, method.name)))?);
-        if method.name == "pgif" {
-            if let Some(snap) = episode.snapshot {
-                files.extend(plot_planning_snapshot(&snap, &args.out.join("fig1_pgif_planning_step"))?);
-            }
+        files.extend(plot_episode(
+            &trace,
+            &args.out.join(format!("fig{}_{}_trace", index + 2, method.name)),
+        )?);
+        if method.name == "pgif"
+            && let Some(snap) = episode.snapshot
+        {
+            files.extend(plot_planning_snapshot(
+                &snap,
+                &args.out.join("fig1_pgif_planning_step"),
+            )?);
         }
     }
     Ok(files)

@@ -18,7 +18,9 @@ fn write(dir: &Path, name: &str, contents: &str) -> io::Result<PathBuf> {
 /// length, minimum distance, failed solves, ms per step (mean). Deterministic for fixed seeds
 /// except the last column, which is a wall-clock measurement.
 pub fn episodes_csv(records: &[EpisodeRecord]) -> String {
-    let mut s = String::from("method,level,seed,repeat,noise_seed,outcome,steps,path_length,min_distance,failed_solves,ms_per_step\n");
+    let mut s = String::from(
+        "method,level,seed,repeat,noise_seed,outcome,steps,path_length,min_distance,failed_solves,ms_per_step\n",
+    );
     for r in records {
         let e = &r.result;
         writeln!(
@@ -52,7 +54,9 @@ pub fn markdown_table(summaries: &[Summary]) -> String {
     s.push_str("|---|---|---|---|---|---|---|---|---|\n");
     for x in summaries {
         let paper = |f: fn(&crate::paper::PaperRow) -> f64, digits: usize| {
-            x.paper.as_ref().map_or("-".to_string(), |p| format!("{:.*}", digits, f(p)))
+            x.paper
+                .as_ref()
+                .map_or("-".to_string(), |p| format!("{:.*}", digits, f(p)))
         };
         let ci = |c: [f64; 2]| format!("[{}, {}]", pct(c[0]), pct(c[1]));
         writeln!(
@@ -83,7 +87,12 @@ pub fn markdown_table(summaries: &[Summary]) -> String {
 }
 
 /// Writes summary.json, episodes.csv, scenes.json and table.md into `dir` (created if needed).
-pub fn write_all(dir: &Path, scenes: &[Scene], records: &[EpisodeRecord], summaries: &[Summary]) -> io::Result<Vec<PathBuf>> {
+pub fn write_all(
+    dir: &Path,
+    scenes: &[Scene],
+    records: &[EpisodeRecord],
+    summaries: &[Summary],
+) -> io::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", dir.display())))?;
     Ok(vec![
         write(dir, "summary.json", &to_json(summaries))?,

@@ -22,7 +22,13 @@ pub struct PaperRow {
 
 /// The published row for `method` ("vanilla" or "pgif") at `level`, if the paper has one.
 pub fn published(method: &str, level: Level) -> Option<PaperRow> {
-    let row = |success, collision, timeout, path_length, ms_per_step| PaperRow { success, collision, timeout, path_length, ms_per_step };
+    let row = |success, collision, timeout, path_length, ms_per_step| PaperRow {
+        success,
+        collision,
+        timeout,
+        path_length,
+        ms_per_step,
+    };
     Some(match (method, level) {
         ("vanilla", Level::Easy) => row(78.0, 22.0, 0.0, 11.79, 3.52),
         ("vanilla", Level::Medium) => row(29.0, 71.0, 0.0, 7.76, 3.68),

@@ -223,12 +223,7 @@ pub fn generate(level: Level, seed: u32) -> Scene {
             (rng.uniform(-4.0, -2.5), rng.uniform(0.5, 1.2))
         };
         let vx = rng.uniform(-0.1, 0.1);
-        pedestrians.push(PedestrianMotion::Linear(LinearPedestrian {
-            x0,
-            y0,
-            vx,
-            vy,
-        }));
+        pedestrians.push(PedestrianMotion::Linear(LinearPedestrian { x0, y0, vx, vy }));
     }
     for _ in 0..level.circular_count() {
         let cx = rng.uniform(4.0, 10.0);
@@ -458,11 +453,7 @@ mod tests {
             ),
         ];
         for (level, seed, expected) in cases {
-            assert_eq!(
-                generate(level, seed).pedestrians,
-                expected,
-                "{level} seed {seed}"
-            );
+            assert_eq!(generate(level, seed).pedestrians, expected, "{level} seed {seed}");
         }
     }
 
@@ -557,10 +548,7 @@ mod tests {
             assert_eq!(level.to_string().parse::<Level>(), Ok(level));
         }
         let err = "extreme".parse::<Level>().unwrap_err().to_string();
-        assert!(
-            err.contains("extreme") && err.contains("easy, medium, hard"),
-            "{err}"
-        );
+        assert!(err.contains("extreme") && err.contains("easy, medium, hard"), "{err}");
         assert_eq!(serde_json::to_string(&Level::Medium).unwrap(), "\"medium\"");
     }
 

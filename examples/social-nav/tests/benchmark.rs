@@ -1,0 +1,71 @@
+//! Closed-loop behaviour of the paper benchmark on fixed seeds.
+
+use social_nav::benchmark::{RunPlan, noise_seed, run_benchmark, summarize};
+use social_nav::config::BenchmarkConfig;
+use social_nav::episode::{Outcome, Recording, run_episode};
+use social_nav::output::episodes_csv;
+use social_nav::scenario::{Level, generate};
+
+/// episodes.csv without its last column (ms per step, a wall-clock measurement).
+fn without_timing(csv: &str) -> String {
+    csv.lines()
+        .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+#[test]
+fn vanilla_collides_where_pgif_reaches_the_goal() {
+    let config = BenchmarkConfig::paper();
+    let scene = generate(Level::Medium, 0);
+    let run = |name: &str| {
+        let method = config.method(name).unwrap();
+        run_episode(
+            &config,
+            method,
+            &scene,
+            noise_seed(0, 0),
+            mppi::SerialBackend::default(),
+            Recording::default(),
+        )
+        .unwrap()
+        .result
+    };
+    let (vanilla, pgif) = (run("vanilla"), run("pgif"));
+    assert_eq!(vanilla.outcome, Outcome::Collision, "{vanilla:?}");
+    assert!(vanilla.min_distance < config.episode.collision_distance);
+    assert_eq!(pgif.outcome, Outcome::Success, "{pgif:?}");
+    assert!(pgif.min_distance >= config.episode.collision_distance);
+}
+
+#[test]
+fn summaries_are_consistent_and_runs_repeat_exactly() {
+    let config = BenchmarkConfig::paper();
+    let plan = RunPlan {
+        levels: vec![Level::Easy, Level::Hard],
+        seeds: vec![3, 4],
+        noise_seeds: 2,
+    };
+    let first = run_benchmark(&config, &plan, 2, &|| {}).unwrap();
+    let second = run_benchmark(&config, &plan, 1, &|| {}).unwrap();
+    assert_eq!(first.len(), 2 * 2 * 2 * 2);
+    assert_eq!(
+        without_timing(&episodes_csv(&first)),
+        without_timing(&episodes_csv(&second))
+    );
+    let summaries = summarize(&config, &plan, &first);
+    assert_eq!(summaries.len(), 4);
+    for s in &summaries {
+        assert!(
+            (s.success_rate + s.collision_rate + s.timeout_rate - 1.0).abs() < 1e-12,
+            "{s:?}"
+        );
+        assert_eq!(s.episodes, 4);
+        for ci in [s.success_rate_ci95, s.collision_rate_ci95, s.timeout_rate_ci95] {
+            assert!(0.0 <= ci[0] && ci[0] <= ci[1] && ci[1] <= 1.0, "{ci:?}");
+        }
+        assert!(s.paper.is_some());
+    }
+    // The same scene with another noise seed is a different run of the same scene.
+    assert!(first.iter().all(|r| r.noise_seed == noise_seed(r.seed, r.repeat)));
+}
