@@ -1,1 +1,60 @@
-//! Benchmarks live in benches/.
+//! Fixtures for the criterion benchmarks, and the scalar baseline they compare with.
+//!
+//! [`scalar`] is a plain implementation of the paper's solve (one rollout at a time, libm
+//! math, no chunking, no SIMD): the reference point for the optimised path's speed and, in
+//! the tests, for its numbers.
+
+pub mod scalar;
+
+use mppi::{AgentPredictions, AgentState, Backend, Controller, MppiConfig};
+use mppi_costs::StandingPedestrians;
+use social_nav::config::BenchmarkConfig;
+use social_nav::episode::motion_models;
+use social_nav::scenario::{Level, generate};
+
+/// `n` pedestrians of the paper's hard scenes (seed 0 first, then further seeds).
+pub fn pedestrians(n: usize) -> Vec<mppi_predictors::MotionModel> {
+    (0..)
+        .flat_map(|seed| motion_models(&generate(Level::Hard, seed)))
+        .take(n)
+        .collect()
+}
+
+/// Exact predictions of `models` at `times`, current states at time 0.
+pub fn predictions(models: &[mppi_predictors::MotionModel], times: &[f32]) -> AgentPredictions {
+    let current: Vec<AgentState> = models.iter().map(|m| m.agent_state(0.0)).collect();
+    AgentPredictions::from_fn(times, &current, |i, t| models[i].agent_state(f64::from(times[t])))
+}
+
+/// A controller for the paper's PGIF problem (goal, terminal, path and PGIF costs) with
+/// `samples` rollouts over `horizon` points, and predictions of `peds` pedestrians.
+pub fn paper_controller<B: Backend>(
+    samples: usize,
+    horizon: usize,
+    peds: usize,
+    backend: B,
+) -> (Controller<B>, AgentPredictions) {
+    let bench = BenchmarkConfig::paper();
+    let config = MppiConfig {
+        samples,
+        horizon,
+        ..bench.mppi.clone()
+    };
+    let problem = bench
+        .method("pgif")
+        .expect("paper methods")
+        .problem()
+        .expect("paper problem");
+    let controller = Controller::new(config, problem, backend).expect("valid paper config");
+    let times: Vec<f32> = controller.prediction_times(0.0).collect();
+    let agents = predictions(&pedestrians(peds), &times);
+    (controller, agents)
+}
+
+/// The paper's PGIF parameters, for benches that use the cost alone.
+pub fn paper_pgif() -> mppi_costs::PgifConfig {
+    mppi_costs::PgifConfig {
+        standing: StandingPedestrians::Reference,
+        ..mppi_costs::PgifConfig::paper()
+    }
+}

@@ -29,12 +29,15 @@ impl Cost for GoalDistance {
     fn running(&self, _point: usize, state: &Batch<'_>, _control: &Batch<'_>, acc: &mut [f32]) {
         let [x, y] = state.columns();
         let [gx, gy] = self.goal;
-        mppi::simd::vectorized(|| {
-            for ((a, &x), &y) in acc.iter_mut().zip(x).zip(y) {
-                let (dx, dy) = (x - gx, y - gy);
-                *a = a.min(mppi::math::sqrt(dx * dx + dy * dy));
-            }
-        });
+        mppi::simd::vectorized(
+            #[inline(always)]
+            || {
+                for ((a, &x), &y) in acc.iter_mut().zip(x).zip(y) {
+                    let (dx, dy) = (x - gx, y - gy);
+                    *a = a.min(mppi::math::sqrt(dx * dx + dy * dy));
+                }
+            },
+        );
     }
 
     fn finish(&self, acc: &mut [f32]) {

@@ -56,31 +56,36 @@ impl PathDeviation {
             "consecutive vertices must differ",
         )
     }
+}
 
-    /// Squared distance of `(x, y)` to the polyline.
+/// One segment `a + t (b - a)`, `t` in `[lo, hi]` (infinite bounds extend it to a line).
+#[derive(Debug, Clone, Copy)]
+struct Segment {
+    a: [f32; 2],
+    d: [f32; 2],
+    inv_len2: f32,
+    lo: f32,
+    hi: f32,
+}
+
+impl Segment {
+    fn new(a: [f32; 2], b: [f32; 2], lo: f32, hi: f32) -> Self {
+        let d = [b[0] - a[0], b[1] - a[1]];
+        Self {
+            a,
+            d,
+            inv_len2: 1.0 / (d[0] * d[0] + d[1] * d[1]),
+            lo,
+            hi,
+        }
+    }
+
     #[inline(always)]
     fn squared_distance(&self, x: f32, y: f32) -> f32 {
-        let last = self.path.len() - 2;
-        let mut best = f32::INFINITY;
-        for (s, w) in self.path.windows(2).enumerate() {
-            let ([ax, ay], [bx, by]) = (w[0], w[1]);
-            let (dx, dy) = (bx - ax, by - ay);
-            let t = ((x - ax) * dx + (y - ay) * dy) / (dx * dx + dy * dy);
-            let lo = if self.extend_ends && s == 0 {
-                f32::NEG_INFINITY
-            } else {
-                0.0
-            };
-            let hi = if self.extend_ends && s == last {
-                f32::INFINITY
-            } else {
-                1.0
-            };
-            let t = t.clamp(lo, hi);
-            let (ex, ey) = (x - (ax + t * dx), y - (ay + t * dy));
-            best = best.min(ex * ex + ey * ey);
-        }
-        best
+        let (px, py) = (x - self.a[0], y - self.a[1]);
+        let t = mppi::math::clip((px * self.d[0] + py * self.d[1]) * self.inv_len2, self.lo, self.hi);
+        let (ex, ey) = (px - t * self.d[0], py - t * self.d[1]);
+        ex * ex + ey * ey
     }
 }
 
@@ -95,11 +100,37 @@ impl Cost for PathDeviation {
 
     fn running(&self, _point: usize, state: &Batch<'_>, _control: &Batch<'_>, acc: &mut [f32]) {
         let [x, y] = state.columns();
-        mppi::simd::vectorized(|| {
-            for ((a, &x), &y) in acc.iter_mut().zip(x).zip(y) {
-                *a += self.squared_distance(x, y);
-            }
-        });
+        let last = self.path.len() - 2;
+        mppi::simd::vectorized(
+            #[inline(always)]
+            || {
+                // Segments outside, rollouts inside (the vectorised loop), in blocks on the stack.
+                const BLOCK: usize = 64;
+                for ((acc, x), y) in acc.chunks_mut(BLOCK).zip(x.chunks(BLOCK)).zip(y.chunks(BLOCK)) {
+                    let mut best = [f32::INFINITY; BLOCK];
+                    let best = &mut best[..acc.len()];
+                    for (s, w) in self.path.windows(2).enumerate() {
+                        let lo = if self.extend_ends && s == 0 {
+                            f32::NEG_INFINITY
+                        } else {
+                            0.0
+                        };
+                        let hi = if self.extend_ends && s == last {
+                            f32::INFINITY
+                        } else {
+                            1.0
+                        };
+                        let segment = Segment::new(w[0], w[1], lo, hi);
+                        for ((b, &x), &y) in best.iter_mut().zip(x).zip(y) {
+                            *b = b.min(segment.squared_distance(x, y));
+                        }
+                    }
+                    for (a, b) in acc.iter_mut().zip(best.iter()) {
+                        *a += b;
+                    }
+                }
+            },
+        );
     }
 
     fn finish(&self, acc: &mut [f32]) {

@@ -167,15 +167,35 @@ impl Pgif {
     /// The unweighted field value of `f` at `(x, y)`.
     #[inline(always)]
     pub fn value(f: &Field, x: f32, y: f32) -> f32 {
+        if f.blend >= 1.0 {
+            Self::anisotropic(f, x, y)
+        } else {
+            Self::blended(f, x, y)
+        }
+    }
+
+    /// The paper's anisotropic kernel.
+    #[inline(always)]
+    fn anisotropic(f: &Field, x: f32, y: f32) -> f32 {
         let (dx, dy) = (x - f.hx, y - f.hy);
         let along = dx * f.ux + dy * f.uy;
         let across = dy * f.ux - dx * f.uy;
         let a = if along >= 0.0 { f.front } else { f.back };
-        let aniso = math::exp(-(along * along * a + across * across * f.perp));
-        if f.blend >= 1.0 {
-            aniso
-        } else {
-            f.blend * aniso + (1.0 - f.blend) * math::exp(-(dx * dx + dy * dy) * f.iso)
+        math::exp(-(along * along * a + across * across * f.perp))
+    }
+
+    /// The anisotropic kernel blended with the isotropic one (slow pedestrians).
+    #[inline(always)]
+    fn blended(f: &Field, x: f32, y: f32) -> f32 {
+        let (dx, dy) = (x - f.hx, y - f.hy);
+        f.blend * Self::anisotropic(f, x, y) + (1.0 - f.blend) * math::exp(-(dx * dx + dy * dy) * f.iso)
+    }
+
+    /// Adds `kernel(f, x, y)` of every rollout to its accumulator.
+    #[inline(always)]
+    fn accumulate(f: &Field, x: &[f32], y: &[f32], acc: &mut [f32], kernel: impl Fn(&Field, f32, f32) -> f32) {
+        for ((a, &x), &y) in acc.iter_mut().zip(x).zip(y) {
+            *a += kernel(f, x, y);
         }
     }
 }
@@ -207,15 +227,21 @@ impl Cost for Pgif {
     fn running(&self, point: usize, state: &Batch<'_>, _control: &Batch<'_>, acc: &mut [f32]) {
         let [x, y] = state.columns();
         let fields = &self.fields[point * self.agents..(point + 1) * self.agents];
-        mppi::simd::vectorized(|| {
-            for f in fields {
-                // A local copy lets the compiler keep the parameters in registers.
-                let f = *f;
-                for ((a, &x), &y) in acc.iter_mut().zip(x).zip(y) {
-                    *a += Pgif::value(&f, x, y);
+        mppi::simd::vectorized(
+            #[inline(always)]
+            || {
+                for f in fields {
+                    // A local copy lets the compiler keep the parameters in registers; the branch
+                    // stays outside the loop so the common case computes one exponential.
+                    let f = *f;
+                    if f.blend >= 1.0 {
+                        Pgif::accumulate(&f, x, y, acc, Pgif::anisotropic);
+                    } else {
+                        Pgif::accumulate(&f, x, y, acc, Pgif::blended);
+                    }
                 }
-            }
-        });
+            },
+        );
     }
 
     fn finish(&self, acc: &mut [f32]) {

@@ -67,14 +67,17 @@ impl Cost for StaticObstacles {
     fn running(&self, _point: usize, state: &Batch<'_>, _control: &Batch<'_>, acc: &mut [f32]) {
         let [x, y] = state.columns();
         let r2 = self.config.radius * self.config.radius;
-        mppi::simd::vectorized(|| {
-            for &[hx, hy] in &self.obstacles {
-                for ((a, &x), &y) in acc.iter_mut().zip(x).zip(y) {
-                    let (dx, dy) = (x - hx, y - hy);
-                    *a += (r2 - (dx * dx + dy * dy)).max(0.0);
+        mppi::simd::vectorized(
+            #[inline(always)]
+            || {
+                for &[hx, hy] in &self.obstacles {
+                    for ((a, &x), &y) in acc.iter_mut().zip(x).zip(y) {
+                        let (dx, dy) = (x - hx, y - hy);
+                        *a += (r2 - (dx * dx + dy * dy)).max(0.0);
+                    }
                 }
-            }
-        });
+            },
+        );
     }
 
     fn finish(&self, acc: &mut [f32]) {

@@ -41,6 +41,7 @@ pub struct Controller<B: Backend = SerialBackend> {
     costs: Vec<f32>,
     weights: Vec<f32>,
     update: Vec<f64>,
+    sample: Vec<f32>,
     solve_index: u64,
     report: SolveReport,
     replay: Workspace,
@@ -66,6 +67,7 @@ impl<B: Backend> Controller<B> {
             costs: vec![0.0; k],
             weights: vec![0.0; k],
             update: vec![0.0; t * nu],
+            sample: vec![0.0; t * nu],
             solve_index: 0,
             report,
             replay,
@@ -100,6 +102,16 @@ impl<B: Backend> Controller<B> {
     /// The nominal control sequence the next solve samples around (time-major).
     pub fn nominal(&self) -> &[f32] {
         &self.nominal
+    }
+
+    /// The cost of every rollout of the last solve (NaN or infinite ones included).
+    pub fn rollout_costs(&self) -> &[f32] {
+        &self.costs
+    }
+
+    /// The normalised weight of every rollout of the last solve.
+    pub fn weights(&self) -> &[f32] {
+        &self.weights
     }
 
     /// Replaces the nominal (e.g. with a safety-filtered command); length `horizon * channels`.
@@ -193,7 +205,6 @@ impl<B: Backend> Controller<B> {
     /// `update = sum_k w_k clip(u_k)`, regenerating each weighted rollout's noise; the sum
     /// runs over rollouts in index order, so the result is independent of chunking.
     fn accumulate_update(&mut self, state: &[f32], key: NoiseKey) {
-        let nu = self.config.control_dim();
         let job = make_job(
             &self.config,
             &self.problem,
@@ -204,8 +215,9 @@ impl<B: Backend> Controller<B> {
         );
         self.update.fill(0.0);
         for (k, &w) in self.weights.iter().enumerate().filter(|(_, w)| **w > 0.0) {
-            for (i, u) in self.update.iter_mut().enumerate() {
-                *u += f64::from(w) * f64::from(job.control(k, i / nu, i % nu));
+            job.rollout_controls(k, &mut self.sample);
+            for (u, &s) in self.update.iter_mut().zip(&self.sample) {
+                *u += f64::from(w) * f64::from(s);
             }
         }
     }
@@ -216,7 +228,7 @@ impl<B: Backend> Controller<B> {
         let (nu, divisor) = (c.control_dim(), f64::from(c.update_divisor));
         for (i, (n, u)) in self.nominal.iter_mut().zip(&self.update).enumerate() {
             let ch = i % nu;
-            *n = ((u / divisor) as f32).clamp(c.control_min[ch], c.control_max[ch]);
+            *n = crate::math::clip((u / divisor) as f32, c.control_min[ch], c.control_max[ch]);
         }
     }
 

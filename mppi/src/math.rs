@@ -122,6 +122,13 @@ pub fn sincos_turns(turns: f32) -> (f32, f32) {
     quadrant(s, c, qi)
 }
 
+/// `x` limited to `[lo, hi]` (for `lo <= hi`; NaN gives `lo`). Unlike `f32::clamp` it has no
+/// bounds assertion, which would keep a loop from vectorising.
+#[inline(always)]
+pub fn clip(x: f32, lo: f32, hi: f32) -> f32 {
+    x.max(lo).min(hi)
+}
+
 /// sqrt(x); IEEE correctly rounded on every target (a single instruction).
 #[inline(always)]
 pub fn sqrt(x: f32) -> f32 {

@@ -81,13 +81,13 @@ impl NoiseKey {
 /// Uniform in (0, 1), never 0: 23 bits and a half-step offset (exact in f32).
 #[inline(always)]
 pub fn open_unit(word: u32) -> f32 {
-    ((word >> 9) as f32 + 0.5) * (1.0 / 8_388_608.0)
+    ((word >> 9) as i32 as f32 + 0.5) * (1.0 / 8_388_608.0)
 }
 
 /// Uniform in [0, 1) with 24 bits.
 #[inline(always)]
 pub fn half_open_unit(word: u32) -> f32 {
-    (word >> 8) as f32 * (1.0 / 16_777_216.0)
+    (word >> 8) as i32 as f32 * (1.0 / 16_777_216.0)
 }
 
 /// Box-Muller transform of two words into two standard normals.
@@ -118,6 +118,12 @@ impl NoiseLayout {
             steps: steps as u32,
             pairs: pairs as u32,
         })
+    }
+
+    /// Counter distance between the same (step, channel) of consecutive rollouts.
+    #[inline(always)]
+    pub fn rollout_stride(self) -> u32 {
+        self.steps * self.pairs
     }
 
     /// Counter of the pair holding `channel` of `step` of `rollout`.

@@ -2,6 +2,7 @@
 
 use crate::batch::{Batch, BatchMut};
 use crate::config::RolloutPoints;
+use crate::math::clip;
 use crate::noise::{NoiseKey, NoiseLayout};
 use crate::problem::Problem;
 
@@ -72,42 +73,70 @@ impl Workspace {
 }
 
 impl RolloutJob<'_> {
-    /// Writes the clipped controls of step `t` for rollouts `first..first + n`.
+    /// Writes the clipped controls of step `t` for rollouts `first..first + n`; channels `2j`
+    /// and `2j + 1` share one Box-Muller pair.
     #[inline]
     fn fill_controls(&self, first: usize, t: usize, control: &mut [f32], n: usize) {
         let nu = self.control_min.len();
-        for (ch, column) in control.chunks_exact_mut(n).enumerate() {
-            let (lo, hi) = (self.control_min[ch], self.control_max[ch]);
-            let mean = self.nominal[t * nu + ch];
-            match self.sampling {
-                None => column.fill(mean.clamp(lo, hi)),
-                Some(s) => {
-                    let sigma = s.sigma[ch];
-                    let odd = ch % 2 == 1;
-                    for (j, u) in column.iter_mut().enumerate() {
-                        let counter = s.layout.counter((first + j) as u32, t as u32, ch as u32);
-                        let (z0, z1) = s.key.normal_pair(counter);
-                        let z = if odd { z1 } else { z0 };
-                        *u = (mean + sigma * z).clamp(lo, hi);
-                    }
-                }
+        let mean = &self.nominal[t * nu..(t + 1) * nu];
+        let clip_channel = |ch: usize, u: f32| clip(u, self.control_min[ch], self.control_max[ch]);
+        let Some(s) = self.sampling else {
+            for (ch, column) in control.chunks_exact_mut(n).enumerate() {
+                column.fill(clip_channel(ch, mean[ch]));
+            }
+            return;
+        };
+        for (pair, columns) in control.chunks_mut(2 * n).enumerate() {
+            let (c0, c1) = (2 * pair, 2 * pair + 1);
+            let (first_column, second_column) = columns.split_at_mut(n);
+            let (m0, s0, lo0, hi0) = (mean[c0], s.sigma[c0], self.control_min[c0], self.control_max[c0]);
+            let base = s.layout.counter(first as u32, t as u32, c0 as u32);
+            let stride = s.layout.rollout_stride();
+            if second_column.is_empty() {
+                crate::simd::vectorized(
+                    #[inline(always)]
+                    || {
+                        for (j, u0) in first_column.iter_mut().enumerate() {
+                            let (z0, _) = s.key.normal_pair(base.wrapping_add(j as u32 * stride));
+                            *u0 = clip(m0 + s0 * z0, lo0, hi0);
+                        }
+                    },
+                );
+            } else {
+                let (m1, s1, lo1, hi1) = (mean[c1], s.sigma[c1], self.control_min[c1], self.control_max[c1]);
+                crate::simd::vectorized(
+                    #[inline(always)]
+                    || {
+                        for (j, (u0, u1)) in first_column.iter_mut().zip(second_column.iter_mut()).enumerate() {
+                            let (z0, z1) = s.key.normal_pair(base.wrapping_add(j as u32 * stride));
+                            *u0 = clip(m0 + s0 * z0, lo0, hi0);
+                            *u1 = clip(m1 + s1 * z1, lo1, hi1);
+                        }
+                    },
+                );
             }
         }
     }
 
-    /// The clipped control `(step, channel)` of rollout `k` (for the weighted update).
-    #[inline]
-    pub fn control(&self, k: usize, t: usize, ch: usize) -> f32 {
+    /// Writes the clipped controls of rollout `k` (time-major, `horizon * channels`) into `out`
+    /// (for the weighted update).
+    pub fn rollout_controls(&self, k: usize, out: &mut [f32]) {
         let nu = self.control_min.len();
-        let mean = self.nominal[t * nu + ch];
-        let u = match self.sampling {
-            None => mean,
-            Some(s) => {
-                let (z0, z1) = s.key.normal_pair(s.layout.counter(k as u32, t as u32, ch as u32));
-                mean + s.sigma[ch] * if ch % 2 == 1 { z1 } else { z0 }
+        for (t, step) in out.chunks_exact_mut(nu).enumerate() {
+            for pair in (0..nu).step_by(2) {
+                let (z0, z1) = match self.sampling {
+                    Some(s) => s.key.normal_pair(s.layout.counter(k as u32, t as u32, pair as u32)),
+                    None => (0.0, 0.0),
+                };
+                let sigma = |ch: usize| self.sampling.map_or(0.0, |s| s.sigma[ch]);
+                for (ch, z) in [(pair, z0), (pair + 1, z1)] {
+                    if ch < nu {
+                        let u = self.nominal[t * nu + ch] + sigma(ch) * z;
+                        step[ch] = clip(u, self.control_min[ch], self.control_max[ch]);
+                    }
+                }
             }
-        };
-        u.clamp(self.control_min[ch], self.control_max[ch])
+        }
     }
 
     /// Evaluates rollouts `first..first + costs.len()` into `costs`, calling `observe(point,

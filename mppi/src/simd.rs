@@ -1,15 +1,29 @@
 //! Runtime selection of the widest vector instructions for hot loops.
 //!
-//! A default x86-64 build uses only SSE2. [`vectorized`] runs a closure inside a function
-//! compiled for AVX-512 or AVX2 when the CPU has them, so the loops inlined into it use the
-//! wide registers. The arithmetic is the same IEEE f32 operations (no fused multiply-add is
+//! A default x86-64 build uses only SSE2, which cannot even multiply 32-bit integer vectors
+//! (the noise hash). [`vectorized`] runs a closure inside a function compiled for AVX-512 or
+//! AVX2 when the CPU has them, so the loops inlined into it use the wide registers. The
+//! closure must be inlined into those functions: write `#[inline(always)] || { ... }`, or use
+//! the [`crate::vectorize!`] macro, which does it for you. The arithmetic is the same IEEE f32 operations (no fused multiply-add is
 //! generated without an explicit `mul_add`), so results are bit-identical on every path.
 //!
 //! ```
 //! let mut xs = [1.0f32; 100];
-//! mppi::simd::vectorized(|| xs.iter_mut().for_each(|x| *x = mppi::math::exp(*x)));
+//! mppi::vectorize!(xs.iter_mut().for_each(|x| *x = mppi::math::exp(*x)));
 //! assert!((xs[0] - std::f32::consts::E).abs() < 1e-6);
 //! ```
+
+/// Runs the expression compiled for the widest vector instructions the CPU has (see
+/// [`simd`](crate::simd)).
+#[macro_export]
+macro_rules! vectorize {
+    ($($body:tt)*) => {
+        $crate::simd::vectorized(
+            #[inline(always)]
+            || { $($body)* },
+        )
+    };
+}
 
 /// The instruction set a closure given to [`vectorized`] runs with.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -1,0 +1,220 @@
+//! Solve latency and throughput: the paper's configuration against the scalar baseline,
+//! scaling in K and T, two public configurations of other MPPI libraries, and each cost term
+//! on its own. Run: `cargo bench -p mppi-benches` (smoke run: `cargo test -p mppi-benches --benches`).
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use mppi::{AgentPredictions, Backend, Controller, CostSpec, MppiConfig, Problem, SerialBackend, SolveContext};
+use mppi_benches::{paper_controller, paper_pgif, predictions, scalar};
+use mppi_costs::{ControlEffort, GoalDistance, PathDeviation, PathForm, StaticObstaclesConfig, TerminalGoal};
+use mppi_cpu::RayonBackend;
+use mppi_dynamics::Unicycle;
+
+const STATE: [f32; 3] = [0.0, 0.0, 0.0];
+
+fn solve_loop<B: Backend>(b: &mut criterion::Bencher, controller: &mut Controller<B>, agents: &AgentPredictions) {
+    b.iter(|| {
+        let report = controller
+            .solve(&SolveContext::new(0.0, &STATE).with_agents(agents))
+            .unwrap();
+        black_box(report.command()[0]);
+    });
+}
+
+fn configure<'a>(c: &'a mut Criterion, name: &str) -> criterion::BenchmarkGroup<'a, criterion::measurement::WallTime> {
+    let mut group = c.benchmark_group(name);
+    group
+        .sample_size(20)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2));
+    group
+}
+
+/// The paper's solve (K = 512, T = 40) with 1, 4 and 7 pedestrians.
+fn paper_solve(c: &mut Criterion) {
+    let mut group = configure(c, "paper_solve");
+    group.throughput(Throughput::Elements(512 * 40));
+    for peds in [1, 4, 7] {
+        let (controller, agents) = paper_controller(512, 40, peds, SerialBackend::default());
+        let config = controller.config().clone();
+        let mut nominal = controller.nominal().to_vec();
+        let mut costs = vec![0.0; config.samples];
+        let mut solve_index = 0;
+        group.bench_with_input(BenchmarkId::new("scalar", peds), &peds, |b, _| {
+            b.iter(|| {
+                scalar::solve(&config, STATE, &mut nominal, solve_index, &agents, &mut costs);
+                solve_index += 1;
+                black_box(nominal[0]);
+            })
+        });
+        let (mut serial, agents) = paper_controller(512, 40, peds, SerialBackend::default());
+        group.bench_with_input(BenchmarkId::new("serial", peds), &peds, |b, _| {
+            solve_loop(b, &mut serial, &agents)
+        });
+        for threads in [1, 2] {
+            let (mut rayon, agents) = paper_controller(512, 40, peds, RayonBackend::new(threads, 64).unwrap());
+            let id = BenchmarkId::new(format!("rayon{threads}"), peds);
+            group.bench_with_input(id, &peds, |b, _| solve_loop(b, &mut rayon, &agents));
+        }
+    }
+    group.finish();
+}
+
+/// K from 128 to 16384 at T = 40 and T = 100, 7 pedestrians, rayon on 2 threads.
+fn scaling(c: &mut Criterion) {
+    for horizon in [40, 100] {
+        let mut group = configure(c, &format!("scaling_T{horizon}"));
+        for samples in [128, 512, 2048, 8192, 16384] {
+            group.throughput(Throughput::Elements((samples * horizon) as u64));
+            let (mut ctrl, agents) = paper_controller(samples, horizon, 7, RayonBackend::new(2, 64).unwrap());
+            group.bench_with_input(BenchmarkId::from_parameter(samples), &samples, |b, _| {
+                solve_loop(b, &mut ctrl, &agents)
+            });
+        }
+        group.finish();
+    }
+}
+
+fn controller_for(costs: Vec<Box<dyn CostSpec>>, config: MppiConfig) -> Controller<RayonBackend> {
+    let costs = costs.iter().map(|c| c.build().unwrap()).collect();
+    Controller::new(
+        config,
+        Problem::from_boxed(Box::new(Unicycle), costs),
+        RayonBackend::new(2, 64).unwrap(),
+    )
+    .unwrap()
+}
+
+/// MPPI-Generic's published differential-drive case: 3 costs, T = 100, dt = 0.02.
+fn mppi_generic_diff_drive(c: &mut Criterion) {
+    let mut group = configure(c, "mppi_generic_diff_drive_T100");
+    for samples in [128, 512, 2048, 8192, 16384] {
+        group.throughput(Throughput::Elements((samples * 100) as u64));
+        let config = MppiConfig {
+            samples,
+            horizon: 100,
+            dt: 0.02,
+            ..MppiConfig::for_bounds(&[-1.0, -2.0], &[1.0, 2.0])
+        };
+        let costs: Vec<Box<dyn CostSpec>> = vec![
+            Box::new(TerminalGoal {
+                goal: [2.0, 1.0],
+                weight: 10.0,
+            }),
+            Box::new(PathDeviation {
+                path: vec![[0.0, 0.0], [2.0, 1.0]],
+                weight: 1.0,
+                form: PathForm::SumOfSquares,
+                extend_ends: false,
+            }),
+            Box::new(ControlEffort {
+                weights: vec![0.1, 0.1],
+            }),
+        ];
+        let mut ctrl = controller_for(costs, config);
+        let agents = AgentPredictions::new();
+        group.bench_with_input(BenchmarkId::from_parameter(samples), &samples, |b, _| {
+            solve_loop(b, &mut ctrl, &agents)
+        });
+    }
+    group.finish();
+}
+
+/// Nav2 MPPI's recommended size (K = 2000, T = 56, dt = 0.05) with Nav2-like terms: goal,
+/// path following on a polyline, obstacles (10 points), control effort.
+fn nav2_like(c: &mut Criterion) {
+    let mut group = configure(c, "nav2_like_K2000_T56");
+    group.throughput(Throughput::Elements(2000 * 56));
+    let config = MppiConfig {
+        samples: 2000,
+        horizon: 56,
+        dt: 0.05,
+        ..MppiConfig::for_bounds(&[0.0, -1.9], &[0.5, 1.9])
+    };
+    let path: Vec<[f32; 2]> = (0..20).map(|i| [i as f32 * 0.25, (i as f32 * 0.3).sin()]).collect();
+    let costs: Vec<Box<dyn CostSpec>> = vec![
+        Box::new(GoalDistance {
+            goal: [5.0, 0.0],
+            weight: 5.0,
+        }),
+        Box::new(PathDeviation {
+            path,
+            weight: 5.0,
+            form: PathForm::SumOfSquares,
+            extend_ends: false,
+        }),
+        Box::new(StaticObstaclesConfig {
+            weight: 100.0,
+            radius: 0.5,
+        }),
+        Box::new(ControlEffort {
+            weights: vec![0.1, 0.1],
+        }),
+    ];
+    let mut ctrl = controller_for(costs, config.clone());
+    let obstacles: Vec<_> = (0..10)
+        .map(|i| mppi_predictors::MotionModel::Linear {
+            position: [0.5 * i as f64, 0.8],
+            velocity: [0.0, 0.0],
+        })
+        .collect();
+    let times: Vec<f32> = ctrl.prediction_times(0.0).collect();
+    let agents = predictions(&obstacles, &times);
+    group.bench_function("rayon2", |b| solve_loop(b, &mut ctrl, &agents));
+    group.finish();
+}
+
+/// The paper's solve with one cost term at a time (and none), 7 pedestrians, one thread.
+fn cost_terms(c: &mut Criterion) {
+    let mut group = configure(c, "cost_terms_K512_T40");
+    let terms: Vec<(&str, Option<Box<dyn CostSpec>>)> = vec![
+        ("noise_and_dynamics_only", None),
+        (
+            "goal_distance",
+            Some(Box::new(GoalDistance {
+                goal: [14.0, 0.0],
+                weight: 1000.0,
+            })),
+        ),
+        (
+            "terminal_goal",
+            Some(Box::new(TerminalGoal {
+                goal: [14.0, 0.0],
+                weight: 1000.0,
+            })),
+        ),
+        (
+            "path_deviation",
+            Some(Box::new(PathDeviation {
+                path: vec![[0.0, 0.0], [15.0, 0.0]],
+                weight: 5000.0,
+                form: PathForm::Norm,
+                extend_ends: true,
+            })),
+        ),
+        ("static_obstacles_7", Some(Box::new(StaticObstaclesConfig::paper()))),
+        ("pgif_7", Some(Box::new(paper_pgif()))),
+    ];
+    let models = mppi_benches::pedestrians(7);
+    for (name, term) in terms {
+        let costs = term.map(|t| vec![t.build().unwrap()]).unwrap_or_default();
+        let problem = Problem::from_boxed(Box::new(Unicycle), costs);
+        let mut ctrl = Controller::new(MppiConfig::paper(), problem, SerialBackend::default()).unwrap();
+        let times: Vec<f32> = ctrl.prediction_times(0.0).collect();
+        let agents = predictions(&models, &times);
+        group.bench_function(name, |b| solve_loop(b, &mut ctrl, &agents));
+    }
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    paper_solve,
+    scaling,
+    mppi_generic_diff_drive,
+    nav2_like,
+    cost_terms
+);
+criterion_main!(benches);
