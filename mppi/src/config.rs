@@ -77,6 +77,60 @@ pub struct MppiConfig {
     /// Divisor of the weighted average (the reference divides by 1.0001).
     #[serde(default = "default_one")]
     pub update_divisor: f32,
+    /// Full channel covariance of the noise (overrides `noise_sigma`, which must then hold the
+    /// square roots of its diagonal); factorised with faer's Cholesky. See [`crate::shape`].
+    #[serde(default)]
+    pub noise_covariance: Option<Vec<Vec<f32>>>,
+    /// AR(1) coefficient rho in [0, 1) of the noise along the horizon (0: white). See
+    /// [`crate::shape`].
+    #[serde(default)]
+    pub noise_time_correlation: f32,
+    /// Weight gamma of the information-theoretic control cost `gamma sum_t u_t' Sigma^-1 eps_t`
+    /// (Williams et al., "Information-theoretic MPC", 2018), with `u_t` the nominal and `eps_t`
+    /// the clipped perturbation. 0 disables it.
+    #[serde(default)]
+    pub control_cost_weight: f32,
+    /// Savitzky-Golay smoothing of the updated nominal (see [`crate::smoothing`]).
+    #[serde(default)]
+    pub smoothing: Option<SavitzkyGolay>,
+    /// Choose the temperature each solve for a target effective sample size.
+    #[serde(default)]
+    pub adaptive_temperature: Option<AdaptiveTemperature>,
+    /// MPPI iterations per solve (each samples around the previous iteration's update).
+    #[serde(default = "default_iterations")]
+    pub iterations: usize,
+    /// Wall-clock budget of a solve (ms): iterations stop once it is spent, and the report
+    /// says so. Results then depend on timing, so leave it unset where determinism matters.
+    #[serde(default)]
+    pub time_budget_ms: Option<f32>,
+}
+
+/// Savitzky-Golay smoothing: a least-squares polynomial of degree `order` over `window`
+/// consecutive controls, evaluated at the centre.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SavitzkyGolay {
+    /// Odd number of controls in the window (at least 3).
+    pub window: usize,
+    /// Polynomial degree (below `window`).
+    pub order: usize,
+}
+
+/// Temperature chosen per solve so that the effective sample size `1 / sum w^2` of the
+/// weights is `target_ess * samples`, by bisection on `ln lambda` within `[min, max]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AdaptiveTemperature {
+    /// Target effective sample size as a fraction of the samples, in (0, 1].
+    pub target_ess: f32,
+    /// Smallest temperature allowed.
+    pub min: f32,
+    /// Largest temperature allowed.
+    pub max: f32,
+}
+
+fn default_iterations() -> usize {
+    1
 }
 
 fn default_true() -> bool {
@@ -107,12 +161,21 @@ impl MppiConfig {
             rollout_points: RolloutPoints::FromCurrent,
             prediction_lead_steps: 1,
             update_divisor: 1.0001,
+            noise_covariance: None,
+            noise_time_correlation: 0.0,
+            control_cost_weight: 0.0,
+            smoothing: None,
+            adaptive_temperature: None,
+            iterations: 1,
+            time_budget_ms: None,
         }
     }
 
     /// The library default for controls bounded by `control_min` and `control_max`: K = 512,
     /// T = 40, dt = 0.1, lambda = 1, noise sigma a quarter of each control range, shifted warm
-    /// start, textbook rollout points.
+    /// start, textbook rollout points, control cost weight 0.1 lambda, mildly time-correlated
+    /// noise (rho = 0.5) and Savitzky-Golay smoothing (window 9, order 3). Adaptive
+    /// temperature, covariance and iterations are off: turn them on per problem.
     pub fn for_bounds(control_min: &[f32], control_max: &[f32]) -> Self {
         Self {
             samples: 512,
@@ -132,6 +195,13 @@ impl MppiConfig {
             rollout_points: RolloutPoints::AfterEachControl,
             prediction_lead_steps: 0,
             update_divisor: 1.0,
+            noise_covariance: None,
+            noise_time_correlation: 0.5,
+            control_cost_weight: 0.1,
+            smoothing: Some(SavitzkyGolay { window: 9, order: 3 }),
+            adaptive_temperature: None,
+            iterations: 1,
+            time_budget_ms: None,
         }
     }
 
@@ -209,6 +279,52 @@ impl MppiConfig {
             }
             ensure(u.iter().all(|v| v.is_finite()), "initial_control", u, "must be finite")?;
         }
+        crate::error::ensure_non_negative("control_cost_weight", self.control_cost_weight)?;
+        ensure(
+            self.control_cost_weight == 0.0 || self.noise_sigma.iter().all(|s| *s > 0.0),
+            "control_cost_weight",
+            self.control_cost_weight,
+            "needs noise on every channel (sigma > 0) for Sigma^-1",
+        )?;
+        if let Some(sg) = self.smoothing {
+            ensure(
+                sg.window >= 3 && sg.window % 2 == 1,
+                "smoothing.window",
+                sg.window,
+                "must be odd and at least 3",
+            )?;
+            ensure(
+                sg.order < sg.window,
+                "smoothing.order",
+                sg.order,
+                "must be below the window",
+            )?;
+        }
+        if let Some(a) = self.adaptive_temperature {
+            ensure(
+                a.target_ess > 0.0 && a.target_ess <= 1.0,
+                "adaptive_temperature.target_ess",
+                a.target_ess,
+                "must be in (0, 1]",
+            )?;
+            ensure_positive("adaptive_temperature.min", a.min)?;
+            ensure(
+                a.max.is_finite() && a.max > a.min,
+                "adaptive_temperature.max",
+                a.max,
+                "must be finite and above min",
+            )?;
+        }
+        ensure(
+            self.iterations >= 1,
+            "iterations",
+            self.iterations,
+            "must be at least 1",
+        )?;
+        if let Some(b) = self.time_budget_ms {
+            ensure_positive("time_budget_ms", b)?;
+        }
+        crate::shape::NoiseShape::new(self)?;
         ensure(
             crate::noise::NoiseLayout::new(self.samples, self.horizon, nu).is_some(),
             "samples",

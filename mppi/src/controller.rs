@@ -1,5 +1,7 @@
 //! The MPPI controller: sample, evaluate, weight, update.
 
+use std::time::{Duration, Instant};
+
 use crate::backend::{Backend, SerialBackend};
 use crate::batch::Batch;
 use crate::config::MppiConfig;
@@ -9,11 +11,9 @@ use crate::noise::{NoiseKey, NoiseLayout};
 use crate::problem::Problem;
 use crate::report::SolveReport;
 use crate::rollout::{RolloutJob, Sampling, Workspace};
-
-/// Weights below `exp(-WEIGHT_CUTOFF)` of the best are set to exactly zero: they change the
-/// update by less than K * 1e-13 relative (below f32 resolution) and would otherwise put the
-/// weighted sums on denormals and regenerate noise for nothing.
-pub const WEIGHT_CUTOFF: f32 = 30.0;
+use crate::shape::NoiseShape;
+use crate::smoothing::Smoother;
+use crate::weights::{WeightStats, weigh};
 
 /// An MPPI controller over a [`Problem`], evaluating rollouts with backend `B`.
 ///
@@ -33,20 +33,73 @@ pub const WEIGHT_CUTOFF: f32 = 30.0;
 /// assert!((x[0] - 1.0).abs() < 0.1, "x = {}", x[0]);
 /// ```
 pub struct Controller<B: Backend = SerialBackend> {
-    config: MppiConfig,
+    plan: Plan,
     problem: Problem,
     backend: B,
-    layout: NoiseLayout,
-    nominal: Vec<f32>,
     costs: Vec<f32>,
     weights: Vec<f32>,
     update: Vec<f64>,
     sample: Vec<f32>,
+    /// The nominal before the current solve, restored if it fails.
+    previous: Vec<f32>,
+    smoother: Option<Smoother>,
     solve_index: u64,
+    /// Noise draws so far (one per iteration); keys the noise.
+    draw_index: u64,
     report: SolveReport,
     replay: Workspace,
     replay_cost: [f32; 1],
     rollout_stride: usize,
+}
+
+/// The config and what the controller derives from it, plus the nominal: everything a
+/// rollout job borrows.
+struct Plan {
+    config: MppiConfig,
+    layout: NoiseLayout,
+    shape: NoiseShape,
+    nominal: Vec<f32>,
+    /// `gamma Sigma^-1 u_t` per step, refreshed before each evaluation.
+    control_cost_gradient: Vec<f32>,
+}
+
+impl Plan {
+    /// The rollout job around the nominal with `key`'s noise, or of the nominal itself.
+    fn job<'a>(&'a self, problem: &'a Problem, state: &'a [f32], key: Option<NoiseKey>) -> RolloutJob<'a> {
+        let c = &self.config;
+        RolloutJob {
+            problem,
+            state,
+            nominal: &self.nominal,
+            sampling: key.map(|key| Sampling {
+                key,
+                layout: self.layout,
+                shape: &self.shape,
+            }),
+            control_cost: (c.control_cost_weight > 0.0 && key.is_some()).then_some(&self.control_cost_gradient[..]),
+            control_min: &c.control_min,
+            control_max: &c.control_max,
+            horizon: c.horizon,
+            points: c.rollout_points,
+            dt: c.dt,
+        }
+    }
+
+    fn refresh_control_cost_gradient(&mut self) {
+        let (nu, gamma) = (self.config.control_dim(), self.config.control_cost_weight);
+        if gamma == 0.0 {
+            return;
+        }
+        for (g, u) in self
+            .control_cost_gradient
+            .chunks_exact_mut(nu)
+            .zip(self.nominal.chunks_exact(nu))
+        {
+            for (i, gi) in g.iter_mut().enumerate() {
+                *gi = gamma * (0..nu).map(|j| self.shape.precision(i, j) * u[j]).sum::<f32>();
+            }
+        }
+    }
 }
 
 impl<B: Backend> Controller<B> {
@@ -57,23 +110,31 @@ impl<B: Backend> Controller<B> {
         let (k, t, nu) = (config.samples, config.horizon, config.control_dim());
         let nx = problem.dynamics().state_dim();
         let layout = NoiseLayout::new(k, t, nu).expect("validated");
+        let shape = NoiseShape::new(&config)?;
         backend.prepare(&problem, k);
-        let nominal = config.initial_control().repeat(t);
-        let report = SolveReport::new(nx, nu, t, problem.costs().len());
-        let replay = Workspace::new(&problem, 1);
+        let initial = config.initial_control();
+        let smoother = config.smoothing.map(|sg| Smoother::new(sg, &initial, t));
+        let nominal = initial.repeat(t);
         Ok(Self {
-            layout,
-            nominal,
             costs: vec![0.0; k],
             weights: vec![0.0; k],
             update: vec![0.0; t * nu],
             sample: vec![0.0; t * nu],
+            previous: nominal.clone(),
+            smoother,
             solve_index: 0,
-            report,
-            replay,
+            draw_index: 0,
+            report: SolveReport::new(nx, nu, t, problem.costs().len()),
+            replay: Workspace::new(&problem, 1),
             replay_cost: [0.0],
             rollout_stride: 0,
-            config,
+            plan: Plan {
+                layout,
+                shape,
+                nominal,
+                control_cost_gradient: vec![0.0; t * nu],
+                config,
+            },
             problem,
             backend,
         })
@@ -81,7 +142,7 @@ impl<B: Backend> Controller<B> {
 
     /// The configuration.
     pub fn config(&self) -> &MppiConfig {
-        &self.config
+        &self.plan.config
     }
 
     /// The problem (dynamics and costs).
@@ -101,41 +162,46 @@ impl<B: Backend> Controller<B> {
 
     /// The nominal control sequence the next solve samples around (time-major).
     pub fn nominal(&self) -> &[f32] {
-        &self.nominal
+        &self.plan.nominal
     }
 
-    /// The cost of every rollout of the last solve (NaN or infinite ones included).
+    /// The cost of every rollout of the last solve's last iteration (non-finite ones included).
     pub fn rollout_costs(&self) -> &[f32] {
         &self.costs
     }
 
-    /// The normalised weight of every rollout of the last solve.
+    /// The normalised weight of every rollout of the last solve's last iteration.
     pub fn weights(&self) -> &[f32] {
         &self.weights
     }
 
     /// Replaces the nominal (e.g. with a safety-filtered command); length `horizon * channels`.
     pub fn set_nominal(&mut self, nominal: &[f32]) -> Result<(), ConfigError> {
-        crate::error::ensure_dim("nominal length", self.nominal.len(), nominal.len())?;
+        crate::error::ensure_dim("nominal length", self.plan.nominal.len(), nominal.len())?;
         crate::error::ensure(
             nominal.iter().all(|u| u.is_finite()),
             "nominal",
             nominal,
             "must be finite",
         )?;
-        self.nominal.copy_from_slice(nominal);
+        self.plan.nominal.copy_from_slice(nominal);
         Ok(())
     }
 
     /// Back to the initial nominal and solve index 0 (a new episode with the same seed).
     pub fn reset(&mut self) {
-        self.nominal = self.config.initial_control().repeat(self.config.horizon);
+        let initial = self.plan.config.initial_control();
+        self.plan.nominal = initial.repeat(self.plan.config.horizon);
+        if let Some(s) = self.smoother.as_mut() {
+            s.reset(&initial);
+        }
         self.solve_index = 0;
+        self.draw_index = 0;
     }
 
     /// Reseeds the noise and resets (see [`Controller::reset`]).
     pub fn reseed(&mut self, seed: u64) {
-        self.config.seed = seed;
+        self.plan.config.seed = seed;
         self.reset();
     }
 
@@ -145,7 +211,7 @@ impl<B: Backend> Controller<B> {
         let count = if stride == 0 {
             0
         } else {
-            self.config.samples.div_ceil(stride)
+            self.plan.config.samples.div_ceil(stride)
         };
         self.report.reserve_rollouts(count);
     }
@@ -153,7 +219,7 @@ impl<B: Backend> Controller<B> {
     /// Offsets from the solve's time (s) at which the costs expect agent predictions: one per
     /// costed point, including [`MppiConfig::prediction_lead_steps`].
     pub fn prediction_offsets(&self) -> impl Iterator<Item = f32> + '_ {
-        let c = &self.config;
+        let c = &self.plan.config;
         (0..c.horizon).map(move |t| c.rollout_points.offset(t, c.dt) + c.prediction_lead_steps as f32 * c.dt)
     }
 
@@ -162,9 +228,11 @@ impl<B: Backend> Controller<B> {
         self.prediction_offsets().map(move |o| now + o)
     }
 
-    /// Runs one MPPI iteration from `ctx` and returns its report; the command to apply is
-    /// [`SolveReport::command`]. On error the nominal is unchanged.
+    /// Runs one solve (`iterations` MPPI iterations, fewer if the time budget runs out) from
+    /// `ctx` and returns its report; the command to apply is [`SolveReport::command`]. On
+    /// error the nominal is unchanged.
     pub fn solve(&mut self, ctx: &SolveContext<'_>) -> Result<&SolveReport, SolveError> {
+        let started = Instant::now();
         let nx = self.problem.dynamics().state_dim();
         if ctx.state.len() != nx {
             return Err(SolveError::State(format!(
@@ -175,29 +243,50 @@ impl<B: Backend> Controller<B> {
         if !ctx.state.iter().all(|x| x.is_finite()) {
             return Err(SolveError::State(format!("not finite: {:?}", ctx.state)));
         }
-        let points = self.config.horizon;
+        let c = &self.plan.config;
+        let (iterations, adaptive, temperature) = (c.iterations, c.adaptive_temperature, c.temperature);
+        let deadline = c
+            .time_budget_ms
+            .map(|ms| started + Duration::from_secs_f64(f64::from(ms) / 1e3));
         for cost in self.problem.costs_mut() {
-            cost.prepare(ctx, points)?;
+            cost.prepare(ctx, c.horizon)?;
         }
-        let key = NoiseKey::new(self.config.seed, self.solve_index);
-        self.solve_index += 1;
-        let job = make_job(
-            &self.config,
-            &self.problem,
-            &self.nominal,
-            self.layout,
-            ctx.state,
-            Some(key),
-        );
-        self.backend.evaluate(&job, &mut self.costs);
-        let stats = weigh(&self.costs, self.config.temperature, &mut self.weights)?;
-        self.accumulate_update(ctx.state, key);
-        self.report_samples(ctx.state, key, stats.best);
-        self.apply_update();
+        self.previous.copy_from_slice(&self.plan.nominal);
+        let mut done = 0;
+        let stats = loop {
+            let key = NoiseKey::new(self.plan.config.seed, self.draw_index);
+            self.draw_index += 1;
+            self.plan.refresh_control_cost_gradient();
+            self.backend
+                .evaluate(&self.plan.job(&self.problem, ctx.state, Some(key)), &mut self.costs);
+            let stats = match weigh(&self.costs, temperature, adaptive, &mut self.weights) {
+                Ok(stats) => stats,
+                Err(e) => {
+                    self.plan.nominal.copy_from_slice(&self.previous);
+                    return Err(e);
+                }
+            };
+            self.accumulate_update(ctx.state, key);
+            done += 1;
+            let last = done == iterations || deadline.is_some_and(|d| Instant::now() >= d);
+            if last {
+                self.report_samples(ctx.state, key, stats.best);
+            }
+            self.apply_update();
+            if last {
+                break stats;
+            }
+        };
         self.report_nominal(ctx.state, stats);
-        if self.config.shift_nominal {
-            let nu = self.config.control_dim();
-            self.nominal.copy_within(nu.., 0);
+        self.report.iterations = done;
+        self.report.deadline_hit = done < iterations;
+        self.solve_index += 1;
+        if let Some(s) = self.smoother.as_mut() {
+            s.push_command(self.report.command());
+        }
+        if self.plan.config.shift_nominal {
+            let nu = self.plan.config.control_dim();
+            self.plan.nominal.copy_within(nu.., 0);
         }
         Ok(&self.report)
     }
@@ -205,14 +294,7 @@ impl<B: Backend> Controller<B> {
     /// `update = sum_k w_k clip(u_k)`, regenerating each weighted rollout's noise; the sum
     /// runs over rollouts in index order, so the result is independent of chunking.
     fn accumulate_update(&mut self, state: &[f32], key: NoiseKey) {
-        let job = make_job(
-            &self.config,
-            &self.problem,
-            &self.nominal,
-            self.layout,
-            state,
-            Some(key),
-        );
+        let job = self.plan.job(&self.problem, state, Some(key));
         self.update.fill(0.0);
         for (k, &w) in self.weights.iter().enumerate().filter(|(_, w)| **w > 0.0) {
             job.rollout_controls(k, &mut self.sample);
@@ -222,13 +304,19 @@ impl<B: Backend> Controller<B> {
         }
     }
 
-    /// `nominal = clip(update / divisor)`.
+    /// `nominal = clip(update / divisor)`, then smoothed if configured.
     fn apply_update(&mut self) {
-        let c = &self.config;
+        let c = &self.plan.config;
         let (nu, divisor) = (c.control_dim(), f64::from(c.update_divisor));
-        for (i, (n, u)) in self.nominal.iter_mut().zip(&self.update).enumerate() {
+        for (i, (n, u)) in self.plan.nominal.iter_mut().zip(&self.update).enumerate() {
             let ch = i % nu;
             *n = crate::math::clip((u / divisor) as f32, c.control_min[ch], c.control_max[ch]);
+        }
+        if let Some(s) = self.smoother.as_mut() {
+            s.apply(&mut self.plan.nominal);
+            for (i, n) in self.plan.nominal.iter_mut().enumerate() {
+                *n = crate::math::clip(*n, c.control_min[i % nu], c.control_max[i % nu]);
+            }
         }
     }
 
@@ -236,23 +324,17 @@ impl<B: Backend> Controller<B> {
     /// nominal they were sampled from.
     fn report_samples(&mut self, state: &[f32], key: NoiseKey, best: usize) {
         let nx = state.len();
-        let sampled = make_job(
-            &self.config,
-            &self.problem,
-            &self.nominal,
-            self.layout,
-            state,
-            Some(key),
-        );
+        let sampled = self.plan.job(&self.problem, state, Some(key));
         let report = &mut self.report;
         sampled.evaluate(best, &mut self.replay, &mut self.replay_cost);
         for (i, v) in report.best_terms.iter_mut().enumerate() {
             *v = self.replay.term(i, 0, 1);
         }
+        report.control_cost = self.replay.control_cost(0);
         report.rollout_indices.clear();
         report.rollouts.clear();
         if self.rollout_stride > 0 {
-            for k in (0..self.config.samples).step_by(self.rollout_stride) {
+            for k in (0..self.plan.config.samples).step_by(self.rollout_stride) {
                 report.rollout_indices.push(k);
                 sampled.evaluate_observed(k, &mut self.replay, &mut self.replay_cost, |_, xs: &Batch<'_>| {
                     report.rollouts.extend((0..nx).map(|i| xs.get(i, 0)));
@@ -265,147 +347,22 @@ impl<B: Backend> Controller<B> {
     fn report_nominal(&mut self, state: &[f32], stats: WeightStats) {
         let nx = state.len();
         let report = &mut self.report;
-        report.optimal.copy_from_slice(&self.nominal);
+        report.optimal.copy_from_slice(&self.plan.nominal);
         let trajectory = &mut report.trajectory;
         trajectory.clear();
-        make_job(&self.config, &self.problem, &self.nominal, self.layout, state, None).evaluate_observed(
+        self.plan.job(&self.problem, state, None).evaluate_observed(
             0,
             &mut self.replay,
             &mut self.replay_cost,
             |_, xs: &Batch<'_>| trajectory.extend((0..nx).map(|i| xs.get(i, 0))),
         );
         report.nominal_cost = self.replay_cost[0];
-        report.solve_index = self.solve_index - 1;
+        report.solve_index = self.solve_index;
         report.min_cost = stats.min;
         report.mean_cost = stats.mean;
         report.effective_sample_size = stats.ess;
         report.non_finite = stats.non_finite;
         report.best_rollout = stats.best;
-        report.temperature = self.config.temperature;
-    }
-}
-
-/// The rollout job of a solve: around `nominal` with `key`'s noise, or the nominal itself.
-fn make_job<'a>(
-    c: &'a MppiConfig,
-    problem: &'a Problem,
-    nominal: &'a [f32],
-    layout: NoiseLayout,
-    state: &'a [f32],
-    key: Option<NoiseKey>,
-) -> RolloutJob<'a> {
-    RolloutJob {
-        problem,
-        state,
-        nominal,
-        sampling: key.map(|key| Sampling {
-            key,
-            layout,
-            sigma: &c.noise_sigma,
-        }),
-        control_min: &c.control_min,
-        control_max: &c.control_max,
-        horizon: c.horizon,
-        points: c.rollout_points,
-        dt: c.dt,
-    }
-}
-
-/// Summary of one solve's weights.
-#[derive(Debug, Clone, Copy)]
-struct WeightStats {
-    best: usize,
-    min: f32,
-    mean: f32,
-    ess: f32,
-    non_finite: usize,
-}
-
-/// Normalised softmin weights `exp(-(S - min S) / lambda)`; non-finite costs get weight 0.
-/// All reductions run in index order (deterministic).
-fn weigh(costs: &[f32], temperature: f32, weights: &mut [f32]) -> Result<WeightStats, SolveError> {
-    let mut best = usize::MAX;
-    let mut min = f32::INFINITY;
-    let mut sum = 0.0f64;
-    let mut non_finite = 0;
-    for (k, &c) in costs.iter().enumerate() {
-        if !c.is_finite() {
-            non_finite += 1;
-        } else {
-            sum += f64::from(c);
-            if c < min || best == usize::MAX {
-                min = c;
-                best = k;
-            }
-        }
-    }
-    if best == usize::MAX {
-        weights.fill(0.0);
-        return Err(SolveError::AllNonFinite { samples: costs.len() });
-    }
-    let inv = 1.0 / temperature;
-    for (w, &c) in weights.iter_mut().zip(costs) {
-        // The best cost gets exp(0) even where 1 / temperature overflows (0 * inf is NaN).
-        let arg = if c == min { 0.0 } else { (c - min) * inv };
-        *w = if c.is_finite() && arg <= WEIGHT_CUTOFF {
-            crate::math::exp(-arg)
-        } else {
-            0.0
-        };
-    }
-    let total: f64 = weights.iter().map(|&w| f64::from(w)).sum();
-    let mut sum_sq = 0.0f64;
-    for w in weights.iter_mut() {
-        let normalised = f64::from(*w) / total;
-        sum_sq += normalised * normalised;
-        *w = normalised as f32;
-    }
-    Ok(WeightStats {
-        best,
-        min,
-        mean: (sum / (costs.len() - non_finite) as f64) as f32,
-        ess: (1.0 / sum_sq) as f32,
-        non_finite,
-    })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn weights_are_a_distribution_even_with_bad_costs() {
-        let costs = [3.0, f32::NAN, 1.0, f32::INFINITY, 2.0, f32::NEG_INFINITY, 1.0e9];
-        let mut w = [0.0; 7];
-        let s = weigh(&costs, 1.0, &mut w).unwrap();
-        assert_eq!(s.non_finite, 3);
-        assert_eq!(s.best, 2);
-        assert_eq!(s.min, 1.0);
-        assert!(w.iter().all(|w| w.is_finite() && *w >= 0.0));
-        assert!((w.iter().map(|&w| w as f64).sum::<f64>() - 1.0).abs() < 1e-6);
-        assert_eq!([w[1], w[3], w[5], w[6]], [0.0; 4]);
-        // Hand-computed: exp(-2), exp(0), exp(-1) normalised.
-        let z = (-2f64).exp() + 1.0 + (-1f64).exp();
-        assert!((w[0] as f64 - (-2f64).exp() / z).abs() < 1e-6);
-        assert!((w[2] as f64 - 1.0 / z).abs() < 1e-6);
-        let ess = 1.0 / (((-2f64).exp() / z).powi(2) + (1.0 / z).powi(2) + ((-1f64).exp() / z).powi(2));
-        assert!((s.ess as f64 - ess).abs() < 1e-4);
-    }
-
-    #[test]
-    fn all_non_finite_is_an_error() {
-        let mut w = [0.0; 2];
-        assert_eq!(
-            weigh(&[f32::NAN, f32::INFINITY], 1.0, &mut w).unwrap_err(),
-            SolveError::AllNonFinite { samples: 2 }
-        );
-    }
-
-    #[test]
-    fn equal_costs_give_uniform_weights() {
-        let mut w = [0.0; 4];
-        let s = weigh(&[5.0; 4], 10.0, &mut w).unwrap();
-        assert_eq!(w, [0.25; 4]);
-        assert!((s.ess - 4.0).abs() < 1e-5);
+        report.temperature = stats.temperature;
     }
 }

@@ -48,13 +48,16 @@ pub mod noise;
 pub mod problem;
 pub mod report;
 pub mod rollout;
+pub mod shape;
 pub mod simd;
+pub mod smoothing;
 pub mod spec;
+pub mod weights;
 
 pub use agents::{AgentPredictions, AgentState, Predictor, Track};
 pub use backend::{Backend, SerialBackend};
 pub use batch::{Batch, BatchMut};
-pub use config::{MppiConfig, RolloutPoints};
+pub use config::{AdaptiveTemperature, MppiConfig, RolloutPoints, SavitzkyGolay};
 pub use context::SolveContext;
 pub use controller::Controller;
 pub use cost::{Cost, FnCost};

@@ -20,8 +20,14 @@ pub struct SolveReport {
     pub best_rollout: usize,
     /// Cost of each term for the lowest-cost rollout, in the problem's cost order.
     pub best_terms: Vec<f32>,
-    /// Temperature used for the weights.
+    /// Control-cost term of the lowest-cost rollout (0 when the term is off).
+    pub control_cost: f32,
+    /// Temperature used for the weights (the adaptive choice, if configured).
     pub temperature: f32,
+    /// MPPI iterations run in this solve.
+    pub iterations: usize,
+    /// True when the time budget stopped the solve before its configured iterations.
+    pub deadline_hit: bool,
     /// The updated control sequence (time-major, `horizon * channels`); its first control is
     /// the command.
     pub optimal: Vec<f32>,

@@ -5,6 +5,7 @@ use crate::config::RolloutPoints;
 use crate::math::clip;
 use crate::noise::{NoiseKey, NoiseLayout};
 use crate::problem::Problem;
+use crate::shape::{MAX_CHANNELS, NoiseShape};
 
 /// The noise of one solve around its nominal.
 #[derive(Debug, Clone, Copy)]
@@ -13,8 +14,8 @@ pub struct Sampling<'a> {
     pub key: NoiseKey,
     /// Where each draw lives in the counter space.
     pub layout: NoiseLayout,
-    /// Standard deviation per channel.
-    pub sigma: &'a [f32],
+    /// Covariance and time correlation of the noise.
+    pub shape: &'a NoiseShape,
 }
 
 /// Everything needed to evaluate rollouts of one solve. Read-only, shared across threads.
@@ -28,6 +29,8 @@ pub struct RolloutJob<'a> {
     pub nominal: &'a [f32],
     /// Noise around the nominal; `None` evaluates the nominal itself.
     pub sampling: Option<Sampling<'a>>,
+    /// Control-cost gradient `gamma Sigma^-1 u_t` per step (time-major), if the term is on.
+    pub control_cost: Option<&'a [f32]>,
     /// Lower control bounds.
     pub control_min: &'a [f32],
     /// Upper control bounds.
@@ -46,7 +49,10 @@ pub struct Workspace {
     capacity: usize,
     state: Vec<f32>,
     control: Vec<f32>,
+    /// AR(1) state of the noise per channel.
+    noise: Vec<f32>,
     acc: Vec<f32>,
+    control_cost: Vec<f32>,
 }
 
 impl Workspace {
@@ -57,7 +63,9 @@ impl Workspace {
             capacity,
             state: vec![0.0; d.state_dim() * capacity],
             control: vec![0.0; d.control_dim() * capacity],
+            noise: vec![0.0; d.control_dim() * capacity],
             acc: vec![0.0; problem.costs().len() * capacity],
+            control_cost: vec![0.0; capacity],
         }
     }
 
@@ -70,28 +78,39 @@ impl Workspace {
     pub fn term(&self, term: usize, k: usize, len: usize) -> f32 {
         self.acc[term * len + k]
     }
+
+    /// The control-cost term of rollout `k` of the last chunk.
+    pub fn control_cost(&self, k: usize) -> f32 {
+        self.control_cost[k]
+    }
 }
 
 impl RolloutJob<'_> {
     /// Writes the clipped controls of step `t` for rollouts `first..first + n`; channels `2j`
     /// and `2j + 1` share one Box-Muller pair.
     #[inline]
-    fn fill_controls(&self, first: usize, t: usize, control: &mut [f32], n: usize) {
+    fn fill_controls(&self, first: usize, t: usize, control: &mut [f32], previous: &mut [f32], n: usize) {
         let nu = self.control_min.len();
         let mean = &self.nominal[t * nu..(t + 1) * nu];
-        let clip_channel = |ch: usize, u: f32| clip(u, self.control_min[ch], self.control_max[ch]);
         let Some(s) = self.sampling else {
             for (ch, column) in control.chunks_exact_mut(n).enumerate() {
-                column.fill(clip_channel(ch, mean[ch]));
+                column.fill(clip(mean[ch], self.control_min[ch], self.control_max[ch]));
             }
             return;
         };
+        let white = s.shape.is_white_diagonal();
         for (pair, columns) in control.chunks_mut(2 * n).enumerate() {
             let (c0, c1) = (2 * pair, 2 * pair + 1);
             let (first_column, second_column) = columns.split_at_mut(n);
-            let (m0, s0, lo0, hi0) = (mean[c0], s.sigma[c0], self.control_min[c0], self.control_max[c0]);
             let base = s.layout.counter(first as u32, t as u32, c0 as u32);
             let stride = s.layout.rollout_stride();
+            // Fast path: white, uncorrelated noise is clipped right away; otherwise the raw
+            // normals are stored and shaped per rollout below.
+            let (m0, s0, lo0, hi0) = if white {
+                (mean[c0], s.shape.sigma(c0), self.control_min[c0], self.control_max[c0])
+            } else {
+                (0.0, 1.0, f32::NEG_INFINITY, f32::INFINITY)
+            };
             if second_column.is_empty() {
                 crate::simd::vectorized(
                     #[inline(always)]
@@ -103,7 +122,11 @@ impl RolloutJob<'_> {
                     },
                 );
             } else {
-                let (m1, s1, lo1, hi1) = (mean[c1], s.sigma[c1], self.control_min[c1], self.control_max[c1]);
+                let (m1, s1, lo1, hi1) = if white {
+                    (mean[c1], s.shape.sigma(c1), self.control_min[c1], self.control_max[c1])
+                } else {
+                    (0.0, 1.0, f32::NEG_INFINITY, f32::INFINITY)
+                };
                 crate::simd::vectorized(
                     #[inline(always)]
                     || {
@@ -116,25 +139,70 @@ impl RolloutJob<'_> {
                 );
             }
         }
+        if !white {
+            let mut z = [0.0f32; MAX_CHANNELS];
+            let mut p = [0.0f32; MAX_CHANNELS];
+            for j in 0..n {
+                for ch in 0..nu {
+                    z[ch] = control[ch * n + j];
+                    p[ch] = previous[ch * n + j];
+                }
+                s.shape.shape(t, &mut z[..nu], &mut p[..nu]);
+                for ch in 0..nu {
+                    control[ch * n + j] = clip(mean[ch] + z[ch], self.control_min[ch], self.control_max[ch]);
+                    previous[ch * n + j] = p[ch];
+                }
+            }
+        }
     }
 
     /// Writes the clipped controls of rollout `k` (time-major, `horizon * channels`) into `out`
-    /// (for the weighted update).
+    /// (for the weighted update); the same numbers as the chunked kernel.
     pub fn rollout_controls(&self, k: usize, out: &mut [f32]) {
         let nu = self.control_min.len();
+        let mut z = [0.0f32; MAX_CHANNELS];
+        let mut previous = [0.0f32; MAX_CHANNELS];
         for (t, step) in out.chunks_exact_mut(nu).enumerate() {
-            for pair in (0..nu).step_by(2) {
-                let (z0, z1) = match self.sampling {
-                    Some(s) => s.key.normal_pair(s.layout.counter(k as u32, t as u32, pair as u32)),
-                    None => (0.0, 0.0),
-                };
-                let sigma = |ch: usize| self.sampling.map_or(0.0, |s| s.sigma[ch]);
-                for (ch, z) in [(pair, z0), (pair + 1, z1)] {
-                    if ch < nu {
-                        let u = self.nominal[t * nu + ch] + sigma(ch) * z;
-                        step[ch] = clip(u, self.control_min[ch], self.control_max[ch]);
-                    }
+            let mean = &self.nominal[t * nu..(t + 1) * nu];
+            let Some(s) = self.sampling else {
+                for (ch, u) in step.iter_mut().enumerate() {
+                    *u = clip(mean[ch], self.control_min[ch], self.control_max[ch]);
                 }
+                continue;
+            };
+            for pair in (0..nu).step_by(2) {
+                let (z0, z1) = s.key.normal_pair(s.layout.counter(k as u32, t as u32, pair as u32));
+                z[pair] = z0;
+                if pair + 1 < nu {
+                    z[pair + 1] = z1;
+                }
+            }
+            if s.shape.is_white_diagonal() {
+                for (ch, u) in step.iter_mut().enumerate() {
+                    *u = clip(
+                        mean[ch] + s.shape.sigma(ch) * z[ch],
+                        self.control_min[ch],
+                        self.control_max[ch],
+                    );
+                }
+            } else {
+                s.shape.shape(t, &mut z[..nu], &mut previous[..nu]);
+                for (ch, u) in step.iter_mut().enumerate() {
+                    *u = clip(mean[ch] + z[ch], self.control_min[ch], self.control_max[ch]);
+                }
+            }
+        }
+    }
+
+    /// Adds the control-cost term of step `t` to `acc`: `sum_ch g_ch (u_ch - mean_ch)`.
+    #[inline]
+    fn accumulate_control_cost(&self, t: usize, control: &[f32], acc: &mut [f32], n: usize) {
+        let Some(gradient) = self.control_cost else { return };
+        let nu = self.control_min.len();
+        for (ch, column) in control.chunks_exact(n).enumerate() {
+            let (g, m) = (gradient[t * nu + ch], self.nominal[t * nu + ch]);
+            for (a, u) in acc.iter_mut().zip(column) {
+                *a += g * (u - m);
             }
         }
     }
@@ -165,6 +233,9 @@ impl RolloutJob<'_> {
             column.fill(x0);
         }
         let control = &mut ws.control[..nu * n];
+        let previous = &mut ws.noise[..nu * n];
+        let control_cost = &mut ws.control_cost[..n];
+        control_cost.fill(0.0);
         let acc = &mut ws.acc[..terms.len() * n];
         for (column, term) in acc.chunks_exact_mut(n).zip(terms) {
             column.fill(term.initial());
@@ -178,7 +249,8 @@ impl RolloutJob<'_> {
                 }
             };
         for t in 0..self.horizon {
-            self.fill_controls(first, t, control, n);
+            self.fill_controls(first, t, control, previous, n);
+            self.accumulate_control_cost(t, control, control_cost, n);
             match self.points {
                 RolloutPoints::FromCurrent => {
                     cost_point(t, state, control, acc, &mut observe);
@@ -200,6 +272,11 @@ impl RolloutJob<'_> {
         costs.fill(0.0);
         for a in acc.chunks_exact(n) {
             for (c, v) in costs.iter_mut().zip(a) {
+                *c += v;
+            }
+        }
+        if self.control_cost.is_some() {
+            for (c, v) in costs.iter_mut().zip(control_cost.iter()) {
                 *c += v;
             }
         }

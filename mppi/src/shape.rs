@@ -1,0 +1,225 @@
+//! The shape of the sampling noise: covariance across channels and correlation in time.
+//!
+//! Each step's noise is `e_t = L z_t` with `z_t` i.i.d. standard normals and `L` the lower
+//! Cholesky factor of the channel covariance `Sigma` (diagonal: `L = diag(sigma)`). With a time
+//! correlation `rho`, the noise is a stationary AR(1) process per rollout,
+//! `e_0 = L z_0`, `e_t = rho e_{t-1} + sqrt(1 - rho^2) L z_t`: covariance `Sigma` at every step,
+//! autocorrelation `rho^|lag|`, a Lorentzian spectrum `S(f) ~ (1 - rho^2) / |1 - rho e^{-i 2 pi f}|^2`
+//! (pink-ish low-pass noise; `rho = 0` is white).
+
+use faer::linalg::solvers::DenseSolveCore;
+use faer::{Mat, Side};
+
+use crate::config::MppiConfig;
+use crate::error::{ConfigError, ensure};
+
+/// Largest control dimension (stack buffers in the rollout kernel).
+pub const MAX_CHANNELS: usize = 16;
+
+/// The noise transform of a controller, derived from its config once.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NoiseShape {
+    channels: usize,
+    /// Lower Cholesky factor, row-major `channels x channels`.
+    factor: Vec<f32>,
+    /// Inverse covariance, row-major (for the control-cost term).
+    precision: Vec<f32>,
+    diagonal: bool,
+    rho: f32,
+    innovation: f32,
+}
+
+impl NoiseShape {
+    /// Factorises the config's covariance (or `noise_sigma`) with faer.
+    pub fn new(config: &MppiConfig) -> Result<Self, ConfigError> {
+        let nu = config.control_dim();
+        ensure(nu <= MAX_CHANNELS, "control_min", nu, "at most 16 control channels")?;
+        let rho = config.noise_time_correlation;
+        ensure(
+            rho.is_finite() && (0.0..1.0).contains(&rho),
+            "noise_time_correlation",
+            rho,
+            "must be in [0, 1)",
+        )?;
+        let (factor, precision, diagonal) = match &config.noise_covariance {
+            None => {
+                let s = &config.noise_sigma;
+                let factor = (0..nu * nu)
+                    .map(|i| if i / nu == i % nu { s[i / nu] } else { 0.0 })
+                    .collect();
+                let precision = (0..nu * nu)
+                    .map(|i| {
+                        if i / nu == i % nu && s[i / nu] > 0.0 {
+                            1.0 / (s[i / nu] * s[i / nu])
+                        } else {
+                            0.0
+                        }
+                    })
+                    .collect();
+                (factor, precision, true)
+            }
+            Some(cov) => {
+                if cov.len() != nu || cov.iter().any(|r| r.len() != nu) {
+                    return Err(ConfigError::Dimension {
+                        what: "noise_covariance (channels x channels)".into(),
+                        expected: nu,
+                        got: cov.len(),
+                    });
+                }
+                let symmetric = (0..nu).all(|i| (0..nu).all(|j| cov[i][j].is_finite() && cov[i][j] == cov[j][i]));
+                ensure(symmetric, "noise_covariance", cov, "must be finite and symmetric")?;
+                let m = Mat::<f64>::from_fn(nu, nu, |i, j| f64::from(cov[i][j]));
+                let llt = m
+                    .llt(Side::Lower)
+                    .map_err(|_| ConfigError::invalid("noise_covariance", cov, "must be positive definite"))?;
+                let l = llt.L();
+                let inv = llt.inverse();
+                let factor = (0..nu * nu)
+                    .map(|i| {
+                        if i % nu <= i / nu {
+                            l[(i / nu, i % nu)] as f32
+                        } else {
+                            0.0
+                        }
+                    })
+                    .collect();
+                let precision = (0..nu * nu).map(|i| inv[(i / nu, i % nu)] as f32).collect();
+                (factor, precision, false)
+            }
+        };
+        Ok(Self {
+            channels: nu,
+            factor,
+            precision,
+            diagonal,
+            rho,
+            innovation: (1.0 - rho * rho).sqrt(),
+        })
+    }
+
+    /// Number of channels.
+    pub fn channels(&self) -> usize {
+        self.channels
+    }
+
+    /// True for uncorrelated channels and white noise in time (the vectorised fast path).
+    pub fn is_white_diagonal(&self) -> bool {
+        self.diagonal && self.rho == 0.0
+    }
+
+    /// Standard deviation of channel `ch` (the diagonal factor).
+    pub fn sigma(&self, ch: usize) -> f32 {
+        self.factor[ch * self.channels + ch]
+    }
+
+    /// Inverse covariance entry `(i, j)` (zero rows for channels without noise).
+    pub fn precision(&self, i: usize, j: usize) -> f32 {
+        self.precision[i * self.channels + j]
+    }
+
+    /// Turns standard normals `z` of step `t` into the noise `e` in place, carrying the AR(1)
+    /// state `previous`. Both the rollout kernel and the update's regeneration call this one
+    /// function, so they agree bit for bit.
+    #[inline(always)]
+    pub fn shape(&self, t: usize, z: &mut [f32], previous: &mut [f32]) {
+        let nu = self.channels;
+        // Rows from the last: row i reads z_j for j <= i, not yet overwritten.
+        for i in (0..nu).rev() {
+            let row = &self.factor[i * nu..i * nu + i + 1];
+            let mut e = 0.0;
+            for (l, zj) in row.iter().zip(z.iter()) {
+                e += l * zj;
+            }
+            z[i] = e;
+        }
+        if self.rho > 0.0 {
+            for (e, p) in z.iter_mut().zip(previous.iter_mut()) {
+                if t > 0 {
+                    *e = self.rho * *p + self.innovation * *e;
+                }
+                *p = *e;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::noise::NoiseKey;
+
+    fn config_with(cov: Option<Vec<Vec<f32>>>, rho: f32) -> MppiConfig {
+        MppiConfig {
+            noise_covariance: cov,
+            noise_time_correlation: rho,
+            ..MppiConfig::for_bounds(&[-9.0, -9.0], &[9.0, 9.0])
+        }
+    }
+
+    #[test]
+    fn correlated_channels_have_the_stated_covariance() {
+        let cov = vec![vec![4.0, 1.2], vec![1.2, 1.0]];
+        let shape = NoiseShape::new(&config_with(Some(cov), 0.0)).unwrap();
+        let key = NoiseKey::new(1, 2);
+        let n = 200_000;
+        let (mut s00, mut s01, mut s11) = (0.0f64, 0.0f64, 0.0f64);
+        for c in 0..n {
+            let (a, b) = key.normal_pair(c);
+            let mut z = [a, b];
+            shape.shape(0, &mut z, &mut [0.0; 2]);
+            s00 += (z[0] * z[0]) as f64;
+            s01 += (z[0] * z[1]) as f64;
+            s11 += (z[1] * z[1]) as f64;
+        }
+        let (c00, c01, c11) = (s00 / n as f64, s01 / n as f64, s11 / n as f64);
+        assert!(
+            (c00 - 4.0).abs() < 0.05 && (c01 - 1.2).abs() < 0.03 && (c11 - 1.0).abs() < 0.02,
+            "{c00} {c01} {c11}"
+        );
+        // Precision times covariance is the identity.
+        let p = |i, j| shape.precision(i, j) as f64;
+        assert!((p(0, 0) * 4.0 + p(0, 1) * 1.2 - 1.0).abs() < 1e-6 && (p(1, 0) * 4.0 + p(1, 1) * 1.2).abs() < 1e-6);
+    }
+
+    #[test]
+    fn time_correlation_has_the_stated_autocorrelation() {
+        let rho = 0.8;
+        let shape = NoiseShape::new(&config_with(None, rho)).unwrap();
+        let sigma = shape.sigma(0) as f64;
+        let key = NoiseKey::new(5, 0);
+        let (steps, runs) = (40, 4000);
+        let mut lag = [0.0f64; 3];
+        let mut var = 0.0f64;
+        for r in 0..runs {
+            let mut prev = [0.0f32; 2];
+            let mut series = Vec::with_capacity(steps);
+            for t in 0..steps {
+                let (a, b) = key.normal_pair((r * steps + t) as u32);
+                let mut z = [a, b];
+                shape.shape(t, &mut z, &mut prev);
+                series.push(z[0] as f64);
+            }
+            var += series.iter().map(|e| e * e).sum::<f64>() / steps as f64;
+            for (l, acc) in lag.iter_mut().enumerate() {
+                *acc += series.windows(l + 1).map(|w| w[0] * w[l]).sum::<f64>() / (steps - l) as f64;
+            }
+        }
+        let var = var / runs as f64;
+        assert!((var / (sigma * sigma) - 1.0).abs() < 0.03, "stationary variance {var}");
+        for (l, acc) in lag.iter().enumerate() {
+            let r = acc / runs as f64 / var;
+            assert!((r - rho.powi(l as i32) as f64).abs() < 0.03, "lag {l}: {r}");
+        }
+    }
+
+    #[test]
+    fn bad_covariances_are_rejected() {
+        assert!(NoiseShape::new(&config_with(Some(vec![vec![1.0, 2.0], vec![2.0, 1.0]]), 0.0)).is_err());
+        assert!(NoiseShape::new(&config_with(Some(vec![vec![1.0, 0.5], vec![0.4, 1.0]]), 0.0)).is_err());
+        assert!(NoiseShape::new(&config_with(Some(vec![vec![1.0]]), 0.0)).is_err());
+        assert_eq!(
+            NoiseShape::new(&config_with(None, 1.0)).unwrap_err().field(),
+            Some("noise_time_correlation")
+        );
+    }
+}

@@ -1,0 +1,78 @@
+//! A solve allocates nothing once the controller is built and warmed up (all threads counted).
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use mppi::{Backend, SerialBackend, SolveContext};
+use mppi_cpu::RayonBackend;
+
+mod common;
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards to the system allocator, only counting calls.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations_in_solves<B: Backend>(backend: B) -> usize {
+    let mut controller =
+        mppi::Controller::new(mppi::MppiConfig::paper(), common::paper_problem(true), backend).unwrap();
+    controller.record_rollouts(16);
+    let agents = common::predictions(&controller, &common::three_pedestrians(), 0.0);
+    let mut state = [0.0f32, 0.0, 0.0];
+    let mut run = |solves: usize, state: &mut [f32; 3]| {
+        for _ in 0..solves {
+            let u = controller
+                .solve(&SolveContext::new(0.0, state).with_agents(&agents))
+                .unwrap()
+                .command()[0];
+            state[0] += 0.1 * u;
+        }
+    };
+    run(5, &mut state);
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    run(50, &mut state);
+    ALLOCATIONS.load(Ordering::SeqCst) - before
+}
+
+#[test]
+fn solves_do_not_allocate() {
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    std::hint::black_box(vec![0u8; 16]);
+    assert!(
+        ALLOCATIONS.load(Ordering::SeqCst) > before,
+        "the counting allocator is installed"
+    );
+    assert_eq!(allocations_in_solves(SerialBackend::default()), 0, "serial backend");
+    assert_eq!(
+        allocations_in_solves(RayonBackend::new(2, 64).unwrap()),
+        0,
+        "rayon backend, 2 threads"
+    );
+    assert_eq!(
+        allocations_in_solves(RayonBackend::new(3, 7).unwrap()),
+        0,
+        "rayon backend, 3 threads"
+    );
+}
