@@ -39,16 +39,19 @@ impl Dynamics for KinematicBicycle {
         let [x, y, psi, v] = state.columns_mut();
         let [accel, steer] = control.columns();
         let inv_l = 1.0 / self.wheelbase;
-        mppi::simd::vectorized(#[inline(always)] || {
-            for (k, ((a, d), v)) in accel.iter().zip(steer).zip(v.iter_mut()).enumerate() {
-                *v += a * dt;
-                let (sd, cd) = math::sincos(*d);
-                psi[k] += *v * (sd / cd) * inv_l * dt;
-                let (s, c) = math::sincos(psi[k]);
-                x[k] += *v * c * dt;
-                y[k] += *v * s * dt;
-            }
-        });
+        mppi::simd::vectorized(
+            #[inline(always)]
+            || {
+                for (k, ((a, d), v)) in accel.iter().zip(steer).zip(v.iter_mut()).enumerate() {
+                    *v += a * dt;
+                    let (sd, cd) = math::sincos(*d);
+                    psi[k] += *v * (sd / cd) * inv_l * dt;
+                    let (s, c) = math::sincos(psi[k]);
+                    x[k] += *v * c * dt;
+                    y[k] += *v * s * dt;
+                }
+            },
+        );
     }
 }
 

@@ -26,14 +26,18 @@ impl Dynamics for Unicycle {
     fn step(&self, state: &mut BatchMut<'_>, control: &Batch<'_>, dt: f32) {
         let [x, y, psi] = state.columns_mut();
         let [v, omega] = control.columns();
-        mppi::simd::vectorized(#[inline(always)] || {
-            for ((((x, y), psi), v), omega) in x.iter_mut().zip(y.iter_mut()).zip(psi.iter_mut()).zip(v).zip(omega) {
-                *psi += omega * dt;
-                let (s, c) = math::sincos(*psi);
-                *x += v * c * dt;
-                *y += v * s * dt;
-            }
-        });
+        mppi::simd::vectorized(
+            #[inline(always)]
+            || {
+                for ((((x, y), psi), v), omega) in x.iter_mut().zip(y.iter_mut()).zip(psi.iter_mut()).zip(v).zip(omega)
+                {
+                    *psi += omega * dt;
+                    let (s, c) = math::sincos(*psi);
+                    *x += v * c * dt;
+                    *y += v * s * dt;
+                }
+            },
+        );
     }
 }
 

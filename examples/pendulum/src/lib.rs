@@ -1,1 +1,235 @@
-//! placeholder
+//! Cart-pole swing-up, written as a user would: the model and the cost are two per-sample
+//! closures in this one file ([`mppi::FnDynamics`], [`mppi::FnCost`]), the rest is the
+//! closed loop and its check.
+//!
+//! - [`cart_pole`]: state `(x, x', theta, theta')` with `theta = 0` upright, control the force
+//!   on the cart (N); the classic cart-pole equations, Euler with 5 substeps per control step.
+//! - [`swing_up_cost`]: `20 (1 - cos theta) + 0.5 x^2 + 0.1 x'^2 + 0.05 theta'^2 + 1e-3 F^2`,
+//!   plus 1000 per point with the cart off its rail.
+//! - [`run_swing_up`]: from hanging at rest, swing the pole up and hold it: the task is
+//!   achieved once `|theta| < 0.3 rad` (17 degrees) for 2 s without a break, the cart never
+//!   having left its rail (`|x| <= 2 m`).
+//! - [`figures`]: angle, cart position and force over time (PNG and SVG).
+//!
+//! ```
+//! use pendulum::{SwingUp, run_swing_up};
+//! let settings = SwingUp { stop_when_achieved: true, ..SwingUp::default() };
+//! let run = run_swing_up(&settings, mppi::SerialBackend::default()).unwrap();
+//! assert!(run.achieved_at.is_some(), "pole not held upright");
+//! ```
+
+pub mod figures;
+
+use std::time::{Duration, Instant};
+
+use mppi::dynamics::step_single;
+use mppi::{Backend, Controller, FnCost, FnDynamics, MppiConfig, Problem, SolveContext};
+
+/// Cart mass (kg), pole mass (kg), pole half-length (m), gravity (m/s^2), force limit (N).
+const CART: f32 = 1.0;
+const POLE: f32 = 0.1;
+const HALF_LENGTH: f32 = 0.5;
+const G: f32 = 9.81;
+/// Largest force on the cart (N).
+pub const MAX_FORCE: f32 = 10.0;
+/// The cart must stay within this distance of the middle of its rail (m).
+pub const RAIL: f32 = 2.0;
+/// Upright means `|theta|` below this (rad).
+pub const UPRIGHT_TOLERANCE: f32 = 0.3;
+/// ... for this long without a break (s).
+pub const HOLD_TIME: f32 = 2.0;
+
+/// The cart-pole model (see the crate docs).
+pub fn cart_pole() -> FnDynamics<impl Fn(&mut [f32], &[f32], f32) + Send + Sync> {
+    FnDynamics::new("cart-pole", 4, 1, |s: &mut [f32], u: &[f32], dt: f32| {
+        let (h, total) = (dt / 5.0, CART + POLE);
+        for _ in 0..5 {
+            let (sin, cos) = s[2].sin_cos();
+            let push = (u[0] + POLE * HALF_LENGTH * s[3] * s[3] * sin) / total;
+            let alpha = (G * sin - cos * push) / (HALF_LENGTH * (4.0 / 3.0 - POLE * cos * cos / total));
+            let accel = push - POLE * HALF_LENGTH * alpha * cos / total;
+            s[1] += accel * h;
+            s[0] += s[1] * h;
+            s[3] += alpha * h;
+            s[2] += s[3] * h;
+        }
+    })
+    .expect("4 states and 1 control are valid")
+}
+
+/// The swing-up cost (see the crate docs).
+pub fn swing_up_cost() -> FnCost {
+    FnCost::new("swing-up", |s: &[f32], u: &[f32], _point| {
+        let off_rail = if s[0].abs() > RAIL { 1000.0 } else { 0.0 };
+        20.0 * (1.0 - s[2].cos())
+            + 0.5 * s[0] * s[0]
+            + 0.1 * s[1] * s[1]
+            + 0.05 * s[3] * s[3]
+            + 1e-3 * u[0] * u[0]
+            + off_rail
+    })
+}
+
+/// The run's settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SwingUp {
+    /// The controller; control is the force on the cart in `[-MAX_FORCE, MAX_FORCE]`.
+    pub mppi: MppiConfig,
+    /// Simulated time (s).
+    pub duration: f32,
+    /// Stop as soon as the task is achieved.
+    pub stop_when_achieved: bool,
+}
+
+impl Default for SwingUp {
+    /// K = 512, T = 25 (1.25 s at 20 Hz), lambda 10, noise sigma 2 N, seed 1, 8 s.
+    fn default() -> Self {
+        let mut mppi = MppiConfig::for_bounds(&[-MAX_FORCE], &[MAX_FORCE]);
+        mppi.samples = 512;
+        mppi.horizon = 25;
+        mppi.dt = 0.05;
+        mppi.temperature = 10.0;
+        mppi.noise_sigma = vec![2.0];
+        mppi.seed = 1;
+        Self {
+            mppi,
+            duration: 8.0,
+            stop_when_achieved: false,
+        }
+    }
+}
+
+/// What a run did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SwingUpRun {
+    /// Time (s) at which the pole had been upright for [`HOLD_TIME`]; `None`: not achieved.
+    pub achieved_at: Option<f32>,
+    /// The cart left its rail.
+    pub left_rail: bool,
+    /// States `(x, x', theta, theta')`, one per control step from t = 0, `theta` wrapped to
+    /// `(-pi, pi]`.
+    pub states: Vec<[f32; 4]>,
+    /// The force applied at each step (N).
+    pub forces: Vec<f32>,
+    /// Cost of the updated nominal at each solve.
+    pub costs: Vec<f32>,
+    /// Wall time of each solve.
+    pub solve_times: Vec<Duration>,
+    /// Control step (s).
+    pub dt: f32,
+}
+
+impl SwingUpRun {
+    /// Mean nominal cost per solve.
+    pub fn mean_cost(&self) -> f32 {
+        self.costs.iter().sum::<f32>() / self.costs.len().max(1) as f32
+    }
+
+    /// Mean wall time per solve (ms).
+    pub fn mean_solve_ms(&self) -> f64 {
+        let total: Duration = self.solve_times.iter().sum();
+        total.as_secs_f64() * 1e3 / self.solve_times.len().max(1) as f64
+    }
+}
+
+/// Wraps an angle to `(-pi, pi]`.
+pub fn wrap(theta: f32) -> f32 {
+    let (s, c) = theta.sin_cos();
+    s.atan2(c)
+}
+
+/// Swings the pole up from hanging at rest and checks the task.
+pub fn run_swing_up<B: Backend>(settings: &SwingUp, backend: B) -> Result<SwingUpRun, Box<dyn std::error::Error>> {
+    let problem = Problem::new(cart_pole()).with_cost(swing_up_cost());
+    let mut controller = Controller::new(settings.mppi.clone(), problem, backend)?;
+    let dt = settings.mppi.dt;
+    let mut s = [0.0, 0.0, std::f32::consts::PI, 0.0];
+    let mut run = SwingUpRun {
+        achieved_at: None,
+        left_rail: false,
+        states: vec![[s[0], s[1], wrap(s[2]), s[3]]],
+        forces: Vec::new(),
+        costs: Vec::new(),
+        solve_times: Vec::new(),
+        dt,
+    };
+    let mut upright_since = None;
+    for step in 0..(settings.duration / dt).round() as usize {
+        let started = Instant::now();
+        let report = controller.solve(&SolveContext::new(step as f32 * dt, &s))?;
+        run.solve_times.push(started.elapsed());
+        run.costs.push(report.nominal_cost);
+        let force = report.command()[0];
+        step_single(controller.problem().dynamics(), &mut s, &[force], dt);
+        run.forces.push(force);
+        run.states.push([s[0], s[1], wrap(s[2]), s[3]]);
+        let t = (step + 1) as f32 * dt;
+        run.left_rail |= s[0].abs() > RAIL;
+        if wrap(s[2]).abs() < UPRIGHT_TOLERANCE {
+            let since = *upright_since.get_or_insert(t);
+            // Half a step of slack so that 2 s measured on the 0.05 s grid is not lost to rounding.
+            if run.achieved_at.is_none() && !run.left_rail && t - since >= HOLD_TIME - 0.5 * dt {
+                run.achieved_at = Some(t);
+                if settings.stop_when_achieved {
+                    break;
+                }
+            }
+        } else {
+            upright_since = None;
+        }
+    }
+    Ok(run)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn step(s: &mut [f32; 4], force: f32) {
+        step_single(&cart_pole(), s, &[force], 0.05);
+    }
+
+    #[test]
+    fn hanging_at_rest_is_an_equilibrium_and_upright_is_unstable() {
+        let mut down = [0.0, 0.0, std::f32::consts::PI, 0.0];
+        let mut up = [0.0, 0.0, 0.01, 0.0];
+        for _ in 0..20 {
+            step(&mut down, 0.0);
+            step(&mut up, 0.0);
+        }
+        assert!(
+            (down[2] - std::f32::consts::PI).abs() < 1e-5 && down[0].abs() < 1e-6,
+            "{down:?}"
+        );
+        assert!(up[2] > 0.1 && up[3] > 0.0, "a small tilt grows: {up:?}");
+    }
+
+    #[test]
+    fn pushing_the_cart_right_tips_the_pole_left() {
+        let mut s = [0.0, 0.0, 0.0, 0.0];
+        step(&mut s, 5.0);
+        assert!(s[1] > 0.0 && s[0] > 0.0, "cart moves right: {s:?}");
+        assert!(s[3] < 0.0, "pole falls back (negative theta): {s:?}");
+    }
+
+    #[test]
+    fn cost_is_lowest_upright_and_rail_is_enforced() {
+        let cost = swing_up_cost();
+        let at = |s: [f32; 4]| {
+            let mut acc = [0.0];
+            mppi::Cost::running(
+                &cost,
+                0,
+                &mppi::Batch::new(&s, 1),
+                &mppi::Batch::new(&[0.0], 1),
+                &mut acc,
+            );
+            acc[0]
+        };
+        assert_eq!(at([0.0; 4]), 0.0);
+        assert!((at([0.0, 0.0, std::f32::consts::PI, 0.0]) - 40.0).abs() < 1e-4);
+        assert!(at([2.1, 0.0, 0.0, 0.0]) > 1000.0);
+        assert!((wrap(3.0 * std::f32::consts::PI).abs() - std::f32::consts::PI).abs() < 1e-5);
+        assert!((wrap(-0.5 - std::f32::consts::TAU) + 0.5).abs() < 1e-5);
+    }
+}

@@ -154,6 +154,8 @@ pub struct Summary {
     pub steps_mean: f64,
     /// Solves with no finite rollout cost, summed over episodes.
     pub failed_solves: usize,
+    /// Mean absolute change of the executed yaw rate per step (rad/s), over episodes.
+    pub yaw_rate_change_mean: f64,
     /// The paper's published row, where there is one.
     pub paper: Option<PaperRow>,
 }
@@ -222,6 +224,7 @@ fn summary_of(method: &str, level: Level, noise_seeds: u32, rs: &[&EpisodeRecord
         ms_per_step_p95: stats::quantile(&ms, 0.95),
         steps_mean: rs.iter().map(|r| r.result.steps as f64).sum::<f64>() / n as f64,
         failed_solves: rs.iter().map(|r| r.result.failed_solves).sum(),
+        yaw_rate_change_mean: rs.iter().map(|r| r.result.yaw_rate_change).sum::<f64>() / n as f64,
         paper: published(method, level),
     }
 }

@@ -189,6 +189,14 @@ mod tests {
     }
 
     #[test]
+    fn shipped_library_default_config_loads() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/library-default.toml");
+        let config = BenchmarkConfig::load(Path::new(path)).unwrap();
+        assert!(config.mppi.shift_nominal && config.mppi.adaptive_temperature.is_some());
+        assert_eq!(config.methods.len(), 2);
+    }
+
+    #[test]
     fn unknown_kind_and_misspelt_field_are_named() {
         let bad_kind = shipped().replacen("kind = \"pgif\"", "kind = \"pgiff\"", 1);
         let err = BenchmarkConfig::from_toml(&bad_kind, "x.toml").unwrap_err().to_string();

@@ -55,6 +55,8 @@ pub struct EpisodeResult {
     pub step_ms: Vec<f64>,
     /// Solves whose every rollout cost was non-finite (the previous plan was kept).
     pub failed_solves: usize,
+    /// Control smoothness: mean absolute change of the executed yaw rate per step (rad/s).
+    pub yaw_rate_change: f64,
 }
 
 impl EpisodeResult {
@@ -107,14 +109,60 @@ pub fn motion_models(scene: &Scene) -> Vec<MotionModel> {
 }
 
 /// The robot's move under the optimal sequence `optimal` (time-major speed, yaw rate): the
-/// heading advances by dt times the mean of the first `yaw_rates` yaw rates, then the
-/// position by the first speed along the new heading (semi-implicit Euler).
+/// position moves as the planner's unicycle under the first control (semi-implicit Euler,
+/// heading `psi + omega_0 dt` first), then the heading is set to `psi + dt` times the mean of
+/// the first `yaw_rates` yaw rates (the reference's simulator; 1 is the plain unicycle step).
 pub fn robot_step(pose: [f64; 3], optimal: &[f32], dt: f64, yaw_rates: usize) -> [f64; 3] {
     let n = yaw_rates.min(optimal.len() / 2).max(1);
-    let omega = (0..n).map(|t| f64::from(optimal[2 * t + 1])).sum::<f64>() / n as f64;
-    let v = f64::from(optimal[0]);
+    let mean_omega = (0..n).map(|t| f64::from(optimal[2 * t + 1])).sum::<f64>() / n as f64;
+    let (v, omega) = (f64::from(optimal[0]), f64::from(optimal[1]));
     let psi = pose[2] + omega * dt;
-    [pose[0] + v * psi.cos() * dt, pose[1] + v * psi.sin() * dt, psi]
+    [
+        pose[0] + v * psi.cos() * dt,
+        pose[1] + v * psi.sin() * dt,
+        pose[2] + mean_omega * dt,
+    ]
+}
+
+/// What a [`CommandFilter`] sees at one planning step, after the solve and before the robot
+/// moves.
+#[derive(Debug, Clone, Copy)]
+pub struct FilterInput<'a> {
+    /// Planning step (0-based).
+    pub step: usize,
+    /// Time of the step (s).
+    pub time: f64,
+    /// Simulator step (s): the command is held this long.
+    pub dt: f64,
+    /// Robot pose (x, y, heading).
+    pub pose: [f64; 3],
+    /// The command the robot would execute: the first speed of `optimal` and the yaw rate
+    /// applied to the heading (the mean of the first `heading_yaw_rates` yaw rates).
+    pub command: [f64; 2],
+    /// The optimal control sequence of this step (time-major speed, yaw rate).
+    pub optimal: &'a [f32],
+    /// Current and predicted pedestrian states, as the planner saw them.
+    pub agents: &'a AgentPredictions,
+}
+
+/// A hook between planning and moving (e.g. a safety filter). A command it returns is
+/// executed exactly as given (one plain unicycle step with that speed and yaw rate) and
+/// replaces the first control of the optimal sequence, which is written back into the
+/// controller's nominal unless the nominal is shifted between solves.
+pub trait CommandFilter {
+    /// Returns the (speed, yaw rate) to execute instead of `input.command`, or `None` to
+    /// keep the planner's move.
+    fn filter(&mut self, input: &FilterInput<'_>) -> Option<[f64; 2]>;
+}
+
+/// The filter that keeps every command ([`run_episode`] uses it).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoFilter;
+
+impl CommandFilter for NoFilter {
+    fn filter(&mut self, _input: &FilterInput<'_>) -> Option<[f64; 2]> {
+        None
+    }
 }
 
 /// Runs `method` on `scene` with planner noise seed `noise_seed`, with `backend`.
@@ -125,6 +173,20 @@ pub fn run_episode<B: Backend>(
     noise_seed: u64,
     backend: B,
     recording: Recording,
+) -> Result<Episode, ConfigError> {
+    run_episode_with_filter(config, method, scene, noise_seed, backend, recording, &mut NoFilter)
+}
+
+/// [`run_episode`] with `filter` applied at every step between planning and moving; its time
+/// counts as planning time.
+pub fn run_episode_with_filter<B: Backend>(
+    config: &BenchmarkConfig,
+    method: &MethodConfig,
+    scene: &Scene,
+    noise_seed: u64,
+    backend: B,
+    recording: Recording,
+    filter: &mut dyn CommandFilter,
 ) -> Result<Episode, ConfigError> {
     let mut mppi_config = config.mppi.clone();
     mppi_config.seed = noise_seed;
@@ -154,7 +216,9 @@ pub fn run_episode<B: Backend>(
         min_distance: f64::INFINITY,
         step_ms: Vec::with_capacity(rules.max_steps),
         failed_solves: 0,
+        yaw_rate_change: 0.0,
     };
+    let mut last_yaw_rate = None;
     let mut trace = recording.trace.then(|| EpisodeTrace {
         title: format!("{} on {} seed {}", method.name, scene.level, scene.seed),
         robot: vec![[pose[0], pose[1]]],
@@ -190,11 +254,37 @@ pub fn run_episode<B: Backend>(
             Err(SolveError::AllNonFinite { .. }) => result.failed_solves += 1,
             Err(e) => unreachable!("state and predictions are well-formed: {e}"),
         }
+        let yaw_rates = rules.heading_yaw_rates.min(optimal.len() / 2).max(1);
+        let input = FilterInput {
+            step,
+            time: now,
+            dt,
+            pose,
+            command: [
+                f64::from(optimal[0]),
+                (0..yaw_rates).map(|t| f64::from(optimal[2 * t + 1])).sum::<f64>() / yaw_rates as f64,
+            ],
+            optimal: &optimal,
+            agents: &agents,
+        };
+        let filtered = filter.filter(&input);
+        if let Some([v, omega]) = filtered {
+            optimal[0] = v as f32;
+            optimal[1] = omega as f32;
+            if !config.mppi.shift_nominal {
+                controller.set_nominal(&optimal)?;
+            }
+        }
         result.step_ms.push(started.elapsed().as_secs_f64() * 1e3);
         result.steps = step + 1;
 
-        let next = robot_step(pose, &optimal, dt, rules.heading_yaw_rates);
+        let yaw_rates = if filtered.is_some() { 1 } else { rules.heading_yaw_rates };
+        let next = robot_step(pose, &optimal, dt, yaw_rates);
         result.path_length += (next[0] - pose[0]).hypot(next[1] - pose[1]);
+        let yaw_rate = (next[2] - pose[2]) / dt;
+        if let Some(last) = last_yaw_rate.replace(yaw_rate) {
+            result.yaw_rate_change += (yaw_rate - last).abs();
+        }
         pose = next;
         let later = now + dt;
         let peds: Vec<[f64; 2]> = oracle.models.iter().map(|m| m.state_at(later).0).collect();
@@ -291,12 +381,15 @@ mod tests {
     use super::*;
 
     #[test]
-    fn robot_step_uses_the_mean_of_three_yaw_rates() {
+    fn robot_step_moves_with_the_first_control_and_turns_by_the_mean_of_three() {
         let optimal = [1.0, 0.3, 2.0, 0.6, 2.0, 0.9, 2.0, 1.2];
         let next = robot_step([1.0, 2.0, 0.5], &optimal, 0.1, 3);
-        let psi = 0.5 + 0.1 * 0.6f64;
-        assert!((next[2] - psi).abs() < 1e-7);
-        assert!((next[0] - (1.0 + 0.1 * psi.cos())).abs() < 1e-7 && (next[1] - (2.0 + 0.1 * psi.sin())).abs() < 1e-7);
+        let moved = 0.5 + 0.1 * 0.3f32 as f64;
+        assert!(
+            (next[0] - (1.0 + 0.1 * moved.cos())).abs() < 1e-12 && (next[1] - (2.0 + 0.1 * moved.sin())).abs() < 1e-12
+        );
+        let mean = (0.3f32 as f64 + 0.6f32 as f64 + 0.9f32 as f64) / 3.0;
+        assert!((next[2] - (0.5 + 0.1 * mean)).abs() < 1e-12, "{next:?}");
         let plain = robot_step([0.0, 0.0, 0.0], &optimal, 0.1, 1);
         assert!((plain[2] - 0.1 * 0.3f32 as f64).abs() < 1e-9);
     }

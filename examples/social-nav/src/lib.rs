@@ -4,7 +4,8 @@
 //! - [`scenario`]: the reference's scene generator, bit-exact with numpy's legacy MT19937.
 //! - [`config`]: planner, episode rules and methods; [`config::BenchmarkConfig::paper`] is the
 //!   default and `configs/paper.toml` spells it out.
-//! - [`episode`]: one episode of the reference's simulator loop with oracle predictions.
+//! - [`episode`]: one episode of the reference's simulator loop with oracle predictions, with an
+//!   optional [`episode::CommandFilter`] between planning and moving (e.g. a safety filter).
 //! - [`benchmark`]: many episodes in parallel and their per-(method, level) summaries.
 //! - [`output`], [`figures`]: the files and figures a run writes.
 //!

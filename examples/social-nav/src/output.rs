@@ -15,17 +15,18 @@ fn write(dir: &Path, name: &str, contents: &str) -> io::Result<PathBuf> {
 }
 
 /// One CSV row per episode: method, level, seed, repeat, noise seed, outcome, steps, path
-/// length, minimum distance, failed solves, ms per step (mean). Deterministic for fixed seeds
+/// length, minimum distance, failed solves, mean yaw-rate change, ms per step (mean).
+/// Deterministic for fixed seeds
 /// except the last column, which is a wall-clock measurement.
 pub fn episodes_csv(records: &[EpisodeRecord]) -> String {
     let mut s = String::from(
-        "method,level,seed,repeat,noise_seed,outcome,steps,path_length,min_distance,failed_solves,ms_per_step\n",
+        "method,level,seed,repeat,noise_seed,outcome,steps,path_length,min_distance,failed_solves,yaw_rate_change,ms_per_step\n",
     );
     for r in records {
         let e = &r.result;
         writeln!(
             s,
-            "{},{},{},{},{},{},{},{:.6},{:.6},{},{:.4}",
+            "{},{},{},{},{},{},{},{:.6},{:.6},{},{:.6},{:.4}",
             r.method,
             r.level,
             r.seed,
@@ -36,6 +37,7 @@ pub fn episodes_csv(records: &[EpisodeRecord]) -> String {
             e.path_length,
             e.min_distance,
             e.failed_solves,
+            e.yaw_rate_change,
             e.mean_ms()
         )
         .expect("writing to a String");
@@ -50,8 +52,8 @@ fn pct(x: f64) -> String {
 /// The results beside the paper's Table 1, as markdown.
 pub fn markdown_table(summaries: &[Summary]) -> String {
     let mut s = String::new();
-    s.push_str("| method | level | success % (paper) | collision % (paper) | timeout % (paper) | path all, m (paper) | path successes, m | min dist, m | ms/step mean / p95 (paper GPU) |\n");
-    s.push_str("|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("| method | level | success % (paper) | collision % (paper) | timeout % (paper) | path all, m (paper) | path successes, m | min dist, m | yaw-rate change, rad/s | ms/step mean / p95 (paper GPU) |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|\n");
     for x in summaries {
         let paper = |f: fn(&crate::paper::PaperRow) -> f64, digits: usize| {
             x.paper
@@ -61,7 +63,7 @@ pub fn markdown_table(summaries: &[Summary]) -> String {
         let ci = |c: [f64; 2]| format!("[{}, {}]", pct(c[0]), pct(c[1]));
         writeln!(
             s,
-            "| {} | {} | {} {} ({}) | {} {} ({}) | {} {} ({}) | {:.2} ({}) | {} | {:.2} | {:.3} / {:.3} ({}) |",
+            "| {} | {} | {} {} ({}) | {} {} ({}) | {} {} ({}) | {:.2} ({}) | {} | {:.2} | {:.3} | {:.3} / {:.3} ({}) |",
             x.method,
             x.level,
             pct(x.success_rate),
@@ -77,6 +79,7 @@ pub fn markdown_table(summaries: &[Summary]) -> String {
             paper(|p| p.path_length, 2),
             x.path_length_success_mean.map_or("-".into(), |v| format!("{v:.2}")),
             x.min_distance_mean,
+            x.yaw_rate_change_mean,
             x.ms_per_step_mean,
             x.ms_per_step_p95,
             paper(|p| p.ms_per_step, 2),

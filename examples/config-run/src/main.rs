@@ -1,0 +1,91 @@
+//! `config-run [--every N] [FILE.toml ...]`: runs each file (default: the shipped
+//! `configs/unicycle_obstacles.toml`), printing every N-th step (default 10; 0: none) and a
+//! summary. Exits with 2 when a run's check fails, 1 on an error.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use config_run::{StepInfo, load, run};
+
+fn main() -> ExitCode {
+    match run_all() {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::from(2),
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run_all() -> Result<bool, Box<dyn std::error::Error>> {
+    let (mut files, mut every) = (Vec::new(), 10usize);
+    let mut args = std::env::args().skip(1);
+    while let Some(arg) = args.next() {
+        match arg.as_str() {
+            "--every" => every = args.next().ok_or("--every needs a value")?.parse()?,
+            "-h" | "--help" => {
+                println!("config-run [--every N] [FILE.toml ...]");
+                return Ok(true);
+            }
+            _ => files.push(PathBuf::from(arg)),
+        }
+    }
+    if files.is_empty() {
+        files.push(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("configs/unicycle_obstacles.toml"));
+    }
+    let mut all_ok = true;
+    for file in &files {
+        let spec = load(file)?;
+        println!("== {}", file.display());
+        if !spec.description.is_empty() {
+            println!("{}", spec.description.trim());
+        }
+        let m = &spec.mppi;
+        println!(
+            "dynamics {:?}; K = {}, T = {}, dt {} s, lambda {}; {} steps",
+            spec.problem.dynamics, m.samples, m.horizon, m.dt, m.temperature, spec.steps
+        );
+        let print = |s: &StepInfo<'_>| {
+            if every > 0 && s.step.is_multiple_of(every) {
+                println!(
+                    "  t {:6.2} s  state {:>28}  command {:>16}  cost {:10.2}  ess {:6.1}",
+                    s.time,
+                    format!("{:.3?}", s.state),
+                    format!("{:.3?}", s.command),
+                    s.cost,
+                    s.effective_samples
+                );
+            }
+        };
+        let result = run(&spec, print).map_err(|e| format!("{}: {e}", file.display()))?;
+        println!(
+            "cost terms: {}; backend {}",
+            result.cost_names.join(", "),
+            result.backend
+        );
+        let last = result.states.last().expect("the run has a state");
+        println!("final state {last:.3?} after {} steps", result.costs.len());
+        if result.min_obstacle_distance.is_finite() {
+            println!("closest obstacle: {:.3} m", result.min_obstacle_distance);
+        }
+        match result.succeeded(&spec) {
+            Some(ok) => {
+                let outcome = match (result.reached_at, result.contact_at) {
+                    (_, Some(t)) => format!("contact at {t:.2} s"),
+                    (Some(t), None) => format!("goal reached at {t:.2} s"),
+                    (None, None) => "goal not reached".into(),
+                };
+                println!("achieved: {} ({outcome})", if ok { "yes" } else { "no" });
+                all_ok &= ok;
+            }
+            None => println!("(no check)"),
+        }
+        println!(
+            "mean cost {:.2}, mean time per solve {:.3} ms",
+            result.mean_cost(),
+            result.mean_solve_ms()
+        );
+    }
+    Ok(all_ok)
+}
