@@ -64,3 +64,18 @@ impl Backend for SerialBackend {
         }
     }
 }
+
+/// A boxed backend is a backend, so one can be chosen at run time (e.g. from a config file).
+impl<B: Backend + ?Sized> Backend for Box<B> {
+    fn name(&self) -> &str {
+        (**self).name()
+    }
+
+    fn prepare(&mut self, problem: &Problem, samples: usize) {
+        (**self).prepare(problem, samples);
+    }
+
+    fn evaluate(&mut self, job: &RolloutJob<'_>, costs: &mut [f32]) {
+        (**self).evaluate(job, costs);
+    }
+}

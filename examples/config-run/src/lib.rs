@@ -48,8 +48,8 @@ use std::time::{Duration, Instant};
 
 use mppi::dynamics::step_single;
 use mppi::{
-    AgentPredictions, AgentState, Backend, ConfigError, Controller, MppiConfig, Problem, ProblemSpec, RolloutJob,
-    SerialBackend, SolveContext, SolveError,
+    AgentPredictions, AgentState, Backend, ConfigError, Controller, MppiConfig, ProblemSpec, SerialBackend,
+    SolveContext, SolveError,
 };
 use mppi_cpu::RayonBackend;
 use serde::Deserialize;
@@ -123,46 +123,15 @@ fn default_chunk() -> usize {
     64
 }
 
-/// Either backend, chosen at run time.
-pub enum AnyBackend {
-    /// One thread.
-    Serial(SerialBackend),
-    /// A rayon pool.
-    Rayon(RayonBackend),
-}
-
 impl BackendSpec {
     /// Builds the backend.
-    pub fn build(&self) -> Result<AnyBackend, ConfigError> {
+    pub fn build(&self) -> Result<Box<dyn Backend>, ConfigError> {
         match *self {
             Self::Serial { chunk } => {
                 mppi::error::ensure(chunk > 0, "backend.chunk", chunk, "must be at least 1")?;
-                Ok(AnyBackend::Serial(SerialBackend::new(chunk)))
+                Ok(Box::new(SerialBackend::new(chunk)))
             }
-            Self::Rayon { threads, chunk } => Ok(AnyBackend::Rayon(RayonBackend::new(threads, chunk)?)),
-        }
-    }
-}
-
-impl Backend for AnyBackend {
-    fn name(&self) -> &str {
-        match self {
-            Self::Serial(b) => b.name(),
-            Self::Rayon(b) => b.name(),
-        }
-    }
-
-    fn prepare(&mut self, problem: &Problem, samples: usize) {
-        match self {
-            Self::Serial(b) => b.prepare(problem, samples),
-            Self::Rayon(b) => b.prepare(problem, samples),
-        }
-    }
-
-    fn evaluate(&mut self, job: &RolloutJob<'_>, costs: &mut [f32]) {
-        match self {
-            Self::Serial(b) => b.evaluate(job, costs),
-            Self::Rayon(b) => b.evaluate(job, costs),
+            Self::Rayon { threads, chunk } => Ok(Box::new(RayonBackend::new(threads, chunk)?)),
         }
     }
 }
@@ -274,7 +243,7 @@ impl From<SolveError> for RunError {
 }
 
 /// Builds the controller of `spec` and checks the parts that only make sense together.
-pub fn build(spec: &RunSpec) -> Result<Controller<AnyBackend>, ConfigError> {
+pub fn build(spec: &RunSpec) -> Result<Controller<Box<dyn Backend>>, ConfigError> {
     let problem = spec.problem.build()?;
     mppi::error::ensure_dim(
         &format!("state (components of {})", problem.dynamics().name()),

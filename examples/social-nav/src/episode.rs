@@ -316,6 +316,7 @@ pub fn run_episode_with_filter<B: Backend>(
             result.steps as f64 * dt
         );
     }
+    result.yaw_rate_change /= result.steps.saturating_sub(1).max(1) as f64;
     Ok(Episode {
         result,
         trace,
