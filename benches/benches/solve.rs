@@ -62,6 +62,44 @@ fn paper_solve(c: &mut Criterion) {
     group.finish();
 }
 
+/// The library default (shaped noise, control cost, smoothing, adaptive temperature) on the
+/// paper's PGIF problem, 7 pedestrians: what its features cost next to `paper_solve`.
+fn library_default_solve(c: &mut Criterion) {
+    let mut group = configure(c, "library_default_solve");
+    group.throughput(Throughput::Elements(512 * 40));
+    let adaptive = mppi::AdaptiveTemperature {
+        target_ess: 0.05,
+        min: 1e-3,
+        max: 1e9,
+    };
+    let variants = [
+        (
+            "white_fixed_temperature",
+            MppiConfig {
+                noise_time_correlation: 0.0,
+                ..MppiConfig::for_bounds(&[1e-6, -1.5], &[2.0, 1.5])
+            },
+        ),
+        ("default", MppiConfig::for_bounds(&[1e-6, -1.5], &[2.0, 1.5])),
+        (
+            "default_adaptive",
+            MppiConfig {
+                adaptive_temperature: Some(adaptive),
+                ..MppiConfig::for_bounds(&[1e-6, -1.5], &[2.0, 1.5])
+            },
+        ),
+    ];
+    for (name, config) in variants {
+        let bench = social_nav::config::BenchmarkConfig::paper();
+        let problem = bench.method("pgif").unwrap().problem().unwrap();
+        let mut ctrl = Controller::new(config, problem, SerialBackend::default()).unwrap();
+        let times: Vec<f32> = ctrl.prediction_times(0.0).collect();
+        let agents = predictions(&mppi_benches::pedestrians(7), &times);
+        group.bench_function(name, |b| solve_loop(b, &mut ctrl, &agents));
+    }
+    group.finish();
+}
+
 /// K from 128 to 16384 at T = 40 and T = 100, 7 pedestrians, rayon on 2 threads.
 fn scaling(c: &mut Criterion) {
     for horizon in [40, 100] {
@@ -212,6 +250,7 @@ fn cost_terms(c: &mut Criterion) {
 criterion_group!(
     benches,
     paper_solve,
+    library_default_solve,
     scaling,
     mppi_generic_diff_drive,
     nav2_like,

@@ -140,18 +140,13 @@ impl RolloutJob<'_> {
             }
         }
         if !white {
-            let mut z = [0.0f32; MAX_CHANNELS];
-            let mut p = [0.0f32; MAX_CHANNELS];
-            for j in 0..n {
-                for ch in 0..nu {
-                    z[ch] = control[ch * n + j];
-                    p[ch] = previous[ch * n + j];
-                }
-                s.shape.shape(t, &mut z[..nu], &mut p[..nu]);
-                for ch in 0..nu {
-                    control[ch * n + j] = clip(mean[ch] + z[ch], self.control_min[ch], self.control_max[ch]);
-                    previous[ch * n + j] = p[ch];
-                }
+            s.shape.shape_columns(t, control, previous, n);
+            for (ch, column) in control.chunks_exact_mut(n).enumerate() {
+                let (m, lo, hi) = (mean[ch], self.control_min[ch], self.control_max[ch]);
+                crate::simd::vectorized(
+                    #[inline(always)]
+                    || column.iter_mut().for_each(|u| *u = clip(m + *u, lo, hi)),
+                );
             }
         }
     }
@@ -285,5 +280,77 @@ impl RolloutJob<'_> {
     /// [`RolloutJob::evaluate_observed`] without an observer: the hot path.
     pub fn evaluate(&self, first: usize, ws: &mut Workspace, costs: &mut [f32]) {
         self.evaluate_observed(first, ws, costs, |_, _| {});
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::{Arc, Mutex};
+
+    use super::*;
+    use crate::config::MppiConfig;
+    use crate::{FnCost, FnDynamics};
+
+    /// The controls the kernel applies equal those the update regenerates, for every noise
+    /// shape (white, time-correlated, correlated channels).
+    #[test]
+    fn kernel_and_regenerated_controls_agree() {
+        let seen = Arc::new(Mutex::new(vec![0.0f32; 0]));
+        let record = seen.clone();
+        let model = FnDynamics::new("three", 1, 3, |x: &mut [f32], u: &[f32], dt| {
+            x[0] += (u[0] + u[1] + u[2]) * dt
+        })
+        .unwrap();
+        let cost = FnCost::new("record", move |_x: &[f32], u: &[f32], _t| {
+            record.lock().unwrap().extend_from_slice(u);
+            0.0
+        });
+        let problem = Problem::new(model).with_cost(cost);
+        let base = MppiConfig {
+            samples: 1,
+            horizon: 6,
+            ..MppiConfig::for_bounds(&[-1.0; 3], &[1.0; 3])
+        };
+        let covariance = vec![vec![0.2, 0.05, 0.0], vec![0.05, 0.3, 0.1], vec![0.0, 0.1, 0.25]];
+        for config in [
+            MppiConfig {
+                noise_time_correlation: 0.0,
+                ..base.clone()
+            },
+            base.clone(),
+            MppiConfig {
+                noise_covariance: Some(covariance),
+                noise_sigma: vec![0.2f32.sqrt(), 0.3f32.sqrt(), 0.5],
+                ..base.clone()
+            },
+        ] {
+            let shape = NoiseShape::new(&config).unwrap();
+            let nominal: Vec<f32> = (0..18).map(|i| 0.1 * (i as f32).sin()).collect();
+            let layout = NoiseLayout::new(4, 6, 3).unwrap();
+            let job = RolloutJob {
+                problem: &problem,
+                state: &[0.0],
+                nominal: &nominal,
+                sampling: Some(Sampling {
+                    key: NoiseKey::new(3, 1),
+                    layout,
+                    shape: &shape,
+                }),
+                control_cost: None,
+                control_min: &config.control_min,
+                control_max: &config.control_max,
+                horizon: 6,
+                points: config.rollout_points,
+                dt: 0.1,
+            };
+            let mut ws = Workspace::new(&problem, 4);
+            for k in 0..4 {
+                seen.lock().unwrap().clear();
+                job.evaluate(k, &mut ws, &mut [0.0]);
+                let mut regenerated = vec![0.0; 18];
+                job.rollout_controls(k, &mut regenerated);
+                assert_eq!(*seen.lock().unwrap(), regenerated, "rollout {k}");
+            }
+        }
     }
 }

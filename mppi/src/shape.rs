@@ -118,27 +118,65 @@ impl NoiseShape {
     }
 
     /// Turns standard normals `z` of step `t` into the noise `e` in place, carrying the AR(1)
-    /// state `previous`. Both the rollout kernel and the update's regeneration call this one
-    /// function, so they agree bit for bit.
+    /// state `previous` (one rollout). Performs exactly the operations of
+    /// [`NoiseShape::shape_columns`], in the same order, so the update's regeneration agrees
+    /// with the rollout kernel bit for bit.
     #[inline(always)]
     pub fn shape(&self, t: usize, z: &mut [f32], previous: &mut [f32]) {
         let nu = self.channels;
-        // Rows from the last: row i reads z_j for j <= i, not yet overwritten.
+        // Rows from the last: row i reads z_j for j < i, not yet overwritten.
         for i in (0..nu).rev() {
-            let row = &self.factor[i * nu..i * nu + i + 1];
-            let mut e = 0.0;
-            for (l, zj) in row.iter().zip(z.iter()) {
-                e += l * zj;
+            let mut e = self.factor[i * nu + i] * z[i];
+            for j in 0..i {
+                e += self.factor[i * nu + j] * z[j];
             }
             z[i] = e;
         }
         if self.rho > 0.0 {
             for (e, p) in z.iter_mut().zip(previous.iter_mut()) {
-                if t > 0 {
-                    *e = self.rho * *p + self.innovation * *e;
-                }
+                *e = self.correlate(t, *e, *p);
                 *p = *e;
             }
+        }
+    }
+
+    /// [`NoiseShape::shape`] for a chunk: `columns` holds one column of `n` normals per
+    /// channel, `previous` the AR(1) state in the same layout. Vectorised over rollouts.
+    #[inline(always)]
+    pub fn shape_columns(&self, t: usize, columns: &mut [f32], previous: &mut [f32], n: usize) {
+        let nu = self.channels;
+        crate::simd::vectorized(
+            #[inline(always)]
+            || {
+                for i in (0..nu).rev() {
+                    let (lower, rest) = columns.split_at_mut(i * n);
+                    let column = &mut rest[..n];
+                    let diagonal = self.factor[i * nu + i];
+                    column.iter_mut().for_each(|e| *e *= diagonal);
+                    for j in 0..i {
+                        let l = self.factor[i * nu + j];
+                        for (e, z) in column.iter_mut().zip(&lower[j * n..(j + 1) * n]) {
+                            *e += l * z;
+                        }
+                    }
+                }
+                if self.rho > 0.0 {
+                    for (e, p) in columns.iter_mut().zip(previous.iter_mut()) {
+                        *e = self.correlate(t, *e, *p);
+                        *p = *e;
+                    }
+                }
+            },
+        );
+    }
+
+    /// The AR(1) step: `e` itself at t = 0, then `rho previous + sqrt(1 - rho^2) e`.
+    #[inline(always)]
+    fn correlate(&self, t: usize, e: f32, previous: f32) -> f32 {
+        if t > 0 {
+            self.rho * previous + self.innovation * e
+        } else {
+            e
         }
     }
 }
