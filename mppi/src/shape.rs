@@ -127,8 +127,8 @@ impl NoiseShape {
         // Rows from the last: row i reads z_j for j < i, not yet overwritten.
         for i in (0..nu).rev() {
             let mut e = self.factor[i * nu + i] * z[i];
-            for j in 0..i {
-                e += self.factor[i * nu + j] * z[j];
+            for (l, zj) in self.factor[i * nu..i * nu + i].iter().zip(&z[..i]) {
+                e += l * zj;
             }
             z[i] = e;
         }
