@@ -11,18 +11,62 @@ pub trait Backend: Send {
     /// A short name for reports.
     fn name(&self) -> &str;
 
-    /// Allocates buffers for `samples` rollouts of `problem`; called when a controller is built.
-    fn prepare(&mut self, problem: &Problem, samples: usize);
+    /// Allocates buffers for `samples` rollouts of `horizon` steps of `problem`; called when a
+    /// controller is built.
+    fn prepare(&mut self, problem: &Problem, samples: usize, horizon: usize);
 
     /// Writes the cost of rollout `k` into `costs[k]`.
     fn evaluate(&mut self, job: &RolloutJob<'_>, costs: &mut [f32]);
+
+    /// Adds `sum_k weights[k] u_k`, with `u_k` the clipped controls of rollout `k` in the last
+    /// evaluation (time-major), to `update`, summing over rollouts in index order. Returns
+    /// false if the backend does not keep the controls; the controller then regenerates them
+    /// from the noise (same numbers, more work when many weights are non-zero).
+    fn accumulate_weighted(&self, _weights: &[f32], _update: &mut [f64]) -> bool {
+        false
+    }
+}
+
+/// One workspace per chunk of rollouts, each keeping its chunk's controls for the update.
+#[derive(Debug, Clone, Default)]
+pub struct Chunks {
+    chunk: usize,
+    workspaces: Vec<Workspace>,
+}
+
+impl Chunks {
+    /// Workspaces for `samples` rollouts of `horizon` steps in chunks of `chunk` (at least 1).
+    pub fn new(problem: &Problem, samples: usize, horizon: usize, chunk: usize) -> Self {
+        let chunk = chunk.clamp(1, samples.max(1));
+        let workspaces = (0..samples.div_ceil(chunk))
+            .map(|_| Workspace::with_control_history(problem, chunk, horizon))
+            .collect();
+        Self { chunk, workspaces }
+    }
+
+    /// Rollouts per chunk.
+    pub fn chunk(&self) -> usize {
+        self.chunk
+    }
+
+    /// The workspaces, chunk `i` holding rollouts `i * chunk..`.
+    pub fn workspaces_mut(&mut self) -> &mut [Workspace] {
+        &mut self.workspaces
+    }
+
+    /// [`Backend::accumulate_weighted`] over the chunks, in order.
+    pub fn accumulate_weighted(&self, weights: &[f32], update: &mut [f64]) {
+        for (ws, w) in self.workspaces.iter().zip(weights.chunks(self.chunk)) {
+            ws.accumulate_weighted(w, update);
+        }
+    }
 }
 
 /// The single-threaded backend: chunks of rollouts evaluated in order.
 #[derive(Debug, Clone)]
 pub struct SerialBackend {
     chunk: usize,
-    workspace: Option<Workspace>,
+    chunks: Chunks,
 }
 
 impl SerialBackend {
@@ -33,7 +77,7 @@ impl SerialBackend {
     pub fn new(chunk: usize) -> Self {
         Self {
             chunk: chunk.max(1),
-            workspace: None,
+            chunks: Chunks::default(),
         }
     }
 }
@@ -49,19 +93,26 @@ impl Backend for SerialBackend {
         "serial"
     }
 
-    fn prepare(&mut self, problem: &Problem, samples: usize) {
-        self.workspace = Some(Workspace::new(problem, self.chunk.min(samples)));
+    fn prepare(&mut self, problem: &Problem, samples: usize, horizon: usize) {
+        self.chunks = Chunks::new(problem, samples, horizon, self.chunk);
     }
 
     fn evaluate(&mut self, job: &RolloutJob<'_>, costs: &mut [f32]) {
-        let ws = self
-            .workspace
-            .as_mut()
-            .expect("SerialBackend::prepare is called by Controller::new");
-        let chunk = ws.capacity();
-        for (i, out) in costs.chunks_mut(chunk).enumerate() {
+        let chunk = self.chunks.chunk();
+        for (i, (ws, out)) in self
+            .chunks
+            .workspaces_mut()
+            .iter_mut()
+            .zip(costs.chunks_mut(chunk))
+            .enumerate()
+        {
             job.evaluate(i * chunk, ws, out);
         }
+    }
+
+    fn accumulate_weighted(&self, weights: &[f32], update: &mut [f64]) -> bool {
+        self.chunks.accumulate_weighted(weights, update);
+        true
     }
 }
 
@@ -71,11 +122,15 @@ impl<B: Backend + ?Sized> Backend for Box<B> {
         (**self).name()
     }
 
-    fn prepare(&mut self, problem: &Problem, samples: usize) {
-        (**self).prepare(problem, samples);
+    fn prepare(&mut self, problem: &Problem, samples: usize, horizon: usize) {
+        (**self).prepare(problem, samples, horizon);
     }
 
     fn evaluate(&mut self, job: &RolloutJob<'_>, costs: &mut [f32]) {
         (**self).evaluate(job, costs);
+    }
+
+    fn accumulate_weighted(&self, weights: &[f32], update: &mut [f64]) -> bool {
+        (**self).accumulate_weighted(weights, update)
     }
 }

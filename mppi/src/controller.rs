@@ -111,7 +111,7 @@ impl<B: Backend> Controller<B> {
         let nx = problem.dynamics().state_dim();
         let layout = NoiseLayout::new(k, t, nu).expect("validated");
         let shape = NoiseShape::new(&config)?;
-        backend.prepare(&problem, k);
+        backend.prepare(&problem, k, t);
         let initial = config.initial_control();
         let smoother = config.smoothing.map(|sg| Smoother::new(sg, &initial, t));
         let nominal = initial.repeat(t);
@@ -291,11 +291,15 @@ impl<B: Backend> Controller<B> {
         Ok(&self.report)
     }
 
-    /// `update = sum_k w_k clip(u_k)`, regenerating each weighted rollout's noise; the sum
-    /// runs over rollouts in index order, so the result is independent of chunking.
+    /// `update = sum_k w_k clip(u_k)`, from the backend's stored controls or else by
+    /// regenerating each weighted rollout's noise; the sum runs over rollouts in index order,
+    /// so the result is independent of chunking and of the path taken.
     fn accumulate_update(&mut self, state: &[f32], key: NoiseKey) {
-        let job = self.plan.job(&self.problem, state, Some(key));
         self.update.fill(0.0);
+        if self.backend.accumulate_weighted(&self.weights, &mut self.update) {
+            return;
+        }
+        let job = self.plan.job(&self.problem, state, Some(key));
         for (k, &w) in self.weights.iter().enumerate().filter(|(_, w)| **w > 0.0) {
             job.rollout_controls(k, &mut self.sample);
             for (u, &s) in self.update.iter_mut().zip(&self.sample) {

@@ -53,6 +53,8 @@ pub struct Workspace {
     noise: Vec<f32>,
     acc: Vec<f32>,
     control_cost: Vec<f32>,
+    /// The clipped controls of every step, `[t][channel][rollout]`, when kept.
+    history: Vec<f32>,
 }
 
 impl Workspace {
@@ -66,6 +68,30 @@ impl Workspace {
             noise: vec![0.0; d.control_dim() * capacity],
             acc: vec![0.0; problem.costs().len() * capacity],
             control_cost: vec![0.0; capacity],
+            history: Vec::new(),
+        }
+    }
+
+    /// Buffers that also keep the clipped controls of `horizon` steps, so that the weighted
+    /// update reads them instead of regenerating the noise.
+    pub fn with_control_history(problem: &Problem, capacity: usize, horizon: usize) -> Self {
+        let history = vec![0.0; horizon * problem.dynamics().control_dim() * capacity];
+        Self {
+            history,
+            ..Self::new(problem, capacity)
+        }
+    }
+
+    /// Adds `sum_j weights[j] u_j` over the `len` rollouts of the last chunk to `update`
+    /// (time-major), rollouts in order; rollouts of weight 0 are skipped.
+    pub fn accumulate_weighted(&self, weights: &[f32], update: &mut [f64]) {
+        let len = weights.len();
+        for (u, column) in update.iter_mut().zip(self.history.chunks_exact(len)) {
+            for (&w, &c) in weights.iter().zip(column) {
+                if w > 0.0 {
+                    *u += f64::from(w) * f64::from(c);
+                }
+            }
         }
     }
 
@@ -243,8 +269,12 @@ impl RolloutJob<'_> {
                     term.running(t, &xs, &us, a);
                 }
             };
+        let keep = !ws.history.is_empty();
         for t in 0..self.horizon {
             self.fill_controls(first, t, control, previous, n);
+            if keep {
+                ws.history[t * nu * n..(t + 1) * nu * n].copy_from_slice(control);
+            }
             self.accumulate_control_cost(t, control, control_cost, n);
             match self.points {
                 RolloutPoints::FromCurrent => {

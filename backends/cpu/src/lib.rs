@@ -17,14 +17,15 @@
 //! assert!(report.command()[0] > 0.0);
 //! ```
 
-use mppi::{Backend, ConfigError, Problem, RolloutJob, Workspace};
+use mppi::backend::Chunks;
+use mppi::{Backend, ConfigError, Problem, RolloutJob};
 use rayon::prelude::*;
 
 /// Evaluates chunks of rollouts in parallel on its own rayon thread pool.
 pub struct RayonBackend {
     pool: rayon::ThreadPool,
     chunk: usize,
-    workspaces: Vec<Workspace>,
+    chunks: Chunks,
 }
 
 impl RayonBackend {
@@ -42,7 +43,7 @@ impl RayonBackend {
         Ok(Self {
             pool,
             chunk,
-            workspaces: Vec::new(),
+            chunks: Chunks::default(),
         })
     }
 
@@ -62,16 +63,13 @@ impl Backend for RayonBackend {
         "rayon"
     }
 
-    fn prepare(&mut self, problem: &Problem, samples: usize) {
-        let chunk = self.chunk.min(samples);
-        self.workspaces = (0..samples.div_ceil(chunk))
-            .map(|_| Workspace::new(problem, chunk))
-            .collect();
+    fn prepare(&mut self, problem: &Problem, samples: usize, horizon: usize) {
+        self.chunks = Chunks::new(problem, samples, horizon, self.chunk);
     }
 
     fn evaluate(&mut self, job: &RolloutJob<'_>, costs: &mut [f32]) {
-        let chunk = self.workspaces[0].capacity();
-        let workspaces = &mut self.workspaces;
+        let chunk = self.chunks.chunk();
+        let workspaces = self.chunks.workspaces_mut();
         self.pool.install(|| {
             workspaces
                 .par_iter_mut()
@@ -81,5 +79,11 @@ impl Backend for RayonBackend {
                     job.evaluate(i * chunk, ws, out);
                 });
         });
+    }
+
+    fn accumulate_weighted(&self, weights: &[f32], update: &mut [f64]) -> bool {
+        // Sequential and in rollout order: the sum must not depend on the thread count.
+        self.chunks.accumulate_weighted(weights, update);
+        true
     }
 }
