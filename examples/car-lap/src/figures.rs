@@ -1,84 +1,53 @@
 //! The lap figure (PNG and SVG): track, obstacles and driven path beside the speed trace.
 //!
-//! Text is drawn with DejaVu Sans compiled into the binary (plotters' `ab_glyph` path), so the
+//! Text is drawn with DejaVu Sans compiled into the binary (see [`mppi_plot`]), so the
 //! figure renders on machines without fontconfig or any system font.
 
 use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
 
-use plotters::coord::Shift;
-use plotters::element::DashedPathElement;
-use plotters::prelude::*;
-use plotters::style::register_font;
+use mppi_plot::plotters::coord::Shift;
+use mppi_plot::plotters::element::DashedPathElement;
+use mppi_plot::plotters::prelude::*;
+use mppi_plot::{DrawResult, FONT, Figure, circle, draw_legend, draw_mesh, line_key, render};
+
+/// Why the figure could not be written (shared by all the examples' figures).
+pub use mppi_plot::FigureError;
 
 use crate::lap::{LapConfig, LapResult};
 
 /// Pixel size of the PNG (and of the SVG canvas).
 pub const SIZE: (u32, u32) = (1500, 640);
 
-const FONT: &str = "sans-serif";
 const PATH_COLOUR: RGBColor = RGBColor(31, 119, 180);
 const OBSTACLE_COLOUR: RGBColor = RGBColor(214, 39, 40);
 const TRACK_COLOUR: RGBColor = RGBColor(215, 215, 215);
 
-/// Why the figure could not be written.
-#[derive(Debug)]
-pub struct FigureError(pub String);
-
-impl std::fmt::Display for FigureError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "figure: {}", self.0)
-    }
-}
-
-impl std::error::Error for FigureError {}
-
-/// Registers the bundled font once (plotters looks fonts up by family name).
-fn ensure_font() -> Result<(), FigureError> {
-    static REGISTERED: OnceLock<bool> = OnceLock::new();
-    let ok = *REGISTERED.get_or_init(|| register_font(FONT, FontStyle::Normal, dejavu::sans::regular()).is_ok());
-    ok.then_some(())
-        .ok_or_else(|| FigureError("the bundled DejaVu Sans font was rejected".into()))
-}
-
 /// Writes `stem.png` and `stem.svg` and returns their paths.
 pub fn plot_lap(config: &LapConfig, result: &LapResult, stem: &Path) -> Result<Vec<PathBuf>, FigureError> {
-    ensure_font()?;
-    let [png, svg] = ["png", "svg"].map(|ext| stem.with_extension(ext));
-    let fail = |path: &Path, e: &dyn std::fmt::Display| FigureError(format!("{}: {e}", path.display()));
-    {
-        let root = BitMapBackend::new(&png, SIZE).into_drawing_area();
-        draw(&root, config, result)
-            .and_then(|()| root.present())
-            .map_err(|e| fail(&png, &e))?;
-    }
-    let mut text = String::new();
-    {
-        let root = SVGBackend::with_string(&mut text, SIZE).into_drawing_area();
-        draw(&root, config, result)
-            .and_then(|()| root.present())
-            .map_err(|e| fail(&svg, &e))?;
-    }
-    std::fs::write(&svg, text).map_err(|e| fail(&svg, &e))?;
-    Ok(vec![png, svg])
+    render(&Lap { config, result }, stem)
 }
 
-type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+/// The figure's data: the task and how the run went.
+struct Lap<'a> {
+    config: &'a LapConfig,
+    result: &'a LapResult,
+}
+
+impl Figure for Lap<'_> {
+    const SIZE: (u32, u32) = SIZE;
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
+        draw(root, self.config, self.result)
+    }
+}
 
 fn xy(p: [f32; 2]) -> (f64, f64) {
     (f64::from(p[0]), f64::from(p[1]))
 }
 
-fn circle(c: [f32; 2], r: f32) -> Vec<(f64, f64)> {
-    (0..=48)
-        .map(|i| {
-            let a = std::f64::consts::TAU * f64::from(i) / 48.0;
-            (
-                f64::from(c[0]) + f64::from(r) * a.cos(),
-                f64::from(c[1]) + f64::from(r) * a.sin(),
-            )
-        })
-        .collect()
+/// [`circle`] for the track's `f32` coordinates.
+fn disc(c: [f32; 2], r: f32) -> Vec<(f64, f64)> {
+    circle([f64::from(c[0]), f64::from(c[1])], f64::from(r))
 }
 
 fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, config: &LapConfig, result: &LapResult) -> DrawResult<DB> {
@@ -105,14 +74,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, config: &LapConfig, r
         .x_label_area_size(45)
         .y_label_area_size(55)
         .build_cartesian_2d(-half_w..half_w, -half_h..half_h)?;
-    chart
-        .configure_mesh()
-        .x_desc("x (m)")
-        .y_desc("y (m)")
-        .label_style((FONT, 15))
-        .axis_desc_style((FONT, 18))
-        .light_line_style(BLACK.mix(0.04))
-        .draw()?;
+    draw_mesh(&mut chart, "x (m)", "y (m)", (15, 18), true)?;
     let outer: Vec<_> = track.polyline(track.half_width, 400).into_iter().map(xy).collect();
     let inner: Vec<_> = track.polyline(-track.half_width, 400).into_iter().map(xy).collect();
     chart
@@ -133,7 +95,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, config: &LapConfig, r
     chart
         .draw_series([PathElement::new(finish, GREEN.stroke_width(4))])?
         .label("start / finish")
-        .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], GREEN.stroke_width(4)));
+        .legend(line_key(GREEN.stroke_width(4)));
 
     let obstacle_style = OBSTACLE_COLOUR.mix(0.7).filled();
     chart
@@ -141,13 +103,13 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, config: &LapConfig, r
             config
                 .obstacles
                 .iter()
-                .map(|o| Polygon::new(circle(o.centre, o.radius), obstacle_style)),
+                .map(|o| Polygon::new(disc(o.centre, o.radius), obstacle_style)),
         )?
         .label("obstacles; dashed: contact distance of the car's centre")
         .legend(move |(x, y)| Circle::new((x + 10, y), 6, obstacle_style));
     chart.draw_series(config.obstacles.iter().map(|o| {
         DashedPathElement::new(
-            circle(o.centre, o.radius + config.robot_radius),
+            disc(o.centre, o.radius + config.robot_radius),
             4,
             3,
             OBSTACLE_COLOUR.stroke_width(1),
@@ -159,7 +121,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, config: &LapConfig, r
     chart
         .draw_series([PathElement::new(path.clone(), path_style)])?
         .label("driven path (dots every 1 s)")
-        .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], path_style));
+        .legend(line_key(path_style));
     let every = (1.0 / config.mppi.dt).round().max(1.0) as usize;
     chart.draw_series(
         path.iter()
@@ -167,13 +129,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, config: &LapConfig, r
             .map(|&p| Circle::new(p, 4, PATH_COLOUR.filled())),
     )?;
     chart.draw_series([Circle::new(xy([start[0], start[1]]), 6, BLACK.filled())])?;
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::MiddleMiddle)
-        .label_font((FONT, 15))
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .draw()?;
+    draw_legend(&mut chart, SeriesLabelPosition::MiddleMiddle, 15, 0.9)?;
 
     // Speed over time.
     let dt = f64::from(config.mppi.dt);
@@ -190,14 +146,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, config: &LapConfig, r
         .x_label_area_size(45)
         .y_label_area_size(55)
         .build_cartesian_2d(0.0..t_end, 0.0..v_max)?;
-    chart
-        .configure_mesh()
-        .x_desc("time (s)")
-        .y_desc("speed (m/s)")
-        .label_style((FONT, 15))
-        .axis_desc_style((FONT, 18))
-        .light_line_style(BLACK.mix(0.04))
-        .draw()?;
+    draw_mesh(&mut chart, "time (s)", "speed (m/s)", (15, 18), true)?;
     let target = f64::from(config.target_speed);
     chart
         .draw_series([DashedPathElement::new(
@@ -207,7 +156,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, config: &LapConfig, r
             BLACK.stroke_width(2),
         )])?
         .label("target")
-        .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+        .legend(line_key(BLACK.stroke_width(2)));
     chart
         .draw_series([PathElement::new(
             result
@@ -219,13 +168,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, config: &LapConfig, r
             PATH_COLOUR.stroke_width(3),
         )])?
         .label("car")
-        .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], PATH_COLOUR.stroke_width(3)));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .label_font((FONT, 15))
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .draw()?;
+        .legend(line_key(PATH_COLOUR.stroke_width(3)));
+    draw_legend(&mut chart, SeriesLabelPosition::LowerRight, 15, 0.9)?;
     Ok(())
 }

@@ -8,12 +8,40 @@ use std::process::ExitCode;
 
 use car_lap::figures::plot_lap;
 use car_lap::lap::{LapConfig, run_lap};
+use clap::Parser;
 use mppi_cpu::RayonBackend;
 
+/// Drives one lap of the track with MPPI, prints whether the task was achieved (exit code 0,
+/// or 2 when not; 1 on an error) and saves the figure as lap.png and lap.svg into --out.
+#[derive(Debug, Parser)]
+#[command(override_usage = "car-lap [--out DIR] [--threads N] [--seed S] [--samples K] [--no-figure]")]
+struct Args {
+    /// Output folder.
+    #[arg(long, value_name = "DIR", default_value = "results/car-lap")]
+    out: PathBuf,
+    /// Rayon worker threads.
+    #[arg(long, value_name = "N", default_value_t = 2)]
+    threads: usize,
+    /// MPPI noise seed (default: the lap config's).
+    #[arg(long, value_name = "S")]
+    seed: Option<u64>,
+    /// MPPI samples per solve (default: the lap config's).
+    #[arg(long, value_name = "K")]
+    samples: Option<usize>,
+    /// Skip the figure.
+    #[arg(long)]
+    no_figure: bool,
+}
+
 fn main() -> ExitCode {
-    match run() {
-        Ok(true) => ExitCode::SUCCESS,
-        Ok(false) => ExitCode::from(2),
+    // Not `Args::parse()`: clap exits with 2 on a bad command line, which here means "not
+    // achieved"; a bad command line is an error (1), and --help succeeds (0).
+    let args = Args::try_parse().unwrap_or_else(|e| {
+        let _ = e.print();
+        std::process::exit(i32::from(e.use_stderr()))
+    });
+    match run(args) {
+        Ok(achieved) => ExitCode::from(if achieved { 0 } else { 2 }),
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::FAILURE
@@ -21,25 +49,11 @@ fn main() -> ExitCode {
     }
 }
 
-fn run() -> Result<bool, Box<dyn std::error::Error>> {
+fn run(args: Args) -> Result<bool, Box<dyn std::error::Error>> {
     let mut config = LapConfig::default();
-    let (mut out, mut threads, mut figure) = (PathBuf::from("results/car-lap"), 2, true);
-    let mut args = std::env::args().skip(1);
-    while let Some(arg) = args.next() {
-        let mut value = || args.next().ok_or_else(|| format!("{arg} needs a value"));
-        match arg.as_str() {
-            "--out" => out = PathBuf::from(value()?),
-            "--threads" => threads = value()?.parse()?,
-            "--seed" => config.mppi.seed = value()?.parse()?,
-            "--samples" => config.mppi.samples = value()?.parse()?,
-            "--no-figure" => figure = false,
-            "-h" | "--help" => {
-                println!("car-lap [--out DIR] [--threads N] [--seed S] [--samples K] [--no-figure]");
-                return Ok(true);
-            }
-            other => return Err(format!("unknown option {other} (try --help)").into()),
-        }
-    }
+    config.mppi.seed = args.seed.unwrap_or(config.mppi.seed);
+    config.mppi.samples = args.samples.unwrap_or(config.mppi.samples);
+    let (out, threads) = (args.out, args.threads);
     let c = &config.mppi;
     println!(
         "task: one lap of a {:.1} m track ({:.0} m wide, bends of {:.1} m radius) among {} obstacles \
@@ -77,7 +91,7 @@ fn run() -> Result<bool, Box<dyn std::error::Error>> {
         result.mean_cost(),
         result.mean_solve_ms()
     );
-    if figure {
+    if !args.no_figure {
         std::fs::create_dir_all(&out)?;
         for path in plot_lap(&config, &result, &out.join("lap"))? {
             println!("wrote {}", path.display());

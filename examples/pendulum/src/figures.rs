@@ -1,71 +1,42 @@
 //! The swing-up figure (PNG and SVG): pole angle over time above cart position and force.
 //!
-//! Text is drawn with DejaVu Sans compiled into the binary (plotters' `ab_glyph` path), so the
+//! Text is drawn with DejaVu Sans compiled into the binary (see [`mppi_plot`]), so the
 //! figure renders on machines without fontconfig or any system font.
 
 use std::ops::Range;
 use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
 
-use plotters::coord::Shift;
-use plotters::coord::types::RangedCoordf64;
-use plotters::element::DashedPathElement;
-use plotters::prelude::*;
-use plotters::style::register_font;
+use mppi_plot::plotters::coord::Shift;
+use mppi_plot::plotters::element::DashedPathElement;
+use mppi_plot::plotters::prelude::*;
+use mppi_plot::{Chart as TimeChart, DrawResult, FONT, Figure, draw_legend, draw_mesh, line_key, render};
+
+/// Why the figure could not be written (shared by all the examples' figures).
+pub use mppi_plot::FigureError;
 
 use crate::{HOLD_TIME, MAX_FORCE, RAIL, SwingUpRun, UPRIGHT_TOLERANCE};
 
 /// Pixel size of the PNG (and of the SVG canvas).
 pub const SIZE: (u32, u32) = (1200, 800);
 
-const FONT: &str = "sans-serif";
 const LINE: RGBColor = RGBColor(31, 119, 180);
 const HOLD: RGBColor = RGBColor(44, 160, 44);
 
-/// Why the figure could not be written.
-#[derive(Debug)]
-pub struct FigureError(pub String);
-
-impl std::fmt::Display for FigureError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "figure: {}", self.0)
-    }
-}
-
-impl std::error::Error for FigureError {}
-
-/// Registers the bundled font once (plotters looks fonts up by family name).
-fn ensure_font() -> Result<(), FigureError> {
-    static REGISTERED: OnceLock<bool> = OnceLock::new();
-    let ok = *REGISTERED.get_or_init(|| register_font(FONT, FontStyle::Normal, dejavu::sans::regular()).is_ok());
-    ok.then_some(())
-        .ok_or_else(|| FigureError("the bundled DejaVu Sans font was rejected".into()))
-}
-
 /// Writes `stem.png` and `stem.svg` and returns their paths.
 pub fn plot_swing_up(run: &SwingUpRun, stem: &Path) -> Result<Vec<PathBuf>, FigureError> {
-    ensure_font()?;
-    let [png, svg] = ["png", "svg"].map(|ext| stem.with_extension(ext));
-    let fail = |path: &Path, e: &dyn std::fmt::Display| FigureError(format!("{}: {e}", path.display()));
-    {
-        let root = BitMapBackend::new(&png, SIZE).into_drawing_area();
-        draw(&root, run)
-            .and_then(|()| root.present())
-            .map_err(|e| fail(&png, &e))?;
-    }
-    let mut text = String::new();
-    {
-        let root = SVGBackend::with_string(&mut text, SIZE).into_drawing_area();
-        draw(&root, run)
-            .and_then(|()| root.present())
-            .map_err(|e| fail(&svg, &e))?;
-    }
-    std::fs::write(&svg, text).map_err(|e| fail(&svg, &e))?;
-    Ok(vec![png, svg])
+    render(&SwingUpFigure(run), stem)
 }
 
-type TimeChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
-type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+/// The figure of one run.
+struct SwingUpFigure<'a>(&'a SwingUpRun);
+
+impl Figure for SwingUpFigure<'_> {
+    const SIZE: (u32, u32) = SIZE;
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
+        draw(root, self.0)
+    }
+}
 
 /// The angle made continuous: each step adds the wrapped change.
 fn unwrap(line: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
@@ -95,14 +66,7 @@ fn panel<'a, DB: DrawingBackend>(
         .x_label_area_size(40)
         .y_label_area_size(65)
         .build_cartesian_2d(0.0..t_end, y)?;
-    chart
-        .configure_mesh()
-        .x_desc("time (s)")
-        .y_desc(y_desc)
-        .label_style((FONT, 14))
-        .axis_desc_style((FONT, 16))
-        .light_line_style(BLACK.mix(0.04))
-        .draw()?;
+    draw_mesh(&mut chart, "time (s)", y_desc, (14, 16), true)?;
     chart.draw_series(
         guides
             .iter()
@@ -167,14 +131,8 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, run: &SwingUpRun) -> 
         .label(format!(
             "upright +-{UPRIGHT_TOLERANCE} rad (dashed); hanging = pi mod 2 pi"
         ))
-        .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK.mix(0.6).stroke_width(1)));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .label_font((FONT, 15))
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .draw()?;
+        .legend(line_key(BLACK.mix(0.6).stroke_width(1)));
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 15, 0.9)?;
 
     let rail = f64::from(RAIL);
     panel(

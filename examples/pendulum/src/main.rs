@@ -6,14 +6,53 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use clap::Parser;
 use mppi_cpu::RayonBackend;
 use pendulum::figures::plot_swing_up;
 use pendulum::{HOLD_TIME, RAIL, SwingUp, UPRIGHT_TOLERANCE, run_swing_up};
 
+/// Swings a cart-pole up with MPPI, prints whether it was held upright (exit code 0, or 2 when
+/// not; 1 on an error) and saves the figure as swing_up.png and swing_up.svg into --out.
+#[derive(Debug, Parser)]
+#[command(
+    override_usage = "pendulum [--out DIR] [--threads N] [--seed S] [--samples K] [--horizon T] [--lambda L] [--sigma N] [--no-figure]"
+)]
+struct Args {
+    /// Output folder.
+    #[arg(long, value_name = "DIR", default_value = "results/pendulum")]
+    out: PathBuf,
+    /// Rayon worker threads.
+    #[arg(long, value_name = "N", default_value_t = 2)]
+    threads: usize,
+    /// MPPI noise seed (default: the swing-up settings').
+    #[arg(long, value_name = "S")]
+    seed: Option<u64>,
+    /// MPPI samples per solve (default: the swing-up settings').
+    #[arg(long, value_name = "K")]
+    samples: Option<usize>,
+    /// MPPI horizon in steps (default: the swing-up settings').
+    #[arg(long, value_name = "T")]
+    horizon: Option<usize>,
+    /// MPPI temperature lambda (default: the swing-up settings').
+    #[arg(long, value_name = "L")]
+    lambda: Option<f32>,
+    /// Standard deviation of the force noise in newtons (default: the swing-up settings').
+    #[arg(long, value_name = "N")]
+    sigma: Option<f32>,
+    /// Skip the figure.
+    #[arg(long)]
+    no_figure: bool,
+}
+
 fn main() -> ExitCode {
-    match run() {
-        Ok(true) => ExitCode::SUCCESS,
-        Ok(false) => ExitCode::from(2),
+    // Not `Args::parse()`: clap exits with 2 on a bad command line, which here means "not
+    // achieved"; a bad command line is an error (1), and --help succeeds (0).
+    let args = Args::try_parse().unwrap_or_else(|e| {
+        let _ = e.print();
+        std::process::exit(i32::from(e.use_stderr()))
+    });
+    match run(args) {
+        Ok(achieved) => ExitCode::from(if achieved { 0 } else { 2 }),
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::FAILURE
@@ -21,30 +60,17 @@ fn main() -> ExitCode {
     }
 }
 
-fn run() -> Result<bool, Box<dyn std::error::Error>> {
+fn run(args: Args) -> Result<bool, Box<dyn std::error::Error>> {
     let mut settings = SwingUp::default();
-    let (mut out, mut threads, mut figure) = (PathBuf::from("results/pendulum"), 2, true);
-    let mut args = std::env::args().skip(1);
-    while let Some(arg) = args.next() {
-        let mut value = || args.next().ok_or_else(|| format!("{arg} needs a value"));
-        match arg.as_str() {
-            "--out" => out = PathBuf::from(value()?),
-            "--threads" => threads = value()?.parse()?,
-            "--seed" => settings.mppi.seed = value()?.parse()?,
-            "--samples" => settings.mppi.samples = value()?.parse()?,
-            "--horizon" => settings.mppi.horizon = value()?.parse()?,
-            "--lambda" => settings.mppi.temperature = value()?.parse()?,
-            "--sigma" => settings.mppi.noise_sigma = vec![value()?.parse()?],
-            "--no-figure" => figure = false,
-            "-h" | "--help" => {
-                println!(
-                    "pendulum [--out DIR] [--threads N] [--seed S] [--samples K] [--horizon T] [--lambda L] [--sigma N] [--no-figure]"
-                );
-                return Ok(true);
-            }
-            other => return Err(format!("unknown option {other} (try --help)").into()),
-        }
+    let mppi = &mut settings.mppi;
+    mppi.seed = args.seed.unwrap_or(mppi.seed);
+    mppi.samples = args.samples.unwrap_or(mppi.samples);
+    mppi.horizon = args.horizon.unwrap_or(mppi.horizon);
+    mppi.temperature = args.lambda.unwrap_or(mppi.temperature);
+    if let Some(sigma) = args.sigma {
+        mppi.noise_sigma = vec![sigma];
     }
+    let (out, threads) = (args.out, args.threads);
     let c = &settings.mppi;
     println!(
         "task: swing the pole up from hanging and hold |theta| < {UPRIGHT_TOLERANCE} rad for {HOLD_TIME} s, \
@@ -78,7 +104,7 @@ fn run() -> Result<bool, Box<dyn std::error::Error>> {
         run.mean_cost(),
         run.mean_solve_ms()
     );
-    if figure {
+    if !args.no_figure {
         std::fs::create_dir_all(&out)?;
         for path in plot_swing_up(&run, &out.join("swing_up"))? {
             println!("wrote {}", path.display());

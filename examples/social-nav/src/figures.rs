@@ -1,18 +1,19 @@
 //! PNG and SVG figures of planning snapshots and whole episodes.
 //!
-//! Text is drawn with DejaVu Sans compiled into the binary (plotters' `ab_glyph` path), so
-//! figures render on machines without fontconfig or any system font.
+//! Text is drawn with DejaVu Sans compiled into the binary (see [`mppi_plot`]), so figures
+//! render on machines without fontconfig or any system font.
 
 use std::ops::Range;
 use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
 
-use plotters::coord::Shift;
-use plotters::coord::types::RangedCoordf64;
-use plotters::element::DashedPathElement;
-use plotters::prelude::*;
-use plotters::style::register_font;
+use mppi_plot::plotters::coord::Shift;
+use mppi_plot::plotters::element::DashedPathElement;
+use mppi_plot::plotters::prelude::*;
+use mppi_plot::{Chart as MetricChart, DrawResult, FONT, Figure, circle, draw_legend, draw_mesh, line_key, render};
 use serde::{Deserialize, Serialize};
+
+/// Why a figure could not be produced (shared by all the examples' figures).
+pub use mppi_plot::FigureError;
 
 /// Pixel size of [`plot_planning_snapshot`]'s PNG (and of its SVG canvas).
 pub const SNAPSHOT_SIZE: (u32, u32) = (1600, 720);
@@ -28,7 +29,6 @@ const GOAL_RADIUS: f64 = 0.5;
 /// The log colour scale spans this many decades below the field's maximum.
 const LOG_DECADES: f64 = 6.0;
 
-const FONT: &str = "sans-serif";
 const MARGIN: u32 = 24;
 const X_LABEL_AREA: u32 = 50;
 const Y_LABEL_AREA: u32 = 60;
@@ -158,33 +158,6 @@ pub struct EpisodeTrace {
     pub dt: f64,
 }
 
-/// Why a figure could not be produced.
-#[derive(Debug, thiserror::Error)]
-pub enum FigureError {
-    /// Writing an output file failed.
-    #[error("cannot write {}: {source}", path.display())]
-    Io {
-        /// The file being written.
-        path: PathBuf,
-        /// The underlying error.
-        source: std::io::Error,
-    },
-    /// The plotting backend failed (this includes PNG encoding and saving).
-    #[error("cannot draw {}: {message}", path.display())]
-    Draw {
-        /// The file being drawn.
-        path: PathBuf,
-        /// The backend's message.
-        message: String,
-    },
-    /// The input data cannot be plotted.
-    #[error("invalid figure data: {0}")]
-    InvalidData(String),
-    /// The bundled font was rejected by the text renderer.
-    #[error("the bundled DejaVu Sans font could not be registered")]
-    Font,
-}
-
 /// Writes `stem.png` and `stem.svg`: rollouts and plan on the left, the field on the right.
 pub fn plot_planning_snapshot(snap: &PlanningSnapshot, stem: &Path) -> Result<Vec<PathBuf>, FigureError> {
     snap.field.validate()?;
@@ -200,58 +173,6 @@ pub fn plot_episode(trace: &EpisodeTrace, stem: &Path) -> Result<Vec<PathBuf>, F
         )));
     }
     render(trace, stem)
-}
-
-type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
-type MetricChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
-
-/// One figure, drawable on any backend so that PNG and SVG share the code.
-trait Figure {
-    const SIZE: (u32, u32);
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB>;
-}
-
-fn render<F: Figure>(figure: &F, stem: &Path) -> Result<Vec<PathBuf>, FigureError> {
-    ensure_font()?;
-    let [png, svg] = ["png", "svg"].map(|ext| {
-        let mut name = stem.as_os_str().to_owned();
-        name.push(".");
-        name.push(ext);
-        PathBuf::from(name)
-    });
-    let draw_error = |path: &Path, e: &dyn std::fmt::Display| FigureError::Draw {
-        path: path.to_owned(),
-        message: e.to_string(),
-    };
-
-    let root = BitMapBackend::new(&png, F::SIZE).into_drawing_area();
-    figure
-        .draw(&root)
-        .and_then(|()| root.present())
-        .map_err(|e| draw_error(&png, &e))?;
-    drop(root);
-
-    // SVG goes through a string so that a failed write surfaces as an error rather than
-    // being swallowed when the backend is dropped.
-    let mut text = String::new();
-    {
-        let root = SVGBackend::with_string(&mut text, F::SIZE).into_drawing_area();
-        figure
-            .draw(&root)
-            .and_then(|()| root.present())
-            .map_err(|e| draw_error(&svg, &e))?;
-    }
-    std::fs::write(&svg, text).map_err(|source| FigureError::Io {
-        path: svg.clone(),
-        source,
-    })?;
-    Ok(vec![png, svg])
-}
-
-fn ensure_font() -> Result<(), FigureError> {
-    static REGISTERED: OnceLock<bool> = OnceLock::new();
-    let ok = *REGISTERED.get_or_init(|| register_font(FONT, FontStyle::Normal, dejavu::sans::regular()).is_ok());
-    ok.then_some(()).ok_or(FigureError::Font)
 }
 
 impl Figure for PlanningSnapshot {
@@ -271,7 +192,7 @@ impl Figure for PlanningSnapshot {
 
         let left = left.titled("sampled rollouts, plan and predictions", (FONT, 22))?;
         let mut chart = metric_chart(&left, bounds.padded(0.8))?;
-        draw_mesh(&mut chart, true)?;
+        draw_mesh(&mut chart, "x (m)", "y (m)", (15, 18), true)?;
 
         // Keep the sample cloud readable whether there are 30 rollouts or 512.
         let alpha = (8.0 / self.rollouts.len().max(1) as f64).clamp(0.04, 0.3);
@@ -280,7 +201,7 @@ impl Figure for PlanningSnapshot {
         if !self.rollouts.is_empty() {
             let legend_style = ROBOT_COLOUR.mix(0.5).stroke_width(1);
             anno.label(format!("{} rollouts", self.rollouts.len()))
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], legend_style));
+                .legend(line_key(legend_style));
         }
         let prediction_style = PEDESTRIAN_COLOUR.stroke_width(2);
         let anno = chart.draw_series(
@@ -290,22 +211,16 @@ impl Figure for PlanningSnapshot {
         )?;
         if !self.predictions.is_empty() {
             anno.label("predicted pedestrian paths")
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], prediction_style));
+                .legend(line_key(prediction_style));
         }
         let chosen_style = CHOSEN_COLOUR.stroke_width(4);
         chart
             .draw_series([path(&self.chosen, chosen_style)])?
             .label("chosen trajectory")
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], chosen_style));
+            .legend(line_key(chosen_style));
         self.draw_agents(&mut chart, PEDESTRIAN_COLOUR, ROBOT_COLOUR)?;
         draw_goal(&mut chart, self.goal)?;
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .label_font((FONT, 16))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 16, 0.85)?;
 
         let field = &self.field;
         let scale = ColourScale::of(&field.values);
@@ -316,7 +231,7 @@ impl Figure for PlanningSnapshot {
             y: (field.y_min, field.y_max),
         };
         let mut chart = metric_chart(&heat, field_bounds)?;
-        draw_mesh(&mut chart, false)?;
+        draw_mesh(&mut chart, "x (m)", "y (m)", (15, 18), false)?;
         chart.draw_series(heat_cells(field, &scale))?;
         self.draw_agents(&mut chart, WHITE, RED)?;
         colour_bar(&bar, &scale)
@@ -374,7 +289,7 @@ impl Figure for EpisodeTrace {
         bounds.extend(&self.robot);
         bounds.extend(self.pedestrians.iter().flatten());
         let mut chart = metric_chart(&main, bounds.padded(0.8))?;
-        draw_mesh(&mut chart, true)?;
+        draw_mesh(&mut chart, "x (m)", "y (m)", (15, 18), true)?;
 
         let steps = self
             .pedestrians
@@ -395,13 +310,13 @@ impl Figure for EpisodeTrace {
         let anno = chart.draw_series(self.pedestrians.iter().map(|p| path(p, ped_line)))?;
         if !self.pedestrians.is_empty() {
             anno.label("pedestrians (triangles every 1 s)")
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], ped_line));
+                .legend(line_key(ped_line));
         }
         let robot_line = ROBOT_COLOUR.stroke_width(3);
         chart
             .draw_series([path(&self.robot, robot_line)])?
             .label("robot (dots every 1 s)")
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], robot_line));
+            .legend(line_key(robot_line));
 
         // Same colour = same time, so near misses show up as nearby markers of one colour.
         let timed = |trace: &[[f64; 2]]| {
@@ -440,13 +355,7 @@ impl Figure for EpisodeTrace {
                 .legend(|(x, y)| Circle::new((x + 10, y), 6, ROBOT_COLOUR.mix(0.6).filled()));
         }
         draw_goal(&mut chart, self.goal)?;
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .label_font((FONT, 16))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 16, 0.85)?;
         colour_bar(&bar, &time_scale)
     }
 }
@@ -520,19 +429,6 @@ fn metric_chart<'a, DB: DrawingBackend>(
         .x_label_area_size(X_LABEL_AREA)
         .y_label_area_size(Y_LABEL_AREA)
         .build_cartesian_2d(x, y)
-}
-
-fn draw_mesh<DB: DrawingBackend>(chart: &mut MetricChart<'_, DB>, grid: bool) -> DrawResult<DB> {
-    let mut mesh = chart.configure_mesh();
-    mesh.x_desc("x (m)")
-        .y_desc("y (m)")
-        .label_style((FONT, 15))
-        .axis_desc_style((FONT, 18))
-        .light_line_style(BLACK.mix(0.04));
-    if !grid {
-        mesh.disable_mesh();
-    }
-    mesh.draw()
 }
 
 fn draw_goal<DB: DrawingBackend>(chart: &mut MetricChart<'_, DB>, goal: [f64; 2]) -> DrawResult<DB> {
@@ -676,16 +572,6 @@ fn xy(p: &[f64; 2]) -> (f64, f64) {
 
 fn path(points: &[[f64; 2]], style: ShapeStyle) -> PathElement<(f64, f64)> {
     PathElement::new(points.iter().map(xy).collect::<Vec<_>>(), style)
-}
-
-/// A closed polygon approximating a circle in data units, so that it is drawn to scale.
-fn circle(c: [f64; 2], r: f64) -> Vec<(f64, f64)> {
-    (0..=48)
-        .map(|k| {
-            let a = std::f64::consts::TAU * f64::from(k) / 48.0;
-            (c[0] + r * a.cos(), c[1] + r * a.sin())
-        })
-        .collect()
 }
 
 /// A shaft from `from` to `to` with a two-stroke head.

@@ -1,0 +1,63 @@
+//! The comparison figure: two episode traces (social-nav's `plot_episode`) stacked into one
+//! PNG and one SVG.
+
+use std::path::{Path, PathBuf};
+
+use social_nav::figures::{EPISODE_SIZE, EpisodeTrace, FigureError, plot_episode};
+
+/// Writes `stem.png` and `stem.svg` with `top` above `bottom`, each drawn by
+/// [`plot_episode`] (their separate files are written next to it as `stem_top.*` and
+/// `stem_bottom.*` and removed afterwards).
+pub fn plot_pair(top: &EpisodeTrace, bottom: &EpisodeTrace, stem: &Path) -> Result<Vec<PathBuf>, FigureError> {
+    let with_suffix = |suffix: &str| {
+        let mut name = stem.as_os_str().to_owned();
+        name.push(suffix);
+        PathBuf::from(name)
+    };
+    let parts = [
+        plot_episode(top, &with_suffix("_top"))?,
+        plot_episode(bottom, &with_suffix("_bottom"))?,
+    ];
+    let (png, svg) = (with_suffix(".png"), with_suffix(".svg"));
+    let io = |path: &Path| {
+        let path = path.to_owned();
+        move |source| FigureError::Io { path, source }
+    };
+    let draw = |path: &Path| {
+        let path = path.to_owned();
+        move |e: image::ImageError| FigureError::Draw {
+            path,
+            message: e.to_string(),
+        }
+    };
+
+    let (w, h) = EPISODE_SIZE;
+    let mut canvas = image::RgbImage::new(w, 2 * h);
+    for (k, files) in parts.iter().enumerate() {
+        let part = image::open(&files[0]).map_err(draw(&files[0]))?.to_rgb8();
+        image::imageops::replace(&mut canvas, &part, 0, (k as u32 * h).into());
+    }
+    canvas.save(&png).map_err(draw(&png))?;
+
+    let mut text = format!(
+        "<svg width=\"{w}\" height=\"{}\" viewBox=\"0 0 {w} {}\" xmlns=\"http://www.w3.org/2000/svg\">\n",
+        2 * h,
+        2 * h
+    );
+    for (k, files) in parts.iter().enumerate() {
+        let part = std::fs::read_to_string(&files[1]).map_err(io(&files[1]))?;
+        let body = part.trim_start_matches(|c| c != '<');
+        let body = body.strip_prefix("<?xml").map_or(body, |rest| {
+            rest.split_once("?>").map_or(rest, |(_, after)| after.trim_start())
+        });
+        let offset = k as u32 * h;
+        text.push_str(&body.replacen("<svg ", &format!("<svg x=\"0\" y=\"{offset}\" "), 1));
+        text.push('\n');
+    }
+    text.push_str("</svg>\n");
+    std::fs::write(&svg, text).map_err(io(&svg))?;
+    for file in parts.iter().flatten() {
+        std::fs::remove_file(file).map_err(io(file))?;
+    }
+    Ok(vec![png, svg])
+}

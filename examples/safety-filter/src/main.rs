@@ -1,0 +1,210 @@
+//! `safety-filter`: the paper's benchmark, vanilla and PGIF MPPI, each with and without the
+//! CBF-QP safety filter.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::{Parser, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
+use safety_filter::SafetyFilterConfig;
+use safety_filter::benchmark::{
+    Record, Variant, collisions_markdown, markdown_table, run_benchmark, run_one, summarize, write_all,
+};
+use safety_filter::figure::plot_pair;
+use social_nav::benchmark::{RunPlan, noise_seed};
+use social_nav::config::BenchmarkConfig;
+use social_nav::episode::{Outcome, Recording};
+use social_nav::scenario::{Level, generate};
+
+/// With or without the filter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Mode {
+    /// The planner's command as it is.
+    Unfiltered,
+    /// The command through the safety filter.
+    Filtered,
+}
+
+/// Runs the paper's social-navigation scenes with vanilla and PGIF MPPI, each with and
+/// without the CBF-QP safety filter, and writes summary.json, episodes.csv, collisions.md,
+/// filter.toml, table.md and a figure into --out.
+#[derive(Debug, Parser)]
+#[command(version, about)]
+struct Args {
+    /// Benchmark config (social-nav TOML); default: the paper preset.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Safety filter config (TOML); default: the built-in parameters (`--print-filter-config`).
+    #[arg(long)]
+    filter_config: Option<PathBuf>,
+    /// Override one filter field, e.g. `--set alpha=3` (repeatable; after --filter-config).
+    #[arg(long = "set", value_name = "FIELD=VALUE")]
+    overrides: Vec<String>,
+    /// Output folder.
+    #[arg(long, default_value = "results/safety-filter")]
+    out: PathBuf,
+    /// Number of scene seeds per level, starting at --first-seed.
+    #[arg(long, default_value_t = 100)]
+    seeds: u32,
+    /// First scene seed (parameters were chosen on 100..199; the report uses 0..99).
+    #[arg(long, default_value_t = 0)]
+    first_seed: u32,
+    /// Levels, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "easy,medium,hard")]
+    levels: Vec<Level>,
+    /// Planner noise seeds per scene (noise seed 1000 * seed + repeat).
+    #[arg(long, default_value_t = 1)]
+    noise_seeds: u32,
+    /// Methods of the benchmark config, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "vanilla,pgif")]
+    methods: Vec<String>,
+    /// Modes, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "unfiltered,filtered")]
+    modes: Vec<Mode>,
+    /// Worker threads (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    /// Level of the figure's scene.
+    #[arg(long, default_value = "medium")]
+    figure_level: Level,
+    /// Seed of the figure's scene; default: the first seed of the run where unfiltered vanilla
+    /// collides and filtered vanilla succeeds.
+    #[arg(long)]
+    figure_seed: Option<u32>,
+    /// Skip the figure.
+    #[arg(long)]
+    no_figures: bool,
+    /// Print the filter config as TOML and exit.
+    #[arg(long)]
+    print_filter_config: bool,
+}
+
+fn main() {
+    if let Err(e) = run(Args::parse()) {
+        eprintln!("error: {e}");
+        std::process::exit(1);
+    }
+}
+
+/// The filter config: file or built-in, then `--set` overrides, validated.
+fn filter_config(args: &Args) -> Result<SafetyFilterConfig, Box<dyn std::error::Error>> {
+    let base = match &args.filter_config {
+        Some(path) => std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?,
+        None => toml::to_string(&SafetyFilterConfig::paper())?,
+    };
+    let mut table: toml::Table = toml::from_str(&base)?;
+    for o in &args.overrides {
+        let (key, value) = o
+            .split_once('=')
+            .ok_or_else(|| format!("--set {o}: expected FIELD=VALUE"))?;
+        let value: toml::Value = toml::from_str::<toml::Table>(&format!("v = {value}"))
+            .map_err(|e| format!("--set {o}: {e}"))?
+            .remove("v")
+            .expect("parsed");
+        table.insert(key.trim().to_string(), value);
+    }
+    let config: SafetyFilterConfig = table.try_into().map_err(|e| format!("filter config: {e}"))?;
+    config.validate()?;
+    Ok(config)
+}
+
+fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
+    let config = match &args.config {
+        Some(path) => BenchmarkConfig::load(path)?,
+        None => BenchmarkConfig::paper(),
+    };
+    let filter = filter_config(&args)?;
+    if args.print_filter_config {
+        print!("{}", toml::to_string(&filter)?);
+        return Ok(());
+    }
+    if args.seeds == 0 || args.noise_seeds == 0 {
+        return Err("--seeds and --noise-seeds must be at least 1".into());
+    }
+    let plan = RunPlan {
+        levels: args.levels.clone(),
+        seeds: (args.first_seed..args.first_seed + args.seeds).collect(),
+        noise_seeds: args.noise_seeds,
+    };
+    let variants: Vec<Variant> = args
+        .methods
+        .iter()
+        .flat_map(|m| {
+            args.modes.iter().map(|mode| Variant {
+                method: m.clone(),
+                filtered: *mode == Mode::Filtered,
+            })
+        })
+        .collect();
+    let total = plan.levels.len() * plan.seeds.len() * plan.noise_seeds as usize * variants.len();
+    let bar = ProgressBar::new(total as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} episodes ({eta} left)")?
+            .progress_chars("=> "),
+    );
+    let started = Instant::now();
+    let records = run_benchmark(&config, &filter, &plan, &variants, args.threads, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    let wall = started.elapsed().as_secs_f64();
+    let summaries = summarize(&plan, &variants, &records);
+    let mut files = write_all(&args.out, &filter, &records, &summaries)?;
+    if !args.no_figures {
+        files.extend(figure(&args, &config, &filter, &records)?);
+    }
+    println!("{}", markdown_table(&summaries));
+    println!("Collisions with the filter:\n\n{}", collisions_markdown(&records));
+    println!(
+        "safety radius of the look-ahead point {:.3} m (keep-out {} + look-ahead {} + sag {:.3} + margin {}), \
+         step error bound {:.4} m",
+        filter.safety_radius(),
+        filter.keep_out,
+        filter.look_ahead,
+        filter.inter_sample_sag(),
+        filter.margin,
+        filter.step_error_bound()
+    );
+    println!("{total} episodes in {wall:.1} s wall time.");
+    for f in files {
+        println!("wrote {}", f.display());
+    }
+    Ok(())
+}
+
+/// Unfiltered vanilla above filtered vanilla on one scene.
+fn figure(
+    args: &Args,
+    config: &BenchmarkConfig,
+    filter: &SafetyFilterConfig,
+    records: &[Record],
+) -> Result<Vec<PathBuf>, Box<dyn std::error::Error>> {
+    let outcome = |variant: &str, seed: u32| {
+        records
+            .iter()
+            .find(|r| r.variant == variant && r.level == args.figure_level && r.seed == seed && r.repeat == 0)
+            .map(|r| r.result.outcome)
+    };
+    let seed = args.figure_seed.unwrap_or_else(|| {
+        (args.first_seed..args.first_seed + args.seeds)
+            .find(|&s| {
+                outcome("vanilla", s) == Some(Outcome::Collision) && outcome("vanilla+cbf", s) == Some(Outcome::Success)
+            })
+            .unwrap_or(args.first_seed)
+    });
+    let Some(method) = config.method("vanilla") else {
+        return Ok(Vec::new());
+    };
+    let scene = generate(args.figure_level, seed);
+    let recording = Recording {
+        trace: true,
+        ..Recording::default()
+    };
+    let mut traces = Vec::new();
+    for (f, name) in [(None, "vanilla MPPI"), (Some(filter), "vanilla MPPI + CBF-QP filter")] {
+        let (episode, _) = run_one(config, method, &scene, noise_seed(seed, 0), f, recording)?;
+        let mut trace = episode.trace.expect("recorded");
+        trace.title = format!("{name} on {} seed {seed}", args.figure_level);
+        traces.push(trace);
+    }
+    let stem = args.out.join("fig_vanilla_filtered_vs_unfiltered");
+    Ok(plot_pair(&traces[0], &traces[1], &stem)?)
+}

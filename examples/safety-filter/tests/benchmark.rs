@@ -1,0 +1,75 @@
+//! The filter in the paper's episode loop.
+
+use safety_filter::SafetyFilterConfig;
+use safety_filter::benchmark::run_one;
+use social_nav::benchmark::noise_seed;
+use social_nav::config::BenchmarkConfig;
+use social_nav::episode::{CommandFilter, FilterInput, Outcome, Recording, run_episode_with_filter};
+use social_nav::scenario::{Level, generate};
+
+#[test]
+fn the_filter_prevents_vanilla_s_collision_on_medium_seed_0() {
+    let config = BenchmarkConfig::paper();
+    let scene = generate(Level::Medium, 0);
+    let vanilla = config.method("vanilla").unwrap();
+    let filter = SafetyFilterConfig::paper();
+    let run = |f| run_one(&config, vanilla, &scene, noise_seed(0, 0), f, Recording::default()).unwrap();
+    let (plain, none) = run(None);
+    assert!(none.is_none());
+    assert_eq!(plain.result.outcome, Outcome::Collision, "{:?}", plain.result);
+    let (filtered, stats) = run(Some(&filter));
+    let stats = stats.unwrap();
+    assert_eq!(
+        filtered.result.outcome,
+        Outcome::Success,
+        "{:?} {stats:?}",
+        filtered.result
+    );
+    assert!(filtered.result.min_distance >= config.episode.collision_distance);
+    assert!(stats.changed > 0 && stats.steps == filtered.result.steps);
+    assert_eq!((stats.slack_steps, stats.fallbacks), (0, 0), "{stats:?}");
+}
+
+/// A hook's command is executed exactly: one unicycle step with that speed and yaw rate.
+#[test]
+fn a_returned_command_is_what_the_robot_executes() {
+    struct Constant(Vec<[f64; 3]>);
+    impl CommandFilter for Constant {
+        fn filter(&mut self, input: &FilterInput<'_>) -> Option<[f64; 2]> {
+            self.0.push(input.pose);
+            Some([1.0, 0.5])
+        }
+    }
+    let mut config = BenchmarkConfig::paper();
+    config.episode.max_steps = 4;
+    let scene = generate(Level::Easy, 0);
+    let mut hook = Constant(Vec::new());
+    let recording = Recording {
+        trace: true,
+        ..Recording::default()
+    };
+    let method = config.method("vanilla").unwrap();
+    let episode = run_episode_with_filter(
+        &config,
+        method,
+        &scene,
+        0,
+        mppi::SerialBackend::default(),
+        recording,
+        &mut hook,
+    )
+    .unwrap();
+    let dt = f64::from(config.mppi.dt);
+    let mut pose = [0.0f64, 0.0, 0.0];
+    for (k, seen) in hook.0.iter().enumerate() {
+        assert!(
+            seen.iter().zip(&pose).all(|(a, b)| (a - b).abs() < 1e-12),
+            "step {k}: {seen:?} vs {pose:?}"
+        );
+        let psi = pose[2] + 0.5 * dt;
+        pose = [pose[0] + dt * psi.cos(), pose[1] + dt * psi.sin(), psi];
+    }
+    let end = episode.trace.unwrap().robot.last().copied().unwrap();
+    assert!((end[0] - pose[0]).abs() < 1e-12 && (end[1] - pose[1]).abs() < 1e-12);
+    assert_eq!(episode.result.steps, 4);
+}
