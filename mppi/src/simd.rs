@@ -36,9 +36,24 @@ pub enum Level {
     Avx512,
 }
 
-/// The best level this CPU supports (cached by the standard library's detection).
+/// The level [`vectorized`] uses: the best this CPU supports, or a lower one named by the
+/// environment variable `MPPI_SIMD` (`baseline`, `avx2` or `avx512`; read once), which is how
+/// the benchmarks compare instruction sets. A level the CPU lacks is never used.
 #[inline]
 pub fn level() -> Level {
+    static LEVEL: std::sync::OnceLock<Level> = std::sync::OnceLock::new();
+    *LEVEL.get_or_init(|| {
+        let best = detected();
+        match std::env::var("MPPI_SIMD").as_deref() {
+            Ok("baseline") => Level::Baseline,
+            Ok("avx2") if best != Level::Baseline => Level::Avx2,
+            _ => best,
+        }
+    })
+}
+
+/// The best level this CPU supports.
+pub fn detected() -> Level {
     #[cfg(target_arch = "x86_64")]
     {
         if std::is_x86_feature_detected!("avx512f")
