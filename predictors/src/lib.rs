@@ -16,11 +16,13 @@
 //! ```
 
 pub mod circular;
+pub mod constant_turn_rate;
 pub mod constant_velocity;
 pub mod metrics;
 pub mod oracle;
 
 pub use circular::CircularOrbit;
+pub use constant_turn_rate::ConstantTurnRate;
 pub use constant_velocity::ConstantVelocity;
 pub use oracle::{MotionModel, Oracle};
 

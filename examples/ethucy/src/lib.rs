@@ -1,0 +1,24 @@
+//! ETH/UCY real pedestrian recordings: a loader for the `frame id x y` text format and the
+//! standard predictor evaluation (8 observed, 12 predicted frames; ADE, FDE).
+//!
+//! - [`data`]: [`load`] / [`parse`] a file into a [`Dataset`] of timestamped tracks, with a
+//!   typed [`LoadError`] naming file and line for malformed input.
+//! - [`eval`]: the standard windows ([`eval::windows`]) and [`eval::evaluate`] of any
+//!   [`mppi::Predictor`] on them.
+//!
+//! ```
+//! use ethucy::{eval, parse};
+//! let text = "0\t1\t0.0\t0.0\n0\t2\t0.0\t1.0\n10\t1\t0.4\t0.0\n10\t2\t0.4\t1.0\n";
+//! let data = parse(text, "inline", 0.4).unwrap();
+//! assert_eq!((data.rows, data.pedestrians.len(), data.frames.len()), (4, 2, 2));
+//! assert_eq!(data.pedestrians[0].times, [0.0, 0.4]);
+//! let protocol = eval::Protocol { observed: 1, predicted: 1 };
+//! let windows = eval::windows(&data, &protocol);
+//! let score = eval::evaluate(&data, &windows, &protocol, &mppi_predictors::ConstantVelocity::default()).unwrap();
+//! assert_eq!((score.windows, score.pairs), (1, 2));
+//! ```
+
+pub mod data;
+pub mod eval;
+
+pub use data::{Dataset, LoadError, Pedestrian, load, parse};
