@@ -92,7 +92,7 @@ fn run(args: Args) -> Result<bool, Box<dyn std::error::Error>> {
         result.mean_solve_ms()
     );
     if !args.no_figure {
-        std::fs::create_dir_all(&out)?;
+        mppi_plot::create_output_dir(&out)?;
         for path in plot_lap(&config, &result, &out.join("lap"))? {
             println!("wrote {}", path.display());
         }

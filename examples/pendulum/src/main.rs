@@ -105,7 +105,7 @@ fn run(args: Args) -> Result<bool, Box<dyn std::error::Error>> {
         run.mean_solve_ms()
     );
     if !args.no_figure {
-        std::fs::create_dir_all(&out)?;
+        mppi_plot::create_output_dir(&out)?;
         for path in plot_swing_up(&run, &out.join("swing_up"))? {
             println!("wrote {}", path.display());
         }

@@ -94,6 +94,14 @@ pub trait Figure {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB>;
 }
 
+/// Creates the output folder `dir` (and its parents), naming it in the error.
+pub fn create_output_dir(dir: &Path) -> Result<(), FigureError> {
+    std::fs::create_dir_all(dir).map_err(|source| FigureError::Io {
+        path: dir.to_path_buf(),
+        source,
+    })
+}
+
 /// Registers the bundled DejaVu Sans as [`FONT`], once per process (plotters looks fonts up
 /// by family name). [`render`] calls it; call it before drawing text some other way.
 pub fn ensure_font() -> Result<(), FigureError> {
