@@ -113,8 +113,7 @@ pub fn motion_models(scene: &Scene) -> Vec<MotionModel> {
 /// heading `psi + omega_0 dt` first), then the heading is set to `psi + dt` times the mean of
 /// the first `yaw_rates` yaw rates (the reference's simulator; 1 is the plain unicycle step).
 pub fn robot_step(pose: [f64; 3], optimal: &[f32], dt: f64, yaw_rates: usize) -> [f64; 3] {
-    let n = yaw_rates.min(optimal.len() / 2).max(1);
-    let mean_omega = (0..n).map(|t| f64::from(optimal[2 * t + 1])).sum::<f64>() / n as f64;
+    let mean_omega = applied_yaw_rate(optimal, yaw_rates);
     let (v, omega) = (f64::from(optimal[0]), f64::from(optimal[1]));
     let psi = pose[2] + omega * dt;
     [
@@ -163,6 +162,13 @@ impl CommandFilter for NoFilter {
     fn filter(&mut self, _input: &FilterInput<'_>) -> Option<[f64; 2]> {
         None
     }
+}
+
+/// The yaw rate the robot's heading follows: the mean of the first `yaw_rates` (at least one,
+/// at most all) yaw rates of `optimal` (time-major speed, yaw rate).
+pub fn applied_yaw_rate(optimal: &[f32], yaw_rates: usize) -> f64 {
+    let n = yaw_rates.min(optimal.len() / 2).max(1);
+    (0..n).map(|t| f64::from(optimal[2 * t + 1])).sum::<f64>() / n as f64
 }
 
 /// Runs `method` on `scene` with planner noise seed `noise_seed`, with `backend`.
@@ -254,7 +260,6 @@ pub fn run_episode_with_filter<B: Backend>(
             Err(SolveError::AllNonFinite { .. }) => result.failed_solves += 1,
             Err(e) => unreachable!("state and predictions are well-formed: {e}"),
         }
-        let yaw_rates = rules.heading_yaw_rates.min(optimal.len() / 2).max(1);
         let input = FilterInput {
             step,
             time: now,
@@ -262,7 +267,7 @@ pub fn run_episode_with_filter<B: Backend>(
             pose,
             command: [
                 f64::from(optimal[0]),
-                (0..yaw_rates).map(|t| f64::from(optimal[2 * t + 1])).sum::<f64>() / yaw_rates as f64,
+                applied_yaw_rate(&optimal, rules.heading_yaw_rates),
             ],
             optimal: &optimal,
             agents: &agents,
