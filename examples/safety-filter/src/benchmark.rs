@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use mppi::SerialBackend;
 use rayon::prelude::*;
 use serde::Serialize;
-use social_nav::benchmark::{RunPlan, noise_seed, scenes};
+use social_nav::benchmark::{OutcomeStats, RunPlan, noise_seed, scenes};
 use social_nav::config::{BenchmarkConfig, MethodConfig};
 use social_nav::episode::{
     CommandFilter, Episode, EpisodeResult, FilterInput, Outcome, Recording, run_episode, run_episode_with_filter,
@@ -254,30 +254,13 @@ pub struct Summary {
     pub variant: String,
     /// Level.
     pub level: Level,
-    /// Episodes.
-    pub episodes: usize,
-    /// Share of successes.
-    pub success_rate: f64,
-    /// Share of collisions.
-    pub collision_rate: f64,
-    /// Share of timeouts.
-    pub timeout_rate: f64,
+    /// Rates, path lengths, distances, timings (planning time includes the filter).
+    #[serde(flatten)]
+    pub stats: OutcomeStats,
     /// Wilson 95 % interval of the success rate.
     pub success_rate_ci95: [f64; 2],
     /// Wilson 95 % interval of the collision rate.
     pub collision_rate_ci95: [f64; 2],
-    /// Mean path length over all episodes (m).
-    pub path_length_mean: f64,
-    /// Mean path length over successes (m).
-    pub path_length_success_mean: Option<f64>,
-    /// Mean over episodes of the smallest robot-pedestrian distance (m).
-    pub min_distance_mean: f64,
-    /// Smallest robot-pedestrian distance of all episodes (m).
-    pub min_distance_min: f64,
-    /// Planning steps, all episodes.
-    pub steps: usize,
-    /// Planning time per step, solve and filter (ms).
-    pub ms_per_step_mean: f64,
     /// Filtered variants: share of steps whose command the filter changed.
     pub changed_share: Option<f64>,
     /// Filtered variants: steps with an active slack.
@@ -317,16 +300,8 @@ pub fn summarize(plan: &RunPlan, variants: &[Variant], records: &[Record]) -> Ve
 }
 
 fn summary_of(variant: &str, level: Level, rs: &[&Record]) -> Summary {
-    let n = rs.len();
-    let count = |o: Outcome| rs.iter().filter(|r| r.result.outcome == o).count();
-    let paths: Vec<f64> = rs.iter().map(|r| r.result.path_length).collect();
-    let success_paths: Vec<f64> = rs
-        .iter()
-        .filter(|r| r.result.outcome == Outcome::Success)
-        .map(|r| r.result.path_length)
-        .collect();
-    let min_d: Vec<f64> = rs.iter().map(|r| r.result.min_distance).collect();
-    let ms: Vec<f64> = rs.iter().flat_map(|r| r.result.step_ms.iter().copied()).collect();
+    let results: Vec<&EpisodeResult> = rs.iter().map(|r| &r.result).collect();
+    let wilson = |o: Outcome| stats::wilson_interval(OutcomeStats::count(&results, o), results.len());
     let fs: Vec<&FilterStats> = rs.iter().filter_map(|r| r.filter.as_ref()).collect();
     let filtered = !fs.is_empty();
     let qp: Vec<f64> = fs.iter().flat_map(|f| f.qp_us.iter().copied()).collect();
@@ -335,18 +310,9 @@ fn summary_of(variant: &str, level: Level, rs: &[&Record]) -> Summary {
     Summary {
         variant: variant.into(),
         level,
-        episodes: n,
-        success_rate: count(Outcome::Success) as f64 / n as f64,
-        collision_rate: count(Outcome::Collision) as f64 / n as f64,
-        timeout_rate: count(Outcome::Timeout) as f64 / n as f64,
-        success_rate_ci95: stats::wilson_interval(count(Outcome::Success), n),
-        collision_rate_ci95: stats::wilson_interval(count(Outcome::Collision), n),
-        path_length_mean: stats::mean(&paths),
-        path_length_success_mean: (!success_paths.is_empty()).then(|| stats::mean(&success_paths)),
-        min_distance_mean: stats::mean(&min_d),
-        min_distance_min: min_d.iter().copied().fold(f64::INFINITY, f64::min),
-        steps: rs.iter().map(|r| r.result.steps).sum(),
-        ms_per_step_mean: stats::mean(&ms),
+        stats: OutcomeStats::of(&results),
+        success_rate_ci95: wilson(Outcome::Success),
+        collision_rate_ci95: wilson(Outcome::Collision),
         changed_share: filtered.then(|| sum(|f| f.changed) as f64 / filter_steps.max(1) as f64),
         slack_steps: filtered.then(|| sum(|f| f.slack_steps)),
         slack_episodes: filtered.then(|| fs.iter().filter(|f| f.slack_steps > 0).count()),
@@ -379,20 +345,20 @@ pub fn markdown_table(summaries: &[Summary]) -> String {
             "| {} | {} | {} {} | {} {} | {} | {:.2} / {:.2} | {} | {} | {} | {} | {} | {} | {:.2} |",
             x.variant,
             x.level,
-            pct(x.success_rate),
+            pct(x.stats.success_rate),
             ci(x.success_rate_ci95),
-            pct(x.collision_rate),
+            pct(x.stats.collision_rate),
             ci(x.collision_rate_ci95),
-            pct(x.timeout_rate),
-            x.min_distance_mean,
-            x.min_distance_min,
-            opt(x.path_length_success_mean.map(|v| format!("{v:.2}"))),
+            pct(x.stats.timeout_rate),
+            x.stats.min_distance_mean,
+            x.stats.min_distance_min,
+            opt(x.stats.path_length_success_mean.map(|v| format!("{v:.2}"))),
             opt(x.changed_share.map(|v| format!("{:.1}", 100.0 * v))),
             opt(x.slack_steps.zip(x.slack_episodes).map(|(s, e)| format!("{s} ({e})"))),
             opt(x.anticipation_slack_steps.map(|a| a.to_string())),
             opt(x.fallbacks.zip(x.retries).map(|(f, r)| format!("{f} ({r})"))),
             opt(x.qp_us_mean.zip(x.qp_us_p95).map(|(m, p)| format!("{m:.0} / {p:.0}"))),
-            x.ms_per_step_mean,
+            x.stats.ms_per_step_mean,
         )
         .expect("writing to a String");
     }

@@ -113,31 +113,17 @@ pub fn run_benchmark(
     })
 }
 
-/// Results of one (method, level).
+/// Outcome statistics of a group of episodes (one method and level, or any other grouping).
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Summary {
-    /// Method name.
-    pub method: String,
-    /// Level.
-    pub level: Level,
-    /// Episodes (scenes times noise seeds).
+pub struct OutcomeStats {
+    /// Episodes in the group.
     pub episodes: usize,
-    /// Noise seeds per scene.
-    pub noise_seeds: u32,
     /// Share of successes (0..1).
     pub success_rate: f64,
     /// Share of collisions (0..1).
     pub collision_rate: f64,
     /// Share of timeouts (0..1).
     pub timeout_rate: f64,
-    /// 95 % interval of the success rate.
-    pub success_rate_ci95: [f64; 2],
-    /// 95 % interval of the collision rate.
-    pub collision_rate_ci95: [f64; 2],
-    /// 95 % interval of the timeout rate.
-    pub timeout_rate_ci95: [f64; 2],
-    /// How the intervals were computed.
-    pub interval_method: &'static str,
     /// Mean path length over all episodes, failures included (the paper's figure; m).
     pub path_length_mean: f64,
     /// Mean path length over successful episodes (m), if any.
@@ -156,6 +142,64 @@ pub struct Summary {
     pub failed_solves: usize,
     /// Mean absolute change of the executed yaw rate per step (rad/s), over episodes.
     pub yaw_rate_change_mean: f64,
+}
+
+impl OutcomeStats {
+    /// Statistics of `results` (at least one).
+    pub fn of(results: &[&EpisodeResult]) -> Self {
+        let n = results.len();
+        let rate = |o: Outcome| Self::count(results, o) as f64 / n as f64;
+        let paths: Vec<f64> = results.iter().map(|r| r.path_length).collect();
+        let success_paths: Vec<f64> = results
+            .iter()
+            .filter(|r| r.outcome == Outcome::Success)
+            .map(|r| r.path_length)
+            .collect();
+        let min_d: Vec<f64> = results.iter().map(|r| r.min_distance).collect();
+        let ms: Vec<f64> = results.iter().flat_map(|r| r.step_ms.iter().copied()).collect();
+        Self {
+            episodes: n,
+            success_rate: rate(Outcome::Success),
+            collision_rate: rate(Outcome::Collision),
+            timeout_rate: rate(Outcome::Timeout),
+            path_length_mean: stats::mean(&paths),
+            path_length_success_mean: (!success_paths.is_empty()).then(|| stats::mean(&success_paths)),
+            min_distance_mean: stats::mean(&min_d),
+            min_distance_min: min_d.iter().copied().fold(f64::INFINITY, f64::min),
+            ms_per_step_mean: stats::mean(&ms),
+            ms_per_step_p95: stats::quantile(&ms, 0.95),
+            steps_mean: results.iter().map(|r| r.steps as f64).sum::<f64>() / n as f64,
+            failed_solves: results.iter().map(|r| r.failed_solves).sum(),
+            yaw_rate_change_mean: results.iter().map(|r| r.yaw_rate_change).sum::<f64>() / n as f64,
+        }
+    }
+
+    /// Number of `results` that ended in `outcome`.
+    pub fn count(results: &[&EpisodeResult], outcome: Outcome) -> usize {
+        results.iter().filter(|r| r.outcome == outcome).count()
+    }
+}
+
+/// Results of one (method, level).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// Method name.
+    pub method: String,
+    /// Level.
+    pub level: Level,
+    /// Noise seeds per scene.
+    pub noise_seeds: u32,
+    /// Rates, path lengths, distances, timings.
+    #[serde(flatten)]
+    pub stats: OutcomeStats,
+    /// 95 % interval of the success rate.
+    pub success_rate_ci95: [f64; 2],
+    /// 95 % interval of the collision rate.
+    pub collision_rate_ci95: [f64; 2],
+    /// 95 % interval of the timeout rate.
+    pub timeout_rate_ci95: [f64; 2],
+    /// How the intervals were computed.
+    pub interval_method: &'static str,
     /// The paper's published row, where there is one.
     pub paper: Option<PaperRow>,
 }
@@ -179,35 +223,24 @@ pub fn summarize(config: &BenchmarkConfig, plan: &RunPlan, records: &[EpisodeRec
 }
 
 fn summary_of(method: &str, level: Level, noise_seeds: u32, rs: &[&EpisodeRecord]) -> Summary {
-    let n = rs.len();
-    let count = |o: Outcome| rs.iter().filter(|r| r.result.outcome == o).count();
-    let rate = |o: Outcome| count(o) as f64 / n as f64;
+    let results: Vec<&EpisodeResult> = rs.iter().map(|r| &r.result).collect();
     let per_repeat = |o: Outcome| -> Vec<f64> {
         (0..noise_seeds)
             .map(|rep| {
-                let of: Vec<_> = rs.iter().filter(|r| r.repeat == rep).collect();
-                of.iter().filter(|r| r.result.outcome == o).count() as f64 / of.len().max(1) as f64
+                let of: Vec<&EpisodeResult> = rs.iter().filter(|r| r.repeat == rep).map(|r| &r.result).collect();
+                OutcomeStats::count(&of, o) as f64 / of.len().max(1) as f64
             })
             .collect()
     };
-    let interval =
-        |o: Outcome| stats::t_interval(&per_repeat(o)).unwrap_or_else(|| stats::wilson_interval(count(o), n));
-    let paths: Vec<f64> = rs.iter().map(|r| r.result.path_length).collect();
-    let success_paths: Vec<f64> = rs
-        .iter()
-        .filter(|r| r.result.outcome == Outcome::Success)
-        .map(|r| r.result.path_length)
-        .collect();
-    let min_d: Vec<f64> = rs.iter().map(|r| r.result.min_distance).collect();
-    let ms: Vec<f64> = rs.iter().flat_map(|r| r.result.step_ms.iter().copied()).collect();
+    let interval = |o: Outcome| {
+        stats::t_interval(&per_repeat(o))
+            .unwrap_or_else(|| stats::wilson_interval(OutcomeStats::count(&results, o), results.len()))
+    };
     Summary {
         method: method.into(),
         level,
-        episodes: n,
         noise_seeds,
-        success_rate: rate(Outcome::Success),
-        collision_rate: rate(Outcome::Collision),
-        timeout_rate: rate(Outcome::Timeout),
+        stats: OutcomeStats::of(&results),
         success_rate_ci95: interval(Outcome::Success),
         collision_rate_ci95: interval(Outcome::Collision),
         timeout_rate_ci95: interval(Outcome::Timeout),
@@ -216,15 +249,6 @@ fn summary_of(method: &str, level: Level, noise_seeds: u32, rs: &[&EpisodeRecord
         } else {
             "wilson score over episodes"
         },
-        path_length_mean: stats::mean(&paths),
-        path_length_success_mean: (!success_paths.is_empty()).then(|| stats::mean(&success_paths)),
-        min_distance_mean: stats::mean(&min_d),
-        min_distance_min: min_d.iter().copied().fold(f64::INFINITY, f64::min),
-        ms_per_step_mean: stats::mean(&ms),
-        ms_per_step_p95: stats::quantile(&ms, 0.95),
-        steps_mean: rs.iter().map(|r| r.result.steps as f64).sum::<f64>() / n as f64,
-        failed_solves: rs.iter().map(|r| r.result.failed_solves).sum(),
-        yaw_rate_change_mean: rs.iter().map(|r| r.result.yaw_rate_change).sum::<f64>() / n as f64,
         paper: published(method, level),
     }
 }

@@ -57,10 +57,10 @@ fn summaries_are_consistent_and_runs_repeat_exactly() {
     assert_eq!(summaries.len(), 4);
     for s in &summaries {
         assert!(
-            (s.success_rate + s.collision_rate + s.timeout_rate - 1.0).abs() < 1e-12,
+            (s.stats.success_rate + s.stats.collision_rate + s.stats.timeout_rate - 1.0).abs() < 1e-12,
             "{s:?}"
         );
-        assert_eq!(s.episodes, 4);
+        assert_eq!(s.stats.episodes, 4);
         for ci in [s.success_rate_ci95, s.collision_rate_ci95, s.timeout_rate_ci95] {
             assert!(0.0 <= ci[0] && ci[0] <= ci[1] && ci[1] <= 1.0, "{ci:?}");
         }
