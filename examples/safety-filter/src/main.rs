@@ -11,7 +11,8 @@ use safety_filter::benchmark::{
     Record, Variant, collisions_markdown, markdown_table, run_benchmark, run_one, summarize, write_all,
 };
 use safety_filter::figure::plot_pair;
-use social_nav::benchmark::{RunPlan, noise_seed};
+use social_nav::benchmark::noise_seed;
+use social_nav::cli::RunArgs;
 use social_nav::config::BenchmarkConfig;
 use social_nav::episode::{Outcome, Recording};
 use social_nav::scenario::{Level, generate};
@@ -31,9 +32,8 @@ enum Mode {
 #[derive(Debug, Parser)]
 #[command(version, about)]
 struct Args {
-    /// Benchmark config (social-nav TOML); default: the paper preset.
-    #[arg(long)]
-    config: Option<PathBuf>,
+    #[command(flatten)]
+    run: RunArgs,
     /// Safety filter config (TOML); default: the built-in parameters (`--print-filter-config`).
     #[arg(long)]
     filter_config: Option<PathBuf>,
@@ -43,27 +43,12 @@ struct Args {
     /// Output folder.
     #[arg(long, default_value = "results/safety-filter")]
     out: PathBuf,
-    /// Number of scene seeds per level, starting at --first-seed.
-    #[arg(long, default_value_t = 100)]
-    seeds: u32,
-    /// First scene seed (parameters were chosen on 100..199; the report uses 0..99).
-    #[arg(long, default_value_t = 0)]
-    first_seed: u32,
-    /// Levels, comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "easy,medium,hard")]
-    levels: Vec<Level>,
-    /// Planner noise seeds per scene (noise seed 1000 * seed + repeat).
-    #[arg(long, default_value_t = 1)]
-    noise_seeds: u32,
     /// Methods of the benchmark config, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "vanilla,pgif")]
     methods: Vec<String>,
     /// Modes, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "unfiltered,filtered")]
     modes: Vec<Mode>,
-    /// Worker threads (0: one per core).
-    #[arg(long, default_value_t = 0)]
-    threads: usize,
     /// Level of the figure's scene.
     #[arg(long, default_value = "medium")]
     figure_level: Level,
@@ -109,23 +94,13 @@ fn filter_config(args: &Args) -> Result<SafetyFilterConfig, Box<dyn std::error::
 }
 
 fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
-    let config = match &args.config {
-        Some(path) => BenchmarkConfig::load(path)?,
-        None => BenchmarkConfig::paper(),
-    };
+    let config = args.run.benchmark_config()?;
     let filter = filter_config(&args)?;
     if args.print_filter_config {
         print!("{}", toml::to_string(&filter)?);
         return Ok(());
     }
-    if args.seeds == 0 || args.noise_seeds == 0 {
-        return Err("--seeds and --noise-seeds must be at least 1".into());
-    }
-    let plan = RunPlan {
-        levels: args.levels.clone(),
-        seeds: (args.first_seed..args.first_seed + args.seeds).collect(),
-        noise_seeds: args.noise_seeds,
-    };
+    let plan = args.run.plan()?;
     let variants: Vec<Variant> = args
         .methods
         .iter()
@@ -143,7 +118,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
             .progress_chars("=> "),
     );
     let started = Instant::now();
-    let records = run_benchmark(&config, &filter, &plan, &variants, args.threads, &|| bar.inc(1))?;
+    let records = run_benchmark(&config, &filter, &plan, &variants, args.run.threads, &|| bar.inc(1))?;
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     let summaries = summarize(&plan, &variants, &records);
@@ -184,11 +159,12 @@ fn figure(
             .map(|r| r.result.outcome)
     };
     let seed = args.figure_seed.unwrap_or_else(|| {
-        (args.first_seed..args.first_seed + args.seeds)
+        args.run
+            .seed_range()
             .find(|&s| {
                 outcome("vanilla", s) == Some(Outcome::Collision) && outcome("vanilla+cbf", s) == Some(Outcome::Success)
             })
-            .unwrap_or(args.first_seed)
+            .unwrap_or(args.run.first_seed)
     });
     let Some(method) = config.method("vanilla") else {
         return Ok(Vec::new());

@@ -7,7 +7,8 @@
 //! - [`episode`]: one episode of the reference's simulator loop with oracle predictions, with an
 //!   optional [`episode::CommandFilter`] between planning and moving (e.g. a safety filter).
 //! - [`benchmark`]: many episodes in parallel and their per-(method, level) summaries.
-//! - [`output`], [`figures`]: the files and figures a run writes.
+//! - [`output`], [`figures`]: the files and figures a run writes; [`cli`]: options shared by
+//!   the binaries.
 //!
 //! ```
 //! use social_nav::{benchmark::noise_seed, config::BenchmarkConfig, episode::{run_episode, Recording}, scenario::{generate, Level}};
@@ -19,6 +20,7 @@
 //! ```
 
 pub mod benchmark;
+pub mod cli;
 pub mod config;
 pub mod episode;
 pub mod figures;

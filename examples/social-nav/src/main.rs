@@ -5,7 +5,8 @@ use std::time::Instant;
 
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
-use social_nav::benchmark::{RunPlan, noise_seed, run_benchmark, scenes, summarize};
+use social_nav::benchmark::{noise_seed, run_benchmark, scenes, summarize};
+use social_nav::cli::RunArgs;
 use social_nav::config::BenchmarkConfig;
 use social_nav::episode::{Outcome, Recording, run_episode};
 use social_nav::figures::{plot_episode, plot_planning_snapshot};
@@ -17,27 +18,11 @@ use social_nav::scenario::{Level, generate};
 #[derive(Debug, Parser)]
 #[command(version, about)]
 struct Args {
-    /// Benchmark config (TOML); default: the paper preset (configs/paper.toml).
-    #[arg(long)]
-    config: Option<PathBuf>,
+    #[command(flatten)]
+    run: RunArgs,
     /// Output folder.
     #[arg(long, default_value = "results/paper")]
     out: PathBuf,
-    /// Number of scene seeds per level, starting at --first-seed.
-    #[arg(long, default_value_t = 100)]
-    seeds: u32,
-    /// First scene seed.
-    #[arg(long, default_value_t = 0)]
-    first_seed: u32,
-    /// Levels to run, comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "easy,medium,hard")]
-    levels: Vec<Level>,
-    /// Planner noise seeds per scene; rates get 95 % intervals over them when >= 2.
-    #[arg(long, default_value_t = 1)]
-    noise_seeds: u32,
-    /// Worker threads for episodes (0: one per core).
-    #[arg(long, default_value_t = 0)]
-    threads: usize,
     /// Level of the figures' scene.
     #[arg(long, default_value = "medium")]
     figure_level: Level,
@@ -64,22 +49,12 @@ fn main() {
 }
 
 fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
-    let config = match &args.config {
-        Some(path) => BenchmarkConfig::load(path)?,
-        None => BenchmarkConfig::paper(),
-    };
+    let config = args.run.benchmark_config()?;
     if args.print_config {
         print!("{}", config.to_toml());
         return Ok(());
     }
-    if args.seeds == 0 || args.noise_seeds == 0 {
-        return Err("--seeds and --noise-seeds must be at least 1".into());
-    }
-    let plan = RunPlan {
-        levels: args.levels.clone(),
-        seeds: (args.first_seed..args.first_seed + args.seeds).collect(),
-        noise_seeds: args.noise_seeds,
-    };
+    let plan = args.run.plan()?;
     let total = plan.levels.len() * plan.seeds.len() * plan.noise_seeds as usize * config.methods.len();
     let bar = ProgressBar::new(total as u64);
     bar.set_style(
@@ -87,7 +62,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
             .progress_chars("=> "),
     );
     let started = Instant::now();
-    let records = run_benchmark(&config, &plan, args.threads, &|| bar.inc(1))?;
+    let records = run_benchmark(&config, &plan, args.run.threads, &|| bar.inc(1))?;
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     let summaries = summarize(&config, &plan, &records);
@@ -98,7 +73,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     println!("{}", output::markdown_table(&summaries));
     println!(
         "{total} episodes in {wall:.1} s wall time on {} threads.",
-        rayon_threads(args.threads)
+        rayon_threads(args.run.threads)
     );
     for f in files {
         println!("wrote {}", f.display());
@@ -127,14 +102,12 @@ fn figures(
             .map(|r| r.result.outcome)
     };
     let seed = args.figure_seed.unwrap_or_else(|| {
-        let candidates = (args.first_seed..args.first_seed + args.seeds).collect::<Vec<_>>();
-        candidates
-            .iter()
-            .copied()
+        args.run
+            .seed_range()
             .find(|&s| {
                 outcome("vanilla", s) == Some(Outcome::Collision) && outcome("pgif", s) == Some(Outcome::Success)
             })
-            .unwrap_or(args.first_seed)
+            .unwrap_or(args.run.first_seed)
     });
     let scene = generate(args.figure_level, seed);
     let mut files = Vec::new();

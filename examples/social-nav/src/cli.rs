@@ -1,0 +1,60 @@
+//! Command-line options shared by the binaries that run the paper's scenes (`social-nav`,
+//! `safety-filter`): which config, scenes, noise seeds and threads.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use crate::benchmark::RunPlan;
+use crate::config::BenchmarkConfig;
+use crate::scenario::Level;
+
+/// The benchmark config and the episodes to run.
+#[derive(Debug, Clone, Args)]
+pub struct RunArgs {
+    /// Benchmark config (TOML); default: the paper preset (examples/social-nav/configs/paper.toml).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Number of scene seeds per level, starting at --first-seed.
+    #[arg(long, default_value_t = 100)]
+    pub seeds: u32,
+    /// First scene seed.
+    #[arg(long, default_value_t = 0)]
+    pub first_seed: u32,
+    /// Levels to run, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "easy,medium,hard")]
+    pub levels: Vec<Level>,
+    /// Planner noise seeds per scene (noise seed 1000 * seed + repeat); rates get 95 %
+    /// intervals over them when >= 2.
+    #[arg(long, default_value_t = 1)]
+    pub noise_seeds: u32,
+    /// Worker threads for episodes (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+}
+
+impl RunArgs {
+    /// The config file's contents, or the paper preset.
+    pub fn benchmark_config(&self) -> Result<BenchmarkConfig, mppi::ConfigError> {
+        self.config
+            .as_deref()
+            .map_or_else(|| Ok(BenchmarkConfig::paper()), BenchmarkConfig::load)
+    }
+
+    /// The scene seeds, in order.
+    pub fn seed_range(&self) -> std::ops::Range<u32> {
+        self.first_seed..self.first_seed + self.seeds
+    }
+
+    /// The episodes to run; at least one seed and one noise seed.
+    pub fn plan(&self) -> Result<RunPlan, String> {
+        if self.seeds == 0 || self.noise_seeds == 0 {
+            return Err("--seeds and --noise-seeds must be at least 1".into());
+        }
+        Ok(RunPlan {
+            levels: self.levels.clone(),
+            seeds: self.seed_range().collect(),
+            noise_seeds: self.noise_seeds,
+        })
+    }
+}
