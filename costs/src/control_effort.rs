@@ -1,7 +1,7 @@
 //! Quadratic control effort.
 
 use mppi::error::ensure_non_negative;
-use mppi::{Batch, ConfigError, Cost, CostSpec};
+use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode};
 use serde::{Deserialize, Serialize};
 
 /// `sum_t sum_j weights[j] * u_j^2` over the controls applied at the costed points.
@@ -27,6 +27,17 @@ impl Cost for ControlEffort {
                 *a += w * u * u;
             }
         }
+    }
+
+    fn wgsl(&self) -> Option<WgslCode> {
+        Some(WgslCode {
+            prefix: "control_effort",
+            source: include_str!("control_effort.wgsl"),
+        })
+    }
+
+    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
+        data.extend(&self.weights);
     }
 }
 

@@ -1,6 +1,6 @@
 //! Goal proximity as the reference codes it: the closest approach over the horizon.
 
-use mppi::{Batch, ConfigError, Cost, CostSpec};
+use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode};
 use serde::{Deserialize, Serialize};
 
 /// `weight * min_t |p_t - goal|`: rewards rollouts that pass near the goal at any point.
@@ -42,6 +42,17 @@ impl Cost for GoalDistance {
 
     fn finish(&self, acc: &mut [f32]) {
         acc.iter_mut().for_each(|a| *a *= self.weight);
+    }
+
+    fn wgsl(&self) -> Option<WgslCode> {
+        Some(WgslCode {
+            prefix: "goal_distance",
+            source: include_str!("goal.wgsl"),
+        })
+    }
+
+    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
+        data.extend([self.goal[0], self.goal[1], self.weight, self.initial()]);
     }
 }
 

@@ -1,7 +1,7 @@
 //! Deviation from a reference polyline.
 
 use mppi::error::ensure;
-use mppi::{Batch, ConfigError, Cost, CostSpec};
+use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode};
 use serde::{Deserialize, Serialize};
 
 /// How the per-point distances `e_t` combine.
@@ -89,6 +89,23 @@ impl Segment {
     }
 }
 
+impl PathDeviation {
+    /// Segment `s` of the path; the first and last are unbounded lines with `extend_ends`.
+    fn segment(&self, s: usize) -> Segment {
+        let lo = if self.extend_ends && s == 0 {
+            f32::NEG_INFINITY
+        } else {
+            0.0
+        };
+        let hi = if self.extend_ends && s == self.path.len() - 2 {
+            f32::INFINITY
+        } else {
+            1.0
+        };
+        Segment::new(self.path[s], self.path[s + 1], lo, hi)
+    }
+}
+
 impl Cost for PathDeviation {
     fn name(&self) -> &str {
         "path_deviation"
@@ -100,7 +117,6 @@ impl Cost for PathDeviation {
 
     fn running(&self, _point: usize, state: &Batch<'_>, _control: &Batch<'_>, acc: &mut [f32]) {
         let [x, y] = state.columns();
-        let last = self.path.len() - 2;
         mppi::simd::vectorized(
             #[inline(always)]
             || {
@@ -109,18 +125,8 @@ impl Cost for PathDeviation {
                 for ((acc, x), y) in acc.chunks_mut(BLOCK).zip(x.chunks(BLOCK)).zip(y.chunks(BLOCK)) {
                     let mut best = [f32::INFINITY; BLOCK];
                     let best = &mut best[..acc.len()];
-                    for (s, w) in self.path.windows(2).enumerate() {
-                        let lo = if self.extend_ends && s == 0 {
-                            f32::NEG_INFINITY
-                        } else {
-                            0.0
-                        };
-                        let hi = if self.extend_ends && s == last {
-                            f32::INFINITY
-                        } else {
-                            1.0
-                        };
-                        let segment = Segment::new(w[0], w[1], lo, hi);
+                    for s in 0..self.path.len() - 1 {
+                        let segment = self.segment(s);
                         for ((b, &x), &y) in best.iter_mut().zip(x).zip(y) {
                             *b = b.min(segment.squared_distance(x, y));
                         }
@@ -141,6 +147,23 @@ impl Cost for PathDeviation {
                 } else {
                     *a
                 };
+        }
+    }
+
+    fn wgsl(&self) -> Option<WgslCode> {
+        Some(WgslCode {
+            prefix: "path_deviation",
+            source: include_str!("path.wgsl"),
+        })
+    }
+
+    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
+        let segments = self.path.len() - 1;
+        let norm = f32::from(u8::from(self.form == PathForm::Norm));
+        data.extend([segments as f32, self.weight, norm, f32::INFINITY]);
+        for s in 0..segments {
+            let g = self.segment(s);
+            data.extend([g.a[0], g.a[1], g.d[0], g.d[1], g.inv_len2, g.lo, g.hi]);
         }
     }
 }

@@ -1,7 +1,7 @@
 //! Predictive Gaussian Interaction Fields: the paper's anisotropic human cost.
 
 use mppi::error::{ConfigError, ensure_positive};
-use mppi::{Batch, Cost, CostSpec, SolveContext, SolveError, math};
+use mppi::{Batch, Cost, CostSpec, SolveContext, SolveError, WgslCode, math};
 use serde::{Deserialize, Serialize};
 
 /// How the field treats a pedestrian that stands (nearly) still.
@@ -246,6 +246,20 @@ impl Cost for Pgif {
 
     fn finish(&self, acc: &mut [f32]) {
         acc.iter_mut().for_each(|a| *a *= self.config.weight);
+    }
+
+    fn wgsl(&self) -> Option<WgslCode> {
+        Some(WgslCode {
+            prefix: "pgif",
+            source: include_str!("pgif.wgsl"),
+        })
+    }
+
+    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
+        data.extend([self.config.weight, self.agents as f32]);
+        for f in &self.fields {
+            data.extend([f.hx, f.hy, f.ux, f.uy, f.front, f.back, f.perp, f.blend, f.iso]);
+        }
     }
 }
 

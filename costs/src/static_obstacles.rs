@@ -1,7 +1,7 @@
 //! Pedestrians as static point obstacles at their current positions (the paper's baseline).
 
 use mppi::error::{ConfigError, ensure_positive};
-use mppi::{Batch, Cost, CostSpec, SolveContext, SolveError};
+use mppi::{Batch, Cost, CostSpec, SolveContext, SolveError, WgslCode};
 use serde::{Deserialize, Serialize};
 
 /// Parameters of [`StaticObstacles`]: `weight sum_t sum_i max(0, radius^2 - |p_t - h_i|^2)`
@@ -82,6 +82,19 @@ impl Cost for StaticObstacles {
 
     fn finish(&self, acc: &mut [f32]) {
         acc.iter_mut().for_each(|a| *a *= self.config.weight);
+    }
+
+    fn wgsl(&self) -> Option<WgslCode> {
+        Some(WgslCode {
+            prefix: "static_obstacles",
+            source: include_str!("static_obstacles.wgsl"),
+        })
+    }
+
+    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
+        let r = self.config.radius;
+        data.extend([self.obstacles.len() as f32, r * r, self.config.weight]);
+        data.extend(self.obstacles.iter().flatten());
     }
 }
 

@@ -1,6 +1,6 @@
 //! Squared distance of the final rollout state to the goal.
 
-use mppi::{Batch, ConfigError, Cost, CostSpec};
+use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode};
 use serde::{Deserialize, Serialize};
 
 /// `weight * |p_final - goal|^2`.
@@ -29,6 +29,17 @@ impl Cost for TerminalGoal {
             let (dx, dy) = (x - gx, y - gy);
             *a += self.weight * (dx * dx + dy * dy);
         }
+    }
+
+    fn wgsl(&self) -> Option<WgslCode> {
+        Some(WgslCode {
+            prefix: "terminal_goal",
+            source: include_str!("terminal.wgsl"),
+        })
+    }
+
+    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
+        data.extend([self.goal[0], self.goal[1], self.weight]);
     }
 }
 

@@ -1,7 +1,7 @@
 //! A kinematic bicycle (car-like robot), integrated at the rear axle.
 
 use mppi::error::ensure_positive;
-use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, math};
+use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, WgslCode, math};
 use serde::{Deserialize, Serialize};
 
 /// Kinematic bicycle: state (x, y, psi, v), controls (acceleration a, steering angle delta).
@@ -52,6 +52,17 @@ impl Dynamics for KinematicBicycle {
                 }
             },
         );
+    }
+
+    fn wgsl(&self) -> Option<WgslCode> {
+        Some(WgslCode {
+            prefix: "kinematic_bicycle",
+            source: include_str!("bicycle.wgsl"),
+        })
+    }
+
+    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
+        data.push(1.0 / self.wheelbase);
     }
 }
 

@@ -1,6 +1,6 @@
 //! The paper's unicycle with semi-implicit Euler integration.
 
-use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, math};
+use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, WgslCode, math};
 use serde::{Deserialize, Serialize};
 
 /// Unicycle: state (x, y, psi), controls (v, omega). Semi-implicit Euler, heading first:
@@ -38,6 +38,13 @@ impl Dynamics for Unicycle {
                 }
             },
         );
+    }
+
+    fn wgsl(&self) -> Option<WgslCode> {
+        Some(WgslCode {
+            prefix: "unicycle",
+            source: include_str!("unicycle.wgsl"),
+        })
     }
 }
 

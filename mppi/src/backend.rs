@@ -1,5 +1,6 @@
 //! Backends evaluate the K rollout costs of a solve; the controller does the rest.
 
+use crate::error::{ConfigError, SolveError};
 use crate::problem::Problem;
 use crate::rollout::{RolloutJob, Workspace};
 
@@ -12,11 +13,11 @@ pub trait Backend: Send {
     fn name(&self) -> &str;
 
     /// Allocates buffers for `samples` rollouts of `horizon` steps of `problem`; called when a
-    /// controller is built.
-    fn prepare(&mut self, problem: &Problem, samples: usize, horizon: usize);
+    /// controller is built. Fails when the backend cannot run the problem.
+    fn prepare(&mut self, problem: &Problem, samples: usize, horizon: usize) -> Result<(), ConfigError>;
 
     /// Writes the cost of rollout `k` into `costs[k]`.
-    fn evaluate(&mut self, job: &RolloutJob<'_>, costs: &mut [f32]);
+    fn evaluate(&mut self, job: &RolloutJob<'_>, costs: &mut [f32]) -> Result<(), SolveError>;
 
     /// Adds `sum_k weights[k] u_k`, with `u_k` the clipped controls of rollout `k` in the last
     /// evaluation (time-major), to `update`, summing over rollouts in index order. Returns
@@ -93,11 +94,12 @@ impl Backend for SerialBackend {
         "serial"
     }
 
-    fn prepare(&mut self, problem: &Problem, samples: usize, horizon: usize) {
+    fn prepare(&mut self, problem: &Problem, samples: usize, horizon: usize) -> Result<(), ConfigError> {
         self.chunks = Chunks::new(problem, samples, horizon, self.chunk);
+        Ok(())
     }
 
-    fn evaluate(&mut self, job: &RolloutJob<'_>, costs: &mut [f32]) {
+    fn evaluate(&mut self, job: &RolloutJob<'_>, costs: &mut [f32]) -> Result<(), SolveError> {
         let chunk = self.chunks.chunk();
         for (i, (ws, out)) in self
             .chunks
@@ -108,6 +110,7 @@ impl Backend for SerialBackend {
         {
             job.evaluate(i * chunk, ws, out);
         }
+        Ok(())
     }
 
     fn accumulate_weighted(&self, weights: &[f32], update: &mut [f64]) -> bool {
@@ -122,12 +125,12 @@ impl<B: Backend + ?Sized> Backend for Box<B> {
         (**self).name()
     }
 
-    fn prepare(&mut self, problem: &Problem, samples: usize, horizon: usize) {
-        (**self).prepare(problem, samples, horizon);
+    fn prepare(&mut self, problem: &Problem, samples: usize, horizon: usize) -> Result<(), ConfigError> {
+        (**self).prepare(problem, samples, horizon)
     }
 
-    fn evaluate(&mut self, job: &RolloutJob<'_>, costs: &mut [f32]) {
-        (**self).evaluate(job, costs);
+    fn evaluate(&mut self, job: &RolloutJob<'_>, costs: &mut [f32]) -> Result<(), SolveError> {
+        (**self).evaluate(job, costs)
     }
 
     fn accumulate_weighted(&self, weights: &[f32], update: &mut [f64]) -> bool {

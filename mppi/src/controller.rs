@@ -111,7 +111,7 @@ impl<B: Backend> Controller<B> {
         let nx = problem.dynamics().state_dim();
         let layout = NoiseLayout::new(k, t, nu).expect("validated");
         let shape = NoiseShape::new(&config)?;
-        backend.prepare(&problem, k, t);
+        backend.prepare(&problem, k, t)?;
         let initial = config.initial_control();
         let smoother = config.smoothing.map(|sg| Smoother::new(sg, &initial, t));
         let nominal = initial.repeat(t);
@@ -257,8 +257,13 @@ impl<B: Backend> Controller<B> {
             let key = NoiseKey::new(self.plan.config.seed, self.draw_index);
             self.draw_index += 1;
             self.plan.refresh_control_cost_gradient();
-            self.backend
+            let evaluated = self
+                .backend
                 .evaluate(&self.plan.job(&self.problem, ctx.state, Some(key)), &mut self.costs);
+            if let Err(e) = evaluated {
+                self.plan.nominal.copy_from_slice(&self.previous);
+                return Err(e);
+            }
             let stats = match weigh(&self.costs, temperature, adaptive, &mut self.weights) {
                 Ok(stats) => stats,
                 Err(e) => {

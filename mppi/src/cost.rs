@@ -4,6 +4,7 @@ use crate::batch::Batch;
 use crate::context::SolveContext;
 use crate::dynamics::MAX_SAMPLE_DIM;
 use crate::error::{ConfigError, SolveError};
+use crate::wgsl::WgslCode;
 
 /// One term of a rollout's cost.
 ///
@@ -43,6 +44,16 @@ pub trait Cost: Send + Sync {
 
     /// Turns the accumulators into the term's cost (e.g. multiply by the weight).
     fn finish(&self, _acc: &mut [f32]) {}
+
+    /// The term's WGSL form for GPU backends (see [`crate::wgsl`]); `None` when it has none,
+    /// which a GPU backend reports as an error when it is built.
+    fn wgsl(&self) -> Option<WgslCode> {
+        None
+    }
+
+    /// Appends the numbers the WGSL form reads to `data`; called after [`Cost::prepare`] in
+    /// every solve, so per-solve data goes here too.
+    fn write_wgsl_data(&self, _data: &mut Vec<f32>) {}
 }
 
 type RunningFn = dyn Fn(&[f32], &[f32], usize) -> f32 + Send + Sync;

@@ -2,6 +2,7 @@
 
 use crate::batch::{Batch, BatchMut};
 use crate::error::{ConfigError, ensure};
+use crate::wgsl::WgslCode;
 
 /// A discrete-time model advancing a whole chunk of rollouts in place.
 ///
@@ -17,6 +18,15 @@ pub trait Dynamics: Send + Sync {
     fn control_dim(&self) -> usize;
     /// Advances every rollout of `state` by `dt` under `control` (both structure of arrays).
     fn step(&self, state: &mut BatchMut<'_>, control: &Batch<'_>, dt: f32);
+
+    /// The model's WGSL form for GPU backends (see [`crate::wgsl`]); `None` when it has none,
+    /// which a GPU backend reports as an error when it is built.
+    fn wgsl(&self) -> Option<WgslCode> {
+        None
+    }
+
+    /// Appends the numbers the WGSL form reads (its parameters) to `data`.
+    fn write_wgsl_data(&self, _data: &mut Vec<f32>) {}
 }
 
 /// Advances a single state vector (a batch of one rollout) in place.

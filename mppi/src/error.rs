@@ -34,6 +34,14 @@ pub enum ConfigError {
         /// The parser's message, which names the unknown kind or field.
         message: String,
     },
+    /// A backend cannot run this problem (a part without the backend's form, no device).
+    #[error("backend {backend}: {message}")]
+    Backend {
+        /// The backend's name.
+        backend: String,
+        /// What it cannot do, naming the part or what was tried.
+        message: String,
+    },
 }
 
 impl ConfigError {
@@ -115,6 +123,14 @@ pub enum SolveError {
         /// The cost's name.
         cost: String,
         /// What is wrong.
+        message: String,
+    },
+    /// The backend failed to evaluate the rollouts (e.g. a GPU device was lost).
+    #[error("backend {backend}: {message}")]
+    Backend {
+        /// The backend's name.
+        backend: String,
+        /// What failed.
         message: String,
     },
 }

@@ -53,6 +53,7 @@ pub mod simd;
 pub mod smoothing;
 pub mod spec;
 pub mod weights;
+pub mod wgsl;
 
 pub use agents::{AgentPredictions, AgentState, Predictor, Track};
 pub use backend::{Backend, SerialBackend};
@@ -67,3 +68,4 @@ pub use problem::Problem;
 pub use report::SolveReport;
 pub use rollout::{RolloutJob, Workspace};
 pub use spec::{CostSpec, DynamicsSpec, PredictorSpec, ProblemSpec};
+pub use wgsl::WgslCode;

@@ -52,6 +52,11 @@ impl NoiseKey {
         Self { k0, k1 }
     }
 
+    /// The key's two words `(k0, k1)`, for a GPU twin of [`NoiseKey::words`].
+    pub fn raw(self) -> [u32; 2] {
+        [self.k0, self.k1]
+    }
+
     /// The two raw words of `counter`.
     #[inline(always)]
     pub fn words(self, counter: u32) -> (u32, u32) {

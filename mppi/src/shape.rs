@@ -102,6 +102,17 @@ impl NoiseShape {
         self.channels
     }
 
+    /// The lower Cholesky factor `L`, row-major `channels x channels` (zeros above the
+    /// diagonal), for a GPU twin of [`NoiseShape::shape`].
+    pub fn factor(&self) -> &[f32] {
+        &self.factor
+    }
+
+    /// The time correlation `rho` and the innovation scale `sqrt(1 - rho^2)`.
+    pub fn time_correlation(&self) -> (f32, f32) {
+        (self.rho, self.innovation)
+    }
+
     /// True for uncorrelated channels and white noise in time (the vectorised fast path).
     pub fn is_white_diagonal(&self) -> bool {
         self.diagonal && self.rho == 0.0

@@ -1,6 +1,8 @@
 //! The weighted update from stored controls equals the one that regenerates the noise.
 
-use mppi::{Backend, Controller, MppiConfig, Problem, RolloutJob, SerialBackend, SolveContext};
+use mppi::{
+    Backend, ConfigError, Controller, MppiConfig, Problem, RolloutJob, SerialBackend, SolveContext, SolveError,
+};
 
 mod common;
 
@@ -12,12 +14,12 @@ impl Backend for Regenerating {
         "regenerating"
     }
 
-    fn prepare(&mut self, problem: &Problem, samples: usize, horizon: usize) {
-        self.0.prepare(problem, samples, horizon);
+    fn prepare(&mut self, problem: &Problem, samples: usize, horizon: usize) -> Result<(), ConfigError> {
+        self.0.prepare(problem, samples, horizon)
     }
 
-    fn evaluate(&mut self, job: &RolloutJob<'_>, costs: &mut [f32]) {
-        self.0.evaluate(job, costs);
+    fn evaluate(&mut self, job: &RolloutJob<'_>, costs: &mut [f32]) -> Result<(), SolveError> {
+        self.0.evaluate(job, costs)
     }
 }
 

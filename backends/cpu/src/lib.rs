@@ -18,7 +18,7 @@
 //! ```
 
 use mppi::backend::Chunks;
-use mppi::{Backend, ConfigError, Problem, RolloutJob};
+use mppi::{Backend, ConfigError, Problem, RolloutJob, SolveError};
 use rayon::prelude::*;
 
 /// Evaluates chunks of rollouts in parallel on its own rayon thread pool.
@@ -63,11 +63,12 @@ impl Backend for RayonBackend {
         "rayon"
     }
 
-    fn prepare(&mut self, problem: &Problem, samples: usize, horizon: usize) {
+    fn prepare(&mut self, problem: &Problem, samples: usize, horizon: usize) -> Result<(), ConfigError> {
         self.chunks = Chunks::new(problem, samples, horizon, self.chunk);
+        Ok(())
     }
 
-    fn evaluate(&mut self, job: &RolloutJob<'_>, costs: &mut [f32]) {
+    fn evaluate(&mut self, job: &RolloutJob<'_>, costs: &mut [f32]) -> Result<(), SolveError> {
         let chunk = self.chunks.chunk();
         let workspaces = self.chunks.workspaces_mut();
         self.pool.install(|| {
@@ -79,6 +80,7 @@ impl Backend for RayonBackend {
                     job.evaluate(i * chunk, ws, out);
                 });
         });
+        Ok(())
     }
 
     fn accumulate_weighted(&self, weights: &[f32], update: &mut [f64]) -> bool {

@@ -1,0 +1,235 @@
+//! The wgpu backend: every rollout of a solve integrated and costed in one compute dispatch.
+
+use std::sync::Arc;
+
+use mppi::{Backend, ConfigError, Problem, RolloutJob, RolloutPoints, SolveError};
+
+use crate::error::GpuError;
+use crate::gpu::{Binding, Gpu, Pipeline};
+use crate::kernel::{self, Kernel, WORKGROUP};
+
+/// The bindings of the rollout kernel, in order: job, solve, data, costs.
+const BINDINGS: [Binding; 4] = [Binding::Uniform, Binding::Read, Binding::Read, Binding::ReadWrite];
+
+/// Largest data buffer, in floats: indices are stored as f32, exact below 2^24.
+const MAX_DATA: usize = 1 << 24;
+
+/// The uniform block of the kernel (see `rollout.wgsl`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, bytemuck::Pod, bytemuck::Zeroable)]
+struct JobUniform {
+    samples: u32,
+    key0: u32,
+    key1: u32,
+    flags: u32,
+    rho: f32,
+    innovation: f32,
+    dt: f32,
+    unused: u32,
+}
+
+/// Buffers and pipeline for one problem, samples and horizon, made once in `prepare`.
+#[derive(Debug)]
+struct Prepared {
+    pipeline: Arc<Pipeline>,
+    samples: usize,
+    horizon: usize,
+    uniform: wgpu::Buffer,
+    solve: wgpu::Buffer,
+    data: wgpu::Buffer,
+    data_capacity: usize,
+    costs: wgpu::Buffer,
+    staging: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+}
+
+/// A [`Backend`] that runs the whole rollout-and-cost evaluation on a GPU through wgpu.
+///
+/// The kernel is assembled from the parts' WGSL forms ([`mppi::wgsl`]), compiled once per
+/// source and device, and fed each solve with the nominal, the noise key and the parts' data;
+/// only the K rollout costs come back. The controller then regenerates the controls of the
+/// weighted rollouts from the same counter-based noise, so the update matches the CPU's.
+///
+/// ```no_run
+/// use mppi::{Controller, MppiConfig, Problem};
+/// let problem = Problem::new(mppi_dynamics::Unicycle)
+///     .with_cost(mppi_costs::TerminalGoal { goal: [5.0, 0.0], weight: 1.0 });
+/// let backend = mppi_wgpu::WgpuBackend::open().expect("a wgpu adapter");
+/// let controller = Controller::new(MppiConfig::paper(), problem, backend).expect("every part has WGSL");
+/// # let _ = controller;
+/// ```
+#[derive(Debug)]
+pub struct WgpuBackend {
+    gpu: Gpu,
+    prepared: Option<Prepared>,
+    data: Vec<f32>,
+    solve: Vec<f32>,
+}
+
+impl WgpuBackend {
+    /// A backend on `gpu` (shared: many backends can use one device and its pipeline cache).
+    pub fn new(gpu: &Gpu) -> Self {
+        Self {
+            gpu: gpu.clone(),
+            prepared: None,
+            data: Vec::new(),
+            solve: Vec::new(),
+        }
+    }
+
+    /// A backend on a newly opened device (see [`Gpu::new`]).
+    pub fn open() -> Result<Self, GpuError> {
+        Ok(Self::new(&Gpu::new()?))
+    }
+
+    /// The device.
+    pub fn gpu(&self) -> &Gpu {
+        &self.gpu
+    }
+
+    fn data_buffer(gpu: &Gpu, floats: usize) -> wgpu::Buffer {
+        let usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
+        gpu.buffer("mppi data", floats * 4, usage)
+    }
+
+    /// Packs the solve buffer: state, nominal, bounds, noise factor, control-cost gradient.
+    fn pack_solve(&mut self, job: &RolloutJob<'_>) {
+        let nu = job.control_min.len();
+        let s = &mut self.solve;
+        s.clear();
+        s.extend_from_slice(job.state);
+        s.extend_from_slice(job.nominal);
+        s.extend_from_slice(job.control_min);
+        s.extend_from_slice(job.control_max);
+        match job.sampling {
+            Some(sampling) => s.extend_from_slice(sampling.shape.factor()),
+            None => s.extend(std::iter::repeat_n(0.0, nu * nu)),
+        }
+        match job.control_cost {
+            Some(gradient) => s.extend_from_slice(gradient),
+            None => s.extend(std::iter::repeat_n(0.0, job.horizon * nu)),
+        }
+    }
+
+    fn uniform(job: &RolloutJob<'_>, samples: usize) -> JobUniform {
+        let mut u = JobUniform {
+            samples: samples as u32,
+            dt: job.dt,
+            ..JobUniform::default()
+        };
+        if let Some(s) = job.sampling {
+            [u.key0, u.key1] = s.key.raw();
+            (u.rho, u.innovation) = s.shape.time_correlation();
+            u.flags |= 1 | if s.shape.is_white_diagonal() { 2 } else { 0 };
+        }
+        if job.points == RolloutPoints::AfterEachControl {
+            u.flags |= 4;
+        }
+        if job.control_cost.is_some() {
+            u.flags |= 8;
+        }
+        u
+    }
+}
+
+fn solve_error(message: String) -> SolveError {
+    SolveError::Backend {
+        backend: "wgpu".into(),
+        message,
+    }
+}
+
+impl Backend for WgpuBackend {
+    fn name(&self) -> &str {
+        "wgpu"
+    }
+
+    fn prepare(&mut self, problem: &Problem, samples: usize, horizon: usize) -> Result<(), ConfigError> {
+        let kernel = Kernel::assemble(problem, horizon)?;
+        let pipeline = self.gpu.pipeline(kernel.source(), &BINDINGS)?;
+        let gpu = &self.gpu;
+        let (nx, nu) = (problem.dynamics().state_dim(), problem.dynamics().control_dim());
+        let solve_floats = nx + 2 * horizon * nu + 2 * nu + nu * nu;
+        let copy = wgpu::BufferUsages::COPY_DST;
+        let uniform = gpu.buffer("mppi job", size_of::<JobUniform>(), wgpu::BufferUsages::UNIFORM | copy);
+        let solve = gpu.buffer("mppi solve", solve_floats * 4, wgpu::BufferUsages::STORAGE | copy);
+        let data_capacity = 1024;
+        let data = Self::data_buffer(gpu, data_capacity);
+        let costs = gpu.buffer(
+            "mppi costs",
+            samples * 4,
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        );
+        let staging = gpu.buffer("mppi staging", samples * 4, wgpu::BufferUsages::MAP_READ | copy);
+        let bind_group = gpu.bind(&pipeline, &[&uniform, &solve, &data, &costs]);
+        self.solve.reserve(solve_floats);
+        self.prepared = Some(Prepared {
+            pipeline,
+            samples,
+            horizon,
+            uniform,
+            solve,
+            data,
+            data_capacity,
+            costs,
+            staging,
+            bind_group,
+        });
+        Ok(())
+    }
+
+    fn evaluate(&mut self, job: &RolloutJob<'_>, costs: &mut [f32]) -> Result<(), SolveError> {
+        let prepared = self
+            .prepared
+            .as_ref()
+            .ok_or_else(|| solve_error("evaluate before prepare".into()))?;
+        let nu = job.control_min.len();
+        let consistent = job.horizon == prepared.horizon
+            && costs.len() == prepared.samples
+            && job
+                .sampling
+                .is_none_or(|s| s.layout.rollout_stride() as usize == job.horizon * nu.div_ceil(2));
+        if !consistent {
+            return Err(solve_error(format!(
+                "job of {} rollouts x {} steps does not match the prepared {} x {}",
+                costs.len(),
+                job.horizon,
+                prepared.samples,
+                prepared.horizon
+            )));
+        }
+        kernel::write_data(job.problem, &mut self.data);
+        if self.data.len() >= MAX_DATA {
+            return Err(solve_error(format!(
+                "parts' data of {} floats exceeds {MAX_DATA}",
+                self.data.len()
+            )));
+        }
+        self.pack_solve(job);
+        let uniform = Self::uniform(job, costs.len());
+        let gpu = self.gpu.clone();
+        let prepared = self.prepared.as_mut().expect("checked above");
+        if self.data.len() > prepared.data_capacity {
+            prepared.data_capacity = self.data.len().next_power_of_two();
+            prepared.data = Self::data_buffer(&gpu, prepared.data_capacity);
+            prepared.bind_group = gpu.bind(
+                &prepared.pipeline,
+                &[&prepared.uniform, &prepared.solve, &prepared.data, &prepared.costs],
+            );
+        }
+        let queue = gpu.queue();
+        queue.write_buffer(&prepared.uniform, 0, bytemuck::bytes_of(&uniform));
+        queue.write_buffer(&prepared.solve, 0, bytemuck::cast_slice(&self.solve));
+        queue.write_buffer(&prepared.data, 0, bytemuck::cast_slice(&self.data));
+        let groups = (costs.len() as u32).div_ceil(WORKGROUP);
+        gpu.dispatch_and_read(
+            &prepared.pipeline,
+            &prepared.bind_group,
+            groups,
+            &prepared.costs,
+            &prepared.staging,
+            costs,
+        )?;
+        Ok(())
+    }
+}

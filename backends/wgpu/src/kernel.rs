@@ -1,0 +1,162 @@
+//! Assembles one problem's rollout kernel from the WGSL forms of its parts.
+
+use std::collections::BTreeMap;
+use std::fmt::Write;
+
+use mppi::{ConfigError, Problem, WgslCode};
+
+/// Workgroup size of the rollout kernel (one invocation per rollout).
+pub const WORKGROUP: u32 = 64;
+
+/// The WGSL rollout kernel of one problem and horizon.
+///
+/// ```
+/// use mppi::Problem;
+/// use mppi_wgpu::Kernel;
+/// let problem = Problem::new(mppi_dynamics::Unicycle)
+///     .with_cost(mppi_costs::TerminalGoal { goal: [1.0, 0.0], weight: 1.0 });
+/// let kernel = Kernel::assemble(&problem, 40).unwrap();
+/// mppi_wgpu::kernel::validate(kernel.source()).unwrap();
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Kernel {
+    source: String,
+}
+
+impl Kernel {
+    /// The kernel for `horizon` steps of `problem`; fails, naming the part, when the dynamics
+    /// or a cost term has no WGSL form or an unusable prefix.
+    pub fn assemble(problem: &Problem, horizon: usize) -> Result<Self, ConfigError> {
+        let dynamics = problem.dynamics();
+        let (nx, nu) = (dynamics.state_dim(), dynamics.control_dim());
+        let mut parts: BTreeMap<&str, &str> = BTreeMap::new();
+        let mut add = |what: String, code: Option<WgslCode>| -> Result<&'static str, ConfigError> {
+            let unsupported = |message: String| ConfigError::Backend {
+                backend: "wgpu".into(),
+                message,
+            };
+            let code = code.ok_or_else(|| {
+                unsupported(format!(
+                    "{what} has no WGSL form (implement `wgsl` and `write_wgsl_data`, see mppi::wgsl), \
+                     or use a CPU backend"
+                ))
+            })?;
+            if !code.is_identifier() {
+                return Err(unsupported(format!(
+                    "{what}: WGSL prefix {:?} is not an identifier outside `mppi*`",
+                    code.prefix
+                )));
+            }
+            match parts.insert(code.prefix, code.source) {
+                Some(other) if other != code.source => Err(unsupported(format!(
+                    "{what}: WGSL prefix {:?} is used by two different sources",
+                    code.prefix
+                ))),
+                _ => Ok(code.prefix),
+            }
+        };
+        let model = add(format!("dynamics {:?}", dynamics.name()), dynamics.wgsl())?;
+        let terms = problem
+            .costs()
+            .iter()
+            .map(|c| add(format!("cost {:?}", c.name()), c.wgsl()))
+            .collect::<Result<Vec<_>, _>>()?;
+
+        let mut s = String::new();
+        let pairs = nu.div_ceil(2);
+        let _ = writeln!(
+            s,
+            "const NX: u32 = {nx}u;\nconst NU: u32 = {nu}u;\nconst PAIRS: u32 = {pairs}u;\n\
+             const HORIZON: u32 = {horizon}u;\nalias State = array<f32, {nx}>;\n\
+             alias Control = array<f32, {nu}>;\n\
+             // Parts' data; starts with the base of each cost term, then of the dynamics.\n\
+             @group(0) @binding(2) var<storage, read> data: array<f32>;\n"
+        );
+        for source in [mppi::wgsl::MATH, mppi::wgsl::NOISE, include_str!("rollout.wgsl")] {
+            s.push_str(source);
+            s.push('\n');
+        }
+        for source in parts.values() {
+            s.push_str(source);
+            s.push('\n');
+        }
+        s.push_str(&main_function(model, &terms));
+        Ok(Self { source: s })
+    }
+
+    /// The assembled WGSL source (also the pipeline cache key).
+    pub fn source(&self) -> &str {
+        &self.source
+    }
+}
+
+/// `main`: integrate, cost and sum one rollout, in the CPU kernel's order of operations.
+fn main_function(model: &str, terms: &[&str]) -> String {
+    let n = terms.len();
+    let mut s = format!(
+        "@compute @workgroup_size({WORKGROUP})\n\
+         fn main(@builtin(global_invocation_id) id: vec3<u32>) {{\n\
+         \x20   let k = id.x;\n\
+         \x20   if k >= job.samples {{\n        return;\n    }}\n\
+         \x20   var x: State;\n\
+         \x20   for (var i = 0u; i < NX; i++) {{\n        x[i] = solve[STATE_AT + i];\n    }}\n\
+         \x20   var previous: Control;\n\
+         \x20   var control_cost = 0.0f;\n\
+         \x20   let after = (job.flags & AFTER_EACH_CONTROL) != 0u;\n\
+         \x20   let model = u32(data[{n}u]);\n"
+    );
+    for (i, p) in terms.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "    let base_{i} = u32(data[{i}u]);\n    var acc_{i} = {p}_initial(base_{i});"
+        );
+    }
+    let _ = writeln!(
+        s,
+        "    for (var t = 0u; t < HORIZON; t++) {{\n\
+         \x20       let u = rollout_control(k, t, &previous);\n\
+         \x20       if (job.flags & CONTROL_COST) != 0u {{\n            control_cost = control_cost_step(t, u, control_cost);\n        }}\n\
+         \x20       if after {{\n            x = {model}_step(model, x, u, job.dt);\n        }}"
+    );
+    for (i, p) in terms.iter().enumerate() {
+        let _ = writeln!(s, "        acc_{i} = {p}_running(base_{i}, t, x, u, acc_{i});");
+    }
+    let _ = writeln!(
+        s,
+        "        if !after && t + 1u < HORIZON {{\n            x = {model}_step(model, x, u, job.dt);\n        }}\n    }}\n\
+         \x20   var total = 0.0f;"
+    );
+    for (i, p) in terms.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "    total += {p}_finish(base_{i}, {p}_terminal(base_{i}, x, acc_{i}));"
+        );
+    }
+    s.push_str(
+        "    if (job.flags & CONTROL_COST) != 0u {\n        total += control_cost;\n    }\n    costs[k] = total;\n}\n",
+    );
+    s
+}
+
+/// Writes the parts' data of one solve: the base of each cost term and of the dynamics, then
+/// each part's own numbers (costs in order, then the dynamics).
+pub(crate) fn write_data(problem: &Problem, data: &mut Vec<f32>) {
+    let terms = problem.costs();
+    data.clear();
+    data.resize(terms.len() + 1, 0.0);
+    for (i, term) in terms.iter().enumerate() {
+        data[i] = data.len() as f32;
+        term.write_wgsl_data(data);
+    }
+    data[terms.len()] = data.len() as f32;
+    problem.dynamics().write_wgsl_data(data);
+}
+
+/// Parses and validates WGSL with naga, returning its diagnostics on failure.
+pub fn validate(source: &str) -> Result<(), String> {
+    let module = naga::front::wgsl::parse_str(source).map_err(|e| e.emit_to_string(source))?;
+    naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::empty())
+        .validate(&module)
+        .map(|_| ())
+        .map_err(|e| e.emit_to_string(source))
+}

@@ -1,0 +1,79 @@
+//! Every kernel the built-in parts can assemble is valid WGSL (naga), and parts without a WGSL
+//! form are named in the error. No device needed.
+
+use mppi::{ConfigError, FnCost, FnDynamics, Problem};
+use mppi_costs::{
+    ControlEffort, GoalDistance, PathDeviation, PathForm, PgifConfig, StaticObstaclesConfig, TerminalGoal,
+};
+use mppi_dynamics::{KinematicBicycle, Unicycle};
+use mppi_wgpu::{Kernel, kernel::validate};
+
+fn every_cost(problem: Problem) -> Problem {
+    problem
+        .with_cost(GoalDistance {
+            goal: [1.0, 2.0],
+            weight: 1.0,
+        })
+        .with_cost(TerminalGoal {
+            goal: [1.0, 2.0],
+            weight: 1.0,
+        })
+        .with_cost(PathDeviation {
+            path: vec![[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]],
+            weight: 1.0,
+            form: PathForm::Norm,
+            extend_ends: true,
+        })
+        .with_cost(PgifConfig::default().build().unwrap())
+        .with_cost(StaticObstaclesConfig::paper().build().unwrap())
+        .with_cost(ControlEffort {
+            weights: vec![1.0, 2.0],
+        })
+        // A second term of the same type shares the source.
+        .with_cost(GoalDistance {
+            goal: [3.0, 2.0],
+            weight: 2.0,
+        })
+}
+
+#[test]
+fn built_in_parts_assemble_into_valid_kernels() {
+    for (name, problem) in [
+        ("unicycle", every_cost(Problem::new(Unicycle))),
+        ("bicycle", every_cost(Problem::new(KinematicBicycle::new(1.0).unwrap()))),
+        ("no costs", Problem::new(Unicycle)),
+    ] {
+        for horizon in [1, 40] {
+            let kernel = Kernel::assemble(&problem, horizon).unwrap();
+            if let Err(e) = validate(kernel.source()) {
+                panic!("{name}, horizon {horizon}: {e}\n{}", kernel.source());
+            }
+        }
+    }
+}
+
+#[test]
+fn validation_reports_bad_wgsl() {
+    let err = validate("fn main() { let x: f32 = undefined_name; }").unwrap_err();
+    assert!(err.contains("undefined_name"), "{err}");
+}
+
+fn backend_message(e: ConfigError) -> String {
+    match e {
+        ConfigError::Backend { backend, message } => {
+            assert_eq!(backend, "wgpu");
+            message
+        }
+        other => panic!("expected a backend error, got {other}"),
+    }
+}
+
+#[test]
+fn parts_without_wgsl_are_named() {
+    let closure = FnDynamics::new("my model", 3, 2, |_x: &mut [f32], _u: &[f32], _dt| {}).unwrap();
+    let message = backend_message(Kernel::assemble(&Problem::new(closure), 10).unwrap_err());
+    assert!(message.contains("dynamics \"my model\" has no WGSL form"), "{message}");
+    let problem = Problem::new(Unicycle).with_cost(FnCost::new("my cost", |_x: &[f32], _u: &[f32], _t| 0.0));
+    let message = backend_message(Kernel::assemble(&problem, 10).unwrap_err());
+    assert!(message.contains("cost \"my cost\" has no WGSL form"), "{message}");
+}

@@ -1,0 +1,230 @@
+//! CPU vs wgpu parity, layer by layer: generator words, normals and math, per-rollout costs,
+//! the updated nominal and the winning rollout. Without an adapter these tests say so and pass,
+//! unless `MPPI_REQUIRE_GPU=1` (set by CI), which makes a missing adapter a failure.
+
+use mppi::noise::NoiseKey;
+use mppi::{AgentPredictions, AgentState, Backend, Controller, MppiConfig, Problem, SerialBackend, SolveContext};
+use mppi_costs::{
+    ControlEffort, GoalDistance, PathDeviation, PathForm, PgifConfig, StandingPedestrians, StaticObstaclesConfig,
+    TerminalGoal,
+};
+use mppi_dynamics::{KinematicBicycle, Unicycle};
+use mppi_wgpu::{Gpu, WgpuBackend};
+
+/// The device, or `None` (after saying why) when there is none and CI does not require one.
+fn gpu() -> Option<Gpu> {
+    match Gpu::new() {
+        Ok(gpu) => {
+            eprintln!("wgpu adapter: {}", gpu.description());
+            Some(gpu)
+        }
+        Err(e) if std::env::var("MPPI_REQUIRE_GPU").is_ok_and(|v| v == "1") => {
+            panic!("MPPI_REQUIRE_GPU=1 but {e}")
+        }
+        Err(e) => {
+            eprintln!("skipping GPU parity test: {e}");
+            None
+        }
+    }
+}
+
+#[test]
+fn generator_words_are_equal_and_normals_and_math_agree() {
+    let Some(gpu) = gpu() else { return };
+    let key = NoiseKey::new(1234, 7);
+    let inputs: Vec<(u32, f32)> = (0..65_536u32)
+        .map(|i| {
+            let counter = i.wrapping_mul(2_654_435_761);
+            // x over (0, 80]: exp's range below overflow, ln's positive domain, many periods.
+            (counter, (i as f32 + 0.5) * (80.0 / 65_536.0))
+        })
+        .collect();
+    let gpu_values = mppi_wgpu::probe::probe(&gpu, key, &inputs).unwrap();
+    let (mut normal, mut exp, mut ln, mut trig) = (0.0f32, 0.0f32, 0.0f32, 0.0f32);
+    for (&(counter, x), g) in inputs.iter().zip(&gpu_values) {
+        let (w0, w1) = key.words(counter);
+        assert_eq!(g.words, [w0, w1], "words at counter {counter}");
+        let (z0, z1) = key.normal_pair(counter);
+        normal = normal.max((g.normals[0] - z0).abs()).max((g.normals[1] - z1).abs());
+        let e = mppi::math::exp(x);
+        exp = exp.max((g.exp - e).abs() / e);
+        ln = ln.max((g.ln - mppi::math::ln(x)).abs());
+        let (s, c) = mppi::math::sincos(x);
+        let (st, ct) = mppi::math::sincos_turns(x);
+        for d in [
+            g.sincos[0] - s,
+            g.sincos[1] - c,
+            g.sincos_turns[0] - st,
+            g.sincos_turns[1] - ct,
+        ] {
+            trig = trig.max(d.abs());
+        }
+    }
+    eprintln!("max |normal| diff {normal:e}, exp rel {exp:e}, ln {ln:e}, sin/cos {trig:e}");
+    assert!(normal <= 1e-6, "normals differ by {normal}");
+    assert!(exp <= 1e-6 && ln <= 1e-6 && trig <= 1e-6, "{exp} {ln} {trig}");
+}
+
+/// Seven pedestrians crossing the robot's path (a paper-like scene), some standing.
+fn pedestrians<B: Backend>(controller: &Controller<B>, now: f32) -> AgentPredictions {
+    let starts = [
+        AgentState::new(4.0, -3.0, 0.1, 0.9),
+        AgentState::new(6.5, 2.5, 0.0, -1.0),
+        AgentState::new(8.0, -0.5, 0.0, 0.0),
+        AgentState::new(9.5, 3.0, -0.2, -0.8),
+        AgentState::new(11.0, -2.0, 0.05, 0.7),
+        AgentState::new(2.5, 1.0, 0.6, -0.1),
+        AgentState::new(12.5, 0.4, -0.9, 0.0),
+    ];
+    let times: Vec<f32> = controller.prediction_times(now).collect();
+    let at = |s: AgentState, t: f32| {
+        AgentState::new(
+            s.position[0] + s.velocity[0] * t,
+            s.position[1] + s.velocity[1] * t,
+            s.velocity[0],
+            s.velocity[1],
+        )
+    };
+    let current: Vec<AgentState> = starts.iter().map(|&s| at(s, now)).collect();
+    AgentPredictions::from_fn(&times, &current, |i, t| at(starts[i], times[t]))
+}
+
+fn navigation(pgif: PgifConfig) -> Problem {
+    let goal = [14.0, 0.0];
+    Problem::new(Unicycle)
+        .with_cost(GoalDistance { goal, weight: 1000.0 })
+        .with_cost(TerminalGoal { goal, weight: 1000.0 })
+        .with_cost(PathDeviation {
+            path: vec![[0.0, 0.0], [15.0, 0.0]],
+            weight: 5000.0,
+            form: PathForm::Norm,
+            extend_ends: true,
+        })
+        .with_cost(pgif.build().unwrap())
+}
+
+fn vanilla() -> Problem {
+    let goal = [14.0, 0.0];
+    Problem::new(Unicycle)
+        .with_cost(GoalDistance { goal, weight: 1000.0 })
+        .with_cost(StaticObstaclesConfig::paper().build().unwrap())
+}
+
+fn bicycle() -> Problem {
+    Problem::new(KinematicBicycle::new(0.8).unwrap())
+        .with_cost(TerminalGoal {
+            goal: [6.0, 2.0],
+            weight: 10.0,
+        })
+        .with_cost(ControlEffort {
+            weights: vec![0.1, 0.5],
+        })
+        .with_cost(PathDeviation {
+            path: vec![[0.0, 0.0], [3.0, 0.5], [6.0, 2.0]],
+            weight: 2.0,
+            form: PathForm::SumOfSquares,
+            extend_ends: false,
+        })
+        .with_cost(StaticObstaclesConfig::paper().build().unwrap())
+}
+
+/// Runs `solves` closed-loop solves on both backends from the same state and compares costs,
+/// winners and nominals at each.
+fn compare(gpu: &Gpu, name: &str, config: MppiConfig, problem: impl Fn() -> Problem, start: &[f32], solves: usize) {
+    let mut cpu = Controller::new(config.clone(), problem(), SerialBackend::default()).unwrap();
+    let mut wgpu = Controller::new(config.clone(), problem(), WgpuBackend::new(gpu)).unwrap();
+    let mut state = start.to_vec();
+    let mut worst_cost = 0.0f64;
+    let mut worst_nominal = 0.0f32;
+    for step in 0..solves {
+        let now = step as f32 * config.dt;
+        let agents = pedestrians(&cpu, now);
+        let ctx = SolveContext::new(now, &state).with_agents(&agents);
+        let command = cpu.solve(&ctx).unwrap().command().to_vec();
+        wgpu.solve(&ctx).unwrap();
+        let (c, g) = (cpu.rollout_costs(), wgpu.rollout_costs());
+        for (k, (a, b)) in c.iter().zip(g).enumerate() {
+            let rel = f64::from((a - b).abs()) / f64::from(a.abs()).max(1.0);
+            assert!(rel <= 1e-4, "{name} solve {step} rollout {k}: cpu {a} wgpu {b}");
+            worst_cost = worst_cost.max(rel);
+        }
+        let best = |v: &[f32]| (0..v.len()).min_by(|&i, &j| v[i].total_cmp(&v[j])).unwrap();
+        let (bc, bg) = (best(c), best(g));
+        assert!(
+            bc == bg || f64::from((c[bg] - c[bc]).abs()) <= 1e-4 * f64::from(c[bc].abs()).max(1.0),
+            "{name} solve {step}: best rollout {bc} on the CPU, {bg} on wgpu, costs not tied"
+        );
+        for (a, b) in cpu.nominal().iter().zip(wgpu.nominal()) {
+            worst_nominal = worst_nominal.max((a - b).abs());
+        }
+        assert!(
+            worst_nominal <= 1e-3,
+            "{name} solve {step}: nominal differs by {worst_nominal}"
+        );
+        // Both continue from the CPU's command, so each solve compares like with like.
+        mppi::dynamics::step_single(cpu.problem().dynamics(), &mut state, &command, config.dt);
+    }
+    eprintln!("{name}: worst relative cost difference {worst_cost:e}, nominal {worst_nominal:e}");
+}
+
+#[test]
+fn paper_preset_costs_winners_and_nominals_agree() {
+    let Some(gpu) = gpu() else { return };
+    compare(
+        &gpu,
+        "pgif paper",
+        MppiConfig::paper(),
+        || navigation(PgifConfig::paper()),
+        &[0.0, 0.0, 0.0],
+        8,
+    );
+    compare(&gpu, "vanilla paper", MppiConfig::paper(), vanilla, &[0.0, 0.0, 0.0], 4);
+}
+
+#[test]
+fn library_default_noise_shapes_and_control_cost_agree() {
+    let Some(gpu) = gpu() else { return };
+    let base = MppiConfig {
+        samples: 256,
+        ..MppiConfig::for_bounds(&[0.0, -1.0], &[1.5, 1.0])
+    };
+    let blended = PgifConfig {
+        standing: StandingPedestrians::Isotropic {
+            blend_speed: 0.2,
+            sigma: 0.6,
+        },
+        ..PgifConfig::paper()
+    };
+    compare(
+        &gpu,
+        "library default",
+        base.clone(),
+        || navigation(blended),
+        &[0.0, 0.0, 0.0],
+        4,
+    );
+    let correlated = MppiConfig {
+        noise_covariance: Some(vec![vec![0.09, 0.03], vec![0.03, 0.16]]),
+        noise_sigma: vec![0.3, 0.4],
+        rollout_points: mppi::RolloutPoints::AfterEachControl,
+        ..base.clone()
+    };
+    compare(&gpu, "correlated", correlated, bicycle, &[0.0, 0.0, 0.0, 0.5], 4);
+}
+
+#[test]
+fn kernels_are_cached_by_source() {
+    let Some(gpu) = gpu() else { return };
+    let mut a = WgpuBackend::new(&gpu);
+    let mut b = WgpuBackend::new(&gpu);
+    let problem = navigation(PgifConfig::paper());
+    // The second prepare of the same kernel reuses the compiled pipeline: both must work.
+    a.prepare(&problem, 128, 40).unwrap();
+    b.prepare(&problem, 256, 40).unwrap();
+    let mut controller = Controller::new(MppiConfig::paper(), problem, b).unwrap();
+    let agents = pedestrians(&controller, 0.0);
+    let report = controller
+        .solve(&SolveContext::new(0.0, &[0.0, 0.0, 0.0]).with_agents(&agents))
+        .unwrap();
+    assert!(report.min_cost.is_finite());
+}

@@ -1,0 +1,21 @@
+// WGSL twin of ControlEffort: data = [w_0, ..., w_{NU-1}].
+fn control_effort_initial(base: u32) -> f32 {
+    return 0.0f;
+}
+
+fn control_effort_running(base: u32, point: u32, x: State, u: Control, acc: f32) -> f32 {
+    var a = acc;
+    var v = u;
+    for (var j = 0u; j < NU; j++) {
+        a += data[base + j] * v[j] * v[j];
+    }
+    return a;
+}
+
+fn control_effort_terminal(base: u32, x: State, acc: f32) -> f32 {
+    return acc;
+}
+
+fn control_effort_finish(base: u32, acc: f32) -> f32 {
+    return acc;
+}

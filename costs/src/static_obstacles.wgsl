@@ -1,0 +1,24 @@
+// WGSL twin of StaticObstacles: data = [count, radius^2, weight, then (x, y) per obstacle].
+fn static_obstacles_initial(base: u32) -> f32 {
+    return 0.0f;
+}
+
+fn static_obstacles_running(base: u32, point: u32, x: State, u: Control, acc: f32) -> f32 {
+    let count = u32(data[base]);
+    let r2 = data[base + 1u];
+    var a = acc;
+    for (var i = 0u; i < count; i++) {
+        let dx = x[0] - data[base + 3u + 2u * i];
+        let dy = x[1] - data[base + 4u + 2u * i];
+        a += max(r2 - (dx * dx + dy * dy), 0.0f);
+    }
+    return a;
+}
+
+fn static_obstacles_terminal(base: u32, x: State, acc: f32) -> f32 {
+    return acc;
+}
+
+fn static_obstacles_finish(base: u32, acc: f32) -> f32 {
+    return acc * data[base + 2u];
+}
