@@ -5,9 +5,10 @@ use std::fmt::Write as _;
 use std::io;
 use std::path::{Path, PathBuf};
 
-use mppi::SerialBackend;
+use mppi::Backend;
 use rayon::prelude::*;
 use serde::Serialize;
+use social_nav::backend::Backends;
 use social_nav::benchmark::{OutcomeStats, RunPlan, noise_seed, scenes};
 use social_nav::config::{BenchmarkConfig, MethodConfig};
 use social_nav::episode::{
@@ -132,9 +133,9 @@ pub fn run_one(
     scene: &Scene,
     noise_seed: u64,
     filter: Option<&SafetyFilterConfig>,
+    backend: impl Backend,
     recording: Recording,
 ) -> Result<(Episode, Option<FilterStats>), SafetyFilterError> {
-    let backend = SerialBackend::default();
     match filter {
         None => Ok((
             run_episode(config, method, scene, noise_seed, backend, recording)?,
@@ -199,6 +200,7 @@ pub fn run_benchmark(
     filter: &SafetyFilterConfig,
     plan: &RunPlan,
     variants: &[Variant],
+    backends: &Backends,
     threads: usize,
     done: &(dyn Fn() + Sync),
 ) -> Result<Vec<Record>, SafetyFilterError> {
@@ -229,7 +231,7 @@ pub fn run_benchmark(
             .map(|&(scene, repeat, variant, method)| {
                 let seed = noise_seed(scene.seed, repeat);
                 let f = variant.filtered.then_some(filter);
-                let (episode, stats) = run_one(config, method, scene, seed, f, Recording::default())?;
+                let (episode, stats) = run_one(config, method, scene, seed, f, backends.make(), Recording::default())?;
                 done();
                 Ok(Record {
                     variant: variant.label(),

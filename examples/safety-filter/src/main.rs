@@ -7,6 +7,7 @@ use std::time::Instant;
 use clap::{Parser, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use safety_filter::SafetyFilterConfig;
+use social_nav::backend::Backends;
 use safety_filter::benchmark::{
     Record, Variant, collisions_markdown, markdown_table, run_benchmark, run_one, summarize, write_all,
 };
@@ -117,14 +118,15 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} episodes ({eta} left)")?
             .progress_chars("=> "),
     );
+    let backends = Backends::open(args.run.backend)?;
     let started = Instant::now();
-    let records = run_benchmark(&config, &filter, &plan, &variants, args.run.threads, &|| bar.inc(1))?;
+    let records = run_benchmark(&config, &filter, &plan, &variants, &backends, args.run.threads, &|| bar.inc(1))?;
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     let summaries = summarize(&plan, &variants, &records);
     let mut files = write_all(&args.out, &filter, &records, &summaries)?;
     if !args.no_figures {
-        files.extend(figure(&args, &config, &filter, &records)?);
+        files.extend(figure(&args, &config, &filter, &records, &backends)?);
     }
     println!("{}", markdown_table(&summaries));
     println!("Collisions with the filter:\n\n{}", collisions_markdown(&records));
@@ -138,7 +140,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         filter.margin,
         filter.step_error_bound()
     );
-    println!("{total} episodes in {wall:.1} s wall time.");
+    println!("{total} episodes in {wall:.1} s wall time, rollouts on {}.", backends.description());
     for f in files {
         println!("wrote {}", f.display());
     }
@@ -151,6 +153,7 @@ fn figure(
     config: &BenchmarkConfig,
     filter: &SafetyFilterConfig,
     records: &[Record],
+    backends: &Backends,
 ) -> Result<Vec<PathBuf>, Box<dyn std::error::Error>> {
     let outcome = |variant: &str, seed: u32| {
         records
@@ -176,7 +179,7 @@ fn figure(
     };
     let mut traces = Vec::new();
     for (f, name) in [(None, "vanilla MPPI"), (Some(filter), "vanilla MPPI + CBF-QP filter")] {
-        let (episode, _) = run_one(config, method, &scene, noise_seed(seed, 0), f, recording)?;
+        let (episode, _) = run_one(config, method, &scene, noise_seed(seed, 0), f, backends.make(), recording)?;
         let mut trace = episode.trace.expect("recorded");
         trace.title = format!("{name} on {} seed {seed}", args.figure_level);
         traces.push(trace);

@@ -1,10 +1,11 @@
 //! Many episodes: every (level, scene seed, noise seed, method), in parallel, then summaries
 //! per (method, level).
 
-use mppi::{ConfigError, SerialBackend};
+use mppi::ConfigError;
 use rayon::prelude::*;
 use serde::Serialize;
 
+use crate::backend::Backends;
 use crate::config::BenchmarkConfig;
 use crate::episode::{EpisodeResult, Outcome, Recording, run_episode};
 use crate::paper::{PaperRow, published};
@@ -70,6 +71,7 @@ pub fn scenes(plan: &RunPlan) -> Vec<Scene> {
 pub fn run_benchmark(
     config: &BenchmarkConfig,
     plan: &RunPlan,
+    backends: &Backends,
     threads: usize,
     done: &(dyn Fn() + Sync),
 ) -> Result<Vec<EpisodeRecord>, ConfigError> {
@@ -96,7 +98,7 @@ pub fn run_benchmark(
                     method,
                     scene,
                     seed,
-                    SerialBackend::default(),
+                    backends.make(),
                     Recording::default(),
                 )?;
                 done();

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
+use crate::backend::BackendKind;
 use crate::benchmark::RunPlan;
 use crate::config::BenchmarkConfig;
 use crate::scenario::Level;
@@ -31,6 +32,9 @@ pub struct RunArgs {
     /// Worker threads for episodes (0: one per core).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    /// Backend of the rollouts: `cpu`, or `wgpu` (a build with `--features wgpu`).
+    #[arg(long, value_enum, default_value_t = BackendKind::Cpu)]
+    pub backend: BackendKind,
 }
 
 impl RunArgs {

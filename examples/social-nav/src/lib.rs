@@ -8,7 +8,7 @@
 //!   optional [`episode::CommandFilter`] between planning and moving (e.g. a safety filter).
 //! - [`benchmark`]: many episodes in parallel and their per-(method, level) summaries.
 //! - [`output`], [`figures`]: the files and figures a run writes; [`cli`]: options shared by
-//!   the binaries.
+//!   the binaries; [`backend`]: the rollout backend of a run (`--backend cpu|wgpu`).
 //!
 //! ```
 //! use social_nav::{benchmark::noise_seed, config::BenchmarkConfig, episode::{run_episode, Recording}, scenario::{generate, Level}};
@@ -19,6 +19,7 @@
 //! assert!(episode.result.steps > 0);
 //! ```
 
+pub mod backend;
 pub mod benchmark;
 pub mod cli;
 pub mod config;

@@ -5,6 +5,7 @@ use std::time::Instant;
 
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
+use social_nav::backend::Backends;
 use social_nav::benchmark::{noise_seed, run_benchmark, scenes, summarize};
 use social_nav::cli::RunArgs;
 use social_nav::config::BenchmarkConfig;
@@ -61,19 +62,21 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} episodes ({eta} left)")?
             .progress_chars("=> "),
     );
+    let backends = Backends::open(args.run.backend)?;
     let started = Instant::now();
-    let records = run_benchmark(&config, &plan, args.run.threads, &|| bar.inc(1))?;
+    let records = run_benchmark(&config, &plan, &backends, args.run.threads, &|| bar.inc(1))?;
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     let summaries = summarize(&config, &plan, &records);
     let mut files = output::write_all(&args.out, &scenes(&plan), &records, &summaries)?;
     if !args.no_figures {
-        files.extend(figures(&args, &config, &records)?);
+        files.extend(figures(&args, &config, &records, &backends)?);
     }
     println!("{}", output::markdown_table(&summaries));
     println!(
-        "{total} episodes in {wall:.1} s wall time on {} threads.",
-        rayon_threads(args.run.threads)
+        "{total} episodes in {wall:.1} s wall time on {} threads, rollouts on {}.",
+        rayon_threads(args.run.threads),
+        backends.description()
     );
     for f in files {
         println!("wrote {}", f.display());
@@ -94,6 +97,7 @@ fn figures(
     args: &Args,
     config: &BenchmarkConfig,
     records: &[social_nav::benchmark::EpisodeRecord],
+    backends: &Backends,
 ) -> Result<Vec<std::path::PathBuf>, Box<dyn std::error::Error>> {
     let outcome = |method: &str, seed: u32| {
         records
@@ -122,7 +126,7 @@ fn figures(
             method,
             &scene,
             noise_seed(seed, 0),
-            mppi::SerialBackend::default(),
+            backends.make(),
             recording,
         )?;
         let trace = episode.trace.expect("recorded");

@@ -1,5 +1,6 @@
 //! Closed-loop behaviour of the paper benchmark on fixed seeds.
 
+use social_nav::backend::Backends;
 use social_nav::benchmark::{RunPlan, noise_seed, run_benchmark, summarize};
 use social_nav::config::BenchmarkConfig;
 use social_nav::episode::{Outcome, Recording, run_episode};
@@ -46,8 +47,8 @@ fn summaries_are_consistent_and_runs_repeat_exactly() {
         seeds: vec![3, 4],
         noise_seeds: 2,
     };
-    let first = run_benchmark(&config, &plan, 2, &|| {}).unwrap();
-    let second = run_benchmark(&config, &plan, 1, &|| {}).unwrap();
+    let first = run_benchmark(&config, &plan, &Backends::Cpu, 2, &|| {}).unwrap();
+    let second = run_benchmark(&config, &plan, &Backends::Cpu, 1, &|| {}).unwrap();
     assert_eq!(first.len(), 2 * 2 * 2 * 2);
     assert_eq!(
         without_timing(&episodes_csv(&first)),
