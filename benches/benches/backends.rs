@@ -14,7 +14,12 @@ use mppi_wgpu::{Gpu, WgpuBackend};
 
 const SAMPLES: [usize; 4] = [256, 1024, 4096, 16384];
 
-fn bench<B: Backend>(c: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>, name: &str, k: usize, backend: B) {
+fn bench<B: Backend>(
+    c: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    k: usize,
+    backend: B,
+) {
     let (mut controller, agents): (Controller<B>, _) = paper_controller(k, 40, 7, backend);
     c.bench_with_input(BenchmarkId::new(name, k), &k, |b, _| {
         b.iter(|| {

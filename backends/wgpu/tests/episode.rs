@@ -23,7 +23,15 @@ fn episode_follows_the_cpu_run() {
         let scene = generate(level, seed);
         let method = config.method(method).unwrap();
         let noise = noise_seed(seed, 0);
-        let cpu = run_episode(&config, method, &scene, noise, mppi::SerialBackend::default(), recording).unwrap();
+        let cpu = run_episode(
+            &config,
+            method,
+            &scene,
+            noise,
+            mppi::SerialBackend::default(),
+            recording,
+        )
+        .unwrap();
         let wgpu = run_episode(&config, method, &scene, noise, WgpuBackend::new(&gpu), recording).unwrap();
         let robot = |e: &Episode| e.trace.as_ref().unwrap().robot.clone();
         let (a, b) = (robot(&cpu), robot(&wgpu));

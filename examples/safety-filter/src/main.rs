@@ -7,11 +7,11 @@ use std::time::Instant;
 use clap::{Parser, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use safety_filter::SafetyFilterConfig;
-use social_nav::backend::Backends;
 use safety_filter::benchmark::{
     Record, Variant, collisions_markdown, markdown_table, run_benchmark, run_one, summarize, write_all,
 };
 use safety_filter::figure::plot_pair;
+use social_nav::backend::Backends;
 use social_nav::benchmark::noise_seed;
 use social_nav::cli::RunArgs;
 use social_nav::config::BenchmarkConfig;
@@ -120,7 +120,9 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     );
     let backends = Backends::open(args.run.backend)?;
     let started = Instant::now();
-    let records = run_benchmark(&config, &filter, &plan, &variants, &backends, args.run.threads, &|| bar.inc(1))?;
+    let records = run_benchmark(&config, &filter, &plan, &variants, &backends, args.run.threads, &|| {
+        bar.inc(1)
+    })?;
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     let summaries = summarize(&plan, &variants, &records);
@@ -140,7 +142,10 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         filter.margin,
         filter.step_error_bound()
     );
-    println!("{total} episodes in {wall:.1} s wall time, rollouts on {}.", backends.description());
+    println!(
+        "{total} episodes in {wall:.1} s wall time, rollouts on {}.",
+        backends.description()
+    );
     for f in files {
         println!("wrote {}", f.display());
     }
@@ -179,7 +184,15 @@ fn figure(
     };
     let mut traces = Vec::new();
     for (f, name) in [(None, "vanilla MPPI"), (Some(filter), "vanilla MPPI + CBF-QP filter")] {
-        let (episode, _) = run_one(config, method, &scene, noise_seed(seed, 0), f, backends.make(), recording)?;
+        let (episode, _) = run_one(
+            config,
+            method,
+            &scene,
+            noise_seed(seed, 0),
+            f,
+            backends.make(),
+            recording,
+        )?;
         let mut trace = episode.trace.expect("recorded");
         trace.title = format!("{name} on {} seed {seed}", args.figure_level);
         traces.push(trace);

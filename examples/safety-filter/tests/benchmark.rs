@@ -13,7 +13,18 @@ fn the_filter_prevents_vanilla_s_collision_on_medium_seed_0() {
     let scene = generate(Level::Medium, 0);
     let vanilla = config.method("vanilla").unwrap();
     let filter = SafetyFilterConfig::paper();
-    let run = |f| run_one(&config, vanilla, &scene, noise_seed(0, 0), f, mppi::SerialBackend::default(), Recording::default()).unwrap();
+    let run = |f| {
+        run_one(
+            &config,
+            vanilla,
+            &scene,
+            noise_seed(0, 0),
+            f,
+            mppi::SerialBackend::default(),
+            Recording::default(),
+        )
+        .unwrap()
+    };
     let (plain, none) = run(None);
     assert!(none.is_none());
     assert_eq!(plain.result.outcome, Outcome::Collision, "{:?}", plain.result);

@@ -93,14 +93,7 @@ pub fn run_benchmark(
         jobs.par_iter()
             .map(|&(scene, repeat, method)| {
                 let seed = noise_seed(scene.seed, repeat);
-                let episode = run_episode(
-                    config,
-                    method,
-                    scene,
-                    seed,
-                    backends.make(),
-                    Recording::default(),
-                )?;
+                let episode = run_episode(config, method, scene, seed, backends.make(), Recording::default())?;
                 done();
                 Ok(EpisodeRecord {
                     method: method.name.clone(),

@@ -121,14 +121,7 @@ fn figures(
             snapshot_step: Some(args.figure_step),
             rollout_stride: 4,
         };
-        let episode = run_episode(
-            config,
-            method,
-            &scene,
-            noise_seed(seed, 0),
-            backends.make(),
-            recording,
-        )?;
+        let episode = run_episode(config, method, &scene, noise_seed(seed, 0), backends.make(), recording)?;
         let trace = episode.trace.expect("recorded");
         files.extend(plot_episode(
             &trace,
