@@ -1,10 +1,16 @@
-//! ETH/UCY real pedestrian recordings: a loader for the `frame id x y` text format and the
-//! standard predictor evaluation (8 observed, 12 predicted frames; ADE, FDE).
+//! ETH/UCY real pedestrian recordings: a loader for the `frame id x y` text format, the
+//! standard predictor evaluation (8 observed, 12 predicted frames; ADE, FDE) and a replay
+//! navigation benchmark among the recorded, non-reactive pedestrians.
 //!
 //! - [`data`]: [`load`] / [`parse`] a file into a [`Dataset`] of timestamped tracks, with a
 //!   typed [`LoadError`] naming file and line for malformed input.
 //! - [`eval`]: the standard windows ([`eval::windows`]) and [`eval::evaluate`] of any
 //!   [`mppi::Predictor`] on them.
+//! - Replay: [`observation`] (what the planner may see at time `t`: annotations at or before
+//!   `t` only), [`ground_truth`] (interpolated positions for collision checks),
+//!   [`scenarios`] (start, goal and start times from the data), [`methods`] (social-nav's
+//!   configs retargeted), [`replay`] (one episode), [`metrics`], [`benchmark`] (many episodes
+//!   and summaries) and [`report`] (the markdown table).
 //!
 //! ```
 //! use ethucy::{eval, parse};
@@ -18,7 +24,15 @@
 //! assert_eq!((score.windows, score.pairs), (1, 2));
 //! ```
 
+pub mod benchmark;
 pub mod data;
 pub mod eval;
+pub mod ground_truth;
+pub mod methods;
+pub mod metrics;
+pub mod observation;
+pub mod replay;
+pub mod report;
+pub mod scenarios;
 
 pub use data::{Dataset, LoadError, Pedestrian, load, parse};

@@ -1,0 +1,186 @@
+//! The replay benchmark: every (file, scenario, method) episode in parallel, and summaries
+//! per (file, scenario kind, method).
+
+use mppi::{ConfigError, SerialBackend};
+use rayon::prelude::*;
+use serde::Serialize;
+use social_nav::benchmark::{OutcomeStats, noise_seed};
+use social_nav::episode::{EpisodeResult, Outcome};
+use social_nav::stats::{mean, wilson_interval};
+
+use crate::Dataset;
+use crate::methods::ReplayMethod;
+use crate::metrics::ReplayResult;
+use crate::replay::{Perception, run_replay};
+use crate::scenarios::{Scenario, ScenarioKind};
+
+/// One recording and its scenarios.
+#[derive(Debug, Clone)]
+pub struct ReplayScene<'a> {
+    /// Short name for reports (the file name).
+    pub name: String,
+    /// The recording.
+    pub data: &'a Dataset,
+    /// Its scenarios.
+    pub scenarios: Vec<Scenario>,
+}
+
+/// One finished episode.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ReplayRecord {
+    /// Scene name.
+    pub file: String,
+    /// Method label (`method@config`).
+    pub method: String,
+    /// The scenario.
+    pub scenario: Scenario,
+    /// Planner noise seed: social-nav's rule with the window as the seed.
+    pub noise_seed: u64,
+    /// Measurements.
+    pub result: ReplayResult,
+}
+
+/// Runs every method on every scenario of every scene on `threads` threads (0: one per
+/// core), one single-threaded controller per episode, calling `done` after each. Records come
+/// back in a fixed order (scene, scenario, method) whatever the scheduling; all methods share
+/// a scenario's noise seed.
+pub fn run_replays(
+    scenes: &[ReplayScene<'_>],
+    methods: &[ReplayMethod<'_>],
+    perception: Perception<'_>,
+    threads: usize,
+    done: &(dyn Fn() + Sync),
+) -> Result<Vec<ReplayRecord>, ConfigError> {
+    let jobs: Vec<(&ReplayScene<'_>, &Scenario, &ReplayMethod<'_>)> = scenes
+        .iter()
+        .flat_map(|s| {
+            s.scenarios
+                .iter()
+                .flat_map(move |c| methods.iter().map(move |m| (s, c, m)))
+        })
+        .collect();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| ConfigError::invalid("threads", threads, e.to_string()))?;
+    pool.install(|| {
+        jobs.par_iter()
+            .map(|&(scene, scenario, method)| {
+                let seed = noise_seed(scenario.window as u32, 0);
+                let episode = run_replay(method, scene.data, scenario, perception, seed, SerialBackend::default())?;
+                done();
+                Ok(ReplayRecord {
+                    file: scene.name.clone(),
+                    method: method.label(),
+                    scenario: *scenario,
+                    noise_seed: seed,
+                    result: episode.result,
+                })
+            })
+            .collect()
+    })
+}
+
+/// Results of one (file, kind, method).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ReplaySummary {
+    /// Scene name.
+    pub file: String,
+    /// Scenario kind.
+    pub kind: ScenarioKind,
+    /// Method label.
+    pub method: String,
+    /// Rates, path lengths, centre distances, planning times (social-nav's statistics).
+    #[serde(flatten)]
+    pub stats: OutcomeStats,
+    /// Wilson 95 % interval of the success rate.
+    pub success_rate_ci95: [f64; 2],
+    /// Wilson 95 % interval of the collision rate.
+    pub collision_rate_ci95: [f64; 2],
+    /// Wilson 95 % interval of the timeout rate.
+    pub timeout_rate_ci95: [f64; 2],
+    /// Mean time to goal over successes (s).
+    pub time_to_goal_mean: Option<f64>,
+    /// Mean path length ratio over successes.
+    pub path_ratio_success_mean: Option<f64>,
+    /// Mean over episodes of the smallest clearance (m), episodes that never had a
+    /// pedestrian present left out (NaN if none had).
+    pub min_clearance_mean: f64,
+    /// Episodes that never had a pedestrian present.
+    pub episodes_without_pedestrians: usize,
+    /// Mean over episodes of the share of steps with clearance under 0.2 m.
+    pub share_under_0_2_mean: f64,
+    /// Mean over episodes of the share of steps with clearance under 0.5 m.
+    pub share_under_0_5_mean: f64,
+    /// Mean over episodes of the mean jerk (m/s^3).
+    pub mean_jerk_mean: f64,
+    /// Mean start-goal distance (m).
+    pub straight_distance_mean: f64,
+}
+
+/// Mean of `xs`, `None` when empty.
+fn mean_of(xs: &[f64]) -> Option<f64> {
+    (!xs.is_empty()).then(|| mean(xs))
+}
+
+/// Summaries per (file, kind, method), files and methods in the order first seen in
+/// `records`, kinds in [`ScenarioKind::ALL`] order; empty groups are left out.
+pub fn summarize(records: &[ReplayRecord]) -> Vec<ReplaySummary> {
+    let mut files: Vec<&str> = Vec::new();
+    let mut methods: Vec<&str> = Vec::new();
+    for r in records {
+        if !files.contains(&r.file.as_str()) {
+            files.push(&r.file);
+        }
+        if !methods.contains(&r.method.as_str()) {
+            methods.push(&r.method);
+        }
+    }
+    let mut out = Vec::new();
+    for &file in &files {
+        for kind in ScenarioKind::ALL {
+            for &method in &methods {
+                let group: Vec<&ReplayResult> = records
+                    .iter()
+                    .filter(|r| r.file == file && r.scenario.kind == kind && r.method == method)
+                    .map(|r| &r.result)
+                    .collect();
+                if !group.is_empty() {
+                    out.push(summary_of(file, kind, method, &group));
+                }
+            }
+        }
+    }
+    out
+}
+
+fn summary_of(file: &str, kind: ScenarioKind, method: &str, group: &[&ReplayResult]) -> ReplaySummary {
+    let episodes: Vec<&EpisodeResult> = group.iter().map(|r| &r.episode).collect();
+    let n = group.len();
+    let interval = |o: Outcome| wilson_interval(OutcomeStats::count(&episodes, o), n);
+    let all = |f: fn(&ReplayResult) -> f64| mean(&group.iter().map(|r| f(r)).collect::<Vec<_>>());
+    let successes: Vec<&&ReplayResult> = group.iter().filter(|r| r.episode.outcome == Outcome::Success).collect();
+    let finite_clearances: Vec<f64> = group
+        .iter()
+        .map(|r| r.min_clearance)
+        .filter(|c| c.is_finite())
+        .collect();
+    let jerks: Vec<f64> = group.iter().filter_map(|r| r.mean_jerk).collect();
+    ReplaySummary {
+        file: file.into(),
+        kind,
+        method: method.into(),
+        stats: OutcomeStats::of(&episodes),
+        success_rate_ci95: interval(Outcome::Success),
+        collision_rate_ci95: interval(Outcome::Collision),
+        timeout_rate_ci95: interval(Outcome::Timeout),
+        time_to_goal_mean: mean_of(&successes.iter().filter_map(|r| r.time_to_goal).collect::<Vec<_>>()),
+        path_ratio_success_mean: mean_of(&successes.iter().map(|r| r.path_ratio).collect::<Vec<_>>()),
+        min_clearance_mean: mean_of(&finite_clearances).unwrap_or(f64::NAN),
+        episodes_without_pedestrians: n - finite_clearances.len(),
+        share_under_0_2_mean: all(|r| r.share_under_0_2),
+        share_under_0_5_mean: all(|r| r.share_under_0_5),
+        mean_jerk_mean: mean_of(&jerks).unwrap_or(f64::NAN),
+        straight_distance_mean: all(|r| r.straight_distance),
+    }
+}

@@ -1,0 +1,54 @@
+//! Where the recorded pedestrians really are at any time, for collision checking and
+//! clearance: linear interpolation between consecutive annotations of a track. Never given
+//! to the planner (it sees an [`crate::observation::Observation`]).
+
+use crate::Dataset;
+
+/// The recording's pedestrians at arbitrary times.
+#[derive(Debug, Clone, Copy)]
+pub struct GroundTruth<'a> {
+    data: &'a Dataset,
+}
+
+impl<'a> GroundTruth<'a> {
+    /// Ground truth of `data`.
+    pub fn new(data: &'a Dataset) -> Self {
+        Self { data }
+    }
+
+    /// Pedestrian `index` at `time` (s): linear between the annotations around `time` (across
+    /// a gap in its track too), `None` before its first or after its last annotation (absent
+    /// from the scene) or for an unknown index.
+    pub fn position(&self, index: usize, time: f64) -> Option<[f64; 2]> {
+        let p = self.data.pedestrians.get(index)?;
+        let ft = &self.data.frame_times;
+        let (first, last) = (*p.frames.first()?, *p.frames.last()?);
+        if time < ft[first] || time > ft[last] {
+            return None;
+        }
+        let xy = |k: usize| [f64::from(p.positions[k][0]), f64::from(p.positions[k][1])];
+        // First annotation strictly after `time`; `time` is within the track, so 1..=len.
+        let after = p.frames.partition_point(|&f| ft[f] <= time);
+        if after == p.frames.len() {
+            return Some(xy(after - 1));
+        }
+        let (t0, t1) = (ft[p.frames[after - 1]], ft[p.frames[after]]);
+        let (a, b) = (xy(after - 1), xy(after));
+        let s = (time - t0) / (t1 - t0);
+        Some([a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])])
+    }
+
+    /// Every pedestrian present at `time`, in order of index, written into `out`.
+    pub fn positions(&self, time: f64, out: &mut Vec<[f64; 2]>) {
+        out.clear();
+        out.extend((0..self.data.pedestrians.len()).filter_map(|i| self.position(i, time)));
+    }
+
+    /// Distance from `point` to the nearest pedestrian present at `time` (infinite with none).
+    pub fn nearest(&self, time: f64, point: [f64; 2]) -> f64 {
+        (0..self.data.pedestrians.len())
+            .filter_map(|i| self.position(i, time))
+            .map(|p| (p[0] - point[0]).hypot(p[1] - point[1]))
+            .fold(f64::INFINITY, f64::min)
+    }
+}
