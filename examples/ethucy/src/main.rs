@@ -1,28 +1,74 @@
 //! `ethucy`: scores pedestrian predictors on ETH/UCY files with the standard protocol
-//! (8 observed, 12 predicted frames; ADE, FDE) and writes table.md and results.json.
+//! (8 observed, 12 predicted frames; ADE, FDE) and writes table.md and results.json; with
+//! `--replay`, runs the replay navigation benchmark on the same files instead and writes
+//! replay_table.md, replay_summary.json and replay_episodes.json.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::Parser;
+use ethucy::benchmark::{ReplayScene, run_replays, summarize};
 use ethucy::eval::{self, Protocol, Score};
+use ethucy::methods::{NamedConfig, select};
+use ethucy::replay::Perception;
+use ethucy::scenarios::{ScenarioKind, ScenarioPlan, SceneGeometry, scenarios};
 use mppi::Predictor;
 use mppi_predictors::{CircularOrbit, ConstantTurnRate, ConstantVelocity};
 use serde::Serialize;
+use social_nav::config::BenchmarkConfig;
 
 /// Scores constant velocity (last step and observation mean), constant turn rate and circular
-/// orbit predictors on ETH/UCY files; writes table.md and results.json into --out.
+/// orbit predictors on ETH/UCY files; writes table.md and results.json into --out. With
+/// --replay: the replay navigation benchmark among the recorded pedestrians instead.
 #[derive(Debug, Parser)]
 #[command(version, about)]
 struct Args {
     /// Data files in the `frame id x y` format (repeatable or space separated).
     #[arg(long, num_args = 1.., required = true)]
     data: Vec<PathBuf>,
-    /// Seconds per annotated frame (0.4: the benchmark convention).
+    /// Seconds per annotated frame (0.4: the benchmark convention; ETH's true step is about
+    /// 0.667 s).
     #[arg(long, default_value_t = 0.4)]
     frame_step: f64,
     /// Output folder.
     #[arg(long, default_value = "results/ethucy")]
     out: PathBuf,
+    /// Run the replay navigation benchmark instead of the predictor evaluation.
+    #[arg(long)]
+    replay: bool,
+    #[command(flatten)]
+    replay_args: ReplayArgs,
+}
+
+/// Options of the replay benchmark.
+#[derive(Debug, clap::Args)]
+#[command(next_help_heading = "Replay (with --replay)")]
+struct ReplayArgs {
+    /// Start times (windows) per scene and scenario kind.
+    #[arg(long, default_value_t = 100)]
+    windows: usize,
+    /// Scenario kinds, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "crossing,along")]
+    kinds: Vec<ScenarioKind>,
+    /// Methods as `method@config`; configs: `paper` (built-in preset), `library-default`
+    /// (social-nav's configs/library-default.toml) and the file stem of each --config.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "vanilla@paper,pgif@paper,pgif@library-default"
+    )]
+    methods: Vec<String>,
+    /// More benchmark configs (social-nav TOML), named by file stem (repeatable).
+    #[arg(long)]
+    config: Vec<PathBuf>,
+    /// Observation intervals the constant-velocity prediction averages over.
+    #[arg(long, default_value_t = 1)]
+    cv_window: usize,
+    /// Annotations kept per observed pedestrian.
+    #[arg(long, default_value_t = 8)]
+    history: usize,
+    /// Worker threads for episodes (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
 }
 
 /// One table row.
@@ -35,13 +81,28 @@ struct Row {
 }
 
 fn main() {
-    if let Err(e) = run(Args::parse()) {
+    let args = Args::parse();
+    let run = if args.replay { replay } else { evaluate };
+    if let Err(e) = run(&args) {
         eprintln!("error: {e}");
         std::process::exit(1);
     }
 }
 
-fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
+/// The file name of `path`, or `fallback`.
+fn file_name(path: &Path, fallback: &str) -> String {
+    path.file_name()
+        .map_or(fallback.to_string(), |n| n.to_string_lossy().into_owned())
+}
+
+/// Writes `contents` into `out/name`, naming the file on error.
+fn write(out: &Path, name: &str, contents: &str) -> Result<(), String> {
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let path = out.join(name);
+    std::fs::write(&path, contents).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+fn evaluate(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     let predictors: [(&str, Box<dyn Predictor>); 4] = [
         (
             "cv_last (ConstantVelocity window 1)",
@@ -59,9 +120,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     for path in &args.data {
         let data = ethucy::load(path, args.frame_step)?;
         let windows = eval::windows(&data, &protocol);
-        let file = path
-            .file_name()
-            .map_or(data.source.clone(), |n| n.to_string_lossy().into_owned());
+        let file = file_name(path, &data.source);
         for (name, p) in &predictors {
             let score = eval::evaluate(&data, &windows, &protocol, p.as_ref())?;
             rows.push(Row {
@@ -83,16 +142,114 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         );
     }
     print!("{table}");
-    std::fs::create_dir_all(&args.out)?;
-    std::fs::write(args.out.join("table.md"), &table)?;
+    write(&args.out, "table.md", &table)?;
     let json = serde_json::json!({
         "frame_step": args.frame_step,
         "protocol": protocol,
         "rows": rows,
     });
-    std::fs::write(
-        args.out.join("results.json"),
-        serde_json::to_string_pretty(&json)? + "\n",
+    write(
+        &args.out,
+        "results.json",
+        &(serde_json::to_string_pretty(&json)? + "\n"),
+    )?;
+    eprintln!("wrote {}", args.out.display());
+    Ok(())
+}
+
+fn replay(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    let r = &args.replay_args;
+    if r.windows == 0 || r.history == 0 || r.cv_window == 0 {
+        return Err("--windows, --history and --cv-window must be at least 1".into());
+    }
+    let mut configs = NamedConfig::presets();
+    for path in &r.config {
+        configs.push(NamedConfig {
+            name: path
+                .file_stem()
+                .map_or("config".into(), |s| s.to_string_lossy().into_owned()),
+            config: BenchmarkConfig::load(path)?,
+        });
+    }
+    let methods = select(&configs, &r.methods)?;
+    let datasets = args
+        .data
+        .iter()
+        .map(|p| ethucy::load(p, args.frame_step))
+        .collect::<Result<Vec<_>, _>>()?;
+    // Scenarios follow the first method's robot step (0.1 s in both presets).
+    let plan = ScenarioPlan {
+        windows: r.windows,
+        dt: f64::from(methods[0].config.mppi.dt),
+        ..ScenarioPlan::default()
+    };
+    let mut scenes = Vec::new();
+    let mut scene_info = Vec::new();
+    for (path, data) in args.data.iter().zip(&datasets) {
+        let name = file_name(path, &data.source);
+        let geometry =
+            SceneGeometry::estimate(data).ok_or_else(|| format!("{name}: no pedestrian moves, no main flow"))?;
+        let mut all = Vec::new();
+        let mut skipped = Vec::new();
+        for &kind in &r.kinds {
+            let set = scenarios(data, &geometry, kind, &plan);
+            eprintln!(
+                "{name}: {} {} scenarios ({} windows skipped), {:.1} m, {} steps",
+                set.scenarios.len(),
+                kind.as_str(),
+                set.skipped,
+                set.scenarios.first().map_or(f64::NAN, |s| s.distance()),
+                set.scenarios.first().map_or(0, |s| s.max_steps),
+            );
+            skipped.push(serde_json::json!({"kind": kind, "scenarios": set.scenarios.len(), "skipped": set.skipped}));
+            all.extend(set.scenarios);
+        }
+        scene_info.push(serde_json::json!({"file": name, "geometry": geometry, "scenario_sets": skipped}));
+        scenes.push(ReplayScene {
+            name,
+            data,
+            scenarios: all,
+        });
+    }
+    let predictor = ConstantVelocity { window: r.cv_window };
+    let perception = Perception {
+        predictor: &predictor,
+        history: r.history,
+    };
+    let started = std::time::Instant::now();
+    let records = run_replays(&scenes, &methods, perception, r.threads, &|| {})?;
+    let wall_s = started.elapsed().as_secs_f64();
+    let summaries = summarize(&records);
+    let mut table = format!(
+        "Replay benchmark: frame step {} s, {} windows per scene and kind, constant-velocity \
+         predictions (window {}, history {}), {} episodes in {wall_s:.1} s.\n\n",
+        args.frame_step,
+        r.windows,
+        r.cv_window,
+        r.history,
+        records.len()
+    );
+    table += &ethucy::report::replay_table(&summaries);
+    print!("{table}");
+    write(&args.out, "replay_table.md", &table)?;
+    let json = serde_json::json!({
+        "frame_step": args.frame_step,
+        "plan": plan,
+        "cv_window": r.cv_window,
+        "history": r.history,
+        "scenes": scene_info,
+        "wall_s": wall_s,
+        "summaries": summaries,
+    });
+    write(
+        &args.out,
+        "replay_summary.json",
+        &(serde_json::to_string_pretty(&json)? + "\n"),
+    )?;
+    write(
+        &args.out,
+        "replay_episodes.json",
+        &(serde_json::to_string(&records)? + "\n"),
     )?;
     eprintln!("wrote {}", args.out.display());
     Ok(())
