@@ -10,7 +10,7 @@ use social_nav::stats::{mean, wilson_interval};
 
 use crate::Dataset;
 use crate::methods::ReplayMethod;
-use crate::metrics::ReplayResult;
+use crate::metrics::{JUST_SEEN, ReplayResult, SLOW_ROBOT};
 use crate::replay::{Perception, run_replay};
 use crate::scenarios::{Scenario, ScenarioKind};
 
@@ -114,6 +114,11 @@ pub struct ReplaySummary {
     pub share_under_0_5_mean: f64,
     /// Mean over episodes of the mean jerk (m/s^3).
     pub mean_jerk_mean: f64,
+    /// Collisions in which the robot moved slower than [`SLOW_ROBOT`] (the pedestrian walked
+    /// into it).
+    pub collisions_robot_slow: usize,
+    /// Collisions with a pedestrian first annotated less than [`JUST_SEEN`] before.
+    pub collisions_just_seen: usize,
     /// Mean start-goal distance (m).
     pub straight_distance_mean: f64,
 }
@@ -165,6 +170,7 @@ fn summary_of(file: &str, kind: ScenarioKind, method: &str, group: &[&ReplayResu
         .map(|r| r.min_clearance)
         .filter(|c| c.is_finite())
         .collect();
+    let collisions: Vec<_> = group.iter().filter_map(|r| r.collision).collect();
     let jerks: Vec<f64> = group.iter().filter_map(|r| r.mean_jerk).collect();
     ReplaySummary {
         file: file.into(),
@@ -181,6 +187,8 @@ fn summary_of(file: &str, kind: ScenarioKind, method: &str, group: &[&ReplayResu
         share_under_0_2_mean: all(|r| r.share_under_0_2),
         share_under_0_5_mean: all(|r| r.share_under_0_5),
         mean_jerk_mean: mean_of(&jerks).unwrap_or(f64::NAN),
+        collisions_robot_slow: collisions.iter().filter(|c| c.robot_speed < SLOW_ROBOT).count(),
+        collisions_just_seen: collisions.iter().filter(|c| c.seen_for < JUST_SEEN).count(),
         straight_distance_mean: all(|r| r.straight_distance),
     }
 }

@@ -44,11 +44,28 @@ impl<'a> GroundTruth<'a> {
         out.extend((0..self.data.pedestrians.len()).filter_map(|i| self.position(i, time)));
     }
 
+    /// The pedestrian present at `time` nearest to `point` and its distance (the lowest index
+    /// among ties); `None` with none present.
+    pub fn closest(&self, time: f64, point: [f64; 2]) -> Option<(usize, f64)> {
+        (0..self.data.pedestrians.len())
+            .filter_map(|i| {
+                self.position(i, time)
+                    .map(|p| (i, (p[0] - point[0]).hypot(p[1] - point[1])))
+            })
+            .fold(None, |best, c| match best {
+                Some((_, d)) if d <= c.1 => best,
+                _ => Some(c),
+            })
+    }
+
     /// Distance from `point` to the nearest pedestrian present at `time` (infinite with none).
     pub fn nearest(&self, time: f64, point: [f64; 2]) -> f64 {
-        (0..self.data.pedestrians.len())
-            .filter_map(|i| self.position(i, time))
-            .map(|p| (p[0] - point[0]).hypot(p[1] - point[1]))
-            .fold(f64::INFINITY, f64::min)
+        self.closest(time, point).map_or(f64::INFINITY, |c| c.1)
+    }
+
+    /// Time (s) of pedestrian `index`'s first annotation, when the planner can first see it.
+    pub fn first_seen(&self, index: usize) -> Option<f64> {
+        let p = self.data.pedestrians.get(index)?;
+        Some(self.data.frame_times[*p.frames.first()?])
     }
 }

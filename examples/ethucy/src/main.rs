@@ -60,6 +60,9 @@ struct ReplayArgs {
     /// More benchmark configs (social-nav TOML), named by file stem (repeatable).
     #[arg(long)]
     config: Vec<PathBuf>,
+    /// Step limit per metre of start-goal distance (default: the paper's 200 steps for 14 m).
+    #[arg(long, default_value_t = 200.0 / 14.0)]
+    steps_per_metre: f64,
     /// Observation intervals the constant-velocity prediction averages over.
     #[arg(long, default_value_t = 1)]
     cv_window: usize,
@@ -162,6 +165,9 @@ fn replay(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     if r.windows == 0 || r.history == 0 || r.cv_window == 0 {
         return Err("--windows, --history and --cv-window must be at least 1".into());
     }
+    if !(r.steps_per_metre.is_finite() && r.steps_per_metre > 0.0) {
+        return Err(format!("--steps-per-metre must be finite and > 0, got {}", r.steps_per_metre).into());
+    }
     let mut configs = NamedConfig::presets();
     for path in &r.config {
         configs.push(NamedConfig {
@@ -180,6 +186,7 @@ fn replay(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     // Scenarios follow the first method's robot step (0.1 s in both presets).
     let plan = ScenarioPlan {
         windows: r.windows,
+        steps_per_metre: r.steps_per_metre,
         dt: f64::from(methods[0].config.mppi.dt),
         ..ScenarioPlan::default()
     };
@@ -221,10 +228,12 @@ fn replay(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     let wall_s = started.elapsed().as_secs_f64();
     let summaries = summarize(&records);
     let mut table = format!(
-        "Replay benchmark: frame step {} s, {} windows per scene and kind, constant-velocity \
-         predictions (window {}, history {}), {} episodes in {wall_s:.1} s.\n\n",
+        "Replay benchmark: frame step {} s, {} windows per scene and kind, step limit {:.2} per \
+         metre, constant-velocity predictions (window {}, history {}), {} episodes in \
+         {wall_s:.1} s.\n\n",
         args.frame_step,
         r.windows,
+        r.steps_per_metre,
         r.cv_window,
         r.history,
         records.len()

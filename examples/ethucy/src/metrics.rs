@@ -7,6 +7,26 @@ use social_nav::episode::{EpisodeResult, Outcome};
 /// Clearance thresholds (m) whose share of time is reported.
 pub const CLEARANCE_THRESHOLDS: [f64; 2] = [0.2, 0.5];
 
+/// Robot speed (m/s) under which a collision counts as the pedestrian walking into a
+/// (nearly) standing robot.
+pub const SLOW_ROBOT: f64 = 0.2;
+
+/// Pedestrian observation time (s) under which a collision counts as with a pedestrian the
+/// planner had only just seen.
+pub const JUST_SEEN: f64 = 1.0;
+
+/// How a collision happened.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CollisionInfo {
+    /// Index of the pedestrian hit.
+    pub pedestrian: usize,
+    /// How long before the collision its first annotation was (s): how long the planner
+    /// could have seen it.
+    pub seen_for: f64,
+    /// The robot's speed over the colliding step (m/s).
+    pub robot_speed: f64,
+}
+
 /// The measurements of one replay episode.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ReplayResult {
@@ -31,6 +51,8 @@ pub struct ReplayResult {
     pub share_under_0_5: f64,
     /// Mean jerk (m/s^3, see [`mean_jerk`]); `None` for fewer than four positions.
     pub mean_jerk: Option<f64>,
+    /// How the collision happened, for collisions.
+    pub collision: Option<CollisionInfo>,
 }
 
 impl ReplayResult {
@@ -55,6 +77,7 @@ impl ReplayResult {
             share_under_0_2: low,
             share_under_0_5: high,
             mean_jerk: mean_jerk(positions, dt),
+            collision: None,
             episode,
         }
     }
@@ -138,7 +161,7 @@ mod tests {
         assert!((r.min_clearance + 0.2).abs() < 1e-12);
         assert_eq!((r.share_under_0_2, r.share_under_0_5), (0.5, 0.75));
         assert!((r.path_ratio - 1.4).abs() < 1e-12 && r.straight_distance == 5.5);
-        assert!((r.time_to_goal.unwrap() - 0.4).abs() < 1e-12);
+        assert!((r.time_to_goal.unwrap() - 0.4).abs() < 1e-12 && r.collision.is_none());
         // Third differences: (3, 4) - (9, 6) + (9, 0) - (0, 0) = (3, -2), then
         // (3, 4) - (9, 12) + (9, 6) - (3, 0) = (0, -2).
         let expected = (2.0 + 13f64.sqrt()) / 2.0 / 0.1f64.powi(3);

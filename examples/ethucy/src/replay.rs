@@ -18,7 +18,7 @@ use social_nav::episode::{EpisodeResult, Outcome, robot_step};
 use crate::Dataset;
 use crate::ground_truth::GroundTruth;
 use crate::methods::{ReplayMethod, retarget};
-use crate::metrics::ReplayResult;
+use crate::metrics::{CollisionInfo, ReplayResult};
 use crate::observation::Observation;
 use crate::scenarios::Scenario;
 
@@ -77,6 +77,7 @@ pub fn run_replay<B: Backend>(
     let mut times: Vec<f32> = Vec::with_capacity(config.mppi.horizon);
     let mut optimal = controller.nominal().to_vec();
     let mut last_yaw_rate = None;
+    let mut collision = None;
 
     for step in 0..scenario.max_steps {
         let now = scenario.start_time + step as f64 * dt;
@@ -116,11 +117,20 @@ pub fn run_replay<B: Backend>(
         }
         pose = next;
         trajectory.push([pose[0], pose[1]]);
-        let nearest = truth.nearest(now + dt, [pose[0], pose[1]]);
+        let closest = truth.closest(now + dt, [pose[0], pose[1]]);
+        let nearest = closest.map_or(f64::INFINITY, |c| c.1);
         nearest_after.push(nearest);
         result.min_distance = result.min_distance.min(nearest);
-        if nearest < rules.collision_distance {
+        if let Some((pedestrian, d)) = closest
+            && d < rules.collision_distance
+        {
             result.outcome = Outcome::Collision;
+            let [a, b] = [trajectory[trajectory.len() - 2], trajectory[trajectory.len() - 1]];
+            collision = Some(CollisionInfo {
+                pedestrian,
+                seen_for: now + dt - truth.first_seen(pedestrian).unwrap_or(now + dt),
+                robot_speed: (b[0] - a[0]).hypot(b[1] - a[1]) / dt,
+            });
             break;
         }
         if (pose[0] - goal[0]).hypot(pose[1] - goal[1]) < rules.goal_tolerance {
@@ -129,7 +139,7 @@ pub fn run_replay<B: Backend>(
         }
     }
     result.yaw_rate_change /= result.steps.saturating_sub(1).max(1) as f64;
-    let result = ReplayResult::new(
+    let mut result = ReplayResult::new(
         result,
         &trajectory,
         &nearest_after,
@@ -137,5 +147,6 @@ pub fn run_replay<B: Backend>(
         rules.collision_distance,
         scenario.distance(),
     );
+    result.collision = collision;
     Ok(ReplayEpisode { result, trajectory })
 }

@@ -75,6 +75,12 @@ fn ground_truth_interpolates_and_is_absent_outside_a_track() {
     assert!((g.nearest(0.6, [5.0, 0.25]) - 1.0).abs() < 1e-6);
     assert_eq!(g.nearest(1.6, [0.0, 0.0]), (9.0f64 * 9.0 * 2.0).sqrt());
     assert_eq!(g.nearest(5.0, [0.0, 0.0]), f64::INFINITY);
+    let (who, d) = g.closest(0.4, [4.0, 1.0]).unwrap();
+    assert!(who == 1 && (d - 1.0).abs() < 1e-6);
+    assert_eq!(
+        (g.first_seen(1), g.first_seen(2), g.first_seen(3)),
+        (Some(0.4), Some(1.6), None)
+    );
 }
 
 /// Checks every observation of `d` at `t`: nothing after `t`, each track the complete latest

@@ -215,5 +215,10 @@ fn vanilla_hits_a_recorded_crossing_walker_that_pgif_avoids() {
         vanilla.result
     );
     assert_eq!(pgif.result.episode.outcome, Outcome::Success, "{:?}", pgif.result);
-    assert!(pgif.result.min_clearance > 0.0);
+    assert!(pgif.result.min_clearance > 0.0 && pgif.result.collision.is_none());
+    // Vanilla drove into a walker it had seen since the start (the robot step is f32 0.1).
+    let hit = vanilla.result.collision.unwrap();
+    let t = vanilla.result.episode.steps as f64 * 0.1;
+    assert_eq!(hit.pedestrian, 0);
+    assert!((hit.seen_for - t).abs() < 1e-6 && hit.robot_speed > 0.2, "{hit:?}");
 }
