@@ -4,6 +4,14 @@
 //! An [`Observation`] holds only slices of each track cut at the last annotation at or before
 //! `t` (found by binary search when it is built); it keeps no reference to the recording, so
 //! no method can reach a later annotation.
+//!
+//! ```
+//! use ethucy::{observation::Observation, parse};
+//! let data = parse("0 1 0 0\n10 1 0.4 0\n20 1 0.8 0\n", "inline", 0.4).unwrap();
+//! let seen = Observation::at(&data, 0.5, 8);
+//! // The annotation at 0.8 s is not visible at 0.5 s.
+//! assert_eq!(seen.tracks()[0].times(), [0.0, 0.4]);
+//! ```
 
 use crate::Dataset;
 
