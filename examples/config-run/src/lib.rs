@@ -117,6 +117,8 @@ pub enum BackendSpec {
         #[serde(default = "default_chunk")]
         chunk: usize,
     },
+    /// `mppi_wgpu::WgpuBackend` on the first adapter found (a build with `--features wgpu`).
+    Wgpu,
 }
 
 fn default_chunk() -> usize {
@@ -132,6 +134,13 @@ impl BackendSpec {
                 Ok(Box::new(SerialBackend::new(chunk)))
             }
             Self::Rayon { threads, chunk } => Ok(Box::new(RayonBackend::new(threads, chunk)?)),
+            #[cfg(feature = "wgpu")]
+            Self::Wgpu => Ok(Box::new(mppi_wgpu::WgpuBackend::open()?)),
+            #[cfg(not(feature = "wgpu"))]
+            Self::Wgpu => Err(ConfigError::Backend {
+                backend: "wgpu".into(),
+                message: "this build has no wgpu backend: rebuild with `--features wgpu`".into(),
+            }),
         }
     }
 }

@@ -126,6 +126,11 @@ fn bad_values_and_dimensions_name_the_field() {
     assert!(err.to_string().contains("control_effort.weights"), "{err}");
     let err = build("threads = 2, chunk = 64", "threads = 2, chunk = 0");
     assert_eq!(err.field(), Some("backend.chunk"));
+    // Without the `wgpu` feature the kind parses and building it says how to get it.
+    if cfg!(not(feature = "wgpu")) {
+        let err = build(r#"kind = "rayon", threads = 2, chunk = 64"#, r#"kind = "wgpu""#);
+        assert!(err.to_string().contains("--features wgpu"), "{err}");
+    }
 }
 
 #[test]
