@@ -22,6 +22,45 @@ pub enum StandingPedestrians {
     Reference,
 }
 
+/// Growth of the pedestrians' position uncertainty with look-ahead, and how the field
+/// spreads with it (the paper's second remedy for conservatism: "scale the forward Gaussian
+/// spread with prediction uncertainty").
+///
+/// At rollout point `t`, predicted `tau = times[t] - now` seconds ahead, the position
+/// uncertainty is `sigma_u = growth * tau` and every spread widens as the kernel convolved
+/// with an isotropic Gaussian of that spread would: `s' = sqrt(s^2 + sigma_u^2)` for the
+/// forward, backward and lateral spreads. With `normalize` the field keeps its mass (a split
+/// normal along the motion times a normal across it): it is multiplied by
+/// `(s_front + s_back) / (s_front' + s_back') * sigma_perp / sigma_perp'`, so a distant,
+/// uncertain prediction is wider and lower, the expected cost under the uncertainty.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PredictionUncertainty {
+    /// Standard deviation of the predicted position per second of look-ahead (m/s).
+    pub growth: f32,
+    /// Keep the field's mass as it widens (see above); without it the peak stays 1.
+    #[serde(default = "yes")]
+    pub normalize: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+impl PredictionUncertainty {
+    /// The widened `(s_front, s_back, sigma_perp)` and the amplitude factor at `sigma_u`.
+    pub fn widen(&self, front: f32, back: f32, perp: f32, sigma_u: f32) -> ([f32; 3], f32) {
+        let w = |s: f32| (s * s + sigma_u * sigma_u).sqrt();
+        let (f, b, p) = (w(front), w(back), w(perp));
+        let amplitude = if self.normalize {
+            (front + back) / (f + b) * (perp / p)
+        } else {
+            1.0
+        };
+        ([f, b, p], amplitude)
+    }
+}
+
 /// PGIF parameters (paper, Section "Predictive Anisotropic Gaussian Interaction Fields").
 ///
 /// With pedestrian speed `s = |v| + speed_epsilon`, direction `u = v / s`, normal
@@ -29,6 +68,11 @@ pub enum StandingPedestrians {
 /// `s_par = sigma_front + front_speed_gain * s` where `d_par >= 0`, else `sigma_back`, and the
 /// field is `exp(-((d_par / s_par)^2 + (d_perp / sigma_perp)^2) / 2)`, summed over
 /// pedestrians and rollout points and multiplied by `weight`.
+///
+/// Two options beyond the paper, both off by default (the published field): `discount`
+/// multiplies the field at rollout point `t` by `discount^t` (predicted risk further ahead
+/// counts less; the planner replans every step), and `uncertainty` widens the spreads with
+/// look-ahead ([`PredictionUncertainty`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PgifConfig {
@@ -46,6 +90,10 @@ pub struct PgifConfig {
     pub speed_epsilon: f32,
     /// Treatment of standing pedestrians.
     pub standing: StandingPedestrians,
+    /// Field at rollout point `t` times `discount^t`, in (0, 1] (published: 1, no discount).
+    pub discount: f32,
+    /// Spreads widened with look-ahead (published: none).
+    pub uncertainty: Option<PredictionUncertainty>,
 }
 
 impl PgifConfig {
@@ -59,6 +107,8 @@ impl PgifConfig {
             sigma_back: 0.5,
             speed_epsilon: 1e-6,
             standing: StandingPedestrians::Reference,
+            discount: 1.0,
+            uncertainty: None,
         }
     }
 
@@ -73,6 +123,15 @@ impl PgifConfig {
         if let StandingPedestrians::Isotropic { blend_speed, sigma } = self.standing {
             ensure_positive("pgif.standing.blend_speed", blend_speed)?;
             ensure_positive("pgif.standing.sigma", sigma)?;
+        }
+        mppi::error::ensure(
+            self.discount > 0.0 && self.discount <= 1.0,
+            "pgif.discount",
+            self.discount,
+            "must be in (0, 1]",
+        )?;
+        if let Some(u) = self.uncertainty {
+            mppi::error::ensure_non_negative("pgif.uncertainty.growth", u.growth)?;
         }
         Ok(Pgif {
             config: *self,
@@ -117,6 +176,8 @@ pub struct Field {
     /// Share of the anisotropic field (1 above the blend speed).
     blend: f32,
     iso: f32,
+    /// Peak value: `discount^t` times the uncertainty's mass factor (1 when published).
+    amplitude: f32,
 }
 
 /// The PGIF cost (see [`PgifConfig`]).
@@ -134,8 +195,15 @@ impl Pgif {
         &self.config
     }
 
-    /// The field of one pedestrian with velocity `velocity` at position `at`.
+    /// The field of one pedestrian with velocity `velocity` at position `at`, as at the first
+    /// rollout point with no look-ahead (no discount, no widening).
     pub fn field(&self, at: [f32; 2], velocity: [f32; 2]) -> Field {
+        self.field_ahead(at, velocity, 0, 0.0)
+    }
+
+    /// The field of one pedestrian with velocity `velocity` at position `at`, predicted for
+    /// rollout point `point`, `lookahead` seconds after the solve's time.
+    pub fn field_ahead(&self, at: [f32; 2], velocity: [f32; 2], point: usize, lookahead: f32) -> Field {
         let c = &self.config;
         let speed = velocity[0].hypot(velocity[1]);
         let s = speed + c.speed_epsilon;
@@ -144,11 +212,28 @@ impl Pgif {
         } else {
             (0.0, 0.0)
         };
-        let sigma_front = c.sigma_front + c.front_speed_gain * s;
+        let mut sigma_front = c.sigma_front + c.front_speed_gain * s;
+        let (mut sigma_back, mut sigma_perp) = (c.sigma_back, c.sigma_perp);
+        let mut iso_sigma = match c.standing {
+            StandingPedestrians::Reference => 0.0,
+            StandingPedestrians::Isotropic { sigma, .. } => sigma,
+        };
+        let mut amplitude = if c.discount < 1.0 {
+            c.discount.powi(point as i32)
+        } else {
+            1.0
+        };
+        if let Some(u) = c.uncertainty {
+            let sigma_u = u.growth * lookahead.max(0.0);
+            let ([f, b, p], a) = u.widen(sigma_front, sigma_back, sigma_perp, sigma_u);
+            (sigma_front, sigma_back, sigma_perp) = (f, b, p);
+            iso_sigma = (iso_sigma * iso_sigma + sigma_u * sigma_u).sqrt();
+            amplitude *= a;
+        }
         let (blend, iso) = match c.standing {
             StandingPedestrians::Reference => (1.0, 0.0),
-            StandingPedestrians::Isotropic { blend_speed, sigma } => {
-                ((speed / blend_speed).min(1.0), 0.5 / (sigma * sigma))
+            StandingPedestrians::Isotropic { blend_speed, .. } => {
+                ((speed / blend_speed).min(1.0), 0.5 / (iso_sigma * iso_sigma))
             }
         };
         Field {
@@ -157,21 +242,23 @@ impl Pgif {
             ux,
             uy,
             front: 0.5 / (sigma_front * sigma_front),
-            back: 0.5 / (c.sigma_back * c.sigma_back),
-            perp: 0.5 / (c.sigma_perp * c.sigma_perp),
+            back: 0.5 / (sigma_back * sigma_back),
+            perp: 0.5 / (sigma_perp * sigma_perp),
             blend,
             iso,
+            amplitude,
         }
     }
 
     /// The unweighted field value of `f` at `(x, y)`.
     #[inline(always)]
     pub fn value(f: &Field, x: f32, y: f32) -> f32 {
-        if f.blend >= 1.0 {
-            Self::anisotropic(f, x, y)
-        } else {
-            Self::blended(f, x, y)
-        }
+        f.amplitude
+            * if f.blend >= 1.0 {
+                Self::anisotropic(f, x, y)
+            } else {
+                Self::blended(f, x, y)
+            }
     }
 
     /// The paper's anisotropic kernel.
@@ -191,11 +278,18 @@ impl Pgif {
         f.blend * Self::anisotropic(f, x, y) + (1.0 - f.blend) * math::exp(-(dx * dx + dy * dy) * f.iso)
     }
 
-    /// Adds `kernel(f, x, y)` of every rollout to its accumulator.
+    /// Adds `kernel(f, x, y)` of every rollout to its accumulator (times the amplitude when
+    /// it is not 1, so the published field's sums stay bit for bit).
     #[inline(always)]
     fn accumulate(f: &Field, x: &[f32], y: &[f32], acc: &mut [f32], kernel: impl Fn(&Field, f32, f32) -> f32) {
-        for ((a, &x), &y) in acc.iter_mut().zip(x).zip(y) {
-            *a += kernel(f, x, y);
+        if f.amplitude == 1.0 {
+            for ((a, &x), &y) in acc.iter_mut().zip(x).zip(y) {
+                *a += kernel(f, x, y);
+            }
+        } else {
+            for ((a, &x), &y) in acc.iter_mut().zip(x).zip(y) {
+                *a += f.amplitude * kernel(f, x, y);
+            }
         }
     }
 }
@@ -215,9 +309,10 @@ impl Cost for Pgif {
         self.agents = agents.len();
         self.fields.clear();
         for t in 0..points {
+            let lookahead = agents.times().get(t).map_or(0.0, |&at| at - ctx.time);
             for i in 0..agents.len() {
                 let s = agents.at(i, t);
-                let f = self.field(s.position, s.velocity);
+                let f = self.field_ahead(s.position, s.velocity, t, lookahead);
                 self.fields.push(f);
             }
         }
@@ -404,6 +499,86 @@ mod tests {
         );
     }
 
+    /// One walker at the origin heading +x at 1 m/s, predicted (standing in place) for
+    /// `points` rollout points at 0.1 s, 0.2 s, ... after the solve time 0.
+    fn walker_ahead(cost: &mut Pgif, points: usize) {
+        let state = [0.0; 3];
+        let current = [AgentState::new(0.0, 0.0, 1.0, 0.0)];
+        let times: Vec<f32> = (1..=points).map(|t| 0.1 * t as f32).collect();
+        let agents = AgentPredictions::from_fn(&times, &current, |_, _| current[0]);
+        cost.prepare(&SolveContext::new(0.0, &state).with_agents(&agents), points)
+            .unwrap();
+    }
+
+    #[test]
+    fn discount_scales_point_t_by_discount_to_the_t() {
+        let mut cost = PgifConfig {
+            weight: 1.0,
+            discount: 0.5,
+            ..PgifConfig::paper()
+        }
+        .build()
+        .unwrap();
+        walker_ahead(&mut cost, 3);
+        // Beside at one lateral sigma: exp(-0.5) at point 0, times 0.5 and 0.25 later.
+        let beside = (-0.5f64).exp();
+        for (t, hand) in [beside, 0.5 * beside, 0.25 * beside].into_iter().enumerate() {
+            let got = running_at(&cost, t, &[[0.0, 0.6]])[0] as f64;
+            assert!((got - hand).abs() < 1e-6, "point {t}: {got} vs {hand}");
+        }
+    }
+
+    #[test]
+    fn uncertainty_widens_the_spreads_and_keeps_the_mass() {
+        let u = PredictionUncertainty {
+            growth: 2.0,
+            normalize: true,
+        };
+        // front 1.7, back 0.5, perp 0.6 widened by sigma_u = 0.8 (point 3, 0.4 s ahead).
+        let ([f, b, p], a) = u.widen(1.7, 0.5, 0.6, 0.8);
+        let (hf, hb, hp) = (3.53f64.sqrt(), 0.89f64.sqrt(), 1.0);
+        assert!((f as f64 - hf).abs() < 1e-6 && (b as f64 - hb).abs() < 1e-6 && (p as f64 - hp).abs() < 1e-6);
+        let ha = 2.2 / (hf + hb) * 0.6;
+        assert!((a as f64 - ha).abs() < 1e-6, "{a} vs {ha}");
+        let mut cost = PgifConfig {
+            weight: 1.0,
+            uncertainty: Some(u),
+            ..PgifConfig::paper()
+        }
+        .build()
+        .unwrap();
+        walker_ahead(&mut cost, 4);
+        // Point 3 is 0.4 s ahead: sigma_u = 0.8. Ahead at 1 m and beside at 1 m, by hand.
+        let got = running_at(&cost, 3, &[[1.0, 0.0], [0.0, 1.0]]);
+        let speed = 1.0f64 + 1e-6;
+        let sigma_front = 1.2 + 0.5 * speed;
+        let front = (sigma_front * sigma_front + 0.64).sqrt();
+        // Mass factor: (s_front + s_back) / (s_front' + s_back') * sigma_perp / sigma_perp'.
+        let amp = (sigma_front + 0.5) / (front + hb) * 0.6 / hp;
+        let hand = [amp * (-0.5 / (front * front)).exp(), amp * (-0.5f64).exp()];
+        for (g, h) in got.iter().zip(hand) {
+            assert!((*g as f64 - h).abs() < 1e-5, "{got:?} vs {hand:?}");
+        }
+        // No look-ahead, no widening: point 0 of a solve at its own prediction time.
+        let plain = u.widen(1.7, 0.5, 0.6, 0.0);
+        assert_eq!(plain, ([1.7, 0.5, 0.6], 1.0));
+        let peak_only = PredictionUncertainty { normalize: false, ..u };
+        assert_eq!(peak_only.widen(1.7, 0.5, 0.6, 0.8).1, 1.0);
+    }
+
+    #[test]
+    fn published_options_leave_the_field_unchanged() {
+        let mut cost = PgifConfig {
+            weight: 1.0,
+            ..PgifConfig::paper()
+        }
+        .build()
+        .unwrap();
+        walker_ahead(&mut cost, 3);
+        let far = running_at(&cost, 2, &[[1.0, 0.0]])[0] as f64;
+        assert!((far - reference([1.0, 0.0], [0.0, 0.0], [1.0, 0.0])).abs() < 1e-6);
+    }
+
     #[test]
     fn short_predictions_and_bad_parameters_are_errors() {
         let mut cost = PgifConfig::paper().build().unwrap();
@@ -432,6 +607,31 @@ mod tests {
             .unwrap_err()
             .field(),
             Some("pgif.sigma_perp")
+        );
+        for discount in [0.0, 1.5, f32::NAN] {
+            assert_eq!(
+                PgifConfig {
+                    discount,
+                    ..PgifConfig::paper()
+                }
+                .build()
+                .unwrap_err()
+                .field(),
+                Some("pgif.discount")
+            );
+        }
+        assert_eq!(
+            PgifConfig {
+                uncertainty: Some(PredictionUncertainty {
+                    growth: -0.1,
+                    normalize: true
+                }),
+                ..PgifConfig::paper()
+            }
+            .build()
+            .unwrap_err()
+            .field(),
+            Some("pgif.uncertainty.growth")
         );
     }
 }

@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 
 use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::benchmark::RunPlan;
 use crate::config::BenchmarkConfig;
@@ -57,4 +58,15 @@ impl RunArgs {
             noise_seeds: self.noise_seeds,
         })
     }
+}
+
+/// A progress bar over `total` episodes (hidden when stderr is not a terminal).
+pub fn progress_bar(total: usize) -> ProgressBar {
+    let bar = ProgressBar::new(total as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} episodes ({eta} left)")
+            .expect("the template is valid")
+            .progress_chars("=> "),
+    );
+    bar
 }

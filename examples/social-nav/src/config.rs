@@ -12,6 +12,9 @@ use mppi_costs::{GoalDistance, PathDeviation, PathForm, PgifConfig, StaticObstac
 use mppi_dynamics::Unicycle;
 use serde::{Deserialize, Serialize};
 
+use crate::adaptive::{AdaptiveWeight, ScaledCost, WeightScale};
+use crate::perception::Perception;
+
 // typetag registers cost kinds at link time: keep the crates that define them linked.
 use mppi_costs as _;
 
@@ -50,13 +53,50 @@ pub struct MethodConfig {
     pub name: String,
     /// Cost terms by `kind`.
     pub costs: Vec<Box<dyn CostSpec>>,
+    /// Lower the human term's weight while even the best rollout pays much for it (see
+    /// [`crate::adaptive`]); absent: fixed weights (the paper).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub adaptive_weight: Option<AdaptiveWeight>,
+}
+
+/// A method's problem and, with an adaptive weight, the scaled term's index and scale.
+pub struct BuiltProblem {
+    /// The problem.
+    pub problem: Problem,
+    /// Index of the scaled term among the costs (as in `SolveReport::best_terms`) and its
+    /// scale, when the method adapts a weight.
+    pub scaled: Option<(usize, WeightScale)>,
 }
 
 impl MethodConfig {
     /// Builds the method's problem.
     pub fn problem(&self) -> Result<Problem, ConfigError> {
-        let costs = self.costs.iter().map(|c| c.build()).collect::<Result<_, _>>()?;
-        Ok(Problem::from_boxed(Box::new(Unicycle), costs))
+        Ok(self.build()?.problem)
+    }
+
+    /// Builds the method's problem, wrapping the adaptive weight's term in a [`ScaledCost`].
+    pub fn build(&self) -> Result<BuiltProblem, ConfigError> {
+        let mut costs: Vec<Box<dyn mppi::Cost>> = self.costs.iter().map(|c| c.build()).collect::<Result<_, _>>()?;
+        let mut scaled = None;
+        if let Some(rule) = &self.adaptive_weight {
+            rule.validate()?;
+            let name = rule.term.cost_name();
+            let index = costs.iter().position(|c| c.name() == name).ok_or_else(|| {
+                ConfigError::invalid(
+                    "adaptive_weight.term",
+                    name,
+                    format!("method `{}` has no such cost term", self.name),
+                )
+            })?;
+            let scale = WeightScale::new(1.0);
+            let inner = costs.remove(index);
+            costs.insert(index, Box::new(ScaledCost::new(inner, scale.clone())));
+            scaled = Some((index, scale));
+        }
+        Ok(BuiltProblem {
+            problem: Problem::from_boxed(Box::new(Unicycle), costs),
+            scaled,
+        })
     }
 }
 
@@ -70,6 +110,9 @@ pub struct BenchmarkConfig {
     pub episode: EpisodeConfig,
     /// The compared methods, all run on the same scenes.
     pub methods: Vec<MethodConfig>,
+    /// How the planner sees the pedestrians (default: the oracle, the paper's setting).
+    #[serde(default, skip_serializing_if = "Perception::is_oracle")]
+    pub perception: Perception,
 }
 
 /// The reference's goal, terminal and path terms (shared by both methods).
@@ -102,12 +145,15 @@ impl BenchmarkConfig {
                 MethodConfig {
                     name: "vanilla".into(),
                     costs: vanilla,
+                    adaptive_weight: None,
                 },
                 MethodConfig {
                     name: "pgif".into(),
                     costs: pgif,
+                    adaptive_weight: None,
                 },
             ],
+            perception: Perception::default(),
         }
     }
 
@@ -149,6 +195,7 @@ impl BenchmarkConfig {
             e.heading_yaw_rates,
             "must be between 1 and the horizon",
         )?;
+        self.perception.validate()?;
         ensure(
             !self.methods.is_empty(),
             "methods",
@@ -194,6 +241,41 @@ mod tests {
         let config = BenchmarkConfig::load(Path::new(path)).unwrap();
         assert!(config.mppi.shift_nominal && config.mppi.adaptive_temperature.is_some());
         assert_eq!(config.methods.len(), 2);
+    }
+
+    #[test]
+    fn remedy_fields_load_from_toml_and_bad_values_are_named() {
+        let adaptive = "name = \"pgif\"\nadaptive_weight = { threshold = 1e4, factor = 0.5, min_scale = 0.01 }\n";
+        let text = shipped().replacen("name = \"pgif\"\n", adaptive, 1);
+        let config = BenchmarkConfig::from_toml(&text, "a.toml").unwrap();
+        let built = config.method("pgif").unwrap().build().unwrap();
+        assert_eq!(built.scaled.map(|(i, s)| (i, s.get())), Some((3, 1.0)));
+        let bad = text.replacen("factor = 0.5", "factor = 2.0", 1);
+        assert_eq!(
+            BenchmarkConfig::from_toml(&bad, "b.toml").unwrap_err().field(),
+            Some("adaptive_weight.factor")
+        );
+        // The vanilla method has no PGIF term to scale.
+        let wrong = shipped().replacen("name = \"vanilla\"\n", &adaptive.replace("pgif", "vanilla"), 1);
+        let err = BenchmarkConfig::from_toml(&wrong, "c.toml").unwrap_err();
+        assert_eq!(err.field(), Some("adaptive_weight.term"));
+        let pgif = shipped().replacen(
+            "standing = { mode = \"reference\" }",
+            "standing = { mode = \"reference\" }\ndiscount = 1.5",
+            1,
+        );
+        assert_eq!(
+            BenchmarkConfig::from_toml(&pgif, "d.toml").unwrap_err().field(),
+            Some("pgif.discount")
+        );
+        let noisy = format!(
+            "{}\n[perception]\nobservation_noise = -1.0\npredictor = {{ kind = \"constant_velocity\", window = 3 }}\n",
+            shipped()
+        );
+        assert_eq!(
+            BenchmarkConfig::from_toml(&noisy, "e.toml").unwrap_err().field(),
+            Some("perception.observation_noise")
+        );
     }
 
     #[test]

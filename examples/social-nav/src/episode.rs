@@ -3,14 +3,13 @@
 
 use std::time::Instant;
 
-use mppi::{
-    AgentPredictions, AgentState, Backend, ConfigError, Controller, Predictor, SolveContext, SolveError, Track,
-};
-use mppi_predictors::{MotionModel, Oracle};
+use mppi::{AgentPredictions, Backend, ConfigError, Controller, SolveContext, SolveError};
+use mppi_predictors::MotionModel;
 use serde::{Deserialize, Serialize};
 
 use crate::config::{BenchmarkConfig, MethodConfig};
 use crate::figures::{EpisodeTrace, Heatmap, PlanningSnapshot};
+use crate::perception::Observer;
 use crate::scenario::{PedestrianMotion, Scene};
 
 /// How an episode ended.
@@ -57,6 +56,13 @@ pub struct EpisodeResult {
     pub failed_solves: usize,
     /// Control smoothness: mean absolute change of the executed yaw rate per step (rad/s).
     pub yaw_rate_change: f64,
+    /// Mean over steps of the adaptive human-weight scale (1 with fixed weights).
+    #[serde(default = "one")]
+    pub weight_scale_mean: f64,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 impl EpisodeResult {
@@ -198,21 +204,15 @@ pub fn run_episode_with_filter<B: Backend>(
     mppi_config.seed = noise_seed;
     let dt = f64::from(mppi_config.dt);
     let rules = &config.episode;
-    let mut controller = Controller::new(mppi_config, method.problem()?, backend)?;
+    let built = method.build()?;
+    let mut controller = Controller::new(mppi_config, built.problem, backend)?;
     if recording.snapshot_step.is_some() {
         controller.record_rollouts(recording.rollout_stride.max(1));
     }
-    let oracle = Oracle::new(motion_models(scene));
-    let tracks: Vec<Track<'_>> = (0..oracle.models.len())
-        .map(|id| Track {
-            id,
-            times: &[],
-            positions: &[],
-        })
-        .collect();
+    let mut observer = Observer::new(&config.perception, motion_models(scene), noise_seed, dt)?;
     let mut agents = AgentPredictions::new();
-    let mut current = vec![AgentState::default(); tracks.len()];
     let mut times: Vec<f32> = Vec::with_capacity(config.mppi.horizon);
+    let mut scale_sum = 0.0;
 
     let mut pose = scene.robot_start;
     let mut result = EpisodeResult {
@@ -223,12 +223,13 @@ pub fn run_episode_with_filter<B: Backend>(
         step_ms: Vec::with_capacity(rules.max_steps),
         failed_solves: 0,
         yaw_rate_change: 0.0,
+        weight_scale_mean: 1.0,
     };
     let mut last_yaw_rate = None;
     let mut trace = recording.trace.then(|| EpisodeTrace {
         title: format!("{} on {} seed {}", method.name, scene.level, scene.seed),
         robot: vec![[pose[0], pose[1]]],
-        pedestrians: oracle.models.iter().map(|m| vec![m.state_at(0.0).0]).collect(),
+        pedestrians: observer.models().iter().map(|m| vec![m.state_at(0.0).0]).collect(),
         goal: scene.goal,
         outcome: String::new(),
         dt,
@@ -239,19 +240,19 @@ pub fn run_episode_with_filter<B: Backend>(
     for step in 0..rules.max_steps {
         let now = step as f64 * dt;
         let started = Instant::now();
-        for (c, m) in current.iter_mut().zip(&oracle.models) {
-            *c = m.agent_state(now);
-        }
         times.clear();
         times.extend(controller.prediction_offsets().map(|o| (now + f64::from(o)) as f32));
-        agents.reset(&times, &current);
-        agents
-            .predict_with(&oracle as &dyn Predictor, &tracks)
-            .expect("the oracle has a model for every track");
+        observer
+            .fill(step, now, &times, &mut agents)
+            .map_err(|e| ConfigError::invalid("perception.predictor", e.to_string(), "cannot predict"))?;
         let state = [pose[0] as f32, pose[1] as f32, pose[2] as f32];
         match controller.solve(&SolveContext::new(now as f32, &state).with_agents(&agents)) {
             Ok(report) => {
                 optimal.copy_from_slice(&report.optimal);
+                if let (Some(rule), Some((term, scale))) = (&method.adaptive_weight, &built.scaled) {
+                    scale_sum += f64::from(scale.get());
+                    scale.set(rule.next_scale(scale.get(), report.best_terms[*term]));
+                }
                 if recording.snapshot_step == Some(step) {
                     snapshot = Some(planning_snapshot(method, scene, step, now, pose, report, &agents));
                 }
@@ -292,7 +293,7 @@ pub fn run_episode_with_filter<B: Backend>(
         }
         pose = next;
         let later = now + dt;
-        let peds: Vec<[f64; 2]> = oracle.models.iter().map(|m| m.state_at(later).0).collect();
+        let peds: Vec<[f64; 2]> = observer.models().iter().map(|m| m.state_at(later).0).collect();
         if let Some(tr) = trace.as_mut() {
             tr.robot.push([pose[0], pose[1]]);
             for (t, p) in tr.pedestrians.iter_mut().zip(&peds) {
@@ -322,6 +323,9 @@ pub fn run_episode_with_filter<B: Backend>(
         );
     }
     result.yaw_rate_change /= result.steps.saturating_sub(1).max(1) as f64;
+    if built.scaled.is_some() {
+        result.weight_scale_mean = scale_sum / result.steps.max(1) as f64;
+    }
     Ok(Episode {
         result,
         trace,

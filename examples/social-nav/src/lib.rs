@@ -7,6 +7,9 @@
 //! - [`episode`]: one episode of the reference's simulator loop with oracle predictions, with an
 //!   optional [`episode::CommandFilter`] between planning and moving (e.g. a safety filter).
 //! - [`benchmark`]: many episodes in parallel and their per-(method, level) summaries.
+//! - [`perception`]: the oracle or a predictor fed with noisy observations; [`adaptive`]: the
+//!   adaptive human-cost weight; [`ablation`]: the conservatism study (presets per row, three
+//!   perception modes, tables and figures).
 //! - [`output`], [`figures`]: the files and figures a run writes; [`cli`]: options shared by
 //!   the binaries.
 //!
@@ -19,6 +22,8 @@
 //! assert!(episode.result.steps > 0);
 //! ```
 
+pub mod ablation;
+pub mod adaptive;
 pub mod benchmark;
 pub mod cli;
 pub mod config;
@@ -26,5 +31,6 @@ pub mod episode;
 pub mod figures;
 pub mod output;
 pub mod paper;
+pub mod perception;
 pub mod scenario;
 pub mod stats;

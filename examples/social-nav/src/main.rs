@@ -4,9 +4,8 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::Parser;
-use indicatif::{ProgressBar, ProgressStyle};
 use social_nav::benchmark::{noise_seed, run_benchmark, scenes, summarize};
-use social_nav::cli::RunArgs;
+use social_nav::cli::{RunArgs, progress_bar};
 use social_nav::config::BenchmarkConfig;
 use social_nav::episode::{Outcome, Recording, run_episode};
 use social_nav::figures::{plot_episode, plot_planning_snapshot};
@@ -56,11 +55,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     }
     let plan = args.run.plan()?;
     let total = plan.levels.len() * plan.seeds.len() * plan.noise_seeds as usize * config.methods.len();
-    let bar = ProgressBar::new(total as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} episodes ({eta} left)")?
-            .progress_chars("=> "),
-    );
+    let bar = progress_bar(total);
     let started = Instant::now();
     let records = run_benchmark(&config, &plan, args.run.threads, &|| bar.inc(1))?;
     bar.finish_and_clear();

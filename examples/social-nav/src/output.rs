@@ -45,8 +45,14 @@ pub fn episodes_csv(records: &[EpisodeRecord]) -> String {
     s
 }
 
-fn pct(x: f64) -> String {
+/// A rate (0..1) as a whole percentage.
+pub fn pct(x: f64) -> String {
     format!("{:.0}", 100.0 * x)
+}
+
+/// A 95 % interval of a rate as `[lo, hi]` in whole percent.
+pub fn pct_interval(c: [f64; 2]) -> String {
+    format!("[{}, {}]", pct(c[0]), pct(c[1]))
 }
 
 /// The results beside the paper's Table 1, as markdown.
@@ -60,20 +66,19 @@ pub fn markdown_table(summaries: &[Summary]) -> String {
                 .as_ref()
                 .map_or("-".to_string(), |p| format!("{:.*}", digits, f(p)))
         };
-        let ci = |c: [f64; 2]| format!("[{}, {}]", pct(c[0]), pct(c[1]));
         writeln!(
             s,
             "| {} | {} | {} {} ({}) | {} {} ({}) | {} {} ({}) | {:.2} ({}) | {} | {:.2} | {:.3} | {:.3} / {:.3} ({}) |",
             x.method,
             x.level,
             pct(x.stats.success_rate),
-            ci(x.success_rate_ci95),
+            pct_interval(x.success_rate_ci95),
             paper(|p| p.success, 0),
             pct(x.stats.collision_rate),
-            ci(x.collision_rate_ci95),
+            pct_interval(x.collision_rate_ci95),
             paper(|p| p.collision, 0),
             pct(x.stats.timeout_rate),
-            ci(x.timeout_rate_ci95),
+            pct_interval(x.timeout_rate_ci95),
             paper(|p| p.timeout, 0),
             x.stats.path_length_mean,
             paper(|p| p.path_length, 2),

@@ -1,0 +1,234 @@
+//! The conservatism study: one preset per table row (a folder of benchmark TOMLs, one method
+//! each), every row run on the same scenes under each perception mode, one table per mode.
+//!
+//! A preset's `[perception]` section, if any, names the predictor its row uses when the
+//! pedestrians are observed (the intent-aware row fits circles); the modes set the rest: the
+//! oracle ignores it, the noisy modes set the observation noise and default to constant
+//! velocity over the perception history.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use mppi::ConfigError;
+use mppi_predictors::ConstantVelocity;
+use serde::Serialize;
+
+use crate::benchmark::{EpisodeRecord, Summary};
+use crate::config::BenchmarkConfig;
+use crate::output::{pct, pct_interval};
+
+/// How the planner sees the pedestrians in one table.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "mode", rename_all = "snake_case")]
+pub enum PerceptionMode {
+    /// Exact predictions (the paper).
+    Oracle,
+    /// Observed positions with Gaussian noise of standard deviation `sigma` (m), predicted
+    /// by the preset's predictor (default: constant velocity).
+    Observed {
+        /// Noise standard deviation per coordinate (m).
+        sigma: f64,
+    },
+}
+
+impl PerceptionMode {
+    /// The study's three modes: the oracle, then constant velocity with 0.05 m and 0.1 m noise.
+    pub const STUDY: [PerceptionMode; 3] = [
+        PerceptionMode::Oracle,
+        PerceptionMode::Observed { sigma: 0.05 },
+        PerceptionMode::Observed { sigma: 0.1 },
+    ];
+
+    /// Short label for file names and headings (`oracle`, `cv-0.05`).
+    pub fn label(self) -> String {
+        match self {
+            PerceptionMode::Oracle => "oracle".into(),
+            PerceptionMode::Observed { sigma } => format!("cv-{sigma}"),
+        }
+    }
+
+    /// Sets `config`'s perception for this mode.
+    pub fn apply(self, config: &mut BenchmarkConfig) {
+        let p = &mut config.perception;
+        match self {
+            PerceptionMode::Oracle => {
+                p.predictor = None;
+                p.observation_noise = 0.0;
+            }
+            PerceptionMode::Observed { sigma } => {
+                p.observation_noise = sigma;
+                if p.predictor.is_none() {
+                    p.predictor = Some(Box::new(ConstantVelocity { window: p.history }));
+                }
+            }
+        }
+    }
+}
+
+impl std::str::FromStr for PerceptionMode {
+    type Err = String;
+
+    /// Parses a [`PerceptionMode::label`]: `oracle` or `cv-SIGMA` (SIGMA in metres, >= 0).
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        if s == "oracle" {
+            return Ok(PerceptionMode::Oracle);
+        }
+        s.strip_prefix("cv-")
+            .and_then(|x| x.parse::<f64>().ok())
+            .filter(|x| x.is_finite() && *x >= 0.0)
+            .map(|sigma| PerceptionMode::Observed { sigma })
+            .ok_or_else(|| format!("unknown perception mode `{s}`: expected `oracle` or `cv-SIGMA` (e.g. cv-0.05)"))
+    }
+}
+
+/// The presets of `dir` (every `*.toml`, in file-name order), each with exactly one method
+/// whose name is unique across the folder.
+pub fn load_presets(dir: &Path) -> Result<Vec<(PathBuf, BenchmarkConfig)>, ConfigError> {
+    let read = std::fs::read_dir(dir).map_err(|e| ConfigError::Parse {
+        source_name: dir.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let mut paths: Vec<PathBuf> = read
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    paths.sort();
+    let mut out: Vec<(PathBuf, BenchmarkConfig)> = Vec::new();
+    for path in paths {
+        let config = BenchmarkConfig::load(&path)?;
+        let name = path.display().to_string();
+        if config.methods.len() != 1 {
+            return Err(ConfigError::Parse {
+                source_name: name,
+                message: format!("a preset has one method, this one has {}", config.methods.len()),
+            });
+        }
+        let method = &config.methods[0].name;
+        if out.iter().any(|(_, c)| &c.methods[0].name == method) {
+            return Err(ConfigError::Parse {
+                source_name: name,
+                message: format!("method name `{method}` is already used by another preset"),
+            });
+        }
+        out.push((path, config));
+    }
+    if out.is_empty() {
+        return Err(ConfigError::Parse {
+            source_name: dir.display().to_string(),
+            message: "no *.toml presets in this folder".into(),
+        });
+    }
+    Ok(out)
+}
+
+/// One row of a study table: a preset's summary on one level under one mode.
+#[derive(Debug, Clone, Serialize)]
+pub struct AblationRow {
+    /// Perception mode.
+    pub perception: PerceptionMode,
+    /// The preset's file.
+    pub preset: String,
+    /// Mean over episodes of the mean adaptive weight scale (1 with fixed weights).
+    pub weight_scale_mean: f64,
+    /// The summary (method, level, rates with intervals, path, distances, timings).
+    #[serde(flatten)]
+    pub summary: Summary,
+}
+
+impl AblationRow {
+    /// The row of `summary`, with the weight scale averaged over its `records`.
+    pub fn new(perception: PerceptionMode, preset: String, summary: Summary, records: &[EpisodeRecord]) -> Self {
+        let mine: Vec<f64> = records
+            .iter()
+            .filter(|r| r.method == summary.method && r.level == summary.level)
+            .map(|r| r.result.weight_scale_mean)
+            .collect();
+        Self {
+            perception,
+            preset,
+            weight_scale_mean: crate::stats::mean(&mine),
+            summary,
+        }
+    }
+}
+
+/// The rows of one mode as a markdown table, grouped by level.
+pub fn markdown(rows: &[AblationRow]) -> String {
+    let mut s = String::from(
+        "| row | level | success % | collision % | timeout % | path (successes), m | min dist mean / min, m | weight scale | ms/step |\n|---|---|---|---|---|---|---|---|---|\n",
+    );
+    let mut sorted: Vec<&AblationRow> = rows.iter().collect();
+    sorted.sort_by_key(|r| crate::scenario::Level::ALL.iter().position(|&l| l == r.summary.level));
+    for r in sorted {
+        let x = &r.summary;
+        writeln!(
+            s,
+            "| {} | {} | {} {} | {} {} | {} {} | {} | {:.2} / {:.2} | {:.2} | {:.3} |",
+            x.method,
+            x.level,
+            pct(x.stats.success_rate),
+            pct_interval(x.success_rate_ci95),
+            pct(x.stats.collision_rate),
+            pct_interval(x.collision_rate_ci95),
+            pct(x.stats.timeout_rate),
+            pct_interval(x.timeout_rate_ci95),
+            x.stats
+                .path_length_success_mean
+                .map_or("-".into(), |v| format!("{v:.2}")),
+            x.stats.min_distance_mean,
+            x.stats.min_distance_min,
+            r.weight_scale_mean,
+            x.stats.ms_per_step_mean,
+        )
+        .expect("writing to a String");
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn dir() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/ablation")
+    }
+
+    #[test]
+    fn shipped_presets_load_with_unique_single_methods() {
+        let presets = load_presets(&dir()).unwrap();
+        assert!(presets.len() >= 8, "{}", presets.len());
+        for (path, c) in &presets {
+            assert_eq!(c.mppi.samples, 512, "{}", path.display());
+            assert_eq!(c.mppi.horizon, 40, "{}", path.display());
+            assert_eq!(c.episode, crate::config::EpisodeConfig::paper(), "{}", path.display());
+        }
+    }
+
+    #[test]
+    fn modes_set_the_perception() {
+        let mut c = BenchmarkConfig::paper();
+        PerceptionMode::Observed { sigma: 0.1 }.apply(&mut c);
+        assert_eq!(c.perception.observation_noise, 0.1);
+        assert!(!c.perception.is_oracle());
+        PerceptionMode::Oracle.apply(&mut c);
+        assert!(c.perception.is_oracle() && c.perception.observation_noise == 0.0);
+        assert_eq!(PerceptionMode::Observed { sigma: 0.05 }.label(), "cv-0.05");
+        for m in PerceptionMode::STUDY {
+            assert_eq!(m.label().parse::<PerceptionMode>(), Ok(m));
+        }
+        let err = "cv-x".parse::<PerceptionMode>().unwrap_err();
+        assert!(err.contains("cv-x"), "{err}");
+        assert!("cv--1".parse::<PerceptionMode>().is_err());
+    }
+
+    #[test]
+    fn a_folder_without_presets_or_with_two_methods_is_an_error() {
+        let tmp = std::env::temp_dir().join(format!("ablation-test-{}", std::process::id()));
+        std::fs::create_dir_all(&tmp).unwrap();
+        assert!(load_presets(&tmp).unwrap_err().to_string().contains("no *.toml"));
+        std::fs::write(tmp.join("two.toml"), BenchmarkConfig::paper().to_toml()).unwrap();
+        let err = load_presets(&tmp).unwrap_err().to_string();
+        assert!(err.contains("two.toml") && err.contains("one method"), "{err}");
+        std::fs::remove_dir_all(&tmp).unwrap();
+    }
+}

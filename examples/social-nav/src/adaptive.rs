@@ -1,0 +1,229 @@
+//! Adaptive human-cost weight: the paper's first remedy for conservatism, "reducing
+//! `w_human` when no feasible low-cost rollout exists".
+//!
+//! The rule needs the solve's outcome, which a cost term never sees (it costs chunks of
+//! rollouts, not the whole batch), so it lives in the episode loop: the human term is wrapped
+//! in [`ScaledCost`], whose factor the loop sets between solves through a shared
+//! [`WeightScale`]. After each solve, with `H` the human term of the lowest-cost rollout at
+//! the base weight (its reported term divided by the current scale `s`):
+//!
+//! - `H > threshold` (even the best plan found pays more than the threshold for people):
+//!   `s <- max(min_scale, factor * s)`;
+//! - otherwise `s <- min(1, s / factor)`,
+//!
+//! and the next solve runs with weight `s * w_human`. The scale starts at 1 in every episode.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU32, Ordering};
+
+use mppi::error::{ConfigError, ensure, ensure_positive};
+use mppi::{Batch, Cost, SolveContext, SolveError};
+use serde::{Deserialize, Serialize};
+
+/// The adaptive-weight rule's parameters (see the module docs for the formula).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AdaptiveWeight {
+    /// Name of the scaled cost term (its `Cost::name`, e.g. `pgif`).
+    #[serde(default = "default_term")]
+    pub term: Term,
+    /// Human cost of the best rollout, at the base weight, above which the weight is lowered.
+    pub threshold: f32,
+    /// Multiplicative step of the scale, in (0, 1).
+    pub factor: f32,
+    /// Smallest scale, in (0, 1].
+    pub min_scale: f32,
+}
+
+/// The term an [`AdaptiveWeight`] scales.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Term {
+    /// The PGIF field.
+    Pgif,
+    /// The static obstacles of the vanilla baseline.
+    StaticObstacles,
+}
+
+impl Term {
+    /// The term's `Cost::name`.
+    pub fn cost_name(self) -> &'static str {
+        match self {
+            Term::Pgif => "pgif",
+            Term::StaticObstacles => "static_obstacles",
+        }
+    }
+}
+
+fn default_term() -> Term {
+    Term::Pgif
+}
+
+impl AdaptiveWeight {
+    /// Checks the parameters; errors name the field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        ensure_positive("adaptive_weight.threshold", self.threshold)?;
+        ensure(
+            self.factor > 0.0 && self.factor < 1.0,
+            "adaptive_weight.factor",
+            self.factor,
+            "must be in (0, 1)",
+        )?;
+        ensure(
+            self.min_scale > 0.0 && self.min_scale <= 1.0,
+            "adaptive_weight.min_scale",
+            self.min_scale,
+            "must be in (0, 1]",
+        )
+    }
+
+    /// The next scale after a solve at scale `scale` whose best rollout paid `human` for the
+    /// scaled term (at that scale).
+    pub fn next_scale(&self, scale: f32, human: f32) -> f32 {
+        if human / scale > self.threshold {
+            (self.factor * scale).max(self.min_scale)
+        } else {
+            (scale / self.factor).min(1.0)
+        }
+    }
+}
+
+/// A weight factor shared between a [`ScaledCost`] and whoever adapts it (an `f32` stored
+/// in an atomic so the cost stays `Send + Sync`).
+#[derive(Debug, Clone)]
+pub struct WeightScale(Arc<AtomicU32>);
+
+impl WeightScale {
+    /// A scale of `value`.
+    pub fn new(value: f32) -> Self {
+        Self(Arc::new(AtomicU32::new(value.to_bits())))
+    }
+
+    /// The current factor.
+    pub fn get(&self) -> f32 {
+        f32::from_bits(self.0.load(Ordering::Relaxed))
+    }
+
+    /// Sets the factor (read by the next solve).
+    pub fn set(&self, value: f32) {
+        self.0.store(value.to_bits(), Ordering::Relaxed);
+    }
+}
+
+/// A cost term whose finished cost is multiplied by a shared [`WeightScale`].
+pub struct ScaledCost {
+    inner: Box<dyn Cost>,
+    scale: WeightScale,
+}
+
+impl ScaledCost {
+    /// Wraps `inner`, scaled by `scale`.
+    pub fn new(inner: Box<dyn Cost>, scale: WeightScale) -> Self {
+        Self { inner, scale }
+    }
+}
+
+impl Cost for ScaledCost {
+    fn name(&self) -> &str {
+        self.inner.name()
+    }
+
+    fn check_dims(&self, state_dim: usize, control_dim: usize) -> Result<(), ConfigError> {
+        self.inner.check_dims(state_dim, control_dim)
+    }
+
+    fn prepare(&mut self, ctx: &SolveContext<'_>, points: usize) -> Result<(), SolveError> {
+        self.inner.prepare(ctx, points)
+    }
+
+    fn initial(&self) -> f32 {
+        self.inner.initial()
+    }
+
+    fn running(&self, point: usize, state: &Batch<'_>, control: &Batch<'_>, acc: &mut [f32]) {
+        self.inner.running(point, state, control, acc);
+    }
+
+    fn terminal(&self, state: &Batch<'_>, acc: &mut [f32]) {
+        self.inner.terminal(state, acc);
+    }
+
+    fn finish(&self, acc: &mut [f32]) {
+        self.inner.finish(acc);
+        let s = self.scale.get();
+        acc.iter_mut().for_each(|a| *a *= s);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rule() -> AdaptiveWeight {
+        AdaptiveWeight {
+            term: Term::Pgif,
+            threshold: 1000.0,
+            factor: 0.5,
+            min_scale: 0.1,
+        }
+    }
+
+    #[test]
+    fn scale_falls_while_the_best_plan_is_costly_and_recovers_after() {
+        let r = rule();
+        // At scale 1 the best rollout pays 5000 > 1000: halve.
+        assert_eq!(r.next_scale(1.0, 5000.0), 0.5);
+        // At scale 0.5 it pays 400, i.e. 800 at the base weight: below, so double back.
+        assert_eq!(r.next_scale(0.5, 400.0), 1.0);
+        // At scale 0.25 it pays 400, i.e. 1600 at the base weight: halve to 0.125.
+        assert_eq!(r.next_scale(0.25, 400.0), 0.125);
+        // Bounded by min_scale and by 1.
+        assert_eq!(r.next_scale(0.125, 1e9), 0.1);
+        assert_eq!(r.next_scale(1.0, 0.0), 1.0);
+    }
+
+    #[test]
+    fn scaled_cost_multiplies_the_finished_term() {
+        let inner = mppi::FnCost::new("human", |x: &[f32], _u: &[f32], _t| x[0]);
+        let scale = WeightScale::new(0.25);
+        let cost = ScaledCost::new(Box::new(inner), scale.clone());
+        let mut acc = [cost.initial(); 2];
+        let states = [2.0f32, 4.0, 0.0, 0.0];
+        let controls = [0.0f32; 2];
+        cost.running(0, &Batch::new(&states, 2), &Batch::new(&controls, 2), &mut acc);
+        cost.finish(&mut acc);
+        assert_eq!(acc, [0.5, 1.0]);
+        scale.set(2.0);
+        let mut acc = [0.0, 0.0];
+        cost.running(0, &Batch::new(&states, 2), &Batch::new(&controls, 2), &mut acc);
+        cost.finish(&mut acc);
+        assert_eq!(acc, [4.0, 8.0]);
+        assert_eq!(cost.name(), "human");
+    }
+
+    #[test]
+    fn bad_parameters_name_the_field() {
+        let field = |w: AdaptiveWeight| w.validate().unwrap_err().field().map(str::to_owned);
+        assert_eq!(
+            field(AdaptiveWeight { factor: 1.0, ..rule() }).as_deref(),
+            Some("adaptive_weight.factor")
+        );
+        assert_eq!(
+            field(AdaptiveWeight {
+                threshold: -1.0,
+                ..rule()
+            })
+            .as_deref(),
+            Some("adaptive_weight.threshold")
+        );
+        assert_eq!(
+            field(AdaptiveWeight {
+                min_scale: 0.0,
+                ..rule()
+            })
+            .as_deref(),
+            Some("adaptive_weight.min_scale")
+        );
+        assert!(rule().validate().is_ok());
+    }
+}

@@ -1,0 +1,261 @@
+//! What the planner knows about the pedestrians: the oracle's exact futures (the paper), or a
+//! predictor fed with noisy observed positions (a deployable robot's view).
+//!
+//! Observation noise is deterministic: the observation of pedestrian `i` at observation index
+//! `k` (`k = 0` is the first, `history` steps before t = 0) is its true position plus
+//! `sigma * (z_x, z_y)`, where `(z_x, z_y)` are the standard normals
+//! `NoiseKey::new(noise_seed ^ OBSERVATION_STREAM, k).normal_pair(i)` of the planner's
+//! counter-based generator and `noise_seed` is the episode's planner noise seed.
+
+use mppi::error::{ConfigError, ensure, ensure_non_negative};
+use mppi::noise::NoiseKey;
+use mppi::{AgentPredictions, AgentState, PredictError, Predictor, PredictorSpec, Track};
+use mppi_predictors::{MotionModel, Oracle};
+use serde::{Deserialize, Serialize};
+
+/// Separates the observation noise from the planner's noise of the same seed.
+pub const OBSERVATION_STREAM: u64 = 0x6f62_7365_7276_6500;
+
+/// How the planner learns where the pedestrians are and will be.
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Perception {
+    /// Predictor fed with the observed positions; absent: the oracle (exact predictions, the
+    /// paper's setting), and the other fields are unused.
+    #[serde(default)]
+    pub predictor: Option<Box<dyn PredictorSpec>>,
+    /// Standard deviation of the Gaussian noise on each observed coordinate (m).
+    #[serde(default)]
+    pub observation_noise: f64,
+    /// Observation intervals of history handed to the predictor (the robot has been watching
+    /// this long at t = 0; at least 1).
+    #[serde(default = "default_history")]
+    pub history: usize,
+}
+
+fn default_history() -> usize {
+    10
+}
+
+impl Default for Perception {
+    /// The oracle.
+    fn default() -> Self {
+        Self {
+            predictor: None,
+            observation_noise: 0.0,
+            history: default_history(),
+        }
+    }
+}
+
+impl Perception {
+    /// Whether this is the oracle (the default; serialised configs omit it).
+    pub fn is_oracle(&self) -> bool {
+        self.predictor.is_none()
+    }
+
+    /// Checks the fields; errors name them.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        ensure_non_negative("perception.observation_noise", self.observation_noise as f32)?;
+        ensure(
+            self.history >= 1,
+            "perception.history",
+            self.history,
+            "must be at least 1",
+        )?;
+        if let Some(p) = &self.predictor {
+            p.build()?;
+        }
+        Ok(())
+    }
+}
+
+/// Fills the planner's view of the pedestrians at each step, from the perception config.
+pub struct Observer {
+    models: Vec<MotionModel>,
+    source: Source,
+}
+
+enum Source {
+    Oracle(Oracle),
+    Observed {
+        predictor: Box<dyn Predictor>,
+        sigma: f64,
+        key_seed: u64,
+        history: usize,
+        dt: f64,
+        /// Observation times, shared by every pedestrian.
+        times: Vec<f32>,
+        /// Observed positions, one list per pedestrian.
+        positions: Vec<Vec<[f32; 2]>>,
+    },
+}
+
+impl Observer {
+    /// An observer of `models` for an episode with planner noise seed `noise_seed` and step
+    /// `dt`.
+    pub fn new(
+        perception: &Perception,
+        models: Vec<MotionModel>,
+        noise_seed: u64,
+        dt: f64,
+    ) -> Result<Self, ConfigError> {
+        let source = match &perception.predictor {
+            None => Source::Oracle(Oracle::new(models.clone())),
+            Some(spec) => Source::Observed {
+                predictor: spec.build()?,
+                sigma: perception.observation_noise,
+                key_seed: noise_seed ^ OBSERVATION_STREAM,
+                history: perception.history,
+                dt,
+                times: Vec::new(),
+                positions: vec![Vec::new(); models.len()],
+            },
+        };
+        Ok(Self { models, source })
+    }
+
+    /// The true motion models.
+    pub fn models(&self) -> &[MotionModel] {
+        &self.models
+    }
+
+    /// Fills `agents` for a solve at time `now` (step `step`) with prediction times `times`.
+    pub fn fill(
+        &mut self,
+        step: usize,
+        now: f64,
+        times: &[f32],
+        agents: &mut AgentPredictions,
+    ) -> Result<(), PredictError> {
+        match &mut self.source {
+            Source::Oracle(oracle) => {
+                let current: Vec<AgentState> = self.models.iter().map(|m| m.agent_state(now)).collect();
+                let tracks: Vec<Track<'_>> = (0..current.len())
+                    .map(|id| Track {
+                        id,
+                        times: &[],
+                        positions: &[],
+                    })
+                    .collect();
+                agents.reset(times, &current);
+                agents.predict_with(&*oracle as &dyn Predictor, &tracks)
+            }
+            Source::Observed {
+                predictor,
+                sigma,
+                key_seed,
+                history,
+                dt,
+                times: seen,
+                positions,
+            } => {
+                // Observations from `history` steps before t = 0 up to now, one per step.
+                let first = if seen.is_empty() { 0 } else { step + *history };
+                for k in first..=step + *history {
+                    let t = (k as f64 - *history as f64) * *dt;
+                    seen.push(t as f32);
+                    let key = NoiseKey::new(*key_seed, k as u64);
+                    for (i, (m, obs)) in self.models.iter().zip(positions.iter_mut()).enumerate() {
+                        let (p, _) = m.state_at(t);
+                        let (zx, zy) = key.normal_pair(i as u32);
+                        obs.push([
+                            (p[0] + *sigma * f64::from(zx)) as f32,
+                            (p[1] + *sigma * f64::from(zy)) as f32,
+                        ]);
+                    }
+                }
+                let start = seen.len() - (*history + 1).min(seen.len());
+                let tracks: Vec<Track<'_>> = positions
+                    .iter()
+                    .enumerate()
+                    .map(|(id, obs)| Track {
+                        id,
+                        times: &seen[start..],
+                        positions: &obs[start..],
+                    })
+                    .collect();
+                // The planner's current view: the predictor's state at `now` (for constant
+                // velocity, the last observation and the estimated velocity).
+                let mut current = vec![AgentState::default(); tracks.len()];
+                for (c, track) in current.iter_mut().zip(&tracks) {
+                    predictor.predict(track, &[now as f32], std::slice::from_mut(c))?;
+                }
+                agents.reset(times, &current);
+                agents.predict_with(predictor.as_ref(), &tracks)
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mppi_predictors::ConstantVelocity;
+
+    fn walker() -> Vec<MotionModel> {
+        vec![MotionModel::Linear {
+            position: [1.0, 2.0],
+            velocity: [0.5, -1.0],
+        }]
+    }
+
+    #[test]
+    fn noiseless_constant_velocity_recovers_a_linear_walker() {
+        let perception = Perception {
+            predictor: Some(Box::new(ConstantVelocity { window: 4 })),
+            observation_noise: 0.0,
+            history: 4,
+        };
+        let mut obs = Observer::new(&perception, walker(), 7, 0.1).unwrap();
+        let mut agents = AgentPredictions::new();
+        obs.fill(0, 0.0, &[0.1, 0.2], &mut agents).unwrap();
+        let c = agents.current()[0];
+        assert!(
+            (c.position[0] - 1.0).abs() < 1e-5 && (c.velocity[1] + 1.0).abs() < 1e-4,
+            "{c:?}"
+        );
+        obs.fill(3, 0.3, &[0.4], &mut agents).unwrap();
+        let p = agents.at(0, 0);
+        assert!(
+            (p.position[0] - 1.2).abs() < 1e-4 && (p.position[1] - 1.6).abs() < 1e-4,
+            "{p:?}"
+        );
+    }
+
+    #[test]
+    fn observation_noise_follows_the_stated_rule() {
+        let sigma = 0.1;
+        let perception = Perception {
+            predictor: Some(Box::new(ConstantVelocity { window: 1 })),
+            observation_noise: sigma,
+            history: 2,
+        };
+        let mut obs = Observer::new(&perception, walker(), 42, 0.1).unwrap();
+        let mut agents = AgentPredictions::new();
+        obs.fill(0, 0.0, &[0.1], &mut agents).unwrap();
+        // Observation k = 2 is at t = 0: true position (1, 2) plus the stated draw.
+        let (zx, zy) = NoiseKey::new(42 ^ OBSERVATION_STREAM, 2).normal_pair(0);
+        let c = agents.current()[0];
+        let hand = [
+            (1.0 + sigma * f64::from(zx)) as f32,
+            (2.0 + sigma * f64::from(zy)) as f32,
+        ];
+        assert_eq!(c.position, hand);
+        assert!(zx != 0.0 && zy != 0.0);
+    }
+
+    #[test]
+    fn bad_fields_are_named() {
+        let p = Perception {
+            observation_noise: -0.1,
+            ..Perception::default()
+        };
+        assert_eq!(p.validate().unwrap_err().field(), Some("perception.observation_noise"));
+        let p = Perception {
+            history: 0,
+            ..Perception::default()
+        };
+        assert_eq!(p.validate().unwrap_err().field(), Some("perception.history"));
+    }
+}
