@@ -4,14 +4,14 @@
 
 use std::path::Path;
 
-/// The study's best combination (chosen on seeds 100..199).
-const BEST: &str = "11-pgif-best.toml";
-
 use social_nav::ablation::PerceptionMode;
 use social_nav::benchmark::noise_seed;
 use social_nav::config::BenchmarkConfig;
 use social_nav::episode::{EpisodeResult, Outcome, Recording, run_episode};
 use social_nav::scenario::{Level, generate};
+
+/// The study's best combination (chosen on seeds 100..199).
+const BEST: &str = "11-pgif-best.toml";
 
 fn preset(name: &str) -> BenchmarkConfig {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -1,6 +1,6 @@
 //! `ablation`: the conservatism study. Runs every preset of a folder (one table row each) on
 //! the same scenes under each perception mode and writes one markdown table per mode,
-//! ablation.json, episodes_<mode>.csv, and the figures comparing two rows on one scene.
+//! `ablation.json`, `episodes_<mode>.csv`, and the figures comparing two rows on one scene.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -35,7 +35,7 @@ struct Args {
     #[arg(long, default_value = "results/ablation")]
     out: PathBuf,
     /// The two rows (method names) the figures compare: the published one, then the variant.
-    #[arg(long, value_delimiter = ',', default_value = "pgif,pgif+adaptive-weight")]
+    #[arg(long, value_delimiter = ',', default_value = "pgif,pgif+adaptive+uncertainty+core")]
     compare: Vec<String>,
     /// Level of the figures' scene.
     #[arg(long, default_value = "hard")]
