@@ -27,7 +27,7 @@ pub mod terminal;
 pub use control_effort::ControlEffort;
 pub use goal::GoalDistance;
 pub use path::{PathDeviation, PathForm};
-pub use pgif::{Pgif, PgifConfig, StandingPedestrians};
+pub use pgif::{Pgif, PgifConfig, PredictionUncertainty, StandingPedestrians};
 pub use static_obstacles::{StaticObstacles, StaticObstaclesConfig};
 pub use terminal::TerminalGoal;
 

@@ -1,5 +1,6 @@
 // WGSL twin of Pgif: data = [weight, pedestrians, then per point and pedestrian the precomputed field
-// (h x, h y, u x, u y, front, back, perp, blend, iso)], point-major as on the CPU.
+// (h x, h y, u x, u y, front, back, perp, blend, iso, amplitude)], point-major as on the
+// CPU. An amplitude of 1 (the published field) leaves the kernel's value unchanged, bit for bit.
 fn pgif_initial(base: u32) -> f32 {
     return 0.0f;
 }
@@ -8,7 +9,7 @@ fn pgif_running(base: u32, point: u32, x: State, u: Control, acc: f32) -> f32 {
     let agents = u32(data[base + 1u]);
     var a = acc;
     for (var i = 0u; i < agents; i++) {
-        let f = base + 2u + 9u * (point * agents + i);
+        let f = base + 2u + 10u * (point * agents + i);
         let dx = x[0] - data[f];
         let dy = x[1] - data[f + 1u];
         let along = dx * data[f + 2u] + dy * data[f + 3u];
@@ -16,11 +17,11 @@ fn pgif_running(base: u32, point: u32, x: State, u: Control, acc: f32) -> f32 {
         let spread = select(data[f + 5u], data[f + 4u], along >= 0.0f);
         let anisotropic = mppi_exp(-(along * along * spread + across * across * data[f + 6u]));
         let blend = data[f + 7u];
-        if blend >= 1.0f {
-            a += anisotropic;
-        } else {
-            a += blend * anisotropic + (1.0f - blend) * mppi_exp(-(dx * dx + dy * dy) * data[f + 8u]);
+        var value = anisotropic;
+        if blend < 1.0f {
+            value = blend * anisotropic + (1.0f - blend) * mppi_exp(-(dx * dx + dy * dy) * data[f + 8u]);
         }
+        a += data[f + 9u] * value;
     }
     return a;
 }

@@ -5,8 +5,8 @@
 use mppi::noise::NoiseKey;
 use mppi::{AgentPredictions, AgentState, Backend, Controller, MppiConfig, Problem, SerialBackend, SolveContext};
 use mppi_costs::{
-    ControlEffort, GoalDistance, PathDeviation, PathForm, PgifConfig, StandingPedestrians, StaticObstaclesConfig,
-    TerminalGoal,
+    ControlEffort, GoalDistance, PathDeviation, PathForm, PgifConfig, PredictionUncertainty, StandingPedestrians,
+    StaticObstaclesConfig, TerminalGoal,
 };
 use mppi_dynamics::{KinematicBicycle, Unicycle};
 use mppi_wgpu::{Gpu, WgpuBackend};
@@ -188,11 +188,17 @@ fn library_default_noise_shapes_and_control_cost_agree() {
         samples: 256,
         ..MppiConfig::for_bounds(&[0.0, -1.0], &[1.5, 1.0])
     };
+    // Standing pedestrians blended, and both field options beyond the paper (amplitude != 1).
     let blended = PgifConfig {
         standing: StandingPedestrians::Isotropic {
             blend_speed: 0.2,
             sigma: 0.6,
         },
+        discount: 0.95,
+        uncertainty: Some(PredictionUncertainty {
+            growth: 0.3,
+            normalize: true,
+        }),
         ..PgifConfig::paper()
     };
     compare(
