@@ -154,6 +154,7 @@ mod tests {
             step_ms: vec![1.0; 4],
             failed_solves: 0,
             yaw_rate_change: 0.0,
+            weight_scale_mean: 1.0,
         };
         let positions = [[0.0, 0.0], [3.0, 0.0], [3.0, 2.0], [3.0, 4.0], [3.0, 4.0]];
         let r = ReplayResult::new(episode, &positions, &[0.65, 0.85, 1.15, 0.35], 0.1, 0.55, 5.5);

@@ -13,6 +13,7 @@ use std::time::Instant;
 
 use mppi::{AgentPredictions, AgentState, Backend, ConfigError, Controller, Predictor, SolveContext, SolveError};
 use serde::Serialize;
+use social_nav::adaptive::adapt;
 use social_nav::episode::{EpisodeResult, Outcome, robot_step};
 
 use crate::Dataset;
@@ -54,8 +55,9 @@ pub fn run_replay<B: Backend>(
     let mut mppi_config = config.mppi.clone();
     mppi_config.seed = noise_seed;
     let dt = f64::from(mppi_config.dt);
-    let problem = retarget(method.method, scenario.start, scenario.goal)?.problem()?;
-    let mut controller = Controller::new(mppi_config, problem, backend)?;
+    let retargeted = retarget(method.method, scenario.start, scenario.goal)?;
+    let built = retargeted.build()?;
+    let mut controller = Controller::new(mppi_config, built.problem, backend)?;
     let truth = GroundTruth::new(data);
     let goal = scenario.goal;
     let heading = (goal[1] - scenario.start[1]).atan2(goal[0] - scenario.start[0]);
@@ -69,7 +71,9 @@ pub fn run_replay<B: Backend>(
         step_ms: Vec::with_capacity(scenario.max_steps),
         failed_solves: 0,
         yaw_rate_change: 0.0,
+        weight_scale_mean: 1.0,
     };
+    let mut scale_sum = 0.0;
     let mut trajectory = vec![scenario.start];
     let mut nearest_after = Vec::with_capacity(scenario.max_steps);
     let mut agents = AgentPredictions::new();
@@ -101,7 +105,12 @@ pub fn run_replay<B: Backend>(
             .map_err(|e| ConfigError::invalid("predictor", perception.predictor.name(), e.to_string()))?;
         let state = [pose[0] as f32, pose[1] as f32, pose[2] as f32];
         match controller.solve(&SolveContext::new(now as f32, &state).with_agents(&agents)) {
-            Ok(report) => optimal.copy_from_slice(&report.optimal),
+            Ok(report) => {
+                optimal.copy_from_slice(&report.optimal);
+                if let Some(used) = adapt(retargeted.adaptive_weight.as_ref(), built.scaled.as_ref(), report) {
+                    scale_sum += f64::from(used);
+                }
+            }
             // Keep executing the previous plan, as a robot would, and count it.
             Err(SolveError::AllNonFinite { .. }) => result.failed_solves += 1,
             Err(e) => unreachable!("state and predictions are well-formed: {e}"),
@@ -139,6 +148,9 @@ pub fn run_replay<B: Backend>(
         }
     }
     result.yaw_rate_change /= result.steps.saturating_sub(1).max(1) as f64;
+    if built.scaled.is_some() {
+        result.weight_scale_mean = scale_sum / result.steps.max(1) as f64;
+    }
     let mut result = ReplayResult::new(
         result,
         &trajectory,

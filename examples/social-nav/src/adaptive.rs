@@ -17,7 +17,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU32, Ordering};
 
 use mppi::error::{ConfigError, ensure, ensure_positive};
-use mppi::{Batch, Cost, SolveContext, SolveError};
+use mppi::{Batch, Cost, SolveContext, SolveError, SolveReport};
 use serde::{Deserialize, Serialize};
 
 /// The adaptive-weight rule's parameters (see the module docs for the formula).
@@ -86,6 +86,19 @@ impl AdaptiveWeight {
             (scale / self.factor).min(1.0)
         }
     }
+}
+
+/// After a solve: returns the scale that solve used and sets the next one by `rule` from the
+/// best rollout's term `scaled.0` (`None`, and nothing changes, with fixed weights).
+pub fn adapt(
+    rule: Option<&AdaptiveWeight>,
+    scaled: Option<&(usize, WeightScale)>,
+    report: &SolveReport,
+) -> Option<f32> {
+    let (rule, (term, scale)) = (rule?, scaled?);
+    let used = scale.get();
+    scale.set(rule.next_scale(used, report.best_terms[*term]));
+    Some(used)
 }
 
 /// A weight factor shared between a [`ScaledCost`] and whoever adapts it (an `f32` stored

@@ -7,6 +7,7 @@ use mppi::{AgentPredictions, Backend, ConfigError, Controller, SolveContext, Sol
 use mppi_predictors::MotionModel;
 use serde::{Deserialize, Serialize};
 
+use crate::adaptive::adapt;
 use crate::config::{BenchmarkConfig, MethodConfig};
 use crate::figures::{EpisodeTrace, Heatmap, PlanningSnapshot};
 use crate::perception::Observer;
@@ -249,9 +250,8 @@ pub fn run_episode_with_filter<B: Backend>(
         match controller.solve(&SolveContext::new(now as f32, &state).with_agents(&agents)) {
             Ok(report) => {
                 optimal.copy_from_slice(&report.optimal);
-                if let (Some(rule), Some((term, scale))) = (&method.adaptive_weight, &built.scaled) {
-                    scale_sum += f64::from(scale.get());
-                    scale.set(rule.next_scale(scale.get(), report.best_terms[*term]));
+                if let Some(used) = adapt(method.adaptive_weight.as_ref(), built.scaled.as_ref(), report) {
+                    scale_sum += f64::from(used);
                 }
                 if recording.snapshot_step == Some(step) {
                     snapshot = Some(planning_snapshot(method, scene, step, now, pose, report, &agents));
