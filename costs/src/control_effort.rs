@@ -30,10 +30,7 @@ impl Cost for ControlEffort {
     }
 
     fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode {
-            prefix: "control_effort",
-            source: include_str!("control_effort.wgsl"),
-        })
+        Some(WgslCode::new("control_effort", include_str!("control_effort.wgsl")))
     }
 
     fn write_wgsl_data(&self, data: &mut Vec<f32>) {

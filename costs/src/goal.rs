@@ -45,10 +45,7 @@ impl Cost for GoalDistance {
     }
 
     fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode {
-            prefix: "goal_distance",
-            source: include_str!("goal.wgsl"),
-        })
+        Some(WgslCode::new("goal_distance", include_str!("goal.wgsl")))
     }
 
     fn write_wgsl_data(&self, data: &mut Vec<f32>) {

@@ -151,10 +151,7 @@ impl Cost for PathDeviation {
     }
 
     fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode {
-            prefix: "path_deviation",
-            source: include_str!("path.wgsl"),
-        })
+        Some(WgslCode::new("path_deviation", include_str!("path.wgsl")))
     }
 
     fn write_wgsl_data(&self, data: &mut Vec<f32>) {

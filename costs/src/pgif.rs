@@ -344,10 +344,7 @@ impl Cost for Pgif {
     }
 
     fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode {
-            prefix: "pgif",
-            source: include_str!("pgif.wgsl"),
-        })
+        Some(WgslCode::new("pgif", include_str!("pgif.wgsl")))
     }
 
     fn write_wgsl_data(&self, data: &mut Vec<f32>) {

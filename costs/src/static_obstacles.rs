@@ -85,10 +85,7 @@ impl Cost for StaticObstacles {
     }
 
     fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode {
-            prefix: "static_obstacles",
-            source: include_str!("static_obstacles.wgsl"),
-        })
+        Some(WgslCode::new("static_obstacles", include_str!("static_obstacles.wgsl")))
     }
 
     fn write_wgsl_data(&self, data: &mut Vec<f32>) {

@@ -32,10 +32,7 @@ impl Cost for TerminalGoal {
     }
 
     fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode {
-            prefix: "terminal_goal",
-            source: include_str!("terminal.wgsl"),
-        })
+        Some(WgslCode::new("terminal_goal", include_str!("terminal.wgsl")))
     }
 
     fn write_wgsl_data(&self, data: &mut Vec<f32>) {

@@ -55,10 +55,7 @@ impl Dynamics for KinematicBicycle {
     }
 
     fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode {
-            prefix: "kinematic_bicycle",
-            source: include_str!("bicycle.wgsl"),
-        })
+        Some(WgslCode::new("kinematic_bicycle", include_str!("bicycle.wgsl")))
     }
 
     fn write_wgsl_data(&self, data: &mut Vec<f32>) {

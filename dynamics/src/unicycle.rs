@@ -41,10 +41,7 @@ impl Dynamics for Unicycle {
     }
 
     fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode {
-            prefix: "unicycle",
-            source: include_str!("unicycle.wgsl"),
-        })
+        Some(WgslCode::new("unicycle", include_str!("unicycle.wgsl")))
     }
 }
 

@@ -34,9 +34,9 @@
 //! ```
 //! use mppi::wgsl::WgslCode;
 //! // A cost that sums x^2 over the rollout, weighted by data[base].
-//! const SQUARED_X: WgslCode = WgslCode {
-//!     prefix: "squared_x",
-//!     source: "
+//! let squared_x = WgslCode::new(
+//!     "squared_x",
+//!     "
 //! fn squared_x_initial(base: u32) -> f32 { return 0.0; }
 //! fn squared_x_running(base: u32, point: u32, x: State, u: Control, acc: f32) -> f32 {
 //!     return acc + x[0] * x[0];
@@ -44,9 +44,11 @@
 //! fn squared_x_terminal(base: u32, x: State, acc: f32) -> f32 { return acc; }
 //! fn squared_x_finish(base: u32, acc: f32) -> f32 { return data[base] * acc; }
 //! ",
-//! };
-//! assert!(SQUARED_X.is_identifier());
+//! );
+//! assert!(squared_x.is_identifier());
 //! ```
+
+use std::borrow::Cow;
 
 /// The WGSL twin of [`crate::math`].
 pub const MATH: &str = include_str!("math.wgsl");
@@ -55,15 +57,31 @@ pub const MATH: &str = include_str!("math.wgsl");
 pub const NOISE: &str = include_str!("noise.wgsl");
 
 /// The WGSL source of a part and the prefix of its functions (see the module docs).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+///
+/// A wrapper part (one that delegates to another, e.g. a scaled cost) generates its source
+/// and lists the wrapped part's code in `requires`, so that a kernel holding both the wrapper
+/// and a plain instance of the wrapped type includes the wrapped functions once.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub struct WgslCode {
     /// Prefix of the part's functions: a WGSL identifier, the same for every part of a type.
-    pub prefix: &'static str,
+    pub prefix: Cow<'static, str>,
     /// The part's functions.
-    pub source: &'static str,
+    pub source: Cow<'static, str>,
+    /// Parts whose functions `source` calls; included before it, once per prefix.
+    pub requires: Vec<WgslCode>,
 }
 
 impl WgslCode {
+    /// Code with a fixed prefix and source and no dependencies (the usual case:
+    /// `WgslCode::new("unicycle", include_str!("unicycle.wgsl"))`).
+    pub fn new(prefix: &'static str, source: &'static str) -> Self {
+        Self {
+            prefix: Cow::Borrowed(prefix),
+            source: Cow::Borrowed(source),
+            requires: Vec::new(),
+        }
+    }
+
     /// True when the prefix is a plain identifier (ASCII letter or `_`, then letters, digits,
     /// `_`) that cannot collide with the kernel's own `mppi_` names.
     pub fn is_identifier(&self) -> bool {

@@ -29,38 +29,14 @@ impl Kernel {
     pub fn assemble(problem: &Problem, horizon: usize) -> Result<Self, ConfigError> {
         let dynamics = problem.dynamics();
         let (nx, nu) = (dynamics.state_dim(), dynamics.control_dim());
-        let mut parts: BTreeMap<&str, &str> = BTreeMap::new();
-        let mut add = |what: String, code: Option<WgslCode>| -> Result<&'static str, ConfigError> {
-            let unsupported = |message: String| ConfigError::Backend {
-                backend: "wgpu".into(),
-                message,
-            };
-            let code = code.ok_or_else(|| {
-                unsupported(format!(
-                    "{what} has no WGSL form (implement `wgsl` and `write_wgsl_data`, see mppi::wgsl), \
-                     or use a CPU backend"
-                ))
-            })?;
-            if !code.is_identifier() {
-                return Err(unsupported(format!(
-                    "{what}: WGSL prefix {:?} is not an identifier outside `mppi*`",
-                    code.prefix
-                )));
-            }
-            match parts.insert(code.prefix, code.source) {
-                Some(other) if other != code.source => Err(unsupported(format!(
-                    "{what}: WGSL prefix {:?} is used by two different sources",
-                    code.prefix
-                ))),
-                _ => Ok(code.prefix),
-            }
-        };
-        let model = add(format!("dynamics {:?}", dynamics.name()), dynamics.wgsl())?;
+        let mut parts = Parts::default();
+        let model = parts.add(&format!("dynamics {:?}", dynamics.name()), dynamics.wgsl())?;
         let terms = problem
             .costs()
             .iter()
-            .map(|c| add(format!("cost {:?}", c.name()), c.wgsl()))
+            .map(|c| parts.add(&format!("cost {:?}", c.name()), c.wgsl()))
             .collect::<Result<Vec<_>, _>>()?;
+        let terms: Vec<&str> = terms.iter().map(String::as_str).collect();
 
         let mut s = String::new();
         let pairs = nu.div_ceil(2);
@@ -76,17 +52,64 @@ impl Kernel {
             s.push_str(source);
             s.push('\n');
         }
-        for source in parts.values() {
+        for source in &parts.sources {
             s.push_str(source);
             s.push('\n');
         }
-        s.push_str(&main_function(model, &terms));
+        s.push_str(&main_function(&model, &terms));
         Ok(Self { source: s })
     }
 
     /// The assembled WGSL source (also the pipeline cache key).
     pub fn source(&self) -> &str {
         &self.source
+    }
+}
+
+/// The parts' sources in inclusion order (dependencies first), one per prefix.
+#[derive(Default)]
+struct Parts {
+    by_prefix: BTreeMap<String, String>,
+    sources: Vec<String>,
+}
+
+impl Parts {
+    /// Adds `code` of the part described by `what` (and what it requires), returning its prefix.
+    fn add(&mut self, what: &str, code: Option<WgslCode>) -> Result<String, ConfigError> {
+        let unsupported = |message: String| ConfigError::Backend {
+            backend: "wgpu".into(),
+            message,
+        };
+        let code = code.ok_or_else(|| {
+            unsupported(format!(
+                "{what} has no WGSL form (implement `wgsl` and `write_wgsl_data`, see mppi::wgsl), \
+                 or use a CPU backend"
+            ))
+        })?;
+        if !code.is_identifier() {
+            return Err(unsupported(format!(
+                "{what}: WGSL prefix {:?} is not an identifier outside `mppi*`",
+                code.prefix
+            )));
+        }
+        for required in code.requires {
+            self.add(
+                &format!("{what}, which requires {:?},", required.prefix),
+                Some(required),
+            )?;
+        }
+        match self.by_prefix.get(code.prefix.as_ref()) {
+            Some(source) if *source != code.source => Err(unsupported(format!(
+                "{what}: WGSL prefix {:?} is used by two different sources",
+                code.prefix
+            ))),
+            Some(_) => Ok(code.prefix.into_owned()),
+            None => {
+                self.by_prefix.insert(code.prefix.to_string(), code.source.to_string());
+                self.sources.push(code.source.into_owned());
+                Ok(code.prefix.into_owned())
+            }
+        }
     }
 }
 

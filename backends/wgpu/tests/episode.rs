@@ -14,25 +14,28 @@ fn episode_follows_the_cpu_run() {
         Err(e) if std::env::var("MPPI_REQUIRE_GPU").is_ok_and(|v| v == "1") => panic!("MPPI_REQUIRE_GPU=1 but {e}"),
         Err(e) => return eprintln!("skipping GPU episode test: {e}"),
     };
-    let config = BenchmarkConfig::paper();
+    let paper = BenchmarkConfig::paper();
+    // The conservatism study's best variant: an adaptively scaled PGIF term (a generated WGSL
+    // wrapper around PGIF's) beside a plain PGIF core, so PGIF's functions are shared.
+    let best = BenchmarkConfig::load(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../examples/social-nav/configs/ablation/11-pgif-best.toml"),
+    )
+    .unwrap();
     let recording = Recording {
         trace: true,
         ..Recording::default()
     };
-    for (level, seed, method) in [(Level::Medium, 0, "pgif"), (Level::Hard, 3, "vanilla")] {
+    for (config, level, seed, method) in [
+        (&paper, Level::Medium, 0, "pgif"),
+        (&paper, Level::Hard, 3, "vanilla"),
+        (&best, Level::Hard, 0, "pgif+adaptive+uncertainty+core"),
+    ] {
         let scene = generate(level, seed);
         let method = config.method(method).unwrap();
         let noise = noise_seed(seed, 0);
-        let cpu = run_episode(
-            &config,
-            method,
-            &scene,
-            noise,
-            mppi::SerialBackend::default(),
-            recording,
-        )
-        .unwrap();
-        let wgpu = run_episode(&config, method, &scene, noise, WgpuBackend::new(&gpu), recording).unwrap();
+        let cpu = run_episode(config, method, &scene, noise, mppi::SerialBackend::default(), recording).unwrap();
+        let wgpu = run_episode(config, method, &scene, noise, WgpuBackend::new(&gpu), recording).unwrap();
         let robot = |e: &Episode| e.trace.as_ref().unwrap().robot.clone();
         let (a, b) = (robot(&cpu), robot(&wgpu));
         let worst = a

@@ -17,7 +17,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU32, Ordering};
 
 use mppi::error::{ConfigError, ensure, ensure_positive};
-use mppi::{Batch, Cost, SolveContext, SolveError, SolveReport};
+use mppi::{Batch, Cost, SolveContext, SolveError, SolveReport, WgslCode};
 use serde::{Deserialize, Serialize};
 
 /// The adaptive-weight rule's parameters (see the module docs for the formula).
@@ -165,6 +165,33 @@ impl Cost for ScaledCost {
         self.inner.finish(acc);
         let s = self.scale.get();
         acc.iter_mut().for_each(|a| *a *= s);
+    }
+
+    /// The wrapped term's WGSL behind a generated wrapper that multiplies its finished value
+    /// by the scale, which leads the data.
+    fn wgsl(&self) -> Option<WgslCode> {
+        let inner = self.inner.wgsl()?;
+        let p = inner.prefix.clone();
+        let prefix = format!("scaled_{p}");
+        let source = format!(
+            "// ScaledCost around `{p}`: data = [scale, then the wrapped term's data].\n\
+             fn {prefix}_initial(base: u32) -> f32 {{\n    return {p}_initial(base + 1u);\n}}\n\
+             fn {prefix}_running(base: u32, point: u32, x: State, u: Control, acc: f32) -> f32 {{\n    \
+             return {p}_running(base + 1u, point, x, u, acc);\n}}\n\
+             fn {prefix}_terminal(base: u32, x: State, acc: f32) -> f32 {{\n    \
+             return {p}_terminal(base + 1u, x, acc);\n}}\n\
+             fn {prefix}_finish(base: u32, acc: f32) -> f32 {{\n    return {p}_finish(base + 1u, acc) * data[base];\n}}\n"
+        );
+        Some(WgslCode {
+            prefix: prefix.into(),
+            source: source.into(),
+            requires: vec![inner],
+        })
+    }
+
+    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
+        data.push(self.scale.get());
+        self.inner.write_wgsl_data(data);
     }
 }
 
