@@ -1,7 +1,8 @@
 //! CPU against wgpu on the paper's problem (T = 40, 7 pedestrians) at several K, measured in
 //! the same run. Run: `cargo bench -p mppi-benches --features wgpu --bench backends`
-//! (`-- wgpu` or `-- rayon` keeps one backend's rows). Without an adapter the wgpu rows are
-//! skipped with a message.
+//! (`-- cpu` or `-- wgpu` keeps one backend's rows: criterion's filter stands in for a
+//! `--backend` flag, as criterion owns the bench's command line). Without an adapter the wgpu
+//! rows are skipped with a message.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -49,8 +50,8 @@ fn backends(c: &mut Criterion) {
         .measurement_time(Duration::from_secs(2));
     for k in SAMPLES {
         group.throughput(Throughput::Elements(k as u64 * 40));
-        bench(&mut group, "serial", k, SerialBackend::default());
-        bench(&mut group, "rayon2", k, RayonBackend::new(2, 64).unwrap());
+        bench(&mut group, "cpu-serial", k, SerialBackend::default());
+        bench(&mut group, "cpu-rayon2", k, RayonBackend::new(2, 64).unwrap());
         if let Some(gpu) = &gpu {
             bench(&mut group, "wgpu", k, WgpuBackend::new(gpu));
         }
