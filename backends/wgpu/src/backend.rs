@@ -37,7 +37,6 @@ struct Prepared {
     uniform: wgpu::Buffer,
     solve: wgpu::Buffer,
     data: wgpu::Buffer,
-    data_capacity: usize,
     costs: wgpu::Buffer,
     staging: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
@@ -92,25 +91,6 @@ impl WgpuBackend {
         gpu.buffer("mppi data", floats * 4, usage)
     }
 
-    /// Packs the solve buffer: state, nominal, bounds, noise factor, control-cost gradient.
-    fn pack_solve(&mut self, job: &RolloutJob<'_>) {
-        let nu = job.control_min.len();
-        let s = &mut self.solve;
-        s.clear();
-        s.extend_from_slice(job.state);
-        s.extend_from_slice(job.nominal);
-        s.extend_from_slice(job.control_min);
-        s.extend_from_slice(job.control_max);
-        match job.sampling {
-            Some(sampling) => s.extend_from_slice(sampling.shape.factor()),
-            None => s.extend(std::iter::repeat_n(0.0, nu * nu)),
-        }
-        match job.control_cost {
-            Some(gradient) => s.extend_from_slice(gradient),
-            None => s.extend(std::iter::repeat_n(0.0, job.horizon * nu)),
-        }
-    }
-
     fn uniform(job: &RolloutJob<'_>, samples: usize) -> JobUniform {
         let mut u = JobUniform {
             samples: samples as u32,
@@ -129,6 +109,24 @@ impl WgpuBackend {
             u.flags |= 8;
         }
         u
+    }
+}
+
+/// Packs the solve buffer: state, nominal, bounds, noise factor, control-cost gradient.
+fn pack_solve(job: &RolloutJob<'_>, s: &mut Vec<f32>) {
+    let nu = job.control_min.len();
+    s.clear();
+    s.extend_from_slice(job.state);
+    s.extend_from_slice(job.nominal);
+    s.extend_from_slice(job.control_min);
+    s.extend_from_slice(job.control_max);
+    match job.sampling {
+        Some(sampling) => s.extend_from_slice(sampling.shape.factor()),
+        None => s.extend(std::iter::repeat_n(0.0, nu * nu)),
+    }
+    match job.control_cost {
+        Some(gradient) => s.extend_from_slice(gradient),
+        None => s.extend(std::iter::repeat_n(0.0, job.horizon * nu)),
     }
 }
 
@@ -153,8 +151,7 @@ impl Backend for WgpuBackend {
         let copy = wgpu::BufferUsages::COPY_DST;
         let uniform = gpu.buffer("mppi job", size_of::<JobUniform>(), wgpu::BufferUsages::UNIFORM | copy);
         let solve = gpu.buffer("mppi solve", solve_floats * 4, wgpu::BufferUsages::STORAGE | copy);
-        let data_capacity = 1024;
-        let data = Self::data_buffer(gpu, data_capacity);
+        let data = Self::data_buffer(gpu, 1024);
         let costs = gpu.buffer(
             "mppi costs",
             samples * 4,
@@ -170,7 +167,6 @@ impl Backend for WgpuBackend {
             uniform,
             solve,
             data,
-            data_capacity,
             costs,
             staging,
             bind_group,
@@ -179,9 +175,14 @@ impl Backend for WgpuBackend {
     }
 
     fn evaluate(&mut self, job: &RolloutJob<'_>, costs: &mut [f32]) -> Result<(), SolveError> {
-        let prepared = self
-            .prepared
-            .as_ref()
+        let Self {
+            gpu,
+            prepared,
+            data,
+            solve,
+        } = self;
+        let prepared = prepared
+            .as_mut()
             .ok_or_else(|| solve_error("evaluate before prepare".into()))?;
         let nu = job.control_min.len();
         let consistent = job.horizon == prepared.horizon
@@ -198,20 +199,17 @@ impl Backend for WgpuBackend {
                 prepared.horizon
             )));
         }
-        kernel::write_data(job.problem, &mut self.data);
-        if self.data.len() >= MAX_DATA {
+        kernel::write_data(job.problem, data);
+        if data.len() >= MAX_DATA {
             return Err(solve_error(format!(
                 "parts' data of {} floats exceeds {MAX_DATA}",
-                self.data.len()
+                data.len()
             )));
         }
-        self.pack_solve(job);
+        pack_solve(job, solve);
         let uniform = Self::uniform(job, costs.len());
-        let gpu = self.gpu.clone();
-        let prepared = self.prepared.as_mut().expect("checked above");
-        if self.data.len() > prepared.data_capacity {
-            prepared.data_capacity = self.data.len().next_power_of_two();
-            prepared.data = Self::data_buffer(&gpu, prepared.data_capacity);
+        if 4 * data.len() as u64 > prepared.data.size() {
+            prepared.data = Self::data_buffer(gpu, data.len().next_power_of_two());
             prepared.bind_group = gpu.bind(
                 &prepared.pipeline,
                 &[&prepared.uniform, &prepared.solve, &prepared.data, &prepared.costs],
@@ -219,8 +217,8 @@ impl Backend for WgpuBackend {
         }
         let queue = gpu.queue();
         queue.write_buffer(&prepared.uniform, 0, bytemuck::bytes_of(&uniform));
-        queue.write_buffer(&prepared.solve, 0, bytemuck::cast_slice(&self.solve));
-        queue.write_buffer(&prepared.data, 0, bytemuck::cast_slice(&self.data));
+        queue.write_buffer(&prepared.solve, 0, bytemuck::cast_slice(solve));
+        queue.write_buffer(&prepared.data, 0, bytemuck::cast_slice(data));
         let groups = (costs.len() as u32).div_ceil(WORKGROUP);
         gpu.dispatch_and_read(
             &prepared.pipeline,
