@@ -54,6 +54,15 @@ impl ConfigError {
         }
     }
 
+    /// A [`ConfigError::Backend`] error for a backend left out of this build by its cargo
+    /// feature (named like the backend), saying how to get it.
+    pub fn backend_not_built(backend: &str) -> Self {
+        Self::Backend {
+            backend: backend.into(),
+            message: format!("this build has no {backend} backend: rebuild with `--features {backend}`"),
+        }
+    }
+
     /// The field an [`ConfigError::Invalid`] error names, if any.
     pub fn field(&self) -> Option<&str> {
         match self {

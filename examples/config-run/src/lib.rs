@@ -137,10 +137,7 @@ impl BackendSpec {
             #[cfg(feature = "wgpu")]
             Self::Wgpu => Ok(Box::new(mppi_wgpu::WgpuBackend::open()?)),
             #[cfg(not(feature = "wgpu"))]
-            Self::Wgpu => Err(ConfigError::Backend {
-                backend: "wgpu".into(),
-                message: "this build has no wgpu backend: rebuild with `--features wgpu`".into(),
-            }),
+            Self::Wgpu => Err(ConfigError::backend_not_built("wgpu")),
         }
     }
 }

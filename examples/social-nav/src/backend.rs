@@ -34,10 +34,7 @@ impl Backends {
             #[cfg(feature = "wgpu")]
             BackendKind::Wgpu => Ok(Self::Wgpu(mppi_wgpu::Gpu::new()?)),
             #[cfg(not(feature = "wgpu"))]
-            BackendKind::Wgpu => Err(ConfigError::Backend {
-                backend: "wgpu".into(),
-                message: "this build has no wgpu backend: rebuild with `--features wgpu`".into(),
-            }),
+            BackendKind::Wgpu => Err(ConfigError::backend_not_built("wgpu")),
         }
     }
 
