@@ -14,7 +14,7 @@ use std::time::Instant;
 use mppi::{AgentPredictions, AgentState, Backend, ConfigError, Controller, Predictor, SolveContext, SolveError};
 use serde::Serialize;
 use social_nav::adaptive::adapt;
-use social_nav::episode::{EpisodeResult, Outcome, robot_step};
+use social_nav::episode::{EpisodeMeter, Outcome, robot_step};
 
 use crate::Dataset;
 use crate::ground_truth::GroundTruth;
@@ -63,24 +63,13 @@ pub fn run_replay<B: Backend>(
     let heading = (goal[1] - scenario.start[1]).atan2(goal[0] - scenario.start[0]);
     let mut pose = [scenario.start[0], scenario.start[1], heading];
 
-    let mut result = EpisodeResult {
-        outcome: Outcome::Timeout,
-        steps: 0,
-        path_length: 0.0,
-        min_distance: f64::INFINITY,
-        step_ms: Vec::with_capacity(scenario.max_steps),
-        failed_solves: 0,
-        yaw_rate_change: 0.0,
-        weight_scale_mean: 1.0,
-    };
-    let mut scale_sum = 0.0;
+    let mut meter = EpisodeMeter::new(scenario.max_steps, built.scaled.is_some());
     let mut trajectory = vec![scenario.start];
     let mut nearest_after = Vec::with_capacity(scenario.max_steps);
     let mut agents = AgentPredictions::new();
     let mut current: Vec<AgentState> = Vec::new();
     let mut times: Vec<f32> = Vec::with_capacity(config.mppi.horizon);
     let mut optimal = controller.nominal().to_vec();
-    let mut last_yaw_rate = None;
     let mut collision = None;
 
     for step in 0..scenario.max_steps {
@@ -104,31 +93,26 @@ pub fn run_replay<B: Backend>(
             .predict_with(perception.predictor, &tracks)
             .map_err(|e| ConfigError::invalid("predictor", perception.predictor.name(), e.to_string()))?;
         let state = [pose[0] as f32, pose[1] as f32, pose[2] as f32];
+        let mut scale = None;
         match controller.solve(&SolveContext::new(now as f32, &state).with_agents(&agents)) {
             Ok(report) => {
                 optimal.copy_from_slice(&report.optimal);
-                if let Some(used) = adapt(retargeted.adaptive_weight.as_ref(), built.scaled.as_ref(), report) {
-                    scale_sum += f64::from(used);
-                }
+                scale = adapt(retargeted.adaptive_weight.as_ref(), built.scaled.as_ref(), report);
             }
             // Keep executing the previous plan, as a robot would, and count it.
-            Err(SolveError::AllNonFinite { .. }) => result.failed_solves += 1,
+            Err(SolveError::AllNonFinite { .. }) => meter.result.failed_solves += 1,
             Err(e) => unreachable!("state and predictions are well-formed: {e}"),
         }
-        result.step_ms.push(started.elapsed().as_secs_f64() * 1e3);
-        result.steps = step + 1;
+        meter.planned(step, started, scale);
 
         let next = robot_step(pose, &optimal, dt, rules.heading_yaw_rates);
-        result.path_length += (next[0] - pose[0]).hypot(next[1] - pose[1]);
-        let yaw_rate = (next[2] - pose[2]) / dt;
-        if let Some(last) = last_yaw_rate.replace(yaw_rate) {
-            result.yaw_rate_change += (yaw_rate - last).abs();
-        }
+        meter.moved(pose, next, dt);
         pose = next;
         trajectory.push([pose[0], pose[1]]);
         let closest = truth.closest(now + dt, [pose[0], pose[1]]);
         let nearest = closest.map_or(f64::INFINITY, |c| c.1);
         nearest_after.push(nearest);
+        let result = &mut meter.result;
         result.min_distance = result.min_distance.min(nearest);
         if let Some((pedestrian, d)) = closest
             && d < rules.collision_distance
@@ -147,10 +131,7 @@ pub fn run_replay<B: Backend>(
             break;
         }
     }
-    result.yaw_rate_change /= result.steps.saturating_sub(1).max(1) as f64;
-    if built.scaled.is_some() {
-        result.weight_scale_mean = scale_sum / result.steps.max(1) as f64;
-    }
+    let result = meter.finish();
     let mut result = ReplayResult::new(
         result,
         &trajectory,

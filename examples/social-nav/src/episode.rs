@@ -73,6 +73,69 @@ impl EpisodeResult {
     }
 }
 
+/// Measures an episode while it runs, for any episode loop (this one, a replay among recorded
+/// pedestrians): planning times, path length and yaw-rate changes of the moves, the adaptive
+/// weight's scale; [`EpisodeMeter::finish`] turns the sums into the result's means.
+#[derive(Debug, Clone)]
+pub struct EpisodeMeter {
+    /// The measurements so far (outcome and distances are the loop's to set).
+    pub result: EpisodeResult,
+    last_yaw_rate: Option<f64>,
+    scale_sum: f64,
+    adaptive: bool,
+}
+
+impl EpisodeMeter {
+    /// A meter for up to `max_steps` steps; `adaptive` when the method adapts a weight. The
+    /// outcome is a timeout until the loop says otherwise.
+    pub fn new(max_steps: usize, adaptive: bool) -> Self {
+        Self {
+            result: EpisodeResult {
+                outcome: Outcome::Timeout,
+                steps: 0,
+                path_length: 0.0,
+                min_distance: f64::INFINITY,
+                step_ms: Vec::with_capacity(max_steps),
+                failed_solves: 0,
+                yaw_rate_change: 0.0,
+                weight_scale_mean: 1.0,
+            },
+            last_yaw_rate: None,
+            scale_sum: 0.0,
+            adaptive,
+        }
+    }
+
+    /// Step `step` planned, starting at `started`; `scale` is the adaptive weight's scale its
+    /// solve used (see [`crate::adaptive::adapt`]).
+    pub fn planned(&mut self, step: usize, started: Instant, scale: Option<f32>) {
+        self.result.step_ms.push(started.elapsed().as_secs_f64() * 1e3);
+        self.result.steps = step + 1;
+        if let Some(s) = scale {
+            self.scale_sum += f64::from(s);
+        }
+    }
+
+    /// The robot moved from `from` to `to` (x, y, heading) in `dt`.
+    pub fn moved(&mut self, from: [f64; 3], to: [f64; 3], dt: f64) {
+        self.result.path_length += (to[0] - from[0]).hypot(to[1] - from[1]);
+        let yaw_rate = (to[2] - from[2]) / dt;
+        if let Some(last) = self.last_yaw_rate.replace(yaw_rate) {
+            self.result.yaw_rate_change += (yaw_rate - last).abs();
+        }
+    }
+
+    /// The finished measurements: mean yaw-rate change per step and mean weight scale.
+    pub fn finish(mut self) -> EpisodeResult {
+        let r = &mut self.result;
+        r.yaw_rate_change /= r.steps.saturating_sub(1).max(1) as f64;
+        if self.adaptive {
+            r.weight_scale_mean = self.scale_sum / r.steps.max(1) as f64;
+        }
+        self.result
+    }
+}
+
 /// What to record besides the measurements.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Recording {
@@ -213,20 +276,9 @@ pub fn run_episode_with_filter<B: Backend>(
     let mut observer = Observer::new(&config.perception, motion_models(scene), noise_seed, dt)?;
     let mut agents = AgentPredictions::new();
     let mut times: Vec<f32> = Vec::with_capacity(config.mppi.horizon);
-    let mut scale_sum = 0.0;
 
     let mut pose = scene.robot_start;
-    let mut result = EpisodeResult {
-        outcome: Outcome::Timeout,
-        steps: 0,
-        path_length: 0.0,
-        min_distance: f64::INFINITY,
-        step_ms: Vec::with_capacity(rules.max_steps),
-        failed_solves: 0,
-        yaw_rate_change: 0.0,
-        weight_scale_mean: 1.0,
-    };
-    let mut last_yaw_rate = None;
+    let mut meter = EpisodeMeter::new(rules.max_steps, built.scaled.is_some());
     let mut trace = recording.trace.then(|| EpisodeTrace {
         title: format!("{} on {} seed {}", method.name, scene.level, scene.seed),
         robot: vec![[pose[0], pose[1]]],
@@ -247,18 +299,17 @@ pub fn run_episode_with_filter<B: Backend>(
             .fill(step, now, &times, &mut agents)
             .map_err(|e| ConfigError::invalid("perception.predictor", e.to_string(), "cannot predict"))?;
         let state = [pose[0] as f32, pose[1] as f32, pose[2] as f32];
+        let mut scale = None;
         match controller.solve(&SolveContext::new(now as f32, &state).with_agents(&agents)) {
             Ok(report) => {
                 optimal.copy_from_slice(&report.optimal);
-                if let Some(used) = adapt(method.adaptive_weight.as_ref(), built.scaled.as_ref(), report) {
-                    scale_sum += f64::from(used);
-                }
+                scale = adapt(method.adaptive_weight.as_ref(), built.scaled.as_ref(), report);
                 if recording.snapshot_step == Some(step) {
                     snapshot = Some(planning_snapshot(method, scene, step, now, pose, report, &agents));
                 }
             }
             // Keep executing the previous plan, as a robot would, and count it.
-            Err(SolveError::AllNonFinite { .. }) => result.failed_solves += 1,
+            Err(SolveError::AllNonFinite { .. }) => meter.result.failed_solves += 1,
             Err(e) => unreachable!("state and predictions are well-formed: {e}"),
         }
         let input = FilterInput {
@@ -281,16 +332,11 @@ pub fn run_episode_with_filter<B: Backend>(
                 controller.set_nominal(&optimal)?;
             }
         }
-        result.step_ms.push(started.elapsed().as_secs_f64() * 1e3);
-        result.steps = step + 1;
+        meter.planned(step, started, scale);
 
         let yaw_rates = if filtered.is_some() { 1 } else { rules.heading_yaw_rates };
         let next = robot_step(pose, &optimal, dt, yaw_rates);
-        result.path_length += (next[0] - pose[0]).hypot(next[1] - pose[1]);
-        let yaw_rate = (next[2] - pose[2]) / dt;
-        if let Some(last) = last_yaw_rate.replace(yaw_rate) {
-            result.yaw_rate_change += (yaw_rate - last).abs();
-        }
+        meter.moved(pose, next, dt);
         pose = next;
         let later = now + dt;
         let peds: Vec<[f64; 2]> = observer.models().iter().map(|m| m.state_at(later).0).collect();
@@ -304,6 +350,7 @@ pub fn run_episode_with_filter<B: Backend>(
             .iter()
             .map(|p| (p[0] - pose[0]).hypot(p[1] - pose[1]))
             .fold(f64::INFINITY, f64::min);
+        let result = &mut meter.result;
         result.min_distance = result.min_distance.min(nearest);
         if nearest < rules.collision_distance {
             result.outcome = Outcome::Collision;
@@ -314,6 +361,7 @@ pub fn run_episode_with_filter<B: Backend>(
             break;
         }
     }
+    let result = meter.finish();
     if let Some(tr) = trace.as_mut() {
         tr.outcome = format!(
             "{} after {} steps ({:.1} s)",
@@ -321,10 +369,6 @@ pub fn run_episode_with_filter<B: Backend>(
             result.steps,
             result.steps as f64 * dt
         );
-    }
-    result.yaw_rate_change /= result.steps.saturating_sub(1).max(1) as f64;
-    if built.scaled.is_some() {
-        result.weight_scale_mean = scale_sum / result.steps.max(1) as f64;
     }
     Ok(Episode {
         result,
