@@ -65,7 +65,7 @@ pub use cost::{Cost, FnCost};
 pub use dynamics::{Dynamics, FnDynamics};
 pub use error::{ConfigError, PredictError, SolveError};
 pub use problem::Problem;
-pub use report::SolveReport;
+pub use report::{SolveLog, SolveReport};
 pub use rollout::{RolloutJob, Workspace};
 pub use spec::{CostSpec, DynamicsSpec, PredictorSpec, ProblemSpec};
 pub use wgsl::WgslCode;

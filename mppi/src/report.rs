@@ -84,3 +84,58 @@ impl SolveReport {
             .map(move |(k, r)| (*k, r.chunks_exact(self.state_dim)))
     }
 }
+
+/// The solves of a closed-loop run: the nominal cost and the wall time of each, for the summary
+/// every example prints.
+///
+/// ```
+/// use std::time::Duration;
+/// let mut log = mppi::report::SolveLog::default();
+/// log.record(3.0, Duration::from_millis(2));
+/// log.record(5.0, Duration::from_millis(4));
+/// assert_eq!((log.len(), log.mean_cost(), log.mean_ms()), (2, 4.0, 3.0));
+/// ```
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SolveLog {
+    /// Cost of the updated nominal at each solve.
+    pub costs: Vec<f32>,
+    /// Wall time of each solve.
+    pub times: Vec<std::time::Duration>,
+}
+
+impl SolveLog {
+    /// A log with room for `solves` solves.
+    pub fn with_capacity(solves: usize) -> Self {
+        Self {
+            costs: Vec::with_capacity(solves),
+            times: Vec::with_capacity(solves),
+        }
+    }
+
+    /// Adds one solve.
+    pub fn record(&mut self, nominal_cost: f32, elapsed: std::time::Duration) {
+        self.costs.push(nominal_cost);
+        self.times.push(elapsed);
+    }
+
+    /// Number of solves.
+    pub fn len(&self) -> usize {
+        self.costs.len()
+    }
+
+    /// True before the first solve.
+    pub fn is_empty(&self) -> bool {
+        self.costs.is_empty()
+    }
+
+    /// Mean nominal cost per solve (0 with none).
+    pub fn mean_cost(&self) -> f32 {
+        self.costs.iter().sum::<f32>() / self.costs.len().max(1) as f32
+    }
+
+    /// Mean wall time per solve (ms; 0 with none).
+    pub fn mean_ms(&self) -> f64 {
+        let total: std::time::Duration = self.times.iter().sum();
+        total.as_secs_f64() * 1e3 / self.times.len().max(1) as f64
+    }
+}

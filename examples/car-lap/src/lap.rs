@@ -1,9 +1,9 @@
 //! The task and its closed loop: one lap, no contact, timed.
 
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use mppi::dynamics::step_single;
-use mppi::{Backend, ConfigError, Controller, MppiConfig, Problem, SolveContext, SolveError};
+use mppi::{Backend, ConfigError, Controller, MppiConfig, Problem, SolveContext, SolveError, SolveLog};
 use mppi_costs::ControlEffort;
 use mppi_dynamics::KinematicBicycle;
 
@@ -179,27 +179,12 @@ pub struct LapResult {
     pub contact: Option<(Contact, f32)>,
     /// Car states `(x, y, psi, v)`, one per control step from t = 0.
     pub states: Vec<[f32; 4]>,
-    /// Cost of the updated nominal at each solve.
-    pub costs: Vec<f32>,
-    /// Wall time of each solve.
-    pub solve_times: Vec<Duration>,
+    /// Nominal cost and wall time of each solve.
+    pub solves: SolveLog,
     /// Smallest gap between the car's disc and any obstacle (m).
     pub min_obstacle_gap: f32,
     /// Smallest gap between the car's disc and a track edge (m).
     pub min_edge_gap: f32,
-}
-
-impl LapResult {
-    /// Mean nominal cost per solve.
-    pub fn mean_cost(&self) -> f32 {
-        self.costs.iter().sum::<f32>() / self.costs.len().max(1) as f32
-    }
-
-    /// Mean wall time per solve (ms).
-    pub fn mean_solve_ms(&self) -> f64 {
-        let total: Duration = self.solve_times.iter().sum();
-        total.as_secs_f64() * 1e3 / self.solve_times.len().max(1) as f64
-    }
 }
 
 /// Drives one lap: solve, apply the first control through the same bicycle, repeat until the
@@ -214,8 +199,7 @@ pub fn run_lap<B: Backend>(config: &LapConfig, backend: B) -> Result<LapResult, 
         lap_time: None,
         contact: None,
         states: vec![x],
-        costs: Vec::new(),
-        solve_times: Vec::new(),
+        solves: SolveLog::default(),
         min_obstacle_gap: f32::INFINITY,
         min_edge_gap: f32::INFINITY,
     };
@@ -225,8 +209,7 @@ pub fn run_lap<B: Backend>(config: &LapConfig, backend: B) -> Result<LapResult, 
     for step in 0..steps {
         let started = Instant::now();
         let report = controller.solve(&SolveContext::new(step as f32 * dt, &x))?;
-        result.solve_times.push(started.elapsed());
-        result.costs.push(report.nominal_cost);
+        result.solves.record(report.nominal_cost, started.elapsed());
         let u = [report.command()[0], report.command()[1]];
         step_single(controller.problem().dynamics(), &mut x, &u, dt);
         result.states.push(x);

@@ -87,9 +87,9 @@ fn run(args: Args) -> Result<bool, Box<dyn std::error::Error>> {
     );
     println!(
         "solves: {}, mean cost {:.1}, mean time per solve {:.3} ms",
-        result.solve_times.len(),
-        result.mean_cost(),
-        result.mean_solve_ms()
+        result.solves.len(),
+        result.solves.mean_cost(),
+        result.solves.mean_ms()
     );
     if !args.no_figure {
         mppi_plot::create_output_dir(&out)?;

@@ -44,12 +44,12 @@
 //! ```
 
 use std::path::Path;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use mppi::dynamics::step_single;
 use mppi::{
     AgentPredictions, AgentState, Backend, ConfigError, Controller, MppiConfig, ProblemSpec, SerialBackend,
-    SolveContext, SolveError,
+    SolveContext, SolveError, SolveLog,
 };
 use mppi_cpu::RayonBackend;
 use serde::Deserialize;
@@ -185,10 +185,8 @@ pub struct RunResult {
     pub backend: String,
     /// States, one per step from the initial one.
     pub states: Vec<Vec<f32>>,
-    /// Cost of the updated nominal at each solve.
-    pub costs: Vec<f32>,
-    /// Wall time of each solve.
-    pub solve_times: Vec<Duration>,
+    /// Nominal cost and wall time of each solve.
+    pub solves: SolveLog,
     /// Time (s) at which the goal of the check was reached.
     pub reached_at: Option<f32>,
     /// Time (s) of the first contact with an obstacle.
@@ -202,17 +200,6 @@ impl RunResult {
     pub fn succeeded(&self, spec: &RunSpec) -> Option<bool> {
         spec.check
             .map(|_| self.reached_at.is_some() && self.contact_at.is_none())
-    }
-
-    /// Mean nominal cost per solve.
-    pub fn mean_cost(&self) -> f32 {
-        self.costs.iter().sum::<f32>() / self.costs.len().max(1) as f32
-    }
-
-    /// Mean wall time per solve (ms).
-    pub fn mean_solve_ms(&self) -> f64 {
-        let total: Duration = self.solve_times.iter().sum();
-        total.as_secs_f64() * 1e3 / self.solve_times.len().max(1) as f64
     }
 }
 
@@ -293,8 +280,7 @@ pub fn run(spec: &RunSpec, mut observe: impl FnMut(&StepInfo<'_>)) -> Result<Run
         cost_names: controller.cost_names().map(String::from).collect(),
         backend: controller.backend().name().to_string(),
         states: vec![x.clone()],
-        costs: Vec::with_capacity(spec.steps),
-        solve_times: Vec::with_capacity(spec.steps),
+        solves: SolveLog::with_capacity(spec.steps),
         reached_at: None,
         contact_at: None,
         min_obstacle_distance: f32::INFINITY,
@@ -307,10 +293,10 @@ pub fn run(spec: &RunSpec, mut observe: impl FnMut(&StepInfo<'_>)) -> Result<Run
         agents.reset(&times, &current);
         let started = Instant::now();
         let report = controller.solve(&SolveContext::new(now, &x).with_agents(&agents))?;
-        result.solve_times.push(started.elapsed());
+        let elapsed = started.elapsed();
         let (cost, effective_samples) = (report.nominal_cost, report.effective_sample_size);
         command.copy_from_slice(report.command());
-        result.costs.push(cost);
+        result.solves.record(cost, elapsed);
         step_single(controller.problem().dynamics(), &mut x, &command, dt);
         result.states.push(x.clone());
         let time = now + dt;

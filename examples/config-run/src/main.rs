@@ -65,7 +65,7 @@ fn run_all() -> Result<bool, Box<dyn std::error::Error>> {
             result.backend
         );
         let last = result.states.last().expect("the run has a state");
-        println!("final state {last:.3?} after {} steps", result.costs.len());
+        println!("final state {last:.3?} after {} steps", result.solves.len());
         if result.min_obstacle_distance.is_finite() {
             println!("closest obstacle: {:.3} m", result.min_obstacle_distance);
         }
@@ -83,8 +83,8 @@ fn run_all() -> Result<bool, Box<dyn std::error::Error>> {
         }
         println!(
             "mean cost {:.2}, mean time per solve {:.3} ms",
-            result.mean_cost(),
-            result.mean_solve_ms()
+            result.solves.mean_cost(),
+            result.solves.mean_ms()
         );
     }
     Ok(all_ok)

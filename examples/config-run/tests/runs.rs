@@ -31,7 +31,7 @@ fn unicycle_file_reaches_its_goal_without_contact() {
     let mut steps = 0;
     let result = run(&spec, |_| steps += 1).unwrap();
     assert_eq!(result.succeeded(&spec), Some(true), "{result:?}");
-    assert_eq!(steps, result.costs.len());
+    assert_eq!(steps, result.solves.len());
     assert_eq!(result.backend, "rayon");
     assert_eq!(
         result.cost_names,

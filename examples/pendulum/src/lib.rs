@@ -20,10 +20,10 @@
 
 pub mod figures;
 
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use mppi::dynamics::step_single;
-use mppi::{Backend, Controller, FnCost, FnDynamics, MppiConfig, Problem, SolveContext};
+use mppi::{Backend, Controller, FnCost, FnDynamics, MppiConfig, Problem, SolveContext, SolveLog};
 
 /// Cart mass (kg), pole mass (kg), pole half-length (m), gravity (m/s^2), force limit (N).
 const CART: f32 = 1.0;
@@ -111,26 +111,13 @@ pub struct SwingUpRun {
     pub states: Vec<[f32; 4]>,
     /// The force applied at each step (N).
     pub forces: Vec<f32>,
-    /// Cost of the updated nominal at each solve.
-    pub costs: Vec<f32>,
-    /// Wall time of each solve.
-    pub solve_times: Vec<Duration>,
+    /// Nominal cost and wall time of each solve.
+    pub solves: SolveLog,
     /// Control step (s).
     pub dt: f32,
 }
 
-impl SwingUpRun {
-    /// Mean nominal cost per solve.
-    pub fn mean_cost(&self) -> f32 {
-        self.costs.iter().sum::<f32>() / self.costs.len().max(1) as f32
-    }
-
-    /// Mean wall time per solve (ms).
-    pub fn mean_solve_ms(&self) -> f64 {
-        let total: Duration = self.solve_times.iter().sum();
-        total.as_secs_f64() * 1e3 / self.solve_times.len().max(1) as f64
-    }
-}
+impl SwingUpRun {}
 
 /// Wraps an angle to `(-pi, pi]`.
 pub fn wrap(theta: f32) -> f32 {
@@ -149,16 +136,14 @@ pub fn run_swing_up<B: Backend>(settings: &SwingUp, backend: B) -> Result<SwingU
         left_rail: false,
         states: vec![[s[0], s[1], wrap(s[2]), s[3]]],
         forces: Vec::new(),
-        costs: Vec::new(),
-        solve_times: Vec::new(),
+        solves: SolveLog::default(),
         dt,
     };
     let mut upright_since = None;
     for step in 0..(settings.duration / dt).round() as usize {
         let started = Instant::now();
         let report = controller.solve(&SolveContext::new(step as f32 * dt, &s))?;
-        run.solve_times.push(started.elapsed());
-        run.costs.push(report.nominal_cost);
+        run.solves.record(report.nominal_cost, started.elapsed());
         let force = report.command()[0];
         step_single(controller.problem().dynamics(), &mut s, &[force], dt);
         run.forces.push(force);

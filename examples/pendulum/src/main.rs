@@ -100,9 +100,9 @@ fn run(args: Args) -> Result<bool, Box<dyn std::error::Error>> {
     );
     println!(
         "solves: {}, mean cost {:.1}, mean time per solve {:.3} ms",
-        run.solve_times.len(),
-        run.mean_cost(),
-        run.mean_solve_ms()
+        run.solves.len(),
+        run.solves.mean_cost(),
+        run.solves.mean_ms()
     );
     if !args.no_figure {
         mppi_plot::create_output_dir(&out)?;
