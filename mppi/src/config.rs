@@ -205,6 +205,24 @@ impl MppiConfig {
         }
     }
 
+    /// The sampling settings in one line, for run summaries.
+    ///
+    /// ```
+    /// let line = mppi::MppiConfig::paper().summary();
+    /// assert!(line.starts_with("K = 512, T = 40 (4.00 s at dt 0.1 s)"), "{line}");
+    /// ```
+    pub fn summary(&self) -> String {
+        format!(
+            "K = {}, T = {} ({:.2} s at dt {} s), lambda {}, seed {}",
+            self.samples,
+            self.horizon,
+            self.horizon as f32 * self.dt,
+            self.dt,
+            self.temperature,
+            self.seed
+        )
+    }
+
     /// Number of control channels.
     pub fn control_dim(&self) -> usize {
         self.control_min.len()

@@ -64,15 +64,7 @@ fn run(args: Args) -> Result<bool, Box<dyn std::error::Error>> {
         config.obstacles.len(),
         config.robot_radius,
     );
-    println!(
-        "MPPI: K = {}, T = {} ({:.2} s at dt {} s), lambda {}, seed {}, rayon on {threads} threads",
-        c.samples,
-        c.horizon,
-        c.horizon as f32 * c.dt,
-        c.dt,
-        c.temperature,
-        c.seed
-    );
+    println!("MPPI: {}, rayon on {threads} threads", c.summary());
     let backend = RayonBackend::new(threads, RayonBackend::DEFAULT_CHUNK)?;
     let result = run_lap(&config, backend)?;
     println!("achieved: {}", if result.achieved { "yes" } else { "no" });

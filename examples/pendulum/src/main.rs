@@ -76,15 +76,7 @@ fn run(args: Args) -> Result<bool, Box<dyn std::error::Error>> {
         "task: swing the pole up from hanging and hold |theta| < {UPRIGHT_TOLERANCE} rad for {HOLD_TIME} s, \
          cart within +-{RAIL} m"
     );
-    println!(
-        "MPPI: K = {}, T = {} ({:.2} s at dt {} s), lambda {}, seed {}, rayon on {threads} threads",
-        c.samples,
-        c.horizon,
-        c.horizon as f32 * c.dt,
-        c.dt,
-        c.temperature,
-        c.seed
-    );
+    println!("MPPI: {}, rayon on {threads} threads", c.summary());
     let run = run_swing_up(&settings, RayonBackend::new(threads, RayonBackend::DEFAULT_CHUNK)?)?;
     match run.achieved_at {
         Some(t) => println!("achieved: yes (upright for {HOLD_TIME} s by t = {t:.2} s)"),
