@@ -77,26 +77,3 @@ fn parts_without_wgsl_are_named() {
     let message = backend_message(Kernel::assemble(&problem, 10).unwrap_err());
     assert!(message.contains("cost \"my cost\" has no WGSL form"), "{message}");
 }
-
-#[test]
-fn every_social_navigation_preset_assembles_into_a_valid_kernel() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/social-nav/configs");
-    let presets = std::fs::read_dir(dir.join("ablation"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .chain([dir.join("paper.toml"), dir.join("library-default.toml")]);
-    let mut checked = 0;
-    for path in presets {
-        let config = social_nav::config::BenchmarkConfig::load(&path).unwrap();
-        for method in &config.methods {
-            // Adaptive-weight methods wrap a term in a scaled cost with generated WGSL.
-            let problem = method.build().unwrap().problem;
-            let kernel = Kernel::assemble(&problem, config.mppi.horizon).unwrap();
-            if let Err(e) = validate(kernel.source()) {
-                panic!("{} / {}: {e}", path.display(), method.name);
-            }
-            checked += 1;
-        }
-    }
-    assert!(checked >= 13, "only {checked} methods found");
-}

@@ -156,7 +156,7 @@ fn empty_missing_and_bad_step_are_errors() {
 /// A shared data file, relative to this package (tests only; the library never needs it).
 macro_rules! shared {
     ($file:literal) => {
-        concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/ethucy/", $file)
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/ethucy/", $file)
     };
 }
 

@@ -9,7 +9,7 @@ use ethucy::{Dataset, load, parse};
 /// A shared data file, relative to this package (tests only; the library never needs it).
 macro_rules! shared {
     ($file:literal) => {
-        concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/ethucy/", $file)
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/ethucy/", $file)
     };
 }
 

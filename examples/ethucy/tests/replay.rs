@@ -15,7 +15,7 @@ use social_nav::episode::Outcome;
 /// A shared data file, relative to this package (tests only; the library never needs it).
 macro_rules! shared {
     ($file:literal) => {
-        concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/ethucy/", $file)
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/ethucy/", $file)
     };
 }
 

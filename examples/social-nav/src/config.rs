@@ -1,8 +1,8 @@
 //! Benchmark configuration: the planner, the episode rules and the compared methods.
 //!
-//! The built-in default, [`BenchmarkConfig::paper`], is the paper's reference setup
-//! (shared/REFERENCE.md); `configs/paper.toml` spells out the same values, cost lists by
-//! `kind`, and any field can be changed there without recompiling.
+//! The built-in default, [`BenchmarkConfig::paper`], is the paper's reference setup (its
+//! values and quirks: docs/configuration.md); `configs/paper.toml` spells out the same values,
+//! cost lists by `kind`, and any field can be changed there without recompiling.
 
 use std::path::Path;
 

@@ -1,12 +1,45 @@
-//! A closed-loop social-navigation episode on wgpu follows the CPU run: within 1e-3 m for the
-//! first 20 steps, and the same outcome. Skips without an adapter unless `MPPI_REQUIRE_GPU=1`.
+//! The benchmark on the wgpu backend (`cargo test -p social-nav --features wgpu`): every shipped
+//! preset assembles into a valid kernel, and a closed-loop episode follows the CPU run. The
+//! episode test skips without an adapter unless `MPPI_REQUIRE_GPU=1` (set by CI).
+#![cfg(feature = "wgpu")]
 
-use mppi_wgpu::{Gpu, WgpuBackend};
+use std::path::Path;
+
+use mppi_wgpu::{Gpu, Kernel, WgpuBackend, kernel::validate};
 use social_nav::benchmark::noise_seed;
 use social_nav::config::BenchmarkConfig;
 use social_nav::episode::{Episode, Recording, run_episode};
 use social_nav::scenario::{Level, generate};
 
+fn configs() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("configs")
+}
+
+#[test]
+fn every_preset_assembles_into_a_valid_kernel() {
+    let dir = configs();
+    let presets = std::fs::read_dir(dir.join("ablation"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .chain([dir.join("paper.toml"), dir.join("library-default.toml")]);
+    let mut checked = 0;
+    for path in presets {
+        let config = BenchmarkConfig::load(&path).unwrap();
+        for method in &config.methods {
+            // Adaptive-weight methods wrap a term in a scaled cost with generated WGSL.
+            let problem = method.build().unwrap().problem;
+            let kernel = Kernel::assemble(&problem, config.mppi.horizon).unwrap();
+            if let Err(e) = validate(kernel.source()) {
+                panic!("{} / {}: {e}", path.display(), method.name);
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked >= 13, "only {checked} methods found");
+}
+
+/// A closed-loop episode on wgpu stays within 1e-3 m of the CPU run for the first 20 steps and
+/// ends the same way.
 #[test]
 fn episode_follows_the_cpu_run() {
     let gpu = match Gpu::new() {
@@ -17,11 +50,7 @@ fn episode_follows_the_cpu_run() {
     let paper = BenchmarkConfig::paper();
     // The conservatism study's best variant: an adaptively scaled PGIF term (a generated WGSL
     // wrapper around PGIF's) beside a plain PGIF core, so PGIF's functions are shared.
-    let best = BenchmarkConfig::load(
-        &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../examples/social-nav/configs/ablation/11-pgif-best.toml"),
-    )
-    .unwrap();
+    let best = BenchmarkConfig::load(&configs().join("ablation/11-pgif-best.toml")).unwrap();
     let recording = Recording {
         trace: true,
         ..Recording::default()
