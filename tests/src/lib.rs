@@ -1,5 +1,30 @@
-//! Cross-crate integration tests live in `tests/tests/`; this library only checks that the
-//! README's example compiles and runs.
+//! Cross-crate integration tests live in `tests/tests/`; this library compiles and runs every
+//! Rust snippet of the README and the docs pages as doctests.
 
+/// The README.
 #[doc = include_str!("../../README.md")]
 pub mod readme {}
+
+/// The docs pages, one module each, so a failing snippet names its page.
+pub mod docs {
+    macro_rules! pages {
+        ($($name:ident => $file:literal),* $(,)?) => {
+            $(
+                #[doc = include_str!(concat!("../../docs/", $file))]
+                pub mod $name {}
+            )*
+        };
+    }
+    pages! {
+        architecture => "architecture.md",
+        configuration => "configuration.md",
+        performance => "performance.md",
+        gpu => "gpu.md",
+        paper_reproduction => "paper-reproduction.md",
+        conservatism_study => "conservatism-study.md",
+        ethucy => "ethucy.md",
+        safety_filter => "safety-filter.md",
+        examples => "examples.md",
+        contributing => "contributing.md",
+    }
+}
