@@ -2,8 +2,11 @@
 //!
 //! [`scalar`] is a plain implementation of the paper's solve (one rollout at a time, libm
 //! math, no chunking, no SIMD): the reference point for the optimised path's speed and, in
-//! the tests, for its numbers.
+//! the tests, for its numbers. [`pendulum`] is pytorch_mppi's README problem in three forms
+//! (closures, lane form, hand-written batched), for the pendulum bench and the side-by-side
+//! with pytorch_mppi.
 
+pub mod pendulum;
 pub mod scalar;
 
 use mppi::{AgentPredictions, AgentState, Backend, Controller, MppiConfig};

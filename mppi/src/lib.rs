@@ -3,7 +3,9 @@
 //! shares.
 //!
 //! - [`Dynamics`] and [`Cost`] work on chunks of rollouts in structure-of-arrays form
-//!   ([`Batch`]); [`FnDynamics`] and [`FnCost`] adapt per-sample closures.
+//!   ([`Batch`]); [`FnDynamics`] and [`FnCost`] adapt per-sample closures, and
+//!   [`LaneDynamics`] and [`LaneCost`] run a model written once over [`Real`] many rollouts
+//!   per instruction ([`lanewise`]).
 //! - [`Predictor`] turns observed [`Track`]s into [`AgentPredictions`] at the times the
 //!   controller asks for; a solve receives them in its [`SolveContext`].
 //! - [`Controller`] samples K control sequences around its nominal with noise keyed by
@@ -43,6 +45,8 @@ pub mod controller;
 pub mod cost;
 pub mod dynamics;
 pub mod error;
+pub mod lanes;
+pub mod lanewise;
 pub mod math;
 pub mod noise;
 pub mod problem;
@@ -64,6 +68,8 @@ pub use controller::Controller;
 pub use cost::{Cost, FnCost};
 pub use dynamics::{Dynamics, FnDynamics};
 pub use error::{ConfigError, PredictError, SolveError};
+pub use lanes::Real;
+pub use lanewise::{LaneCost, LaneDynamics, RealCost, RealDynamics};
 pub use problem::Problem;
 pub use report::{SolveLog, SolveReport};
 pub use rollout::{RolloutJob, Workspace};

@@ -85,13 +85,25 @@ impl Workspace {
     /// Adds `sum_j weights[j] u_j` over the `len` rollouts of the last chunk to `update`
     /// (time-major), rollouts in order; rollouts of weight 0 are skipped.
     pub fn accumulate_weighted(&self, weights: &[f32], update: &mut [f64]) {
-        let len = weights.len();
-        for (u, column) in update.iter_mut().zip(self.history.chunks_exact(len)) {
-            for (&w, &c) in weights.iter().zip(column) {
+        // Blocks of values kept in registers, rollouts inside: each value still sums its
+        // rollouts in order, as independent chains rather than one chain through memory.
+        const BLOCK: usize = 8;
+        let (len, values) = (weights.len(), update.len());
+        for first in (0..values).step_by(BLOCK) {
+            let valid = BLOCK.min(values - first);
+            let mut sums = [0.0f64; BLOCK];
+            sums[..valid].copy_from_slice(&update[first..first + valid]);
+            // Past the last value, re-read it; those sums are dropped.
+            let rows: [usize; BLOCK] = std::array::from_fn(|i| (first + i).min(values - 1) * len);
+            for (j, &w) in weights.iter().enumerate() {
                 if w > 0.0 {
-                    *u += f64::from(w) * f64::from(c);
+                    let w = f64::from(w);
+                    for (sum, row) in sums.iter_mut().zip(rows) {
+                        *sum += w * f64::from(self.history[row + j]);
+                    }
                 }
             }
+            update[first..first + valid].copy_from_slice(&sums[..valid]);
         }
     }
 

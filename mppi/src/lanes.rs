@@ -1,0 +1,404 @@
+//! Numbers for models written once and run over many rollouts per instruction.
+//!
+//! [`Real`] is the arithmetic a model or cost needs (`+ - * /`, [`crate::math`]'s sin, cos,
+//! exp and ln, sqrt, abs, floor, min/max, clamp, comparisons and select). It is implemented
+//! for `f32` (one rollout) and for [`Lanes`] ([`LANES`] rollouts side by side). `Lanes` is a
+//! plain array whose element loops the compiler vectorises with whatever instruction set the
+//! surrounding code is compiled for, so inside [`crate::vectorize!`] it runs on AVX-512 or AVX2
+//! as the CPU allows, chosen at run time.
+//!
+//! Every lane computes exactly what `f32` computes for the same inputs: the same IEEE
+//! operations in the same order, no fused multiply-add, and min, max and clamp written as
+//! compare-and-select (ties and NaN resolved the same way on every path). A rollout's result
+//! therefore does not depend on whether it ran in a lane or alone.
+//!
+//! ```
+//! use mppi::lanes::{LANES, Lanes, Real};
+//! // One body for both number types.
+//! fn damped<R: Real>(x: R) -> R {
+//!     (x * 0.5).sin() * (-x).exp() + x.clamp(-1.0, 1.0)
+//! }
+//! let xs = Lanes(std::array::from_fn(|i| i as f32 * 0.25));
+//! let wide = damped(xs);
+//! for i in 0..LANES {
+//!     assert_eq!(wide.0[i].to_bits(), damped(xs.0[i]).to_bits());
+//! }
+//! ```
+
+use std::fmt::Debug;
+use std::ops::{Add, AddAssign, BitAnd, BitOr, Div, DivAssign, Mul, MulAssign, Neg, Not, Sub, SubAssign};
+
+use crate::math;
+
+/// Rollouts per [`Lanes`] value: one AVX-512 register of f32, two of AVX2.
+pub const LANES: usize = 16;
+
+/// The number type of a model written once for one rollout (`f32`) and for many ([`Lanes`]).
+///
+/// Constants go on the right of an operator (`x * 3.0`) or through `R::from(3.0)`, since
+/// `f32 * R` cannot be required of a generic `R`.
+pub trait Real:
+    Copy
+    + Debug
+    + Send
+    + Sync
+    + 'static
+    + From<f32>
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + Add<f32, Output = Self>
+    + Sub<f32, Output = Self>
+    + Mul<f32, Output = Self>
+    + Div<f32, Output = Self>
+    + AddAssign
+    + SubAssign
+    + MulAssign
+    + DivAssign
+{
+    /// The result of a comparison: `bool` for `f32`, one flag per lane for [`Lanes`].
+    type Mask: Copy + Debug + BitAnd<Output = Self::Mask> + BitOr<Output = Self::Mask> + Not<Output = Self::Mask>;
+
+    /// sin ([`math::sin`]).
+    fn sin(self) -> Self;
+    /// cos ([`math::cos`]).
+    fn cos(self) -> Self;
+    /// sin and cos together ([`math::sincos`]).
+    fn sin_cos(self) -> (Self, Self);
+    /// e^x ([`math::exp`]).
+    fn exp(self) -> Self;
+    /// Natural logarithm of a positive normal number ([`math::ln`]).
+    fn ln(self) -> Self;
+    /// Square root (IEEE, correctly rounded).
+    fn sqrt(self) -> Self;
+    /// Absolute value.
+    fn abs(self) -> Self;
+    /// Largest integer not above the value.
+    fn floor(self) -> Self;
+    /// The smaller of the two; `other` when they compare equal or either is NaN.
+    fn min(self, other: Self) -> Self;
+    /// The larger of the two; `other` when they compare equal or either is NaN.
+    fn max(self, other: Self) -> Self;
+    /// Limited to `[lo, hi]` (for `lo <= hi`); NaN stays NaN.
+    fn clamp(self, lo: f32, hi: f32) -> Self;
+    /// `self < other`.
+    fn lt(self, other: Self) -> Self::Mask;
+    /// `self <= other`.
+    fn le(self, other: Self) -> Self::Mask;
+    /// `self > other`.
+    fn gt(self, other: Self) -> Self::Mask;
+    /// `self >= other`.
+    fn ge(self, other: Self) -> Self::Mask;
+    /// `if_true` where `mask` holds, else `if_false`.
+    fn select(mask: Self::Mask, if_true: Self, if_false: Self) -> Self;
+}
+
+/// Compare-and-select minimum, the same on every instruction set (unlike `f32::min`, whose
+/// choice between -0 and +0 is unspecified).
+#[inline(always)]
+fn min1(a: f32, b: f32) -> f32 {
+    if a < b { a } else { b }
+}
+
+#[inline(always)]
+fn max1(a: f32, b: f32) -> f32 {
+    if a > b { a } else { b }
+}
+
+impl Real for f32 {
+    type Mask = bool;
+    #[inline(always)]
+    fn sin(self) -> Self {
+        math::sin(self)
+    }
+    #[inline(always)]
+    fn cos(self) -> Self {
+        math::cos(self)
+    }
+    #[inline(always)]
+    fn sin_cos(self) -> (Self, Self) {
+        math::sincos(self)
+    }
+    #[inline(always)]
+    fn exp(self) -> Self {
+        math::exp(self)
+    }
+    #[inline(always)]
+    fn ln(self) -> Self {
+        math::ln(self)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        math::sqrt(self)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f32::abs(self)
+    }
+    #[inline(always)]
+    fn floor(self) -> Self {
+        f32::floor(self)
+    }
+    #[inline(always)]
+    fn min(self, other: Self) -> Self {
+        min1(self, other)
+    }
+    #[inline(always)]
+    fn max(self, other: Self) -> Self {
+        max1(self, other)
+    }
+    #[inline(always)]
+    fn clamp(self, lo: f32, hi: f32) -> Self {
+        min1(hi, max1(lo, self))
+    }
+    #[inline(always)]
+    fn lt(self, other: Self) -> bool {
+        self < other
+    }
+    #[inline(always)]
+    fn le(self, other: Self) -> bool {
+        self <= other
+    }
+    #[inline(always)]
+    fn gt(self, other: Self) -> bool {
+        self > other
+    }
+    #[inline(always)]
+    fn ge(self, other: Self) -> bool {
+        self >= other
+    }
+    #[inline(always)]
+    fn select(mask: bool, if_true: Self, if_false: Self) -> Self {
+        if mask { if_true } else { if_false }
+    }
+}
+
+/// [`LANES`] f32 values, one per rollout, operated on element by element.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lanes(pub [f32; LANES]);
+
+/// One comparison result per lane of [`Lanes`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LaneMask(pub [bool; LANES]);
+
+impl Lanes {
+    /// Every lane `value`.
+    #[inline(always)]
+    pub fn splat(value: f32) -> Self {
+        Self([value; LANES])
+    }
+
+    /// The first [`LANES`] values of `src`; when `src` is shorter (but not empty), its values
+    /// followed by copies of its last one.
+    ///
+    /// # Panics
+    /// If `src` is empty.
+    #[inline(always)]
+    pub fn load_padded(src: &[f32]) -> Self {
+        if src.len() >= LANES {
+            return Self::load(src);
+        }
+        let last = src.len() - 1;
+        Self(std::array::from_fn(|i| src[i.min(last)]))
+    }
+
+    /// The first [`LANES`] values of `src`.
+    ///
+    /// # Panics
+    /// If `src` is shorter.
+    #[inline(always)]
+    pub fn load(src: &[f32]) -> Self {
+        Self(*src.first_chunk().expect("at least LANES values"))
+    }
+
+    /// Writes the lanes into the first [`LANES`] places of `dst`.
+    ///
+    /// # Panics
+    /// If `dst` is shorter.
+    #[inline(always)]
+    pub fn store(self, dst: &mut [f32]) {
+        *dst.first_chunk_mut().expect("at least LANES places") = self.0;
+    }
+
+    /// `f` applied to every lane.
+    #[inline(always)]
+    pub fn map(self, f: impl Fn(f32) -> f32) -> Self {
+        let mut out = self.0;
+        for v in &mut out {
+            *v = f(*v);
+        }
+        Self(out)
+    }
+
+    /// `f` applied lane by lane to `self` and `other`.
+    #[inline(always)]
+    pub fn zip_map(self, other: Self, f: impl Fn(f32, f32) -> f32) -> Self {
+        let mut out = self.0;
+        for (v, o) in out.iter_mut().zip(other.0) {
+            *v = f(*v, o);
+        }
+        Self(out)
+    }
+
+    #[inline(always)]
+    fn compare(self, other: Self, f: impl Fn(f32, f32) -> bool) -> LaneMask {
+        let mut out = [false; LANES];
+        for ((m, a), b) in out.iter_mut().zip(self.0).zip(other.0) {
+            *m = f(a, b);
+        }
+        LaneMask(out)
+    }
+}
+
+impl From<f32> for Lanes {
+    #[inline(always)]
+    fn from(value: f32) -> Self {
+        Self::splat(value)
+    }
+}
+
+/// The four arithmetic operators with `Lanes` and with `f32` on the right, and their
+/// assigning forms.
+macro_rules! lane_ops {
+    ($($op:ident $method:ident $assign:ident $assign_method:ident $sym:tt;)*) => {$(
+        impl $op for Lanes {
+            type Output = Lanes;
+            #[inline(always)]
+            fn $method(self, other: Lanes) -> Lanes {
+                self.zip_map(other, |a, b| a $sym b)
+            }
+        }
+        impl $op<f32> for Lanes {
+            type Output = Lanes;
+            #[inline(always)]
+            fn $method(self, other: f32) -> Lanes {
+                self.map(|a| a $sym other)
+            }
+        }
+        impl $assign for Lanes {
+            #[inline(always)]
+            fn $assign_method(&mut self, other: Lanes) {
+                *self = *self $sym other;
+            }
+        }
+    )*};
+}
+
+lane_ops! {
+    Add add AddAssign add_assign +;
+    Sub sub SubAssign sub_assign -;
+    Mul mul MulAssign mul_assign *;
+    Div div DivAssign div_assign /;
+}
+
+impl Neg for Lanes {
+    type Output = Lanes;
+    #[inline(always)]
+    fn neg(self) -> Lanes {
+        self.map(|a| -a)
+    }
+}
+
+impl BitAnd for LaneMask {
+    type Output = LaneMask;
+    #[inline(always)]
+    fn bitand(self, other: LaneMask) -> LaneMask {
+        LaneMask(std::array::from_fn(|i| self.0[i] & other.0[i]))
+    }
+}
+
+impl BitOr for LaneMask {
+    type Output = LaneMask;
+    #[inline(always)]
+    fn bitor(self, other: LaneMask) -> LaneMask {
+        LaneMask(std::array::from_fn(|i| self.0[i] | other.0[i]))
+    }
+}
+
+impl Not for LaneMask {
+    type Output = LaneMask;
+    #[inline(always)]
+    fn not(self) -> LaneMask {
+        LaneMask(self.0.map(|m| !m))
+    }
+}
+
+impl Real for Lanes {
+    type Mask = LaneMask;
+    #[inline(always)]
+    fn sin(self) -> Self {
+        self.map(math::sin)
+    }
+    #[inline(always)]
+    fn cos(self) -> Self {
+        self.map(math::cos)
+    }
+    #[inline(always)]
+    fn sin_cos(self) -> (Self, Self) {
+        let (mut s, mut c) = ([0.0; LANES], [0.0; LANES]);
+        for ((s, c), x) in s.iter_mut().zip(&mut c).zip(self.0) {
+            (*s, *c) = math::sincos(x);
+        }
+        (Self(s), Self(c))
+    }
+    #[inline(always)]
+    fn exp(self) -> Self {
+        self.map(math::exp)
+    }
+    #[inline(always)]
+    fn ln(self) -> Self {
+        self.map(math::ln)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        self.map(math::sqrt)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        self.map(f32::abs)
+    }
+    #[inline(always)]
+    fn floor(self) -> Self {
+        self.map(f32::floor)
+    }
+    #[inline(always)]
+    fn min(self, other: Self) -> Self {
+        self.zip_map(other, min1)
+    }
+    #[inline(always)]
+    fn max(self, other: Self) -> Self {
+        self.zip_map(other, max1)
+    }
+    #[inline(always)]
+    fn clamp(self, lo: f32, hi: f32) -> Self {
+        self.map(|x| min1(hi, max1(lo, x)))
+    }
+    #[inline(always)]
+    fn lt(self, other: Self) -> LaneMask {
+        self.compare(other, |a, b| a < b)
+    }
+    #[inline(always)]
+    fn le(self, other: Self) -> LaneMask {
+        self.compare(other, |a, b| a <= b)
+    }
+    #[inline(always)]
+    fn gt(self, other: Self) -> LaneMask {
+        self.compare(other, |a, b| a > b)
+    }
+    #[inline(always)]
+    fn ge(self, other: Self) -> LaneMask {
+        self.compare(other, |a, b| a >= b)
+    }
+    #[inline(always)]
+    fn select(mask: LaneMask, if_true: Self, if_false: Self) -> Self {
+        let mut out = if_false.0;
+        for ((o, m), t) in out.iter_mut().zip(mask.0).zip(if_true.0) {
+            if m {
+                *o = t;
+            }
+        }
+        Self(out)
+    }
+}

@@ -1,0 +1,282 @@
+//! Models and costs written once over [`Real`] and run [`LANES`] rollouts at a time.
+//!
+//! A user type implements [`RealDynamics`] or [`RealCost`] with one method generic over the
+//! number type; [`LaneDynamics`] and [`LaneCost`] make it a batched [`Dynamics`] or [`Cost`].
+//! They run the method on [`Lanes`] inside [`crate::vectorize!`] (the widest instruction set
+//! the CPU has, chosen at run time); the last group of a chunk is padded with copies of its
+//! last rollout, whose results are dropped. Each lane's arithmetic depends on that lane alone,
+//! so results are bit-identical for any chunk size and thread count, and equal to the method
+//! run on `f32` for one rollout (see [`crate::lanes`]).
+//!
+//! Mark the generic method `#[inline(always)]`: it must be compiled inside the library's
+//! vector wrapper to use the wide instructions.
+//!
+//! ```
+//! use mppi::dynamics::step_single;
+//! use mppi::lanes::Real;
+//! use mppi::lanewise::{LaneDynamics, RealDynamics};
+//! /// A damped pendulum: state (angle, rate), control torque.
+//! struct Pendulum;
+//! impl RealDynamics for Pendulum {
+//!     fn name(&self) -> &str {
+//!         "pendulum"
+//!     }
+//!     fn state_dim(&self) -> usize {
+//!         2
+//!     }
+//!     fn control_dim(&self) -> usize {
+//!         1
+//!     }
+//!     #[inline(always)]
+//!     fn step<R: Real>(&self, x: &mut [R], u: &[R], dt: R) {
+//!         x[1] += (u[0] - x[0].sin() * 9.81 - x[1] * 0.1) * dt;
+//!         x[0] += x[1] * dt;
+//!     }
+//! }
+//! let model = LaneDynamics::new(Pendulum).unwrap();
+//! let mut x = [0.0, 0.0];
+//! step_single(&model, &mut x, &[1.0], 0.1);
+//! assert_eq!(x, [0.01, 0.1]);
+//! ```
+
+use crate::batch::{Batch, BatchMut};
+use crate::cost::Cost;
+use crate::dynamics::{Dynamics, MAX_SAMPLE_DIM};
+use crate::error::{ConfigError, ensure};
+use crate::lanes::{LANES, Lanes, Real};
+
+/// A discrete-time model written once for any [`Real`]; run it with [`LaneDynamics`].
+pub trait RealDynamics: Send + Sync {
+    /// A short name for reports and errors.
+    fn name(&self) -> &str;
+    /// Number of state components (1 to [`MAX_SAMPLE_DIM`]).
+    fn state_dim(&self) -> usize;
+    /// Number of control components (1 to [`MAX_SAMPLE_DIM`]).
+    fn control_dim(&self) -> usize;
+    /// Advances `x` by `dt` under `u`, for one rollout (`f32`) or several ([`Lanes`]).
+    fn step<R: Real>(&self, x: &mut [R], u: &[R], dt: R);
+}
+
+/// A cost term written once for any [`Real`]: the sum over costed points of
+/// [`RealCost::running`] plus [`RealCost::terminal`]; run it with [`LaneCost`].
+pub trait RealCost: Send + Sync {
+    /// A short name for reports.
+    fn name(&self) -> &str;
+    /// Checks the term against the model's dimensions when the controller is built.
+    fn check_dims(&self, _state_dim: usize, _control_dim: usize) -> Result<(), ConfigError> {
+        Ok(())
+    }
+    /// The cost of state `x` under control `u` at costed point `point`.
+    fn running<R: Real>(&self, x: &[R], u: &[R], point: usize) -> R;
+    /// The cost of the final state; none by default.
+    fn terminal<R: Real>(&self, _x: &[R]) -> R {
+        R::from(0.0)
+    }
+}
+
+/// Calls `group(rw, a, b, stride, k)` for rollouts `k..k + LANES` of a chunk of `n` rollouts
+/// whose columns (component-major, `stride` rollouts each) are `rw` (read and written), `a` and
+/// `b` (read): first for every whole group in place, then once for the rest on copies padded
+/// with their last rollout, of which only the real rollouts are written back.
+#[inline(always)]
+fn for_each_group(
+    n: usize,
+    rw: &mut [f32],
+    a: &[f32],
+    b: &[f32],
+    mut group: impl FnMut(&mut [f32], &[f32], &[f32], usize, usize),
+) {
+    let whole = n - n % LANES;
+    for k in (0..whole).step_by(LANES) {
+        group(rw, a, b, n, k);
+    }
+    if whole < n {
+        let mut padded = [[0.0f32; LANES * MAX_SAMPLE_DIM]; 3];
+        let [prw, pa, pb] = &mut padded;
+        let (lrw, la, lb) = (pad(rw, n, whole, prw), pad(a, n, whole, pa), pad(b, n, whole, pb));
+        group(&mut prw[..lrw], &pa[..la], &pb[..lb], LANES, 0);
+        for (column, lanes) in rw.chunks_exact_mut(n).zip(prw.chunks_exact(LANES)) {
+            column[whole..].copy_from_slice(&lanes[..n - whole]);
+        }
+    }
+}
+
+/// Copies rollouts `from..n` of every column of `columns` (`n` rollouts each) into `out`,
+/// [`LANES`] per column, padded with copies of the last; returns the number of values written.
+fn pad(columns: &[f32], n: usize, from: usize, out: &mut [f32]) -> usize {
+    for (column, lanes) in columns.chunks_exact(n).zip(out.chunks_exact_mut(LANES)) {
+        lanes.copy_from_slice(&Lanes::load_padded(&column[from..]).0);
+    }
+    columns.len() / n * LANES
+}
+
+/// The lanes of rollouts `k..k + LANES` of every column of `columns` (`stride` rollouts each)
+/// into `out`.
+#[inline(always)]
+fn load(out: &mut [Lanes], columns: &[f32], stride: usize, k: usize) {
+    for (i, v) in out.iter_mut().enumerate() {
+        *v = Lanes::load(&columns[i * stride + k..]);
+    }
+}
+
+/// Steps a chunk of `n` rollouts. The dimensions come from the model, where they are usually
+/// constants, so that the buffers below live in registers.
+#[inline(always)]
+fn step_chunk<M: RealDynamics>(model: &M, state: &mut [f32], control: &[f32], n: usize, dt: f32) {
+    let (nx, nu) = (model.state_dim(), model.control_dim());
+    let (mut x, mut u) = ([Lanes::splat(0.0); MAX_SAMPLE_DIM], [Lanes::splat(0.0); MAX_SAMPLE_DIM]);
+    for_each_group(
+        n,
+        state,
+        control,
+        &[],
+        #[inline(always)]
+        |state, control, _, stride, k| {
+            load(&mut x[..nx], state, stride, k);
+            load(&mut u[..nu], control, stride, k);
+            model.step(&mut x[..nx], &u[..nu], Lanes::splat(dt));
+            for (i, v) in x[..nx].iter().enumerate() {
+                v.store(&mut state[i * stride + k..]);
+            }
+        },
+    );
+}
+
+/// Which part of a [`RealCost`] a pass evaluates.
+#[derive(Clone, Copy)]
+enum Part {
+    /// [`RealCost::running`] at this costed point.
+    Running(usize),
+    /// [`RealCost::terminal`].
+    Terminal,
+}
+
+/// Adds the cost `part` of `model` to `acc` for a chunk of `acc.len()` rollouts. The buffers
+/// hold `CAP` components.
+#[inline(always)]
+fn accumulate_chunk<M: RealCost, const CAP: usize>(
+    model: &M,
+    part: Part,
+    state: &[f32],
+    control: &[f32],
+    acc: &mut [f32],
+) {
+    let n = acc.len();
+    let (nx, nu) = (state.len() / n, control.len() / n);
+    let (mut x, mut u) = ([Lanes::splat(0.0); CAP], [Lanes::splat(0.0); CAP]);
+    for_each_group(
+        n,
+        acc,
+        state,
+        control,
+        #[inline(always)]
+        |acc, state, control, stride, k| {
+            load(&mut x[..nx], state, stride, k);
+            load(&mut u[..nu], control, stride, k);
+            let cost = match part {
+                Part::Running(point) => model.running(&x[..nx], &u[..nu], point),
+                Part::Terminal => model.terminal(&x[..nx]),
+            };
+            (Lanes::load(&acc[k..]) + cost).store(&mut acc[k..]);
+        },
+    );
+}
+
+/// Components a cost's buffers hold when the model is small: clearing 32 components of lanes
+/// per call would cost more than a small model's arithmetic.
+const SMALL: usize = 4;
+
+/// [`accumulate_chunk`] with buffers sized to the chunk's dimensions.
+#[inline(always)]
+fn accumulate<M: RealCost>(model: &M, part: Part, state: &[f32], control: &[f32], acc: &mut [f32]) {
+    if state.len().max(control.len()) <= SMALL * acc.len() {
+        accumulate_chunk::<M, SMALL>(model, part, state, control, acc);
+    } else {
+        accumulate_chunk::<M, MAX_SAMPLE_DIM>(model, part, state, control, acc);
+    }
+}
+
+/// A [`RealDynamics`] model as a batched [`Dynamics`].
+pub struct LaneDynamics<M> {
+    model: M,
+}
+
+impl<M: RealDynamics> LaneDynamics<M> {
+    /// Wraps `model`; its dimensions must be in `1..=MAX_SAMPLE_DIM`.
+    pub fn new(model: M) -> Result<Self, ConfigError> {
+        for (field, dim) in [
+            ("dynamics.state_dim", model.state_dim()),
+            ("dynamics.control_dim", model.control_dim()),
+        ] {
+            ensure(dim > 0 && dim <= MAX_SAMPLE_DIM, field, dim, "must be in 1..=32")?;
+        }
+        Ok(Self { model })
+    }
+
+    /// The wrapped model.
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+}
+
+impl<M: RealDynamics> Dynamics for LaneDynamics<M> {
+    fn name(&self) -> &str {
+        self.model.name()
+    }
+
+    fn state_dim(&self) -> usize {
+        self.model.state_dim()
+    }
+
+    fn control_dim(&self) -> usize {
+        self.model.control_dim()
+    }
+
+    fn step(&self, state: &mut BatchMut<'_>, control: &Batch<'_>, dt: f32) {
+        let n = state.len();
+        let (state, control) = (state.as_mut_slice(), control.as_slice());
+        crate::vectorize!(step_chunk(&self.model, state, control, n, dt));
+    }
+}
+
+/// A [`RealCost`] term as a batched [`Cost`].
+pub struct LaneCost<M> {
+    model: M,
+}
+
+impl<M: RealCost> LaneCost<M> {
+    /// Wraps `model`.
+    pub fn new(model: M) -> Self {
+        Self { model }
+    }
+
+    /// The wrapped term.
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+}
+
+impl<M: RealCost> Cost for LaneCost<M> {
+    fn name(&self) -> &str {
+        self.model.name()
+    }
+
+    fn check_dims(&self, state_dim: usize, control_dim: usize) -> Result<(), ConfigError> {
+        ensure(
+            state_dim <= MAX_SAMPLE_DIM && control_dim <= MAX_SAMPLE_DIM,
+            "cost.dims",
+            (state_dim, control_dim),
+            "lane-wise costs support at most 32 components",
+        )?;
+        self.model.check_dims(state_dim, control_dim)
+    }
+
+    fn running(&self, point: usize, state: &Batch<'_>, control: &Batch<'_>, acc: &mut [f32]) {
+        let (state, control) = (state.as_slice(), control.as_slice());
+        crate::vectorize!(accumulate(&self.model, Part::Running(point), state, control, acc));
+    }
+
+    fn terminal(&self, state: &Batch<'_>, acc: &mut [f32]) {
+        crate::vectorize!(accumulate(&self.model, Part::Terminal, state.as_slice(), &[], acc));
+    }
+}
