@@ -36,7 +36,9 @@ pub const LANES: usize = 16;
 /// The number type of a model written once for one rollout (`f32`) and for many ([`Lanes`]).
 ///
 /// Constants go on the right of an operator (`x * 3.0`) or through `R::from(3.0)`, since
-/// `f32 * R` cannot be required of a generic `R`.
+/// `f32 * R` cannot be required of a generic `R`. In generic code `x.sin()` is this trait's
+/// method; on a concrete `f32` it is libm's inherent one, so call `Real::sin(x)` there to get
+/// the same numbers as the lanes.
 pub trait Real:
     Copy
     + Debug
@@ -400,5 +402,139 @@ impl Real for Lanes {
             }
         }
         Self(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Inputs with the cases where instruction sets could differ: signed zeros, NaN,
+    /// infinities, ties, huge and tiny values.
+    fn inputs() -> Vec<Lanes> {
+        let special = [
+            0.0,
+            -0.0,
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            1.0,
+            -1.0,
+            0.5,
+            -2.5,
+            1e-30,
+            3e38,
+            -87.5,
+            100.0,
+            1e5,
+            std::f32::consts::PI,
+            -7.25,
+        ];
+        let mut out = vec![Lanes(special)];
+        out.extend((0..64).map(|j| Lanes(std::array::from_fn(|i| ((i * 64 + j) as f32 * 0.731).sin() * 40.0))));
+        out
+    }
+
+    fn same(a: f32, b: f32) -> bool {
+        a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+    }
+
+    /// Every lane of every operation equals the `f32` operation on that lane, in the build's
+    /// baseline and in the widest instruction set, pairing each input with the next one. (On a
+    /// concrete `f32`, `x.ln()` is libm's inherent method: the trait's is named explicitly.)
+    #[test]
+    fn every_lane_equals_f32() {
+        let unary: [(&str, fn(Lanes) -> Lanes, fn(f32) -> f32); 9] = [
+            ("sin", Real::sin, Real::sin),
+            ("cos", Real::cos, Real::cos),
+            ("sin_cos.0", |x| x.sin_cos().0, |x| Real::sin_cos(x).0),
+            ("sin_cos.1", |x| x.sin_cos().1, |x| Real::sin_cos(x).1),
+            ("exp", Real::exp, Real::exp),
+            ("ln", |x| x.abs().ln(), |x| Real::ln(x.abs())),
+            ("sqrt", |x| x.abs().sqrt(), |x| Real::sqrt(x.abs())),
+            ("floor", Real::floor, Real::floor),
+            ("clamp", |x| -x.clamp(-1.0, 2.0), |x| -Real::clamp(x, -1.0, 2.0)),
+        ];
+        let binary: [(&str, fn(Lanes, Lanes) -> Lanes, fn(f32, f32) -> f32); 9] = [
+            ("add", |a, b| a + b * 0.5, |a, b| a + b * 0.5),
+            ("sub", |a, b| a - b / 3.0, |a, b| a - b / 3.0),
+            ("mul", |a, b| a * b - 1.0, |a, b| a * b - 1.0),
+            ("div", |a, b| a / b + 2.0, |a, b| a / b + 2.0),
+            ("min", Real::min, Real::min),
+            ("max", Real::max, Real::max),
+            (
+                "select lt",
+                |a, b| Lanes::select(a.lt(b), a, b * 2.0),
+                |a, b| f32::select(a.lt(b), a, b * 2.0),
+            ),
+            (
+                "select le|ge",
+                |a, b| Lanes::select(a.le(b) & !a.ge(b) | a.gt(b), a, b),
+                |a, b| f32::select(a.le(b) & !a.ge(b) | a.gt(b), a, b),
+            ),
+            (
+                "assign",
+                |mut a, b| {
+                    a += b;
+                    a -= b * 0.25;
+                    a *= b;
+                    a /= -b;
+                    a
+                },
+                |mut a, b| {
+                    a += b;
+                    a -= b * 0.25;
+                    a *= b;
+                    a /= -b;
+                    a
+                },
+            ),
+        ];
+        let xs = inputs();
+        let check = |wide: Lanes, scalar: &dyn Fn(usize) -> f32, name: &str| {
+            for (i, &w) in wide.0.iter().enumerate() {
+                assert!(same(w, scalar(i)), "{name} lane {i}: {w} vs {}", scalar(i));
+            }
+        };
+        for (a, b) in xs.iter().zip(xs.iter().cycle().skip(1)) {
+            for (name, wide, scalar) in unary {
+                check(wide(*a), &|i| scalar(a.0[i]), name);
+                check(crate::vectorize!(wide(*a)), &|i| scalar(a.0[i]), name);
+            }
+            for (name, wide, scalar) in binary {
+                check(wide(*a, *b), &|i| scalar(a.0[i], b.0[i]), name);
+                check(crate::vectorize!(wide(*a, *b)), &|i| scalar(a.0[i], b.0[i]), name);
+            }
+        }
+    }
+
+    #[test]
+    fn min_max_clamp_resolve_ties_and_nan_by_rule() {
+        assert_eq!(Real::min(0.0f32, -0.0).to_bits(), (-0.0f32).to_bits());
+        assert_eq!(Real::max(-0.0f32, 0.0).to_bits(), 0.0f32.to_bits());
+        assert_eq!(Real::min(f32::NAN, 1.0), 1.0);
+        assert!(Real::min(1.0, f32::NAN).is_nan());
+        assert!(Real::clamp(f32::NAN, -1.0, 1.0).is_nan());
+        assert_eq!(Real::clamp(5.0f32, -1.0, 1.0), 1.0);
+        assert_eq!(Real::clamp(-5.0f32, -1.0, 1.0), -1.0);
+    }
+
+    #[test]
+    fn padded_loads_repeat_the_last_value_and_stores_stop_at_the_end() {
+        let values: Vec<f32> = (0..20).map(|i| i as f32).collect();
+        assert_eq!(Lanes::load(&values).0[15], 15.0);
+        let short = Lanes::load_padded(&values[..3]);
+        assert_eq!(&short.0[..4], &[0.0, 1.0, 2.0, 2.0]);
+        assert_eq!(short.0[15], 2.0);
+        assert_eq!(Lanes::load_padded(&values[4..]), Lanes::load(&values[4..]));
+        let mut out = [0.0; 16];
+        Lanes::splat(7.0).store(&mut out);
+        assert_eq!(out, [7.0; 16]);
+    }
+
+    #[test]
+    #[should_panic(expected = "at least LANES values")]
+    fn short_load_panics() {
+        Lanes::load(&[1.0; 15]);
     }
 }

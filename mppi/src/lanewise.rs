@@ -280,3 +280,80 @@ impl<M: RealCost> Cost for LaneCost<M> {
         crate::vectorize!(accumulate(&self.model, Part::Terminal, state.as_slice(), &[], acc));
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Spread(usize, usize);
+
+    impl RealDynamics for Spread {
+        fn name(&self) -> &str {
+            "sized"
+        }
+        fn state_dim(&self) -> usize {
+            self.0
+        }
+        fn control_dim(&self) -> usize {
+            self.1
+        }
+        fn step<R: Real>(&self, x: &mut [R], u: &[R], dt: R) {
+            for v in x.iter_mut() {
+                *v += u[0] * dt;
+            }
+        }
+    }
+
+    impl RealCost for Spread {
+        fn name(&self) -> &str {
+            "sized"
+        }
+        fn running<R: Real>(&self, x: &[R], _u: &[R], point: usize) -> R {
+            x[self.0 - 1] * point as f32
+        }
+        fn terminal<R: Real>(&self, x: &[R]) -> R {
+            x[0] * 100.0
+        }
+    }
+
+    #[test]
+    fn dimensions_outside_the_buffers_are_rejected_by_name() {
+        let field = |d: Spread| LaneDynamics::new(d).err().and_then(|e| e.field().map(str::to_owned));
+        assert_eq!(field(Spread(0, 1)).as_deref(), Some("dynamics.state_dim"));
+        assert_eq!(field(Spread(2, 33)).as_deref(), Some("dynamics.control_dim"));
+        assert!(LaneDynamics::new(Spread(32, 32)).is_ok());
+        let cost = LaneCost::new(Spread(1, 1));
+        assert_eq!(cost.check_dims(33, 1).unwrap_err().field(), Some("cost.dims"));
+        assert!(cost.check_dims(32, 32).is_ok());
+    }
+
+    /// A wide model (buffers of 32 components) over a ragged chunk: running and terminal costs
+    /// are added to what the accumulators held, rollout by rollout.
+    #[test]
+    fn cost_adds_running_and_terminal_to_each_accumulator() {
+        let (nx, n) = (9, 21);
+        let state: Vec<f32> = (0..nx * n).map(|i| i as f32).collect();
+        let control = vec![0.5; n];
+        let mut acc = vec![1.0; n];
+        let cost = LaneCost::new(Spread(nx, 1));
+        let xs = Batch::new(&state, n);
+        cost.running(3, &xs, &Batch::new(&control, n), &mut acc);
+        cost.terminal(&xs, &mut acc);
+        for (k, a) in acc.iter().enumerate() {
+            assert_eq!(*a, 1.0 + 3.0 * xs.get(nx - 1, k) + 100.0 * xs.get(0, k), "rollout {k}");
+        }
+    }
+
+    #[test]
+    fn step_moves_every_rollout_of_a_ragged_chunk() {
+        let (nx, n) = (3, 35);
+        let mut state: Vec<f32> = (0..nx * n).map(|i| i as f32).collect();
+        let control: Vec<f32> = (0..n).map(|k| k as f32).collect();
+        let before = state.clone();
+        let model = LaneDynamics::new(Spread(nx, 1)).unwrap();
+        model.step(&mut BatchMut::new(&mut state, n), &Batch::new(&control, n), 0.5);
+        for (i, (a, b)) in state.iter().zip(&before).enumerate() {
+            assert_eq!(*a, b + 0.5 * control[i % n], "value {i}");
+        }
+    }
+}
