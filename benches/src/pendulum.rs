@@ -218,8 +218,11 @@ pub fn run_episode<B: Backend>(problem: Problem, config: MppiConfig, backend: B)
     }
 }
 
+/// A form's name and its problem.
+pub type Form = (&'static str, fn() -> Problem);
+
 /// The three forms, by name, for tables.
-pub const FORMS: [(&str, fn() -> Problem); 3] = [
+pub const FORMS: [Form; 3] = [
     ("closures", closure_problem),
     ("lanes", lane_problem),
     ("batched", batched_problem),

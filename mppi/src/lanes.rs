@@ -435,6 +435,10 @@ mod tests {
         out
     }
 
+    /// An operation's name, its lane form and its `f32` form.
+    type Unary = (&'static str, fn(Lanes) -> Lanes, fn(f32) -> f32);
+    type Binary = (&'static str, fn(Lanes, Lanes) -> Lanes, fn(f32, f32) -> f32);
+
     fn same(a: f32, b: f32) -> bool {
         a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
     }
@@ -444,7 +448,7 @@ mod tests {
     /// concrete `f32`, `x.ln()` is libm's inherent method: the trait's is named explicitly.)
     #[test]
     fn every_lane_equals_f32() {
-        let unary: [(&str, fn(Lanes) -> Lanes, fn(f32) -> f32); 9] = [
+        let unary: [Unary; 9] = [
             ("sin", Real::sin, Real::sin),
             ("cos", Real::cos, Real::cos),
             ("sin_cos.0", |x| x.sin_cos().0, |x| Real::sin_cos(x).0),
@@ -455,7 +459,7 @@ mod tests {
             ("floor", Real::floor, Real::floor),
             ("clamp", |x| -x.clamp(-1.0, 2.0), |x| -Real::clamp(x, -1.0, 2.0)),
         ];
-        let binary: [(&str, fn(Lanes, Lanes) -> Lanes, fn(f32, f32) -> f32); 9] = [
+        let binary: [Binary; 9] = [
             ("add", |a, b| a + b * 0.5, |a, b| a + b * 0.5),
             ("sub", |a, b| a - b / 3.0, |a, b| a - b / 3.0),
             ("mul", |a, b| a * b - 1.0, |a, b| a * b - 1.0),
