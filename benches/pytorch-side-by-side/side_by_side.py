@@ -10,8 +10,8 @@ wrap(theta)^2 + 0.1 theta-dot^2 + 0.001 u^2 per step. A step counts as upright w
 For each K and thread count it runs pytorch_mppi (float32 and float64, the README's dtype),
 then `pendulum-side-by-side` (benches/src/bin), which runs our closures, lane form and
 hand-written batched impl on the same problem, and prints one table: mean ms per command over
-the seeds, total cost and steps upright (min-max over seeds), and pytorch_mppi float32's time
-over each row's.
+the seeds, total cost and steps upright (min-max over seeds), and the faster pytorch_mppi
+dtype's time over each row's.
 
 Run from the repository root, in a venv with `pip install torch pytorch-mppi`:
 
@@ -127,15 +127,16 @@ def main():
     print(f"torch {torch.__version__}, pytorch_mppi {importlib.metadata.version('pytorch-mppi')}, "
           f"python {platform.python_version()}, {args.seeds} seeds x {STEPS} steps")
     print()
-    print("| K | threads | implementation | ms per command | total cost | steps upright | pytorch_mppi float32 / this |")
+    print("| K | threads | implementation | ms per command | total cost | steps upright | fastest pytorch_mppi / this |")
     print("|---|---|---|---|---|---|---|")
     for samples in args.samples:
         for threads in args.threads:
             rows = torch_rows(samples, threads, args.seeds)
             rows.update(rust_rows(samples, threads, args.seeds, args.rust_bin))
-            reference = sum(r["ms_per_command"] for r in rows["pytorch_mppi float32"]) / args.seeds
+            mean_ms = {name: sum(r["ms_per_command"] for r in runs) / len(runs) for name, runs in rows.items()}
+            reference = min(mean_ms[name] for name in mean_ms if name.startswith("pytorch_mppi"))
             for name, runs in rows.items():
-                ms = sum(r["ms_per_command"] for r in runs) / len(runs)
+                ms = mean_ms[name]
                 cost = span([r["total_cost"] for r in runs], "{:.1f}")
                 upright = span([r["upright"] for r in runs], "{}")
                 print(f"| {samples} | {threads} | {name} | {ms:.3f} | {cost} | {upright} | {reference / ms:.1f}x |",

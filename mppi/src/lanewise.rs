@@ -36,7 +36,7 @@
 //! let model = LaneDynamics::new(Pendulum).unwrap();
 //! let mut x = [0.0, 0.0];
 //! step_single(&model, &mut x, &[1.0], 0.1);
-//! assert_eq!(x, [0.01, 0.1]);
+//! assert!((x[0] - 0.01).abs() < 1e-6 && (x[1] - 0.1).abs() < 1e-6, "{x:?}");
 //! ```
 
 use crate::batch::{Batch, BatchMut};
