@@ -41,15 +41,24 @@ pub struct Gpu {
     inner: Arc<Inner>,
 }
 
-/// The wgpu backends tried, in order of preference.
-const TRIED: [(wgpu::Backends, &str); 2] = [(wgpu::Backends::VULKAN, "Vulkan"), (wgpu::Backends::GL, "OpenGL ES")];
+/// The wgpu backends tried, in order of preference: the platform's native API first (Metal on
+/// Apple systems, DX12 on Windows; both compile only there), then Vulkan, then OpenGL ES.
+const TRIED: &[(wgpu::Backends, &str)] = &[
+    #[cfg(target_vendor = "apple")]
+    (wgpu::Backends::METAL, "Metal"),
+    #[cfg(windows)]
+    (wgpu::Backends::DX12, "DX12"),
+    (wgpu::Backends::VULKAN, "Vulkan"),
+    (wgpu::Backends::GL, "OpenGL ES"),
+];
 
 impl Gpu {
-    /// Opens the first adapter found on Vulkan, then OpenGL ES, preferring a discrete GPU.
+    /// Opens the first adapter found on the platform's native API (Metal, DX12), then Vulkan,
+    /// then OpenGL ES, preferring a discrete GPU.
     /// Fails with [`GpuError::NoAdapter`], naming what was tried, when there is none.
     pub fn new() -> Result<Self, GpuError> {
         let mut tried = Vec::new();
-        for (backends, name) in TRIED {
+        for &(backends, name) in TRIED {
             let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
                 backends,
                 ..wgpu::InstanceDescriptor::new_without_display_handle()
