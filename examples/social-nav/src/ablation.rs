@@ -15,6 +15,7 @@ use serde::Serialize;
 
 use crate::benchmark::{EpisodeRecord, Summary};
 use crate::config::BenchmarkConfig;
+use crate::driver::metrics::FairStats;
 use crate::output::{pct, pct_interval};
 
 /// How the planner sees the pedestrians in one table.
@@ -154,8 +155,10 @@ impl AblationRow {
 
 /// The rows of one mode as a markdown table, grouped by level.
 pub fn markdown(rows: &[AblationRow]) -> String {
-    let mut s = String::from(
-        "| row | level | success % | collision % | timeout % | path (successes), m | min dist mean / min, m | weight scale | ms/step |\n|---|---|---|---|---|---|---|---|---|\n",
+    let mut s = format!(
+        "| row | level | success % | collision % | timeout % | path (successes), m | min dist mean / min, m | weight scale | ms/step | {} |\n|---|---|---|---|---|---|---|---|---|{}|\n",
+        FairStats::HEADER,
+        FairStats::SEPARATOR
     );
     let mut sorted: Vec<&AblationRow> = rows.iter().collect();
     sorted.sort_by_key(|r| crate::scenario::Level::ALL.iter().position(|&l| l == r.summary.level));
@@ -163,7 +166,7 @@ pub fn markdown(rows: &[AblationRow]) -> String {
         let x = &r.summary;
         writeln!(
             s,
-            "| {} | {} | {} {} | {} {} | {} {} | {} | {:.2} / {:.2} | {:.2} | {:.3} |",
+            "| {} | {} | {} {} | {} {} | {} {} | {} | {:.2} / {:.2} | {:.2} | {:.3} | {} |",
             x.method,
             x.level,
             pct(x.stats.success_rate),
@@ -179,6 +182,7 @@ pub fn markdown(rows: &[AblationRow]) -> String {
             x.stats.min_distance_min,
             r.weight_scale_mean,
             x.stats.ms_per_step_mean,
+            x.stats.fair.cells(),
         )
         .expect("writing to a String");
     }

@@ -7,6 +7,8 @@ use serde::Serialize;
 
 use crate::backend::Backends;
 use crate::config::BenchmarkConfig;
+use crate::driver::EpisodeError;
+use crate::driver::metrics::FairStats;
 use crate::episode::{EpisodeResult, Outcome, Recording, run_episode};
 use crate::paper::{PaperRow, published};
 use crate::scenario::{Level, Scene, generate};
@@ -74,7 +76,7 @@ pub fn run_benchmark(
     backends: &Backends,
     threads: usize,
     done: &(dyn Fn() + Sync),
-) -> Result<Vec<EpisodeRecord>, ConfigError> {
+) -> Result<Vec<EpisodeRecord>, EpisodeError> {
     config.validate()?;
     let scenes = scenes(plan);
     let mut jobs = Vec::new();
@@ -137,6 +139,8 @@ pub struct OutcomeStats {
     pub failed_solves: usize,
     /// Mean absolute change of the executed yaw rate per step (rad/s), over episodes.
     pub yaw_rate_change_mean: f64,
+    /// The fair collision and comfort metrics beside the raw rates.
+    pub fair: FairStats,
 }
 
 impl OutcomeStats {
@@ -166,6 +170,7 @@ impl OutcomeStats {
             steps_mean: results.iter().map(|r| r.steps as f64).sum::<f64>() / n as f64,
             failed_solves: results.iter().map(|r| r.failed_solves).sum(),
             yaw_rate_change_mean: results.iter().map(|r| r.yaw_rate_change).sum::<f64>() / n as f64,
+            fair: FairStats::of(results),
         }
     }
 

@@ -2,6 +2,7 @@
 //! `safety-filter`): which config, scenes, noise seeds and threads.
 
 use std::path::PathBuf;
+use std::str::FromStr;
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -73,4 +74,46 @@ pub fn progress_bar(total: usize) -> ProgressBar {
             .progress_chars("=> "),
     );
     bar
+}
+
+/// One episode of a run to record step by step (`--record LEVEL:SEED:REPEAT`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RecordTarget {
+    /// Scene level.
+    pub level: Level,
+    /// Scene seed.
+    pub seed: u32,
+    /// Repeat (noise seed index).
+    pub repeat: u32,
+}
+
+impl RecordTarget {
+    /// The recording's file name for the variant `label`: `record_LABEL_LEVEL_SEED_REPEAT.json`
+    /// (`+` in the label becomes `_`).
+    pub fn file_name(&self, label: &str) -> String {
+        format!(
+            "record_{}_{}_{}_{}.json",
+            label.replace('+', "_"),
+            self.level,
+            self.seed,
+            self.repeat
+        )
+    }
+}
+
+impl FromStr for RecordTarget {
+    type Err = String;
+
+    /// Parses `LEVEL:SEED:REPEAT`, e.g. `medium:3:0`.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let bad = || format!("--record {s}: expected LEVEL:SEED:REPEAT, e.g. medium:3:0");
+        let [level, seed, repeat] = s.split(':').collect::<Vec<_>>()[..] else {
+            return Err(bad());
+        };
+        Ok(Self {
+            level: level.parse().map_err(|_| bad())?,
+            seed: seed.parse().map_err(|_| bad())?,
+            repeat: repeat.parse().map_err(|_| bad())?,
+        })
+    }
 }

@@ -1,14 +1,18 @@
-//! One episode of the paper's simulator: predict, plan, move the robot, move the pedestrians,
-//! check collision, then the goal.
+//! The paper's simulator as a driver world ([`SceneWorld`]): one episode of a synthetic scene
+//! ([`run_episode`]), its outcome and measurements, and what it records for the figures.
 
 use std::time::Instant;
 
-use mppi::{AgentPredictions, Backend, ConfigError, Controller, SolveContext, SolveError};
+use mppi::{AgentPredictions, Backend, ConfigError, PredictError};
 use mppi_predictors::MotionModel;
 use serde::{Deserialize, Serialize};
 
-use crate::adaptive::adapt;
 use crate::config::{BenchmarkConfig, MethodConfig};
+use crate::driver::metrics::EpisodeMetrics;
+use crate::driver::record::{EpisodeRecording, Recorder};
+use crate::driver::{
+    CommandFilter, EpisodeError, Moved, NoFilter, PedestrianState, Planned, Setup, StepSink, World, drive,
+};
 use crate::figures::{EpisodeTrace, Heatmap, PlanningSnapshot};
 use crate::perception::Observer;
 use crate::scenario::{PedestrianMotion, Scene};
@@ -60,6 +64,9 @@ pub struct EpisodeResult {
     /// Mean over steps of the adaptive human-weight scale (1 with fixed weights).
     #[serde(default = "one")]
     pub weight_scale_mean: f64,
+    /// The fair collision and comfort metrics ([`crate::driver::metrics`]).
+    #[serde(default)]
+    pub metrics: EpisodeMetrics,
 }
 
 fn one() -> f64 {
@@ -99,6 +106,7 @@ impl EpisodeMeter {
                 failed_solves: 0,
                 yaw_rate_change: 0.0,
                 weight_scale_mean: 1.0,
+                metrics: EpisodeMetrics::default(),
             },
             last_yaw_rate: None,
             scale_sum: 0.0,
@@ -143,8 +151,10 @@ pub struct Recording {
     pub trace: bool,
     /// Take a planning snapshot (rollouts every `rollout_stride`, field) at this step.
     pub snapshot_step: Option<usize>,
-    /// Stride of the recorded rollouts in the snapshot.
+    /// Stride of the recorded rollouts in the snapshot and the step recording.
     pub rollout_stride: usize,
+    /// Record every step ([`crate::driver::record`]).
+    pub steps: bool,
 }
 
 /// An episode's measurements and what was recorded.
@@ -156,6 +166,8 @@ pub struct Episode {
     pub trace: Option<EpisodeTrace>,
     /// The planning snapshot, if recorded and reached.
     pub snapshot: Option<PlanningSnapshot>,
+    /// The step recording, if recorded.
+    pub recording: Option<EpisodeRecording>,
 }
 
 /// The scene's pedestrians as the oracle's exact motion models.
@@ -193,52 +205,69 @@ pub fn robot_step(pose: [f64; 3], optimal: &[f32], dt: f64, yaw_rates: usize) ->
     ]
 }
 
-/// What a [`CommandFilter`] sees at one planning step, after the solve and before the robot
-/// moves.
-#[derive(Debug, Clone, Copy)]
-pub struct FilterInput<'a> {
-    /// Planning step (0-based).
-    pub step: usize,
-    /// Time of the step (s).
-    pub time: f64,
-    /// Simulator step (s): the command is held this long.
-    pub dt: f64,
-    /// Robot pose (x, y, heading).
-    pub pose: [f64; 3],
-    /// The command the robot would execute: the first speed of `optimal` and the yaw rate
-    /// applied to the heading (the mean of the first `heading_yaw_rates` yaw rates).
-    pub command: [f64; 2],
-    /// The optimal control sequence of this step (time-major speed, yaw rate).
-    pub optimal: &'a [f32],
-    /// Current and predicted pedestrian states, as the planner saw them.
-    pub agents: &'a AgentPredictions,
-}
-
-/// A hook between planning and moving (e.g. a safety filter). A command it returns is
-/// executed exactly as given (one plain unicycle step with that speed and yaw rate) and
-/// replaces the first control of the optimal sequence, which is written back into the
-/// controller's nominal unless the nominal is shifted between solves.
-pub trait CommandFilter {
-    /// Returns the (speed, yaw rate) to execute instead of `input.command`, or `None` to
-    /// keep the planner's move.
-    fn filter(&mut self, input: &FilterInput<'_>) -> Option<[f64; 2]>;
-}
-
-/// The filter that keeps every command ([`run_episode`] uses it).
-#[derive(Debug, Clone, Copy, Default)]
-pub struct NoFilter;
-
-impl CommandFilter for NoFilter {
-    fn filter(&mut self, _input: &FilterInput<'_>) -> Option<[f64; 2]> {
-        None
-    }
-}
-
 /// The yaw rate the robot's heading follows: the mean of the first `yaw_rates` (at least one,
 /// at most all) yaw rates of `optimal` (time-major speed, yaw rate).
 pub fn applied_yaw_rate(optimal: &[f32], yaw_rates: usize) -> f64 {
     let n = yaw_rates.min(optimal.len() / 2).max(1);
     (0..n).map(|t| f64::from(optimal[2 * t + 1])).sum::<f64>() / n as f64
+}
+
+/// A paper scene as a driver [`World`]: the robot starts at the scene's start, the
+/// pedestrians follow their motion models, the planner sees them through an [`Observer`]
+/// (the oracle or noisy observations) and knows every one from the start.
+pub struct SceneWorld<'a> {
+    scene: &'a Scene,
+    observer: Observer,
+    max_steps: usize,
+}
+
+impl<'a> SceneWorld<'a> {
+    /// The world of `scene` under `config`'s perception and step limit, with the observation
+    /// noise of planner noise seed `noise_seed`.
+    pub fn new(config: &BenchmarkConfig, scene: &'a Scene, noise_seed: u64) -> Result<Self, ConfigError> {
+        let dt = f64::from(config.mppi.dt);
+        Ok(Self {
+            scene,
+            observer: Observer::new(&config.perception, motion_models(scene), noise_seed, dt)?,
+            max_steps: config.episode.max_steps,
+        })
+    }
+}
+
+impl World for SceneWorld<'_> {
+    fn start_pose(&self) -> [f64; 3] {
+        self.scene.robot_start
+    }
+
+    fn goal(&self) -> [f64; 2] {
+        self.scene.goal
+    }
+
+    fn max_steps(&self) -> usize {
+        self.max_steps
+    }
+
+    fn observe(
+        &mut self,
+        step: usize,
+        now: f64,
+        times: &[f32],
+        agents: &mut AgentPredictions,
+    ) -> Result<(), PredictError> {
+        self.observer.fill(step, now, times, agents)
+    }
+
+    fn pedestrians(&self, time: f64, out: &mut Vec<PedestrianState>) {
+        out.clear();
+        out.extend(self.observer.models().iter().enumerate().map(|(id, m)| {
+            let (position, velocity) = m.state_at(time);
+            PedestrianState { id, position, velocity }
+        }));
+    }
+
+    fn first_seen(&self, _id: usize) -> Option<f64> {
+        Some(0.0)
+    }
 }
 
 /// Runs `method` on `scene` with planner noise seed `noise_seed`, with `backend`.
@@ -249,7 +278,7 @@ pub fn run_episode<B: Backend>(
     noise_seed: u64,
     backend: B,
     recording: Recording,
-) -> Result<Episode, ConfigError> {
+) -> Result<Episode, EpisodeError> {
     run_episode_with_filter(config, method, scene, noise_seed, backend, recording, &mut NoFilter)
 }
 
@@ -263,118 +292,115 @@ pub fn run_episode_with_filter<B: Backend>(
     backend: B,
     recording: Recording,
     filter: &mut dyn CommandFilter,
-) -> Result<Episode, ConfigError> {
-    let mut mppi_config = config.mppi.clone();
-    mppi_config.seed = noise_seed;
-    let dt = f64::from(mppi_config.dt);
-    let rules = &config.episode;
-    let built = method.build()?;
-    let mut controller = Controller::new(mppi_config, built.problem, backend)?;
-    if recording.snapshot_step.is_some() {
-        controller.record_rollouts(recording.rollout_stride.max(1));
-    }
-    let mut observer = Observer::new(&config.perception, motion_models(scene), noise_seed, dt)?;
-    let mut agents = AgentPredictions::new();
-    let mut times: Vec<f32> = Vec::with_capacity(config.mppi.horizon);
-
-    let mut pose = scene.robot_start;
-    let mut meter = EpisodeMeter::new(rules.max_steps, built.scaled.is_some());
-    let mut trace = recording.trace.then(|| EpisodeTrace {
-        title: format!("{} on {} seed {}", method.name, scene.level, scene.seed),
-        robot: vec![[pose[0], pose[1]]],
-        pedestrians: observer.models().iter().map(|m| vec![m.state_at(0.0).0]).collect(),
-        goal: scene.goal,
-        outcome: String::new(),
-        dt,
+) -> Result<Episode, EpisodeError> {
+    let mut world = SceneWorld::new(config, scene, noise_seed)?;
+    let dt = f64::from(config.mppi.dt);
+    let title = format!("{} on {} seed {}", method.name, scene.level, scene.seed);
+    let mut trace = recording.trace.then(|| TraceSink::new(title.clone(), scene.goal, dt));
+    let mut snapshot = recording.snapshot_step.map(|step| SnapshotSink {
+        method,
+        scene,
+        step,
+        stride: recording.rollout_stride,
+        snapshot: None,
     });
-    let mut snapshot = None;
-    let mut optimal = controller.nominal().to_vec();
+    let mut recorder = recording.steps.then(|| {
+        let title = format!("{title}, noise seed {noise_seed}");
+        let distance = config.episode.collision_distance;
+        Recorder::new(title, dt, scene.goal, distance, recording.rollout_stride)
+    });
+    let mut sinks: Vec<&mut dyn StepSink> = Vec::new();
+    sinks.extend(trace.as_mut().map(|s| s as &mut dyn StepSink));
+    sinks.extend(snapshot.as_mut().map(|s| s as &mut dyn StepSink));
+    sinks.extend(recorder.as_mut().map(|s| s as &mut dyn StepSink));
+    let setup = Setup {
+        config,
+        method,
+        noise_seed,
+    };
+    let result = drive(&setup, &mut world, backend, filter, &mut sinks)?.result;
+    drop(sinks);
+    Ok(Episode {
+        trace: trace.map(|t| t.finish(&result, dt)),
+        snapshot: snapshot.and_then(|s| s.snapshot),
+        recording: recorder.map(|r| r.finish(&result)),
+        result,
+    })
+}
 
-    for step in 0..rules.max_steps {
-        let now = step as f64 * dt;
-        let started = Instant::now();
-        times.clear();
-        times.extend(controller.prediction_offsets().map(|o| (now + f64::from(o)) as f32));
-        observer
-            .fill(step, now, &times, &mut agents)
-            .map_err(|e| ConfigError::invalid("perception.predictor", e.to_string(), "cannot predict"))?;
-        let state = [pose[0] as f32, pose[1] as f32, pose[2] as f32];
-        let mut scale = None;
-        match controller.solve(&SolveContext::new(now as f32, &state).with_agents(&agents)) {
-            Ok(report) => {
-                optimal.copy_from_slice(&report.optimal);
-                scale = adapt(method.adaptive_weight.as_ref(), built.scaled.as_ref(), report);
-                if recording.snapshot_step == Some(step) {
-                    snapshot = Some(planning_snapshot(method, scene, step, now, pose, report, &agents));
-                }
-            }
-            // Keep executing the previous plan, as a robot would, and count it.
-            Err(SolveError::AllNonFinite { .. }) => meter.result.failed_solves += 1,
-            Err(e) => unreachable!("state and predictions are well-formed: {e}"),
-        }
-        let input = FilterInput {
-            step,
-            time: now,
-            dt,
-            pose,
-            command: [
-                f64::from(optimal[0]),
-                applied_yaw_rate(&optimal, rules.heading_yaw_rates),
-            ],
-            optimal: &optimal,
-            agents: &agents,
-        };
-        let filtered = filter.filter(&input);
-        if let Some([v, omega]) = filtered {
-            optimal[0] = v as f32;
-            optimal[1] = omega as f32;
-            if !config.mppi.shift_nominal {
-                controller.set_nominal(&optimal)?;
-            }
-        }
-        meter.planned(step, started, scale);
+/// Keeps the robot's and pedestrians' positions for [`EpisodeTrace`].
+struct TraceSink {
+    trace: EpisodeTrace,
+}
 
-        let yaw_rates = if filtered.is_some() { 1 } else { rules.heading_yaw_rates };
-        let next = robot_step(pose, &optimal, dt, yaw_rates);
-        meter.moved(pose, next, dt);
-        pose = next;
-        let later = now + dt;
-        let peds: Vec<[f64; 2]> = observer.models().iter().map(|m| m.state_at(later).0).collect();
-        if let Some(tr) = trace.as_mut() {
-            tr.robot.push([pose[0], pose[1]]);
-            for (t, p) in tr.pedestrians.iter_mut().zip(&peds) {
-                t.push(*p);
-            }
-        }
-        let nearest = peds
-            .iter()
-            .map(|p| (p[0] - pose[0]).hypot(p[1] - pose[1]))
-            .fold(f64::INFINITY, f64::min);
-        let result = &mut meter.result;
-        result.min_distance = result.min_distance.min(nearest);
-        if nearest < rules.collision_distance {
-            result.outcome = Outcome::Collision;
-            break;
-        }
-        if (pose[0] - scene.goal[0]).hypot(pose[1] - scene.goal[1]) < rules.goal_tolerance {
-            result.outcome = Outcome::Success;
-            break;
+impl TraceSink {
+    fn new(title: String, goal: [f64; 2], dt: f64) -> Self {
+        Self {
+            trace: EpisodeTrace {
+                title,
+                robot: Vec::new(),
+                pedestrians: Vec::new(),
+                goal,
+                outcome: String::new(),
+                dt,
+            },
         }
     }
-    let result = meter.finish();
-    if let Some(tr) = trace.as_mut() {
-        tr.outcome = format!(
+
+    fn finish(mut self, result: &EpisodeResult, dt: f64) -> EpisodeTrace {
+        self.trace.outcome = format!(
             "{} after {} steps ({:.1} s)",
             result.outcome.as_str(),
             result.steps,
             result.steps as f64 * dt
         );
+        self.trace
     }
-    Ok(Episode {
-        result,
-        trace,
-        snapshot,
-    })
+}
+
+impl StepSink for TraceSink {
+    fn start(&mut self, _time: f64, pose: [f64; 3], pedestrians: &[PedestrianState]) {
+        self.trace.robot = vec![[pose[0], pose[1]]];
+        self.trace.pedestrians = pedestrians.iter().map(|p| vec![p.position]).collect();
+    }
+
+    fn moved(&mut self, view: &Moved<'_>) {
+        self.trace.robot.push([view.pose[0], view.pose[1]]);
+        for (t, p) in self.trace.pedestrians.iter_mut().zip(view.pedestrians) {
+            t.push(p.position);
+        }
+    }
+}
+
+/// Takes the [`PlanningSnapshot`] of one step.
+struct SnapshotSink<'a> {
+    method: &'a MethodConfig,
+    scene: &'a Scene,
+    step: usize,
+    stride: usize,
+    snapshot: Option<PlanningSnapshot>,
+}
+
+impl StepSink for SnapshotSink<'_> {
+    fn rollout_stride(&self) -> Option<usize> {
+        Some(self.stride)
+    }
+
+    fn planned(&mut self, view: &Planned<'_>) {
+        if view.step == self.step
+            && let Some(report) = view.report
+        {
+            self.snapshot = Some(planning_snapshot(
+                self.method,
+                self.scene,
+                view.step,
+                view.time,
+                view.pose,
+                report,
+                view.agents,
+            ));
+        }
+    }
 }
 
 /// The paper's Fig. 1 data at one planning step: rollouts, the chosen trajectory, the

@@ -4,8 +4,12 @@
 //! - [`scenario`]: the reference's scene generator, bit-exact with numpy's legacy MT19937.
 //! - [`config`]: planner, episode rules and methods; [`config::BenchmarkConfig::paper`] is the
 //!   default and `configs/paper.toml` spells it out.
-//! - [`episode`]: one episode of the reference's simulator loop with oracle predictions, with an
-//!   optional [`episode::CommandFilter`] between planning and moving (e.g. a safety filter).
+//! - [`driver`]: the one episode loop of every world (these scenes, the ETH/UCY replay), with
+//!   an optional [`driver::CommandFilter`] between planning and moving (e.g. a safety filter),
+//!   typed [`driver::EpisodeError`]s, the fair [`driver::metrics`] and the JSON step
+//!   [`driver::record`].
+//! - [`episode`]: the reference's simulator as a driver world ([`episode::SceneWorld`]) and
+//!   one episode of it ([`episode::run_episode`]).
 //! - [`benchmark`]: many episodes in parallel and their per-(method, level) summaries.
 //! - [`perception`]: the oracle or a predictor fed with noisy observations; [`adaptive`]: the
 //!   adaptive human-cost weight; [`ablation`]: the conservatism study (presets per row, three
@@ -28,6 +32,7 @@ pub mod backend;
 pub mod benchmark;
 pub mod cli;
 pub mod config;
+pub mod driver;
 pub mod episode;
 pub mod figures;
 pub mod output;

@@ -6,7 +6,7 @@ use std::time::Instant;
 use clap::Parser;
 use social_nav::backend::Backends;
 use social_nav::benchmark::{noise_seed, run_benchmark, scenes, summarize};
-use social_nav::cli::{RunArgs, progress_bar};
+use social_nav::cli::{RecordTarget, RunArgs, progress_bar};
 use social_nav::config::BenchmarkConfig;
 use social_nav::episode::{Outcome, Recording, run_episode};
 use social_nav::figures::{plot_episode, plot_planning_snapshot};
@@ -36,6 +36,13 @@ struct Args {
     /// Skip the figures.
     #[arg(long)]
     no_figures: bool,
+    /// Record every step of one episode per method as JSON (`record_METHOD_LEVEL_SEED_REPEAT.json`
+    /// in --out; format: docs/episode-metrics.md), e.g. `--record medium:3:0`.
+    #[arg(long, value_name = "LEVEL:SEED:REPEAT")]
+    record: Option<RecordTarget>,
+    /// Stride of the rollouts kept in --record's files.
+    #[arg(long, default_value_t = 16)]
+    record_stride: usize,
     /// Print the built-in config as TOML and exit.
     #[arg(long)]
     print_config: bool,
@@ -66,6 +73,9 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     let mut files = output::write_all(&args.out, &scenes(&plan), &records, &summaries)?;
     if !args.no_figures {
         files.extend(figures(&args, &config, &records, &backends)?);
+    }
+    if let Some(target) = args.record {
+        files.extend(record(&args, target, &config, &backends)?);
     }
     println!("{}", output::markdown_table(&summaries));
     println!(
@@ -115,6 +125,7 @@ fn figures(
             trace: true,
             snapshot_step: Some(args.figure_step),
             rollout_stride: 4,
+            ..Recording::default()
         };
         let episode = run_episode(config, method, &scene, noise_seed(seed, 0), backends.make(), recording)?;
         let trace = episode.trace.expect("recorded");
@@ -130,6 +141,31 @@ fn figures(
                 &args.out.join("fig1_pgif_planning_step"),
             )?);
         }
+    }
+    Ok(files)
+}
+
+/// Every method's run of `target`, recorded step by step into --out.
+fn record(
+    args: &Args,
+    target: RecordTarget,
+    config: &BenchmarkConfig,
+    backends: &Backends,
+) -> Result<Vec<PathBuf>, Box<dyn std::error::Error>> {
+    let scene = generate(target.level, target.seed);
+    let recording = Recording {
+        steps: true,
+        rollout_stride: args.record_stride,
+        ..Recording::default()
+    };
+    let mut files = Vec::new();
+    for method in &config.methods {
+        let seed = noise_seed(target.seed, target.repeat);
+        let episode = run_episode(config, method, &scene, seed, backends.make(), recording)?;
+        let path = args.out.join(target.file_name(&method.name));
+        let json = episode.recording.expect("recorded").to_json();
+        std::fs::write(&path, json).map_err(|e| format!("{}: {e}", path.display()))?;
+        files.push(path);
     }
     Ok(files)
 }

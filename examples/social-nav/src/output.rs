@@ -5,6 +5,7 @@ use std::io;
 use std::path::{Path, PathBuf};
 
 use crate::benchmark::{EpisodeRecord, Summary};
+use crate::driver::metrics::{EpisodeMetrics, FairStats};
 use crate::scenario::Scene;
 
 /// Writes `contents` to `dir/name`, naming the file on error.
@@ -15,18 +16,20 @@ fn write(dir: &Path, name: &str, contents: &str) -> io::Result<PathBuf> {
 }
 
 /// One CSV row per episode: method, level, seed, repeat, noise seed, outcome, steps, path
-/// length, minimum distance, failed solves, mean yaw-rate change, ms per step (mean).
-/// Deterministic for fixed seeds
-/// except the last column, which is a wall-clock measurement.
+/// length, minimum distance, failed solves, mean yaw-rate change, the fair metrics
+/// ([`EpisodeMetrics::csv_cells`]), ms per step (mean). Deterministic for fixed seeds except
+/// the last column, which is a wall-clock measurement.
 pub fn episodes_csv(records: &[EpisodeRecord]) -> String {
-    let mut s = String::from(
-        "method,level,seed,repeat,noise_seed,outcome,steps,path_length,min_distance,failed_solves,yaw_rate_change,ms_per_step\n",
+    let mut s = format!(
+        "method,level,seed,repeat,noise_seed,outcome,steps,path_length,min_distance,failed_solves,yaw_rate_change,{},\
+         ms_per_step\n",
+        EpisodeMetrics::CSV_HEADER
     );
     for r in records {
         let e = &r.result;
         writeln!(
             s,
-            "{},{},{},{},{},{},{},{:.6},{:.6},{},{:.6},{:.4}",
+            "{},{},{},{},{},{},{},{:.6},{:.6},{},{:.6},{},{:.4}",
             r.method,
             r.level,
             r.seed,
@@ -38,6 +41,7 @@ pub fn episodes_csv(records: &[EpisodeRecord]) -> String {
             e.min_distance,
             e.failed_solves,
             e.yaw_rate_change,
+            e.metrics.csv_cells(),
             e.mean_ms()
         )
         .expect("writing to a String");
@@ -55,11 +59,16 @@ pub fn pct_interval(c: [f64; 2]) -> String {
     format!("[{}, {}]", pct(c[0]), pct(c[1]))
 }
 
-/// The results beside the paper's Table 1, as markdown.
+/// The results beside the paper's Table 1, then the fair metrics, as markdown.
 pub fn markdown_table(summaries: &[Summary]) -> String {
     let mut s = String::new();
-    s.push_str("| method | level | success % (paper) | collision % (paper) | timeout % (paper) | path all, m (paper) | path successes, m | min dist, m | yaw-rate change, rad/s | ms/step mean / p95 (paper GPU) |\n");
-    s.push_str("|---|---|---|---|---|---|---|---|---|---|\n");
+    writeln!(
+        s,
+        "| method | level | success % (paper) | collision % (paper) | timeout % (paper) | path all, m (paper) | path successes, m | min dist, m | yaw-rate change, rad/s | ms/step mean / p95 (paper GPU) | {} |",
+        FairStats::HEADER
+    )
+    .expect("writing to a String");
+    writeln!(s, "|---|---|---|---|---|---|---|---|---|---|{}|", FairStats::SEPARATOR).expect("writing to a String");
     for x in summaries {
         let paper = |f: fn(&crate::paper::PaperRow) -> f64, digits: usize| {
             x.paper
@@ -68,7 +77,7 @@ pub fn markdown_table(summaries: &[Summary]) -> String {
         };
         writeln!(
             s,
-            "| {} | {} | {} {} ({}) | {} {} ({}) | {} {} ({}) | {:.2} ({}) | {} | {:.2} | {:.3} | {:.3} / {:.3} ({}) |",
+            "| {} | {} | {} {} ({}) | {} {} ({}) | {} {} ({}) | {:.2} ({}) | {} | {:.2} | {:.3} | {:.3} / {:.3} ({}) | {} |",
             x.method,
             x.level,
             pct(x.stats.success_rate),
@@ -90,6 +99,7 @@ pub fn markdown_table(summaries: &[Summary]) -> String {
             x.stats.ms_per_step_mean,
             x.stats.ms_per_step_p95,
             paper(|p| p.ms_per_step, 2),
+            x.stats.fair.cells(),
         )
         .expect("writing to a String");
     }

@@ -178,6 +178,7 @@ fn figures(
             trace: true,
             snapshot_step: Some(args.figure_step),
             rollout_stride: 4,
+            ..Recording::default()
         };
         let episode = run_episode(
             &config,

@@ -1,0 +1,365 @@
+//! One episode loop for every world: observe, predict and solve, fall back on a solve with no
+//! finite rollout cost, adapt the weight, filter the command (optional stage), move the robot,
+//! move the pedestrians, then check collision and goal, measuring as it goes.
+//!
+//! A [`World`] says what the robot observes now, where the pedestrians really are and when
+//! each became observable; the paper's synthetic scenes
+//! ([`crate::episode::SceneWorld`]) and the ETH/UCY replay are worlds. [`StepSink`]s see
+//! every step (figure traces, planning snapshots, the JSON [`record`]). Backend and
+//! prediction failures come back as an [`EpisodeError`]; a solve whose every rollout cost is
+//! non-finite keeps the previous plan and is counted. Every result carries the fair
+//! [`metrics`].
+
+mod error;
+mod filter;
+pub mod metrics;
+pub mod record;
+
+use std::time::Instant;
+
+use mppi::{AgentPredictions, Backend, Controller, PredictError, SolveContext, SolveError, SolveReport};
+use serde::{Deserialize, Serialize};
+
+pub use error::EpisodeError;
+pub use filter::{CommandFilter, FilterInput, NoFilter};
+use metrics::{Contact, MetricsMeter};
+
+use crate::adaptive::{WeightScale, adapt};
+use crate::config::{BenchmarkConfig, MethodConfig};
+use crate::episode::{EpisodeMeter, EpisodeResult, Outcome, applied_yaw_rate, robot_step};
+
+/// A pedestrian's true state at some time.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PedestrianState {
+    /// The world's id of the pedestrian.
+    pub id: usize,
+    /// Centre (m).
+    pub position: [f64; 2],
+    /// Velocity (m/s).
+    pub velocity: [f64; 2],
+}
+
+/// Where an episode happens: the robot's task, the planner's view and the pedestrians' truth.
+pub trait World {
+    /// Time of the first step (s).
+    fn start_time(&self) -> f64 {
+        0.0
+    }
+    /// The robot's pose at the start (x, y, heading).
+    fn start_pose(&self) -> [f64; 3];
+    /// The goal (m).
+    fn goal(&self) -> [f64; 2];
+    /// The step limit.
+    fn max_steps(&self) -> usize;
+    /// Fills `agents` with the planner's view at step `step`, time `now`: current states and
+    /// predictions at `times` (s).
+    fn observe(
+        &mut self,
+        step: usize,
+        now: f64,
+        times: &[f32],
+        agents: &mut AgentPredictions,
+    ) -> Result<(), PredictError>;
+    /// Writes every pedestrian present at `time` into `out`, in id order.
+    fn pedestrians(&self, time: f64, out: &mut Vec<PedestrianState>);
+    /// When pedestrian `id` first became observable (s), if known.
+    fn first_seen(&self, id: usize) -> Option<f64>;
+}
+
+/// The planner of an episode: a config's MPPI settings and episode rules, one of its methods
+/// (retargeted to the world's goal where needed) and the planner noise seed.
+#[derive(Debug, Clone, Copy)]
+pub struct Setup<'a> {
+    /// MPPI settings (`mppi.dt` is the robot's step) and episode rules.
+    pub config: &'a BenchmarkConfig,
+    /// The method's costs.
+    pub method: &'a MethodConfig,
+    /// Planner noise seed.
+    pub noise_seed: u64,
+}
+
+/// A step after its solve, before the filter.
+#[derive(Debug, Clone, Copy)]
+pub struct Planned<'a> {
+    /// Planning step (0-based).
+    pub step: usize,
+    /// Time (s).
+    pub time: f64,
+    /// Robot pose (x, y, heading).
+    pub pose: [f64; 3],
+    /// The planner's view of the pedestrians.
+    pub agents: &'a AgentPredictions,
+    /// The solve's report; `None` when every rollout cost was non-finite.
+    pub report: Option<&'a SolveReport>,
+}
+
+/// A step after the robot and the pedestrians moved.
+#[derive(Debug, Clone, Copy)]
+pub struct Moved<'a> {
+    /// Planning step (0-based).
+    pub step: usize,
+    /// Time at the end of the step (s).
+    pub time: f64,
+    /// The executed command: speed and the yaw rate applied to the heading.
+    pub command: [f64; 2],
+    /// The command came from the filter.
+    pub filtered: bool,
+    /// Robot pose at the end of the step.
+    pub pose: [f64; 3],
+    /// The pedestrians present at the end of the step.
+    pub pedestrians: &'a [PedestrianState],
+}
+
+/// An observer of the driven steps (figures, recordings); every method defaults to nothing.
+pub trait StepSink {
+    /// Stride of the rollouts the solve reports should record, if any.
+    fn rollout_stride(&self) -> Option<usize> {
+        None
+    }
+    /// Before the first step: time, robot pose and pedestrians.
+    fn start(&mut self, _time: f64, _pose: [f64; 3], _pedestrians: &[PedestrianState]) {}
+    /// After each solve.
+    fn planned(&mut self, _view: &Planned<'_>) {}
+    /// After each move.
+    fn moved(&mut self, _view: &Moved<'_>) {}
+}
+
+/// A driven episode: the measurements, the robot's positions (start first, one per step)
+/// and the nearest pedestrian's centre distance after each step (infinite with none).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Driven {
+    /// The measurements, fair metrics included.
+    pub result: EpisodeResult,
+    /// Robot positions (m).
+    pub trajectory: Vec<[f64; 2]>,
+    /// Nearest centre distance after each step (m).
+    pub nearest: Vec<f64>,
+}
+
+/// Runs one episode of `setup` in `world` with `backend`, `filter` between planning and
+/// moving (its time counts as planning time) and `sinks` watching.
+pub fn drive<B: Backend, W: World + ?Sized>(
+    setup: &Setup<'_>,
+    world: &mut W,
+    backend: B,
+    filter: &mut dyn CommandFilter,
+    sinks: &mut [&mut dyn StepSink],
+) -> Result<Driven, EpisodeError> {
+    let mut run = Run::new(setup, world, backend, sinks)?;
+    for step in 0..run.world.max_steps() {
+        let started = Instant::now();
+        let scale = run.plan(step)?;
+        let filtered = run.filter(step, filter)?;
+        run.meter.planned(step, started, scale);
+        if let Some(outcome) = run.advance(step, filtered) {
+            run.meter.result.outcome = outcome;
+            break;
+        }
+    }
+    Ok(run.finish())
+}
+
+/// The state of a running episode.
+struct Run<'a, 's, B: Backend, W: World + ?Sized> {
+    setup: Setup<'a>,
+    world: &'a mut W,
+    sinks: &'a mut [&'s mut dyn StepSink],
+    controller: Controller<B>,
+    scaled: Option<(usize, WeightScale)>,
+    dt: f64,
+    agents: AgentPredictions,
+    times: Vec<f32>,
+    optimal: Vec<f32>,
+    pose: [f64; 3],
+    meter: EpisodeMeter,
+    metrics: MetricsMeter,
+    pedestrians: Vec<PedestrianState>,
+    trajectory: Vec<[f64; 2]>,
+    nearest: Vec<f64>,
+}
+
+impl<'a, 's, B: Backend, W: World + ?Sized> Run<'a, 's, B, W> {
+    fn new(
+        setup: &Setup<'a>,
+        world: &'a mut W,
+        backend: B,
+        sinks: &'a mut [&'s mut dyn StepSink],
+    ) -> Result<Self, EpisodeError> {
+        let config = setup.config;
+        let mut mppi_config = config.mppi.clone();
+        mppi_config.seed = setup.noise_seed;
+        let dt = f64::from(mppi_config.dt);
+        let built = setup.method.build()?;
+        let mut controller = Controller::new(mppi_config, built.problem, backend)?;
+        if let Some(stride) = sinks.iter().filter_map(|s| s.rollout_stride()).max() {
+            controller.record_rollouts(stride.max(1));
+        }
+        let pose = world.start_pose();
+        let max_steps = world.max_steps();
+        let mut pedestrians = Vec::new();
+        world.pedestrians(world.start_time(), &mut pedestrians);
+        for s in sinks.iter_mut() {
+            s.start(world.start_time(), pose, &pedestrians);
+        }
+        Ok(Self {
+            setup: *setup,
+            optimal: controller.nominal().to_vec(),
+            controller,
+            meter: EpisodeMeter::new(max_steps, built.scaled.is_some()),
+            scaled: built.scaled,
+            dt,
+            agents: AgentPredictions::new(),
+            times: Vec::with_capacity(config.mppi.horizon),
+            pose,
+            metrics: MetricsMeter::new(dt, config.episode.collision_distance),
+            pedestrians,
+            trajectory: vec![[pose[0], pose[1]]],
+            nearest: Vec::with_capacity(max_steps),
+            world,
+            sinks,
+        })
+    }
+
+    fn now(&self, step: usize) -> f64 {
+        self.world.start_time() + step as f64 * self.dt
+    }
+
+    /// Observes, solves and adapts the weight; returns the weight scale the solve used.
+    fn plan(&mut self, step: usize) -> Result<Option<f32>, EpisodeError> {
+        let now = self.now(step);
+        self.times.clear();
+        self.times
+            .extend(self.controller.prediction_offsets().map(|o| (now + f64::from(o)) as f32));
+        self.world
+            .observe(step, now, &self.times, &mut self.agents)
+            .map_err(|source| EpisodeError::Predict { step, source })?;
+        let pose = self.pose;
+        let state = [pose[0] as f32, pose[1] as f32, pose[2] as f32];
+        let mut scale = None;
+        let report = match self
+            .controller
+            .solve(&SolveContext::new(now as f32, &state).with_agents(&self.agents))
+        {
+            Ok(report) => {
+                self.optimal.copy_from_slice(&report.optimal);
+                scale = adapt(self.setup.method.adaptive_weight.as_ref(), self.scaled.as_ref(), report);
+                Some(report)
+            }
+            // Keep executing the previous plan, as a robot would, and count it.
+            Err(SolveError::AllNonFinite { .. }) => {
+                self.meter.result.failed_solves += 1;
+                None
+            }
+            Err(source) => return Err(EpisodeError::Solve { step, source }),
+        };
+        let view = Planned {
+            step,
+            time: now,
+            pose,
+            agents: &self.agents,
+            report,
+        };
+        for s in self.sinks.iter_mut() {
+            s.planned(&view);
+        }
+        Ok(scale)
+    }
+
+    /// Runs `filter` on the planned command; true when it replaced the command.
+    fn filter(&mut self, step: usize, filter: &mut dyn CommandFilter) -> Result<bool, EpisodeError> {
+        let config = self.setup.config;
+        let input = FilterInput {
+            step,
+            time: self.now(step),
+            dt: self.dt,
+            pose: self.pose,
+            command: [
+                f64::from(self.optimal[0]),
+                applied_yaw_rate(&self.optimal, config.episode.heading_yaw_rates),
+            ],
+            optimal: &self.optimal,
+            agents: &self.agents,
+        };
+        let Some([v, omega]) = filter.filter(&input) else {
+            return Ok(false);
+        };
+        self.optimal[0] = v as f32;
+        self.optimal[1] = omega as f32;
+        if !config.mppi.shift_nominal {
+            self.controller.set_nominal(&self.optimal)?;
+        }
+        Ok(true)
+    }
+
+    /// Moves the robot and the pedestrians, measures, then checks collision and goal.
+    fn advance(&mut self, step: usize, filtered: bool) -> Option<Outcome> {
+        let (dt, rules) = (self.dt, &self.setup.config.episode);
+        let yaw_rates = if filtered { 1 } else { rules.heading_yaw_rates };
+        let from = self.pose;
+        let to = robot_step(from, &self.optimal, dt, yaw_rates);
+        self.meter.moved(from, to, dt);
+        self.pose = to;
+        self.trajectory.push([to[0], to[1]]);
+        let later = self.now(step) + dt;
+        self.world.pedestrians(later, &mut self.pedestrians);
+        let closest = closest(&self.pedestrians, [to[0], to[1]]);
+        let nearest = closest.map_or(f64::INFINITY, |c| c.1);
+        self.nearest.push(nearest);
+        let result = &mut self.meter.result;
+        result.min_distance = result.min_distance.min(nearest);
+        let speed = (to[0] - from[0]).hypot(to[1] - from[1]) / dt;
+        let goal = self.world.goal();
+        let goal_distance = (to[0] - goal[0]).hypot(to[1] - goal[1]);
+        self.metrics.step(speed, goal_distance, nearest);
+        let view = Moved {
+            step,
+            time: later,
+            command: [f64::from(self.optimal[0]), applied_yaw_rate(&self.optimal, yaw_rates)],
+            filtered,
+            pose: to,
+            pedestrians: &self.pedestrians,
+        };
+        for s in self.sinks.iter_mut() {
+            s.moved(&view);
+        }
+        if let Some((k, d)) = closest
+            && d < rules.collision_distance
+        {
+            let p = self.pedestrians[k];
+            self.metrics.collided(Contact {
+                pedestrian: p.id,
+                time: later,
+                seen_for: later - self.world.first_seen(p.id).unwrap_or(later),
+                robot_speed: speed,
+                robot_velocity: [(to[0] - from[0]) / dt, (to[1] - from[1]) / dt],
+                pedestrian_velocity: p.velocity,
+                offset: [p.position[0] - to[0], p.position[1] - to[1]],
+            });
+            return Some(Outcome::Collision);
+        }
+        (goal_distance < rules.goal_tolerance).then_some(Outcome::Success)
+    }
+
+    fn finish(self) -> Driven {
+        let mut result = self.meter.finish();
+        result.metrics = self.metrics.finish();
+        Driven {
+            result,
+            trajectory: self.trajectory,
+            nearest: self.nearest,
+        }
+    }
+}
+
+/// Index (into `pedestrians`) and centre distance of the pedestrian nearest to `point`, the
+/// first among ties; `None` with none.
+fn closest(pedestrians: &[PedestrianState], point: [f64; 2]) -> Option<(usize, f64)> {
+    let mut best: Option<(usize, f64)> = None;
+    for (k, p) in pedestrians.iter().enumerate() {
+        let d = (p.position[0] - point[0]).hypot(p.position[1] - point[1]);
+        if best.is_none_or(|(_, b)| d < b) {
+            best = Some((k, d));
+        }
+    }
+    best
+}
