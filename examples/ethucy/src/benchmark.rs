@@ -3,15 +3,18 @@
 
 use mppi::{ConfigError, SerialBackend};
 use rayon::prelude::*;
+use safety_filter::SafetyFilterError;
+use safety_filter::benchmark::EpisodeFilter;
 use serde::Serialize;
 use social_nav::benchmark::{OutcomeStats, noise_seed};
+use social_nav::driver::{CommandFilter, EpisodeError, NoFilter, StepSink};
 use social_nav::episode::{EpisodeResult, Outcome};
 use social_nav::stats::{mean, wilson_interval};
 
 use crate::Dataset;
 use crate::methods::ReplayMethod;
 use crate::metrics::{JUST_SEEN, ReplayResult, SLOW_ROBOT};
-use crate::replay::{Perception, run_replay};
+use crate::replay::{Perception, ReplayEpisode, run_replay};
 use crate::scenarios::{Scenario, ScenarioKind};
 
 /// One recording and its scenarios.
@@ -40,17 +43,52 @@ pub struct ReplayRecord {
     pub result: ReplayResult,
 }
 
+/// Why a replay run stopped.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ReplayError {
+    /// An episode stopped (a bad config, a failed prediction or solve).
+    #[error(transparent)]
+    Episode(#[from] EpisodeError),
+    /// A method's safety filter could not be built.
+    #[error(transparent)]
+    Filter(#[from] SafetyFilterError),
+}
+
+impl From<ConfigError> for ReplayError {
+    fn from(e: ConfigError) -> Self {
+        Self::Episode(e.into())
+    }
+}
+
+/// One episode of `method` on `scenario` with the serial CPU backend, through the method's
+/// safety filter if it has one, `sinks` watching.
+pub fn run_one(
+    method: &ReplayMethod<'_>,
+    data: &crate::Dataset,
+    scenario: &Scenario,
+    perception: Perception<'_>,
+    noise_seed: u64,
+    sinks: &mut [&mut dyn StepSink],
+) -> Result<ReplayEpisode, ReplayError> {
+    let mut filter: Box<dyn CommandFilter> = match method.filter {
+        Some(config) => Box::new(EpisodeFilter::new(config)?),
+        None => Box::new(NoFilter),
+    };
+    let backend = SerialBackend::default();
+    Ok(run_replay(method, data, scenario, perception, noise_seed, backend, filter.as_mut(), sinks)?)
+}
+
 /// Runs every method on every scenario of every scene on `threads` threads (0: one per
-/// core), one single-threaded controller per episode, calling `done` after each. Records come
-/// back in a fixed order (scene, scenario, method) whatever the scheduling; all methods share
-/// a scenario's noise seed.
+/// core), one single-threaded controller (and filter, for filtered methods) per episode,
+/// calling `done` after each. Records come back in a fixed order (scene, scenario, method)
+/// whatever the scheduling; all methods share a scenario's noise seed.
 pub fn run_replays(
     scenes: &[ReplayScene<'_>],
     methods: &[ReplayMethod<'_>],
     perception: Perception<'_>,
     threads: usize,
     done: &(dyn Fn() + Sync),
-) -> Result<Vec<ReplayRecord>, ConfigError> {
+) -> Result<Vec<ReplayRecord>, ReplayError> {
     let jobs: Vec<(&ReplayScene<'_>, &Scenario, &ReplayMethod<'_>)> = scenes
         .iter()
         .flat_map(|s| {
@@ -67,7 +105,7 @@ pub fn run_replays(
         jobs.par_iter()
             .map(|&(scene, scenario, method)| {
                 let seed = noise_seed(scenario.window as u32, 0);
-                let episode = run_replay(method, scene.data, scenario, perception, seed, SerialBackend::default())?;
+                let episode = run_one(method, scene.data, scenario, perception, seed, &mut [])?;
                 done();
                 Ok(ReplayRecord {
                     file: scene.name.clone(),

@@ -20,6 +20,13 @@ impl<'a> GroundTruth<'a> {
     /// a gap in its track too), `None` before its first or after its last annotation (absent
     /// from the scene) or for an unknown index.
     pub fn position(&self, index: usize, time: f64) -> Option<[f64; 2]> {
+        self.state(index, time).map(|s| s.0)
+    }
+
+    /// Position and velocity of pedestrian `index` at `time`: the position of
+    /// [`GroundTruth::position`] and the slope of the interpolated segment it lies on (the
+    /// last segment at the last annotation; zero for a single annotation).
+    pub fn state(&self, index: usize, time: f64) -> Option<([f64; 2], [f64; 2])> {
         let p = self.data.pedestrians.get(index)?;
         let ft = &self.data.frame_times;
         let (first, last) = (*p.frames.first()?, *p.frames.last()?);
@@ -27,15 +34,21 @@ impl<'a> GroundTruth<'a> {
             return None;
         }
         let xy = |k: usize| [f64::from(p.positions[k][0]), f64::from(p.positions[k][1])];
+        let slope = |k: usize| {
+            let (a, b) = (xy(k - 1), xy(k));
+            let span = ft[p.frames[k]] - ft[p.frames[k - 1]];
+            [(b[0] - a[0]) / span, (b[1] - a[1]) / span]
+        };
         // First annotation strictly after `time`; `time` is within the track, so 1..=len.
         let after = p.frames.partition_point(|&f| ft[f] <= time);
         if after == p.frames.len() {
-            return Some(xy(after - 1));
+            let velocity = if after > 1 { slope(after - 1) } else { [0.0; 2] };
+            return Some((xy(after - 1), velocity));
         }
         let (t0, t1) = (ft[p.frames[after - 1]], ft[p.frames[after]]);
         let (a, b) = (xy(after - 1), xy(after));
         let s = (time - t0) / (t1 - t0);
-        Some([a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])])
+        Some(([a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])], slope(after)))
     }
 
     /// Every pedestrian present at `time`, in order of index, written into `out`.

@@ -6,12 +6,15 @@
 use std::path::{Path, PathBuf};
 
 use clap::Parser;
-use ethucy::benchmark::{ReplayScene, run_replays, summarize};
+use ethucy::benchmark::{ReplayScene, run_one, run_replays, summarize};
 use ethucy::eval::{self, Protocol, Score};
-use ethucy::methods::{NamedConfig, select};
+use ethucy::methods::{NamedConfig, ReplayMethod, select};
 use ethucy::replay::Perception;
-use ethucy::scenarios::{ScenarioKind, ScenarioPlan, SceneGeometry, scenarios};
+use ethucy::scenarios::{Scenario, ScenarioKind, ScenarioPlan, SceneGeometry, scenarios};
 use mppi::Predictor;
+use safety_filter::SafetyFilterConfig;
+use social_nav::benchmark::noise_seed;
+use social_nav::driver::record::{EpisodeRecording, Recorder};
 use mppi_predictors::{CircularOrbit, ConstantTurnRate, ConstantVelocity};
 use serde::Serialize;
 use social_nav::config::BenchmarkConfig;
@@ -72,6 +75,20 @@ struct ReplayArgs {
     /// Worker threads for episodes (0: one per core).
     #[arg(long, default_value_t = 0)]
     threads: usize,
+    /// Also run every method through the CBF-QP safety filter (rows `LABEL+cbf`).
+    #[arg(long)]
+    filter: bool,
+    /// Safety filter config (TOML) for --filter; default: the safety-filter crate's built-in
+    /// parameters.
+    #[arg(long)]
+    filter_config: Option<PathBuf>,
+    /// Record every step of one scenario per method as JSON (`record_METHOD_FILE_KIND_WINDOW.json`
+    /// in --out; format: docs/episode-metrics.md), e.g. `--record crowds_zara01.txt:crossing:3`.
+    #[arg(long, value_name = "FILE:KIND:WINDOW")]
+    record: Option<String>,
+    /// Stride of the rollouts kept in --record's files.
+    #[arg(long, default_value_t = 16)]
+    record_stride: usize,
 }
 
 /// One table row.
@@ -177,7 +194,12 @@ fn replay(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             config: BenchmarkConfig::load(path)?,
         });
     }
-    let methods = select(&configs, &r.methods)?;
+    let filter = filter_config(r)?;
+    let mut methods = select(&configs, &r.methods)?;
+    if let Some(f) = &filter {
+        let filtered: Vec<_> = methods.iter().map(|m| m.filtered(f)).collect();
+        methods.extend(filtered);
+    }
     let datasets = args
         .data
         .iter()
@@ -260,6 +282,78 @@ fn replay(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         "replay_episodes.json",
         &(serde_json::to_string(&records)? + "\n"),
     )?;
+    if let Some(target) = &r.record {
+        record(args, target, &scenes, &methods, perception)?;
+    }
     eprintln!("wrote {}", args.out.display());
     Ok(())
+}
+
+/// The safety filter of `--filter`: `--filter-config` or the built-in parameters, validated.
+fn filter_config(r: &ReplayArgs) -> Result<Option<SafetyFilterConfig>, Box<dyn std::error::Error>> {
+    if !r.filter {
+        return Ok(None);
+    }
+    let config = match &r.filter_config {
+        Some(path) => {
+            let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+            toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?
+        }
+        None => SafetyFilterConfig::paper(),
+    };
+    config.validate()?;
+    Ok(Some(config))
+}
+
+/// Every method's episode of the scenario `FILE:KIND:WINDOW`, recorded step by step into --out.
+fn record(
+    args: &Args,
+    target: &str,
+    scenes: &[ReplayScene<'_>],
+    methods: &[ReplayMethod<'_>],
+    perception: Perception<'_>,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let bad = || format!("--record {target}: expected FILE:KIND:WINDOW of a replayed scenario");
+    let [file, kind, window] = target.split(':').collect::<Vec<_>>()[..] else {
+        return Err(bad().into());
+    };
+    let kind: ScenarioKind = kind.parse().map_err(|_| bad())?;
+    let window: usize = window.parse().map_err(|_| bad())?;
+    let scene = scenes.iter().find(|s| s.name == file).ok_or_else(bad)?;
+    let scenario = scene
+        .scenarios
+        .iter()
+        .find(|s| s.kind == kind && s.window == window)
+        .ok_or_else(bad)?;
+    for method in methods {
+        let stem = format!("{}_{file}_{}_{window}", method.label(), kind.as_str()).replace(['+', '@', '.'], "_");
+        let path = args.out.join(format!("record_{stem}.json"));
+        let recording = record_one(method, scene.data, scenario, perception, args.replay_args.record_stride)?;
+        write(&args.out, &format!("record_{stem}.json"), &recording.to_json())?;
+        eprintln!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+/// One replay episode with a step recorder.
+fn record_one(
+    method: &ReplayMethod<'_>,
+    data: &ethucy::Dataset,
+    scenario: &Scenario,
+    perception: Perception<'_>,
+    stride: usize,
+) -> Result<EpisodeRecording, Box<dyn std::error::Error>> {
+    let config = method.config;
+    let title = format!(
+        "{} on {} window {} ({})",
+        method.label(),
+        data.source,
+        scenario.window,
+        scenario.kind.as_str()
+    );
+    let dt = f64::from(config.mppi.dt);
+    let mut recorder = Recorder::new(title, dt, scenario.goal, config.episode.collision_distance, stride);
+    let seed = noise_seed(scenario.window as u32, 0);
+    let episode = run_one(method, data, scenario, perception, seed, &mut [&mut recorder])?;
+    Ok(recorder.finish(&episode.result.episode))
 }

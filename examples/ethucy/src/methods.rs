@@ -2,6 +2,7 @@
 //! scenario's start and goal.
 
 use mppi::ConfigError;
+use safety_filter::SafetyFilterConfig;
 use social_nav::config::{BenchmarkConfig, MethodConfig};
 
 /// The shipped library-default preset (`examples/social-nav/configs/library-default.toml`).
@@ -42,12 +43,23 @@ pub struct ReplayMethod<'a> {
     pub method: &'a MethodConfig,
     /// The config's name.
     pub config_name: &'a str,
+    /// The safety filter applied to every command, if any.
+    pub filter: Option<&'a SafetyFilterConfig>,
 }
 
-impl ReplayMethod<'_> {
-    /// `method@config`, e.g. `pgif@paper`.
+impl<'a> ReplayMethod<'a> {
+    /// `method@config`, e.g. `pgif@paper`, with `+cbf` when filtered.
     pub fn label(&self) -> String {
-        format!("{}@{}", self.method.name, self.config_name)
+        let filtered = if self.filter.is_some() { "+cbf" } else { "" };
+        format!("{}@{}{filtered}", self.method.name, self.config_name)
+    }
+
+    /// This method with `filter` applied to every command.
+    pub fn filtered(self, filter: &'a SafetyFilterConfig) -> Self {
+        Self {
+            filter: Some(filter),
+            ..self
+        }
     }
 }
 
@@ -61,6 +73,7 @@ pub fn select<'a>(configs: &'a [NamedConfig], labels: &[String]) -> Result<Vec<R
                 config: &c.config,
                 method,
                 config_name: &c.name,
+                filter: None,
             })
         })
         .collect();

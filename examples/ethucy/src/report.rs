@@ -2,6 +2,8 @@
 
 use std::fmt::Write as _;
 
+use social_nav::driver::metrics::FairStats;
+
 use crate::benchmark::ReplaySummary;
 
 fn pct(x: f64) -> String {
@@ -19,17 +21,20 @@ fn opt(x: Option<f64>, digits: usize) -> String {
 /// One row per (file, scenario kind, method): rates with Wilson 95 % intervals (after the
 /// collision rate, how many collisions had the robot under 0.2 m/s and how many were with a
 /// pedestrian seen for under 1 s), time to goal and path ratio over successes, then
-/// clearance, time near pedestrians, jerk and planning time over all episodes.
+/// clearance, time near pedestrians, jerk and planning time over all episodes, then the fair
+/// metrics.
 pub fn replay_table(summaries: &[ReplaySummary]) -> String {
-    let mut s = String::from(
-        "| file | scenarios | method | n | success % | collision % (robot slow / just seen) | timeout % | time to goal, s | path ratio | min clearance, m | clearance < 0.2 m, % time | < 0.5 m, % time | jerk, m/s³ | ms/step mean / p95 |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    let mut s = format!(
+        "| file | scenarios | method | n | success % | collision % (robot slow / just seen) | timeout % | time to goal, s | path ratio | min clearance, m | clearance < 0.2 m, % time | < 0.5 m, % time | jerk, m/s³ | ms/step mean / p95 | {} |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|{}|\n",
+        FairStats::HEADER,
+        FairStats::SEPARATOR
     );
     for x in summaries {
         let st = &x.stats;
         writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} ({} / {}) | {} | {} | {} | {:.2} | {:.1} | {:.1} | {:.1} | {:.2} / {:.2} |",
+            "| {} | {} | {} | {} | {} | {} ({} / {}) | {} | {} | {} | {:.2} | {:.1} | {:.1} | {:.1} | {:.2} / {:.2} | {} |",
             x.file,
             x.kind.as_str(),
             x.method,
@@ -47,6 +52,7 @@ pub fn replay_table(summaries: &[ReplaySummary]) -> String {
             x.mean_jerk_mean,
             st.ms_per_step_mean,
             st.ms_per_step_p95,
+            st.fair.cells(),
         )
         .expect("writing to a String");
     }

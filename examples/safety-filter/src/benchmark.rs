@@ -11,9 +11,9 @@ use serde::Serialize;
 use social_nav::backend::Backends;
 use social_nav::benchmark::{OutcomeStats, RunPlan, noise_seed, scenes};
 use social_nav::config::{BenchmarkConfig, MethodConfig};
-use social_nav::episode::{
-    CommandFilter, Episode, EpisodeResult, FilterInput, Outcome, Recording, run_episode, run_episode_with_filter,
-};
+use social_nav::driver::metrics::{EpisodeMetrics, FairStats};
+use social_nav::driver::{CommandFilter, FilterInput};
+use social_nav::episode::{Episode, EpisodeResult, Outcome, Recording, run_episode, run_episode_with_filter};
 use social_nav::scenario::{Level, Scene};
 use social_nav::stats;
 
@@ -336,15 +336,17 @@ pub fn markdown_table(summaries: &[Summary]) -> String {
     let mut s = String::from(
         "| variant | level | success % | collision % | timeout % | min dist mean / min, m | path successes, m | \
          filter changed, % of steps | slack steps (episodes) | anticipation slack steps | fallbacks (retries) | \
-         QP us mean / p95 | ms/step |\n",
+         QP us mean / p95 | ms/step | ",
     );
-    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    writeln!(s, "{} |", FairStats::HEADER).expect("writing to a String");
+    writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|{}|", FairStats::SEPARATOR)
+        .expect("writing to a String");
     let opt = |v: Option<String>| v.unwrap_or_else(|| "-".into());
     for x in summaries {
         let ci = |c: [f64; 2]| format!("[{}, {}]", pct(c[0]), pct(c[1]));
         writeln!(
             s,
-            "| {} | {} | {} {} | {} {} | {} | {:.2} / {:.2} | {} | {} | {} | {} | {} | {} | {:.2} |",
+            "| {} | {} | {} {} | {} {} | {} | {:.2} / {:.2} | {} | {} | {} | {} | {} | {} | {:.2} | {} |",
             x.variant,
             x.level,
             pct(x.stats.success_rate),
@@ -361,17 +363,20 @@ pub fn markdown_table(summaries: &[Summary]) -> String {
             opt(x.fallbacks.zip(x.retries).map(|(f, r)| format!("{f} ({r})"))),
             opt(x.qp_us_mean.zip(x.qp_us_p95).map(|(m, p)| format!("{m:.0} / {p:.0}"))),
             x.stats.ms_per_step_mean,
+            x.stats.fair.cells(),
         )
         .expect("writing to a String");
     }
     s
 }
 
-/// One CSV row per episode (the last two columns are wall-clock measurements).
+/// One CSV row per episode, the fair metrics before the last two columns (wall-clock
+/// measurements).
 pub fn episodes_csv(records: &[Record]) -> String {
-    let mut s = String::from(
+    let mut s = format!(
         "variant,level,seed,repeat,noise_seed,outcome,steps,path_length,min_distance,changed_steps,slack_steps,\
-         slack_max,fallbacks,ms_per_step,qp_us_mean\n",
+         slack_max,fallbacks,{},ms_per_step,qp_us_mean\n",
+        EpisodeMetrics::CSV_HEADER
     );
     for r in records {
         let e = &r.result;
@@ -379,7 +384,7 @@ pub fn episodes_csv(records: &[Record]) -> String {
         let qp = f.map_or(String::new(), |f| format!("{:.2}", stats::mean(&f.qp_us)));
         writeln!(
             s,
-            "{},{},{},{},{},{},{},{:.6},{:.6},{},{},{},{},{:.4},{}",
+            "{},{},{},{},{},{},{},{:.6},{:.6},{},{},{},{},{},{:.4},{}",
             r.variant,
             r.level,
             r.seed,
@@ -393,6 +398,7 @@ pub fn episodes_csv(records: &[Record]) -> String {
             f.map_or(String::new(), |f| f.slack_steps.to_string()),
             f.map_or(String::new(), |f| format!("{:.6}", f.slack_max)),
             f.map_or(String::new(), |f| f.fallbacks.to_string()),
+            e.metrics.csv_cells(),
             e.mean_ms(),
             qp,
         )

@@ -93,6 +93,7 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
 use mppi::ConfigError;
 use mppi::error::ensure;
+use social_nav::driver::EpisodeError;
 use serde::{Deserialize, Serialize};
 
 /// A pedestrian (or any disc-shaped moving obstacle) as the filter sees it.
@@ -288,6 +289,9 @@ pub enum SafetyFilterError {
     /// clarabel rejected the problem setup.
     #[error("cannot set up the clarabel solver: {0}")]
     Solver(String),
+    /// An episode stopped (a failed solve or prediction).
+    #[error(transparent)]
+    Episode(#[from] EpisodeError),
 }
 
 /// Why the filter fell back instead of using a QP solution.
@@ -535,27 +539,179 @@ impl SafetyFilter {
     /// reference yaw rate) and is counted.
     pub fn filter(&mut self, pose: [f64; 3], command: [f64; 2], pedestrians: &[Pedestrian]) -> FilterOutput {
         let started = Instant::now();
-        let c = self.config.clone();
         self.counters.calls += 1;
-        let clamp_v = |v: f64| v.clamp(c.speed_bounds[0], c.speed_bounds[1]);
-        let clamp_w = |w: f64| w.clamp(c.yaw_rate_bounds[0], c.yaw_rate_bounds[1]);
-        let finite = pose.iter().chain(&command).all(|x| x.is_finite())
-            && pedestrians
-                .iter()
-                .all(|p| p.position.iter().chain(&p.velocity).all(|x| x.is_finite()));
-        let reference = [
+        let mut out = FilterOutput::unchanged(self.reference(command));
+        if all_finite(pose, command, pedestrians) {
+            let violated = self.write_rows(pose, pedestrians, &mut out);
+            self.write_problem(out.reference);
+            let use_retry = self.solve(violated, &mut out);
+            out.solve_time = started.elapsed();
+            self.read_solution(violated, use_retry, &mut out);
+        } else {
+            self.fall_back(&mut out, Fallback::InvalidInput);
+            out.solve_time = started.elapsed();
+        }
+        self.count(&out);
+        out
+    }
+
+    /// The command clamped to the bounds; a non-finite speed becomes the minimum, a
+    /// non-finite yaw rate zero (clamped).
+    fn reference(&self, command: [f64; 2]) -> [f64; 2] {
+        let c = &self.config;
+        [
             if command[0].is_finite() {
-                clamp_v(command[0])
+                command[0].clamp(c.speed_bounds[0], c.speed_bounds[1])
             } else {
                 c.speed_bounds[0]
             },
             if command[1].is_finite() {
-                clamp_w(command[1])
+                command[1].clamp(c.yaw_rate_bounds[0], c.yaw_rate_bounds[1])
             } else {
                 0.0f64.clamp(c.yaw_rate_bounds[0], c.yaw_rate_bounds[1])
             },
+        ]
+    }
+
+    /// The slowest command: minimum speed, the reference yaw rate.
+    fn fall_back(&self, out: &mut FilterOutput, why: Fallback) {
+        out.command = [self.config.speed_bounds[0], out.reference[1]];
+        out.changed = out.command != out.reference;
+        out.fallback = Some(why);
+    }
+
+    /// Writes the barrier rows of every pedestrian (or the `max_pedestrians` nearest the
+    /// barrier) into `self.rows`; returns whether the reference violates any.
+    fn write_rows(&mut self, pose: [f64; 3], pedestrians: &[Pedestrian], out: &mut FilterOutput) -> bool {
+        let e = [pose[2].cos(), pose[2].sin()];
+        let l = self.config.look_ahead;
+        let look = [pose[0] + l * e[0], pose[1] + l * e[1]];
+        let n_ped = self.config.max_pedestrians;
+        self.order.clear();
+        for (i, p) in pedestrians.iter().enumerate() {
+            let (_, clearance) = self.barrier_row(look, e, p);
+            self.order.push((clearance, i));
+        }
+        if self.order.len() > n_ped {
+            self.order.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+            out.dropped = self.order.len() - n_ped;
+            self.order.truncate(n_ped);
+        }
+        out.pedestrians = self.order.len();
+        let mut violated = false;
+        let anticipate = self.config.anticipation_time > 0.0;
+        for r in 0..n_ped {
+            let (row, ahead) = match self.order.get(r) {
+                Some(&(clearance, i)) => {
+                    let ped = &pedestrians[i];
+                    out.min_clearance = out.min_clearance.min(clearance);
+                    let ahead = anticipate.then(|| self.barrier_row(look, e, &self.anticipated(look, ped)).0);
+                    (self.barrier_row(look, e, ped).0, ahead)
+                }
+                None => ([0.0, 0.0, -1.0], anticipate.then_some([0.0, 0.0, -1.0])),
+            };
+            for (k, row) in [(r, Some(row)), (n_ped + r, ahead)] {
+                if let Some(row) = row {
+                    violated |= row[0] * out.reference[0] + row[1] * out.reference[1] < row[2];
+                    self.rows[k] = row;
+                }
+            }
+        }
+        violated
+    }
+
+    /// Updates the fixed-pattern data from `self.rows` and `reference`: `q`, the v and omega
+    /// columns of `A`, the barrier rows of `b`.
+    fn write_problem(&mut self, reference: [f64; 2]) {
+        let c = &self.config;
+        self.q[0] = -c.speed_weight * reference[0];
+        self.q[1] = -c.yaw_rate_weight * reference[1];
+        for (k, s) in self.q[2..].iter_mut().enumerate() {
+            *s = if k < c.max_pedestrians {
+                c.slack_penalty
+            } else {
+                c.anticipation_penalty
+            };
+        }
+        let rows = self.rows.len();
+        let w = rows + 2;
+        for (r, row) in self.rows.iter().enumerate() {
+            self.a_values[r] = -row[0];
+            self.a_values[w + r] = -row[1];
+            self.b[r] = -row[2];
+        }
+    }
+
+    /// Solves with the primary solver and, when the reference is unsafe and that failed,
+    /// with the retry solver; returns whether the retry's solution is the one to use.
+    fn solve(&mut self, violated: bool, out: &mut FilterOutput) -> bool {
+        (out.status, out.iterations) = solve_with(&mut self.solver, &self.q, &self.a_values, &self.b);
+        if violated && !usable(out.status) {
+            let (status, iterations) = solve_with(&mut self.retry, &self.q, &self.a_values, &self.b);
+            out.retried = true;
+            out.iterations += iterations;
+            if usable(status) {
+                out.status = status;
+                return true;
+            }
+        }
+        false
+    }
+
+    /// The command from the solution (or the fallback when unusable) and its slacks; the
+    /// reference is kept bit for bit when it meets every constraint.
+    fn read_solution(&self, violated: bool, use_retry: bool, out: &mut FilterOutput) {
+        if !violated {
+            // The reference meets every constraint: it is the QP's unique solution.
+            return;
+        }
+        if !usable(out.status) {
+            self.fall_back(out, Fallback::SolverFailed);
+            return;
+        }
+        let c = &self.config;
+        let x = if use_retry {
+            &self.retry.solution.x
+        } else {
+            &self.solver.solution.x
+        };
+        out.command = [
+            x[0].clamp(c.speed_bounds[0], c.speed_bounds[1]),
+            x[1].clamp(c.yaw_rate_bounds[0], c.yaw_rate_bounds[1]),
         ];
-        let mut out = FilterOutput {
+        let largest = |from: usize| {
+            x[2 + from..2 + from + out.pedestrians]
+                .iter()
+                .fold(0.0f64, |m, s| m.max(*s))
+        };
+        out.slack = largest(0);
+        if c.anticipation_time > 0.0 {
+            out.anticipation_slack = largest(c.max_pedestrians);
+        }
+        out.slack_active = out.slack > SLACK_TOLERANCE;
+        out.changed = out.command != out.reference;
+    }
+
+    /// Adds one call's outcome to the counters.
+    fn count(&mut self, out: &FilterOutput) {
+        self.counters.changed += u64::from(out.changed);
+        self.counters.slack_active += u64::from(out.slack_active);
+        self.counters.fallbacks += u64::from(out.fallback.is_some());
+        self.counters.retries += u64::from(out.retried);
+    }
+
+    /// The barrier rows of the last call, `(a_v, a_omega, c)` in `a_v v + a_omega omega + s >= c`:
+    /// `max_pedestrians` current-position rows, then as many anticipation rows if enabled
+    /// (unused rows are `(0, 0, -1)`).
+    pub fn rows(&self) -> &[[f64; 3]] {
+        &self.rows
+    }
+}
+
+impl FilterOutput {
+    /// `reference` passed through: nothing solved yet.
+    fn unchanged(reference: [f64; 2]) -> Self {
+        Self {
             command: reference,
             reference,
             changed: false,
@@ -570,139 +726,39 @@ impl SafetyFilter {
             pedestrians: 0,
             dropped: 0,
             min_clearance: f64::INFINITY,
-        };
-        if !finite {
-            out.command = [c.speed_bounds[0], reference[1]];
-            out.changed = out.command != reference;
-            out.fallback = Some(Fallback::InvalidInput);
-            self.counters.fallbacks += 1;
-            self.counters.changed += u64::from(out.changed);
-            out.solve_time = started.elapsed();
-            return out;
         }
-
-        // Rows: every pedestrian, or the max_pedestrians nearest the barrier.
-        let e = [pose[2].cos(), pose[2].sin()];
-        let look = [pose[0] + c.look_ahead * e[0], pose[1] + c.look_ahead * e[1]];
-        let n_ped = c.max_pedestrians;
-        self.order.clear();
-        for (i, p) in pedestrians.iter().enumerate() {
-            let (_, clearance) = self.barrier_row(look, e, p);
-            self.order.push((clearance, i));
-        }
-        if self.order.len() > n_ped {
-            self.order.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
-            out.dropped = self.order.len() - n_ped;
-            self.order.truncate(n_ped);
-        }
-        out.pedestrians = self.order.len();
-        let mut violated = false;
-        let anticipate = c.anticipation_time > 0.0;
-        for r in 0..n_ped {
-            let (row, ahead) = match self.order.get(r) {
-                Some(&(clearance, i)) => {
-                    let ped = &pedestrians[i];
-                    out.min_clearance = out.min_clearance.min(clearance);
-                    let ahead = anticipate.then(|| self.barrier_row(look, e, &self.anticipated(look, ped)).0);
-                    (self.barrier_row(look, e, ped).0, ahead)
-                }
-                None => ([0.0, 0.0, -1.0], anticipate.then_some([0.0, 0.0, -1.0])),
-            };
-            for (k, row) in [(r, Some(row)), (n_ped + r, ahead)] {
-                if let Some(row) = row {
-                    violated |= row[0] * reference[0] + row[1] * reference[1] < row[2];
-                    self.rows[k] = row;
-                }
-            }
-        }
-
-        // Update the fixed-pattern data: q, the v and omega columns of A, the barrier rows of b.
-        self.q[0] = -c.speed_weight * reference[0];
-        self.q[1] = -c.yaw_rate_weight * reference[1];
-        for (k, s) in self.q[2..].iter_mut().enumerate() {
-            *s = if k < n_ped {
-                c.slack_penalty
-            } else {
-                c.anticipation_penalty
-            };
-        }
-        let rows = self.rows.len();
-        let w = rows + 2;
-        for (r, row) in self.rows.iter().enumerate() {
-            self.a_values[r] = -row[0];
-            self.a_values[w + r] = -row[1];
-            self.b[r] = -row[2];
-        }
-        let (q, a_values, b) = (&self.q, &self.a_values, &self.b);
-        let solve = |solver: &mut DefaultSolver<f64>| {
-            let updated = solver
-                .update_q(q)
-                .and_then(|()| solver.update_A(a_values))
-                .and_then(|()| solver.update_b(b));
-            if updated.is_err() {
-                return (SolverStatus::NumericalError, 0);
-            }
-            solver.solve();
-            let s = &solver.solution;
-            let status = if s.x.iter().all(|v| v.is_finite()) {
-                s.status
-            } else {
-                SolverStatus::NumericalError
-            };
-            (status, s.iterations)
-        };
-        let usable = |status| matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved);
-        (out.status, out.iterations) = solve(&mut self.solver);
-        let mut use_retry = false;
-        if violated && !usable(out.status) {
-            let (status, iterations) = solve(&mut self.retry);
-            out.retried = true;
-            out.iterations += iterations;
-            if usable(status) {
-                out.status = status;
-                use_retry = true;
-            }
-        }
-        out.solve_time = started.elapsed();
-
-        let x = if use_retry {
-            &self.retry.solution.x
-        } else {
-            &self.solver.solution.x
-        };
-        let usable = usable(out.status);
-        if !violated {
-            // The reference meets every constraint: it is the QP's unique solution, kept bit
-            // for bit.
-        } else if usable {
-            out.command = [clamp_v(x[0]), clamp_w(x[1])];
-            let largest = |from: usize| {
-                x[2 + from..2 + from + out.pedestrians]
-                    .iter()
-                    .fold(0.0f64, |m, s| m.max(*s))
-            };
-            out.slack = largest(0);
-            if anticipate {
-                out.anticipation_slack = largest(n_ped);
-            }
-            out.slack_active = out.slack > SLACK_TOLERANCE;
-            out.changed = out.command != reference;
-        } else {
-            out.command = [c.speed_bounds[0], reference[1]];
-            out.changed = out.command != reference;
-            out.fallback = Some(Fallback::SolverFailed);
-        }
-        self.counters.changed += u64::from(out.changed);
-        self.counters.slack_active += u64::from(out.slack_active);
-        self.counters.fallbacks += u64::from(out.fallback.is_some());
-        self.counters.retries += u64::from(out.retried);
-        out
     }
+}
 
-    /// The barrier rows of the last call, `(a_v, a_omega, c)` in `a_v v + a_omega omega + s >= c`:
-    /// `max_pedestrians` current-position rows, then as many anticipation rows if enabled
-    /// (unused rows are `(0, 0, -1)`).
-    pub fn rows(&self) -> &[[f64; 3]] {
-        &self.rows
+/// Pose, command and every pedestrian are finite.
+fn all_finite(pose: [f64; 3], command: [f64; 2], pedestrians: &[Pedestrian]) -> bool {
+    pose.iter().chain(&command).all(|x| x.is_finite())
+        && pedestrians
+            .iter()
+            .all(|p| p.position.iter().chain(&p.velocity).all(|x| x.is_finite()))
+}
+
+/// A status whose solution is used.
+fn usable(status: SolverStatus) -> bool {
+    matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved)
+}
+
+/// Writes `q`, `A`'s values and `b` into `solver` and solves; a failed update or a
+/// non-finite solution reads as a numerical error. Returns the status and iterations.
+fn solve_with(solver: &mut DefaultSolver<f64>, q: &Vec<f64>, a_values: &Vec<f64>, b: &Vec<f64>) -> (SolverStatus, u32) {
+    let updated = solver
+        .update_q(q)
+        .and_then(|()| solver.update_A(a_values))
+        .and_then(|()| solver.update_b(b));
+    if updated.is_err() {
+        return (SolverStatus::NumericalError, 0);
     }
+    solver.solve();
+    let s = &solver.solution;
+    let status = if s.x.iter().all(|v| v.is_finite()) {
+        s.status
+    } else {
+        SolverStatus::NumericalError
+    };
+    (status, s.iterations)
 }
