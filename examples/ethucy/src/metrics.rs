@@ -155,6 +155,7 @@ mod tests {
             failed_solves: 0,
             yaw_rate_change: 0.0,
             weight_scale_mean: 1.0,
+            metrics: Default::default(),
         };
         let positions = [[0.0, 0.0], [3.0, 0.0], [3.0, 2.0], [3.0, 4.0], [3.0, 4.0]];
         let r = ReplayResult::new(episode, &positions, &[0.65, 0.85, 1.15, 0.35], 0.1, 0.55, 5.5);

@@ -10,6 +10,7 @@ use ethucy::scenarios::{Scenario, ScenarioKind, ScenarioPlan, SceneGeometry, sce
 use ethucy::{load, parse};
 use mppi::SerialBackend;
 use mppi_predictors::ConstantVelocity;
+use social_nav::driver::NoFilter;
 use social_nav::episode::Outcome;
 
 /// A shared data file, relative to this package (tests only; the library never needs it).
@@ -53,7 +54,7 @@ fn replay_on_a_shared_scene_is_deterministic() {
     let configs = NamedConfig::presets();
     let methods = select(&configs, &labels(&["vanilla@paper", "pgif@library-default"])).unwrap();
     let scenario = &set.scenarios[0];
-    let run = || run_replay(&methods[1], &data, scenario, perception(), 7, SerialBackend::default()).unwrap();
+    let run = || run_replay(&methods[1], &data, scenario, perception(), 7, SerialBackend::default(), &mut NoFilter, &mut []).unwrap();
     let (a, b) = (run(), run());
     assert_eq!(a.trajectory, b.trajectory);
     assert_eq!(a.result.episode.outcome, b.result.episode.outcome);
@@ -197,7 +198,7 @@ fn vanilla_hits_a_recorded_crossing_walker_that_pgif_avoids() {
     };
     let run = |m: &ReplayMethod<'_>, text: &str| {
         let data = parse(text, "walker", 0.4).unwrap();
-        run_replay(m, &data, &scenario, perception(), 0, SerialBackend::default()).unwrap()
+        run_replay(m, &data, &scenario, perception(), 0, SerialBackend::default(), &mut NoFilter, &mut []).unwrap()
     };
     // Free run (the walker 50 m away): when does vanilla pass x = 5?
     let free = run(&methods[0], &walker(1, 100, |t| [5.0, 50.0 + t]));

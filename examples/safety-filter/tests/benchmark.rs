@@ -4,7 +4,8 @@ use safety_filter::SafetyFilterConfig;
 use safety_filter::benchmark::run_one;
 use social_nav::benchmark::noise_seed;
 use social_nav::config::BenchmarkConfig;
-use social_nav::episode::{CommandFilter, FilterInput, Outcome, Recording, run_episode_with_filter};
+use social_nav::driver::{CommandFilter, FilterInput};
+use social_nav::episode::{Outcome, Recording, run_episode_with_filter};
 use social_nav::scenario::{Level, generate};
 
 #[test]
