@@ -1,0 +1,98 @@
+//! The safety filter as the replay driver's command stage, and the truth the fair metrics read
+//! (pedestrian velocities between annotations).
+
+use ethucy::benchmark::{ReplayScene, run_replays};
+use ethucy::ground_truth::GroundTruth;
+use ethucy::methods::{NamedConfig, select};
+use ethucy::parse;
+use ethucy::replay::{Perception, run_replay};
+use ethucy::scenarios::{Scenario, ScenarioKind};
+use mppi::SerialBackend;
+use mppi_predictors::ConstantVelocity;
+use safety_filter::SafetyFilterConfig;
+use safety_filter::benchmark::EpisodeFilter;
+use social_nav::driver::NoFilter;
+use social_nav::episode::Outcome;
+
+const CV: ConstantVelocity = ConstantVelocity { window: 1 };
+
+fn perception() -> Perception<'static> {
+    Perception {
+        predictor: &CV,
+        history: 8,
+    }
+}
+
+/// A walker along +y at 1.2 m/s through (5, `offset` + 1.2 `meet`) at time 0, annotated
+/// every 0.4 s.
+fn walker(meet: f64, offset: f64) -> String {
+    (0..100)
+        .map(|f| {
+            let t = f as f64 * 0.4;
+            format!("{}\t1\t5.0\t{}\n", f * 10, offset + 1.2 * (t - meet))
+        })
+        .collect()
+}
+
+const SCENARIO: Scenario = Scenario {
+    kind: ScenarioKind::Crossing,
+    window: 0,
+    start_time: 0.0,
+    start: [0.0, 0.0],
+    goal: [10.0, 0.0],
+    max_steps: 143,
+};
+
+#[test]
+fn the_safety_filter_runs_in_a_replay_episode() {
+    let configs = NamedConfig::presets();
+    let labels = vec!["vanilla@paper".to_string()];
+    let vanilla = select(&configs, &labels).unwrap()[0];
+    let run = |data: &ethucy::Dataset, filter: &mut dyn social_nav::driver::CommandFilter| {
+        run_replay(&vanilla, data, &SCENARIO, perception(), 0, SerialBackend::default(), filter, &mut []).unwrap()
+    };
+    // When does vanilla pass x = 5 with the walker 50 m away? Then a walker meets it there.
+    let free = run(&parse(&walker(0.0, 50.0), "far", 0.4).unwrap(), &mut NoFilter);
+    let k = free.trajectory.iter().position(|p| p[0] >= 5.0).unwrap();
+    let data = parse(&walker(k as f64 * 0.1, 0.0), "walker", 0.4).unwrap();
+    let plain = run(&data, &mut NoFilter);
+    assert_eq!(plain.result.episode.outcome, Outcome::Collision, "{:?}", plain.result);
+    let config = SafetyFilterConfig::paper();
+    let mut filter = EpisodeFilter::new(&config).unwrap();
+    let filtered = run(&data, &mut filter);
+    // The filter saw every step and changed some commands.
+    assert_eq!(filter.stats.steps, filtered.result.episode.steps);
+    assert!(filter.stats.changed > 0, "{:?}", filter.stats);
+    assert_ne!(filtered.result.episode.outcome, Outcome::Collision, "{:?}", filtered.result);
+    assert!(filtered.result.episode.min_distance > plain.result.episode.min_distance);
+
+    // Through the runner: a filtered method is its own row, labelled `+cbf`.
+    let methods = [vanilla, vanilla.filtered(&config)];
+    let scenes = [ReplayScene {
+        name: "walker".into(),
+        data: &data,
+        scenarios: vec![SCENARIO],
+    }];
+    let records = run_replays(&scenes, &methods, perception(), 1, &|| {}).unwrap();
+    assert_eq!(records[1].method, "vanilla@paper+cbf");
+    assert_eq!(records[0].result.episode.outcome, plain.result.episode.outcome);
+    assert_eq!(records[1].result.episode.steps, filtered.result.episode.steps);
+}
+
+#[test]
+fn ground_truth_velocity_is_the_slope_of_the_annotations() {
+    // Walker 1: (0, 0) at 0 s, (1, 0) at 0.4 s, (1, 2) at 0.8 s; walker 2 annotated once.
+    let text = "0\t1\t0\t0\n0\t2\t5\t5\n10\t1\t1\t0\n20\t1\t1\t2\n";
+    let data = parse(text, "inline", 0.4).unwrap();
+    let truth = GroundTruth::new(&data);
+    let (position, velocity) = truth.state(0, 0.2).unwrap();
+    assert_eq!(position, [0.5, 0.0]);
+    assert!((velocity[0] - 2.5).abs() < 1e-12 && velocity[1] == 0.0);
+    let (position, velocity) = truth.state(0, 0.8).unwrap();
+    assert_eq!(position, [1.0, 2.0]);
+    assert!(velocity[0] == 0.0 && (velocity[1] - 5.0).abs() < 1e-12, "{velocity:?}");
+    assert_eq!(truth.state(1, 0.0), Some(([5.0, 5.0], [0.0, 0.0])));
+    assert_eq!(truth.state(0, 0.9), None);
+    let p = truth.position(0, 0.6).unwrap();
+    assert!((p[0] - 1.0).abs() < 1e-12 && (p[1] - 1.0).abs() < 1e-12, "{p:?}");
+}
