@@ -75,7 +75,16 @@ pub fn run_one(
         None => Box::new(NoFilter),
     };
     let backend = SerialBackend::default();
-    Ok(run_replay(method, data, scenario, perception, noise_seed, backend, filter.as_mut(), sinks)?)
+    Ok(run_replay(
+        method,
+        data,
+        scenario,
+        perception,
+        noise_seed,
+        backend,
+        filter.as_mut(),
+        sinks,
+    )?)
 }
 
 /// Runs every method on every scenario of every scene on `threads` threads (0: one per

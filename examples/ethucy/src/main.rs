@@ -12,12 +12,12 @@ use ethucy::methods::{NamedConfig, ReplayMethod, select};
 use ethucy::replay::Perception;
 use ethucy::scenarios::{Scenario, ScenarioKind, ScenarioPlan, SceneGeometry, scenarios};
 use mppi::Predictor;
-use safety_filter::SafetyFilterConfig;
-use social_nav::benchmark::noise_seed;
-use social_nav::driver::record::{EpisodeRecording, Recorder};
 use mppi_predictors::{CircularOrbit, ConstantTurnRate, ConstantVelocity};
+use safety_filter::SafetyFilterConfig;
 use serde::Serialize;
+use social_nav::benchmark::noise_seed;
 use social_nav::config::BenchmarkConfig;
+use social_nav::driver::record::{EpisodeRecording, Recorder};
 
 /// Scores constant velocity (last step and observation mean), constant turn rate and circular
 /// orbit predictors on ETH/UCY files; writes table.md and results.json into --out. With

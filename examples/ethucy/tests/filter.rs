@@ -49,7 +49,17 @@ fn the_safety_filter_runs_in_a_replay_episode() {
     let labels = vec!["vanilla@paper".to_string()];
     let vanilla = select(&configs, &labels).unwrap()[0];
     let run = |data: &ethucy::Dataset, filter: &mut dyn social_nav::driver::CommandFilter| {
-        run_replay(&vanilla, data, &SCENARIO, perception(), 0, SerialBackend::default(), filter, &mut []).unwrap()
+        run_replay(
+            &vanilla,
+            data,
+            &SCENARIO,
+            perception(),
+            0,
+            SerialBackend::default(),
+            filter,
+            &mut [],
+        )
+        .unwrap()
     };
     // When does vanilla pass x = 5 with the walker 50 m away? Then a walker meets it there.
     let free = run(&parse(&walker(0.0, 50.0), "far", 0.4).unwrap(), &mut NoFilter);
@@ -63,7 +73,12 @@ fn the_safety_filter_runs_in_a_replay_episode() {
     // The filter saw every step and changed some commands.
     assert_eq!(filter.stats.steps, filtered.result.episode.steps);
     assert!(filter.stats.changed > 0, "{:?}", filter.stats);
-    assert_ne!(filtered.result.episode.outcome, Outcome::Collision, "{:?}", filtered.result);
+    assert_ne!(
+        filtered.result.episode.outcome,
+        Outcome::Collision,
+        "{:?}",
+        filtered.result
+    );
     assert!(filtered.result.episode.min_distance > plain.result.episode.min_distance);
 
     // Through the runner: a filtered method is its own row, labelled `+cbf`.

@@ -54,7 +54,19 @@ fn replay_on_a_shared_scene_is_deterministic() {
     let configs = NamedConfig::presets();
     let methods = select(&configs, &labels(&["vanilla@paper", "pgif@library-default"])).unwrap();
     let scenario = &set.scenarios[0];
-    let run = || run_replay(&methods[1], &data, scenario, perception(), 7, SerialBackend::default(), &mut NoFilter, &mut []).unwrap();
+    let run = || {
+        run_replay(
+            &methods[1],
+            &data,
+            scenario,
+            perception(),
+            7,
+            SerialBackend::default(),
+            &mut NoFilter,
+            &mut [],
+        )
+        .unwrap()
+    };
     let (a, b) = (run(), run());
     assert_eq!(a.trajectory, b.trajectory);
     assert_eq!(a.result.episode.outcome, b.result.episode.outcome);
@@ -198,7 +210,17 @@ fn vanilla_hits_a_recorded_crossing_walker_that_pgif_avoids() {
     };
     let run = |m: &ReplayMethod<'_>, text: &str| {
         let data = parse(text, "walker", 0.4).unwrap();
-        run_replay(m, &data, &scenario, perception(), 0, SerialBackend::default(), &mut NoFilter, &mut []).unwrap()
+        run_replay(
+            m,
+            &data,
+            &scenario,
+            perception(),
+            0,
+            SerialBackend::default(),
+            &mut NoFilter,
+            &mut [],
+        )
+        .unwrap()
     };
     // Free run (the walker 50 m away): when does vanilla pass x = 5?
     let free = run(&methods[0], &walker(1, 100, |t| [5.0, 50.0 + t]));

@@ -339,8 +339,12 @@ pub fn markdown_table(summaries: &[Summary]) -> String {
          QP us mean / p95 | ms/step | ",
     );
     writeln!(s, "{} |", FairStats::HEADER).expect("writing to a String");
-    writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|{}|", FairStats::SEPARATOR)
-        .expect("writing to a String");
+    writeln!(
+        s,
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|{}|",
+        FairStats::SEPARATOR
+    )
+    .expect("writing to a String");
     let opt = |v: Option<String>| v.unwrap_or_else(|| "-".into());
     for x in summaries {
         let ci = |c: [f64; 2]| format!("[{}, {}]", pct(c[0]), pct(c[1]));

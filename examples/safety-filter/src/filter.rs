@@ -93,8 +93,8 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
 use mppi::ConfigError;
 use mppi::error::ensure;
-use social_nav::driver::EpisodeError;
 use serde::{Deserialize, Serialize};
+use social_nav::driver::EpisodeError;
 
 /// A pedestrian (or any disc-shaped moving obstacle) as the filter sees it.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]

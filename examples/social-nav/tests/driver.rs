@@ -131,11 +131,20 @@ fn a_backend_failure_is_returned_as_an_episode_error() {
     let backend = Broken(SerialBackend::default());
     let err = run_episode(&config, method, &scene, noise_seed(0, 0), backend, Recording::default()).unwrap_err();
     assert!(
-        matches!(&err, EpisodeError::Solve { step: 0, source: SolveError::Backend { .. } }),
+        matches!(
+            &err,
+            EpisodeError::Solve {
+                step: 0,
+                source: SolveError::Backend { .. }
+            }
+        ),
         "{err:?}"
     );
     let message = err.to_string();
-    assert!(message.contains("step 0") && message.contains("device lost"), "{message}");
+    assert!(
+        message.contains("step 0") && message.contains("device lost"),
+        "{message}"
+    );
 }
 
 #[test]
@@ -166,7 +175,15 @@ fn a_step_recording_round_trips_through_json() {
     let end = recorded.end.as_ref().unwrap();
     assert!((end.time - episode.result.steps as f64 * 0.1).abs() < 1e-6);
     // Recording changes nothing.
-    let plain = run_episode(&config, method, &scene, seed, SerialBackend::default(), Recording::default()).unwrap();
+    let plain = run_episode(
+        &config,
+        method,
+        &scene,
+        seed,
+        SerialBackend::default(),
+        Recording::default(),
+    )
+    .unwrap();
     let untimed = |mut r: social_nav::episode::EpisodeResult| {
         r.step_ms.clear();
         r

@@ -43,7 +43,12 @@ fn clearance_freezing_and_stopping_by_hand() {
     let mut m = MetricsMeter::new(0.1, 0.55);
     // (speed, goal distance, nearest centre distance) per step; clearances 0.15, 0.45, none,
     // 1.45.
-    for (speed, goal, nearest) in [(1.0, 5.0, 0.7), (0.01, 5.0, 1.0), (0.01, 0.5, f64::INFINITY), (0.0, 3.0, 2.0)] {
+    for (speed, goal, nearest) in [
+        (1.0, 5.0, 0.7),
+        (0.01, 5.0, 1.0),
+        (0.01, 0.5, f64::INFINITY),
+        (0.0, 3.0, 2.0),
+    ] {
         m.step(speed, goal, nearest);
     }
     let r = m.finish();
@@ -63,7 +68,10 @@ fn clearance_freezing_and_stopping_by_hand() {
     let r = m.finish();
     assert!(r.stopped_at_end && r.min_clearance.is_none());
     assert_eq!(r.freezing, 20.0 / 21.0);
-    assert_eq!(EpisodeMetrics::default().csv_cells(), "0,0,0,0,,0.000000,0.000000,0.000000,0");
+    assert_eq!(
+        EpisodeMetrics::default().csv_cells(),
+        "0,0,0,0,,0.000000,0.000000,0.000000,0"
+    );
 }
 
 fn result(outcome: Outcome, metrics: EpisodeMetrics) -> EpisodeResult {
@@ -102,13 +110,19 @@ fn group_statistics_by_hand() {
     ];
     let refs: Vec<&EpisodeResult> = rs.iter().collect();
     let s = FairStats::of(&refs);
-    assert_eq!((s.at_fault_rate, s.at_fault_speed_rate, s.at_fault_velocity_rate), (0.25, 0.5, 0.25));
+    assert_eq!(
+        (s.at_fault_rate, s.at_fault_speed_rate, s.at_fault_velocity_rate),
+        (0.25, 0.5, 0.25)
+    );
     assert_eq!(s.just_seen_rate, 0.25);
     assert_eq!((s.clearance_under_0_2_mean, s.clearance_under_0_65_mean), (0.25, 0.5));
     assert_eq!((s.min_clearance_mean, s.min_clearance_min), (Some(-0.1), Some(-0.1)));
     assert_eq!(s.freezing_mean, 0.2);
     assert_eq!((s.timeout_stopped_rate, s.timeout_moving_rate), (0.25, 0.25));
-    assert_eq!(s.cells(), "25 (50 / 25) | 25 | 25.0 / 50.0 | -0.10 / -0.10 | 20.0 | 25 / 25");
+    assert_eq!(
+        s.cells(),
+        "25 (50 / 25) | 25 | 25.0 / 50.0 | -0.10 / -0.10 | 20.0 | 25 / 25"
+    );
 }
 
 #[test]

@@ -148,7 +148,13 @@ impl MetricsMeter {
 
     /// The metrics.
     pub fn finish(self) -> EpisodeMetrics {
-        let share = |k: usize| if self.steps == 0 { 0.0 } else { k as f64 / self.steps as f64 };
+        let share = |k: usize| {
+            if self.steps == 0 {
+                0.0
+            } else {
+                k as f64 / self.steps as f64
+            }
+        };
         EpisodeMetrics {
             contact: self.contact,
             min_clearance: self.min_clearance,
@@ -202,9 +208,8 @@ impl FairStats {
             .map(|r| (&r.metrics, r.outcome == Outcome::Timeout))
             .collect();
         let n = episodes.len().max(1) as f64;
-        let rate = |f: &dyn Fn(&EpisodeMetrics, bool) -> bool| {
-            episodes.iter().filter(|(m, t)| f(m, *t)).count() as f64 / n
-        };
+        let rate =
+            |f: &dyn Fn(&EpisodeMetrics, bool) -> bool| episodes.iter().filter(|(m, t)| f(m, *t)).count() as f64 / n;
         let contact = |f: fn(&Contact) -> bool| rate(&|m, _| m.contact.as_ref().is_some_and(f));
         let mean = |f: fn(&EpisodeMetrics) -> f64| episodes.iter().map(|(m, _)| f(m)).sum::<f64>() / n;
         let clearances: Vec<f64> = episodes.iter().filter_map(|(m, _)| m.min_clearance).collect();

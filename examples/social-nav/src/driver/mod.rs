@@ -228,8 +228,11 @@ impl<'a, 's, B: Backend, W: World + ?Sized> Run<'a, 's, B, W> {
     fn plan(&mut self, step: usize) -> Result<Option<f32>, EpisodeError> {
         let now = self.now(step);
         self.times.clear();
-        self.times
-            .extend(self.controller.prediction_offsets().map(|o| (now + f64::from(o)) as f32));
+        self.times.extend(
+            self.controller
+                .prediction_offsets()
+                .map(|o| (now + f64::from(o)) as f32),
+        );
         self.world
             .observe(step, now, &self.times, &mut self.agents)
             .map_err(|source| EpisodeError::Predict { step, source })?;
