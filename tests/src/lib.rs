@@ -26,5 +26,7 @@ pub mod docs {
         safety_filter => "safety-filter.md",
         examples => "examples.md",
         contributing => "contributing.md",
+        contributing_results => "contributing-results.md",
+        episode_metrics => "episode-metrics.md",
     }
 }
