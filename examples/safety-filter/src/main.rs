@@ -13,7 +13,7 @@ use safety_filter::benchmark::{
 use safety_filter::figure::plot_pair;
 use social_nav::backend::Backends;
 use social_nav::benchmark::noise_seed;
-use social_nav::cli::RunArgs;
+use social_nav::cli::{RecordTarget, RunArgs};
 use social_nav::config::BenchmarkConfig;
 use social_nav::episode::{Outcome, Recording};
 use social_nav::scenario::{Level, generate};
@@ -60,6 +60,13 @@ struct Args {
     /// Skip the figure.
     #[arg(long)]
     no_figures: bool,
+    /// Record every step of one episode per variant as JSON (`record_VARIANT_LEVEL_SEED_REPEAT.json`
+    /// in --out; format: docs/episode-metrics.md), e.g. `--record medium:3:0`.
+    #[arg(long, value_name = "LEVEL:SEED:REPEAT")]
+    record: Option<RecordTarget>,
+    /// Stride of the rollouts kept in --record's files.
+    #[arg(long, default_value_t = 16)]
+    record_stride: usize,
     /// Print the filter config as TOML and exit.
     #[arg(long)]
     print_filter_config: bool,
@@ -130,6 +137,9 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     if !args.no_figures {
         files.extend(figure(&args, &config, &filter, &records, &backends)?);
     }
+    if let Some(target) = args.record {
+        files.extend(record(&args, target, &config, &filter, &variants, &backends)?);
+    }
     println!("{}", markdown_table(&summaries));
     println!("Collisions with the filter:\n\n{}", collisions_markdown(&records));
     println!(
@@ -199,4 +209,35 @@ fn figure(
     }
     let stem = args.out.join("fig_vanilla_filtered_vs_unfiltered");
     Ok(plot_pair(&traces[0], &traces[1], &stem)?)
+}
+
+/// Every variant's run of `target`, recorded step by step into --out.
+fn record(
+    args: &Args,
+    target: RecordTarget,
+    config: &BenchmarkConfig,
+    filter: &SafetyFilterConfig,
+    variants: &[Variant],
+    backends: &Backends,
+) -> Result<Vec<PathBuf>, Box<dyn std::error::Error>> {
+    let scene = generate(target.level, target.seed);
+    let recording = Recording {
+        steps: true,
+        rollout_stride: args.record_stride,
+        ..Recording::default()
+    };
+    let mut files = Vec::new();
+    for v in variants {
+        let method = config
+            .method(&v.method)
+            .ok_or_else(|| format!("no method `{}` in the benchmark config", v.method))?;
+        let f = v.filtered.then_some(filter);
+        let seed = noise_seed(target.seed, target.repeat);
+        let (episode, _) = run_one(config, method, &scene, seed, f, backends.make(), recording)?;
+        let path = args.out.join(target.file_name(&v.label()));
+        let json = episode.recording.expect("recorded").to_json();
+        std::fs::write(&path, json).map_err(|e| format!("{}: {e}", path.display()))?;
+        files.push(path);
+    }
+    Ok(files)
 }
