@@ -245,6 +245,9 @@ fn replay(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         predictor: &predictor,
         history: r.history,
     };
+    if let Some(target) = &r.record {
+        record(args, target, &scenes, &methods, perception)?;
+    }
     let started = std::time::Instant::now();
     let records = run_replays(&scenes, &methods, perception, r.threads, &|| {})?;
     let wall_s = started.elapsed().as_secs_f64();
@@ -282,9 +285,6 @@ fn replay(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         "replay_episodes.json",
         &(serde_json::to_string(&records)? + "\n"),
     )?;
-    if let Some(target) = &r.record {
-        record(args, target, &scenes, &methods, perception)?;
-    }
     eprintln!("wrote {}", args.out.display());
     Ok(())
 }
