@@ -80,12 +80,12 @@ impl EpisodeResult {
     }
 }
 
-/// Measures an episode while it runs, for any episode loop (this one, a replay among recorded
-/// pedestrians): planning times, path length and yaw-rate changes of the moves, the adaptive
-/// weight's scale; [`EpisodeMeter::finish`] turns the sums into the result's means.
+/// Measures an episode while the driver ([`crate::driver::drive`]) runs it: planning times,
+/// path length and yaw-rate changes of the moves, the adaptive weight's scale;
+/// [`EpisodeMeter::finish`] turns the sums into the result's means.
 #[derive(Debug, Clone)]
 pub struct EpisodeMeter {
-    /// The measurements so far (outcome and distances are the loop's to set).
+    /// The measurements so far (outcome, distances and fair metrics are the driver's to set).
     pub result: EpisodeResult,
     last_yaw_rate: Option<f64>,
     scale_sum: f64,
