@@ -241,6 +241,24 @@ impl MppiConfig {
         }
     }
 
+    /// Checks that every per-channel field has `channels` entries (the model's control
+    /// dimension), naming the first that does not; [`MppiConfig::validate`] alone can only
+    /// compare the fields with each other.
+    pub fn check_channels(&self, channels: usize) -> Result<(), ConfigError> {
+        let fields = [
+            ("control_min", Some(&self.control_min)),
+            ("control_max", Some(&self.control_max)),
+            ("noise_sigma", Some(&self.noise_sigma)),
+            ("initial_control", self.initial_control.as_ref()),
+        ];
+        for (field, v) in fields {
+            if let Some(v) = v {
+                crate::error::ensure_dim(&format!("{field} (control channels of the model)"), channels, v.len())?;
+            }
+        }
+        Ok(())
+    }
+
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), ConfigError> {
         ensure(self.samples > 0, "samples", self.samples, "must be at least 1")?;
@@ -384,6 +402,20 @@ mod tests {
             "initial_control (control channels)"
         );
         assert_eq!(field_of(|c| c.samples = usize::MAX / 4), "samples");
+    }
+
+    #[test]
+    fn channel_counts_blame_the_field_that_differs_from_the_model() {
+        let mut c = MppiConfig::paper();
+        c.control_min.push(0.0);
+        let err = c.check_channels(2).unwrap_err().to_string();
+        assert!(err.contains("control_min (control channels of the model)"), "{err}");
+        assert!(err.contains("expected 2, got 3"), "{err}");
+        c.control_min.pop();
+        c.noise_sigma.pop();
+        let err = c.check_channels(2).unwrap_err().to_string();
+        assert!(err.contains("noise_sigma"), "{err}");
+        assert!(MppiConfig::paper().check_channels(2).is_ok());
     }
 
     #[test]

@@ -44,6 +44,8 @@ pub struct Controller<B: Backend = SerialBackend> {
     previous: Vec<f32>,
     smoother: Option<Smoother>,
     solve_index: u64,
+    /// Time (s) of the next [`Controller::command`]: dt per command since built or reset.
+    clock: f32,
     /// Noise draws so far (one per iteration); keys the noise.
     draw_index: u64,
     report: SolveReport,
@@ -105,6 +107,8 @@ impl Plan {
 impl<B: Backend> Controller<B> {
     /// Validates `config` against `problem` and allocates every buffer a solve needs.
     pub fn new(config: MppiConfig, problem: Problem, mut backend: B) -> Result<Self, ConfigError> {
+        // Against the model first, so a wrong count names its own field.
+        config.check_channels(problem.dynamics().control_dim())?;
         config.validate()?;
         problem.check(config.control_dim())?;
         let (k, t, nu) = (config.samples, config.horizon, config.control_dim());
@@ -123,6 +127,7 @@ impl<B: Backend> Controller<B> {
             previous: nominal.clone(),
             smoother,
             solve_index: 0,
+            clock: 0.0,
             draw_index: 0,
             report: SolveReport::new(nx, nu, t, problem.costs().len()),
             replay: Workspace::new(&problem, 1),
@@ -196,6 +201,7 @@ impl<B: Backend> Controller<B> {
             s.reset(&initial);
         }
         self.solve_index = 0;
+        self.clock = 0.0;
         self.draw_index = 0;
     }
 
@@ -226,6 +232,28 @@ impl<B: Backend> Controller<B> {
     /// Absolute prediction times for a solve at time `now` (see [`Controller::prediction_offsets`]).
     pub fn prediction_times(&self, now: f32) -> impl Iterator<Item = f32> + '_ {
         self.prediction_offsets().map(move |o| now + o)
+    }
+
+    /// The short path: solves from `state` with no other agents at the controller's own clock
+    /// (0 after [`Controller::new`] or [`Controller::reset`], then `dt` later per call) and
+    /// returns the control to apply for `dt`. [`Controller::solve`] gives the whole report.
+    ///
+    /// ```
+    /// use mppi::{Controller, FnCost, FnDynamics, MppiConfig, Problem, SerialBackend};
+    /// let model = FnDynamics::new("integrator", 1, 1, |x: &mut [f32], u: &[f32], dt| x[0] += u[0] * dt).unwrap();
+    /// let problem = Problem::new(model).with_cost(FnCost::new("to one", |x: &[f32], _, _| (x[0] - 1.0).powi(2)));
+    /// let config = MppiConfig { temperature: 0.1, ..MppiConfig::for_bounds(&[-1.0], &[1.0]) };
+    /// let mut ctrl = Controller::new(config, problem, SerialBackend::default()).unwrap();
+    /// let mut x = [0.0f32];
+    /// for _ in 0..30 {
+    ///     x[0] += ctrl.command(&x).unwrap()[0] * 0.1;
+    /// }
+    /// assert!((x[0] - 1.0).abs() < 0.1, "x = {}", x[0]);
+    /// ```
+    pub fn command(&mut self, state: &[f32]) -> Result<&[f32], SolveError> {
+        let time = self.clock;
+        self.clock += self.plan.config.dt;
+        Ok(self.solve(&SolveContext::new(time, state))?.command())
     }
 
     /// Runs one solve (`iterations` MPPI iterations, fewer if the time budget runs out) from
@@ -370,6 +398,7 @@ impl<B: Backend> Controller<B> {
         report.min_cost = stats.min;
         report.mean_cost = stats.mean;
         report.effective_sample_size = stats.ess;
+        report.degenerate = stats.ess < SolveReport::degenerate_below(self.plan.config.samples);
         report.non_finite = stats.non_finite;
         report.best_rollout = stats.best;
         report.temperature = stats.temperature;

@@ -19,6 +19,12 @@ pub trait Cost: Send + Sync {
     /// A short name for reports.
     fn name(&self) -> &str;
 
+    /// Checks the term's own parameters (weights, geometry); called when the controller is
+    /// built, so a struct literal with a bad value is rejected by name as a config file is.
+    fn validate(&self) -> Result<(), ConfigError> {
+        Ok(())
+    }
+
     /// Checks the term against the model's dimensions when the controller is built.
     fn check_dims(&self, _state_dim: usize, _control_dim: usize) -> Result<(), ConfigError> {
         Ok(())
@@ -61,6 +67,10 @@ type TerminalFn = dyn Fn(&[f32]) -> f32 + Send + Sync;
 
 /// Per-sample cost from closures: the sum over points of `running(state, control, point)`
 /// plus `terminal(final_state)`.
+///
+/// Unlike [`FnDynamics::new`](crate::FnDynamics::new), which checks its dimensions, the
+/// constructor is infallible: a closure cost has no parameter that could be out of range (its
+/// dimensions are checked against the model's when the controller is built).
 ///
 /// ```
 /// use mppi::FnCost;

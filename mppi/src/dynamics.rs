@@ -16,6 +16,12 @@ pub trait Dynamics: Send + Sync {
     fn state_dim(&self) -> usize;
     /// Number of control components.
     fn control_dim(&self) -> usize;
+    /// Checks the model's own parameters (lengths, masses); called when the controller is
+    /// built, so a struct literal with a bad value is rejected by name as a config file is.
+    fn validate(&self) -> Result<(), ConfigError> {
+        Ok(())
+    }
+
     /// Advances every rollout of `state` by `dt` under `control` (both structure of arrays).
     fn step(&self, state: &mut BatchMut<'_>, control: &Batch<'_>, dt: f32);
 

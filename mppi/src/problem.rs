@@ -59,8 +59,11 @@ impl Problem {
         self.costs.iter().map(|c| c.name())
     }
 
-    /// Checks every cost against the model's dimensions and `control_dim`.
+    /// Validates every part's parameters ([`Dynamics::validate`], [`Cost::validate`]) and
+    /// checks every cost against the model's dimensions and `control_dim`.
     pub fn check(&self, control_dim: usize) -> Result<(), ConfigError> {
+        self.dynamics.validate()?;
+        self.costs.iter().try_for_each(|c| c.validate())?;
         let (nx, nu) = (self.dynamics.state_dim(), self.dynamics.control_dim());
         crate::error::ensure_dim(
             &format!("control channels of {} vs config", self.dynamics.name()),

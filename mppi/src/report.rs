@@ -14,6 +14,11 @@ pub struct SolveReport {
     pub mean_cost: f32,
     /// Effective sample size `1 / sum w^2` of the weights (1 to K).
     pub effective_sample_size: f32,
+    /// True when [`SolveReport::effective_sample_size`] is below max(2, 1 % of K): the update
+    /// followed one or two rollouts, so the command is as noisy as a single sample. Raise
+    /// the temperature (or turn on `adaptive_temperature`), or scale the costs down; see
+    /// `docs/library.md`.
+    pub degenerate: bool,
     /// Number of rollouts whose cost was NaN or infinite (excluded from the weights).
     pub non_finite: usize,
     /// Index of the lowest-cost rollout.
@@ -53,6 +58,17 @@ impl SolveReport {
             control_dim,
             ..Self::default()
         }
+    }
+
+    /// The effective sample size below which a solve of `samples` rollouts is degenerate:
+    /// max(2, 1 % of `samples`).
+    ///
+    /// ```
+    /// use mppi::SolveReport;
+    /// assert_eq!((SolveReport::degenerate_below(512), SolveReport::degenerate_below(1000)), (2.0, 10.0));
+    /// ```
+    pub fn degenerate_below(samples: usize) -> f32 {
+        (0.01 * samples as f32).max(2.0)
     }
 
     pub(crate) fn reserve_rollouts(&mut self, count: usize) {

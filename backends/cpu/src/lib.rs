@@ -18,8 +18,29 @@
 //! ```
 
 use mppi::backend::Chunks;
-use mppi::{Backend, ConfigError, Problem, RolloutJob, SolveError};
+use mppi::{Backend, ConfigError, Controller, MppiConfig, Problem, RolloutJob, SolveError};
 use rayon::prelude::*;
+
+/// The short start: a controller for `problem` with the library default config for controls
+/// in `[control_min, control_max]` ([`MppiConfig::for_bounds`]) on a [`RayonBackend`] with one
+/// thread per core. Drive it with [`Controller::command`]; build a [`Controller`] yourself
+/// for another config or backend.
+///
+/// ```
+/// use mppi::{FnCost, FnDynamics, Problem};
+/// let model = FnDynamics::new("integrator", 1, 1, |x: &mut [f32], u: &[f32], dt| x[0] += u[0] * dt).unwrap();
+/// let problem = Problem::new(model).with_cost(FnCost::new("to one", |x: &[f32], _, _| (x[0] - 1.0).powi(2)));
+/// let mut ctrl = mppi_cpu::controller(problem, &[-1.0], &[1.0]).unwrap();
+/// assert!(ctrl.command(&[0.0]).unwrap()[0] > 0.0);
+/// ```
+pub fn controller(
+    problem: Problem,
+    control_min: &[f32],
+    control_max: &[f32],
+) -> Result<Controller<RayonBackend>, ConfigError> {
+    let backend = RayonBackend::new(0, RayonBackend::DEFAULT_CHUNK)?;
+    Controller::new(MppiConfig::for_bounds(control_min, control_max), problem, backend)
+}
 
 /// Evaluates chunks of rollouts in parallel on its own rayon thread pool.
 pub struct RayonBackend {
