@@ -1,6 +1,5 @@
 //! Quadratic control effort.
 
-use mppi::error::ensure_non_negative;
 use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode};
 use serde::{Deserialize, Serialize};
 
@@ -15,6 +14,10 @@ pub struct ControlEffort {
 impl Cost for ControlEffort {
     fn name(&self) -> &str {
         "control_effort"
+    }
+
+    fn validate(&self) -> Result<(), ConfigError> {
+        crate::check_weights("control_effort.weights", &self.weights)
     }
 
     fn check_dims(&self, _state_dim: usize, control_dim: usize) -> Result<(), ConfigError> {
@@ -41,10 +44,7 @@ impl Cost for ControlEffort {
 #[typetag::serde(name = "control_effort")]
 impl CostSpec for ControlEffort {
     fn build(&self) -> Result<Box<dyn Cost>, ConfigError> {
-        for (j, &w) in self.weights.iter().enumerate() {
-            ensure_non_negative(&format!("control_effort.weights[{j}]"), w)?;
-        }
-        Ok(Box::new(self.clone()))
+        crate::validated(self)
     }
 }
 

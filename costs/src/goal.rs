@@ -18,6 +18,11 @@ impl Cost for GoalDistance {
         "goal_distance"
     }
 
+    fn validate(&self) -> Result<(), ConfigError> {
+        crate::check_weight("goal_distance", self.weight)?;
+        crate::check_point("goal_distance.goal", self.goal)
+    }
+
     fn check_dims(&self, state_dim: usize, _control_dim: usize) -> Result<(), ConfigError> {
         crate::check_planar("goal_distance", state_dim)
     }
@@ -56,9 +61,7 @@ impl Cost for GoalDistance {
 #[typetag::serde(name = "goal_distance")]
 impl CostSpec for GoalDistance {
     fn build(&self) -> Result<Box<dyn Cost>, ConfigError> {
-        crate::check_weight("goal_distance", self.weight)?;
-        crate::check_point("goal_distance.goal", self.goal)?;
-        Ok(Box::new(*self))
+        crate::validated(self)
     }
 }
 

@@ -17,22 +17,25 @@
 //! # let _ = (goal, pgif);
 //! ```
 
+pub mod agent_clearance;
 pub mod control_effort;
+pub mod fixed_obstacles;
+pub mod geometry;
 pub mod goal;
 pub mod path;
 pub mod pgif;
-pub mod static_obstacles;
 pub mod terminal;
 
+pub use agent_clearance::{AgentClearance, AgentClearanceConfig};
 pub use control_effort::ControlEffort;
+pub use fixed_obstacles::FixedObstacles;
 pub use goal::GoalDistance;
 pub use path::{PathDeviation, PathForm};
 pub use pgif::{Pgif, PgifConfig, PredictionUncertainty, StandingPedestrians};
-pub use static_obstacles::{StaticObstacles, StaticObstaclesConfig};
 pub use terminal::TerminalGoal;
 
 use mppi::error::{ConfigError, ensure, ensure_non_negative};
-use mppi::{AgentPredictions, SolveError};
+use mppi::{AgentPredictions, Cost, SolveError};
 
 /// Planar terms need the position in state components 0 and 1.
 fn check_planar(name: &str, state_dim: usize) -> Result<(), ConfigError> {
@@ -42,6 +45,21 @@ fn check_planar(name: &str, state_dim: usize) -> Result<(), ConfigError> {
         state_dim,
         "planar costs need (x, y) as state components 0 and 1",
     )
+}
+
+/// Boxes a copy of `cost` once its [`Cost::validate`] passes: every spec that is its own
+/// part builds through here, so a config file and a struct literal meet the same checks.
+fn validated<C: Cost + Clone + 'static>(cost: &C) -> Result<Box<dyn Cost>, ConfigError> {
+    cost.validate()?;
+    Ok(Box::new(cost.clone()))
+}
+
+/// Per-component weights must be finite and non-negative; `field` is e.g. `x.weights`.
+fn check_weights(field: &str, weights: &[f32]) -> Result<(), ConfigError> {
+    for (j, &w) in weights.iter().enumerate() {
+        ensure_non_negative(&format!("{field}[{j}]"), w)?;
+    }
+    Ok(())
 }
 
 /// Weights must be finite and non-negative.

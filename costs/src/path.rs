@@ -111,6 +111,10 @@ impl Cost for PathDeviation {
         "path_deviation"
     }
 
+    fn validate(&self) -> Result<(), ConfigError> {
+        PathDeviation::validate(self)
+    }
+
     fn check_dims(&self, state_dim: usize, _control_dim: usize) -> Result<(), ConfigError> {
         crate::check_planar("path_deviation", state_dim)
     }
@@ -168,8 +172,7 @@ impl Cost for PathDeviation {
 #[typetag::serde(name = "path_deviation")]
 impl CostSpec for PathDeviation {
     fn build(&self) -> Result<Box<dyn Cost>, ConfigError> {
-        self.validate()?;
-        Ok(Box::new(self.clone()))
+        crate::validated(self)
     }
 }
 

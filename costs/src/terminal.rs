@@ -18,6 +18,11 @@ impl Cost for TerminalGoal {
         "terminal_goal"
     }
 
+    fn validate(&self) -> Result<(), ConfigError> {
+        crate::check_weight("terminal_goal", self.weight)?;
+        crate::check_point("terminal_goal.goal", self.goal)
+    }
+
     fn check_dims(&self, state_dim: usize, _control_dim: usize) -> Result<(), ConfigError> {
         crate::check_planar("terminal_goal", state_dim)
     }
@@ -43,9 +48,7 @@ impl Cost for TerminalGoal {
 #[typetag::serde(name = "terminal_goal")]
 impl CostSpec for TerminalGoal {
     fn build(&self) -> Result<Box<dyn Cost>, ConfigError> {
-        crate::check_weight("terminal_goal", self.weight)?;
-        crate::check_point("terminal_goal.goal", self.goal)?;
-        Ok(Box::new(*self))
+        crate::validated(self)
     }
 }
 
@@ -62,5 +65,13 @@ mod tests {
         let mut acc = [0.0];
         cost.terminal(&Batch::new(&[4.0, 5.0, 0.0], 1), &mut acc);
         assert_eq!(acc, [50.0]);
+    }
+
+    #[test]
+    fn struct_literals_are_checked_by_name() {
+        let bad = TerminalGoal { goal: [1.0, 1.0], weight: -1.0 };
+        assert_eq!(bad.validate().unwrap_err().field(), Some("terminal_goal.weight"));
+        let bad = TerminalGoal { goal: [f32::NAN, 1.0], weight: 1.0 };
+        assert_eq!(bad.validate().unwrap_err().field(), Some("terminal_goal.goal"));
     }
 }

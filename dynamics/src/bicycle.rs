@@ -17,14 +17,19 @@ pub struct KinematicBicycle {
 impl KinematicBicycle {
     /// A bicycle with wheelbase `wheelbase` metres; it must be finite and positive.
     pub fn new(wheelbase: f32) -> Result<Self, ConfigError> {
-        ensure_positive("kinematic_bicycle.wheelbase", wheelbase)?;
-        Ok(Self { wheelbase })
+        let model = Self { wheelbase };
+        model.validate()?;
+        Ok(model)
     }
 }
 
 impl Dynamics for KinematicBicycle {
     fn name(&self) -> &str {
         "kinematic_bicycle"
+    }
+
+    fn validate(&self) -> Result<(), ConfigError> {
+        ensure_positive("kinematic_bicycle.wheelbase", self.wheelbase)
     }
 
     fn state_dim(&self) -> usize {
@@ -66,7 +71,7 @@ impl Dynamics for KinematicBicycle {
 #[typetag::serde(name = "kinematic_bicycle")]
 impl DynamicsSpec for KinematicBicycle {
     fn build(&self) -> Result<Box<dyn Dynamics>, ConfigError> {
-        Ok(Box::new(Self::new(self.wheelbase)?))
+        crate::validated(self)
     }
 }
 

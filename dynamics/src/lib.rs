@@ -19,3 +19,12 @@ pub mod unicycle;
 
 pub use bicycle::KinematicBicycle;
 pub use unicycle::Unicycle;
+
+use mppi::{ConfigError, Dynamics};
+
+/// Boxes a copy of `model` once its [`Dynamics::validate`] passes: every spec builds through
+/// here, so a config file and a struct literal meet the same checks.
+fn validated<D: Dynamics + Clone + 'static>(model: &D) -> Result<Box<dyn Dynamics>, ConfigError> {
+    model.validate()?;
+    Ok(Box::new(model.clone()))
+}

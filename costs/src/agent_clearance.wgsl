@@ -1,9 +1,9 @@
-// WGSL twin of StaticObstacles: data = [count, radius^2, weight, then (x, y) per obstacle].
-fn static_obstacles_initial(base: u32) -> f32 {
+// WGSL twin of AgentClearance: data = [count, radius^2, weight, then (x, y) per obstacle].
+fn agent_clearance_initial(base: u32) -> f32 {
     return 0.0f;
 }
 
-fn static_obstacles_running(base: u32, point: u32, x: State, u: Control, acc: f32) -> f32 {
+fn agent_clearance_running(base: u32, point: u32, x: State, u: Control, acc: f32) -> f32 {
     let count = u32(data[base]);
     let r2 = data[base + 1u];
     var a = acc;
@@ -15,10 +15,10 @@ fn static_obstacles_running(base: u32, point: u32, x: State, u: Control, acc: f3
     return a;
 }
 
-fn static_obstacles_terminal(base: u32, x: State, acc: f32) -> f32 {
+fn agent_clearance_terminal(base: u32, x: State, acc: f32) -> f32 {
     return acc;
 }
 
-fn static_obstacles_finish(base: u32, acc: f32) -> f32 {
+fn agent_clearance_finish(base: u32, acc: f32) -> f32 {
     return acc * data[base + 2u];
 }
