@@ -1,14 +1,18 @@
-//! Cost terms for the MPPI framework. The first two state components are the planar
-//! position (x, y) in every term here.
+//! Cost terms for the MPPI framework. The planar terms read the position (x, y) from state
+//! components 0 and 1; the tracking and limit terms work on any components.
 //!
 //! | term | per rollout | spec `kind` |
 //! |---|---|---|
 //! | [`Pgif`] | `w sum_t sum_i exp(-((d_par / s_par)^2 + (d_perp / s_perp)^2) / 2)` around predicted pedestrians | `pgif` |
-//! | [`StaticObstacles`] | `w sum_t sum_i max(0, r^2 - |p_t - h_i|^2)` at current positions | `static_obstacles` |
+//! | [`AgentClearance`] | `w sum_t sum_i max(0, r^2 - |p_t - h_i|^2)`, `h_i` other agents' current positions | `agent_clearance` |
+//! | [`FixedObstacles`] | `w sum_t sum_i max(0, m - d_i(p_t))^2`, `d_i` signed distance to a disc, segment or convex polygon | `fixed_obstacles` |
 //! | [`GoalDistance`] | `w min_t |p_t - g|` | `goal_distance` |
 //! | [`TerminalGoal`] | `w |p_T - g|^2` | `terminal_goal` |
 //! | [`PathDeviation`] | `w sqrt(sum_t e_t^2)` or `w sum_t e_t^2`, `e_t` the distance to a polyline | `path_deviation` |
 //! | [`ControlEffort`] | `sum_t sum_j w_j u_j^2` | `control_effort` |
+//! | [`StateTracking`] | `sum_t sum_i w_i (x_i - r_{t,i})^2` plus a terminal term (any state components) | `state_tracking` |
+//! | [`ControlTracking`] | `sum_t sum_j w_j (u_j - r_j)^2` | `control_tracking` |
+//! | [`StateLimits`] | `w sum_t sum_i (max(0, x_i - hi_i)^2 + max(0, lo_i - x_i)^2)` | `state_limits` |
 //!
 //! ```
 //! use mppi_costs::{GoalDistance, PgifConfig};
@@ -19,19 +23,25 @@
 
 pub mod agent_clearance;
 pub mod control_effort;
+pub mod control_tracking;
 pub mod fixed_obstacles;
 pub mod geometry;
 pub mod goal;
 pub mod path;
 pub mod pgif;
+pub mod state_limits;
+pub mod state_tracking;
 pub mod terminal;
 
 pub use agent_clearance::{AgentClearance, AgentClearanceConfig};
 pub use control_effort::ControlEffort;
+pub use control_tracking::ControlTracking;
 pub use fixed_obstacles::FixedObstacles;
 pub use goal::GoalDistance;
 pub use path::{PathDeviation, PathForm};
 pub use pgif::{Pgif, PgifConfig, PredictionUncertainty, StandingPedestrians};
+pub use state_limits::StateLimits;
+pub use state_tracking::StateTracking;
 pub use terminal::TerminalGoal;
 
 use mppi::error::{ConfigError, ensure, ensure_non_negative};
