@@ -4,7 +4,13 @@
 //! - [`KinematicBicycle`]: a car-like model, state (x, y, heading, speed), controls
 //!   (acceleration, steering angle).
 //!
-//! Each model has a serialisable spec (`kind = "unicycle"`, `kind = "kinematic_bicycle"`).
+//! - [`DoubleIntegrator`]: a planar point mass, state (x, y, vx, vy), controls (ax, ay).
+//! - [`Pendulum`]: state (theta, omega) from upright, control the torque.
+//! - [`CartPole`]: state (x, x', theta, theta') from upright, control the force on the cart.
+//!
+//! Each model has a WGSL twin and a serialisable spec, its `kind` the model's name
+//! (`unicycle`, `kinematic_bicycle`, `double_integrator`, `pendulum`, `cart_pole`); every
+//! parameter is checked by [`mppi::Dynamics::validate`] however the model is built.
 //!
 //! ```
 //! use mppi::dynamics::step_single;
@@ -15,9 +21,15 @@
 //! ```
 
 pub mod bicycle;
+pub mod cart_pole;
+pub mod double_integrator;
+pub mod pendulum;
 pub mod unicycle;
 
 pub use bicycle::KinematicBicycle;
+pub use cart_pole::CartPole;
+pub use double_integrator::DoubleIntegrator;
+pub use pendulum::Pendulum;
 pub use unicycle::Unicycle;
 
 use mppi::{ConfigError, Dynamics};

@@ -1,0 +1,127 @@
+//! A torque-driven pendulum, angle measured from upright.
+
+use mppi::error::{ensure_non_negative, ensure_positive};
+use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, WgslCode, math};
+use serde::{Deserialize, Serialize};
+
+/// Pendulum: state (theta, omega) with `theta = 0` upright, control the torque u (N m) at the
+/// pivot. Semi-implicit Euler:
+/// `omega' = omega + (g / l sin(theta) + (u - b omega) / (m l^2)) dt`, `theta' = theta + omega' dt`.
+///
+/// ```
+/// use mppi::dynamics::step_single;
+/// use mppi_dynamics::Pendulum;
+/// // Hanging straight down at rest stays there.
+/// let mut x = [std::f32::consts::PI, 0.0];
+/// step_single(&Pendulum::default(), &mut x, &[0.0], 0.05);
+/// assert!((x[0] - std::f32::consts::PI).abs() < 1e-5 && x[1].abs() < 1e-5);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Pendulum {
+    /// Point mass at the tip m (kg).
+    pub mass: f32,
+    /// Length l (m).
+    pub length: f32,
+    /// Gravity g (m/s^2).
+    pub gravity: f32,
+    /// Viscous friction b at the pivot (N m s).
+    pub damping: f32,
+}
+
+impl Default for Pendulum {
+    /// 1 kg at 1 m, g = 9.81, no friction.
+    fn default() -> Self {
+        Self {
+            mass: 1.0,
+            length: 1.0,
+            gravity: 9.81,
+            damping: 0.0,
+        }
+    }
+}
+
+impl Dynamics for Pendulum {
+    fn name(&self) -> &str {
+        "pendulum"
+    }
+
+    fn validate(&self) -> Result<(), ConfigError> {
+        ensure_positive("pendulum.mass", self.mass)?;
+        ensure_positive("pendulum.length", self.length)?;
+        ensure_non_negative("pendulum.gravity", self.gravity)?;
+        ensure_non_negative("pendulum.damping", self.damping)
+    }
+
+    fn state_dim(&self) -> usize {
+        2
+    }
+
+    fn control_dim(&self) -> usize {
+        1
+    }
+
+    fn step(&self, state: &mut BatchMut<'_>, control: &Batch<'_>, dt: f32) {
+        let [theta, omega] = state.columns_mut();
+        let [torque] = control.columns();
+        let (g_over_l, inv_inertia) = (self.gravity / self.length, 1.0 / (self.mass * self.length * self.length));
+        let b = self.damping;
+        mppi::simd::vectorized(
+            #[inline(always)]
+            || {
+                for ((th, w), u) in theta.iter_mut().zip(omega.iter_mut()).zip(torque) {
+                    let (s, _) = math::sincos(*th);
+                    *w += (g_over_l * s + (u - b * *w) * inv_inertia) * dt;
+                    *th += *w * dt;
+                }
+            },
+        );
+    }
+
+    fn wgsl(&self) -> Option<WgslCode> {
+        Some(WgslCode::new("pendulum", include_str!("pendulum.wgsl")))
+    }
+
+    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
+        let inv_inertia = 1.0 / (self.mass * self.length * self.length);
+        data.extend([self.gravity / self.length, inv_inertia, self.damping]);
+    }
+}
+
+#[typetag::serde(name = "pendulum")]
+impl DynamicsSpec for Pendulum {
+    fn build(&self) -> Result<Box<dyn Dynamics>, ConfigError> {
+        crate::validated(self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mppi::dynamics::step_single;
+
+    #[test]
+    fn one_step_by_hand() {
+        let model = Pendulum {
+            mass: 2.0,
+            length: 0.5,
+            gravity: 10.0,
+            damping: 0.1,
+        };
+        // theta = pi / 2 (horizontal), omega = 1, u = 1: alpha = 20 + (1 - 0.1) / 0.5 = 21.8.
+        let mut x = [std::f32::consts::FRAC_PI_2, 1.0];
+        step_single(&model, &mut x, &[1.0], 0.1);
+        assert!((x[1] - 3.18).abs() < 1e-5, "{x:?}");
+        assert!((x[0] - (std::f32::consts::FRAC_PI_2 + 0.318)).abs() < 1e-5, "{x:?}");
+    }
+
+    #[test]
+    fn each_bad_parameter_is_named() {
+        let field = |m: Pendulum| m.validate().unwrap_err().field().unwrap().to_string();
+        let good = Pendulum::default();
+        assert_eq!(field(Pendulum { mass: 0.0, ..good }), "pendulum.mass");
+        assert_eq!(field(Pendulum { length: -1.0, ..good }), "pendulum.length");
+        assert_eq!(field(Pendulum { gravity: f32::NAN, ..good }), "pendulum.gravity");
+        assert_eq!(field(Pendulum { damping: -0.1, ..good }), "pendulum.damping");
+    }
+}
