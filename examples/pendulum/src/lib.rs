@@ -1,9 +1,8 @@
-//! Cart-pole swing-up, written as a user would: the model and the cost are two per-sample
-//! closures in this one file ([`mppi::FnDynamics`], [`mppi::FnCost`]), the rest is the
-//! closed loop and its check.
+//! Cart-pole swing-up, written as a user would: the built-in model
+//! ([`mppi_dynamics::CartPole`], state `(x, x', theta, theta')` with `theta = 0` upright, 5
+//! Euler substeps per control step), a per-sample closure cost ([`mppi::FnCost`]) in this one
+//! file, the closed loop and its check.
 //!
-//! - [`cart_pole`]: state `(x, x', theta, theta')` with `theta = 0` upright, control the force
-//!   on the cart (N); the classic cart-pole equations, Euler with 5 substeps per control step.
 //! - [`swing_up_cost`]: `20 (1 - cos theta) + 0.5 x^2 + 0.1 x'^2 + 0.05 theta'^2 + 1e-3 F^2`,
 //!   plus 1000 per point with the cart off its rail.
 //! - [`run_swing_up`]: from hanging at rest, swing the pole up and hold it: the task is
@@ -23,13 +22,9 @@ pub mod figures;
 use std::time::Instant;
 
 use mppi::dynamics::step_single;
-use mppi::{Backend, Controller, FnCost, FnDynamics, MppiConfig, Problem, SolveContext, SolveLog};
+use mppi::{Backend, Controller, FnCost, MppiConfig, Problem, SolveContext, SolveLog};
+use mppi_dynamics::CartPole;
 
-/// Cart mass (kg), pole mass (kg), pole half-length (m), gravity (m/s^2), force limit (N).
-const CART: f32 = 1.0;
-const POLE: f32 = 0.1;
-const HALF_LENGTH: f32 = 0.5;
-const G: f32 = 9.81;
 /// Largest force on the cart (N).
 pub const MAX_FORCE: f32 = 10.0;
 /// The cart must stay within this distance of the middle of its rail (m).
@@ -38,24 +33,6 @@ pub const RAIL: f32 = 2.0;
 pub const UPRIGHT_TOLERANCE: f32 = 0.3;
 /// ... for this long without a break (s).
 pub const HOLD_TIME: f32 = 2.0;
-
-/// The cart-pole model (see the crate docs).
-pub fn cart_pole() -> FnDynamics<impl Fn(&mut [f32], &[f32], f32) + Send + Sync> {
-    FnDynamics::new("cart-pole", 4, 1, |s: &mut [f32], u: &[f32], dt: f32| {
-        let (h, total) = (dt / 5.0, CART + POLE);
-        for _ in 0..5 {
-            let (sin, cos) = s[2].sin_cos();
-            let push = (u[0] + POLE * HALF_LENGTH * s[3] * s[3] * sin) / total;
-            let alpha = (G * sin - cos * push) / (HALF_LENGTH * (4.0 / 3.0 - POLE * cos * cos / total));
-            let accel = push - POLE * HALF_LENGTH * alpha * cos / total;
-            s[1] += accel * h;
-            s[0] += s[1] * h;
-            s[3] += alpha * h;
-            s[2] += s[3] * h;
-        }
-    })
-    .expect("4 states and 1 control are valid")
-}
 
 /// The swing-up cost (see the crate docs).
 pub fn swing_up_cost() -> FnCost {
@@ -127,7 +104,7 @@ pub fn wrap(theta: f32) -> f32 {
 
 /// Swings the pole up from hanging at rest and checks the task.
 pub fn run_swing_up<B: Backend>(settings: &SwingUp, backend: B) -> Result<SwingUpRun, Box<dyn std::error::Error>> {
-    let problem = Problem::new(cart_pole()).with_cost(swing_up_cost());
+    let problem = Problem::new(CartPole::default()).with_cost(swing_up_cost());
     let mut controller = Controller::new(settings.mppi.clone(), problem, backend)?;
     let dt = settings.mppi.dt;
     let mut s = [0.0, 0.0, std::f32::consts::PI, 0.0];
@@ -169,33 +146,6 @@ pub fn run_swing_up<B: Backend>(settings: &SwingUp, backend: B) -> Result<SwingU
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn step(s: &mut [f32; 4], force: f32) {
-        step_single(&cart_pole(), s, &[force], 0.05);
-    }
-
-    #[test]
-    fn hanging_at_rest_is_an_equilibrium_and_upright_is_unstable() {
-        let mut down = [0.0, 0.0, std::f32::consts::PI, 0.0];
-        let mut up = [0.0, 0.0, 0.01, 0.0];
-        for _ in 0..20 {
-            step(&mut down, 0.0);
-            step(&mut up, 0.0);
-        }
-        assert!(
-            (down[2] - std::f32::consts::PI).abs() < 1e-5 && down[0].abs() < 1e-6,
-            "{down:?}"
-        );
-        assert!(up[2] > 0.1 && up[3] > 0.0, "a small tilt grows: {up:?}");
-    }
-
-    #[test]
-    fn pushing_the_cart_right_tips_the_pole_left() {
-        let mut s = [0.0, 0.0, 0.0, 0.0];
-        step(&mut s, 5.0);
-        assert!(s[1] > 0.0 && s[0] > 0.0, "cart moves right: {s:?}");
-        assert!(s[3] < 0.0, "pole falls back (negative theta): {s:?}");
-    }
 
     #[test]
     fn cost_is_lowest_upright_and_rail_is_enforced() {
