@@ -8,7 +8,7 @@ use std::time::Duration;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use mppi::{AgentPredictions, Backend, Controller, CostSpec, MppiConfig, Problem, SerialBackend, SolveContext};
 use mppi_benches::{paper_controller, paper_pgif, predictions, scalar};
-use mppi_costs::{ControlEffort, GoalDistance, PathDeviation, PathForm, StaticObstaclesConfig, TerminalGoal};
+use mppi_costs::{ControlEffort, GoalDistance, PathDeviation, PathForm, AgentClearanceConfig, TerminalGoal};
 use mppi_cpu::RayonBackend;
 use mppi_dynamics::Unicycle;
 
@@ -183,7 +183,7 @@ fn nav2_like(c: &mut Criterion) {
             form: PathForm::SumOfSquares,
             extend_ends: false,
         }),
-        Box::new(StaticObstaclesConfig {
+        Box::new(AgentClearanceConfig {
             weight: 100.0,
             radius: 0.5,
         }),
@@ -232,7 +232,7 @@ fn cost_terms(c: &mut Criterion) {
                 extend_ends: true,
             })),
         ),
-        ("static_obstacles_7", Some(Box::new(StaticObstaclesConfig::paper()))),
+        ("static_obstacles_7", Some(Box::new(AgentClearanceConfig::paper()))),
         ("pgif_7", Some(Box::new(paper_pgif()))),
     ];
     let models = mppi_benches::pedestrians(7);

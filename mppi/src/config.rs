@@ -241,10 +241,10 @@ impl MppiConfig {
         }
     }
 
-    /// Checks that every per-channel field has `channels` entries (the model's control
-    /// dimension), naming the first that does not; [`MppiConfig::validate`] alone can only
-    /// compare the fields with each other.
-    pub fn check_channels(&self, channels: usize) -> Result<(), ConfigError> {
+    /// Checks that every per-channel field has `channels` entries (the control dimension of
+    /// the model called `model`), naming the first that does not; [`MppiConfig::validate`]
+    /// alone can only compare the fields with each other.
+    pub fn check_channels(&self, channels: usize, model: &str) -> Result<(), ConfigError> {
         let fields = [
             ("control_min", Some(&self.control_min)),
             ("control_max", Some(&self.control_max)),
@@ -253,7 +253,8 @@ impl MppiConfig {
         ];
         for (field, v) in fields {
             if let Some(v) = v {
-                crate::error::ensure_dim(&format!("{field} (control channels of the model)"), channels, v.len())?;
+                let what = format!("{field} vs the control channels of {model}");
+                crate::error::ensure_dim(&what, channels, v.len())?;
             }
         }
         Ok(())
@@ -408,14 +409,14 @@ mod tests {
     fn channel_counts_blame_the_field_that_differs_from_the_model() {
         let mut c = MppiConfig::paper();
         c.control_min.push(0.0);
-        let err = c.check_channels(2).unwrap_err().to_string();
-        assert!(err.contains("control_min (control channels of the model)"), "{err}");
+        let err = c.check_channels(2, "unicycle").unwrap_err().to_string();
+        assert!(err.contains("control_min vs the control channels of unicycle"), "{err}");
         assert!(err.contains("expected 2, got 3"), "{err}");
         c.control_min.pop();
         c.noise_sigma.pop();
-        let err = c.check_channels(2).unwrap_err().to_string();
+        let err = c.check_channels(2, "unicycle").unwrap_err().to_string();
         assert!(err.contains("noise_sigma"), "{err}");
-        assert!(MppiConfig::paper().check_channels(2).is_ok());
+        assert!(MppiConfig::paper().check_channels(2, "unicycle").is_ok());
     }
 
     #[test]

@@ -108,7 +108,8 @@ impl<B: Backend> Controller<B> {
     /// Validates `config` against `problem` and allocates every buffer a solve needs.
     pub fn new(config: MppiConfig, problem: Problem, mut backend: B) -> Result<Self, ConfigError> {
         // Against the model first, so a wrong count names its own field.
-        config.check_channels(problem.dynamics().control_dim())?;
+        let model = problem.dynamics();
+        config.check_channels(model.control_dim(), model.name())?;
         config.validate()?;
         problem.check(config.control_dim())?;
         let (k, t, nu) = (config.samples, config.horizon, config.control_dim());

@@ -71,9 +71,13 @@ fn dimension_mismatches_name_both_sides() {
         other => panic!("not a dimension error: {other:?}"),
     };
     let (what, expected, got) = dim(config_error(|c| c.noise_sigma.push(1.0)));
-    assert_eq!((what.as_str(), expected, got), ("noise_sigma (control channels)", 2, 3));
+    let model = "vs the control channels of unicycle";
+    assert_eq!((what.as_str(), expected, got), (&*format!("noise_sigma {model}"), 2, 3));
     let (what, expected, got) = dim(config_error(|c| c.control_max.truncate(1)));
-    assert_eq!((what.as_str(), expected, got), ("control_max (control channels)", 2, 1));
+    assert_eq!((what.as_str(), expected, got), (&*format!("control_max {model}"), 2, 1));
+    // Three entries in control_min name control_min, not control_max.
+    let (what, expected, got) = dim(config_error(|c| c.control_min.push(0.0)));
+    assert_eq!((what.as_str(), expected, got), (&*format!("control_min {model}"), 2, 3));
 
     // A cost with one weight per control channel, checked against the model when the
     // controller is built.
@@ -145,7 +149,7 @@ sigma_perp = 0.6
 standing = {{ mode = "isotropic", blend_speed = 0.2, sigma = 0.6 }}
 
 [[costs]]
-kind = "static_obstacles"
+kind = "agent_clearance"
 weight = 1e6
 radius = 0.5
 
@@ -187,7 +191,7 @@ fn bad_weights_in_cost_specs_name_the_field() {
         );
         assert_names(
             &build_error("weight = 1e6\nradius", &format!("weight = {weight}\nradius")),
-            "static_obstacles.weight",
+            "agent_clearance.weight",
         );
         assert_names(
             &build_error("weights = [0.5, 0.25]", &format!("weights = [0.5, {weight}]")),
@@ -204,7 +208,7 @@ fn bad_weights_in_cost_specs_name_the_field() {
     );
     // Other bad values are named the same way.
     assert_names(&build_error("sigma_perp = 0.6", "sigma_perp = 0.0"), "pgif.sigma_perp");
-    assert_names(&build_error("radius = 0.5", "radius = -0.5"), "static_obstacles.radius");
+    assert_names(&build_error("radius = 0.5", "radius = -0.5"), "agent_clearance.radius");
     assert_names(
         &build_error("path = [[0.0, 0.0], [15.0, 0.0]]", "path = [[0.0, 0.0]]"),
         "path_deviation.path",
@@ -227,12 +231,31 @@ fn bad_weights_in_cost_specs_name_the_field() {
 }
 
 #[test]
+fn struct_literals_are_checked_when_the_controller_is_built() {
+    let bad = paper_problem(false).with_cost(mppi_costs::TerminalGoal {
+        goal: [14.0, 0.0],
+        weight: -1.0,
+    });
+    assert_names(&build(MppiConfig::paper(), bad).err().unwrap(), "terminal_goal.weight");
+    let car = Problem::new(mppi_dynamics::KinematicBicycle { wheelbase: 0.0 });
+    let config = MppiConfig::for_bounds(&[-1.0, -0.5], &[1.0, 0.5]);
+    assert_names(&build(config, car).err().unwrap(), "kinematic_bicycle.wheelbase");
+}
+
+#[test]
+fn the_retired_static_obstacles_kind_names_its_successors() {
+    let text = problem_toml(UNICYCLE).replace("\"agent_clearance\"", "\"static_obstacles\"");
+    let err = parse(&text).unwrap_err();
+    assert!(err.contains("agent_clearance") && err.contains("fixed_obstacles"), "{err}");
+}
+
+#[test]
 fn unknown_kinds_are_named() {
     let text = problem_toml(UNICYCLE);
-    let err = parse(&text.replace("\"static_obstacles\"", "\"static_obstacle\"")).unwrap_err();
-    assert!(err.contains("unknown variant `static_obstacle`"), "{err}");
+    let err = parse(&text.replace("\"agent_clearance\"", "\"agent_clearanc\"")).unwrap_err();
+    assert!(err.contains("unknown variant `agent_clearanc`"), "{err}");
     // The message lists the kinds this binary knows.
-    assert!(err.contains("static_obstacles") && err.contains("pgif"), "{err}");
+    assert!(err.contains("agent_clearance") && err.contains("pgif"), "{err}");
     let err = parse(&problem_toml(r#"kind = "hovercraft""#)).unwrap_err();
     assert!(err.contains("hovercraft") && err.contains("unicycle"), "{err}");
     let err = toml::from_str::<Box<dyn mppi::PredictorSpec>>("kind = \"crystal_ball\"")
@@ -307,7 +330,7 @@ fn problem_spec_with_every_kind_loads_builds_and_round_trips() {
             "terminal_goal",
             "path_deviation",
             "pgif",
-            "static_obstacles",
+            "agent_clearance",
             "control_effort",
         ];
         assert_eq!(problem.cost_names().collect::<Vec<_>>(), names);

@@ -3,7 +3,7 @@
 
 use mppi::{ConfigError, FnCost, FnDynamics, Problem};
 use mppi_costs::{
-    ControlEffort, GoalDistance, PathDeviation, PathForm, PgifConfig, StaticObstaclesConfig, TerminalGoal,
+    ControlEffort, GoalDistance, PathDeviation, PathForm, PgifConfig, AgentClearanceConfig, TerminalGoal,
 };
 use mppi_dynamics::{KinematicBicycle, Unicycle};
 use mppi_wgpu::{Kernel, kernel::validate};
@@ -25,7 +25,7 @@ fn every_cost(problem: Problem) -> Problem {
             extend_ends: true,
         })
         .with_cost(PgifConfig::default().build().unwrap())
-        .with_cost(StaticObstaclesConfig::paper().build().unwrap())
+        .with_cost(AgentClearanceConfig::paper().build().unwrap())
         .with_cost(ControlEffort {
             weights: vec![1.0, 2.0],
         })

@@ -6,7 +6,7 @@ use mppi::noise::NoiseKey;
 use mppi::{AgentPredictions, AgentState, Backend, Controller, MppiConfig, Problem, SerialBackend, SolveContext};
 use mppi_costs::{
     ControlEffort, GoalDistance, PathDeviation, PathForm, PgifConfig, PredictionUncertainty, StandingPedestrians,
-    StaticObstaclesConfig, TerminalGoal,
+    AgentClearanceConfig, TerminalGoal,
 };
 use mppi_dynamics::{KinematicBicycle, Unicycle};
 use mppi_wgpu::{Gpu, WgpuBackend};
@@ -107,7 +107,7 @@ fn vanilla() -> Problem {
     let goal = [14.0, 0.0];
     Problem::new(Unicycle)
         .with_cost(GoalDistance { goal, weight: 1000.0 })
-        .with_cost(StaticObstaclesConfig::paper().build().unwrap())
+        .with_cost(AgentClearanceConfig::paper().build().unwrap())
 }
 
 fn bicycle() -> Problem {
@@ -125,7 +125,7 @@ fn bicycle() -> Problem {
             form: PathForm::SumOfSquares,
             extend_ends: false,
         })
-        .with_cost(StaticObstaclesConfig::paper().build().unwrap())
+        .with_cost(AgentClearanceConfig::paper().build().unwrap())
 }
 
 /// Runs `solves` closed-loop solves on both backends from the same state and compares costs,

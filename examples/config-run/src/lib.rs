@@ -10,8 +10,8 @@
 //!
 //! Any kind registered with `#[typetag::serde]` in a crate this one links works: the
 //! dynamics of `mppi-dynamics` (`unicycle`, `kinematic_bicycle`) and the costs of `mppi-costs`
-//! (`goal_distance`, `terminal_goal`, `path_deviation`, `control_effort`, `static_obstacles`,
-//! `pgif`). Obstacles are passed to every solve as standing agents, so `static_obstacles`
+//! (`goal_distance`, `terminal_goal`, `path_deviation`, `control_effort`, `agent_clearance`,
+//! `pgif`, ...). Obstacles are passed to every solve as standing agents, so `agent_clearance`
 //! and `pgif` see them.
 //!
 //! ```

@@ -39,7 +39,7 @@ fn unicycle_file_reaches_its_goal_without_contact() {
             "goal_distance",
             "terminal_goal",
             "path_deviation",
-            "static_obstacles",
+            "agent_clearance",
             "control_effort"
         ]
     );
@@ -111,7 +111,7 @@ fn bad_values_and_dimensions_name_the_field() {
     );
     assert_eq!(
         build("radius = 0.7", "radius = 0.0").field(),
-        Some("static_obstacles.radius")
+        Some("agent_clearance.radius")
     );
     assert_eq!(
         build("weight = 20.0", "weight = -20.0").field(),
@@ -163,7 +163,7 @@ fn every_library_kind_is_linked() {
                 "{ kind = \"terminal_goal\", goal = [1.0, 0.0], weight = 1.0 }",
                 "{ kind = \"path_deviation\", path = [[0.0, 0.0], [1.0, 0.0]], weight = 1.0 }",
                 "{ kind = \"control_effort\", weights = [0.1, 0.1] }",
-                "{ kind = \"static_obstacles\", weight = 1.0, radius = 0.5 }",
+                "{ kind = \"agent_clearance\", weight = 1.0, radius = 0.5 }",
                 "{ kind = \"pgif\" }",
             ]
             .join(",\n")

@@ -41,8 +41,8 @@ pub struct AdaptiveWeight {
 pub enum Term {
     /// The PGIF field.
     Pgif,
-    /// The static obstacles of the vanilla baseline.
-    StaticObstacles,
+    /// The vanilla baseline's clearance from the pedestrians' current positions.
+    AgentClearance,
 }
 
 impl Term {
@@ -50,7 +50,7 @@ impl Term {
     pub fn cost_name(self) -> &'static str {
         match self {
             Term::Pgif => "pgif",
-            Term::StaticObstacles => "static_obstacles",
+            Term::AgentClearance => "agent_clearance",
         }
     }
 }

@@ -8,7 +8,7 @@ use std::path::Path;
 
 use mppi::error::{ConfigError, ensure, ensure_positive};
 use mppi::{CostSpec, MppiConfig, Problem};
-use mppi_costs::{GoalDistance, PathDeviation, PathForm, PgifConfig, StaticObstaclesConfig, TerminalGoal};
+use mppi_costs::{GoalDistance, PathDeviation, PathForm, PgifConfig, AgentClearanceConfig, TerminalGoal};
 use mppi_dynamics::Unicycle;
 use serde::{Deserialize, Serialize};
 
@@ -135,7 +135,7 @@ impl BenchmarkConfig {
     /// methods of Table 1: `vanilla` (static obstacles at current positions) and `pgif`.
     pub fn paper() -> Self {
         let mut vanilla = navigation_costs();
-        vanilla.push(Box::new(StaticObstaclesConfig::paper()));
+        vanilla.push(Box::new(AgentClearanceConfig::paper()));
         let mut pgif = navigation_costs();
         pgif.push(Box::new(PgifConfig::paper()));
         Self {
