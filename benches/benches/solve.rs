@@ -8,7 +8,7 @@ use std::time::Duration;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use mppi::{AgentPredictions, Backend, Controller, CostSpec, MppiConfig, Problem, SerialBackend, SolveContext};
 use mppi_benches::{paper_controller, paper_pgif, predictions, scalar};
-use mppi_costs::{ControlEffort, GoalDistance, PathDeviation, PathForm, AgentClearanceConfig, TerminalGoal};
+use mppi_costs::{AgentClearanceConfig, ControlEffort, GoalDistance, PathDeviation, PathForm, TerminalGoal};
 use mppi_cpu::RayonBackend;
 use mppi_dynamics::Unicycle;
 

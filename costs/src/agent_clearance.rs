@@ -125,7 +125,11 @@ impl<'de> Deserialize<'de> for RetiredStaticObstacles {
 #[typetag::serde(name = "static_obstacles")]
 impl CostSpec for RetiredStaticObstacles {
     fn build(&self) -> Result<Box<dyn Cost>, ConfigError> {
-        Err(ConfigError::invalid("kind", "static_obstacles", STATIC_OBSTACLES_RETIRED))
+        Err(ConfigError::invalid(
+            "kind",
+            "static_obstacles",
+            STATIC_OBSTACLES_RETIRED,
+        ))
     }
 }
 
@@ -157,17 +161,27 @@ mod tests {
 
     #[test]
     fn struct_literal_and_config_reject_the_same_fields() {
-        let bad = AgentClearanceConfig { weight: 1.0, radius: 0.0 };
+        let bad = AgentClearanceConfig {
+            weight: 1.0,
+            radius: 0.0,
+        };
         assert_eq!(bad.build().unwrap_err().field(), Some("agent_clearance.radius"));
-        let bad = AgentClearanceConfig { weight: -1.0, radius: 0.5 };
+        let bad = AgentClearanceConfig {
+            weight: -1.0,
+            radius: 0.5,
+        };
         assert_eq!(bad.validate().unwrap_err().field(), Some("agent_clearance.weight"));
     }
 
     #[test]
     fn the_retired_kind_names_its_successors() {
-        let err = serde_json::from_str::<Box<dyn CostSpec>>(r#"{"kind": "static_obstacles", "weight": 1, "radius": 0.5}"#)
-            .unwrap_err()
-            .to_string();
-        assert!(err.contains("agent_clearance") && err.contains("fixed_obstacles"), "{err}");
+        let err =
+            serde_json::from_str::<Box<dyn CostSpec>>(r#"{"kind": "static_obstacles", "weight": 1, "radius": 0.5}"#)
+                .unwrap_err()
+                .to_string();
+        assert!(
+            err.contains("agent_clearance") && err.contains("fixed_obstacles"),
+            "{err}"
+        );
     }
 }

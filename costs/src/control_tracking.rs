@@ -39,7 +39,11 @@ impl Cost for ControlTracking {
     }
 
     fn check_dims(&self, _state_dim: usize, control_dim: usize) -> Result<(), ConfigError> {
-        ensure_dim("control_tracking.weights (control channels)", control_dim, self.weights.len())
+        ensure_dim(
+            "control_tracking.weights (control channels)",
+            control_dim,
+            self.weights.len(),
+        )
     }
 
     fn running(&self, _point: usize, _state: &Batch<'_>, control: &Batch<'_>, acc: &mut [f32]) {
@@ -84,7 +88,12 @@ mod tests {
         };
         let mut acc = [0.0, 0.0];
         // Rollout 0: u = (3, 1): 2 (2)^2 + 0.5 (2)^2 = 10; rollout 1: u = (1, -1): 0.
-        cost.running(0, &Batch::new(&[0.0; 2], 2), &Batch::new(&[3.0, 1.0, 1.0, -1.0], 2), &mut acc);
+        cost.running(
+            0,
+            &Batch::new(&[0.0; 2], 2),
+            &Batch::new(&[3.0, 1.0, 1.0, -1.0], 2),
+            &mut acc,
+        );
         assert_eq!(acc, [10.0, 0.0]);
     }
 
@@ -95,10 +104,31 @@ mod tests {
             ConfigError::Dimension { what, .. } => what,
             e => panic!("{e}"),
         };
-        let good = ControlTracking { target: vec![0.0, 1.0], weights: vec![1.0, 1.0] };
-        assert_eq!(field(ControlTracking { target: vec![0.0], ..good.clone() }), "control_tracking.target");
-        assert_eq!(field(ControlTracking { target: vec![0.0, f32::NAN], ..good.clone() }), "control_tracking.target");
-        assert_eq!(field(ControlTracking { weights: vec![-1.0, 1.0], ..good.clone() }), "control_tracking.weights[0]");
+        let good = ControlTracking {
+            target: vec![0.0, 1.0],
+            weights: vec![1.0, 1.0],
+        };
+        assert_eq!(
+            field(ControlTracking {
+                target: vec![0.0],
+                ..good.clone()
+            }),
+            "control_tracking.target"
+        );
+        assert_eq!(
+            field(ControlTracking {
+                target: vec![0.0, f32::NAN],
+                ..good.clone()
+            }),
+            "control_tracking.target"
+        );
+        assert_eq!(
+            field(ControlTracking {
+                weights: vec![-1.0, 1.0],
+                ..good.clone()
+            }),
+            "control_tracking.weights[0]"
+        );
         assert!(good.check_dims(3, 1).is_err());
     }
 }

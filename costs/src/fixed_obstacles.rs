@@ -76,7 +76,12 @@ impl Cost for FixedObstacles {
         for (i, &[x, y, r]) in self.discs.iter().enumerate() {
             let field = format!("fixed_obstacles.discs[{i}]");
             crate::check_point(&field, [x, y])?;
-            ensure(r.is_finite() && r > 0.0, &field, [x, y, r], "radius must be finite and > 0")?;
+            ensure(
+                r.is_finite() && r > 0.0,
+                &field,
+                [x, y, r],
+                "radius must be finite and > 0",
+            )?;
         }
         for (i, &[a, b]) in self.segments.iter().enumerate() {
             let field = format!("fixed_obstacles.segments[{i}]");
@@ -181,15 +186,40 @@ mod tests {
     fn each_bad_parameter_is_named() {
         let field = |c: FixedObstacles| c.validate().unwrap_err().field().unwrap().to_string();
         let base = FixedObstacles::new(1.0, 0.3);
-        assert_eq!(field(FixedObstacles { weight: -1.0, ..base.clone() }), "fixed_obstacles.weight");
-        assert_eq!(field(FixedObstacles { margin: f32::NAN, ..base.clone() }), "fixed_obstacles.margin");
-        let disc = FixedObstacles { discs: vec![[0.0, 0.0, 1.0], [1.0, 1.0, 0.0]], ..base.clone() };
+        assert_eq!(
+            field(FixedObstacles {
+                weight: -1.0,
+                ..base.clone()
+            }),
+            "fixed_obstacles.weight"
+        );
+        assert_eq!(
+            field(FixedObstacles {
+                margin: f32::NAN,
+                ..base.clone()
+            }),
+            "fixed_obstacles.margin"
+        );
+        let disc = FixedObstacles {
+            discs: vec![[0.0, 0.0, 1.0], [1.0, 1.0, 0.0]],
+            ..base.clone()
+        };
         assert_eq!(field(disc), "fixed_obstacles.discs[1]");
-        let wall = FixedObstacles { segments: vec![[[0.0, f32::INFINITY], [1.0, 0.0]]], ..base.clone() };
+        let wall = FixedObstacles {
+            segments: vec![[[0.0, f32::INFINITY], [1.0, 0.0]]],
+            ..base.clone()
+        };
         assert_eq!(field(wall), "fixed_obstacles.segments[0]");
         let concave = vec![[0.0, 0.0], [2.0, 0.0], [1.0, 1.0], [2.0, 2.0], [0.0, 2.0]];
-        assert_eq!(field(FixedObstacles { polygons: vec![concave], ..base.clone() }), "fixed_obstacles.polygons[0]");
-        let spec: Box<dyn CostSpec> = serde_json::from_str(r#"{"kind": "fixed_obstacles", "weight": 1, "margin": -1}"#).unwrap();
+        assert_eq!(
+            field(FixedObstacles {
+                polygons: vec![concave],
+                ..base.clone()
+            }),
+            "fixed_obstacles.polygons[0]"
+        );
+        let spec: Box<dyn CostSpec> =
+            serde_json::from_str(r#"{"kind": "fixed_obstacles", "weight": 1, "margin": -1}"#).unwrap();
         assert_eq!(spec.build().err().unwrap().field(), Some("fixed_obstacles.margin"));
     }
 }

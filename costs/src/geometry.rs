@@ -100,7 +100,13 @@ mod tests {
         assert!(is_convex(&TRIANGLE));
         assert!(is_convex(&[[0.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, 0.0]]));
         // An arrow head (reflex vertex at (1, 1)), a line, two points.
-        assert!(!is_convex(&[[0.0, 0.0], [2.0, 0.0], [1.0, 1.0], [2.0, 2.0], [0.0, 2.0]]));
+        assert!(!is_convex(&[
+            [0.0, 0.0],
+            [2.0, 0.0],
+            [1.0, 1.0],
+            [2.0, 2.0],
+            [0.0, 2.0]
+        ]));
         assert!(!is_convex(&[[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]]));
         assert!(!is_convex(&[[0.0, 0.0], [1.0, 1.0]]));
         assert_eq!(doubled_area(&TRIANGLE), 12.0);

@@ -117,11 +117,39 @@ mod tests {
             ConfigError::Dimension { what, .. } => what,
             e => panic!("{e}"),
         };
-        let good = StateLimits { min: vec![0.0, 0.0], max: vec![1.0, 1.0], weight: 1.0 };
-        assert_eq!(field(StateLimits { weight: -1.0, ..good.clone() }), "state_limits.weight");
-        assert_eq!(field(StateLimits { max: vec![1.0], ..good.clone() }), "state_limits.max");
-        assert_eq!(field(StateLimits { min: vec![0.0, f32::NAN], ..good.clone() }), "state_limits.min[1]");
-        assert_eq!(field(StateLimits { max: vec![-1.0, 1.0], ..good.clone() }), "state_limits.max[0]");
+        let good = StateLimits {
+            min: vec![0.0, 0.0],
+            max: vec![1.0, 1.0],
+            weight: 1.0,
+        };
+        assert_eq!(
+            field(StateLimits {
+                weight: -1.0,
+                ..good.clone()
+            }),
+            "state_limits.weight"
+        );
+        assert_eq!(
+            field(StateLimits {
+                max: vec![1.0],
+                ..good.clone()
+            }),
+            "state_limits.max"
+        );
+        assert_eq!(
+            field(StateLimits {
+                min: vec![0.0, f32::NAN],
+                ..good.clone()
+            }),
+            "state_limits.min[1]"
+        );
+        assert_eq!(
+            field(StateLimits {
+                max: vec![-1.0, 1.0],
+                ..good.clone()
+            }),
+            "state_limits.max[0]"
+        );
         assert!(good.check_dims(3, 1).is_err());
     }
 }

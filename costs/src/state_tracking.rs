@@ -92,7 +92,11 @@ impl Cost for StateTracking {
     }
 
     fn check_dims(&self, state_dim: usize, _control_dim: usize) -> Result<(), ConfigError> {
-        ensure_dim("state_tracking.weights (state components)", state_dim, self.weights.len())
+        ensure_dim(
+            "state_tracking.weights (state components)",
+            state_dim,
+            self.weights.len(),
+        )
     }
 
     fn running(&self, point: usize, state: &Batch<'_>, _control: &Batch<'_>, acc: &mut [f32]) {
@@ -165,13 +169,34 @@ mod tests {
         };
         let good = StateTracking::to_state(vec![1.0, 2.0], vec![1.0, 1.0]).with_terminal(2.0);
         good.validate().unwrap();
-        assert_eq!(field(StateTracking { reference: vec![], ..good.clone() }), "state_tracking.reference");
-        let short = StateTracking { reference: vec![vec![1.0, 2.0], vec![1.0]], ..good.clone() };
+        assert_eq!(
+            field(StateTracking {
+                reference: vec![],
+                ..good.clone()
+            }),
+            "state_tracking.reference"
+        );
+        let short = StateTracking {
+            reference: vec![vec![1.0, 2.0], vec![1.0]],
+            ..good.clone()
+        };
         assert_eq!(field(short), "state_tracking.reference[1]");
-        let nan = StateTracking { reference: vec![vec![f32::NAN, 2.0]], ..good.clone() };
+        let nan = StateTracking {
+            reference: vec![vec![f32::NAN, 2.0]],
+            ..good.clone()
+        };
         assert_eq!(field(nan), "state_tracking.reference[0]");
-        assert_eq!(field(StateTracking { weights: vec![1.0, -1.0], ..good.clone() }), "state_tracking.weights[1]");
-        let terminal = StateTracking { terminal_weights: vec![1.0], ..good.clone() };
+        assert_eq!(
+            field(StateTracking {
+                weights: vec![1.0, -1.0],
+                ..good.clone()
+            }),
+            "state_tracking.weights[1]"
+        );
+        let terminal = StateTracking {
+            terminal_weights: vec![1.0],
+            ..good.clone()
+        };
         assert_eq!(field(terminal), "state_tracking.terminal_weights");
         assert!(good.check_dims(3, 1).is_err());
     }

@@ -69,9 +69,15 @@ mod tests {
 
     #[test]
     fn struct_literals_are_checked_by_name() {
-        let bad = TerminalGoal { goal: [1.0, 1.0], weight: -1.0 };
+        let bad = TerminalGoal {
+            goal: [1.0, 1.0],
+            weight: -1.0,
+        };
         assert_eq!(bad.validate().unwrap_err().field(), Some("terminal_goal.weight"));
-        let bad = TerminalGoal { goal: [f32::NAN, 1.0], weight: 1.0 };
+        let bad = TerminalGoal {
+            goal: [f32::NAN, 1.0],
+            weight: 1.0,
+        };
         assert_eq!(bad.validate().unwrap_err().field(), Some("terminal_goal.goal"));
     }
 }

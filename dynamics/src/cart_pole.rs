@@ -68,7 +68,12 @@ impl Dynamics for CartPole {
         ensure_non_negative("cart_pole.pole_mass", self.pole_mass)?;
         ensure_positive("cart_pole.half_length", self.half_length)?;
         ensure_non_negative("cart_pole.gravity", self.gravity)?;
-        ensure(self.substeps >= 1, "cart_pole.substeps", self.substeps, "must be at least 1")
+        ensure(
+            self.substeps >= 1,
+            "cart_pole.substeps",
+            self.substeps,
+            "must be at least 1",
+        )
     }
 
     fn state_dim(&self) -> usize {
@@ -135,7 +140,10 @@ mod tests {
             step_single(&CartPole::default(), &mut down, &[0.0], 0.05);
             step_single(&CartPole::default(), &mut up, &[0.0], 0.05);
         }
-        assert!((down[2] - std::f32::consts::PI).abs() < 1e-5 && down[0].abs() < 1e-6, "{down:?}");
+        assert!(
+            (down[2] - std::f32::consts::PI).abs() < 1e-5 && down[0].abs() < 1e-6,
+            "{down:?}"
+        );
         assert!(up[2] > 0.1 && up[3] > 0.0, "a small tilt grows: {up:?}");
     }
 
@@ -143,7 +151,10 @@ mod tests {
     fn one_substep_by_hand() {
         // Upright at rest, F = 1.1 N, one substep of 0.1 s: p = 1, theta'' = -1 / (0.5 (4/3 - 0.1/1.1)),
         // x'' = 1 - 0.1 * 0.5 * theta'' / 1.1.
-        let model = CartPole { substeps: 1, ..CartPole::default() };
+        let model = CartPole {
+            substeps: 1,
+            ..CartPole::default()
+        };
         let alpha = -1.0 / (0.5 * (4.0 / 3.0 - 0.1 / 1.1));
         let accel = 1.0 - 0.05 * alpha / 1.1;
         let mut s = [0.0, 0.0, 0.0, 0.0];
@@ -159,9 +170,27 @@ mod tests {
         let field = |m: CartPole| m.validate().unwrap_err().field().unwrap().to_string();
         let good = CartPole::default();
         assert_eq!(field(CartPole { cart_mass: 0.0, ..good }), "cart_pole.cart_mass");
-        assert_eq!(field(CartPole { pole_mass: -1.0, ..good }), "cart_pole.pole_mass");
-        assert_eq!(field(CartPole { half_length: f32::INFINITY, ..good }), "cart_pole.half_length");
-        assert_eq!(field(CartPole { gravity: f32::NAN, ..good }), "cart_pole.gravity");
+        assert_eq!(
+            field(CartPole {
+                pole_mass: -1.0,
+                ..good
+            }),
+            "cart_pole.pole_mass"
+        );
+        assert_eq!(
+            field(CartPole {
+                half_length: f32::INFINITY,
+                ..good
+            }),
+            "cart_pole.half_length"
+        );
+        assert_eq!(
+            field(CartPole {
+                gravity: f32::NAN,
+                ..good
+            }),
+            "cart_pole.gravity"
+        );
         assert_eq!(field(CartPole { substeps: 0, ..good }), "cart_pole.substeps");
     }
 }

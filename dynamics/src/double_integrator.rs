@@ -49,7 +49,10 @@ impl Dynamics for DoubleIntegrator {
     }
 
     fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode::new("double_integrator", include_str!("double_integrator.wgsl")))
+        Some(WgslCode::new(
+            "double_integrator",
+            include_str!("double_integrator.wgsl"),
+        ))
     }
 }
 

@@ -64,7 +64,10 @@ impl Dynamics for Pendulum {
     fn step(&self, state: &mut BatchMut<'_>, control: &Batch<'_>, dt: f32) {
         let [theta, omega] = state.columns_mut();
         let [torque] = control.columns();
-        let (g_over_l, inv_inertia) = (self.gravity / self.length, 1.0 / (self.mass * self.length * self.length));
+        let (g_over_l, inv_inertia) = (
+            self.gravity / self.length,
+            1.0 / (self.mass * self.length * self.length),
+        );
         let b = self.damping;
         mppi::simd::vectorized(
             #[inline(always)]
@@ -121,7 +124,13 @@ mod tests {
         let good = Pendulum::default();
         assert_eq!(field(Pendulum { mass: 0.0, ..good }), "pendulum.mass");
         assert_eq!(field(Pendulum { length: -1.0, ..good }), "pendulum.length");
-        assert_eq!(field(Pendulum { gravity: f32::NAN, ..good }), "pendulum.gravity");
+        assert_eq!(
+            field(Pendulum {
+                gravity: f32::NAN,
+                ..good
+            }),
+            "pendulum.gravity"
+        );
         assert_eq!(field(Pendulum { damping: -0.1, ..good }), "pendulum.damping");
     }
 }

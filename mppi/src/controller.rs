@@ -166,6 +166,12 @@ impl<B: Backend> Controller<B> {
         self.problem.cost_names()
     }
 
+    /// The last solve's report (e.g. its [`SolveReport::degenerate`] flag after a
+    /// [`Controller::command`]).
+    pub fn report(&self) -> &SolveReport {
+        &self.report
+    }
+
     /// The nominal control sequence the next solve samples around (time-major).
     pub fn nominal(&self) -> &[f32] {
         &self.plan.nominal

@@ -16,6 +16,7 @@ pub mod docs {
         };
     }
     pages! {
+        library => "library.md",
         architecture => "architecture.md",
         configuration => "configuration.md",
         performance => "performance.md",

@@ -246,7 +246,10 @@ fn struct_literals_are_checked_when_the_controller_is_built() {
 fn the_retired_static_obstacles_kind_names_its_successors() {
     let text = problem_toml(UNICYCLE).replace("\"agent_clearance\"", "\"static_obstacles\"");
     let err = parse(&text).unwrap_err();
-    assert!(err.contains("agent_clearance") && err.contains("fixed_obstacles"), "{err}");
+    assert!(
+        err.contains("agent_clearance") && err.contains("fixed_obstacles"),
+        "{err}"
+    );
 }
 
 #[test]

@@ -3,7 +3,7 @@
 
 use mppi::{ConfigError, FnCost, FnDynamics, Problem};
 use mppi_costs::{
-    ControlEffort, GoalDistance, PathDeviation, PathForm, PgifConfig, AgentClearanceConfig, TerminalGoal,
+    AgentClearanceConfig, ControlEffort, GoalDistance, PathDeviation, PathForm, PgifConfig, TerminalGoal,
 };
 use mppi_dynamics::{KinematicBicycle, Unicycle};
 use mppi_wgpu::{Kernel, kernel::validate};

@@ -5,8 +5,8 @@
 use mppi::noise::NoiseKey;
 use mppi::{AgentPredictions, AgentState, Backend, Controller, MppiConfig, Problem, SerialBackend, SolveContext};
 use mppi_costs::{
-    ControlEffort, GoalDistance, PathDeviation, PathForm, PgifConfig, PredictionUncertainty, StandingPedestrians,
-    AgentClearanceConfig, TerminalGoal,
+    AgentClearanceConfig, ControlEffort, GoalDistance, PathDeviation, PathForm, PgifConfig, PredictionUncertainty,
+    StandingPedestrians, TerminalGoal,
 };
 use mppi_dynamics::{KinematicBicycle, Unicycle};
 use mppi_wgpu::{Gpu, WgpuBackend};

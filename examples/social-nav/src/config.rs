@@ -8,7 +8,7 @@ use std::path::Path;
 
 use mppi::error::{ConfigError, ensure, ensure_positive};
 use mppi::{CostSpec, MppiConfig, Problem};
-use mppi_costs::{GoalDistance, PathDeviation, PathForm, PgifConfig, AgentClearanceConfig, TerminalGoal};
+use mppi_costs::{AgentClearanceConfig, GoalDistance, PathDeviation, PathForm, PgifConfig, TerminalGoal};
 use mppi_dynamics::Unicycle;
 use serde::{Deserialize, Serialize};
 
