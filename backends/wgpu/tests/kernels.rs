@@ -3,9 +3,10 @@
 
 use mppi::{ConfigError, FnCost, FnDynamics, Problem};
 use mppi_costs::{
-    AgentClearanceConfig, ControlEffort, GoalDistance, PathDeviation, PathForm, PgifConfig, TerminalGoal,
+    AgentClearanceConfig, ControlEffort, ControlTracking, FixedObstacles, GoalDistance, PathDeviation, PathForm,
+    PgifConfig, StateLimits, StateTracking, TerminalGoal,
 };
-use mppi_dynamics::{KinematicBicycle, Unicycle};
+use mppi_dynamics::{CartPole, DoubleIntegrator, KinematicBicycle, Pendulum, Unicycle};
 use mppi_wgpu::{Kernel, kernel::validate};
 
 fn every_cost(problem: Problem) -> Problem {
@@ -34,6 +35,56 @@ fn every_cost(problem: Problem) -> Problem {
             goal: [3.0, 2.0],
             weight: 2.0,
         })
+}
+
+/// The state-generic terms, for a model with `nx` states and `nu` controls, and the fixed
+/// obstacles (every shape) for planar models.
+fn generic_costs(problem: Problem, nx: usize, nu: usize) -> Problem {
+    let problem = problem
+        .with_cost(StateTracking {
+            reference: vec![vec![1.0; nx], vec![2.0; nx]],
+            weights: vec![1.0; nx],
+            terminal_weights: vec![3.0; nx],
+        })
+        .with_cost(StateTracking::to_state(vec![0.5; nx], vec![1.0; nx]))
+        .with_cost(ControlTracking {
+            target: vec![0.5; nu],
+            weights: vec![1.0; nu],
+        })
+        .with_cost(StateLimits {
+            min: vec![-1.0; nx],
+            max: vec![f32::INFINITY; nx],
+            weight: 2.0,
+        });
+    if nx < 4 {
+        return problem;
+    }
+    problem.with_cost(FixedObstacles {
+        discs: vec![[1.0, 1.0, 0.5]],
+        segments: vec![[[0.0, -1.0], [3.0, -1.0]]],
+        polygons: vec![
+            vec![[2.0, 0.0], [3.0, 0.0], [3.0, 1.0]],
+            vec![[5.0, 0.0], [6.0, 0.0], [6.0, 1.0], [5.0, 1.0]],
+        ],
+        ..FixedObstacles::new(10.0, 0.3)
+    })
+}
+
+#[test]
+fn new_models_and_costs_assemble_into_valid_kernels() {
+    for (name, problem) in [
+        ("double integrator", generic_costs(Problem::new(DoubleIntegrator), 4, 2)),
+        ("pendulum", generic_costs(Problem::new(Pendulum::default()), 2, 1)),
+        ("cart-pole", generic_costs(Problem::new(CartPole::default()), 4, 1)),
+        ("unicycle", generic_costs(Problem::new(Unicycle), 3, 2)),
+    ] {
+        for horizon in [1, 40] {
+            let kernel = Kernel::assemble(&problem, horizon).unwrap();
+            if let Err(e) = validate(kernel.source()) {
+                panic!("{name}, horizon {horizon}: {e}\n{}", kernel.source());
+            }
+        }
+    }
 }
 
 #[test]

@@ -5,10 +5,10 @@
 use mppi::noise::NoiseKey;
 use mppi::{AgentPredictions, AgentState, Backend, Controller, MppiConfig, Problem, SerialBackend, SolveContext};
 use mppi_costs::{
-    AgentClearanceConfig, ControlEffort, GoalDistance, PathDeviation, PathForm, PgifConfig, PredictionUncertainty,
-    StandingPedestrians, TerminalGoal,
+    AgentClearanceConfig, ControlEffort, ControlTracking, FixedObstacles, GoalDistance, PathDeviation, PathForm,
+    PgifConfig, PredictionUncertainty, StandingPedestrians, StateLimits, StateTracking, TerminalGoal,
 };
-use mppi_dynamics::{KinematicBicycle, Unicycle};
+use mppi_dynamics::{CartPole, DoubleIntegrator, KinematicBicycle, Pendulum, Unicycle};
 use mppi_wgpu::{Gpu, WgpuBackend};
 
 /// The device, or `None` (after saying why) when there is none and CI does not require one.
@@ -216,6 +216,71 @@ fn library_default_noise_shapes_and_control_cost_agree() {
         ..base.clone()
     };
     compare(&gpu, "correlated", correlated, bicycle, &[0.0, 0.0, 0.0, 0.5], 4);
+}
+
+/// The state-generic terms for a model with `nx` states and `nu` controls: tracking of a
+/// reference trajectory with a terminal term, control tracking and soft limits.
+fn tracking(problem: Problem, reference: Vec<Vec<f32>>, nu: usize, limit: f32) -> Problem {
+    let nx = reference[0].len();
+    problem
+        .with_cost(StateTracking {
+            reference,
+            weights: (0..nx).map(|i| 1.0 / (1 + i) as f32).collect(),
+            terminal_weights: vec![5.0; nx],
+        })
+        .with_cost(ControlTracking {
+            target: vec![0.2; nu],
+            weights: vec![0.1; nu],
+        })
+        .with_cost(StateLimits {
+            min: vec![-limit; nx],
+            max: vec![limit; nx],
+            weight: 50.0,
+        })
+}
+
+fn double_integrator() -> Problem {
+    let reference = (0..30)
+        .map(|t| vec![0.1 * t as f32, 0.05 * t as f32, 1.0, 0.5])
+        .collect();
+    tracking(Problem::new(DoubleIntegrator), reference, 2, 1.5).with_cost(FixedObstacles {
+        discs: vec![[1.0, 0.6, 0.4], [2.0, 1.0, 0.3]],
+        segments: vec![[[0.0, -0.5], [4.0, -0.5]]],
+        polygons: vec![vec![[1.5, -0.2], [2.5, -0.2], [2.0, 0.4]]],
+        ..FixedObstacles::new(100.0, 0.3)
+    })
+}
+
+fn pendulum() -> Problem {
+    let model = Pendulum {
+        damping: 0.1,
+        ..Pendulum::default()
+    };
+    tracking(Problem::new(model), vec![vec![0.0, 0.0]], 1, 8.0)
+}
+
+fn cart_pole() -> Problem {
+    tracking(Problem::new(CartPole::default()), vec![vec![0.0; 4]], 1, 6.0)
+}
+
+#[test]
+fn new_models_and_costs_agree() {
+    let Some(gpu) = gpu() else { return };
+    let config = |bound: f32, nu: usize| MppiConfig {
+        samples: 256,
+        ..MppiConfig::for_bounds(&vec![-bound; nu], &vec![bound; nu])
+    };
+    let pi = std::f32::consts::PI;
+    compare(
+        &gpu,
+        "double integrator",
+        config(1.0, 2),
+        double_integrator,
+        &[0.0; 4],
+        4,
+    );
+    compare(&gpu, "pendulum", config(3.0, 1), pendulum, &[pi, 0.0], 4);
+    compare(&gpu, "cart-pole", config(10.0, 1), cart_pole, &[0.0, 0.0, pi, 0.0], 4);
 }
 
 #[test]
