@@ -12,6 +12,9 @@
 //!   bit-identical for any backend chunking or thread count.
 //! - [`MppiConfig::paper`] reproduces the paper's reference implementation, quirks as named
 //!   options; [`MppiConfig::for_bounds`] is the library default.
+//! - The short start is `mppi_cpu::controller(problem, control_min, control_max)` and
+//!   [`Controller::command`], which keeps the time itself; `docs/library.md` shows it with
+//!   the built-in models and costs of `mppi-dynamics` and `mppi-costs`.
 //!
 //! ```
 //! use mppi::{Controller, FnCost, FnDynamics, MppiConfig, Problem, SerialBackend, SolveContext};

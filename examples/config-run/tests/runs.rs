@@ -47,6 +47,16 @@ fn unicycle_file_reaches_its_goal_without_contact() {
 }
 
 #[test]
+fn double_integrator_file_reaches_its_goal_past_fixed_discs() {
+    let spec = load(&shipped("double_integrator_discs.toml")).unwrap();
+    let result = run(&spec, |_| {}).unwrap();
+    assert_eq!(result.succeeded(&spec), Some(true), "{result:?}");
+    assert_eq!(result.cost_names, ["state_tracking", "fixed_obstacles", "state_limits"]);
+    // Touching a disc is a distance of 0.5 m to its centre.
+    assert!(result.min_obstacle_distance > 0.5, "{}", result.min_obstacle_distance);
+}
+
+#[test]
 fn bicycle_file_reaches_its_goal_and_threads_do_not_change_it() {
     let mut spec = load(&shipped("bicycle_parking.toml")).unwrap();
     let serial = run(&spec, |_| {}).unwrap();
