@@ -114,8 +114,9 @@ mod tests {
         // theta = pi / 2 (horizontal), omega = 1, u = 1: alpha = 20 + (1 - 0.1) / 0.5 = 21.8.
         let mut x = [std::f32::consts::FRAC_PI_2, 1.0];
         step_single(&model, &mut x, &[1.0], 0.1);
-        assert!((x[1] - 3.18).abs() < 1e-5, "{x:?}");
-        assert!((x[0] - (std::f32::consts::FRAC_PI_2 + 0.318)).abs() < 1e-5, "{x:?}");
+        let omega = 1.0 + 21.8 * 0.1;
+        assert!((x[1] - omega).abs() < 1e-5, "{x:?}");
+        assert!((x[0] - (std::f32::consts::FRAC_PI_2 + omega * 0.1)).abs() < 1e-5, "{x:?}");
     }
 
     #[test]
