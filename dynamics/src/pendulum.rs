@@ -116,7 +116,10 @@ mod tests {
         step_single(&model, &mut x, &[1.0], 0.1);
         let omega = 1.0 + 21.8 * 0.1;
         assert!((x[1] - omega).abs() < 1e-5, "{x:?}");
-        assert!((x[0] - (std::f32::consts::FRAC_PI_2 + omega * 0.1)).abs() < 1e-5, "{x:?}");
+        assert!(
+            (x[0] - (std::f32::consts::FRAC_PI_2 + omega * 0.1)).abs() < 1e-5,
+            "{x:?}"
+        );
     }
 
     #[test]

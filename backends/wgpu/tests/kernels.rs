@@ -3,10 +3,10 @@
 
 use mppi::{ConfigError, FnCost, FnDynamics, Problem};
 use mppi_costs::{
-    AgentClearanceConfig, ControlEffort, ControlTracking, FixedObstacles, GoalDistance, PathDeviation, PathForm,
-    PgifConfig, StateLimits, StateTracking, TerminalGoal,
+    AgentClearanceConfig, ControlEffort, ControlRate, ControlTracking, FixedObstacles, GoalDistance, PathDeviation,
+    PathForm, PgifConfig, StateLimits, StateTracking, TerminalGoal,
 };
-use mppi_dynamics::{CartPole, DoubleIntegrator, KinematicBicycle, Pendulum, Unicycle};
+use mppi_dynamics::{CartPole, DoubleIntegrator, KinematicBicycle, Pendulum, Unicycle, WithLastControl};
 use mppi_wgpu::{Kernel, kernel::validate};
 
 fn every_cost(problem: Problem) -> Problem {
@@ -77,6 +77,20 @@ fn new_models_and_costs_assemble_into_valid_kernels() {
         ("pendulum", generic_costs(Problem::new(Pendulum::default()), 2, 1)),
         ("cart-pole", generic_costs(Problem::new(CartPole::default()), 4, 1)),
         ("unicycle", generic_costs(Problem::new(Unicycle), 3, 2)),
+        (
+            "bicycle with last control",
+            generic_costs(
+                Problem::new(WithLastControl::new(KinematicBicycle::new(1.0).unwrap())),
+                6,
+                2,
+            )
+            .with_cost(ControlRate {
+                weights: vec![1.0, 2.0],
+            })
+            .with_cost(ControlEffort {
+                weights: vec![1.0, 1.0],
+            }),
+        ),
     ] {
         for horizon in [1, 40] {
             let kernel = Kernel::assemble(&problem, horizon).unwrap();

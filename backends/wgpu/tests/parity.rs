@@ -5,10 +5,10 @@
 use mppi::noise::NoiseKey;
 use mppi::{AgentPredictions, AgentState, Backend, Controller, MppiConfig, Problem, SerialBackend, SolveContext};
 use mppi_costs::{
-    AgentClearanceConfig, ControlEffort, ControlTracking, FixedObstacles, GoalDistance, PathDeviation, PathForm,
-    PgifConfig, PredictionUncertainty, StandingPedestrians, StateLimits, StateTracking, TerminalGoal,
+    AgentClearanceConfig, ControlEffort, ControlRate, ControlTracking, FixedObstacles, GoalDistance, PathDeviation,
+    PathForm, PgifConfig, PredictionUncertainty, StandingPedestrians, StateLimits, StateTracking, TerminalGoal,
 };
-use mppi_dynamics::{CartPole, DoubleIntegrator, KinematicBicycle, Pendulum, Unicycle};
+use mppi_dynamics::{CartPole, DoubleIntegrator, KinematicBicycle, Pendulum, Unicycle, WithLastControl};
 use mppi_wgpu::{Gpu, WgpuBackend};
 
 /// The device, or `None` (after saying why) when there is none and CI does not require one.
@@ -263,6 +263,14 @@ fn cart_pole() -> Problem {
     tracking(Problem::new(CartPole::default()), vec![vec![0.0; 4]], 1, 6.0)
 }
 
+/// The double integrator carrying its last control, with a control-rate term.
+fn smooth_double_integrator() -> Problem {
+    let reference = vec![vec![2.0, 1.0, 0.0, 0.0, 0.0, 0.0]];
+    tracking(Problem::new(WithLastControl::new(DoubleIntegrator)), reference, 2, 1.5).with_cost(ControlRate {
+        weights: vec![1.0, 3.0],
+    })
+}
+
 #[test]
 fn new_models_and_costs_agree() {
     let Some(gpu) = gpu() else { return };
@@ -281,6 +289,15 @@ fn new_models_and_costs_agree() {
     );
     compare(&gpu, "pendulum", config(3.0, 1), pendulum, &[pi, 0.0], 4);
     compare(&gpu, "cart-pole", config(10.0, 1), cart_pole, &[0.0, 0.0, pi, 0.0], 4);
+    let start = [0.0, 0.0, 0.0, 0.0, 0.5, -0.5];
+    compare(
+        &gpu,
+        "control rate",
+        config(1.0, 2),
+        smooth_double_integrator,
+        &start,
+        4,
+    );
 }
 
 #[test]

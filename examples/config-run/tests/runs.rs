@@ -158,29 +158,35 @@ fn a_missing_file_is_a_parse_error_naming_it() {
 fn every_library_kind_is_linked() {
     let text = shipped_text("unicycle_obstacles.toml");
     let head = &text[..text.find("[problem.dynamics]").unwrap()];
-    for (dynamics, state) in [
-        ("{ kind = \"unicycle\" }", "[0.0, 0.0, 0.0]"),
-        (
-            "{ kind = \"kinematic_bicycle\", wheelbase = 1.0 }",
-            "[0.0, 0.0, 0.0, 0.0]",
-        ),
+    for (dynamics, nx) in [
+        ("{ kind = \"unicycle\" }", 3),
+        ("{ kind = \"kinematic_bicycle\", wheelbase = 1.0 }", 4),
+        ("{ kind = \"double_integrator\" }", 4),
+        ("{ kind = \"with_last_control\", model = { kind = \"unicycle\" } }", 5),
     ] {
+        let zeros = format!("[{}]", vec!["0.0"; nx].join(", "));
+        let ones = format!("[{}]", vec!["1.0"; nx].join(", "));
         let file = format!(
             "{}\n[problem]\ndynamics = {dynamics}\ncosts = [\n{}\n]\n",
-            head.replacen("state = [0.0, 0.0, 0.0]", &format!("state = {state}"), 1),
+            head.replacen("state = [0.0, 0.0, 0.0]", &format!("state = {zeros}"), 1),
             [
-                "{ kind = \"goal_distance\", goal = [1.0, 0.0], weight = 1.0 }",
-                "{ kind = \"terminal_goal\", goal = [1.0, 0.0], weight = 1.0 }",
-                "{ kind = \"path_deviation\", path = [[0.0, 0.0], [1.0, 0.0]], weight = 1.0 }",
-                "{ kind = \"control_effort\", weights = [0.1, 0.1] }",
-                "{ kind = \"agent_clearance\", weight = 1.0, radius = 0.5 }",
-                "{ kind = \"pgif\" }",
+                "{ kind = \"goal_distance\", goal = [1.0, 0.0], weight = 1.0 }".to_string(),
+                "{ kind = \"terminal_goal\", goal = [1.0, 0.0], weight = 1.0 }".into(),
+                "{ kind = \"path_deviation\", path = [[0.0, 0.0], [1.0, 0.0]], weight = 1.0 }".into(),
+                "{ kind = \"control_effort\", weights = [0.1, 0.1] }".into(),
+                "{ kind = \"agent_clearance\", weight = 1.0, radius = 0.5 }".into(),
+                "{ kind = \"pgif\" }".into(),
+                "{ kind = \"fixed_obstacles\", weight = 1.0, margin = 0.2, discs = [[2.0, 0.0, 0.5]] }".into(),
+                format!("{{ kind = \"state_tracking\", reference = [{ones}], weights = {ones} }}"),
+                format!("{{ kind = \"state_limits\", min = {zeros}, max = {ones}, weight = 1.0 }}"),
+                "{ kind = \"control_tracking\", target = [1.0, 0.0], weights = [0.1, 0.1] }".into(),
+                "{ kind = \"control_rate\", weights = [0.1, 0.1] }".into(),
             ]
             .join(",\n")
         );
         let mut spec = parse(&file, "all kinds").unwrap_or_else(|e| panic!("{e}"));
         spec.steps = 2;
         let result = run(&spec, |_| {}).unwrap();
-        assert_eq!(result.cost_names.len(), 6);
+        assert_eq!(result.cost_names.len(), 11);
     }
 }

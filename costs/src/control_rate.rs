@@ -1,0 +1,115 @@
+//! Quadratic control rate (smoothness), diagonal weights.
+
+use mppi::error::ensure;
+use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode};
+use serde::{Deserialize, Serialize};
+
+/// `sum_t sum_j weights[j] (u_{t,j} - u_{t-1,j})^2`: penalises changes of the control from one
+/// step to the next, the first against the command applied last.
+///
+/// The previous control is read from the last `nu` state components, so the model must carry
+/// it: wrap it in `mppi_dynamics::WithLastControl` (`kind = "with_last_control"`), and start
+/// each solve from the state followed by the command applied last.
+///
+/// ```
+/// use mppi_costs::ControlRate;
+/// let smooth = ControlRate { weights: vec![0.5, 2.0] };
+/// # let _ = smooth;
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControlRate {
+    /// Weight per control channel.
+    pub weights: Vec<f32>,
+}
+
+impl Cost for ControlRate {
+    fn name(&self) -> &str {
+        "control_rate"
+    }
+
+    fn validate(&self) -> Result<(), ConfigError> {
+        crate::check_weights("control_rate.weights", &self.weights)
+    }
+
+    fn check_dims(&self, state_dim: usize, control_dim: usize) -> Result<(), ConfigError> {
+        mppi::error::ensure_dim(
+            "control_rate.weights (control channels)",
+            control_dim,
+            self.weights.len(),
+        )?;
+        ensure(
+            state_dim > control_dim,
+            "control_rate.state_dim",
+            state_dim,
+            "needs the last control at the end of the state (wrap the model in WithLastControl)",
+        )
+    }
+
+    fn running(&self, _point: usize, state: &Batch<'_>, control: &Batch<'_>, acc: &mut [f32]) {
+        let last = state.dim() - self.weights.len();
+        for (j, &w) in self.weights.iter().enumerate() {
+            mppi::simd::vectorized(
+                #[inline(always)]
+                || {
+                    for ((a, &u), &p) in acc.iter_mut().zip(control.column(j)).zip(state.column(last + j)) {
+                        *a += w * (u - p) * (u - p);
+                    }
+                },
+            );
+        }
+    }
+
+    fn wgsl(&self) -> Option<WgslCode> {
+        Some(WgslCode::new("control_rate", include_str!("control_rate.wgsl")))
+    }
+
+    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
+        data.extend(&self.weights);
+    }
+}
+
+#[typetag::serde(name = "control_rate")]
+impl CostSpec for ControlRate {
+    fn build(&self) -> Result<Box<dyn Cost>, ConfigError> {
+        crate::validated(self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn weighted_squared_changes() {
+        let cost = ControlRate {
+            weights: vec![2.0, 0.5],
+        };
+        cost.check_dims(4, 2).unwrap();
+        // Two rollouts; state (x, y, u_prev0, u_prev1): (.., 1, 0) and (.., 0, 0).
+        let state = [9.0, 9.0, 9.0, 9.0, 1.0, 0.0, 0.0, 0.0];
+        let mut acc = [0.0; 2];
+        // Controls (3, 2) and (0, -2): 2 (2)^2 + 0.5 (2)^2 = 10; 0 + 0.5 (2)^2 = 2.
+        cost.running(
+            0,
+            &Batch::new(&state, 2),
+            &Batch::new(&[3.0, 0.0, 2.0, -2.0], 2),
+            &mut acc,
+        );
+        assert_eq!(acc, [10.0, 2.0]);
+    }
+
+    #[test]
+    fn each_bad_parameter_is_named() {
+        let bad = ControlRate {
+            weights: vec![1.0, f32::NAN],
+        };
+        assert_eq!(bad.validate().unwrap_err().field(), Some("control_rate.weights[1]"));
+        let cost = ControlRate { weights: vec![1.0] };
+        assert_eq!(
+            cost.check_dims(1, 1).unwrap_err().field(),
+            Some("control_rate.state_dim")
+        );
+        assert!(cost.check_dims(3, 2).is_err());
+    }
+}

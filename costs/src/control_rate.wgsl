@@ -1,0 +1,24 @@
+// WGSL twin of ControlRate: data = [weights (NU)]; the last NU state components hold the
+// previous control.
+fn control_rate_initial(base: u32) -> f32 {
+    return 0.0f;
+}
+
+fn control_rate_running(base: u32, point: u32, x: State, u: Control, acc: f32) -> f32 {
+    var a = acc;
+    var s = x;
+    var v = u;
+    for (var j = 0u; j < NU; j++) {
+        let e = v[j] - s[NX - NU + j];
+        a += data[base + j] * e * e;
+    }
+    return a;
+}
+
+fn control_rate_terminal(base: u32, x: State, acc: f32) -> f32 {
+    return acc;
+}
+
+fn control_rate_finish(base: u32, acc: f32) -> f32 {
+    return acc;
+}
