@@ -7,9 +7,14 @@ use serde::{Deserialize, Serialize};
 /// `sum_t sum_j weights[j] (u_{t,j} - u_{t-1,j})^2`: penalises changes of the control from one
 /// step to the next, the first against the command applied last.
 ///
-/// The previous control is read from the last `nu` state components, so the model must carry
-/// it: wrap it in `mppi_dynamics::WithLastControl` (`kind = "with_last_control"`), and start
-/// each solve from the state followed by the command applied last.
+/// The change is read from the last `nu` state components, so the model must carry it: wrap
+/// it in `mppi_dynamics::WithControlChange` (`kind = "with_control_change"`) and start each
+/// solve from the state, the command applied last and zeros.
+///
+/// Most of the term is paid by the sampling noise (about `2 sigma_j^2` per channel and point
+/// for white noise), so a weight too high for the temperature makes the solves degenerate
+/// (`SolveReport::degenerate`) and the commands rougher: keep `weights[j] * 2 sigma_j^2 *
+/// horizon` within a few temperatures, or raise the temperature.
 ///
 /// ```
 /// use mppi_costs::ControlRate;
@@ -39,21 +44,21 @@ impl Cost for ControlRate {
             self.weights.len(),
         )?;
         ensure(
-            state_dim > control_dim,
+            state_dim > 2 * control_dim,
             "control_rate.state_dim",
             state_dim,
-            "needs the last control at the end of the state (wrap the model in WithLastControl)",
+            "needs the last control and its change at the end of the state (wrap the model in WithControlChange)",
         )
     }
 
-    fn running(&self, _point: usize, state: &Batch<'_>, control: &Batch<'_>, acc: &mut [f32]) {
-        let last = state.dim() - self.weights.len();
+    fn running(&self, _point: usize, state: &Batch<'_>, _control: &Batch<'_>, acc: &mut [f32]) {
+        let change = state.dim() - self.weights.len();
         for (j, &w) in self.weights.iter().enumerate() {
             mppi::simd::vectorized(
                 #[inline(always)]
                 || {
-                    for ((a, &u), &p) in acc.iter_mut().zip(control.column(j)).zip(state.column(last + j)) {
-                        *a += w * (u - p) * (u - p);
+                    for (a, &du) in acc.iter_mut().zip(state.column(change + j)) {
+                        *a += w * du * du;
                     }
                 },
             );
@@ -85,17 +90,12 @@ mod tests {
         let cost = ControlRate {
             weights: vec![2.0, 0.5],
         };
-        cost.check_dims(4, 2).unwrap();
-        // Two rollouts; state (x, y, u_prev0, u_prev1): (.., 1, 0) and (.., 0, 0).
-        let state = [9.0, 9.0, 9.0, 9.0, 1.0, 0.0, 0.0, 0.0];
+        cost.check_dims(5, 2).unwrap();
+        // Two rollouts; state (x, u_last0, u_last1, du0, du1) with changes (2, 2) and (0, -2):
+        // 2 (2)^2 + 0.5 (2)^2 = 10; 0 + 0.5 (-2)^2 = 2.
+        let state = [9.0, 9.0, 5.0, 5.0, 5.0, 5.0, 2.0, 0.0, 2.0, -2.0];
         let mut acc = [0.0; 2];
-        // Controls (3, 2) and (0, -2): 2 (2)^2 + 0.5 (2)^2 = 10; 0 + 0.5 (2)^2 = 2.
-        cost.running(
-            0,
-            &Batch::new(&state, 2),
-            &Batch::new(&[3.0, 0.0, 2.0, -2.0], 2),
-            &mut acc,
-        );
+        cost.running(0, &Batch::new(&state, 2), &Batch::new(&[0.0; 4], 2), &mut acc);
         assert_eq!(acc, [10.0, 2.0]);
     }
 
@@ -107,9 +107,9 @@ mod tests {
         assert_eq!(bad.validate().unwrap_err().field(), Some("control_rate.weights[1]"));
         let cost = ControlRate { weights: vec![1.0] };
         assert_eq!(
-            cost.check_dims(1, 1).unwrap_err().field(),
+            cost.check_dims(2, 1).unwrap_err().field(),
             Some("control_rate.state_dim")
         );
-        assert!(cost.check_dims(3, 2).is_err());
+        assert!(cost.check_dims(5, 2).is_err());
     }
 }

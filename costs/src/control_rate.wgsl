@@ -1,5 +1,5 @@
 // WGSL twin of ControlRate: data = [weights (NU)]; the last NU state components hold the
-// previous control.
+// change of the control (see WithControlChange).
 fn control_rate_initial(base: u32) -> f32 {
     return 0.0f;
 }
@@ -7,10 +7,9 @@ fn control_rate_initial(base: u32) -> f32 {
 fn control_rate_running(base: u32, point: u32, x: State, u: Control, acc: f32) -> f32 {
     var a = acc;
     var s = x;
-    var v = u;
     for (var j = 0u; j < NU; j++) {
-        let e = v[j] - s[NX - NU + j];
-        a += data[base + j] * e * e;
+        let du = s[NX - NU + j];
+        a += data[base + j] * du * du;
     }
     return a;
 }

@@ -12,7 +12,7 @@
 //! | [`ControlEffort`] | `sum_t sum_j w_j u_j^2` | `control_effort` |
 //! | [`StateTracking`] | `sum_t sum_i w_i (x_i - r_{t,i})^2` plus a terminal term (any state components) | `state_tracking` |
 //! | [`ControlTracking`] | `sum_t sum_j w_j (u_j - r_j)^2` | `control_tracking` |
-//! | [`ControlRate`] | `sum_t sum_j w_j (u_{t,j} - u_{t-1,j})^2`, the model wrapped in `WithLastControl` | `control_rate` |
+//! | [`ControlRate`] | `sum_t sum_j w_j (u_{t,j} - u_{t-1,j})^2`, the model wrapped in `WithControlChange` | `control_rate` |
 //! | [`StateLimits`] | `w sum_t sum_i (max(0, x_i - hi_i)^2 + max(0, lo_i - x_i)^2)` | `state_limits` |
 //!
 //! ```

@@ -7,12 +7,12 @@
 //! - [`DoubleIntegrator`]: a planar point mass, state (x, y, vx, vy), controls (ax, ay).
 //! - [`Pendulum`]: state (theta, omega) from upright, control the torque.
 //! - [`CartPole`]: state (x, x', theta, theta') from upright, control the force on the cart.
-//! - [`WithLastControl`]: any of them with the control applied last appended to the state,
-//!   for control-rate (smoothness) costs.
+//! - [`WithControlChange`]: any of them with the control applied last and its change
+//!   appended to the state, for control-rate (smoothness) costs.
 //!
 //! Each model has a WGSL twin and a serialisable spec, its `kind` the model's name
 //! (`unicycle`, `kinematic_bicycle`, `double_integrator`, `pendulum`, `cart_pole`,
-//! `with_last_control`); every
+//! `with_control_change`); every
 //! parameter is checked by [`mppi::Dynamics::validate`] however the model is built.
 //!
 //! ```
@@ -25,15 +25,15 @@
 
 pub mod bicycle;
 pub mod cart_pole;
+pub mod control_change;
 pub mod double_integrator;
-pub mod last_control;
 pub mod pendulum;
 pub mod unicycle;
 
 pub use bicycle::KinematicBicycle;
 pub use cart_pole::CartPole;
+pub use control_change::{WithControlChange, WithControlChangeSpec};
 pub use double_integrator::DoubleIntegrator;
-pub use last_control::{WithLastControl, WithLastControlSpec};
 pub use pendulum::Pendulum;
 pub use unicycle::Unicycle;
 

@@ -6,7 +6,7 @@ use mppi_costs::{
     AgentClearanceConfig, ControlEffort, ControlRate, ControlTracking, FixedObstacles, GoalDistance, PathDeviation,
     PathForm, PgifConfig, StateLimits, StateTracking, TerminalGoal,
 };
-use mppi_dynamics::{CartPole, DoubleIntegrator, KinematicBicycle, Pendulum, Unicycle, WithLastControl};
+use mppi_dynamics::{CartPole, DoubleIntegrator, KinematicBicycle, Pendulum, Unicycle, WithControlChange};
 use mppi_wgpu::{Kernel, kernel::validate};
 
 fn every_cost(problem: Problem) -> Problem {
@@ -78,10 +78,10 @@ fn new_models_and_costs_assemble_into_valid_kernels() {
         ("cart-pole", generic_costs(Problem::new(CartPole::default()), 4, 1)),
         ("unicycle", generic_costs(Problem::new(Unicycle), 3, 2)),
         (
-            "bicycle with last control",
+            "bicycle with control change",
             generic_costs(
-                Problem::new(WithLastControl::new(KinematicBicycle::new(1.0).unwrap())),
-                6,
+                Problem::new(WithControlChange::new(KinematicBicycle::new(1.0).unwrap())),
+                8,
                 2,
             )
             .with_cost(ControlRate {

@@ -8,7 +8,7 @@ use mppi_costs::{
     AgentClearanceConfig, ControlEffort, ControlRate, ControlTracking, FixedObstacles, GoalDistance, PathDeviation,
     PathForm, PgifConfig, PredictionUncertainty, StandingPedestrians, StateLimits, StateTracking, TerminalGoal,
 };
-use mppi_dynamics::{CartPole, DoubleIntegrator, KinematicBicycle, Pendulum, Unicycle, WithLastControl};
+use mppi_dynamics::{CartPole, DoubleIntegrator, KinematicBicycle, Pendulum, Unicycle, WithControlChange};
 use mppi_wgpu::{Gpu, WgpuBackend};
 
 /// The device, or `None` (after saying why) when there is none and CI does not require one.
@@ -263,10 +263,16 @@ fn cart_pole() -> Problem {
     tracking(Problem::new(CartPole::default()), vec![vec![0.0; 4]], 1, 6.0)
 }
 
-/// The double integrator carrying its last control, with a control-rate term.
+/// The double integrator carrying its last control and its change, with a control-rate term.
 fn smooth_double_integrator() -> Problem {
-    let reference = vec![vec![2.0, 1.0, 0.0, 0.0, 0.0, 0.0]];
-    tracking(Problem::new(WithLastControl::new(DoubleIntegrator)), reference, 2, 1.5).with_cost(ControlRate {
+    let reference = vec![vec![2.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]];
+    tracking(
+        Problem::new(WithControlChange::new(DoubleIntegrator)),
+        reference,
+        2,
+        1.5,
+    )
+    .with_cost(ControlRate {
         weights: vec![1.0, 3.0],
     })
 }
@@ -289,7 +295,7 @@ fn new_models_and_costs_agree() {
     );
     compare(&gpu, "pendulum", config(3.0, 1), pendulum, &[pi, 0.0], 4);
     compare(&gpu, "cart-pole", config(10.0, 1), cart_pole, &[0.0, 0.0, pi, 0.0], 4);
-    let start = [0.0, 0.0, 0.0, 0.0, 0.5, -0.5];
+    let start = [0.0, 0.0, 0.0, 0.0, 0.5, -0.5, 0.0, 0.0];
     compare(
         &gpu,
         "control rate",

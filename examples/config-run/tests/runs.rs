@@ -162,7 +162,7 @@ fn every_library_kind_is_linked() {
         ("{ kind = \"unicycle\" }", 3),
         ("{ kind = \"kinematic_bicycle\", wheelbase = 1.0 }", 4),
         ("{ kind = \"double_integrator\" }", 4),
-        ("{ kind = \"with_last_control\", model = { kind = \"unicycle\" } }", 5),
+        ("{ kind = \"with_control_change\", model = { kind = \"unicycle\" } }", 7),
     ] {
         let zeros = format!("[{}]", vec!["0.0"; nx].join(", "));
         let ones = format!("[{}]", vec!["1.0"; nx].join(", "));
