@@ -164,6 +164,8 @@ fn every_library_kind_is_linked() {
         ("{ kind = \"double_integrator\" }", 4),
         ("{ kind = \"with_control_change\", model = { kind = \"unicycle\" } }", 7),
     ] {
+        // The control-rate term needs the state that carries the control's change.
+        let wrapped = dynamics.contains("with_control_change");
         let zeros = format!("[{}]", vec!["0.0"; nx].join(", "));
         let ones = format!("[{}]", vec!["1.0"; nx].join(", "));
         let file = format!(
@@ -180,13 +182,15 @@ fn every_library_kind_is_linked() {
                 format!("{{ kind = \"state_tracking\", reference = [{ones}], weights = {ones} }}"),
                 format!("{{ kind = \"state_limits\", min = {zeros}, max = {ones}, weight = 1.0 }}"),
                 "{ kind = \"control_tracking\", target = [1.0, 0.0], weights = [0.1, 0.1] }".into(),
-                "{ kind = \"control_rate\", weights = [0.1, 0.1] }".into(),
             ]
+            .into_iter()
+            .chain(wrapped.then(|| "{ kind = \"control_rate\", weights = [0.1, 0.1] }".into()))
+            .collect::<Vec<_>>()
             .join(",\n")
         );
         let mut spec = parse(&file, "all kinds").unwrap_or_else(|e| panic!("{e}"));
         spec.steps = 2;
         let result = run(&spec, |_| {}).unwrap();
-        assert_eq!(result.cost_names.len(), 11);
+        assert_eq!(result.cost_names.len(), 10 + usize::from(wrapped));
     }
 }
