@@ -65,7 +65,7 @@ impl SolveReport {
     ///
     /// ```
     /// use mppi::SolveReport;
-    /// assert_eq!((SolveReport::degenerate_below(512), SolveReport::degenerate_below(1000)), (2.0, 10.0));
+    /// assert_eq!((SolveReport::degenerate_below(100), SolveReport::degenerate_below(512)), (2.0, 5.12));
     /// ```
     pub fn degenerate_below(samples: usize) -> f32 {
         (0.01 * samples as f32).max(2.0)
