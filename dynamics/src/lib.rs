@@ -4,7 +4,16 @@
 //! - [`KinematicBicycle`]: a car-like model, state (x, y, heading, speed), controls
 //!   (acceleration, steering angle).
 //!
-//! Each model has a serialisable spec (`kind = "unicycle"`, `kind = "kinematic_bicycle"`).
+//! - [`DoubleIntegrator`]: a planar point mass, state (x, y, vx, vy), controls (ax, ay).
+//! - [`Pendulum`]: state (theta, omega) from upright, control the torque.
+//! - [`CartPole`]: state (x, x', theta, theta') from upright, control the force on the cart.
+//! - [`WithControlChange`]: any of them with the control applied last and its change
+//!   appended to the state, for control-rate (smoothness) costs.
+//!
+//! Each model has a WGSL twin and a serialisable spec, its `kind` the model's name
+//! (`unicycle`, `kinematic_bicycle`, `double_integrator`, `pendulum`, `cart_pole`,
+//! `with_control_change`); every
+//! parameter is checked by [`mppi::Dynamics::validate`] however the model is built.
 //!
 //! ```
 //! use mppi::dynamics::step_single;
@@ -15,7 +24,24 @@
 //! ```
 
 pub mod bicycle;
+pub mod cart_pole;
+pub mod control_change;
+pub mod double_integrator;
+pub mod pendulum;
 pub mod unicycle;
 
 pub use bicycle::KinematicBicycle;
+pub use cart_pole::CartPole;
+pub use control_change::{WithControlChange, WithControlChangeSpec};
+pub use double_integrator::DoubleIntegrator;
+pub use pendulum::Pendulum;
 pub use unicycle::Unicycle;
+
+use mppi::{ConfigError, Dynamics};
+
+/// Boxes a copy of `model` once its [`Dynamics::validate`] passes: every spec builds through
+/// here, so a config file and a struct literal meet the same checks.
+fn validated<D: Dynamics + Clone + 'static>(model: &D) -> Result<Box<dyn Dynamics>, ConfigError> {
+    model.validate()?;
+    Ok(Box::new(model.clone()))
+}

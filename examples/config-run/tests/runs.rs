@@ -39,11 +39,21 @@ fn unicycle_file_reaches_its_goal_without_contact() {
             "goal_distance",
             "terminal_goal",
             "path_deviation",
-            "static_obstacles",
+            "agent_clearance",
             "control_effort"
         ]
     );
     assert!(result.min_obstacle_distance > 0.4, "{}", result.min_obstacle_distance);
+}
+
+#[test]
+fn double_integrator_file_reaches_its_goal_past_fixed_discs() {
+    let spec = load(&shipped("double_integrator_discs.toml")).unwrap();
+    let result = run(&spec, |_| {}).unwrap();
+    assert_eq!(result.succeeded(&spec), Some(true), "{result:?}");
+    assert_eq!(result.cost_names, ["state_tracking", "fixed_obstacles", "state_limits"]);
+    // Touching a disc is a distance of 0.5 m to its centre.
+    assert!(result.min_obstacle_distance > 0.5, "{}", result.min_obstacle_distance);
 }
 
 #[test]
@@ -111,7 +121,7 @@ fn bad_values_and_dimensions_name_the_field() {
     );
     assert_eq!(
         build("radius = 0.7", "radius = 0.0").field(),
-        Some("static_obstacles.radius")
+        Some("agent_clearance.radius")
     );
     assert_eq!(
         build("weight = 20.0", "weight = -20.0").field(),
@@ -148,29 +158,39 @@ fn a_missing_file_is_a_parse_error_naming_it() {
 fn every_library_kind_is_linked() {
     let text = shipped_text("unicycle_obstacles.toml");
     let head = &text[..text.find("[problem.dynamics]").unwrap()];
-    for (dynamics, state) in [
-        ("{ kind = \"unicycle\" }", "[0.0, 0.0, 0.0]"),
-        (
-            "{ kind = \"kinematic_bicycle\", wheelbase = 1.0 }",
-            "[0.0, 0.0, 0.0, 0.0]",
-        ),
+    for (dynamics, nx) in [
+        ("{ kind = \"unicycle\" }", 3),
+        ("{ kind = \"kinematic_bicycle\", wheelbase = 1.0 }", 4),
+        ("{ kind = \"double_integrator\" }", 4),
+        ("{ kind = \"with_control_change\", model = { kind = \"unicycle\" } }", 7),
     ] {
+        // The control-rate term needs the state that carries the control's change.
+        let wrapped = dynamics.contains("with_control_change");
+        let zeros = format!("[{}]", vec!["0.0"; nx].join(", "));
+        let ones = format!("[{}]", vec!["1.0"; nx].join(", "));
         let file = format!(
             "{}\n[problem]\ndynamics = {dynamics}\ncosts = [\n{}\n]\n",
-            head.replacen("state = [0.0, 0.0, 0.0]", &format!("state = {state}"), 1),
+            head.replacen("state = [0.0, 0.0, 0.0]", &format!("state = {zeros}"), 1),
             [
-                "{ kind = \"goal_distance\", goal = [1.0, 0.0], weight = 1.0 }",
-                "{ kind = \"terminal_goal\", goal = [1.0, 0.0], weight = 1.0 }",
-                "{ kind = \"path_deviation\", path = [[0.0, 0.0], [1.0, 0.0]], weight = 1.0 }",
-                "{ kind = \"control_effort\", weights = [0.1, 0.1] }",
-                "{ kind = \"static_obstacles\", weight = 1.0, radius = 0.5 }",
-                "{ kind = \"pgif\" }",
+                "{ kind = \"goal_distance\", goal = [1.0, 0.0], weight = 1.0 }".to_string(),
+                "{ kind = \"terminal_goal\", goal = [1.0, 0.0], weight = 1.0 }".into(),
+                "{ kind = \"path_deviation\", path = [[0.0, 0.0], [1.0, 0.0]], weight = 1.0 }".into(),
+                "{ kind = \"control_effort\", weights = [0.1, 0.1] }".into(),
+                "{ kind = \"agent_clearance\", weight = 1.0, radius = 0.5 }".into(),
+                "{ kind = \"pgif\" }".into(),
+                "{ kind = \"fixed_obstacles\", weight = 1.0, margin = 0.2, discs = [[2.0, 0.0, 0.5]] }".into(),
+                format!("{{ kind = \"state_tracking\", reference = [{ones}], weights = {ones} }}"),
+                format!("{{ kind = \"state_limits\", min = {zeros}, max = {ones}, weight = 1.0 }}"),
+                "{ kind = \"control_tracking\", target = [1.0, 0.0], weights = [0.1, 0.1] }".into(),
             ]
+            .into_iter()
+            .chain(wrapped.then(|| "{ kind = \"control_rate\", weights = [0.1, 0.1] }".into()))
+            .collect::<Vec<_>>()
             .join(",\n")
         );
         let mut spec = parse(&file, "all kinds").unwrap_or_else(|e| panic!("{e}"));
         spec.steps = 2;
         let result = run(&spec, |_| {}).unwrap();
-        assert_eq!(result.cost_names.len(), 6);
+        assert_eq!(result.cost_names.len(), 10 + usize::from(wrapped));
     }
 }
