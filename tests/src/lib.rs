@@ -16,6 +16,7 @@ pub mod docs {
         };
     }
     pages! {
+        library => "library.md",
         architecture => "architecture.md",
         configuration => "configuration.md",
         performance => "performance.md",
@@ -26,5 +27,7 @@ pub mod docs {
         safety_filter => "safety-filter.md",
         examples => "examples.md",
         contributing => "contributing.md",
+        contributing_results => "contributing-results.md",
+        episode_metrics => "episode-metrics.md",
     }
 }
