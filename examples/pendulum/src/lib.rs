@@ -1,9 +1,10 @@
 //! Cart-pole swing-up, written as a user would: the built-in model
 //! ([`mppi_dynamics::CartPole`], state `(x, x', theta, theta')` with `theta = 0` upright, 5
-//! Euler substeps per control step), a per-sample closure cost ([`mppi::FnCost`]) in this one
-//! file, the closed loop and its check.
+//! Euler substeps per control step), a cost written once over [`mppi::Real`]
+//! ([`SwingUpCost`], run 16 rollouts per instruction by [`mppi::LaneCost`]) in this
+//! one file, the closed loop and its check.
 //!
-//! - [`swing_up_cost`]: `20 (1 - cos theta) + 0.5 x^2 + 0.1 x'^2 + 0.05 theta'^2 + 1e-3 F^2`,
+//! - [`SwingUpCost`]: `20 (1 - cos theta) + 0.5 x^2 + 0.1 x'^2 + 0.05 theta'^2 + 1e-3 F^2`,
 //!   plus 1000 per point with the cart off its rail.
 //! - [`run_swing_up`]: from hanging at rest, swing the pole up and hold it: the task is
 //!   achieved once `|theta| < 0.3 rad` (17 degrees) for 2 s without a break, the cart never
@@ -22,7 +23,7 @@ pub mod figures;
 use std::time::Instant;
 
 use mppi::dynamics::step_single;
-use mppi::{Backend, Controller, FnCost, MppiConfig, Problem, SolveContext, SolveLog};
+use mppi::{Backend, ConfigError, Controller, LaneCost, MppiConfig, Problem, Real, RealCost, SolveContext, SolveLog};
 use mppi_dynamics::CartPole;
 
 /// Largest force on the cart (N).
@@ -34,17 +35,34 @@ pub const UPRIGHT_TOLERANCE: f32 = 0.3;
 /// ... for this long without a break (s).
 pub const HOLD_TIME: f32 = 2.0;
 
-/// The swing-up cost (see the crate docs).
-pub fn swing_up_cost() -> FnCost {
-    FnCost::new("swing-up", |s: &[f32], u: &[f32], _point| {
-        let off_rail = if s[0].abs() > RAIL { 1000.0 } else { 0.0 };
-        20.0 * (1.0 - s[2].cos())
-            + 0.5 * s[0] * s[0]
-            + 0.1 * s[1] * s[1]
-            + 0.05 * s[3] * s[3]
-            + 1e-3 * u[0] * u[0]
+/// The swing-up cost (see the crate docs), for state `(x, x', theta, theta')` and force `F`.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SwingUpCost;
+
+impl RealCost for SwingUpCost {
+    fn name(&self) -> &str {
+        "swing-up"
+    }
+
+    fn check_dims(&self, state_dim: usize, control_dim: usize) -> Result<(), ConfigError> {
+        mppi::error::ensure(
+            (state_dim, control_dim) == (4, 1),
+            "cost.swing-up.dims",
+            (state_dim, control_dim),
+            "needs state (x, x', theta, theta') and one force",
+        )
+    }
+
+    #[inline(always)]
+    fn running<R: Real>(&self, s: &[R], u: &[R], _point: usize) -> R {
+        let off_rail = R::select(s[0].abs().gt(R::from(RAIL)), R::from(1000.0), R::from(0.0));
+        (R::from(1.0) - s[2].cos()) * 20.0
+            + s[0] * s[0] * 0.5
+            + s[1] * s[1] * 0.1
+            + s[3] * s[3] * 0.05
+            + u[0] * u[0] * 1e-3
             + off_rail
-    })
+    }
 }
 
 /// The run's settings.
@@ -94,8 +112,6 @@ pub struct SwingUpRun {
     pub dt: f32,
 }
 
-impl SwingUpRun {}
-
 /// Wraps an angle to `(-pi, pi]`.
 pub fn wrap(theta: f32) -> f32 {
     let (s, c) = theta.sin_cos();
@@ -104,7 +120,7 @@ pub fn wrap(theta: f32) -> f32 {
 
 /// Swings the pole up from hanging at rest and checks the task.
 pub fn run_swing_up<B: Backend>(settings: &SwingUp, backend: B) -> Result<SwingUpRun, Box<dyn std::error::Error>> {
-    let problem = Problem::new(CartPole::default()).with_cost(swing_up_cost());
+    let problem = Problem::new(CartPole::default()).with_cost(LaneCost::new(SwingUpCost));
     let mut controller = Controller::new(settings.mppi.clone(), problem, backend)?;
     let dt = settings.mppi.dt;
     let mut s = [0.0, 0.0, std::f32::consts::PI, 0.0];
@@ -149,7 +165,7 @@ mod tests {
 
     #[test]
     fn cost_is_lowest_upright_and_rail_is_enforced() {
-        let cost = swing_up_cost();
+        let cost = LaneCost::new(SwingUpCost);
         let at = |s: [f32; 4]| {
             let mut acc = [0.0];
             mppi::Cost::running(
