@@ -63,6 +63,9 @@ impl Chunks {
     }
 }
 
+/// The chunk every CPU backend defaults to: 64 rollouts keep a chunk's columns in L1.
+pub const DEFAULT_CHUNK: usize = 64;
+
 /// The single-threaded backend: chunks of rollouts evaluated in order.
 #[derive(Debug, Clone)]
 pub struct SerialBackend {
@@ -71,9 +74,6 @@ pub struct SerialBackend {
 }
 
 impl SerialBackend {
-    /// Default chunk: 64 rollouts keep a chunk's columns in L1.
-    pub const DEFAULT_CHUNK: usize = 64;
-
     /// A serial backend with chunks of `chunk` rollouts (at least 1).
     pub fn new(chunk: usize) -> Self {
         Self {
@@ -85,7 +85,7 @@ impl SerialBackend {
 
 impl Default for SerialBackend {
     fn default() -> Self {
-        Self::new(Self::DEFAULT_CHUNK)
+        Self::new(DEFAULT_CHUNK)
     }
 }
 

@@ -3,6 +3,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ConfigError, ensure, ensure_positive};
+use crate::noise::NoiseLayout;
+use crate::shape::NoiseShape;
 
 /// Which rollout states are costed.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -262,6 +264,31 @@ impl MppiConfig {
 
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), ConfigError> {
+        self.sampling_plan().map(drop)
+    }
+
+    /// Checks every field (the error names the first bad one) and derives, once, what the
+    /// controller samples with: the noise counters' layout and the noise shape (the
+    /// covariance's factor and inverse).
+    pub fn sampling_plan(&self) -> Result<SamplingPlan, ConfigError> {
+        self.check_fields()?;
+        let nu = self.control_dim();
+        let shape = NoiseShape::new(
+            &self.noise_sigma,
+            self.noise_covariance.as_deref(),
+            self.noise_time_correlation,
+        )?;
+        let layout = NoiseLayout::new(self.samples, self.horizon, nu).ok_or_else(|| {
+            ConfigError::invalid(
+                "samples",
+                (self.samples, self.horizon),
+                "samples * horizon * ceil(channels / 2) must fit the 2^32 noise counters",
+            )
+        })?;
+        Ok(SamplingPlan { layout, shape })
+    }
+
+    fn check_fields(&self) -> Result<(), ConfigError> {
         ensure(self.samples > 0, "samples", self.samples, "must be at least 1")?;
         ensure(self.horizon > 0, "horizon", self.horizon, "must be at least 1")?;
         ensure(
@@ -361,15 +388,17 @@ impl MppiConfig {
         if let Some(b) = self.time_budget_ms {
             ensure_positive("time_budget_ms", b)?;
         }
-        crate::shape::NoiseShape::new(self)?;
-        ensure(
-            crate::noise::NoiseLayout::new(self.samples, self.horizon, nu).is_some(),
-            "samples",
-            (self.samples, self.horizon),
-            "samples * horizon * ceil(channels / 2) must fit the 2^32 noise counters",
-        )?;
         Ok(())
     }
+}
+
+/// What a valid config derives for sampling ([`MppiConfig::sampling_plan`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SamplingPlan {
+    /// How the noise counters of a solve are laid out over rollouts, steps and channels.
+    pub layout: NoiseLayout,
+    /// The noise's covariance across channels and correlation in time.
+    pub shape: NoiseShape,
 }
 
 #[cfg(test)]

@@ -4,7 +4,7 @@ use std::time::{Duration, Instant};
 
 use crate::backend::{Backend, SerialBackend};
 use crate::batch::Batch;
-use crate::config::MppiConfig;
+use crate::config::{MppiConfig, SamplingPlan};
 use crate::context::SolveContext;
 use crate::error::{ConfigError, SolveError};
 use crate::noise::{NoiseKey, NoiseLayout};
@@ -110,12 +110,10 @@ impl<B: Backend> Controller<B> {
         // Against the model first, so a wrong count names its own field.
         let model = problem.dynamics();
         config.check_channels(model.control_dim(), model.name())?;
-        config.validate()?;
+        let SamplingPlan { layout, shape } = config.sampling_plan()?;
         problem.check(config.control_dim())?;
         let (k, t, nu) = (config.samples, config.horizon, config.control_dim());
         let nx = problem.dynamics().state_dim();
-        let layout = NoiseLayout::new(k, t, nu).expect("validated");
-        let shape = NoiseShape::new(&config)?;
         backend.prepare(&problem, k, t)?;
         let initial = config.initial_control();
         let smoother = config.smoothing.map(|sg| Smoother::new(sg, &initial, t));

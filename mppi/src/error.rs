@@ -5,6 +5,7 @@ use std::fmt::Debug;
 
 /// A configuration that cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum ConfigError {
     /// A field holds a value outside its domain.
     #[error("invalid {field} = {value}: {reason}")]
@@ -116,6 +117,7 @@ pub fn ensure_dim(what: &str, expected: usize, got: usize) -> Result<(), ConfigE
 
 /// A solve that produced no update; the controller keeps its previous nominal.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum SolveError {
     /// Every rollout cost was NaN or infinite.
     #[error("all {samples} rollout costs are non-finite; the previous nominal is kept")]
@@ -146,6 +148,7 @@ pub enum SolveError {
 
 /// A prediction that could not be made from the given track.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum PredictError {
     /// The track has no observations.
     #[error("track {id} has no observations")]

@@ -50,7 +50,10 @@ pub mod dynamics;
 pub mod error;
 pub mod lanes;
 pub mod lanewise;
+mod linalg;
 pub mod math;
+#[cfg(feature = "nalgebra")]
+pub mod nalgebra_io;
 pub mod noise;
 pub mod problem;
 pub mod report;

@@ -366,7 +366,7 @@ mod tests {
                 ..base.clone()
             },
         ] {
-            let shape = NoiseShape::new(&config).unwrap();
+            let shape = config.sampling_plan().unwrap().shape;
             let nominal: Vec<f32> = (0..18).map(|i| 0.1 * (i as f32).sin()).collect();
             let layout = NoiseLayout::new(4, 6, 3).unwrap();
             let job = RolloutJob {

@@ -7,11 +7,8 @@
 //! autocorrelation `rho^|lag|`, a Lorentzian spectrum `S(f) ~ (1 - rho^2) / |1 - rho e^{-i 2 pi f}|^2`
 //! (pink-ish low-pass noise; `rho = 0` is white).
 
-use faer::linalg::solvers::DenseSolveCore;
-use faer::{Mat, Side};
-
-use crate::config::MppiConfig;
 use crate::error::{ConfigError, ensure};
+use crate::linalg::{cholesky, inverse_from_cholesky};
 
 /// Largest control dimension (stack buffers in the rollout kernel).
 pub const MAX_CHANNELS: usize = 16;
@@ -30,27 +27,27 @@ pub struct NoiseShape {
 }
 
 impl NoiseShape {
-    /// Factorises the config's covariance (or `noise_sigma`) with faer.
-    pub fn new(config: &MppiConfig) -> Result<Self, ConfigError> {
-        let nu = config.control_dim();
+    /// The shape of noise with per-channel standard deviations `sigma`, or the full channel
+    /// `covariance` when given (factorised here), and time correlation `rho`; errors name the
+    /// config field at fault.
+    pub fn new(sigma: &[f32], covariance: Option<&[Vec<f32>]>, rho: f32) -> Result<Self, ConfigError> {
+        let nu = sigma.len();
         ensure(nu <= MAX_CHANNELS, "control_min", nu, "at most 16 control channels")?;
-        let rho = config.noise_time_correlation;
         ensure(
             rho.is_finite() && (0.0..1.0).contains(&rho),
             "noise_time_correlation",
             rho,
             "must be in [0, 1)",
         )?;
-        let (factor, precision, diagonal) = match &config.noise_covariance {
+        let (factor, precision, diagonal) = match covariance {
             None => {
-                let s = &config.noise_sigma;
                 let factor = (0..nu * nu)
-                    .map(|i| if i / nu == i % nu { s[i / nu] } else { 0.0 })
+                    .map(|i| if i / nu == i % nu { sigma[i / nu] } else { 0.0 })
                     .collect();
                 let precision = (0..nu * nu)
                     .map(|i| {
-                        if i / nu == i % nu && s[i / nu] > 0.0 {
-                            1.0 / (s[i / nu] * s[i / nu])
+                        if i / nu == i % nu && sigma[i / nu] > 0.0 {
+                            1.0 / (sigma[i / nu] * sigma[i / nu])
                         } else {
                             0.0
                         }
@@ -59,31 +56,7 @@ impl NoiseShape {
                 (factor, precision, true)
             }
             Some(cov) => {
-                if cov.len() != nu || cov.iter().any(|r| r.len() != nu) {
-                    return Err(ConfigError::Dimension {
-                        what: "noise_covariance (channels x channels)".into(),
-                        expected: nu,
-                        got: cov.len(),
-                    });
-                }
-                let symmetric = (0..nu).all(|i| (0..nu).all(|j| cov[i][j].is_finite() && cov[i][j] == cov[j][i]));
-                ensure(symmetric, "noise_covariance", cov, "must be finite and symmetric")?;
-                let m = Mat::<f64>::from_fn(nu, nu, |i, j| f64::from(cov[i][j]));
-                let llt = m
-                    .llt(Side::Lower)
-                    .map_err(|_| ConfigError::invalid("noise_covariance", cov, "must be positive definite"))?;
-                let l = llt.L();
-                let inv = llt.inverse();
-                let factor = (0..nu * nu)
-                    .map(|i| {
-                        if i % nu <= i / nu {
-                            l[(i / nu, i % nu)] as f32
-                        } else {
-                            0.0
-                        }
-                    })
-                    .collect();
-                let precision = (0..nu * nu).map(|i| inv[(i / nu, i % nu)] as f32).collect();
+                let (factor, precision) = factorise(cov, nu)?;
                 (factor, precision, false)
             }
         };
@@ -192,23 +165,38 @@ impl NoiseShape {
     }
 }
 
+/// The lower Cholesky factor and the inverse of a channel covariance, as f32 row-major.
+fn factorise(cov: &[Vec<f32>], nu: usize) -> Result<(Vec<f32>, Vec<f32>), ConfigError> {
+    if cov.len() != nu || cov.iter().any(|r| r.len() != nu) {
+        return Err(ConfigError::Dimension {
+            what: "noise_covariance (channels x channels)".into(),
+            expected: nu,
+            got: cov.len(),
+        });
+    }
+    let symmetric = (0..nu).all(|i| (0..nu).all(|j| cov[i][j].is_finite() && cov[i][j] == cov[j][i]));
+    ensure(symmetric, "noise_covariance", cov, "must be finite and symmetric")?;
+    let a: Vec<f64> = cov.iter().flatten().map(|&v| f64::from(v)).collect();
+    let l =
+        cholesky(&a, nu).ok_or_else(|| ConfigError::invalid("noise_covariance", cov, "must be positive definite"))?;
+    let inverse = inverse_from_cholesky(&l, nu);
+    let to_f32 = |m: Vec<f64>| m.into_iter().map(|v| v as f32).collect();
+    Ok((to_f32(l), to_f32(inverse)))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::noise::NoiseKey;
 
-    fn config_with(cov: Option<Vec<Vec<f32>>>, rho: f32) -> MppiConfig {
-        MppiConfig {
-            noise_covariance: cov,
-            noise_time_correlation: rho,
-            ..MppiConfig::for_bounds(&[-9.0, -9.0], &[9.0, 9.0])
-        }
+    fn shape_with(cov: Option<Vec<Vec<f32>>>, rho: f32) -> Result<NoiseShape, ConfigError> {
+        NoiseShape::new(&[1.0, 1.0], cov.as_deref(), rho)
     }
 
     #[test]
     fn correlated_channels_have_the_stated_covariance() {
         let cov = vec![vec![4.0, 1.2], vec![1.2, 1.0]];
-        let shape = NoiseShape::new(&config_with(Some(cov), 0.0)).unwrap();
+        let shape = shape_with(Some(cov), 0.0).unwrap();
         let key = NoiseKey::new(1, 2);
         let n = 200_000;
         let (mut s00, mut s01, mut s11) = (0.0f64, 0.0f64, 0.0f64);
@@ -233,7 +221,7 @@ mod tests {
     #[test]
     fn time_correlation_has_the_stated_autocorrelation() {
         let rho = 0.8;
-        let shape = NoiseShape::new(&config_with(None, rho)).unwrap();
+        let shape = shape_with(None, rho).unwrap();
         let sigma = shape.sigma(0) as f64;
         let key = NoiseKey::new(5, 0);
         let (steps, runs) = (40, 4000);
@@ -263,11 +251,11 @@ mod tests {
 
     #[test]
     fn bad_covariances_are_rejected() {
-        assert!(NoiseShape::new(&config_with(Some(vec![vec![1.0, 2.0], vec![2.0, 1.0]]), 0.0)).is_err());
-        assert!(NoiseShape::new(&config_with(Some(vec![vec![1.0, 0.5], vec![0.4, 1.0]]), 0.0)).is_err());
-        assert!(NoiseShape::new(&config_with(Some(vec![vec![1.0]]), 0.0)).is_err());
+        assert!(shape_with(Some(vec![vec![1.0, 2.0], vec![2.0, 1.0]]), 0.0).is_err());
+        assert!(shape_with(Some(vec![vec![1.0, 0.5], vec![0.4, 1.0]]), 0.0).is_err());
+        assert!(shape_with(Some(vec![vec![1.0]]), 0.0).is_err());
         assert_eq!(
-            NoiseShape::new(&config_with(None, 1.0)).unwrap_err().field(),
+            shape_with(None, 1.0).unwrap_err().field(),
             Some("noise_time_correlation")
         );
     }

@@ -30,7 +30,7 @@ macro_rules! vectorize {
 pub enum Level {
     /// The build's baseline (SSE2 on a default x86-64 build).
     Baseline,
-    /// AVX2 with FMA available.
+    /// AVX2 with FMA, BMI1, BMI2 and POPCNT.
     Avx2,
     /// AVX-512 (F, VL, DQ, BW).
     Avx512,
@@ -56,14 +56,21 @@ pub fn level() -> Level {
 pub fn detected() -> Level {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::is_x86_feature_detected!("avx512f")
+        // Every feature the level's wrapper enables (see `run_avx2` and `run_avx512`).
+        let avx2 = std::is_x86_feature_detected!("avx2")
+            && std::is_x86_feature_detected!("fma")
+            && std::is_x86_feature_detected!("bmi1")
+            && std::is_x86_feature_detected!("bmi2")
+            && std::is_x86_feature_detected!("popcnt");
+        if avx2
+            && std::is_x86_feature_detected!("avx512f")
             && std::is_x86_feature_detected!("avx512vl")
             && std::is_x86_feature_detected!("avx512dq")
             && std::is_x86_feature_detected!("avx512bw")
         {
             return Level::Avx512;
         }
-        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        if avx2 {
             return Level::Avx2;
         }
     }

@@ -2,15 +2,13 @@
 //!
 //! The smoothed value at step t is `sum_i c_i u_{t + i - m}` over a window of `2m + 1` controls,
 //! with `c` the centre row of the least-squares projection onto polynomials of degree `order`
-//! (A. Savitzky and M. Golay, Analytical Chemistry 36, 1964), computed with faer's QR. As in
+//! (A. Savitzky and M. Golay, Analytical Chemistry 36, 1964), computed by QR in f64. As in
 //! Nav2's MPPI controller, the window reaches back into the controls already applied (the
 //! sequence is padded in front with the last `m` commands) and the end is padded with the last
 //! control.
 
-use faer::Mat;
-use faer::linalg::solvers::SolveLstsq;
-
 use crate::config::SavitzkyGolay;
+use crate::linalg::least_squares_first_row;
 
 /// A Savitzky-Golay filter with its coefficients and the history of applied commands.
 #[derive(Debug, Clone, PartialEq)]
@@ -25,13 +23,17 @@ pub struct Smoother {
 
 /// Least-squares weights of the window's values for the fitted polynomial at the centre.
 pub fn coefficients(sg: SavitzkyGolay) -> Vec<f32> {
-    let m = (sg.window / 2) as f64;
-    let vandermonde = Mat::<f64>::from_fn(sg.window, sg.order + 1, |i, j| (i as f64 - m).powi(j as i32));
-    // Column i of the identity: the fit to a unit impulse at i, evaluated at the centre
-    // (offset 0), is the polynomial's constant term.
-    let identity = Mat::<f64>::from_fn(sg.window, sg.window, |i, j| if i == j { 1.0 } else { 0.0 });
-    let fit = vandermonde.qr().solve_lstsq(&identity);
-    (0..sg.window).map(|i| fit[(0, i)] as f32).collect()
+    let (m, n) = ((sg.window / 2) as f64, sg.order + 1);
+    // Offsets scaled to [-1, 1]: the fit's constant term is the same, and the Vandermonde
+    // matrix stays well-conditioned for high orders.
+    let vandermonde: Vec<f64> = (0..sg.window)
+        .flat_map(|i| (0..n).map(move |j| ((i as f64 - m) / m).powi(j as i32)))
+        .collect();
+    // The fit's value at the centre (offset 0) is its constant term.
+    least_squares_first_row(&vandermonde, sg.window, n)
+        .into_iter()
+        .map(|c| c as f32)
+        .collect()
 }
 
 impl Smoother {

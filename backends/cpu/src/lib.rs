@@ -38,7 +38,7 @@ pub fn controller(
     control_min: &[f32],
     control_max: &[f32],
 ) -> Result<Controller<RayonBackend>, ConfigError> {
-    let backend = RayonBackend::new(0, RayonBackend::DEFAULT_CHUNK)?;
+    let backend = RayonBackend::new(0, mppi::backend::DEFAULT_CHUNK)?;
     Controller::new(MppiConfig::for_bounds(control_min, control_max), problem, backend)
 }
 
@@ -50,9 +50,6 @@ pub struct RayonBackend {
 }
 
 impl RayonBackend {
-    /// Default chunk: 64 rollouts keep a chunk's columns in L1.
-    pub const DEFAULT_CHUNK: usize = 64;
-
     /// A backend with `threads` workers (0: one per core) and chunks of `chunk` rollouts.
     pub fn new(threads: usize, chunk: usize) -> Result<Self, ConfigError> {
         mppi::error::ensure(chunk > 0, "backend.chunk", chunk, "must be at least 1")?;

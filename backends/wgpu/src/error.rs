@@ -4,6 +4,7 @@ use mppi::{ConfigError, SolveError};
 
 /// A GPU failure: no adapter, no device, a kernel that does not compile, a failed read-back.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum GpuError {
     /// No adapter on any backend tried.
     #[error(
