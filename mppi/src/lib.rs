@@ -43,6 +43,7 @@ pub mod agents;
 pub mod backend;
 pub mod batch;
 pub mod config;
+pub mod conformance;
 pub mod context;
 pub mod controller;
 pub mod cost;

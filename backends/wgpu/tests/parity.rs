@@ -2,8 +2,9 @@
 //! the updated nominal and the winning rollout. Without an adapter these tests say so and pass,
 //! unless `MPPI_REQUIRE_GPU=1` (set by CI), which makes a missing adapter a failure.
 
+use mppi::conformance::{Case, Tolerance, agrees_with_serial};
 use mppi::noise::NoiseKey;
-use mppi::{AgentPredictions, AgentState, Backend, Controller, MppiConfig, Problem, SerialBackend, SolveContext};
+use mppi::{AgentState, Backend, Controller, MppiConfig, Problem, SolveContext};
 use mppi_costs::{
     AgentClearanceConfig, ControlEffort, ControlRate, ControlTracking, FixedObstacles, GoalDistance, PathDeviation,
     PathForm, PgifConfig, PredictionUncertainty, StandingPedestrians, StateLimits, StateTracking, TerminalGoal,
@@ -66,8 +67,8 @@ fn generator_words_are_equal_and_normals_and_math_agree() {
 }
 
 /// Seven pedestrians crossing the robot's path (a paper-like scene), some standing.
-fn pedestrians<B: Backend>(controller: &Controller<B>, now: f32) -> AgentPredictions {
-    let starts = [
+fn walkers() -> Vec<AgentState> {
+    vec![
         AgentState::new(4.0, -3.0, 0.1, 0.9),
         AgentState::new(6.5, 2.5, 0.0, -1.0),
         AgentState::new(8.0, -0.5, 0.0, 0.0),
@@ -75,18 +76,7 @@ fn pedestrians<B: Backend>(controller: &Controller<B>, now: f32) -> AgentPredict
         AgentState::new(11.0, -2.0, 0.05, 0.7),
         AgentState::new(2.5, 1.0, 0.6, -0.1),
         AgentState::new(12.5, 0.4, -0.9, 0.0),
-    ];
-    let times: Vec<f32> = controller.prediction_times(now).collect();
-    let at = |s: AgentState, t: f32| {
-        AgentState::new(
-            s.position[0] + s.velocity[0] * t,
-            s.position[1] + s.velocity[1] * t,
-            s.velocity[0],
-            s.velocity[1],
-        )
-    };
-    let current: Vec<AgentState> = starts.iter().map(|&s| at(s, now)).collect();
-    AgentPredictions::from_fn(&times, &current, |i, t| at(starts[i], times[t]))
+    ]
 }
 
 fn navigation(pgif: PgifConfig) -> Problem {
@@ -128,44 +118,32 @@ fn bicycle() -> Problem {
         .with_cost(AgentClearanceConfig::paper().build().unwrap())
 }
 
-/// Runs `solves` closed-loop solves on both backends from the same state and compares costs,
-/// winners and nominals at each.
-fn compare(gpu: &Gpu, name: &str, config: MppiConfig, problem: impl Fn() -> Problem, start: &[f32], solves: usize) {
-    let mut cpu = Controller::new(config.clone(), problem(), SerialBackend::default()).unwrap();
-    let mut wgpu = Controller::new(config.clone(), problem(), WgpuBackend::new(gpu)).unwrap();
-    let mut state = start.to_vec();
-    let mut worst_cost = 0.0f64;
-    let mut worst_nominal = 0.0f32;
-    for step in 0..solves {
-        let now = step as f32 * config.dt;
-        let agents = pedestrians(&cpu, now);
-        let ctx = SolveContext::new(now, &state).with_agents(&agents);
-        let command = cpu.solve(&ctx).unwrap().command().to_vec();
-        wgpu.solve(&ctx).unwrap();
-        let (c, g) = (cpu.rollout_costs(), wgpu.rollout_costs());
-        for (k, (a, b)) in c.iter().zip(g).enumerate() {
-            let rel = f64::from((a - b).abs()) / f64::from(a.abs()).max(1.0);
-            assert!(rel <= 1e-4, "{name} solve {step} rollout {k}: cpu {a} wgpu {b}");
-            worst_cost = worst_cost.max(rel);
-        }
-        let best = |v: &[f32]| (0..v.len()).min_by(|&i, &j| v[i].total_cmp(&v[j])).unwrap();
-        let (bc, bg) = (best(c), best(g));
-        assert!(
-            bc == bg || f64::from((c[bg] - c[bc]).abs()) <= 1e-4 * f64::from(c[bc].abs()).max(1.0),
-            "{name} solve {step}: best rollout {bc} on the CPU, {bg} on wgpu, costs not tied"
-        );
-        for (a, b) in cpu.nominal().iter().zip(wgpu.nominal()) {
-            worst_nominal = worst_nominal.max((a - b).abs());
-        }
-        assert!(
-            worst_nominal <= 1e-3,
-            "{name} solve {step}: nominal differs by {worst_nominal}"
-        );
-        // Both continue from the CPU's command, so each solve compares like with like.
-        mppi::dynamics::step_single(cpu.problem().dynamics(), &mut state, &command, config.dt);
-    }
-    eprintln!("{name}: worst relative cost difference {worst_cost:e}, nominal {worst_nominal:e}");
+/// Runs `solves` closed-loop solves among the walkers on both backends from the same states
+/// and compares costs, winners and nominals at each (the conformance suite's check).
+fn compare(
+    gpu: &Gpu,
+    name: &str,
+    config: MppiConfig,
+    problem: impl Fn() -> Problem + Send + Sync + 'static,
+    start: &[f32],
+    solves: usize,
+) {
+    let case = Case::new(name, config, problem, start)
+        .with_solves(solves)
+        .with_walkers(walkers());
+    agrees_with_serial(WgpuBackend::new(gpu), &case, Tolerance::GPU);
 }
+
+// The whole suite on the paper's problem and a built-in model, on the device.
+mppi::backend_conformance!(
+    backend: || gpu().map(|gpu| WgpuBackend::new(&gpu)),
+    cases: [
+        Case::new("pgif paper", MppiConfig::paper(), || navigation(PgifConfig::paper()), &[0.0, 0.0, 0.0])
+            .with_walkers(walkers()),
+        Case::new("double integrator", MppiConfig { samples: 256, ..MppiConfig::for_bounds(&[-1.0; 2], &[1.0; 2]) }, double_integrator, &[0.0; 4]),
+    ],
+    tolerance: Tolerance::GPU,
+);
 
 #[test]
 fn paper_preset_costs_winners_and_nominals_agree() {
@@ -205,7 +183,7 @@ fn library_default_noise_shapes_and_control_cost_agree() {
         &gpu,
         "library default",
         base.clone(),
-        || navigation(blended),
+        move || navigation(blended),
         &[0.0, 0.0, 0.0],
         4,
     );
@@ -316,9 +294,6 @@ fn kernels_are_cached_by_source() {
     a.prepare(&problem, 128, 40).unwrap();
     b.prepare(&problem, 256, 40).unwrap();
     let mut controller = Controller::new(MppiConfig::paper(), problem, b).unwrap();
-    let agents = pedestrians(&controller, 0.0);
-    let report = controller
-        .solve(&SolveContext::new(0.0, &[0.0, 0.0, 0.0]).with_agents(&agents))
-        .unwrap();
+    let report = controller.solve(&SolveContext::new(0.0, &[0.0, 0.0, 0.0])).unwrap();
     assert!(report.min_cost.is_finite());
 }

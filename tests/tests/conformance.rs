@@ -1,0 +1,68 @@
+//! The core's backend conformance suite (`mppi::conformance`) on the CPU backends: the serial
+//! backend with chunks of one rollout and the rayon backend on three threads with chunks of 7,
+//! bit for bit against the serial backend's defaults.
+
+mod common;
+
+use common::paper_problem;
+use mppi::conformance::{Case, Tolerance};
+use mppi::{AgentState, MppiConfig, Problem, SerialBackend};
+use mppi_costs::{FixedObstacles, StateTracking};
+use mppi_cpu::RayonBackend;
+use mppi_dynamics::{CartPole, DoubleIntegrator};
+
+/// The paper's PGIF problem among walkers, a double integrator past fixed obstacles with
+/// correlated, time-correlated noise, and a cart-pole swing-up with the library default.
+fn cases() -> Vec<Case> {
+    let walkers = vec![
+        AgentState::new(4.0, -3.0, 0.1, 0.9),
+        AgentState::new(6.5, 2.5, 0.0, -1.0),
+        AgentState::new(8.0, -0.5, 0.0, 0.0),
+    ];
+    let paper = Case::new(
+        "pgif paper",
+        MppiConfig::paper(),
+        || paper_problem(true),
+        &[0.0, 0.0, 0.0],
+    )
+    .with_walkers(walkers)
+    .with_solves(6);
+    let discs = || {
+        let mut obstacles = FixedObstacles::new(1000.0, 0.2);
+        obstacles.discs = vec![[1.2, 1.6, 0.5], [2.5, 2.5, 0.5]];
+        let goal = StateTracking::to_state(vec![5.0, 5.0, 0.0, 0.0], vec![1.0, 1.0, 0.1, 0.1]);
+        Problem::new(DoubleIntegrator).with_cost(goal).with_cost(obstacles)
+    };
+    let correlated = MppiConfig {
+        samples: 200,
+        noise_covariance: Some(vec![vec![0.09, 0.03], vec![0.03, 0.16]]),
+        noise_sigma: vec![0.3, 0.4],
+        noise_time_correlation: 0.6,
+        ..MppiConfig::for_bounds(&[-1.0, -1.0], &[1.0, 1.0])
+    };
+    let upright =
+        || Problem::new(CartPole::default()).with_cost(StateTracking::to_state(vec![0.0; 4], vec![0.5, 0.1, 5.0, 0.1]));
+    let swing = MppiConfig {
+        samples: 256,
+        ..MppiConfig::for_bounds(&[-10.0], &[10.0])
+    };
+    vec![
+        paper,
+        Case::new("double integrator", correlated, discs, &[0.0; 4]),
+        Case::new("cart-pole", swing, upright, &[0.0, 0.0, std::f32::consts::PI, 0.0]),
+    ]
+}
+
+mod serial_chunk_1 {
+    use super::*;
+    mppi::backend_conformance!(backend: || Some(SerialBackend::new(1)), cases: cases(), tolerance: Tolerance::EXACT);
+}
+
+mod rayon_3_threads_chunk_7 {
+    use super::*;
+    mppi::backend_conformance!(
+        backend: || Some(RayonBackend::new(3, 7).unwrap()),
+        cases: cases(),
+        tolerance: Tolerance::EXACT,
+    );
+}
