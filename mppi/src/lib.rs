@@ -43,6 +43,7 @@ pub mod agents;
 pub mod backend;
 pub mod batch;
 pub mod config;
+pub mod conformance;
 pub mod context;
 pub mod controller;
 pub mod cost;
@@ -50,7 +51,10 @@ pub mod dynamics;
 pub mod error;
 pub mod lanes;
 pub mod lanewise;
+mod linalg;
 pub mod math;
+#[cfg(feature = "nalgebra")]
+pub mod nalgebra_io;
 pub mod noise;
 pub mod problem;
 pub mod report;
