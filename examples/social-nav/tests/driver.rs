@@ -172,6 +172,15 @@ fn a_step_recording_round_trips_through_json() {
     assert_eq!(first.predicted[0].len(), config.mppi.horizon);
     assert_eq!(first.plan.len(), config.mppi.horizon);
     assert_eq!(first.rollouts.len(), config.mppi.samples.div_ceil(128));
+    assert_eq!(first.rollout_costs.len(), first.rollouts.len());
+    let solve = first.solve.expect("a finite solve");
+    assert!(solve.min_cost <= solve.mean_cost && solve.effective_sample_size >= 1.0);
+    let field = first.cost_field.as_ref().expect("a cost field");
+    assert_eq!(field.values.len(), field.cells * field.cells);
+    assert!(
+        field.values.iter().flatten().any(|&v| v > 0.0),
+        "no pedestrian cost near the start"
+    );
     let end = recorded.end.as_ref().unwrap();
     assert!((end.time - episode.result.steps as f64 * 0.1).abs() < 1e-6);
     // Recording changes nothing.

@@ -11,6 +11,7 @@
 //! [`metrics`].
 
 mod error;
+pub mod field;
 mod filter;
 pub mod metrics;
 pub mod record;
@@ -21,6 +22,7 @@ use mppi::{AgentPredictions, Backend, Controller, PredictError, SolveContext, So
 use serde::{Deserialize, Serialize};
 
 pub use error::EpisodeError;
+use field::{CostField, FieldGrid};
 pub use filter::{CommandFilter, FilterInput, NoFilter};
 use metrics::{Contact, MetricsMeter};
 
@@ -91,6 +93,12 @@ pub struct Planned<'a> {
     pub agents: &'a AgentPredictions,
     /// The solve's report; `None` when every rollout cost was non-finite.
     pub report: Option<&'a SolveReport>,
+    /// The cost of every rollout of the solve's last iteration, by rollout index.
+    pub rollout_costs: &'a [f32],
+    /// The adaptive weight's scale the solve used; `None` with fixed weights.
+    pub weight_scale: Option<f32>,
+    /// The human cost around the robot, when a sink asked for it.
+    pub cost_field: Option<&'a CostField>,
 }
 
 /// A step after the robot and the pedestrians moved.
@@ -114,6 +122,10 @@ pub struct Moved<'a> {
 pub trait StepSink {
     /// Stride of the rollouts the solve reports should record, if any.
     fn rollout_stride(&self) -> Option<usize> {
+        None
+    }
+    /// The grid of the [`Planned::cost_field`] the sink wants, if any.
+    fn cost_field(&self) -> Option<FieldGrid> {
         None
     }
     /// Before the first step: time, robot pose and pedestrians.
@@ -166,6 +178,7 @@ struct Run<'a, 's, B: Backend, W: World + ?Sized> {
     sinks: &'a mut [&'s mut dyn StepSink],
     controller: Controller<B>,
     scaled: Option<(usize, WeightScale)>,
+    field: Option<FieldGrid>,
     dt: f64,
     agents: AgentPredictions,
     times: Vec<f32>,
@@ -194,6 +207,7 @@ impl<'a, 's, B: Backend, W: World + ?Sized> Run<'a, 's, B, W> {
         if let Some(stride) = sinks.iter().filter_map(|s| s.rollout_stride()).max() {
             controller.record_rollouts(stride.max(1));
         }
+        let field = sinks.iter().find_map(|s| s.cost_field());
         let pose = world.start_pose();
         let max_steps = world.max_steps();
         let mut pedestrians = Vec::new();
@@ -207,6 +221,7 @@ impl<'a, 's, B: Backend, W: World + ?Sized> Run<'a, 's, B, W> {
             controller,
             meter: EpisodeMeter::new(max_steps, built.scaled.is_some()),
             scaled: built.scaled,
+            field,
             dt,
             agents: AgentPredictions::new(),
             times: Vec::with_capacity(config.mppi.horizon),
@@ -238,29 +253,34 @@ impl<'a, 's, B: Backend, W: World + ?Sized> Run<'a, 's, B, W> {
             .map_err(|source| EpisodeError::Predict { step, source })?;
         let pose = self.pose;
         let state = [pose[0] as f32, pose[1] as f32, pose[2] as f32];
-        let mut scale = None;
-        let report = match self
+        let solved = match self
             .controller
             .solve(&SolveContext::new(now as f32, &state).with_agents(&self.agents))
         {
-            Ok(report) => {
-                self.optimal.copy_from_slice(&report.optimal);
-                scale = adapt(self.setup.method.adaptive_weight.as_ref(), self.scaled.as_ref(), report);
-                Some(report)
-            }
+            Ok(_) => true,
             // Keep executing the previous plan, as a robot would, and count it.
             Err(SolveError::AllNonFinite { .. }) => {
                 self.meter.result.failed_solves += 1;
-                None
+                false
             }
             Err(source) => return Err(EpisodeError::Solve { step, source }),
         };
+        // Before `adapt`, so a scaled term is evaluated at the scale this solve used.
+        let field = self.field.map(|grid| grid.evaluate(self.controller.problem(), pose));
+        let report = solved.then(|| self.controller.report());
+        let scale = report.and_then(|report| {
+            self.optimal.copy_from_slice(&report.optimal);
+            adapt(self.setup.method.adaptive_weight.as_ref(), self.scaled.as_ref(), report)
+        });
         let view = Planned {
             step,
             time: now,
             pose,
             agents: &self.agents,
             report,
+            rollout_costs: self.controller.rollout_costs(),
+            weight_scale: scale,
+            cost_field: field.as_ref(),
         };
         for s in self.sinks.iter_mut() {
             s.planned(&view);

@@ -1,14 +1,17 @@
 //! Per-step recording of a driven episode as JSON (format [`FORMAT`], documented in
 //! docs/episode-metrics.md): robot state, true, observed and predicted pedestrians, the
-//! chosen plan and a strided subset of the rollouts, for viewers and figures.
+//! chosen plan, a strided subset of the rollouts with their costs, the solve's statistics and
+//! the human cost field around the robot, for the episode viewer and figures.
 
 use serde::{Deserialize, Serialize};
 
+use super::field::{CostField, FieldGrid};
 use super::{Moved, PedestrianState, Planned, StepSink};
 use crate::episode::EpisodeResult;
 
 /// The format tag of an [`EpisodeRecording`].
-pub const FORMAT: &str = "mppi-episode-recording/1";
+/// Version 1 lacked the fields marked "since version 2"; they read as empty.
+pub const FORMAT: &str = "mppi-episode-recording/2";
 
 /// A pedestrian as the planner saw it at a step.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -41,10 +44,35 @@ pub struct StepRecord {
     pub plan: Vec<[f32; 2]>,
     /// Every `rollout_stride`-th rollout's positions.
     pub rollouts: Vec<Vec<[f32; 2]>>,
+    /// The cost of each of `rollouts`; `None` where non-finite (since version 2).
+    #[serde(default)]
+    pub rollout_costs: Vec<Option<f32>>,
+    /// The solve's statistics; `None` when it had no finite rollout cost (since version 2).
+    #[serde(default)]
+    pub solve: Option<SolveStats>,
+    /// The adaptive weight's scale the solve used; `None` with fixed weights (since version 2).
+    #[serde(default)]
+    pub weight_scale: Option<f32>,
+    /// The human cost around the robot (since version 2).
+    #[serde(default)]
+    pub cost_field: Option<CostField>,
     /// The executed command: speed (m/s) and the yaw rate applied to the heading (rad/s).
     pub command: [f64; 2],
     /// The command came from the command filter.
     pub filtered: bool,
+}
+
+/// What a solve reported about its rollouts.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SolveStats {
+    /// Lowest finite rollout cost.
+    pub min_cost: f32,
+    /// Mean of the finite rollout costs.
+    pub mean_cost: f32,
+    /// Effective sample size of the weights (1 to K).
+    pub effective_sample_size: f32,
+    /// Temperature of the weights.
+    pub temperature: f32,
 }
 
 /// Where the episode ended.
@@ -140,16 +168,24 @@ impl StepSink for Recorder {
         Some(self.recording.rollout_stride)
     }
 
+    fn cost_field(&self) -> Option<FieldGrid> {
+        Some(FieldGrid::default())
+    }
+
     fn start(&mut self, _time: f64, _pose: [f64; 3], pedestrians: &[PedestrianState]) {
         self.pedestrians = pedestrians.to_vec();
     }
 
     fn planned(&mut self, view: &Planned<'_>) {
         let agents = view.agents;
-        let (plan, rollouts) = view.report.map_or((Vec::new(), Vec::new()), |r| {
-            let plan = xy((0..r.points()).map(|t| r.trajectory_point(t)));
-            (plan, r.recorded_rollouts().map(|(_, points)| xy(points)).collect())
-        });
+        let (mut plan, mut rollouts, mut rollout_costs) = (Vec::new(), Vec::new(), Vec::new());
+        if let Some(r) = view.report {
+            plan = xy((0..r.points()).map(|t| r.trajectory_point(t)));
+            for (k, points) in r.recorded_rollouts() {
+                rollouts.push(xy(points));
+                rollout_costs.push(Some(view.rollout_costs[k]).filter(|c| c.is_finite()));
+            }
+        }
         self.pending = Some(StepRecord {
             step: view.step,
             time: view.time,
@@ -169,6 +205,15 @@ impl StepSink for Recorder {
                 .collect(),
             plan,
             rollouts,
+            rollout_costs,
+            solve: view.report.map(|r| SolveStats {
+                min_cost: r.min_cost,
+                mean_cost: r.mean_cost,
+                effective_sample_size: r.effective_sample_size,
+                temperature: r.temperature,
+            }),
+            weight_scale: view.weight_scale,
+            cost_field: view.cost_field.cloned(),
             command: [0.0; 2],
             filtered: false,
         });
