@@ -16,6 +16,8 @@
 //!   perception modes, tables and figures).
 //! - [`output`], [`figures`]: the files and figures a run writes; [`cli`]: options shared by
 //!   the binaries; [`backend`]: the rollout backend of a run (`--backend cpu|wgpu`).
+//! - [`viewer`]: a recorded episode as one self-contained HTML page, its browser
+//!   screenshots and animation.
 //!
 //! ```
 //! use social_nav::{benchmark::noise_seed, config::BenchmarkConfig, episode::{run_episode, Recording}, scenario::{generate, Level}};
@@ -40,3 +42,4 @@ pub mod paper;
 pub mod perception;
 pub mod scenario;
 pub mod stats;
+pub mod viewer;

@@ -1,0 +1,46 @@
+//! Screenshots of a viewer page by headless Chromium, for the browser test and the
+//! [`super::animation`]: the page is loaded from a file with a URL fragment that its own
+//! controls honour (`#step=42`).
+
+use std::io;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The `chromium` (or `chromium-browser`) on `PATH`, if any.
+pub fn chromium() -> Option<PathBuf> {
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path)
+        .flat_map(|dir| ["chromium", "chromium-browser"].map(|name| dir.join(name)))
+        .find(|candidate| candidate.is_file())
+}
+
+/// Loads `page` at `#fragment` in a `size` (px) window and writes its screenshot to `out`
+/// (PNG); Chromium's profile goes into a folder beside `out`, so runs never share one.
+pub fn screenshot(chromium: &Path, page: &Path, fragment: &str, size: [u32; 2], out: &Path) -> io::Result<()> {
+    let page = std::path::absolute(page)?;
+    let profile = out.with_extension("profile");
+    let status = Command::new(chromium)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--hide-scrollbars",
+            "--no-first-run",
+        ])
+        .args(["--force-device-scale-factor=1", "--virtual-time-budget=2000"])
+        .arg(format!("--window-size={},{}", size[0], size[1]))
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg(format!("--screenshot={}", std::path::absolute(out)?.display()))
+        .arg(format!("file://{}#{fragment}", page.display()))
+        .output()?;
+    // The profile is only scratch space; a leftover one is harmless.
+    let _ = std::fs::remove_dir_all(&profile);
+    if !status.status.success() || !out.is_file() {
+        let log = String::from_utf8_lossy(&status.stderr);
+        return Err(io::Error::other(format!(
+            "chromium wrote no screenshot ({}): {log}",
+            status.status
+        )));
+    }
+    Ok(())
+}
