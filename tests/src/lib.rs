@@ -29,5 +29,6 @@ pub mod docs {
         contributing => "contributing.md",
         contributing_results => "contributing-results.md",
         episode_metrics => "episode-metrics.md",
+        viewer => "viewer.md",
     }
 }

@@ -43,6 +43,9 @@ struct Args {
     /// Stride of the rollouts kept in --record's files.
     #[arg(long, default_value_t = 16)]
     record_stride: usize,
+    /// Also write each --record file as a viewer page (`.html` beside it; docs/viewer.md).
+    #[arg(long, requires = "record")]
+    viewer: bool,
     /// Print the built-in config as TOML and exit.
     #[arg(long)]
     print_config: bool,
@@ -163,9 +166,15 @@ fn record(
         let seed = noise_seed(target.seed, target.repeat);
         let episode = run_episode(config, method, &scene, seed, backends.make(), recording)?;
         let path = args.out.join(target.file_name(&method.name));
-        let json = episode.recording.expect("recorded").to_json();
-        std::fs::write(&path, json).map_err(|e| format!("{}: {e}", path.display()))?;
-        files.push(path);
+        let recording = episode.recording.expect("recorded");
+        let mut written = vec![(path.clone(), recording.to_json())];
+        if args.viewer {
+            written.push((path.with_extension("html"), social_nav::viewer::page(&recording)));
+        }
+        for (path, text) in written {
+            std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+            files.push(path);
+        }
     }
     Ok(files)
 }

@@ -181,6 +181,19 @@ fn a_step_recording_round_trips_through_json() {
         field.values.iter().flatten().any(|&v| v > 0.0),
         "no pedestrian cost near the start"
     );
+    // A version-1 file (no rollout costs, statistics, weight scale or field) still reads.
+    let mut v1: serde_json::Value = serde_json::from_str(&recorded.to_json()).unwrap();
+    v1["format"] = "mppi-episode-recording/1".into();
+    for step in v1["steps"].as_array_mut().unwrap() {
+        for key in ["rollout_costs", "solve", "weight_scale", "cost_field"] {
+            step.as_object_mut().unwrap().remove(key);
+        }
+    }
+    let old = EpisodeRecording::from_json(&v1.to_string()).unwrap();
+    assert_eq!(
+        (old.steps[0].plan.as_slice(), old.steps[0].solve),
+        (first.plan.as_slice(), None)
+    );
     let end = recorded.end.as_ref().unwrap();
     assert!((end.time - episode.result.steps as f64 * 0.1).abs() < 1e-6);
     // Recording changes nothing.

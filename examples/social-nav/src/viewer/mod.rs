@@ -40,8 +40,8 @@ pub struct Layout {
 }
 
 impl Layout {
-    /// A 720 x 480 px view fitting the robot, the goal and every pedestrian of `recording`,
-    /// with a 1 m margin.
+    /// A 720 x 480 px view fitting the robot, its plans, the goal and every pedestrian of
+    /// `recording`, with a 1 m margin.
     pub fn of(recording: &EpisodeRecording) -> Self {
         let (width, height) = (720, 480);
         let mut points = vec![recording.goal];
@@ -49,6 +49,8 @@ impl Layout {
             points.push([pose[0], pose[1]]);
             points.extend(pedestrians.iter().map(|p| p.position));
         }
+        let plans = recording.steps.iter().flat_map(|s| &s.plan);
+        points.extend(plans.map(|p| [f64::from(p[0]), f64::from(p[1])]));
         let bound = |i: usize, f: fn(f64, f64) -> f64, start: f64| points.iter().map(|p| p[i]).fold(start, f);
         let (x0, x1) = (
             bound(0, f64::min, f64::INFINITY) - 1.0,
