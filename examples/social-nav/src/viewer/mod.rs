@@ -40,14 +40,19 @@ pub struct Layout {
 }
 
 impl Layout {
-    /// A 720 x 480 px view fitting the robot, its plans, the goal and every pedestrian of
-    /// `recording`, with a 1 m margin.
+    /// Pedestrians this close to the robot (m) are kept in view.
+    pub const NEARBY: f64 = 5.0;
+
+    /// A 720 x 480 px view fitting the robot, its plans, the goal and the pedestrians within
+    /// [`Layout::NEARBY`] of the robot at some frame, with a 1 m margin (a crowd's far
+    /// walkers would shrink the encounter to a few pixels).
     pub fn of(recording: &EpisodeRecording) -> Self {
         let (width, height) = (720, 480);
         let mut points = vec![recording.goal];
         for (pose, pedestrians) in frames(recording) {
             points.push([pose[0], pose[1]]);
-            points.extend(pedestrians.iter().map(|p| p.position));
+            let near = |p: &&PedestrianState| (p.position[0] - pose[0]).hypot(p.position[1] - pose[1]) < Self::NEARBY;
+            points.extend(pedestrians.iter().filter(near).map(|p| p.position));
         }
         let plans = recording.steps.iter().flat_map(|s| &s.plan);
         points.extend(plans.map(|p| [f64::from(p[0]), f64::from(p[1])]));
