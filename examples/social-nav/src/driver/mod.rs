@@ -5,10 +5,10 @@
 //! A [`World`] says what the robot observes now, where the pedestrians really are and when
 //! each became observable; the paper's synthetic scenes
 //! ([`crate::episode::SceneWorld`]) and the ETH/UCY replay are worlds. [`StepSink`]s see
-//! every step (figure traces, planning snapshots, the JSON [`record`]). Backend and
-//! prediction failures come back as an [`EpisodeError`]; a solve whose every rollout cost is
-//! non-finite keeps the previous plan and is counted. Every result carries the fair
-//! [`metrics`].
+//! every step (figure traces, planning snapshots, the JSON [`record`], which also asks for the
+//! human cost [`field`] around the robot). Backend and prediction failures come back as an
+//! [`EpisodeError`]; a solve whose every rollout cost is non-finite keeps the previous plan
+//! and is counted. Every result carries the fair [`metrics`].
 
 mod error;
 pub mod field;

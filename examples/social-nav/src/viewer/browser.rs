@@ -19,7 +19,12 @@ pub fn chromium() -> Option<PathBuf> {
 pub fn screenshot(chromium: &Path, page: &Path, fragment: &str, size: [u32; 2], out: &Path) -> io::Result<()> {
     let page = std::path::absolute(page)?;
     let profile = out.with_extension("profile");
-    let status = Command::new(chromium)
+    // A stale screenshot must not pass for this run's.
+    if out.exists() {
+        std::fs::remove_file(out)?;
+    }
+    let run = Command::new(chromium)
+        // No sandbox: CI containers run as root, where Chromium's sandbox refuses to start.
         .args([
             "--headless",
             "--no-sandbox",
@@ -31,15 +36,18 @@ pub fn screenshot(chromium: &Path, page: &Path, fragment: &str, size: [u32; 2], 
         .arg(format!("--window-size={},{}", size[0], size[1]))
         .arg(format!("--user-data-dir={}", profile.display()))
         .arg(format!("--screenshot={}", std::path::absolute(out)?.display()))
-        .arg(format!("file://{}#{fragment}", page.display()))
+        .arg(format!(
+            "file://{}#{fragment}",
+            page.display().to_string().replace(' ', "%20")
+        ))
         .output()?;
     // The profile is only scratch space; a leftover one is harmless.
     let _ = std::fs::remove_dir_all(&profile);
-    if !status.status.success() || !out.is_file() {
-        let log = String::from_utf8_lossy(&status.stderr);
+    if !run.status.success() || !out.is_file() {
+        let log = String::from_utf8_lossy(&run.stderr);
         return Err(io::Error::other(format!(
             "chromium wrote no screenshot ({}): {log}",
-            status.status
+            run.status
         )));
     }
     Ok(())
