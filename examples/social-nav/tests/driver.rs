@@ -172,6 +172,28 @@ fn a_step_recording_round_trips_through_json() {
     assert_eq!(first.predicted[0].len(), config.mppi.horizon);
     assert_eq!(first.plan.len(), config.mppi.horizon);
     assert_eq!(first.rollouts.len(), config.mppi.samples.div_ceil(128));
+    assert_eq!(first.rollout_costs.len(), first.rollouts.len());
+    let solve = first.solve.expect("a finite solve");
+    assert!(solve.min_cost <= solve.mean_cost && solve.effective_sample_size >= 1.0);
+    let field = first.cost_field.as_ref().expect("a cost field");
+    assert_eq!(field.values.len(), field.cells * field.cells);
+    assert!(
+        field.values.iter().flatten().any(|&v| v > 0.0),
+        "no pedestrian cost near the start"
+    );
+    // A version-1 file (no rollout costs, statistics, weight scale or field) still reads.
+    let mut v1: serde_json::Value = serde_json::from_str(&recorded.to_json()).unwrap();
+    v1["format"] = "mppi-episode-recording/1".into();
+    for step in v1["steps"].as_array_mut().unwrap() {
+        for key in ["rollout_costs", "solve", "weight_scale", "cost_field"] {
+            step.as_object_mut().unwrap().remove(key);
+        }
+    }
+    let old = EpisodeRecording::from_json(&v1.to_string()).unwrap();
+    assert_eq!(
+        (old.steps[0].plan.as_slice(), old.steps[0].solve),
+        (first.plan.as_slice(), None)
+    );
     let end = recorded.end.as_ref().unwrap();
     assert!((end.time - episode.result.steps as f64 * 0.1).abs() < 1e-6);
     // Recording changes nothing.
