@@ -157,6 +157,17 @@ pub struct Recording {
     pub steps: bool,
 }
 
+impl Recording {
+    /// Every step recorded, with every `rollout_stride`-th rollout.
+    pub fn every_step(rollout_stride: usize) -> Self {
+        Self {
+            steps: true,
+            rollout_stride,
+            ..Self::default()
+        }
+    }
+}
+
 /// An episode's measurements and what was recorded.
 #[derive(Debug, Clone)]
 pub struct Episode {

@@ -156,11 +156,7 @@ fn record(
     backends: &Backends,
 ) -> Result<Vec<PathBuf>, Box<dyn std::error::Error>> {
     let scene = generate(target.level, target.seed);
-    let recording = Recording {
-        steps: true,
-        rollout_stride: args.record_stride,
-        ..Recording::default()
-    };
+    let recording = Recording::every_step(args.record_stride);
     let mut files = Vec::new();
     for method in &config.methods {
         let seed = noise_seed(target.seed, target.repeat);

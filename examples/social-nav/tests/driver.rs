@@ -151,11 +151,7 @@ fn a_backend_failure_is_returned_as_an_episode_error() {
 fn a_step_recording_round_trips_through_json() {
     let config = BenchmarkConfig::paper();
     let scene = generate(Level::Medium, 2);
-    let recording = Recording {
-        steps: true,
-        rollout_stride: 128,
-        ..Recording::default()
-    };
+    let recording = Recording::every_step(128);
     let method = config.method("pgif").unwrap();
     let seed = noise_seed(2, 0);
     let episode = run_episode(&config, method, &scene, seed, SerialBackend::default(), recording).unwrap();

@@ -34,11 +34,7 @@ fn chromium() -> Option<PathBuf> {
 fn vanilla_collision() -> EpisodeRecording {
     let config = BenchmarkConfig::paper();
     let scene = generate(Level::Medium, 0);
-    let recording = Recording {
-        steps: true,
-        rollout_stride: 16,
-        ..Recording::default()
-    };
+    let recording = Recording::every_step(16);
     let method = config.method("vanilla").unwrap();
     let episode = run_episode(
         &config,
