@@ -1,6 +1,6 @@
 //! Other agents (pedestrians): observed tracks in, predicted states per horizon step out.
 
-use crate::error::PredictError;
+use crate::error::{PredictError, SolveError};
 
 /// Position and velocity of an agent at one time.
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -12,6 +12,11 @@ pub struct AgentState {
 }
 
 impl AgentState {
+    /// True when position and velocity are finite.
+    pub fn is_finite(&self) -> bool {
+        self.position.iter().chain(&self.velocity).all(|v| v.is_finite())
+    }
+
     /// A state from its components.
     pub const fn new(x: f32, y: f32, vx: f32, vy: f32) -> Self {
         Self {
@@ -131,6 +136,31 @@ impl AgentPredictions {
         let steps = self.times.len();
         for (i, track) in tracks.iter().enumerate() {
             predictor.predict(track, &self.times, &mut self.predicted[i * steps..(i + 1) * steps])?;
+        }
+        Ok(())
+    }
+
+    /// Fails, naming the first one, when a time, current state or prediction is not finite
+    /// (a cost would otherwise ignore the agent: NaN fails every distance comparison).
+    pub fn check_finite(&self) -> Result<(), SolveError> {
+        let bad = |input: String, value: &dyn std::fmt::Debug| {
+            Err(SolveError::Input {
+                input,
+                message: format!("{value:?} is not finite"),
+            })
+        };
+        if let Some(t) = self.times.iter().position(|t| !t.is_finite()) {
+            return bad(format!("agents.times[{t}]"), &self.times[t]);
+        }
+        if let Some(i) = self.current.iter().position(|s| !s.is_finite()) {
+            return bad(format!("agents.current[{i}]"), &self.current[i]);
+        }
+        if let Some(j) = self.predicted.iter().position(|s| !s.is_finite()) {
+            let steps = self.steps();
+            return bad(
+                format!("agents.predicted[{}][{}]", j / steps, j % steps),
+                &self.predicted[j],
+            );
         }
         Ok(())
     }

@@ -51,6 +51,8 @@ pub struct Controller<B: Backend = SerialBackend> {
     report: SolveReport,
     replay: Workspace,
     replay_cost: [f32; 1],
+    /// The nominal's replayed trajectory, swapped into the report once it is finite.
+    trajectory: Vec<f32>,
     rollout_stride: usize,
 }
 
@@ -133,6 +135,7 @@ impl<B: Backend> Controller<B> {
             report: SolveReport::new(nx, nu, t, problem.costs().len()),
             replay: Workspace::new(&problem, 1),
             replay_cost: [0.0],
+            trajectory: Vec::with_capacity(t * nx),
             rollout_stride: 0,
             plan: Plan {
                 layout,
@@ -278,6 +281,13 @@ impl<B: Backend> Controller<B> {
         if !ctx.state.iter().all(|x| x.is_finite()) {
             return Err(SolveError::State(format!("not finite: {:?}", ctx.state)));
         }
+        if !ctx.time.is_finite() {
+            return Err(SolveError::Input {
+                input: "time".into(),
+                message: format!("{} is not finite", ctx.time),
+            });
+        }
+        ctx.agents.check_finite()?;
         let c = &self.plan.config;
         let (iterations, adaptive, temperature) = (c.iterations, c.adaptive_temperature, c.temperature);
         let deadline = c
@@ -317,7 +327,10 @@ impl<B: Backend> Controller<B> {
                 break stats;
             }
         };
-        self.report_nominal(ctx.state, stats);
+        if let Err(e) = self.report_nominal(ctx.state, stats) {
+            self.plan.nominal.copy_from_slice(&self.previous);
+            return Err(e);
+        }
         self.report.iterations = done;
         self.report.deadline_hit = done < iterations;
         self.solve_index += 1;
@@ -387,12 +400,11 @@ impl<B: Backend> Controller<B> {
         }
     }
 
-    /// Replays the new nominal (its trajectory and cost) and stores the solve's statistics.
-    fn report_nominal(&mut self, state: &[f32], stats: WeightStats) {
+    /// Replays the new nominal (its trajectory and cost) and stores the solve's statistics;
+    /// fails, leaving the report's trajectory as it was, when the replay is not finite.
+    fn report_nominal(&mut self, state: &[f32], stats: WeightStats) -> Result<(), SolveError> {
         let nx = state.len();
-        let report = &mut self.report;
-        report.optimal.copy_from_slice(&self.plan.nominal);
-        let trajectory = &mut report.trajectory;
+        let trajectory = &mut self.trajectory;
         trajectory.clear();
         self.plan.job(&self.problem, state, None).evaluate_observed(
             0,
@@ -400,7 +412,15 @@ impl<B: Backend> Controller<B> {
             &mut self.replay_cost,
             |_, xs: &Batch<'_>| trajectory.extend((0..nx).map(|i| xs.get(i, 0))),
         );
-        report.nominal_cost = self.replay_cost[0];
+        // The kernel makes the cost NaN when a state or control is not.
+        let cost = self.replay_cost[0];
+        if !cost.is_finite() {
+            return Err(SolveError::NonFiniteNominal { cost });
+        }
+        let report = &mut self.report;
+        std::mem::swap(&mut report.trajectory, &mut self.trajectory);
+        report.optimal.copy_from_slice(&self.plan.nominal);
+        report.nominal_cost = cost;
         report.solve_index = self.solve_index;
         report.min_cost = stats.min;
         report.mean_cost = stats.mean;
@@ -409,5 +429,6 @@ impl<B: Backend> Controller<B> {
         report.non_finite = stats.non_finite;
         report.best_rollout = stats.best;
         report.temperature = stats.temperature;
+        Ok(())
     }
 }

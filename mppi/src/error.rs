@@ -117,15 +117,31 @@ pub fn ensure_dim(what: &str, expected: usize, got: usize) -> Result<(), ConfigE
 /// A solve that produced no update; the controller keeps its previous nominal.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SolveError {
-    /// Every rollout cost was NaN or infinite.
-    #[error("all {samples} rollout costs are non-finite; the previous nominal is kept")]
+    /// Every rollout had a non-finite state, control or cost.
+    #[error("all {samples} rollouts are non-finite; the previous nominal is kept")]
     AllNonFinite {
         /// Number of rollouts evaluated.
         samples: usize,
     },
+    /// The updated nominal's own rollout has a non-finite state or cost (the dynamics or a
+    /// cost is not finite where the weighted sequence goes).
+    #[error("the updated nominal's rollout is non-finite (cost {cost}); the previous nominal is kept")]
+    NonFiniteNominal {
+        /// The nominal's cost as evaluated.
+        cost: f32,
+    },
     /// The context's state has the wrong length or is not finite.
     #[error("bad current state: {0}")]
     State(String),
+    /// Another input of the solve (its time, an agent's position or prediction) is not finite
+    /// or inconsistent.
+    #[error("bad solve input {input}: {message}")]
+    Input {
+        /// The input, e.g. `time` or `agents.predicted[2][5]`.
+        input: String,
+        /// What is wrong.
+        message: String,
+    },
     /// A cost could not use the solve's context (e.g. predictions of the wrong length).
     #[error("cost {cost}: {message}")]
     Context {
@@ -142,6 +158,14 @@ pub enum SolveError {
         /// What failed.
         message: String,
     },
+}
+
+impl SolveError {
+    /// True when the solve ran but found no finite update ([`SolveError::AllNonFinite`],
+    /// [`SolveError::NonFiniteNominal`]): a closed loop may keep executing its previous plan.
+    pub fn is_non_finite(&self) -> bool {
+        matches!(self, Self::AllNonFinite { .. } | Self::NonFiniteNominal { .. })
+    }
 }
 
 /// A prediction that could not be made from the given track.

@@ -19,7 +19,8 @@ pub struct SolveReport {
     /// the temperature (or turn on `adaptive_temperature`), or scale the costs down; see
     /// `docs/library.md`.
     pub degenerate: bool,
-    /// Number of rollouts whose cost was NaN or infinite (excluded from the weights).
+    /// Number of rollouts excluded from the weights because a state, a control or the cost was
+    /// NaN or infinite (whatever the cost terms made of a non-finite state).
     pub non_finite: usize,
     /// Index of the lowest-cost rollout.
     pub best_rollout: usize,

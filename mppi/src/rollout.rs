@@ -53,6 +53,8 @@ pub struct Workspace {
     noise: Vec<f32>,
     acc: Vec<f32>,
     control_cost: Vec<f32>,
+    /// 0 while a rollout's states and controls are finite, NaN once one is not.
+    finite: Vec<f32>,
     /// The clipped controls of every step, `[t][channel][rollout]`, when kept.
     history: Vec<f32>,
 }
@@ -68,6 +70,7 @@ impl Workspace {
             noise: vec![0.0; d.control_dim() * capacity],
             acc: vec![0.0; problem.costs().len() * capacity],
             control_cost: vec![0.0; capacity],
+            finite: vec![0.0; capacity],
             history: Vec::new(),
         }
     }
@@ -243,6 +246,9 @@ impl RolloutJob<'_> {
     /// Evaluates rollouts `first..first + costs.len()` into `costs`, calling `observe(point,
     /// states)` at every costed point. Per-term values stay in `ws` (see [`Workspace::term`]).
     ///
+    /// A rollout with a non-finite state or control at any step gets cost NaN, whatever its
+    /// cost terms made of it (a min over the horizon ignores NaN), so the weights exclude it.
+    ///
     /// Each rollout's arithmetic is independent of the chunk it is in, so results are
     /// bit-identical for any chunking.
     pub fn evaluate_observed(
@@ -265,6 +271,9 @@ impl RolloutJob<'_> {
         for (column, &x0) in state.chunks_exact_mut(n).zip(self.state) {
             column.fill(x0);
         }
+        let finite = &mut ws.finite[..n];
+        finite.fill(0.0);
+        flag_non_finite(state, finite);
         let control = &mut ws.control[..nu * n];
         let previous = &mut ws.noise[..nu * n];
         let control_cost = &mut ws.control_cost[..n];
@@ -284,6 +293,7 @@ impl RolloutJob<'_> {
         let keep = !ws.history.is_empty();
         for t in 0..self.horizon {
             self.fill_controls(first, t, control, previous, n);
+            flag_non_finite(control, finite);
             if keep {
                 ws.history[t * nu * n..(t + 1) * nu * n].copy_from_slice(control);
             }
@@ -293,10 +303,12 @@ impl RolloutJob<'_> {
                     cost_point(t, state, control, acc, &mut observe);
                     if t + 1 < self.horizon {
                         dynamics.step(&mut BatchMut::new(state, n), &Batch::new(control, n), self.dt);
+                        flag_non_finite(state, finite);
                     }
                 }
                 RolloutPoints::AfterEachControl => {
                     dynamics.step(&mut BatchMut::new(state, n), &Batch::new(control, n), self.dt);
+                    flag_non_finite(state, finite);
                     cost_point(t, state, control, acc, &mut observe);
                 }
             }
@@ -317,11 +329,33 @@ impl RolloutJob<'_> {
                 *c += v;
             }
         }
+        for (c, f) in costs.iter_mut().zip(finite.iter()) {
+            if f.is_nan() {
+                *c = f32::NAN;
+            }
+        }
     }
 
     /// [`RolloutJob::evaluate_observed`] without an observer: the hot path.
     pub fn evaluate(&self, first: usize, ws: &mut Workspace, costs: &mut [f32]) {
         self.evaluate_observed(first, ws, costs, |_, _| {});
+    }
+}
+
+/// Makes `flags[k]` NaN where a value of rollout `k` in `columns` (column-major, one column
+/// of `flags.len()` rollouts per component) is not finite: `v - v` is 0 for a finite `v` and
+/// NaN otherwise, so the check has no branch and vectorises. Finite values leave `flags` 0.
+#[inline]
+fn flag_non_finite(columns: &[f32], flags: &mut [f32]) {
+    for column in columns.chunks_exact(flags.len()) {
+        crate::simd::vectorized(
+            #[inline(always)]
+            || {
+                for (f, &v) in flags.iter_mut().zip(column) {
+                    *f += v - v;
+                }
+            },
+        );
     }
 }
 

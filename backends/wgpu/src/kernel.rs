@@ -123,6 +123,7 @@ fn main_function(model: &str, terms: &[&str]) -> String {
          \x20   if k >= job.samples {{\n        return;\n    }}\n\
          \x20   var x: State;\n\
          \x20   for (var i = 0u; i < NX; i++) {{\n        x[i] = solve[STATE_AT + i];\n    }}\n\
+         \x20   var finite = finite_state(x);\n\
          \x20   var previous: Control;\n\
          \x20   var control_cost = 0.0f;\n\
          \x20   let after = (job.flags & AFTER_EACH_CONTROL) != 0u;\n\
@@ -138,15 +139,17 @@ fn main_function(model: &str, terms: &[&str]) -> String {
         s,
         "    for (var t = 0u; t < HORIZON; t++) {{\n\
          \x20       let u = rollout_control(k, t, &previous);\n\
+         \x20       finite = finite && finite_control(u);\n\
          \x20       if (job.flags & CONTROL_COST) != 0u {{\n            control_cost = control_cost_step(t, u, control_cost);\n        }}\n\
-         \x20       if after {{\n            x = {model}_step(model, x, u, job.dt);\n        }}"
+         \x20       if after {{\n            x = {model}_step(model, x, u, job.dt);\n            finite = finite && finite_state(x);\n        }}"
     );
     for (i, p) in terms.iter().enumerate() {
         let _ = writeln!(s, "        acc_{i} = {p}_running(base_{i}, t, x, u, acc_{i});");
     }
     let _ = writeln!(
         s,
-        "        if !after && t + 1u < HORIZON {{\n            x = {model}_step(model, x, u, job.dt);\n        }}\n    }}\n\
+        "        if !after && t + 1u < HORIZON {{\n            x = {model}_step(model, x, u, job.dt);\n            \
+         finite = finite && finite_state(x);\n        }}\n    }}\n\
          \x20   var total = 0.0f;"
     );
     for (i, p) in terms.iter().enumerate() {
@@ -156,7 +159,7 @@ fn main_function(model: &str, terms: &[&str]) -> String {
         );
     }
     s.push_str(
-        "    if (job.flags & CONTROL_COST) != 0u {\n        total += control_cost;\n    }\n    costs[k] = total;\n}\n",
+        "    if (job.flags & CONTROL_COST) != 0u {\n        total += control_cost;\n    }\n    costs[k] = checked_cost(finite, total);\n}\n",
     );
     s
 }

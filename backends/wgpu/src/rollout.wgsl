@@ -91,3 +91,36 @@ fn control_cost_step(t: u32, control: Control, acc: f32) -> f32 {
     }
     return a;
 }
+
+// False for inf and NaN (exponent bits all ones): WGSL has no isNan, and a compiler may fold
+// comparisons with NaN, so the test is on the bits.
+fn finite_value(v: f32) -> bool {
+    return (bitcast<u32>(v) & 0x7f800000u) != 0x7f800000u;
+}
+
+fn finite_state(state: State) -> bool {
+    var x = state;
+    var ok = true;
+    for (var i = 0u; i < NX; i++) {
+        ok = ok && finite_value(x[i]);
+    }
+    return ok;
+}
+
+fn finite_control(control: Control) -> bool {
+    var u = control;
+    var ok = true;
+    for (var ch = 0u; ch < NU; ch++) {
+        ok = ok && finite_value(u[ch]);
+    }
+    return ok;
+}
+
+// The cost of a rollout: NaN (as the CPU kernel writes it) unless its states, controls and
+// total are all finite, whatever the cost terms made of a non-finite state.
+fn checked_cost(finite: bool, total: f32) -> f32 {
+    if finite && finite_value(total) {
+        return total;
+    }
+    return bitcast<f32>(0x7fc00000u);
+}

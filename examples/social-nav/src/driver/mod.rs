@@ -17,7 +17,7 @@ pub mod record;
 
 use std::time::Instant;
 
-use mppi::{AgentPredictions, Backend, Controller, PredictError, SolveContext, SolveError, SolveReport};
+use mppi::{AgentPredictions, Backend, Controller, PredictError, SolveContext, SolveReport};
 use serde::{Deserialize, Serialize};
 
 pub use error::EpisodeError;
@@ -249,7 +249,7 @@ impl<'a, 's, B: Backend, W: World + ?Sized> Run<'a, 's, B, W> {
                 Some(report)
             }
             // Keep executing the previous plan, as a robot would, and count it.
-            Err(SolveError::AllNonFinite { .. }) => {
+            Err(e) if e.is_non_finite() => {
                 self.meter.result.failed_solves += 1;
                 None
             }
