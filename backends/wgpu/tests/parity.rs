@@ -322,3 +322,71 @@ fn kernels_are_cached_by_source() {
         .unwrap();
     assert!(report.min_cost.is_finite());
 }
+
+/// A point in the plane driven by its velocity whose position turns NaN past `x = 1`.
+struct Cliff;
+
+impl mppi::Dynamics for Cliff {
+    fn name(&self) -> &str {
+        "cliff"
+    }
+
+    fn state_dim(&self) -> usize {
+        2
+    }
+
+    fn control_dim(&self) -> usize {
+        2
+    }
+
+    fn step(&self, state: &mut mppi::BatchMut<'_>, control: &mppi::Batch<'_>, dt: f32) {
+        let [x, y] = state.columns_mut();
+        let [vx, vy] = control.columns();
+        for (((x, y), vx), vy) in x.iter_mut().zip(y.iter_mut()).zip(vx).zip(vy) {
+            *x += vx * dt;
+            *y = if *x > 1.0 { f32::NAN } else { *y + vy * dt };
+        }
+    }
+
+    fn wgsl(&self) -> Option<mppi::WgslCode> {
+        // The NaN is written as bits: WGSL arithmetic need not produce one.
+        Some(mppi::WgslCode::new(
+            "cliff",
+            "fn cliff_step(base: u32, x: State, u: Control, dt: f32) -> State {\n\
+             \x20   var next = x;\n    next[0] = x[0] + u[0] * dt;\n    next[1] = x[1] + u[1] * dt;\n\
+             \x20   if next[0] > 1.0f {\n        next[1] = bitcast<f32>(0x7fc00000u);\n    }\n\
+             \x20   return next;\n}\n",
+        ))
+    }
+}
+
+/// Rollouts the model makes NaN, which `GoalDistance` alone would hide, are excluded on both
+/// backends alike, and the nominals agree.
+#[test]
+fn non_finite_rollouts_are_excluded_alike() {
+    let Some(gpu) = gpu() else { return };
+    let problem = || {
+        Problem::new(Cliff).with_cost(GoalDistance {
+            goal: [3.0, 0.0],
+            weight: 1.0,
+        })
+    };
+    let config = MppiConfig {
+        samples: 256,
+        horizon: 20,
+        noise_sigma: vec![1.5, 0.5],
+        ..MppiConfig::for_bounds(&[-2.0, -2.0], &[2.0, 2.0])
+    };
+    let mut cpu = Controller::new(config.clone(), problem(), SerialBackend::default()).unwrap();
+    let mut wgpu = Controller::new(config, problem(), WgpuBackend::new(&gpu)).unwrap();
+    let ctx = SolveContext::new(0.0, &[0.0, 0.0]);
+    let excluded = cpu.solve(&ctx).unwrap().non_finite;
+    assert!(excluded > 10, "the test needs rollouts that fall: {excluded}");
+    assert_eq!(wgpu.solve(&ctx).unwrap().non_finite, excluded);
+    for (k, (a, b)) in cpu.rollout_costs().iter().zip(wgpu.rollout_costs()).enumerate() {
+        assert_eq!(a.is_nan(), b.is_nan(), "rollout {k}: cpu {a} wgpu {b}");
+    }
+    for (a, b) in cpu.nominal().iter().zip(wgpu.nominal()) {
+        assert!((a - b).abs() <= 1e-3, "nominal: cpu {a} wgpu {b}");
+    }
+}
