@@ -103,6 +103,10 @@ pub struct MppiConfig {
     /// says so. Results then depend on timing, so leave it unset where determinism matters.
     #[serde(default)]
     pub time_budget_ms: Option<f32>,
+    /// Most bytes the controller may allocate (see [`crate::limits`]); `None`: min(8 GiB, half
+    /// the machine's memory). A larger config is an error when the controller is built.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub memory_limit_bytes: Option<u64>,
 }
 
 /// Savitzky-Golay smoothing: a least-squares polynomial of degree `order` over `window`
@@ -168,6 +172,7 @@ impl MppiConfig {
             adaptive_temperature: None,
             iterations: 1,
             time_budget_ms: None,
+            memory_limit_bytes: None,
         }
     }
 
@@ -202,6 +207,7 @@ impl MppiConfig {
             adaptive_temperature: None,
             iterations: 1,
             time_budget_ms: None,
+            memory_limit_bytes: None,
         }
     }
 

@@ -114,6 +114,7 @@ impl<B: Backend> Controller<B> {
         config.check_channels(model.control_dim(), model.name())?;
         config.validate()?;
         problem.check(config.control_dim())?;
+        crate::limits::check(&config, &problem)?;
         let (k, t, nu) = (config.samples, config.horizon, config.control_dim());
         let nx = problem.dynamics().state_dim();
         let layout = NoiseLayout::new(k, t, nu).expect("validated");

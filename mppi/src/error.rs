@@ -34,6 +34,16 @@ pub enum ConfigError {
         /// The parser's message, which names the unknown kind or field.
         message: String,
     },
+    /// The config's buffers would not fit the memory limit (or a device's limits).
+    #[error("{what} needs {bytes} bytes, over the limit of {limit}: lower it, or raise mppi.memory_limit_bytes")]
+    TooLarge {
+        /// What is too large, naming the sizes.
+        what: String,
+        /// Bytes needed (estimated; `u64::MAX` when that overflows).
+        bytes: u64,
+        /// The limit.
+        limit: u64,
+    },
     /// A backend cannot run this problem (a part without the backend's form, no device).
     #[error("backend {backend}: {message}")]
     Backend {

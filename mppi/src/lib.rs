@@ -50,6 +50,7 @@ pub mod dynamics;
 pub mod error;
 pub mod lanes;
 pub mod lanewise;
+pub mod limits;
 pub mod math;
 pub mod noise;
 pub mod problem;

@@ -143,11 +143,16 @@ impl Backend for WgpuBackend {
     }
 
     fn prepare(&mut self, problem: &Problem, samples: usize, horizon: usize) -> Result<(), ConfigError> {
+        let (nx, nu) = (problem.dynamics().state_dim(), problem.dynamics().control_dim());
+        let solve_floats = nx + 2 * horizon * nu + 2 * nu + nu * nu;
+        let floats = |n: usize| 4 * n as u64;
+        self.gpu.check_limits(
+            &[("mppi solve", floats(solve_floats)), ("mppi costs", floats(samples))],
+            (samples as u64).div_ceil(u64::from(WORKGROUP)),
+        )?;
         let kernel = Kernel::assemble(problem, horizon)?;
         let pipeline = self.gpu.pipeline(kernel.source(), &BINDINGS)?;
         let gpu = &self.gpu;
-        let (nx, nu) = (problem.dynamics().state_dim(), problem.dynamics().control_dim());
-        let solve_floats = nx + 2 * horizon * nu + 2 * nu + nu * nu;
         let copy = wgpu::BufferUsages::COPY_DST;
         let uniform = gpu.buffer("mppi job", size_of::<JobUniform>(), wgpu::BufferUsages::UNIFORM | copy);
         let solve = gpu.buffer("mppi solve", solve_floats * 4, wgpu::BufferUsages::STORAGE | copy);

@@ -182,6 +182,34 @@ impl Gpu {
     }
 
     /// A buffer of `bytes` bytes (at least 16) with `usage`.
+    /// Fails with [`mppi::ConfigError::TooLarge`], naming the first that does not fit, unless
+    /// each storage buffer in `buffers` (label, bytes) fits the device's buffer and binding
+    /// limits and `groups` workgroups fit one dispatch: checked before any buffer is created.
+    pub(crate) fn check_limits(&self, buffers: &[(&str, u64)], groups: u64) -> Result<(), mppi::ConfigError> {
+        let limits = self.device().limits();
+        let binding = limits
+            .max_buffer_size
+            .min(u64::from(limits.max_storage_buffer_binding_size));
+        for &(label, bytes) in buffers {
+            if bytes > binding {
+                return Err(mppi::ConfigError::TooLarge {
+                    what: format!("wgpu buffer {label:?} (device max_buffer_size / binding size)"),
+                    bytes,
+                    limit: binding,
+                });
+            }
+        }
+        let most = u64::from(limits.max_compute_workgroups_per_dimension);
+        if groups > most {
+            return Err(mppi::ConfigError::TooLarge {
+                what: format!("wgpu dispatch of {groups} workgroups (device max_compute_workgroups_per_dimension)"),
+                bytes: groups,
+                limit: most,
+            });
+        }
+        Ok(())
+    }
+
     pub(crate) fn buffer(&self, label: &str, bytes: usize, usage: wgpu::BufferUsages) -> wgpu::Buffer {
         self.device().create_buffer(&wgpu::BufferDescriptor {
             label: Some(label),
