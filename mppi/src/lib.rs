@@ -48,6 +48,7 @@ pub mod controller;
 pub mod cost;
 pub mod dynamics;
 pub mod error;
+pub mod files;
 pub mod lanes;
 pub mod lanewise;
 pub mod limits;

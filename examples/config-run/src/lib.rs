@@ -152,11 +152,7 @@ pub fn parse(text: &str, source_name: &str) -> Result<RunSpec, ConfigError> {
 
 /// Reads and parses a run file.
 pub fn load(path: &Path) -> Result<RunSpec, ConfigError> {
-    let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Parse {
-        source_name: path.display().to_string(),
-        message: e.to_string(),
-    })?;
-    parse(&text, &path.display().to_string())
+    parse(&mppi::files::read_config(path)?, &path.display().to_string())
 }
 
 /// One step of a run, as given to the observer of [`run`].

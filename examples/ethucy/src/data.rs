@@ -133,10 +133,14 @@ pub struct Dataset {
     pub pedestrians: Vec<Pedestrian>,
 }
 
-/// Reads and parses `path` with `frame_step` seconds per annotated frame.
+/// Largest annotation file read: 256 MiB (the ETH/UCY files are under 1 MiB).
+pub const MAX_FILE_BYTES: u64 = 256 << 20;
+
+/// Reads and parses `path` (at most [`MAX_FILE_BYTES`]) with `frame_step` seconds per
+/// annotated frame.
 pub fn load(path: impl AsRef<Path>, frame_step: f64) -> Result<Dataset, LoadError> {
     let path = path.as_ref();
-    let bytes = std::fs::read(path).map_err(|source| LoadError::Io {
+    let bytes = mppi::files::read_bounded(path, MAX_FILE_BYTES).map_err(|source| LoadError::Io {
         file: path.to_path_buf(),
         source,
     })?;

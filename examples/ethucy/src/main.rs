@@ -296,7 +296,7 @@ fn filter_config(r: &ReplayArgs) -> Result<Option<SafetyFilterConfig>, Box<dyn s
     }
     let config = match &r.filter_config {
         Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+            let text = mppi::files::read_config(path)?;
             toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?
         }
         None => SafetyFilterConfig::paper(),

@@ -82,7 +82,7 @@ fn main() {
 /// The filter config: file or built-in, then `--set` overrides, validated.
 fn filter_config(args: &Args) -> Result<SafetyFilterConfig, Box<dyn std::error::Error>> {
     let base = match &args.filter_config {
-        Some(path) => std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?,
+        Some(path) => mppi::files::read_config(path)?,
         None => toml::to_string(&SafetyFilterConfig::paper())?,
     };
     let mut table: toml::Table = toml::from_str(&base)?;
@@ -176,9 +176,9 @@ fn figure(
             .find(|r| r.variant == variant && r.level == args.figure_level && r.seed == seed && r.repeat == 0)
             .map(|r| r.result.outcome)
     };
+    let mut seeds = args.run.seed_range()?;
     let seed = args.figure_seed.unwrap_or_else(|| {
-        args.run
-            .seed_range()
+        seeds
             .find(|&s| {
                 outcome("vanilla", s) == Some(Outcome::Collision) && outcome("vanilla+cbf", s) == Some(Outcome::Success)
             })

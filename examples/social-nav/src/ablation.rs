@@ -82,6 +82,29 @@ impl std::str::FromStr for PerceptionMode {
     }
 }
 
+/// The presets of the two rows `compare` names (the published one, then the variant) among
+/// `presets`; checked before a run, so a misspelt name costs no episodes.
+pub fn compared_presets<'a>(
+    compare: &[String],
+    presets: &'a [(PathBuf, BenchmarkConfig)],
+) -> Result<[(&'a str, &'a Path); 2], String> {
+    let [published, variant] = compare else {
+        return Err(format!(
+            "--compare needs exactly two method names, got {}",
+            compare.len()
+        ));
+    };
+    crate::cli::reject_duplicates("--compare", compare)?;
+    let find = |name: &str| {
+        presets
+            .iter()
+            .find(|(_, c)| c.methods[0].name == name)
+            .map(|(path, c)| (c.methods[0].name.as_str(), path.as_path()))
+            .ok_or_else(|| format!("--compare: no preset of the run has a method named `{name}`"))
+    };
+    Ok([find(published)?, find(variant)?])
+}
+
 /// The presets of `dir` (every `*.toml`, in file-name order), each with exactly one method
 /// whose name is unique across the folder.
 pub fn load_presets(dir: &Path) -> Result<Vec<(PathBuf, BenchmarkConfig)>, ConfigError> {

@@ -47,21 +47,48 @@ impl RunArgs {
             .map_or_else(|| Ok(BenchmarkConfig::paper()), BenchmarkConfig::load)
     }
 
-    /// The scene seeds, in order.
-    pub fn seed_range(&self) -> std::ops::Range<u32> {
-        self.first_seed..self.first_seed + self.seeds
+    /// The scene seeds, in order; fails when the last would pass `u32::MAX`.
+    pub fn seed_range(&self) -> Result<std::ops::Range<u32>, String> {
+        let end = self.first_seed.checked_add(self.seeds).ok_or_else(|| {
+            format!(
+                "--first-seed {} + --seeds {} passes the largest seed, {}",
+                self.first_seed,
+                self.seeds,
+                u32::MAX
+            )
+        })?;
+        Ok(self.first_seed..end)
     }
 
-    /// The episodes to run; at least one seed and one noise seed.
+    /// The episodes to run: at least one seed, 1 to [`MAX_NOISE_SEEDS`] noise seeds (more would
+    /// repeat the next scene's: the noise seed is `1000 * seed + repeat`), distinct levels.
     pub fn plan(&self) -> Result<RunPlan, String> {
         if self.seeds == 0 || self.noise_seeds == 0 {
             return Err("--seeds and --noise-seeds must be at least 1".into());
         }
+        if self.noise_seeds > MAX_NOISE_SEEDS {
+            return Err(format!(
+                "--noise-seeds {} is above {MAX_NOISE_SEEDS}: noise seed 1000 * seed + repeat would repeat the next scene's",
+                self.noise_seeds
+            ));
+        }
+        reject_duplicates("--levels", &self.levels)?;
         Ok(RunPlan {
             levels: self.levels.clone(),
-            seeds: self.seed_range().collect(),
+            seeds: self.seed_range()?.collect(),
             noise_seeds: self.noise_seeds,
         })
+    }
+}
+
+/// Most noise seeds per scene: the noise seed `1000 * seed + repeat` is unique below it.
+pub const MAX_NOISE_SEEDS: u32 = 1000;
+
+/// Fails, naming `option` and the value, when a list holds a value twice.
+pub fn reject_duplicates<T: PartialEq + std::fmt::Display>(option: &str, values: &[T]) -> Result<(), String> {
+    match values.iter().enumerate().find(|(i, v)| values[..*i].contains(v)) {
+        Some((_, v)) => Err(format!("{option}: `{v}` is given twice")),
+        None => Ok(()),
     }
 }
 

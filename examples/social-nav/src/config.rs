@@ -170,11 +170,7 @@ impl BenchmarkConfig {
     /// Reads and parses a TOML config file.
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Parse {
-            source_name: name.clone(),
-            message: e.to_string(),
-        })?;
-        Self::from_toml(&text, &name)
+        Self::from_toml(&mppi::files::read_config(path)?, &name)
     }
 
     /// The config as TOML.

@@ -110,9 +110,9 @@ fn figures(
             .find(|r| r.method == method && r.level == args.figure_level && r.seed == seed && r.repeat == 0)
             .map(|r| r.result.outcome)
     };
+    let mut seeds = args.run.seed_range()?;
     let seed = args.figure_seed.unwrap_or_else(|| {
-        args.run
-            .seed_range()
+        seeds
             .find(|&s| {
                 outcome("vanilla", s) == Some(Outcome::Collision) && outcome("pgif", s) == Some(Outcome::Success)
             })

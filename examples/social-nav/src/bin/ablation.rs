@@ -6,10 +6,10 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::Parser;
-use social_nav::ablation::{AblationRow, PerceptionMode, load_presets, markdown};
+use social_nav::ablation::{AblationRow, PerceptionMode, compared_presets, load_presets, markdown};
 use social_nav::backend::Backends;
 use social_nav::benchmark::{EpisodeRecord, noise_seed, run_benchmark, summarize};
-use social_nav::cli::{RunArgs, progress_bar};
+use social_nav::cli::{RunArgs, progress_bar, reject_duplicates};
 use social_nav::config::BenchmarkConfig;
 use social_nav::episode::{Outcome, Recording, run_episode};
 use social_nav::figures::{plot_episode, plot_planning_snapshot};
@@ -83,6 +83,11 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         }
         presets.retain(|(_, c)| args.rows.contains(&c.methods[0].name));
     }
+    reject_duplicates("--rows", &args.rows)?;
+    reject_duplicates("--modes", &args.modes.iter().map(|m| m.label()).collect::<Vec<_>>())?;
+    if !args.no_figures {
+        compared_presets(&args.compare, &presets)?;
+    }
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let per_preset = plan.levels.len() * plan.seeds.len() * plan.noise_seeds as usize;
     let bar = progress_bar(per_preset * presets.len() * args.modes.len());
@@ -150,28 +155,22 @@ fn figures(
     records: &[EpisodeRecord],
     backends: &Backends,
 ) -> Result<Vec<PathBuf>, Box<dyn std::error::Error>> {
-    let [published, variant] = args.compare.as_slice() else {
-        return Err("--compare needs exactly two method names".into());
-    };
+    let [(published, published_path), (variant, variant_path)] = compared_presets(&args.compare, presets)?;
     let outcome = |method: &str, seed: u32| {
         records
             .iter()
             .find(|r| r.method == method && r.level == args.figure_level && r.seed == seed && r.repeat == 0)
             .map(|r| r.result.outcome)
     };
+    let mut seeds = args.run.seed_range()?;
     let seed = args.figure_seed.unwrap_or_else(|| {
-        args.run
-            .seed_range()
+        seeds
             .find(|&s| outcome(published, s) == Some(Outcome::Timeout) && outcome(variant, s) == Some(Outcome::Success))
             .unwrap_or(args.run.first_seed)
     });
     let scene = generate(args.figure_level, seed);
     let mut files = Vec::new();
-    for name in [published, variant] {
-        let (path, _) = presets
-            .iter()
-            .find(|(_, c)| &c.methods[0].name == name)
-            .ok_or_else(|| format!("--compare: no preset has a method named `{name}`"))?;
+    for (name, path) in [(published, published_path), (variant, variant_path)] {
         let mut config = BenchmarkConfig::load(path)?;
         args.modes[0].apply(&mut config);
         let recording = Recording {
