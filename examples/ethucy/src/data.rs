@@ -58,6 +58,18 @@ pub enum LoadError {
         /// The text found.
         text: String,
     },
+    /// A position is finite but outside the range of the `f32` it is stored in.
+    #[error("{file}:{line}: {column} overflows f32: {text:?}")]
+    OutOfRange {
+        /// The file.
+        file: PathBuf,
+        /// Line number (1-based).
+        line: usize,
+        /// Column name (`x` or `y`).
+        column: &'static str,
+        /// The text found.
+        text: String,
+    },
     /// The same (frame, id) appears twice.
     #[error("{file}:{line}: duplicate (frame {frame}, id {id}), first on line {first_line}")]
     Duplicate {
@@ -195,6 +207,15 @@ fn parse_bytes(bytes: &[u8], file: &Path, frame_step: f64) -> Result<Dataset, Lo
             })?;
             if !parsed.is_finite() {
                 return Err(LoadError::NotFinite {
+                    file: file_buf(),
+                    line,
+                    column: NAMES[k],
+                    text: c.to_string(),
+                });
+            }
+            // Positions are stored as f32 (columns x and y).
+            if k >= 2 && !(parsed as f32).is_finite() {
+                return Err(LoadError::OutOfRange {
                     file: file_buf(),
                     line,
                     column: NAMES[k],

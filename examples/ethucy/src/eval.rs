@@ -87,10 +87,10 @@ pub struct Score {
     pub windows: usize,
     /// (window, pedestrian) pairs.
     pub pairs: usize,
-    /// Mean ADE over the pairs (m); NaN with no pairs.
-    pub ade: f64,
-    /// Mean FDE over the pairs (m); NaN with no pairs.
-    pub fde: f64,
+    /// Mean ADE over the pairs (m); `None` with no pairs (nothing was measured).
+    pub ade: Option<f64>,
+    /// Mean FDE over the pairs (m); `None` with no pairs.
+    pub fde: Option<f64>,
 }
 
 /// Evaluates `predictor` on the `windows` of `data` (from [`windows`] with the same protocol).
@@ -122,7 +122,7 @@ pub fn evaluate(
     Ok(Score {
         windows: windows.len(),
         pairs,
-        ade: ade / pairs as f64,
-        fde: fde / pairs as f64,
+        ade: (pairs > 0).then(|| ade / pairs as f64),
+        fde: (pairs > 0).then(|| fde / pairs as f64),
     })
 }

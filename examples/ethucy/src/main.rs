@@ -155,10 +155,16 @@ fn evaluate(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
          | file | predictor | windows | pairs | ADE, m | FDE, m |\n|---|---|---|---|---|---|\n",
         protocol.observed, protocol.predicted, args.frame_step
     );
+    let metres = |v: Option<f64>| v.map_or("n/a".into(), |v| format!("{v:.3}"));
     for r in &rows {
         table += &format!(
-            "| {} | {} | {} | {} | {:.3} | {:.3} |\n",
-            r.file, r.predictor, r.score.windows, r.score.pairs, r.score.ade, r.score.fde
+            "| {} | {} | {} | {} | {} | {} |\n",
+            r.file,
+            r.predictor,
+            r.score.windows,
+            r.score.pairs,
+            metres(r.score.ade),
+            metres(r.score.fde)
         );
     }
     print!("{table}");
@@ -174,6 +180,19 @@ fn evaluate(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         &(serde_json::to_string_pretty(&json)? + "\n"),
     )?;
     eprintln!("wrote {}", args.out.display());
+    let unmeasured: Vec<&str> = rows
+        .iter()
+        .filter(|r| r.score.pairs == 0)
+        .map(|r| r.file.as_str())
+        .collect();
+    if !unmeasured.is_empty() {
+        return Err(format!(
+            "no complete {}-frame window with two pedestrians in {} (rows n/a)",
+            protocol.len(),
+            unmeasured.join(", ")
+        )
+        .into());
+    }
     Ok(())
 }
 
@@ -221,7 +240,7 @@ fn replay(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         let mut all = Vec::new();
         let mut skipped = Vec::new();
         for &kind in &r.kinds {
-            let set = scenarios(data, &geometry, kind, &plan);
+            let set = scenarios(data, &geometry, kind, &plan).map_err(|e| format!("{name}: {e}"))?;
             eprintln!(
                 "{name}: {} {} scenarios ({} windows skipped), {:.1} m, {} steps",
                 set.scenarios.len(),

@@ -195,8 +195,31 @@ pub struct ScenarioSet {
     pub skipped: usize,
 }
 
-/// The scenarios of `kind` in `data` (see the module docs).
-pub fn scenarios(data: &Dataset, geometry: &SceneGeometry, kind: ScenarioKind, plan: &ScenarioPlan) -> ScenarioSet {
+/// Shortest start-goal distance of a scenario (m): a shorter one measures nothing (a robot
+/// near its goal succeeds at once), so it is an error, not a success.
+pub const MIN_DISTANCE: f64 = 1.0;
+
+/// Scenarios that would be too short to measure anything (e.g. a file with one pedestrian,
+/// whose positions span no width across the flow).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "{kind} scenarios would be {distance:.2} m long (under {MIN_DISTANCE} m): the recorded pedestrians span too little of the scene"
+)]
+pub struct TooShort {
+    /// The kind's name.
+    pub kind: &'static str,
+    /// Their start-goal distance (m).
+    pub distance: f64,
+}
+
+/// The scenarios of `kind` in `data` (see the module docs); fails when they would be shorter
+/// than [`MIN_DISTANCE`].
+pub fn scenarios(
+    data: &Dataset,
+    geometry: &SceneGeometry,
+    kind: ScenarioKind,
+    plan: &ScenarioPlan,
+) -> Result<ScenarioSet, TooShort> {
     let g = geometry;
     let (a, b) = match kind {
         ScenarioKind::Crossing => (
@@ -209,6 +232,13 @@ pub fn scenarios(data: &Dataset, geometry: &SceneGeometry, kind: ScenarioKind, p
         ),
     };
     let distance = (b[0] - a[0]).hypot(b[1] - a[1]);
+    // Also rejects NaN.
+    if !(distance >= MIN_DISTANCE) {
+        return Err(TooShort {
+            kind: kind.as_str(),
+            distance,
+        });
+    }
     let max_steps = (plan.steps_per_metre * distance).ceil().max(1.0) as usize;
     let duration = max_steps as f64 * plan.dt;
     let (first, last) = (data.frame_times[0], data.frame_times[data.frame_times.len() - 1]);
@@ -220,7 +250,7 @@ pub fn scenarios(data: &Dataset, geometry: &SceneGeometry, kind: ScenarioKind, p
     };
     if span < 0.0 {
         set.skipped = plan.windows;
-        return set;
+        return Ok(set);
     }
     let truth = GroundTruth::new(data);
     let spacing = span / plan.windows as f64;
@@ -243,5 +273,5 @@ pub fn scenarios(data: &Dataset, geometry: &SceneGeometry, kind: ScenarioKind, p
             None => set.skipped += 1,
         }
     }
-    set
+    Ok(set)
 }

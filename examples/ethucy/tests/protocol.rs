@@ -48,12 +48,15 @@ fn windows_follow_the_protocol_on_a_hand_counted_file() {
     ];
     assert_eq!(w, expected);
     let score = eval::evaluate(&d, &w, &Protocol::default(), &ConstantVelocity::default()).unwrap();
-    assert_eq!((score.windows, score.pairs, score.ade, score.fde), (3, 6, 0.0, 0.0));
-    // Too few frames: no window, NaN scores.
+    assert_eq!(
+        (score.windows, score.pairs, score.ade, score.fde),
+        (3, 6, Some(0.0), Some(0.0))
+    );
+    // Too few frames: no window, nothing measured.
     let short = parse(&rows(1, 0..19, at), "short", 0.4).unwrap();
     assert!(eval::windows(&short, &Protocol::default()).is_empty());
     let s = eval::evaluate(&short, &[], &Protocol::default(), &ConstantVelocity::default()).unwrap();
-    assert!(s.pairs == 0 && s.ade.is_nan());
+    assert_eq!((s.pairs, s.ade, s.fde), (0, None, None));
 }
 
 #[test]
@@ -82,7 +85,7 @@ fn constant_velocity_is_exact_on_straight_lines() {
         let s = eval::evaluate(&d, &w, &protocol, &ConstantVelocity { window }).unwrap();
         assert_eq!(
             (s.windows, s.pairs, s.ade, s.fde),
-            (11, 33, 0.0, 0.0),
+            (11, 33, Some(0.0), Some(0.0)),
             "window {window}"
         );
     }
@@ -92,6 +95,7 @@ fn constant_velocity_is_exact_on_straight_lines() {
     ];
     for p in &others {
         let s = eval::evaluate(&d, &w, &protocol, p.as_ref()).unwrap();
-        assert!(s.pairs == 33 && s.ade < 1e-4 && s.fde < 1e-4, "{}: {s:?}", p.name());
+        let (ade, fde) = (s.ade.unwrap(), s.fde.unwrap());
+        assert!(s.pairs == 33 && ade < 1e-4 && fde < 1e-4, "{}: {s:?}", p.name());
     }
 }

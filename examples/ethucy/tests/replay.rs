@@ -49,7 +49,7 @@ fn replay_on_a_shared_scene_is_deterministic() {
         windows: 2,
         ..ScenarioPlan::default()
     };
-    let set = scenarios(&data, &geometry, ScenarioKind::Crossing, &plan);
+    let set = scenarios(&data, &geometry, ScenarioKind::Crossing, &plan).unwrap();
     assert_eq!(set.scenarios.len() + set.skipped, 2);
     let configs = NamedConfig::presets();
     let methods = select(&configs, &labels(&["vanilla@paper", "pgif@library-default"])).unwrap();
@@ -98,7 +98,7 @@ fn scenarios_follow_the_main_flow_and_start_free() {
         let last = *data.frame_times.last().unwrap();
         let truth = GroundTruth::new(&data);
         for kind in ScenarioKind::ALL {
-            let set = scenarios(&data, &g, kind, &plan);
+            let set = scenarios(&data, &g, kind, &plan).unwrap();
             assert_eq!(set.scenarios.len() + set.skipped, 100);
             assert!(set.scenarios.len() >= 90, "{file} {kind:?}: {} skipped", set.skipped);
             for s in &set.scenarios {
@@ -136,7 +136,7 @@ fn a_pedestrian_on_the_start_moves_or_skips_the_window() {
         windows: 4,
         ..ScenarioPlan::default()
     };
-    let set = scenarios(&data, &g, ScenarioKind::Crossing, &plan);
+    let set = scenarios(&data, &g, ScenarioKind::Crossing, &plan).unwrap();
     let [w0, w1] = [&set.scenarios[0], &set.scenarios[1]];
     assert!(
         (w0.start[0] - 4.0).abs() < 1e-6 && w1.start[0].abs() < 1e-6,
@@ -161,7 +161,7 @@ fn a_pedestrian_on_the_start_moves_or_skips_the_window() {
         free_radius: 100.0,
         ..plan
     };
-    let none = scenarios(&data, &g, ScenarioKind::Crossing, &blocked);
+    let none = scenarios(&data, &g, ScenarioKind::Crossing, &blocked).unwrap();
     assert_eq!((none.scenarios.len(), none.skipped), (0, 4));
 }
 
