@@ -34,3 +34,21 @@ pub fn read_config(path: &Path) -> Result<String, ConfigError> {
     let bytes = read_bounded(path, MAX_CONFIG_BYTES).map_err(|e| parse(e.to_string()))?;
     String::from_utf8(bytes).map_err(|e| parse(e.to_string()))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_file_over_its_bound_is_an_error_and_one_at_it_is_read() {
+        let path = std::env::temp_dir().join(format!("mppi-files-{}.toml", std::process::id()));
+        std::fs::write(&path, "a = 1\n").unwrap();
+        assert_eq!(read_bounded(&path, 6).unwrap(), b"a = 1\n");
+        let e = read_bounded(&path, 5).unwrap_err();
+        assert_eq!(e.kind(), std::io::ErrorKind::FileTooLarge);
+        assert_eq!(read_config(&path).unwrap(), "a = 1\n");
+        std::fs::remove_file(&path).unwrap();
+        let missing = read_config(&path).unwrap_err();
+        assert!(missing.to_string().contains(&path.display().to_string()), "{missing}");
+    }
+}
