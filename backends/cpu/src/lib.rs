@@ -53,9 +53,19 @@ impl RayonBackend {
     /// Default chunk: 64 rollouts keep a chunk's columns in L1.
     pub const DEFAULT_CHUNK: usize = 64;
 
-    /// A backend with `threads` workers (0: one per core) and chunks of `chunk` rollouts.
+    /// Most worker threads: more is a config error, not an attempt to spawn them all.
+    pub const MAX_THREADS: usize = 1024;
+
+    /// A backend with `threads` workers (0: one per core, at most [`Self::MAX_THREADS`]) and
+    /// chunks of `chunk` rollouts.
     pub fn new(threads: usize, chunk: usize) -> Result<Self, ConfigError> {
         mppi::error::ensure(chunk > 0, "backend.chunk", chunk, "must be at least 1")?;
+        mppi::error::ensure(
+            threads <= Self::MAX_THREADS,
+            "backend.threads",
+            threads,
+            "must be at most 1024",
+        )?;
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .thread_name(|i| format!("mppi-cpu-{i}"))

@@ -136,6 +136,9 @@ fn bad_values_and_dimensions_name_the_field() {
     assert!(err.to_string().contains("control_effort.weights"), "{err}");
     let err = build("threads = 2, chunk = 64", "threads = 2, chunk = 0");
     assert_eq!(err.field(), Some("backend.chunk"));
+    // Threads past the cap are refused before any is spawned.
+    let err = build("threads = 2, chunk = 64", "threads = 100000, chunk = 64");
+    assert_eq!(err.field(), Some("backend.threads"));
     // Without the `wgpu` feature the kind parses and building it says how to get it.
     if cfg!(not(feature = "wgpu")) {
         let err = build(r#"kind = "rayon", threads = 2, chunk = 64"#, r#"kind = "wgpu""#);
