@@ -7,7 +7,9 @@ use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };
-    let Ok(mut spec) = config_run::parse(text, "fuzz") else { return };
+    let Ok(mut spec) = config_run::parse(text, "fuzz") else {
+        return;
+    };
     // A few small steps per input: the fuzzer's time and memory go to variety, not size.
     spec.steps = spec.steps.min(3);
     spec.mppi.memory_limit_bytes = Some(64 << 20);

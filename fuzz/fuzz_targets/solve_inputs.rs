@@ -32,11 +32,18 @@ fuzz_target!(|data: &[u8]| {
     let time = next();
     let mut ctrl = controller();
     let times: Vec<f32> = ctrl.prediction_times(time).collect();
-    let agents: Vec<AgentState> = (0..3).map(|_| AgentState::new(next(), next(), next(), next())).collect();
+    let agents: Vec<AgentState> = (0..3)
+        .map(|_| AgentState::new(next(), next(), next(), next()))
+        .collect();
     let predictions = AgentPredictions::from_fn(&times, &agents, |i, t| {
         let a = agents[i];
         let dt = times[t] - time;
-        AgentState::new(a.position[0] + a.velocity[0] * dt, a.position[1] + a.velocity[1] * dt, a.velocity[0], a.velocity[1])
+        AgentState::new(
+            a.position[0] + a.velocity[0] * dt,
+            a.position[1] + a.velocity[1] * dt,
+            a.velocity[0],
+            a.velocity[1],
+        )
     });
     let nominal = ctrl.nominal().to_vec();
     match ctrl.solve(&SolveContext::new(time, &state).with_agents(&predictions)) {
