@@ -346,6 +346,7 @@ impl RolloutJob<'_> {
 /// of `flags.len()` rollouts per component) is not finite: `v - v` is 0 for a finite `v` and
 /// NaN otherwise, so the check has no branch and vectorises. Finite values leave `flags` 0.
 #[inline]
+#[allow(clippy::eq_op, reason = "v - v is the finiteness test")]
 fn flag_non_finite(columns: &[f32], flags: &mut [f32]) {
     for column in columns.chunks_exact(flags.len()) {
         crate::simd::vectorized(

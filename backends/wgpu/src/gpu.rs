@@ -187,9 +187,7 @@ impl Gpu {
     /// limits and `groups` workgroups fit one dispatch: checked before any buffer is created.
     pub(crate) fn check_limits(&self, buffers: &[(&str, u64)], groups: u64) -> Result<(), mppi::ConfigError> {
         let limits = self.device().limits();
-        let binding = limits
-            .max_buffer_size
-            .min(u64::from(limits.max_storage_buffer_binding_size));
+        let binding = limits.max_buffer_size.min(limits.max_storage_buffer_binding_size);
         for &(label, bytes) in buffers {
             if bytes > binding {
                 return Err(mppi::ConfigError::TooLarge {

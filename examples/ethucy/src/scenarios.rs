@@ -232,8 +232,7 @@ pub fn scenarios(
         ),
     };
     let distance = (b[0] - a[0]).hypot(b[1] - a[1]);
-    // Also rejects NaN.
-    if !(distance >= MIN_DISTANCE) {
+    if distance.is_nan() || distance < MIN_DISTANCE {
         return Err(TooShort {
             kind: kind.as_str(),
             distance,
