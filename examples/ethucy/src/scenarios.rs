@@ -195,6 +195,10 @@ pub struct ScenarioSet {
     pub skipped: usize,
 }
 
+/// Most start times tried per window, one frame apart: a recording whose frame ids span
+/// far more than its frames (found by fuzzing) would otherwise try billions.
+pub const MAX_START_TRIES: u32 = 1000;
+
 /// Shortest start-goal distance of a scenario (m): a shorter one measures nothing (a robot
 /// near its goal succeeds at once), so it is an error, not a success.
 pub const MIN_DISTANCE: f64 = 1.0;
@@ -256,8 +260,8 @@ pub fn scenarios(
     for window in 0..plan.windows {
         let (start, goal) = if window % 2 == 0 { (a, b) } else { (b, a) };
         let base = first + (window as f64 + 0.5) * spacing;
-        let free = (0..)
-            .map(|k| base + k as f64 * data.frame_step)
+        let free = (0..MAX_START_TRIES)
+            .map(|k| base + f64::from(k) * data.frame_step)
             .take_while(|&t| t == base || (t < base + spacing && t <= first + span))
             .find(|&t| truth.nearest(t, start) >= plan.free_radius);
         match free {

@@ -1,5 +1,6 @@
 //! Degenerate inputs are errors naming the file and line, never a silent success: positions
-//! that overflow f32, scenarios too short to measure, evaluations without a complete window.
+//! that overflow f32, scenarios too short to measure, evaluations without a complete window;
+//! and inputs the fuzzer found finish.
 
 use ethucy::eval::{self, Protocol};
 use ethucy::scenarios::{MIN_DISTANCE, ScenarioKind, ScenarioPlan, SceneGeometry, scenarios};
@@ -55,4 +56,23 @@ fn an_evaluation_without_a_complete_window_measures_nothing() {
     assert!(windows.is_empty());
     let score = eval::evaluate(&data, &windows, &protocol, &ConstantVelocity::default()).unwrap();
     assert_eq!((score.pairs, score.ade, score.fde), (0, None, None));
+}
+
+/// Fuzzer find (`ethucy_parser`): frame ids from 0.2 to 2e69 make a recording of ~1e69 s,
+/// and the search for a free start stepped through it one frame at a time.
+#[test]
+fn frame_ids_spanning_far_more_than_the_frames_finish() {
+    let text = "1\x0b1\x0b3 1\x0b\n2222222222222222222222222222222222222222222222222222222222222222222223\x0b1\x0b1 0\n\
+                22\x0b2\x0b1 1\n.2\x0b\x0b1\x0b1 5\n";
+    let data = parse(text, "fuzz-timeout", 0.4).unwrap();
+    let geometry = SceneGeometry::estimate(&data).unwrap();
+    let plan = ScenarioPlan {
+        windows: 2,
+        ..ScenarioPlan::default()
+    };
+    for kind in [ScenarioKind::Crossing, ScenarioKind::Along] {
+        if let Ok(set) = scenarios(&data, &geometry, kind, &plan) {
+            assert_eq!(set.scenarios.len() + set.skipped, 2);
+        }
+    }
 }
