@@ -348,16 +348,17 @@ impl RolloutJob<'_> {
 #[inline]
 #[allow(clippy::eq_op, reason = "v - v is the finiteness test")]
 fn flag_non_finite(columns: &[f32], flags: &mut [f32]) {
-    for column in columns.chunks_exact(flags.len()) {
-        crate::simd::vectorized(
-            #[inline(always)]
-            || {
+    // One dispatch for all the columns: this runs twice per step and chunk.
+    crate::simd::vectorized(
+        #[inline(always)]
+        || {
+            for column in columns.chunks_exact(flags.len()) {
                 for (f, &v) in flags.iter_mut().zip(column) {
                     *f += v - v;
                 }
-            },
-        );
-    }
+            }
+        },
+    );
 }
 
 #[cfg(test)]
