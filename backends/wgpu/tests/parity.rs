@@ -390,3 +390,24 @@ fn non_finite_rollouts_are_excluded_alike() {
         assert!((a - b).abs() <= 1e-3, "nominal: cpu {a} wgpu {b}");
     }
 }
+
+/// More rollouts than one dispatch can hold is a typed error before any buffer is created.
+#[test]
+fn a_dispatch_over_the_device_limit_is_a_size_error() {
+    let Some(gpu) = gpu() else { return };
+    let config = MppiConfig {
+        samples: 10_000_000,
+        horizon: 2,
+        // The host's own limit is not what this test is about.
+        memory_limit_bytes: Some(u64::MAX),
+        ..MppiConfig::for_bounds(&[-1.0, -1.0], &[1.0, 1.0])
+    };
+    let problem = Problem::new(DoubleIntegrator).with_cost(ControlEffort {
+        weights: vec![1.0, 1.0],
+    });
+    match Controller::new(config, problem, WgpuBackend::new(&gpu)) {
+        Err(mppi::ConfigError::TooLarge { what, .. }) => assert!(what.contains("workgroups"), "{what}"),
+        Err(other) => panic!("not a size error: {other}"),
+        Ok(_) => panic!("accepted"),
+    }
+}
