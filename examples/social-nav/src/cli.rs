@@ -27,8 +27,8 @@ pub struct RunArgs {
     /// Levels to run, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "easy,medium,hard")]
     pub levels: Vec<Level>,
-    /// Planner noise seeds per scene (noise seed 1000 * seed + repeat); rates get 95 %
-    /// intervals over them when >= 2.
+    /// Planner noise seeds per scene, 1 to 1000 (noise seed 1000 * seed + repeat); rates get
+    /// 95 % intervals over them when >= 2.
     #[arg(long, default_value_t = 1)]
     pub noise_seeds: u32,
     /// Worker threads for episodes (0: one per core).
