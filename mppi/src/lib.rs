@@ -49,8 +49,10 @@ pub mod controller;
 pub mod cost;
 pub mod dynamics;
 pub mod error;
+pub mod files;
 pub mod lanes;
 pub mod lanewise;
+pub mod limits;
 mod linalg;
 pub mod math;
 #[cfg(feature = "nalgebra")]

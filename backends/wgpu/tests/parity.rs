@@ -4,7 +4,7 @@
 
 use mppi::conformance::{Case, Tolerance, agrees_with_serial};
 use mppi::noise::NoiseKey;
-use mppi::{AgentState, Backend, Controller, MppiConfig, Problem, SolveContext};
+use mppi::{AgentState, Backend, Controller, MppiConfig, Problem, SerialBackend, SolveContext};
 use mppi_costs::{
     AgentClearanceConfig, ControlEffort, ControlRate, ControlTracking, FixedObstacles, GoalDistance, PathDeviation,
     PathForm, PgifConfig, PredictionUncertainty, StandingPedestrians, StateLimits, StateTracking, TerminalGoal,
@@ -296,4 +296,93 @@ fn kernels_are_cached_by_source() {
     let mut controller = Controller::new(MppiConfig::paper(), problem, b).unwrap();
     let report = controller.solve(&SolveContext::new(0.0, &[0.0, 0.0, 0.0])).unwrap();
     assert!(report.min_cost.is_finite());
+}
+
+/// A point in the plane driven by its velocity whose position turns NaN past `x = 1`.
+struct Cliff;
+
+impl mppi::Dynamics for Cliff {
+    fn name(&self) -> &str {
+        "cliff"
+    }
+
+    fn state_dim(&self) -> usize {
+        2
+    }
+
+    fn control_dim(&self) -> usize {
+        2
+    }
+
+    fn step(&self, state: &mut mppi::BatchMut<'_>, control: &mppi::Batch<'_>, dt: f32) {
+        let [x, y] = state.columns_mut();
+        let [vx, vy] = control.columns();
+        for (((x, y), vx), vy) in x.iter_mut().zip(y.iter_mut()).zip(vx).zip(vy) {
+            *x += vx * dt;
+            *y = if *x > 1.0 { f32::NAN } else { *y + vy * dt };
+        }
+    }
+
+    fn wgsl(&self) -> Option<mppi::WgslCode> {
+        // The NaN is written as bits: WGSL arithmetic need not produce one.
+        Some(mppi::WgslCode::new(
+            "cliff",
+            "fn cliff_step(base: u32, x: State, u: Control, dt: f32) -> State {\n\
+             \x20   var next = x;\n    next[0] = x[0] + u[0] * dt;\n    next[1] = x[1] + u[1] * dt;\n\
+             \x20   if next[0] > 1.0f {\n        next[1] = bitcast<f32>(0x7fc00000u);\n    }\n\
+             \x20   return next;\n}\n",
+        ))
+    }
+}
+
+/// Rollouts the model makes NaN, which `GoalDistance` alone would hide, are excluded on both
+/// backends alike, and the nominals agree.
+#[test]
+fn non_finite_rollouts_are_excluded_alike() {
+    let Some(gpu) = gpu() else { return };
+    let problem = || {
+        Problem::new(Cliff).with_cost(GoalDistance {
+            goal: [3.0, 0.0],
+            weight: 1.0,
+        })
+    };
+    let config = MppiConfig {
+        samples: 256,
+        horizon: 20,
+        noise_sigma: vec![1.5, 0.5],
+        ..MppiConfig::for_bounds(&[-2.0, -2.0], &[2.0, 2.0])
+    };
+    let mut cpu = Controller::new(config.clone(), problem(), SerialBackend::default()).unwrap();
+    let mut wgpu = Controller::new(config, problem(), WgpuBackend::new(&gpu)).unwrap();
+    let ctx = SolveContext::new(0.0, &[0.0, 0.0]);
+    let excluded = cpu.solve(&ctx).unwrap().non_finite;
+    assert!(excluded > 10, "the test needs rollouts that fall: {excluded}");
+    assert_eq!(wgpu.solve(&ctx).unwrap().non_finite, excluded);
+    for (k, (a, b)) in cpu.rollout_costs().iter().zip(wgpu.rollout_costs()).enumerate() {
+        assert_eq!(a.is_nan(), b.is_nan(), "rollout {k}: cpu {a} wgpu {b}");
+    }
+    for (a, b) in cpu.nominal().iter().zip(wgpu.nominal()) {
+        assert!((a - b).abs() <= 1e-3, "nominal: cpu {a} wgpu {b}");
+    }
+}
+
+/// More rollouts than one dispatch can hold is a typed error before any buffer is created.
+#[test]
+fn a_dispatch_over_the_device_limit_is_a_size_error() {
+    let Some(gpu) = gpu() else { return };
+    let config = MppiConfig {
+        samples: 10_000_000,
+        horizon: 2,
+        // The host's own limit is not what this test is about.
+        memory_limit_bytes: Some(u64::MAX),
+        ..MppiConfig::for_bounds(&[-1.0, -1.0], &[1.0, 1.0])
+    };
+    let problem = Problem::new(DoubleIntegrator).with_cost(ControlEffort {
+        weights: vec![1.0, 1.0],
+    });
+    match Controller::new(config, problem, WgpuBackend::new(&gpu)) {
+        Err(mppi::ConfigError::TooLarge { what, .. }) => assert!(what.contains("workgroups"), "{what}"),
+        Err(other) => panic!("not a size error: {other}"),
+        Ok(_) => panic!("accepted"),
+    }
 }

@@ -58,6 +58,18 @@ pub enum LoadError {
         /// The text found.
         text: String,
     },
+    /// A position is finite but outside the range of the `f32` it is stored in.
+    #[error("{file}:{line}: {column} overflows f32: {text:?}")]
+    OutOfRange {
+        /// The file.
+        file: PathBuf,
+        /// Line number (1-based).
+        line: usize,
+        /// Column name (`x` or `y`).
+        column: &'static str,
+        /// The text found.
+        text: String,
+    },
     /// The same (frame, id) appears twice.
     #[error("{file}:{line}: duplicate (frame {frame}, id {id}), first on line {first_line}")]
     Duplicate {
@@ -133,10 +145,14 @@ pub struct Dataset {
     pub pedestrians: Vec<Pedestrian>,
 }
 
-/// Reads and parses `path` with `frame_step` seconds per annotated frame.
+/// Largest annotation file read: 256 MiB (the ETH/UCY files are under 1 MiB).
+pub const MAX_FILE_BYTES: u64 = 256 << 20;
+
+/// Reads and parses `path` (at most [`MAX_FILE_BYTES`]) with `frame_step` seconds per
+/// annotated frame.
 pub fn load(path: impl AsRef<Path>, frame_step: f64) -> Result<Dataset, LoadError> {
     let path = path.as_ref();
-    let bytes = std::fs::read(path).map_err(|source| LoadError::Io {
+    let bytes = mppi::files::read_bounded(path, MAX_FILE_BYTES).map_err(|source| LoadError::Io {
         file: path.to_path_buf(),
         source,
     })?;
@@ -191,6 +207,15 @@ fn parse_bytes(bytes: &[u8], file: &Path, frame_step: f64) -> Result<Dataset, Lo
             })?;
             if !parsed.is_finite() {
                 return Err(LoadError::NotFinite {
+                    file: file_buf(),
+                    line,
+                    column: NAMES[k],
+                    text: c.to_string(),
+                });
+            }
+            // Positions are stored as f32 (columns x and y).
+            if k >= 2 && !(parsed as f32).is_finite() {
+                return Err(LoadError::OutOfRange {
                     file: file_buf(),
                     line,
                     column: NAMES[k],
