@@ -36,12 +36,13 @@ pub struct Controller<B: Backend = SerialBackend> {
     plan: Plan,
     problem: Problem,
     backend: B,
-    costs: Vec<f32>,
+    /// Every rollout's total cost (all terms), of the last iteration.
+    rollout_totals: Vec<f32>,
     weights: Vec<f32>,
     update: Vec<f64>,
     sample: Vec<f32>,
     /// The nominal before the current solve, restored if it fails.
-    previous: Vec<f32>,
+    nominal_before_solve: Vec<f32>,
     smoother: Option<Smoother>,
     solve_index: u64,
     /// Time (s) of the next [`Controller::command`]: dt per command since built or reset.
@@ -122,11 +123,11 @@ impl<B: Backend> Controller<B> {
         let smoother = config.smoothing.map(|sg| Smoother::new(sg, &initial, t));
         let nominal = initial.repeat(t);
         Ok(Self {
-            costs: vec![0.0; k],
+            rollout_totals: vec![0.0; k],
             weights: vec![0.0; k],
             update: vec![0.0; t * nu],
             sample: vec![0.0; t * nu],
-            previous: nominal.clone(),
+            nominal_before_solve: nominal.clone(),
             smoother,
             solve_index: 0,
             clock: 0.0,
@@ -181,7 +182,7 @@ impl<B: Backend> Controller<B> {
 
     /// The cost of every rollout of the last solve's last iteration (non-finite ones included).
     pub fn rollout_costs(&self) -> &[f32] {
-        &self.costs
+        &self.rollout_totals
     }
 
     /// The normalised weight of every rollout of the last solve's last iteration.
@@ -295,23 +296,24 @@ impl<B: Backend> Controller<B> {
         for cost in self.problem.costs_mut() {
             cost.prepare(ctx, c.horizon)?;
         }
-        self.previous.copy_from_slice(&self.plan.nominal);
+        self.nominal_before_solve.copy_from_slice(&self.plan.nominal);
         let mut done = 0;
         let stats = loop {
             let key = NoiseKey::new(self.plan.config.seed, self.draw_index);
             self.draw_index += 1;
             self.plan.refresh_control_cost_gradient();
-            let evaluated = self
-                .backend
-                .evaluate(&self.plan.job(&self.problem, ctx.state, Some(key)), &mut self.costs);
+            let evaluated = self.backend.evaluate(
+                &self.plan.job(&self.problem, ctx.state, Some(key)),
+                &mut self.rollout_totals,
+            );
             if let Err(e) = evaluated {
-                self.plan.nominal.copy_from_slice(&self.previous);
+                self.plan.nominal.copy_from_slice(&self.nominal_before_solve);
                 return Err(e);
             }
-            let stats = match weigh(&self.costs, temperature, adaptive, &mut self.weights) {
+            let stats = match weigh(&self.rollout_totals, temperature, adaptive, &mut self.weights) {
                 Ok(stats) => stats,
                 Err(e) => {
-                    self.plan.nominal.copy_from_slice(&self.previous);
+                    self.plan.nominal.copy_from_slice(&self.nominal_before_solve);
                     return Err(e);
                 }
             };
@@ -327,7 +329,7 @@ impl<B: Backend> Controller<B> {
             }
         };
         if let Err(e) = self.report_nominal(ctx.state, stats) {
-            self.plan.nominal.copy_from_slice(&self.previous);
+            self.plan.nominal.copy_from_slice(&self.nominal_before_solve);
             return Err(e);
         }
         self.report.iterations = done;

@@ -130,7 +130,7 @@ impl RolloutJob<'_> {
     /// Writes the clipped controls of step `t` for rollouts `first..first + n`; channels `2j`
     /// and `2j + 1` share one Box-Muller pair.
     #[inline]
-    fn fill_controls(&self, first: usize, t: usize, control: &mut [f32], previous: &mut [f32], n: usize) {
+    fn fill_controls(&self, first: usize, t: usize, control: &mut [f32], last_noise: &mut [f32], n: usize) {
         let nu = self.control_min.len();
         let mean = &self.nominal[t * nu..(t + 1) * nu];
         let Some(s) = self.sampling else {
@@ -181,7 +181,7 @@ impl RolloutJob<'_> {
             }
         }
         if !white {
-            s.shape.shape_columns(t, control, previous, n);
+            s.shape.shape_columns(t, control, last_noise, n);
             for (ch, column) in control.chunks_exact_mut(n).enumerate() {
                 let (m, lo, hi) = (mean[ch], self.control_min[ch], self.control_max[ch]);
                 crate::simd::vectorized(
@@ -197,7 +197,7 @@ impl RolloutJob<'_> {
     pub fn rollout_controls(&self, k: usize, out: &mut [f32]) {
         let nu = self.control_min.len();
         let mut z = [0.0f32; MAX_CHANNELS];
-        let mut previous = [0.0f32; MAX_CHANNELS];
+        let mut last_noise = [0.0f32; MAX_CHANNELS];
         for (t, step) in out.chunks_exact_mut(nu).enumerate() {
             let mean = &self.nominal[t * nu..(t + 1) * nu];
             let Some(s) = self.sampling else {
@@ -222,7 +222,7 @@ impl RolloutJob<'_> {
                     );
                 }
             } else {
-                s.shape.shape(t, &mut z[..nu], &mut previous[..nu]);
+                s.shape.shape(t, &mut z[..nu], &mut last_noise[..nu]);
                 for (ch, u) in step.iter_mut().enumerate() {
                     *u = clip(mean[ch] + z[ch], self.control_min[ch], self.control_max[ch]);
                 }
@@ -275,7 +275,7 @@ impl RolloutJob<'_> {
         finite.fill(0.0);
         flag_non_finite(state, finite);
         let control = &mut ws.control[..nu * n];
-        let previous = &mut ws.noise[..nu * n];
+        let last_noise = &mut ws.noise[..nu * n];
         let control_cost = &mut ws.control_cost[..n];
         control_cost.fill(0.0);
         let acc = &mut ws.acc[..terms.len() * n];
@@ -292,7 +292,7 @@ impl RolloutJob<'_> {
             };
         let keep = !ws.history.is_empty();
         for t in 0..self.horizon {
-            self.fill_controls(first, t, control, previous, n);
+            self.fill_controls(first, t, control, last_noise, n);
             flag_non_finite(control, finite);
             if keep {
                 ws.history[t * nu * n..(t + 1) * nu * n].copy_from_slice(control);

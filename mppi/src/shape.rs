@@ -102,11 +102,11 @@ impl NoiseShape {
     }
 
     /// Turns standard normals `z` of step `t` into the noise `e` in place, carrying the AR(1)
-    /// state `previous` (one rollout). Performs exactly the operations of
+    /// state `last_noise` (one rollout). Performs exactly the operations of
     /// [`NoiseShape::shape_columns`], in the same order, so the update's regeneration agrees
     /// with the rollout kernel bit for bit.
     #[inline(always)]
-    pub fn shape(&self, t: usize, z: &mut [f32], previous: &mut [f32]) {
+    pub fn shape(&self, t: usize, z: &mut [f32], last_noise: &mut [f32]) {
         let nu = self.channels;
         // Rows from the last: row i reads z_j for j < i, not yet overwritten.
         for i in (0..nu).rev() {
@@ -117,7 +117,7 @@ impl NoiseShape {
             z[i] = e;
         }
         if self.rho > 0.0 {
-            for (e, p) in z.iter_mut().zip(previous.iter_mut()) {
+            for (e, p) in z.iter_mut().zip(last_noise.iter_mut()) {
                 *e = self.correlate(t, *e, *p);
                 *p = *e;
             }
@@ -125,9 +125,9 @@ impl NoiseShape {
     }
 
     /// [`NoiseShape::shape`] for a chunk: `columns` holds one column of `n` normals per
-    /// channel, `previous` the AR(1) state in the same layout. Vectorised over rollouts.
+    /// channel, `last_noise` the AR(1) state in the same layout. Vectorised over rollouts.
     #[inline(always)]
-    pub fn shape_columns(&self, t: usize, columns: &mut [f32], previous: &mut [f32], n: usize) {
+    pub fn shape_columns(&self, t: usize, columns: &mut [f32], last_noise: &mut [f32], n: usize) {
         let nu = self.channels;
         crate::simd::vectorized(
             #[inline(always)]
@@ -145,7 +145,7 @@ impl NoiseShape {
                     }
                 }
                 if self.rho > 0.0 {
-                    for (e, p) in columns.iter_mut().zip(previous.iter_mut()) {
+                    for (e, p) in columns.iter_mut().zip(last_noise.iter_mut()) {
                         *e = self.correlate(t, *e, *p);
                         *p = *e;
                     }
@@ -154,11 +154,11 @@ impl NoiseShape {
         );
     }
 
-    /// The AR(1) step: `e` itself at t = 0, then `rho previous + sqrt(1 - rho^2) e`.
+    /// The AR(1) step: `e` itself at t = 0, then `rho last_noise + sqrt(1 - rho^2) e`.
     #[inline(always)]
-    fn correlate(&self, t: usize, e: f32, previous: f32) -> f32 {
+    fn correlate(&self, t: usize, e: f32, last_noise: f32) -> f32 {
         if t > 0 {
-            self.rho * previous + self.innovation * e
+            self.rho * last_noise + self.innovation * e
         } else {
             e
         }
