@@ -1,12 +1,14 @@
 //! The safety filter as the replay driver's command stage, and the truth the fair metrics read
 //! (pedestrian velocities between annotations).
 
+mod common;
+
+use common::{CROSSING, walker};
 use ethucy::benchmark::{ReplayScene, run_replays};
 use ethucy::ground_truth::GroundTruth;
 use ethucy::methods::{NamedConfig, select};
 use ethucy::parse;
 use ethucy::replay::{Perception, run_replay};
-use ethucy::scenarios::{Scenario, ScenarioKind};
 use mppi::SerialBackend;
 use mppi_predictors::ConstantVelocity;
 use safety_filter::SafetyFilterConfig;
@@ -25,23 +27,9 @@ fn perception() -> Perception<'static> {
 
 /// A walker along +y at 1.2 m/s through (5, `offset` + 1.2 `meet`) at time 0, annotated
 /// every 0.4 s.
-fn walker(meet: f64, offset: f64) -> String {
-    (0..100)
-        .map(|f| {
-            let t = f as f64 * 0.4;
-            format!("{}\t1\t5.0\t{}\n", f * 10, offset + 1.2 * (t - meet))
-        })
-        .collect()
+fn crossing_walker(meet: f64, offset: f64) -> String {
+    walker(1, 100, |t| [5.0, offset + 1.2 * (t - meet)])
 }
-
-const SCENARIO: Scenario = Scenario {
-    kind: ScenarioKind::Crossing,
-    window: 0,
-    start_time: 0.0,
-    start: [0.0, 0.0],
-    goal: [10.0, 0.0],
-    max_steps: 143,
-};
 
 #[test]
 fn the_safety_filter_runs_in_a_replay_episode() {
@@ -52,7 +40,7 @@ fn the_safety_filter_runs_in_a_replay_episode() {
         run_replay(
             &vanilla,
             data,
-            &SCENARIO,
+            &CROSSING,
             perception(),
             0,
             SerialBackend::default(),
@@ -62,9 +50,9 @@ fn the_safety_filter_runs_in_a_replay_episode() {
         .unwrap()
     };
     // When does vanilla pass x = 5 with the walker 50 m away? Then a walker meets it there.
-    let free = run(&parse(&walker(0.0, 50.0), "far", 0.4).unwrap(), &mut NoFilter);
+    let free = run(&parse(&crossing_walker(0.0, 50.0), "far", 0.4).unwrap(), &mut NoFilter);
     let k = free.trajectory.iter().position(|p| p[0] >= 5.0).unwrap();
-    let data = parse(&walker(k as f64 * 0.1, 0.0), "walker", 0.4).unwrap();
+    let data = parse(&crossing_walker(k as f64 * 0.1, 0.0), "walker", 0.4).unwrap();
     let plain = run(&data, &mut NoFilter);
     assert_eq!(plain.result.episode.outcome, Outcome::Collision, "{:?}", plain.result);
     let config = SafetyFilterConfig::paper();
@@ -86,7 +74,7 @@ fn the_safety_filter_runs_in_a_replay_episode() {
     let scenes = [ReplayScene {
         name: "walker".into(),
         data: &data,
-        scenarios: vec![SCENARIO],
+        scenarios: vec![CROSSING],
     }];
     let records = run_replays(&scenes, &methods, perception(), 1, &|| {}).unwrap();
     assert_eq!(records[1].method, "vanilla@paper+cbf");

@@ -2,11 +2,14 @@
 //! placement from the data, retargeted methods, and a closed-loop encounter with a recorded
 //! walker.
 
+mod common;
+
+use common::{CROSSING, walker};
 use ethucy::benchmark::{ReplayRecord, ReplayScene, run_replays, summarize};
 use ethucy::ground_truth::GroundTruth;
 use ethucy::methods::{NamedConfig, ReplayMethod, retarget, select};
 use ethucy::replay::{Perception, run_replay};
-use ethucy::scenarios::{Scenario, ScenarioKind, ScenarioPlan, SceneGeometry, scenarios};
+use ethucy::scenarios::{ScenarioKind, ScenarioPlan, SceneGeometry, scenarios};
 use ethucy::{load, parse};
 use mppi::SerialBackend;
 use mppi_predictors::ConstantVelocity;
@@ -186,28 +189,11 @@ fn methods_are_retargeted_and_unknown_labels_named() {
     );
 }
 
-/// Rows of a recording with one walker at `pos(t)` every 0.4 s for `frames` frames.
-fn walker(id: usize, frames: usize, pos: impl Fn(f64) -> [f64; 2]) -> String {
-    (0..frames)
-        .map(|f| {
-            let p = pos(f as f64 * 0.4);
-            format!("{}\t{id}\t{}\t{}\n", f * 10, p[0], p[1])
-        })
-        .collect()
-}
-
 #[test]
 fn vanilla_hits_a_recorded_crossing_walker_that_pgif_avoids() {
     let configs = NamedConfig::presets();
     let methods = select(&configs, &labels(&["vanilla@paper", "pgif@paper"])).unwrap();
-    let scenario = Scenario {
-        kind: ScenarioKind::Crossing,
-        window: 0,
-        start_time: 0.0,
-        start: [0.0, 0.0],
-        goal: [10.0, 0.0],
-        max_steps: 143,
-    };
+    let scenario = CROSSING;
     let run = |m: &ReplayMethod<'_>, text: &str| {
         let data = parse(text, "walker", 0.4).unwrap();
         run_replay(
