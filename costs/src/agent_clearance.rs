@@ -2,7 +2,7 @@
 //! and the retired kind `static_obstacles`.
 
 use mppi::error::{ConfigError, ensure_positive};
-use mppi::{Batch, Cost, CostSpec, SolveContext, SolveError, WgslCode};
+use mppi::{Batch, Cost, CostSpec, SolveContext, SolveError, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
 /// Parameters of [`AgentClearance`]: `weight sum_t sum_i max(0, radius^2 - |p_t - h_i|^2)`
@@ -95,13 +95,20 @@ impl Cost for AgentClearance {
     }
 
     fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode::new("agent_clearance", include_str!("agent_clearance.wgsl")))
+        Some(
+            WgslCode::new("agent_clearance", include_str!("agent_clearance.wgsl"))
+                .with_record::<AgentClearanceHeader>(),
+        )
     }
 
-    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
+    fn write_wgsl_data(&self, data: &mut WgslData) {
         let r = self.config.radius;
-        data.extend([self.obstacles.len() as f32, r * r, self.config.weight]);
-        data.extend(self.obstacles.iter().flatten());
+        data.push(AgentClearanceHeader {
+            count: self.obstacles.len() as u32,
+            radius_squared: r * r,
+            weight: self.config.weight,
+        });
+        data.extend(&self.obstacles);
     }
 }
 
@@ -130,6 +137,15 @@ impl CostSpec for RetiredStaticObstacles {
             "static_obstacles",
             STATIC_OBSTACLES_RETIRED,
         ))
+    }
+}
+
+mppi::wgsl_record! {
+    /// What the WGSL form reads before the obstacles' positions.
+    struct AgentClearanceHeader {
+        count: u32,
+        radius_squared: f32,
+        weight: f32,
     }
 }
 

@@ -1,6 +1,6 @@
 //! Quadratic control effort.
 
-use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode};
+use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
 /// `sum_t sum_j weights[j] * u_j^2` over the controls applied at the costed points.
@@ -36,7 +36,7 @@ impl Cost for ControlEffort {
         Some(WgslCode::new("control_effort", include_str!("control_effort.wgsl")))
     }
 
-    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
+    fn write_wgsl_data(&self, data: &mut WgslData) {
         data.extend(&self.weights);
     }
 }

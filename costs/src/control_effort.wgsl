@@ -1,4 +1,4 @@
-// WGSL twin of ControlEffort: data = [w_0, ..., w_{NU-1}].
+// WGSL twin of ControlEffort: data = the weights (NU f32).
 fn control_effort_initial(base: u32) -> f32 {
     return 0.0f;
 }
@@ -7,7 +7,7 @@ fn control_effort_running(base: u32, point: u32, x: State, u: Control, acc: f32)
     var a = acc;
     var v = u;
     for (var j = 0u; j < NU; j++) {
-        a += data[base + j] * v[j] * v[j];
+        a += mppi_f32(base + j) * v[j] * v[j];
     }
     return a;
 }

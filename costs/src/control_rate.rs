@@ -1,7 +1,7 @@
 //! Quadratic control rate (smoothness), diagonal weights.
 
 use mppi::error::ensure;
-use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode};
+use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
 /// `sum_t sum_j weights[j] (u_{t,j} - u_{t-1,j})^2`: penalises changes of the control from one
@@ -69,7 +69,7 @@ impl Cost for ControlRate {
         Some(WgslCode::new("control_rate", include_str!("control_rate.wgsl")))
     }
 
-    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
+    fn write_wgsl_data(&self, data: &mut WgslData) {
         data.extend(&self.weights);
     }
 }

@@ -1,4 +1,4 @@
-// WGSL twin of ControlRate: data = [weights (NU)]; the last NU state components hold the
+// WGSL twin of ControlRate: data = the weights (NU f32); the last NU state components hold the
 // change of the control (see WithControlChange).
 fn control_rate_initial(base: u32) -> f32 {
     return 0.0f;
@@ -9,7 +9,7 @@ fn control_rate_running(base: u32, point: u32, x: State, u: Control, acc: f32) -
     var s = x;
     for (var j = 0u; j < NU; j++) {
         let du = s[NX - NU + j];
-        a += data[base + j] * du * du;
+        a += mppi_f32(base + j) * du * du;
     }
     return a;
 }

@@ -1,7 +1,7 @@
 //! Quadratic tracking of a target control, diagonal weights.
 
 use mppi::error::{ensure, ensure_dim};
-use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode};
+use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
 /// `sum_t sum_j weights[j] (u_{t,j} - target[j])^2` over the controls applied at the costed
@@ -63,7 +63,7 @@ impl Cost for ControlTracking {
         Some(WgslCode::new("control_tracking", include_str!("control_tracking.wgsl")))
     }
 
-    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
+    fn write_wgsl_data(&self, data: &mut WgslData) {
         data.extend(&self.weights);
         data.extend(&self.target);
     }

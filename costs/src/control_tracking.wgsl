@@ -1,4 +1,4 @@
-// WGSL twin of ControlTracking: data = [weights (NU), targets (NU)].
+// WGSL twin of ControlTracking: data = the weights (NU f32), then the targets (NU f32).
 fn control_tracking_initial(base: u32) -> f32 {
     return 0.0f;
 }
@@ -7,8 +7,8 @@ fn control_tracking_running(base: u32, point: u32, x: State, u: Control, acc: f3
     var a = acc;
     var v = u;
     for (var j = 0u; j < NU; j++) {
-        let e = v[j] - data[base + NU + j];
-        a += data[base + j] * e * e;
+        let e = v[j] - mppi_f32(base + NU + j);
+        a += mppi_f32(base + j) * e * e;
     }
     return a;
 }

@@ -5,7 +5,7 @@ use std::fmt;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use mppi::{Batch, ConfigError, Cost, CostSpec, DeviceData, WgslCode};
+use mppi::{Batch, ConfigError, Cost, CostSpec, DeviceData, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
 use crate::distance::Inflation;
@@ -142,13 +142,20 @@ impl Cost for Costmap {
     }
 
     fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode::new("costmap", include_str!("costmap.wgsl")))
+        Some(WgslCode::new("costmap", include_str!("costmap.wgsl")).with_record::<CostmapData>())
     }
 
-    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
+    fn write_wgsl_data(&self, data: &mut WgslData) {
         let f = &self.frame;
-        data.extend([f.origin[0], f.origin[1], f.cos, f.sin, f.inv_resolution]);
-        data.extend([f.size[0], f.size[1], self.outside, self.weight]);
+        data.push(CostmapData {
+            origin: f.origin,
+            cos: f.cos,
+            sin: f.sin,
+            inv_resolution: f.inv_resolution,
+            size: f.size,
+            outside: self.outside,
+            weight: self.weight,
+        });
     }
 
     fn wgsl_device_data(&self) -> Option<&DeviceData> {
@@ -195,6 +202,20 @@ impl CostSpec for CostmapSpec {
         let mut costmap = Costmap::new(load_map(&self.map, self.unknown)?, self.inflation, self.weight)?;
         costmap.outside = self.outside;
         crate::validated(&costmap)
+    }
+}
+
+mppi::wgsl_record! {
+    /// What the WGSL form reads: the grid's frame (see `GridFrame`), the value outside the
+    /// grid and the weight; the cells are the device data.
+    struct CostmapData {
+        origin: [f32; 2],
+        cos: f32,
+        sin: f32,
+        inv_resolution: f32,
+        size: [f32; 2],
+        outside: f32,
+        weight: f32,
     }
 }
 

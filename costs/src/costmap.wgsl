@@ -1,5 +1,4 @@
-// WGSL twin of Costmap: data = [origin x, origin y, cos yaw, sin yaw, cells per metre,
-// width, height, outside value, weight]; the costed cells (row-major, row 0 at the bottom)
+// WGSL twin of Costmap: data = a CostmapData; the costed cells (row-major, row 0 at the bottom)
 // are device_data[mppi_device_base + row * width + column]. Same operations in the same
 // order as GridFrame::lookup.
 fn costmap_initial(base: u32) -> f32 {
@@ -11,16 +10,17 @@ fn costmap_cell(width: u32, i: u32, j: u32) -> f32 {
 }
 
 fn costmap_lookup(base: u32, x: f32, y: f32) -> f32 {
-    let dx = x - data[base];
-    let dy = y - data[base + 1u];
-    let c = data[base + 2u];
-    let s = data[base + 3u];
-    let gx = (c * dx + s * dy) * data[base + 4u];
-    let gy = (c * dy - s * dx) * data[base + 4u];
-    let w = data[base + 5u];
-    let h = data[base + 6u];
+    let map = CostmapData_load(base);
+    let dx = x - map.origin[0];
+    let dy = y - map.origin[1];
+    let c = map.cos;
+    let s = map.sin;
+    let gx = (c * dx + s * dy) * map.inv_resolution;
+    let gy = (c * dy - s * dx) * map.inv_resolution;
+    let w = map.size[0];
+    let h = map.size[1];
     if !(gx >= 0.0f && gy >= 0.0f && gx < w && gy < h) {
-        return data[base + 7u];
+        return map.outside;
     }
     let cx = clamp(gx - 0.5f, 0.0f, w - 1.0f);
     let cy = clamp(gy - 0.5f, 0.0f, h - 1.0f);
@@ -47,5 +47,5 @@ fn costmap_terminal(base: u32, x: State, acc: f32) -> f32 {
 }
 
 fn costmap_finish(base: u32, acc: f32) -> f32 {
-    return acc * data[base + 8u];
+    return acc * CostmapData_load(base).weight;
 }

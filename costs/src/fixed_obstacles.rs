@@ -1,7 +1,7 @@
 //! Obstacles of the problem's own fixed geometry: discs, segments (walls) and convex polygons.
 
 use mppi::error::{ensure, ensure_non_negative};
-use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode};
+use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::{is_convex, polygon_distance, segment_distance};
@@ -136,18 +136,25 @@ impl Cost for FixedObstacles {
     }
 
     fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode::new("fixed_obstacles", include_str!("fixed_obstacles.wgsl")))
+        Some(
+            WgslCode::new("fixed_obstacles", include_str!("fixed_obstacles.wgsl"))
+                .with_record::<FixedObstaclesHeader>(),
+        )
     }
 
-    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
-        let counts = [self.discs.len(), self.segments.len(), self.polygons.len()];
-        data.extend([self.weight, self.margin]);
-        data.extend(counts.map(|n| n as f32));
-        data.extend(self.discs.iter().flatten());
-        data.extend(self.segments.iter().flatten().flatten());
+    fn write_wgsl_data(&self, data: &mut WgslData) {
+        data.push(FixedObstaclesHeader {
+            weight: self.weight,
+            margin: self.margin,
+            discs: self.discs.len() as u32,
+            segments: self.segments.len() as u32,
+            polygons: self.polygons.len() as u32,
+        });
+        data.extend(&self.discs);
+        data.extend(self.segments.as_flattened());
         for polygon in &self.polygons {
-            data.push(polygon.len() as f32);
-            data.extend(polygon.iter().flatten());
+            data.push(polygon.len() as u32);
+            data.extend(polygon);
         }
     }
 }
@@ -156,6 +163,17 @@ impl Cost for FixedObstacles {
 impl CostSpec for FixedObstacles {
     fn build(&self) -> Result<Box<dyn Cost>, ConfigError> {
         crate::validated(self)
+    }
+}
+
+mppi::wgsl_record! {
+    /// What the WGSL form reads before the shapes.
+    struct FixedObstaclesHeader {
+        weight: f32,
+        margin: f32,
+        discs: u32,
+        segments: u32,
+        polygons: u32,
     }
 }
 

@@ -1,5 +1,5 @@
-// WGSL twin of FixedObstacles: data = [weight, margin, discs, segments, polygons, then
-// (x, y, r) per disc, (ax, ay, bx, by) per segment, (n, then n (x, y)) per polygon].
+// WGSL twin of FixedObstacles: data = a FixedObstaclesHeader, then (x, y, r) per disc,
+// (ax, ay, bx, by) per segment and (n: u32, then n (x, y)) per polygon, all f32 but n.
 fn fixed_obstacles_initial(base: u32) -> f32 {
     return 0.0f;
 }
@@ -22,30 +22,28 @@ fn fixed_obstacles_penalty(margin: f32, d: f32) -> f32 {
 }
 
 fn fixed_obstacles_point(i: u32) -> vec2<f32> {
-    return vec2<f32>(data[i], data[i + 1u]);
+    return vec2<f32>(mppi_f32(i), mppi_f32(i + 1u));
 }
 
 fn fixed_obstacles_running(base: u32, point: u32, x: State, u: Control, acc: f32) -> f32 {
-    let margin = data[base + 1u];
-    let discs = u32(data[base + 2u]);
-    let segments = u32(data[base + 3u]);
-    let polygons = u32(data[base + 4u]);
+    let header = FixedObstaclesHeader_load(base);
+    let margin = header.margin;
     let p = vec2<f32>(x[0], x[1]);
     var a = acc;
-    var i = base + 5u;
-    for (var k = 0u; k < discs; k++) {
-        let dx = p.x - data[i];
-        let dy = p.y - data[i + 1u];
-        a += fixed_obstacles_penalty(margin, sqrt(dx * dx + dy * dy) - data[i + 2u]);
+    var i = base + FixedObstaclesHeader_WORDS;
+    for (var k = 0u; k < header.discs; k++) {
+        let dx = p.x - mppi_f32(i);
+        let dy = p.y - mppi_f32(i + 1u);
+        a += fixed_obstacles_penalty(margin, sqrt(dx * dx + dy * dy) - mppi_f32(i + 2u));
         i += 3u;
     }
-    for (var k = 0u; k < segments; k++) {
+    for (var k = 0u; k < header.segments; k++) {
         let d = fixed_obstacles_segment(p, fixed_obstacles_point(i), fixed_obstacles_point(i + 2u));
         a += fixed_obstacles_penalty(margin, d);
         i += 4u;
     }
-    for (var k = 0u; k < polygons; k++) {
-        let n = u32(data[i]);
+    for (var k = 0u; k < header.polygons; k++) {
+        let n = data[i];
         let first = i + 1u;
         var distance = 1e38f;
         var min_cross = 1e38f;
@@ -73,5 +71,5 @@ fn fixed_obstacles_terminal(base: u32, x: State, acc: f32) -> f32 {
 }
 
 fn fixed_obstacles_finish(base: u32, acc: f32) -> f32 {
-    return acc * data[base];
+    return acc * FixedObstaclesHeader_load(base).weight;
 }

@@ -1,6 +1,6 @@
 //! Goal proximity as the reference codes it: the closest approach over the horizon.
 
-use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode};
+use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
 /// `weight * min_t |p_t - goal|`: rewards rollouts that pass near the goal at any point.
@@ -50,11 +50,15 @@ impl Cost for GoalDistance {
     }
 
     fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode::new("goal_distance", include_str!("goal.wgsl")))
+        Some(WgslCode::new("goal_distance", include_str!("goal.wgsl")).with_record::<GoalDistanceData>())
     }
 
-    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
-        data.extend([self.goal[0], self.goal[1], self.weight, self.initial()]);
+    fn write_wgsl_data(&self, data: &mut WgslData) {
+        data.push(GoalDistanceData {
+            goal: self.goal,
+            weight: self.weight,
+            initial: self.initial(),
+        });
     }
 }
 
@@ -62,6 +66,15 @@ impl Cost for GoalDistance {
 impl CostSpec for GoalDistance {
     fn build(&self) -> Result<Box<dyn Cost>, ConfigError> {
         crate::validated(self)
+    }
+}
+
+mppi::wgsl_record! {
+    /// What the WGSL form reads; `initial` is the accumulator's start (+inf).
+    struct GoalDistanceData {
+        goal: [f32; 2],
+        weight: f32,
+        initial: f32,
     }
 }
 

@@ -1,11 +1,12 @@
-// WGSL twin of GoalDistance: data = [goal x, goal y, weight, +inf (the initial minimum)].
+// WGSL twin of GoalDistance: data = a GoalDistanceData.
 fn goal_distance_initial(base: u32) -> f32 {
-    return data[base + 3u];
+    return GoalDistanceData_load(base).initial;
 }
 
 fn goal_distance_running(base: u32, point: u32, x: State, u: Control, acc: f32) -> f32 {
-    let dx = x[0] - data[base];
-    let dy = x[1] - data[base + 1u];
+    let goal = GoalDistanceData_load(base).goal;
+    let dx = x[0] - goal[0];
+    let dy = x[1] - goal[1];
     return min(acc, sqrt(dx * dx + dy * dy));
 }
 
@@ -14,5 +15,5 @@ fn goal_distance_terminal(base: u32, x: State, acc: f32) -> f32 {
 }
 
 fn goal_distance_finish(base: u32, acc: f32) -> f32 {
-    return acc * data[base + 2u];
+    return acc * GoalDistanceData_load(base).weight;
 }

@@ -1,7 +1,7 @@
 //! Deviation from a reference polyline.
 
 use mppi::error::ensure;
-use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode};
+use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
 /// How the per-point distances `e_t` combine.
@@ -58,14 +58,27 @@ impl PathDeviation {
     }
 }
 
-/// One segment `a + t (b - a)`, `t` in `[lo, hi]` (infinite bounds extend it to a line).
-#[derive(Debug, Clone, Copy)]
-struct Segment {
-    a: [f32; 2],
-    d: [f32; 2],
-    inv_len2: f32,
-    lo: f32,
-    hi: f32,
+mppi::wgsl_record! {
+    /// One segment `a + t d`, `t` in `[lo, hi]` (infinite bounds extend it to a line); also
+    /// the record the WGSL form reads.
+    struct Segment {
+        a: [f32; 2],
+        d: [f32; 2],
+        inv_len2: f32,
+        lo: f32,
+        hi: f32,
+    }
+}
+
+mppi::wgsl_record! {
+    /// What the WGSL form reads before the segments; `norm` is 1 for the norm form.
+    struct PathHeader {
+        segments: u32,
+        weight: f32,
+        norm: u32,
+        /// The running minimum's start (+inf).
+        initial: f32,
+    }
 }
 
 impl Segment {
@@ -155,16 +168,23 @@ impl Cost for PathDeviation {
     }
 
     fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode::new("path_deviation", include_str!("path.wgsl")))
+        Some(
+            WgslCode::new("path_deviation", include_str!("path.wgsl"))
+                .with_record::<PathHeader>()
+                .with_record::<Segment>(),
+        )
     }
 
-    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
+    fn write_wgsl_data(&self, data: &mut WgslData) {
         let segments = self.path.len() - 1;
-        let norm = f32::from(u8::from(self.form == PathForm::Norm));
-        data.extend([segments as f32, self.weight, norm, f32::INFINITY]);
+        data.push(PathHeader {
+            segments: segments as u32,
+            weight: self.weight,
+            norm: u32::from(self.form == PathForm::Norm),
+            initial: f32::INFINITY,
+        });
         for s in 0..segments {
-            let g = self.segment(s);
-            data.extend([g.a[0], g.a[1], g.d[0], g.d[1], g.inv_len2, g.lo, g.hi]);
+            data.push(self.segment(s));
         }
     }
 }

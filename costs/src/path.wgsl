@@ -1,19 +1,18 @@
-// WGSL twin of PathDeviation: data = [segments, weight, 1 for the norm form else 0, +inf,
-// then per segment (a x, a y, d x, d y, 1 / |d|^2, lo, hi)].
+// WGSL twin of PathDeviation: data = a PathHeader, then one Segment per path segment.
 fn path_deviation_initial(base: u32) -> f32 {
     return 0.0f;
 }
 
 fn path_deviation_running(base: u32, point: u32, x: State, u: Control, acc: f32) -> f32 {
-    let segments = u32(data[base]);
-    var best = data[base + 3u];
-    for (var s = 0u; s < segments; s++) {
-        let o = base + 4u + 7u * s;
-        let px = x[0] - data[o];
-        let py = x[1] - data[o + 1u];
-        let t = mppi_clip((px * data[o + 2u] + py * data[o + 3u]) * data[o + 4u], data[o + 5u], data[o + 6u]);
-        let ex = px - t * data[o + 2u];
-        let ey = py - t * data[o + 3u];
+    let header = PathHeader_load(base);
+    var best = header.initial;
+    for (var s = 0u; s < header.segments; s++) {
+        let g = Segment_load(base + PathHeader_WORDS + Segment_WORDS * s);
+        let px = x[0] - g.a[0];
+        let py = x[1] - g.a[1];
+        let t = mppi_clip((px * g.d[0] + py * g.d[1]) * g.inv_len2, g.lo, g.hi);
+        let ex = px - t * g.d[0];
+        let ey = py - t * g.d[1];
         best = min(best, ex * ex + ey * ey);
     }
     return acc + best;
@@ -24,5 +23,6 @@ fn path_deviation_terminal(base: u32, x: State, acc: f32) -> f32 {
 }
 
 fn path_deviation_finish(base: u32, acc: f32) -> f32 {
-    return data[base + 1u] * select(acc, sqrt(acc), data[base + 2u] != 0.0f);
+    let header = PathHeader_load(base);
+    return header.weight * select(acc, sqrt(acc), header.norm != 0u);
 }

@@ -1,7 +1,7 @@
 //! Predictive Gaussian Interaction Fields: the paper's anisotropic human cost.
 
 use mppi::error::{ConfigError, ensure_positive};
-use mppi::{Batch, Cost, CostSpec, SolveContext, SolveError, WgslCode, math};
+use mppi::{Batch, Cost, CostSpec, SolveContext, SolveError, WgslCode, WgslData, math};
 use serde::{Deserialize, Serialize};
 
 /// How the field treats a pedestrian that stands (nearly) still.
@@ -162,8 +162,10 @@ impl CostSpec for PgifConfig {
     }
 }
 
-/// One pedestrian's field at one rollout point, precomputed per solve.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+mppi::wgsl_record! {
+/// One pedestrian's field at one rollout point, precomputed per solve (also the record the
+/// WGSL form reads).
+#[derive(Default)]
 pub struct Field {
     hx: f32,
     hy: f32,
@@ -178,6 +180,7 @@ pub struct Field {
     iso: f32,
     /// Peak value: `discount^t` times the uncertainty's mass factor (1 when published).
     amplitude: f32,
+}
 }
 
 /// The PGIF cost (see [`PgifConfig`]).
@@ -344,25 +347,27 @@ impl Cost for Pgif {
     }
 
     fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode::new("pgif", include_str!("pgif.wgsl")))
+        Some(
+            WgslCode::new("pgif", include_str!("pgif.wgsl"))
+                .with_record::<PgifHeader>()
+                .with_record::<Field>(),
+        )
     }
 
-    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
-        data.extend([self.config.weight, self.agents as f32]);
-        for f in &self.fields {
-            data.extend([
-                f.hx,
-                f.hy,
-                f.ux,
-                f.uy,
-                f.front,
-                f.back,
-                f.perp,
-                f.blend,
-                f.iso,
-                f.amplitude,
-            ]);
-        }
+    fn write_wgsl_data(&self, data: &mut WgslData) {
+        data.push(PgifHeader {
+            weight: self.config.weight,
+            agents: self.agents as u32,
+        });
+        data.extend(&self.fields);
+    }
+}
+
+mppi::wgsl_record! {
+    /// What the WGSL form reads before the fields.
+    struct PgifHeader {
+        weight: f32,
+        agents: u32,
     }
 }
 

@@ -1,7 +1,7 @@
 //! Soft box limits on state components (e.g. a speed limit).
 
 use mppi::error::{ensure, ensure_dim};
-use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode};
+use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
 /// `weight * sum_t sum_i (max(0, x_i - max_i)^2 + max(0, min_i - x_i)^2)`: zero inside the
@@ -73,11 +73,11 @@ impl Cost for StateLimits {
     }
 
     fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode::new("state_limits", include_str!("state_limits.wgsl")))
+        Some(WgslCode::new("state_limits", include_str!("state_limits.wgsl")).with_record::<StateLimitsHeader>())
     }
 
-    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
-        data.push(self.weight);
+    fn write_wgsl_data(&self, data: &mut WgslData) {
+        data.push(StateLimitsHeader { weight: self.weight });
         data.extend(&self.min);
         data.extend(&self.max);
     }
@@ -87,6 +87,13 @@ impl Cost for StateLimits {
 impl CostSpec for StateLimits {
     fn build(&self) -> Result<Box<dyn Cost>, ConfigError> {
         crate::validated(self)
+    }
+}
+
+mppi::wgsl_record! {
+    /// What the WGSL form reads before the bounds.
+    struct StateLimitsHeader {
+        weight: f32,
     }
 }
 

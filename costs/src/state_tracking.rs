@@ -1,7 +1,7 @@
 //! Quadratic tracking of a target state or a reference trajectory, diagonal weights.
 
 use mppi::error::{ensure, ensure_dim};
-use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode};
+use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
 /// `sum_t sum_i weights[i] (x_{t,i} - r_{t,i})^2 + sum_i terminal_weights[i] (x_{T,i} - r_{last,i})^2`.
@@ -110,19 +110,23 @@ impl Cost for StateTracking {
     }
 
     fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode::new("state_tracking", include_str!("state_tracking.wgsl")))
+        Some(WgslCode::new("state_tracking", include_str!("state_tracking.wgsl")).with_record::<StateTrackingHeader>())
     }
 
-    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
+    fn write_wgsl_data(&self, data: &mut WgslData) {
         let terminal = if self.terminal_weights.is_empty() {
             vec![0.0; self.weights.len()]
         } else {
             self.terminal_weights.clone()
         };
-        data.push(self.reference.len() as f32);
+        data.push(StateTrackingHeader {
+            rows: self.reference.len() as u32,
+        });
         data.extend(&self.weights);
-        data.extend(terminal);
-        data.extend(self.reference.iter().flatten());
+        data.extend(&terminal);
+        for row in &self.reference {
+            data.extend(row);
+        }
     }
 }
 
@@ -130,6 +134,13 @@ impl Cost for StateTracking {
 impl CostSpec for StateTracking {
     fn build(&self) -> Result<Box<dyn Cost>, ConfigError> {
         crate::validated(self)
+    }
+}
+
+mppi::wgsl_record! {
+    /// What the WGSL form reads before the weights and the reference.
+    struct StateTrackingHeader {
+        rows: u32,
     }
 }
 

@@ -1,6 +1,6 @@
 //! Squared distance of the final rollout state to the goal.
 
-use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode};
+use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
 /// `weight * |p_final - goal|^2`.
@@ -37,11 +37,14 @@ impl Cost for TerminalGoal {
     }
 
     fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode::new("terminal_goal", include_str!("terminal.wgsl")))
+        Some(WgslCode::new("terminal_goal", include_str!("terminal.wgsl")).with_record::<TerminalGoalData>())
     }
 
-    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
-        data.extend([self.goal[0], self.goal[1], self.weight]);
+    fn write_wgsl_data(&self, data: &mut WgslData) {
+        data.push(TerminalGoalData {
+            goal: self.goal,
+            weight: self.weight,
+        });
     }
 }
 
@@ -49,6 +52,14 @@ impl Cost for TerminalGoal {
 impl CostSpec for TerminalGoal {
     fn build(&self) -> Result<Box<dyn Cost>, ConfigError> {
         crate::validated(self)
+    }
+}
+
+mppi::wgsl_record! {
+    /// What the WGSL form reads.
+    struct TerminalGoalData {
+        goal: [f32; 2],
+        weight: f32,
     }
 }
 

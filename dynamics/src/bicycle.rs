@@ -1,7 +1,7 @@
 //! A kinematic bicycle (car-like robot), integrated at the rear axle.
 
 use mppi::error::ensure_positive;
-use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, WgslCode, math};
+use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, WgslCode, WgslData, math};
 use serde::{Deserialize, Serialize};
 
 /// Kinematic bicycle: state (x, y, psi, v), controls (acceleration a, steering angle delta).
@@ -60,11 +60,13 @@ impl Dynamics for KinematicBicycle {
     }
 
     fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode::new("kinematic_bicycle", include_str!("bicycle.wgsl")))
+        Some(WgslCode::new("kinematic_bicycle", include_str!("bicycle.wgsl")).with_record::<KinematicBicycleData>())
     }
 
-    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
-        data.push(1.0 / self.wheelbase);
+    fn write_wgsl_data(&self, data: &mut WgslData) {
+        data.push(KinematicBicycleData {
+            inv_wheelbase: 1.0 / self.wheelbase,
+        });
     }
 }
 
@@ -72,6 +74,13 @@ impl Dynamics for KinematicBicycle {
 impl DynamicsSpec for KinematicBicycle {
     fn build(&self) -> Result<Box<dyn Dynamics>, ConfigError> {
         crate::validated(self)
+    }
+}
+
+mppi::wgsl_record! {
+    /// What the WGSL form reads.
+    struct KinematicBicycleData {
+        inv_wheelbase: f32,
     }
 }
 

@@ -1,7 +1,7 @@
 //! The classic cart-pole, angle measured from upright.
 
 use mppi::error::{ensure, ensure_non_negative, ensure_positive};
-use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, WgslCode, math};
+use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, WgslCode, WgslData, math};
 use serde::{Deserialize, Serialize};
 
 /// Cart-pole: state `(x, x', theta, theta')` with `theta = 0` upright, control the force on
@@ -106,17 +106,17 @@ impl Dynamics for CartPole {
     }
 
     fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode::new("cart_pole", include_str!("cart_pole.wgsl")))
+        Some(WgslCode::new("cart_pole", include_str!("cart_pole.wgsl")).with_record::<CartPoleData>())
     }
 
-    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
-        data.extend([
-            self.cart_mass + self.pole_mass,
-            self.pole_mass,
-            self.half_length,
-            self.gravity,
-            self.substeps as f32,
-        ]);
+    fn write_wgsl_data(&self, data: &mut WgslData) {
+        data.push(CartPoleData {
+            total_mass: self.cart_mass + self.pole_mass,
+            pole_mass: self.pole_mass,
+            half_length: self.half_length,
+            gravity: self.gravity,
+            substeps: self.substeps,
+        });
     }
 }
 
@@ -124,6 +124,17 @@ impl Dynamics for CartPole {
 impl DynamicsSpec for CartPole {
     fn build(&self) -> Result<Box<dyn Dynamics>, ConfigError> {
         crate::validated(self)
+    }
+}
+
+mppi::wgsl_record! {
+    /// What the WGSL form reads.
+    struct CartPoleData {
+        total_mass: f32,
+        pole_mass: f32,
+        half_length: f32,
+        gravity: f32,
+        substeps: u32,
     }
 }
 

@@ -1,10 +1,11 @@
-// WGSL twin of CartPole::step: data = [M + m, m, l, g, substeps].
+// WGSL twin of CartPole::step, reading a CartPoleData.
 fn cart_pole_step(base: u32, x: State, u: Control, dt: f32) -> State {
-    let total = data[base];
-    let m = data[base + 1u];
-    let l = data[base + 2u];
-    let g = data[base + 3u];
-    let substeps = u32(data[base + 4u]);
+    let p = CartPoleData_load(base);
+    let total = p.total_mass;
+    let m = p.pole_mass;
+    let l = p.half_length;
+    let g = p.gravity;
+    let substeps = p.substeps;
     let h = dt / f32(substeps);
     var s = x;
     for (var i = 0u; i < substeps; i++) {

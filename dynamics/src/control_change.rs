@@ -1,7 +1,7 @@
 //! A model whose state also carries the control applied last and its change, for
 //! control-rate costs.
 
-use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, WgslCode};
+use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
 /// Wraps a model so that its state ends with the control applied last and its change from
@@ -90,10 +90,11 @@ impl Dynamics for WithControlChange {
             prefix: prefix.into(),
             source: source.into(),
             requires: vec![inner],
+            records: Vec::new(),
         })
     }
 
-    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
+    fn write_wgsl_data(&self, data: &mut WgslData) {
         self.inner.write_wgsl_data(data);
     }
 }

@@ -1,7 +1,7 @@
 //! A torque-driven pendulum, angle measured from upright.
 
 use mppi::error::{ensure_non_negative, ensure_positive};
-use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, WgslCode, math};
+use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, WgslCode, WgslData, math};
 use serde::{Deserialize, Serialize};
 
 /// Pendulum: state (theta, omega) with `theta = 0` upright, control the torque u (N m) at the
@@ -82,12 +82,15 @@ impl Dynamics for Pendulum {
     }
 
     fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode::new("pendulum", include_str!("pendulum.wgsl")))
+        Some(WgslCode::new("pendulum", include_str!("pendulum.wgsl")).with_record::<PendulumData>())
     }
 
-    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
-        let inv_inertia = 1.0 / (self.mass * self.length * self.length);
-        data.extend([self.gravity / self.length, inv_inertia, self.damping]);
+    fn write_wgsl_data(&self, data: &mut WgslData) {
+        data.push(PendulumData {
+            gravity_over_length: self.gravity / self.length,
+            inv_inertia: 1.0 / (self.mass * self.length * self.length),
+            damping: self.damping,
+        });
     }
 }
 
@@ -95,6 +98,15 @@ impl Dynamics for Pendulum {
 impl DynamicsSpec for Pendulum {
     fn build(&self) -> Result<Box<dyn Dynamics>, ConfigError> {
         crate::validated(self)
+    }
+}
+
+mppi::wgsl_record! {
+    /// What the WGSL form reads.
+    struct PendulumData {
+        gravity_over_length: f32,
+        inv_inertia: f32,
+        damping: f32,
     }
 }
 

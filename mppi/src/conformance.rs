@@ -47,7 +47,7 @@ use crate::cost::Cost;
 use crate::dynamics::step_single;
 use crate::error::ConfigError;
 use crate::problem::Problem;
-use crate::wgsl::{DeviceData, WgslCode};
+use crate::wgsl::{DeviceData, WgslCode, WgslData};
 
 /// One problem the checks run: `solves` closed-loop solves from `start`, the state moved by the
 /// serial controller's command, with `walkers` (constant velocity) as the solve's agents.
@@ -355,7 +355,7 @@ fn conformance_target_running(base: u32, point: u32, x: State, u: Control, acc: 
         let d = x[i] - device_data[mppi_device_base + i];
         sum += d * d;
     }
-    return acc + data[base] * sum;
+    return acc + mppi_f32(base) * sum;
 }
 fn conformance_target_terminal(base: u32, x: State, acc: f32) -> f32 { return acc; }
 fn conformance_target_finish(base: u32, acc: f32) -> f32 { return acc; }
@@ -363,7 +363,7 @@ fn conformance_target_finish(base: u32, acc: f32) -> f32 { return acc; }
         ))
     }
 
-    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
+    fn write_wgsl_data(&self, data: &mut WgslData) {
         data.push(self.weight);
     }
 

@@ -6,7 +6,7 @@ use crate::batch::Batch;
 use crate::context::SolveContext;
 use crate::dynamics::MAX_SAMPLE_DIM;
 use crate::error::{ConfigError, SolveError};
-use crate::wgsl::{DeviceData, WgslCode};
+use crate::wgsl::{DeviceData, WgslCode, WgslData};
 
 /// One term of a rollout's cost.
 ///
@@ -61,9 +61,9 @@ pub trait Cost: Any + Send + Sync {
         None
     }
 
-    /// Appends the numbers the WGSL form reads to `data`; called after [`Cost::prepare`] in
+    /// Appends the records the WGSL form reads to `data`; called after [`Cost::prepare`] in
     /// every solve, so per-solve data goes here too.
-    fn write_wgsl_data(&self, _data: &mut Vec<f32>) {}
+    fn write_wgsl_data(&self, _data: &mut WgslData) {}
 
     /// Large data the WGSL form reads that stays on the device between solves (e.g. a map),
     /// uploaded again only when a new [`DeviceData`] replaces it (see [`crate::wgsl`]).

@@ -4,7 +4,7 @@ use std::any::Any;
 
 use crate::batch::{Batch, BatchMut};
 use crate::error::{ConfigError, ensure};
-use crate::wgsl::{DeviceData, WgslCode};
+use crate::wgsl::{DeviceData, WgslCode, WgslData};
 
 /// A discrete-time model advancing a whole chunk of rollouts in place.
 ///
@@ -33,8 +33,8 @@ pub trait Dynamics: Any + Send + Sync {
         None
     }
 
-    /// Appends the numbers the WGSL form reads (its parameters) to `data`.
-    fn write_wgsl_data(&self, _data: &mut Vec<f32>) {}
+    /// Appends the records the WGSL form reads (its parameters) to `data`.
+    fn write_wgsl_data(&self, _data: &mut WgslData) {}
 
     /// Large data the WGSL form reads that stays on the device between solves (e.g. a terrain
     /// map), uploaded again only when a new [`DeviceData`] replaces it (see [`crate::wgsl`]).

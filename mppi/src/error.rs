@@ -1,7 +1,8 @@
 //! Typed errors: configuration errors name the field and the bad value; solve errors say why
 //! a solve could not produce an update.
 
-use std::fmt::Debug;
+use std::fmt::{self, Debug, Display};
+use std::sync::Arc;
 
 /// A configuration that cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -52,6 +53,14 @@ pub enum ConfigError {
         backend: String,
         /// What it cannot do, naming the part or what was tried.
         message: String,
+    },
+    /// A backend's own error (e.g. a GPU that gave no device), kept whole as the source.
+    #[error("backend {backend}: {source}")]
+    BackendFailed {
+        /// The backend's name.
+        backend: String,
+        /// The backend's error ([`BackendError::get`] to downcast it).
+        source: BackendError,
     },
 }
 
@@ -170,6 +179,67 @@ pub enum SolveError {
         /// What failed.
         message: String,
     },
+    /// A backend's own error (e.g. a lost GPU device), kept whole as the source.
+    #[error("backend {backend}: {source}")]
+    BackendFailed {
+        /// The backend's name.
+        backend: String,
+        /// The backend's error ([`BackendError::get`] to downcast it).
+        source: BackendError,
+    },
+}
+
+/// A backend's own error inside [`ConfigError::BackendFailed`] or
+/// [`SolveError::BackendFailed`], shared so that those stay `Clone`; two are equal when they
+/// say the same.
+///
+/// ```
+/// use std::error::Error;
+/// #[derive(Debug, thiserror::Error)]
+/// #[error("device lost")]
+/// struct DeviceLost;
+/// let e = mppi::SolveError::BackendFailed { backend: "gpu".into(), source: mppi::error::BackendError::new(DeviceLost) };
+/// assert_eq!(e.to_string(), "backend gpu: device lost");
+/// let source = e.source().unwrap().downcast_ref::<mppi::error::BackendError>().unwrap();
+/// assert!(source.get().downcast_ref::<DeviceLost>().is_some());
+/// ```
+#[derive(Clone)]
+pub struct BackendError(Arc<dyn std::error::Error + Send + Sync>);
+
+impl BackendError {
+    /// Wraps a backend's error.
+    pub fn new(error: impl std::error::Error + Send + Sync + 'static) -> Self {
+        Self(Arc::new(error))
+    }
+
+    /// The backend's error, to downcast to its type.
+    pub fn get(&self) -> &(dyn std::error::Error + Send + Sync + 'static) {
+        &*self.0
+    }
+}
+
+impl Debug for BackendError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        Debug::fmt(&*self.0, f)
+    }
+}
+
+impl Display for BackendError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        Display::fmt(&*self.0, f)
+    }
+}
+
+impl std::error::Error for BackendError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        self.0.source()
+    }
+}
+
+impl PartialEq for BackendError {
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &other.0) || self.0.to_string() == other.0.to_string()
+    }
 }
 
 impl SolveError {

@@ -68,6 +68,7 @@ pub mod smoothing;
 pub mod spec;
 pub mod weights;
 pub mod wgsl;
+mod wgsl_record;
 
 pub use agents::{AgentPredictions, AgentState, Predictor, Track};
 pub use backend::{Backend, SerialBackend};
@@ -85,4 +86,7 @@ pub use problem::Problem;
 pub use report::{SolveLog, SolveReport};
 pub use rollout::{RolloutJob, Workspace};
 pub use spec::{CostSpec, DynamicsSpec, PredictorSpec, ProblemSpec};
-pub use wgsl::{DeviceData, WgslCode};
+pub use wgsl::{DeviceData, WgslCode, WgslData};
+
+#[doc(hidden)]
+pub use bytemuck as __bytemuck;

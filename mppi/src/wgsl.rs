@@ -9,8 +9,11 @@
 //! The assembled kernel defines, before any part's source:
 //! - `alias State = array<f32, NX>;` and `alias Control = array<f32, NU>;` for the model's
 //!   dimensions;
-//! - `var<storage, read> data: array<f32>;`, holding every part's data; a part's data starts at
-//!   index `base`, which its functions receive;
+//! - `var<storage, read> data: array<u32>;`, holding every part's data as 32-bit words; a
+//!   part's data starts at word `base`, which its functions receive. A part declares its data
+//!   as plain-data records ([`crate::wgsl_record!`], listed with [`WgslCode::with_record`]),
+//!   for each of which the kernel defines the WGSL struct, `<Name>_WORDS` and
+//!   `<Name>_load(at)`; `mppi_f32(at)` reads one `f32` (for arrays of scalars);
 //! - `var<storage, read> device_data: array<f32>;` and `var<private> mppi_device_base: u32;`:
 //!   a part with [`DeviceData`] (large data such as a map, from
 //!   [`crate::Cost::wgsl_device_data`]) reads it at `device_data[mppi_device_base + i]`; the
@@ -39,8 +42,13 @@
 //! 5e-4 only, which would move rollouts enough to change the winning sample.
 //!
 //! ```
-//! use mppi::wgsl::WgslCode;
-//! // A cost that sums x^2 over the rollout, weighted by data[base].
+//! use mppi::wgsl::{WgslCode, WgslData};
+//! mppi::wgsl_record! {
+//!     /// What the WGSL form of the cost below reads.
+//!     pub struct SquaredX { weight: f32 }
+//! }
+//! // A cost that sums x^2 over the rollout, times its weight; its `write_wgsl_data` would
+//! // `data.push(SquaredX { weight })`.
 //! let squared_x = WgslCode::new(
 //!     "squared_x",
 //!     "
@@ -49,10 +57,14 @@
 //!     return acc + x[0] * x[0];
 //! }
 //! fn squared_x_terminal(base: u32, x: State, acc: f32) -> f32 { return acc; }
-//! fn squared_x_finish(base: u32, acc: f32) -> f32 { return data[base] * acc; }
+//! fn squared_x_finish(base: u32, acc: f32) -> f32 { return SquaredX_load(base).weight * acc; }
 //! ",
-//! );
+//! )
+//! .with_record::<SquaredX>();
 //! assert!(squared_x.is_identifier());
+//! let mut data = WgslData::default();
+//! data.push(SquaredX { weight: 2.0 });
+//! assert_eq!(data.words(), [2.0f32.to_bits()]);
 //! ```
 
 use std::borrow::Cow;
@@ -65,6 +77,8 @@ pub const MATH: &str = include_str!("math.wgsl");
 
 /// The WGSL twin of [`crate::noise`] (needs [`MATH`]).
 pub const NOISE: &str = include_str!("noise.wgsl");
+
+pub use crate::wgsl_record::{Member, RecordLayout, Scalar, WgslData, WgslMember, WgslRecord, WgslWords};
 
 /// The WGSL source of a part and the prefix of its functions (see the module docs).
 ///
@@ -79,6 +93,8 @@ pub struct WgslCode {
     pub source: Cow<'static, str>,
     /// Parts whose functions `source` calls; included before it, once per prefix.
     pub requires: Vec<WgslCode>,
+    /// The records `source` reads (see [`WgslCode::with_record`]).
+    pub records: Vec<RecordLayout>,
 }
 
 impl WgslCode {
@@ -89,7 +105,15 @@ impl WgslCode {
             prefix: Cow::Borrowed(prefix),
             source: Cow::Borrowed(source),
             requires: Vec::new(),
+            records: Vec::new(),
         }
+    }
+
+    /// Declares that the source reads records of type `R`: the kernel then defines their WGSL
+    /// struct, `R_WORDS` and `R_load(at)` (see [`crate::wgsl_record!`]).
+    pub fn with_record<R: WgslRecord>(mut self) -> Self {
+        self.records.push(R::LAYOUT);
+        self
     }
 
     /// True when the prefix is a plain identifier (ASCII letter or `_`, then letters, digits,

@@ -2,12 +2,14 @@
 
 use std::sync::Arc;
 
-use mppi::{Backend, ConfigError, Problem, RolloutJob, RolloutPoints, SolveError};
+use mppi::{Backend, ConfigError, Problem, RolloutJob, SolveError, WgslData};
 
 use crate::device_data::DeviceStore;
 use crate::error::GpuError;
 use crate::gpu::{Binding, Gpu, Pipeline};
+use crate::job::Job;
 use crate::kernel::{self, Kernel, WORKGROUP};
+use crate::solve::SolveLayout;
 
 /// The bindings of the rollout kernel, in order: job, solve, data, costs, device data.
 const BINDINGS: [Binding; 5] = [
@@ -18,28 +20,12 @@ const BINDINGS: [Binding; 5] = [
     Binding::Read,
 ];
 
-/// Largest data buffer, in floats: indices are stored as f32, exact below 2^24.
-const MAX_DATA: usize = 1 << 24;
-
-/// The uniform block of the kernel (see `rollout.wgsl`).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, Default, bytemuck::Pod, bytemuck::Zeroable)]
-struct JobUniform {
-    samples: u32,
-    key0: u32,
-    key1: u32,
-    flags: u32,
-    rho: f32,
-    innovation: f32,
-    dt: f32,
-    unused: u32,
-}
-
 /// Buffers and pipeline for one problem, samples and horizon, made once in `prepare`.
 #[derive(Debug)]
 struct Prepared {
     kernel: Kernel,
     pipeline: Arc<Pipeline>,
+    layout: SolveLayout,
     samples: usize,
     horizon: usize,
     uniform: wgpu::Buffer,
@@ -85,7 +71,7 @@ impl Prepared {
 pub struct WgpuBackend {
     gpu: Gpu,
     prepared: Option<Prepared>,
-    data: Vec<f32>,
+    data: WgslData,
     solve: Vec<f32>,
 }
 
@@ -95,7 +81,7 @@ impl WgpuBackend {
         Self {
             gpu: gpu.clone(),
             prepared: None,
-            data: Vec::new(),
+            data: WgslData::default(),
             solve: Vec::new(),
         }
     }
@@ -115,47 +101,9 @@ impl WgpuBackend {
         self.prepared.as_ref().map_or(0, |p| p.device.uploads())
     }
 
-    fn data_buffer(gpu: &Gpu, floats: usize) -> wgpu::Buffer {
+    fn data_buffer(gpu: &Gpu, words: usize) -> wgpu::Buffer {
         let usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
-        gpu.buffer("mppi data", floats * 4, usage)
-    }
-
-    fn uniform(job: &RolloutJob<'_>, samples: usize) -> JobUniform {
-        let mut u = JobUniform {
-            samples: samples as u32,
-            dt: job.dt,
-            ..JobUniform::default()
-        };
-        if let Some(s) = job.sampling {
-            [u.key0, u.key1] = s.key.raw();
-            (u.rho, u.innovation) = s.shape.time_correlation();
-            u.flags |= 1 | if s.shape.is_white_diagonal() { 2 } else { 0 };
-        }
-        if job.points == RolloutPoints::AfterEachControl {
-            u.flags |= 4;
-        }
-        if job.control_cost.is_some() {
-            u.flags |= 8;
-        }
-        u
-    }
-}
-
-/// Packs the solve buffer: state, nominal, bounds, noise factor, control-cost gradient.
-fn pack_solve(job: &RolloutJob<'_>, s: &mut Vec<f32>) {
-    let nu = job.control_min.len();
-    s.clear();
-    s.extend_from_slice(job.state);
-    s.extend_from_slice(job.nominal);
-    s.extend_from_slice(job.control_min);
-    s.extend_from_slice(job.control_max);
-    match job.sampling {
-        Some(sampling) => s.extend_from_slice(sampling.shape.factor()),
-        None => s.extend(std::iter::repeat_n(0.0, nu * nu)),
-    }
-    match job.control_cost {
-        Some(gradient) => s.extend_from_slice(gradient),
-        None => s.extend(std::iter::repeat_n(0.0, job.horizon * nu)),
+        gpu.buffer("mppi data", words * 4, usage)
     }
 }
 
@@ -173,7 +121,8 @@ impl Backend for WgpuBackend {
 
     fn prepare(&mut self, problem: &Problem, samples: usize, horizon: usize) -> Result<(), ConfigError> {
         let (nx, nu) = (problem.dynamics().state_dim(), problem.dynamics().control_dim());
-        let solve_floats = nx + 2 * horizon * nu + 2 * nu + nu * nu;
+        let layout = SolveLayout::new(nx, nu, horizon);
+        let solve_floats = layout.len();
         let floats = |n: usize| 4 * n as u64;
         self.gpu.check_limits(
             &[("mppi solve", floats(solve_floats)), ("mppi costs", floats(samples))],
@@ -183,7 +132,7 @@ impl Backend for WgpuBackend {
         let pipeline = self.gpu.pipeline(kernel.source(), &BINDINGS)?;
         let gpu = &self.gpu;
         let copy = wgpu::BufferUsages::COPY_DST;
-        let uniform = gpu.buffer("mppi job", size_of::<JobUniform>(), wgpu::BufferUsages::UNIFORM | copy);
+        let uniform = gpu.buffer("mppi job", size_of::<Job>(), wgpu::BufferUsages::UNIFORM | copy);
         let solve = gpu.buffer("mppi solve", solve_floats * 4, wgpu::BufferUsages::STORAGE | copy);
         let data = Self::data_buffer(gpu, 1024);
         let costs = gpu.buffer(
@@ -198,6 +147,7 @@ impl Backend for WgpuBackend {
         self.prepared = Some(Prepared {
             kernel,
             pipeline,
+            layout,
             samples,
             horizon,
             uniform,
@@ -251,23 +201,19 @@ impl Backend for WgpuBackend {
         if prepared.device.sync(gpu, job.problem)? {
             prepared.bind(gpu);
         }
-        kernel::write_data(job.problem, prepared.device.bases(), data);
-        if data.len() >= MAX_DATA {
-            return Err(solve_error(format!(
-                "parts' data of {} floats exceeds {MAX_DATA}",
-                data.len()
-            )));
-        }
-        pack_solve(job, solve);
-        let uniform = Self::uniform(job, costs.len());
+        kernel::write_data(job.problem, prepared.device.bases(), data)?;
+        prepared.layout.pack(job, solve)?;
+        let uniform = Job::of(job, costs.len());
         if 4 * data.len() as u64 > prepared.data.size() {
+            gpu.check_limits(&[("mppi data", 4 * data.len() as u64)], 1)
+                .map_err(|e| solve_error(e.to_string()))?;
             prepared.data = Self::data_buffer(gpu, data.len().next_power_of_two());
             prepared.bind(gpu);
         }
         let queue = gpu.queue();
         queue.write_buffer(&prepared.uniform, 0, bytemuck::bytes_of(&uniform));
         queue.write_buffer(&prepared.solve, 0, bytemuck::cast_slice(solve));
-        queue.write_buffer(&prepared.data, 0, bytemuck::cast_slice(data));
+        queue.write_buffer(&prepared.data, 0, bytemuck::cast_slice(data.words()));
         let groups = (costs.len() as u32).div_ceil(WORKGROUP);
         gpu.dispatch_and_read(
             &prepared.pipeline,

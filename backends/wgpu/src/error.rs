@@ -1,5 +1,6 @@
 //! What can go wrong on the GPU side, each case saying what was tried.
 
+use mppi::error::BackendError;
 use mppi::{ConfigError, SolveError};
 
 /// A GPU failure: no adapter, no device, a kernel that does not compile, a failed read-back.
@@ -31,20 +32,51 @@ pub enum GpuError {
     Readback(String),
 }
 
+/// Keeps the [`GpuError`] as the source.
 impl From<GpuError> for ConfigError {
     fn from(e: GpuError) -> Self {
-        ConfigError::Backend {
+        ConfigError::BackendFailed {
             backend: "wgpu".into(),
-            message: e.to_string(),
+            source: BackendError::new(e),
         }
     }
 }
 
+/// Keeps the [`GpuError`] as the source.
 impl From<GpuError> for SolveError {
     fn from(e: GpuError) -> Self {
-        SolveError::Backend {
+        SolveError::BackendFailed {
             backend: "wgpu".into(),
-            message: e.to_string(),
+            source: BackendError::new(e),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::error::Error;
+
+    use super::*;
+
+    fn gpu_error<'a>(e: &'a (dyn Error + 'static)) -> Option<&'a GpuError> {
+        e.source()?
+            .downcast_ref::<BackendError>()?
+            .get()
+            .downcast_ref::<GpuError>()
+    }
+
+    #[test]
+    fn conversions_keep_the_gpu_error() {
+        let shader = GpuError::Shader("line 3: unknown name".into());
+        let config = ConfigError::from(shader.clone());
+        assert_eq!(
+            config.to_string(),
+            "backend wgpu: kernel does not compile: line 3: unknown name"
+        );
+        assert_eq!(gpu_error(&config), Some(&shader));
+        let lost = GpuError::Readback("device lost".into());
+        let solve = SolveError::from(lost.clone());
+        assert_eq!(gpu_error(&solve), Some(&lost));
+        assert_eq!(solve.clone(), solve);
     }
 }

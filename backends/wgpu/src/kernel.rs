@@ -3,7 +3,11 @@
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
-use mppi::{ConfigError, Problem, WgslCode};
+use mppi::wgsl::RecordLayout;
+use mppi::{ConfigError, Problem, SolveError, WgslCode, WgslData};
+
+use crate::job::Job;
+use crate::solve::SolveLayout;
 
 /// Workgroup size of the rollout kernel (one invocation per rollout).
 pub const WORKGROUP: u32 = 64;
@@ -25,7 +29,7 @@ pub struct Kernel {
 
 impl Kernel {
     /// The kernel for `horizon` steps of `problem`; fails, naming the part, when the dynamics
-    /// or a cost term has no WGSL form or an unusable prefix.
+    /// or a cost term has no WGSL form or an unusable prefix or record.
     pub fn assemble(problem: &Problem, horizon: usize) -> Result<Self, ConfigError> {
         let dynamics = problem.dynamics();
         let (nx, nu) = (dynamics.state_dim(), dynamics.control_dim());
@@ -36,32 +40,36 @@ impl Kernel {
             .iter()
             .map(|c| parts.add(&format!("cost {:?}", c.name()), c.wgsl()))
             .collect::<Result<Vec<_>, _>>()?;
-        let terms: Vec<&str> = terms.iter().map(String::as_str).collect();
 
         let mut s = String::new();
-        let pairs = nu.div_ceil(2);
         let _ = writeln!(
             s,
-            "const NX: u32 = {nx}u;\nconst NU: u32 = {nu}u;\nconst PAIRS: u32 = {pairs}u;\n\
-             const HORIZON: u32 = {horizon}u;\nalias State = array<f32, {nx}>;\n\
-             alias Control = array<f32, {nu}>;\n\
-             // Parts' data; starts with the base of each cost term, then of the dynamics, then\n\
-             // the same parts' device-data bases (as u32 bits).\n\
-             @group(0) @binding(2) var<storage, read> data: array<f32>;\n\
+            "const NX: u32 = {nx}u;\nconst NU: u32 = {nu}u;\nconst PAIRS: u32 = {}u;\n\
+             const HORIZON: u32 = {horizon}u;\nconst WORKGROUP: u32 = {WORKGROUP}u;\n\
+             alias State = array<f32, {nx}>;\nalias Control = array<f32, {nu}>;\n\
+             // Parts' data as 32-bit words (see write_data for its header).\n\
+             @group(0) @binding(2) var<storage, read> data: array<u32>;\n\
              // Parts' device data (mppi::DeviceData), kept on the device between solves.\n\
              @group(0) @binding(4) var<storage, read> device_data: array<f32>;\n\
              // Where the part being called finds its device data; set before each call.\n\
-             var<private> mppi_device_base: u32;\n"
+             var<private> mppi_device_base: u32;\n\
+             fn mppi_f32(at: u32) -> f32 {{\n    return bitcast<f32>(data[at]);\n}}",
+            nu.div_ceil(2)
         );
+        s.push_str(&Job::wgsl());
+        s.push_str(&SolveLayout::new(nx, nu, horizon).wgsl());
         for source in [mppi::wgsl::MATH, mppi::wgsl::NOISE, include_str!("rollout.wgsl")] {
             s.push_str(source);
             s.push('\n');
+        }
+        for record in parts.records.values() {
+            s.push_str(&record.wgsl());
         }
         for source in &parts.sources {
             s.push_str(source);
             s.push('\n');
         }
-        s.push_str(&main_function(&model, &terms));
+        s.push_str(&glue(&model, &terms));
         Ok(Self { source: s })
     }
 
@@ -71,20 +79,18 @@ impl Kernel {
     }
 }
 
-/// The parts' sources in inclusion order (dependencies first), one per prefix.
+/// The parts' sources in inclusion order (dependencies first), one per prefix, and their
+/// records, one per name.
 #[derive(Default)]
 struct Parts {
     by_prefix: BTreeMap<String, String>,
     sources: Vec<String>,
+    records: BTreeMap<&'static str, RecordLayout>,
 }
 
 impl Parts {
     /// Adds `code` of the part described by `what` (and what it requires), returning its prefix.
     fn add(&mut self, what: &str, code: Option<WgslCode>) -> Result<String, ConfigError> {
-        let unsupported = |message: String| ConfigError::Backend {
-            backend: "wgpu".into(),
-            message,
-        };
         let code = code.ok_or_else(|| {
             unsupported(format!(
                 "{what} has no WGSL form (implement `wgsl` and `write_wgsl_data`, see mppi::wgsl), \
@@ -103,6 +109,9 @@ impl Parts {
                 Some(required),
             )?;
         }
+        for record in code.records {
+            self.add_record(what, record)?;
+        }
         match self.by_prefix.get(code.prefix.as_ref()) {
             Some(source) if *source != code.source => Err(unsupported(format!(
                 "{what}: WGSL prefix {:?} is used by two different sources",
@@ -116,82 +125,114 @@ impl Parts {
             }
         }
     }
+
+    fn add_record(&mut self, what: &str, record: RecordLayout) -> Result<(), ConfigError> {
+        check_record(&record).map_err(|e| unsupported(format!("{what}: {e}")))?;
+        match self.records.insert(record.name, record) {
+            Some(other) if other != record => Err(unsupported(format!(
+                "{what}: two different records are named {:?}",
+                record.name
+            ))),
+            _ => Ok(()),
+        }
+    }
 }
 
-/// `main`: integrate, cost and sum one rollout, in the CPU kernel's order of operations.
-fn main_function(model: &str, terms: &[&str]) -> String {
+fn unsupported(message: String) -> ConfigError {
+    ConfigError::Backend {
+        backend: "wgpu".into(),
+        message,
+    }
+}
+
+/// The generated glue the static `main` of rollout.wgsl calls: each call into a part with its
+/// data base and device-data base from the data header (see [`write_data`]).
+fn glue(model: &str, terms: &[String]) -> String {
     let n = terms.len();
-    let mut s = format!(
-        "@compute @workgroup_size({WORKGROUP})\n\
-         fn main(@builtin(global_invocation_id) id: vec3<u32>) {{\n\
-         \x20   let k = id.x;\n\
-         \x20   if k >= job.samples {{\n        return;\n    }}\n\
-         \x20   var x: State;\n\
-         \x20   for (var i = 0u; i < NX; i++) {{\n        x[i] = solve[STATE_AT + i];\n    }}\n\
-         \x20   var finite = finite_state(x);\n\
-         \x20   var previous: Control;\n\
-         \x20   var control_cost = 0.0f;\n\
-         \x20   let after = (job.flags & AFTER_EACH_CONTROL) != 0u;\n\
-         \x20   let model = u32(data[{n}u]);\n\
-         \x20   let model_device = bitcast<u32>(data[{}u]);\n",
-        2 * n + 1
-    );
-    for (i, p) in terms.iter().enumerate() {
-        let _ = writeln!(
-            s,
-            "    let base_{i} = u32(data[{i}u]);\n    let device_{i} = bitcast<u32>(data[{}u]);\n    \
-             mppi_device_base = device_{i};\n    var acc_{i} = {p}_initial(base_{i});",
-            n + 1 + i
-        );
-    }
-    let _ = writeln!(
-        s,
-        "    for (var t = 0u; t < HORIZON; t++) {{\n\
-         \x20       let u = rollout_control(k, t, &previous);\n\
-         \x20       finite = finite && finite_control(u);\n\
-         \x20       if (job.flags & CONTROL_COST) != 0u {{\n            control_cost = control_cost_step(t, u, control_cost);\n        }}\n\
-         \x20       if after {{\n            mppi_device_base = model_device;\n            \
-         x = {model}_step(model, x, u, job.dt);\n            finite = finite && finite_state(x);\n        }}"
-    );
-    for (i, p) in terms.iter().enumerate() {
-        let _ = writeln!(
-            s,
-            "        mppi_device_base = device_{i};\n        acc_{i} = {p}_running(base_{i}, t, x, u, acc_{i});"
-        );
-    }
-    let _ = writeln!(
-        s,
-        "        if !after && t + 1u < HORIZON {{\n            x = {model}_step(model, x, u, job.dt);\n            \
-         finite = finite && finite_state(x);\n        }}\n    }}\n\
-         \x20   var total = 0.0f;"
-    );
-    for (i, p) in terms.iter().enumerate() {
-        let _ = writeln!(
-            s,
-            "    mppi_device_base = device_{i};\n    total += {p}_finish(base_{i}, {p}_terminal(base_{i}, x, acc_{i}));"
-        );
-    }
-    s.push_str(
-        "    if (job.flags & CONTROL_COST) != 0u {\n        total += control_cost;\n    }\n    costs[k] = checked_cost(finite, total);\n}\n",
-    );
-    s
+    // Each term's line, after pointing `mppi_device_base` at the term's device data.
+    let each = |line: &dyn Fn(usize, &str) -> String| -> String {
+        let call =
+            |(i, p): (usize, &String)| format!("    mppi_device_base = data[{}u];\n    {}\n", n + 1 + i, line(i, p));
+        terms.iter().enumerate().map(call).collect()
+    };
+    format!(
+        "var<private> mppi_acc: array<f32, {slots}>;\n\
+         fn mppi_costs_initial() {{\n{initial}}}\n\
+         fn mppi_costs_running(t: u32, x: State, u: Control) {{\n{running}}}\n\
+         fn mppi_costs_total(x: State) -> f32 {{\n    var total = 0.0f;\n{total}    return total;\n}}\n\
+         fn mppi_model_step(x: State, u: Control) -> State {{\n{step}}}\n",
+        slots = n.max(1),
+        initial = each(&|i, p| format!("mppi_acc[{i}] = {p}_initial(data[{i}u]);")),
+        running = each(&|i, p| format!("mppi_acc[{i}] = {p}_running(data[{i}u], t, x, u, mppi_acc[{i}]);")),
+        total = each(&|i, p| format!("total += {p}_finish(data[{i}u], {p}_terminal(data[{i}u], x, mppi_acc[{i}]));")),
+        step = format_args!(
+            "    mppi_device_base = data[{}u];\n    return {model}_step(data[{n}u], x, u, job.dt);\n",
+            2 * n + 1
+        ),
+    )
 }
 
-/// Writes the parts' data of one solve: the base of each cost term and of the dynamics, the
-/// base of each one's device data (`device_bases`, in the same order, stored as u32 bits), then
-/// each part's own numbers (costs in order, then the dynamics).
-pub(crate) fn write_data(problem: &Problem, device_bases: &[u32], data: &mut Vec<f32>) {
+/// Writes the parts' data of one solve. The header holds the base of each cost term and of
+/// the dynamics, then the base of each one's device data (`device_bases`, in the same order);
+/// then come each part's own records (costs in order, then the dynamics).
+pub(crate) fn write_data(problem: &Problem, device_bases: &[u32], data: &mut WgslData) -> Result<(), SolveError> {
     let terms = problem.costs();
     let parts = terms.len() + 1;
     data.clear();
-    data.resize(parts, 0.0);
-    data.extend(device_bases.iter().map(|&b| f32::from_bits(b)));
+    data.extend(&vec![0u32; parts]);
+    data.extend(device_bases);
+    let base = |data: &WgslData| {
+        u32::try_from(data.len()).map_err(|_| crate::backend::solve_error("parts' data of 2^32 words or more".into()))
+    };
     for (i, term) in terms.iter().enumerate() {
-        data[i] = data.len() as f32;
+        data.set(i, base(data)?);
         term.write_wgsl_data(data);
     }
-    data[terms.len()] = data.len() as f32;
+    data.set(terms.len(), base(data)?);
     problem.dynamics().write_wgsl_data(data);
+    Ok(())
+}
+
+/// Checks that WGSL lays `record` out exactly as the Rust struct it was declared as: naga's
+/// layouter against the `offset_of!` offsets and `size_of` size the record carries.
+///
+/// ```
+/// mppi::wgsl_record! {
+///     struct Disc { centre: [f32; 2], radius: f32 }
+/// }
+/// use mppi::wgsl::WgslRecord;
+/// mppi_wgpu::kernel::check_record(&Disc::LAYOUT).unwrap();
+/// ```
+pub fn check_record(record: &RecordLayout) -> Result<(), String> {
+    let source = record.wgsl_struct();
+    let module = naga::front::wgsl::parse_str(&source).map_err(|e| e.emit_to_string(&source))?;
+    let mut layouter = naga::proc::Layouter::default();
+    layouter.update(module.to_ctx()).map_err(|e| e.to_string())?;
+    let name = record.name;
+    let (handle, ty) = module
+        .types
+        .iter()
+        .find(|(_, t)| t.name.as_deref() == Some(name))
+        .ok_or_else(|| format!("record {name:?} is not a WGSL struct"))?;
+    let naga::TypeInner::Struct { members, .. } = &ty.inner else {
+        return Err(format!("record {name:?} is not a WGSL struct"));
+    };
+    for (wgsl, rust) in members.iter().zip(record.members) {
+        if wgsl.offset as usize != rust.offset {
+            return Err(format!(
+                "record {name:?}: member {:?} is at byte {} in WGSL but {} in Rust",
+                rust.name, wgsl.offset, rust.offset
+            ));
+        }
+    }
+    let size = layouter[handle].size as usize;
+    if members.len() != record.members.len() || size != record.size {
+        return Err(format!(
+            "record {name:?} has {size} bytes in WGSL but {} in Rust",
+            record.size
+        ));
+    }
+    Ok(())
 }
 
 /// Parses and validates WGSL with naga, returning its diagnostics on failure.

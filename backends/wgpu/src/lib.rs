@@ -22,8 +22,10 @@ pub mod backend;
 mod device_data;
 pub mod error;
 pub mod gpu;
+mod job;
 pub mod kernel;
 pub mod probe;
+mod solve;
 
 pub use backend::WgpuBackend;
 pub use error::GpuError;

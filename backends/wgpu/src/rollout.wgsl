@@ -1,37 +1,14 @@
 // The rollout kernel's fixed part: one invocation per rollout, the twin of RolloutJob::evaluate
-// in mppi's rollout.rs. The assembler defines NX, NU, PAIRS, HORIZON, State, Control and
-// `data` before this, and appends the parts' functions and `main` after it.
-
-struct Job {
-    samples: u32,
-    key0: u32,
-    key1: u32,
-    // Bit 0: sample noise (else evaluate the nominal); bit 1: white diagonal noise;
-    // bit 2: cost the state after each control; bit 3: add the control-cost term.
-    flags: u32,
-    rho: f32,
-    innovation: f32,
-    dt: f32,
-    unused: u32,
-}
-
-const SAMPLED: u32 = 1u;
-const WHITE: u32 = 2u;
-const AFTER_EACH_CONTROL: u32 = 4u;
-const CONTROL_COST: u32 = 8u;
+// in mppi's rollout.rs. The assembler defines before this NX, NU, PAIRS, HORIZON, WORKGROUP,
+// State, Control, `data`, the Job struct and its flag bits and the solve buffer's offsets
+// (*_AT), all generated from the Rust side; it appends the parts' records and functions and
+// the glue `main` calls (mppi_costs_*, mppi_model_step).
 
 @group(0) @binding(0) var<uniform> job: Job;
-// state, nominal (time-major), control min, control max, Cholesky factor (row-major),
-// control-cost gradient (time-major).
+// Sections at the *_AT offsets: state, nominal, control bounds, noise factor, control-cost
+// gradient.
 @group(0) @binding(1) var<storage, read> solve: array<f32>;
 @group(0) @binding(3) var<storage, read_write> costs: array<f32>;
-
-const STATE_AT: u32 = 0u;
-const NOMINAL_AT: u32 = NX;
-const MIN_AT: u32 = NOMINAL_AT + HORIZON * NU;
-const MAX_AT: u32 = MIN_AT + NU;
-const FACTOR_AT: u32 = MAX_AT + NU;
-const GRADIENT_AT: u32 = FACTOR_AT + NU * NU;
 
 // The clipped controls of step t of rollout k; `previous` is the AR(1) state of the noise.
 fn rollout_control(k: u32, t: u32, previous: ptr<function, Control>) -> Control {
@@ -123,4 +100,43 @@ fn checked_cost(finite: bool, total: f32) -> f32 {
         return total;
     }
     return bitcast<f32>(0x7fc00000u);
+}
+
+// Integrates, costs and sums rollout k, in the CPU kernel's order of operations.
+@compute @workgroup_size(WORKGROUP)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    let k = id.x;
+    if k >= job.samples {
+        return;
+    }
+    var x: State;
+    for (var i = 0u; i < NX; i++) {
+        x[i] = solve[STATE_AT + i];
+    }
+    var finite = finite_state(x);
+    var previous: Control;
+    var control_cost = 0.0f;
+    let after = (job.flags & AFTER_EACH_CONTROL) != 0u;
+    mppi_costs_initial();
+    for (var t = 0u; t < HORIZON; t++) {
+        let u = rollout_control(k, t, &previous);
+        finite = finite && finite_control(u);
+        if (job.flags & CONTROL_COST) != 0u {
+            control_cost = control_cost_step(t, u, control_cost);
+        }
+        if after {
+            x = mppi_model_step(x, u);
+            finite = finite && finite_state(x);
+        }
+        mppi_costs_running(t, x, u);
+        if !after && t + 1u < HORIZON {
+            x = mppi_model_step(x, u);
+            finite = finite && finite_state(x);
+        }
+    }
+    var total = mppi_costs_total(x);
+    if (job.flags & CONTROL_COST) != 0u {
+        total += control_cost;
+    }
+    costs[k] = checked_cost(finite, total);
 }

@@ -142,3 +142,101 @@ fn parts_without_wgsl_are_named() {
     let message = backend_message(Kernel::assemble(&problem, 10).unwrap_err());
     assert!(message.contains("cost \"my cost\" has no WGSL form"), "{message}");
 }
+
+/// Every record of `code` and of what it requires.
+fn records(code: mppi::WgslCode, out: &mut Vec<mppi::wgsl::RecordLayout>) {
+    out.extend(code.records);
+    for required in code.requires {
+        records(required, out);
+    }
+}
+
+#[test]
+fn every_shipped_record_has_the_same_layout_in_rust_and_wgsl() {
+    let mut all = Vec::new();
+    for problem in [
+        every_cost(Problem::new(Unicycle)),
+        generic_costs(Problem::new(CartPole::default()), 4, 1),
+        generic_costs(Problem::new(Pendulum::default()), 2, 1),
+        Problem::new(WithControlChange::new(KinematicBicycle::new(1.0).unwrap())),
+    ] {
+        records(problem.dynamics().wgsl().unwrap(), &mut all);
+        for cost in problem.costs() {
+            records(cost.wgsl().unwrap(), &mut all);
+        }
+    }
+    let mut names: Vec<_> = all.iter().map(|r| r.name).collect();
+    names.sort_unstable();
+    names.dedup();
+    for expected in [
+        "Field",
+        "PgifHeader",
+        "Segment",
+        "CartPoleData",
+        "FixedObstaclesHeader",
+        "StateTrackingHeader",
+    ] {
+        assert!(names.contains(&expected), "{expected} missing from {names:?}");
+    }
+    for record in &all {
+        mppi_wgpu::kernel::check_record(record).unwrap_or_else(|e| panic!("{e}"));
+    }
+}
+
+mppi::wgsl_record! {
+    /// A record that claims the name of the PGIF field record with another layout.
+    struct Field {
+        weight: f32,
+    }
+}
+
+#[test]
+fn two_records_of_one_name_are_refused() {
+    let code = mppi::WgslCode::new(
+        "impostor",
+        "fn impostor_initial(base: u32) -> f32 { return 0.0f; }
+fn impostor_running(base: u32, point: u32, x: State, u: Control, acc: f32) -> f32 { return acc; }
+fn impostor_terminal(base: u32, x: State, acc: f32) -> f32 { return acc; }
+fn impostor_finish(base: u32, acc: f32) -> f32 { return acc * Field_load(base).weight; }",
+    )
+    .with_record::<Field>();
+    struct Impostor(mppi::WgslCode);
+    impl mppi::Cost for Impostor {
+        fn name(&self) -> &str {
+            "impostor"
+        }
+        fn wgsl(&self) -> Option<mppi::WgslCode> {
+            Some(self.0.clone())
+        }
+    }
+    let problem = Problem::new(Unicycle)
+        .with_cost(PgifConfig::default().build().unwrap())
+        .with_cost(Impostor(code));
+    let message = backend_message(Kernel::assemble(&problem, 10).unwrap_err());
+    assert!(
+        message.contains("two different records are named \"Field\""),
+        "{message}"
+    );
+}
+
+#[test]
+fn a_layout_that_wgsl_disagrees_with_is_named() {
+    use mppi::wgsl::{Member, RecordLayout};
+    // As if Rust had put `b` after four bytes of padding.
+    const PADDED: &[Member] = &[Member::of::<f32>("a", 0), Member::of::<f32>("b", 8)];
+    const SHORT: &[Member] = &[Member::of::<f32>("a", 0), Member::of::<f32>("b", 4)];
+    let padded = RecordLayout {
+        name: "Padded",
+        size: 12,
+        members: PADDED,
+    };
+    let e = mppi_wgpu::kernel::check_record(&padded).unwrap_err();
+    assert!(e.contains("member \"b\" is at byte 4 in WGSL but 8 in Rust"), "{e}");
+    let short = RecordLayout {
+        name: "Short",
+        size: 12,
+        members: SHORT,
+    };
+    let e = mppi_wgpu::kernel::check_record(&short).unwrap_err();
+    assert!(e.contains("has 8 bytes in WGSL but 12 in Rust"), "{e}");
+}

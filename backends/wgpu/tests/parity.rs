@@ -515,7 +515,7 @@ impl mppi::Cost for PointTable {
             "
 fn point_table_initial(base: u32) -> f32 { return 0.0f; }
 fn point_table_running(base: u32, point: u32, x: State, u: Control, acc: f32) -> f32 {
-    let w = data[base] * device_data[mppi_device_base + point];
+    let w = mppi_f32(base) * device_data[mppi_device_base + point];
     return acc + w * (x[0] * x[0]);
 }
 fn point_table_terminal(base: u32, x: State, acc: f32) -> f32 { return acc; }
@@ -524,7 +524,7 @@ fn point_table_finish(base: u32, acc: f32) -> f32 { return acc; }
         ))
     }
 
-    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
+    fn write_wgsl_data(&self, data: &mut mppi::WgslData) {
         data.push(self.scale);
     }
 

@@ -16,7 +16,10 @@
 use std::any::Any;
 
 use mppi::error::{ConfigError, ensure, ensure_non_negative, ensure_positive};
-use mppi::{Backend, Batch, Controller, Cost, DeviceData, Handle, Problem, SolveContext, SolveError, WgslCode};
+use mppi::wgsl::WgslRecord;
+use mppi::{
+    Backend, Batch, Controller, Cost, DeviceData, Handle, Problem, SolveContext, SolveError, WgslCode, WgslData,
+};
 use mppi_costs::{AgentClearance, Pgif};
 use serde::{Deserialize, Serialize};
 
@@ -213,34 +216,43 @@ impl<C: Cost> Cost for ScaledCost<C> {
     }
 
     /// The wrapped term's WGSL behind a generated wrapper that multiplies its finished value
-    /// by the scale, which leads the data.
+    /// by the scale, a `CostScale` record before the wrapped term's data.
     fn wgsl(&self) -> Option<WgslCode> {
         let inner = self.inner.wgsl()?;
         let p = inner.prefix.clone();
         let prefix = format!("scaled_{p}");
         let source = format!(
-            "// ScaledCost around `{p}`: data = [scale, then the wrapped term's data].\n\
-             fn {prefix}_initial(base: u32) -> f32 {{\n    return {p}_initial(base + 1u);\n}}\n\
+            "// ScaledCost around `{p}`: data = a CostScale, then the wrapped term's data.\n\
+             fn {prefix}_initial(base: u32) -> f32 {{\n    return {p}_initial(base + CostScale_WORDS);\n}}\n\
              fn {prefix}_running(base: u32, point: u32, x: State, u: Control, acc: f32) -> f32 {{\n    \
-             return {p}_running(base + 1u, point, x, u, acc);\n}}\n\
+             return {p}_running(base + CostScale_WORDS, point, x, u, acc);\n}}\n\
              fn {prefix}_terminal(base: u32, x: State, acc: f32) -> f32 {{\n    \
-             return {p}_terminal(base + 1u, x, acc);\n}}\n\
-             fn {prefix}_finish(base: u32, acc: f32) -> f32 {{\n    return {p}_finish(base + 1u, acc) * data[base];\n}}\n"
+             return {p}_terminal(base + CostScale_WORDS, x, acc);\n}}\n\
+             fn {prefix}_finish(base: u32, acc: f32) -> f32 {{\n    \
+             return {p}_finish(base + CostScale_WORDS, acc) * CostScale_load(base).scale;\n}}\n"
         );
         Some(WgslCode {
             prefix: prefix.into(),
             source: source.into(),
             requires: vec![inner],
+            records: vec![<CostScale as WgslRecord>::LAYOUT],
         })
     }
 
-    fn write_wgsl_data(&self, data: &mut Vec<f32>) {
-        data.push(self.scale);
+    fn write_wgsl_data(&self, data: &mut WgslData) {
+        data.push(CostScale { scale: self.scale });
         self.inner.write_wgsl_data(data);
     }
 
     fn wgsl_device_data(&self) -> Option<&DeviceData> {
         self.inner.wgsl_device_data()
+    }
+}
+
+mppi::wgsl_record! {
+    /// What a scaled cost's WGSL wrapper reads before the wrapped term's data.
+    struct CostScale {
+        scale: f32,
     }
 }
 
