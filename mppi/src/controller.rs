@@ -8,6 +8,7 @@ use crate::batch::Batch;
 use crate::config::{MppiConfig, SamplingPlan};
 use crate::context::SolveContext;
 use crate::cost::Cost;
+use crate::dynamics::Dynamics;
 use crate::error::{ConfigError, SolveError};
 use crate::handle::Handle;
 use crate::noise::{NoiseKey, NoiseLayout};
@@ -193,6 +194,15 @@ impl<B: Backend> Controller<B> {
     pub fn replace_cost(&mut self, index: usize, cost: Box<dyn Cost>) -> Result<Box<dyn Cost>, ConfigError> {
         let old = self.problem.replace_cost(index, cost)?;
         self.tell_backend(old, |problem, old| problem.replace_cost(index, old))
+    }
+
+    /// Replaces the dynamics with `dynamics` for the next solves (the untyped path, for models
+    /// built from specs or of another type) and returns the old one; the new model must keep
+    /// the state and control dimensions, and is validated and undone on error as in
+    /// [`Controller::set_part`].
+    pub fn replace_dynamics(&mut self, dynamics: Box<dyn Dynamics>) -> Result<Box<dyn Dynamics>, ConfigError> {
+        let old = self.problem.replace_dynamics(dynamics)?;
+        self.tell_backend(old, |problem, old| problem.replace_dynamics(old))
     }
 
     /// Tells the backend a part changed, returning the part it replaced (`old`); when the

@@ -75,22 +75,33 @@ impl Problem {
             .then(|| Handle::new(self.id, Slot::Dynamics))
     }
 
-    /// The part `handle` names; an error when the handle is another problem's.
+    /// The part `handle` names; an error when the handle is another problem's, or when its
+    /// part was replaced by one of another type ([`Problem::replace_dynamics`],
+    /// [`Problem::replace_cost`]).
     pub fn part<T: Any>(&self, handle: Handle<T>) -> Result<&T, ConfigError> {
         self.check_owner(handle)?;
         let part: &dyn Any = match handle.slot {
             Slot::Dynamics => self.dynamics.as_ref(),
             Slot::Cost(i) => self.costs[i].as_ref(),
         };
-        Ok(part.downcast_ref().expect("a handle's type is checked when it is made"))
+        part.downcast_ref()
+            .ok_or_else(|| ConfigError::invalid("handle", handle.slot, "its part was replaced by one of another type"))
     }
 
     /// Replaces the part `handle` names with `value` and returns the old one, once `value`
     /// passes its own checks and fits the model's dimensions (a changed model keeps them); on
     /// error the part is unchanged.
     pub fn set_part<T: Any>(&mut self, handle: Handle<T>, value: T) -> Result<T, ConfigError> {
-        self.check_owner(handle)?;
+        self.part(handle)?;
         self.swap_checked(handle.slot, value, |p| p.part_mut(handle))
+    }
+
+    /// Replaces the dynamics with `dynamics` (a model built from a spec, or of another type
+    /// than the one a typed handle names) and returns the old one, once the new model passes
+    /// its checks and keeps the state and control dimensions, which the costs and the
+    /// controller's buffers were built for; on error the model is unchanged.
+    pub fn replace_dynamics(&mut self, dynamics: Box<dyn Dynamics>) -> Result<Box<dyn Dynamics>, ConfigError> {
+        self.swap_checked(Slot::Dynamics, dynamics, |p| &mut p.dynamics)
     }
 
     /// Replaces cost term `index` with `cost` (a term built from a spec, whose type a typed
@@ -126,7 +137,7 @@ impl Problem {
             Slot::Dynamics => self.dynamics.as_mut(),
             Slot::Cost(i) => self.costs[i].as_mut(),
         };
-        part.downcast_mut().expect("a handle's type is checked when it is made")
+        part.downcast_mut().expect("set_part checks the handle's type first")
     }
 
     fn check_owner<T>(&self, handle: Handle<T>) -> Result<(), ConfigError> {

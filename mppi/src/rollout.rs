@@ -110,6 +110,14 @@ impl Workspace {
         }
     }
 
+    /// The state and control buffers, the memory every [`Batch`] the kernel gives the parts
+    /// points into (a chunk of `len` rollouts uses their first `dim * len` values). They keep
+    /// their addresses for the workspace's life, so a backend that lends views of the batches
+    /// can tell its own memory from another's.
+    pub fn batch_buffers(&self) -> [&[f32]; 2] {
+        [&self.state, &self.control]
+    }
+
     /// Largest chunk these buffers hold.
     pub fn capacity(&self) -> usize {
         self.capacity
@@ -428,6 +436,59 @@ mod tests {
                 let mut regenerated = vec![0.0; 18];
                 job.rollout_controls(k, &mut regenerated);
                 assert_eq!(*seen.lock().unwrap(), regenerated, "rollout {k}");
+            }
+        }
+    }
+
+    /// Every batch the kernel gives the parts lies in [`Workspace::batch_buffers`]: states in
+    /// the first, controls in the second, whatever the chunk's length.
+    #[test]
+    fn batches_lie_in_the_batch_buffers() {
+        type Ranges = Vec<[std::ops::Range<usize>; 2]>;
+        fn range(b: &Batch<'_>) -> std::ops::Range<usize> {
+            let s = b.as_slice().as_ptr_range();
+            s.start as usize..s.end as usize
+        }
+        struct Record(Arc<Mutex<Ranges>>);
+        impl crate::Cost for Record {
+            fn name(&self) -> &str {
+                "record"
+            }
+            fn running(&self, _point: usize, state: &Batch<'_>, control: &Batch<'_>, _acc: &mut [f32]) {
+                self.0.lock().unwrap().push([range(state), range(control)]);
+            }
+        }
+        let seen = Arc::new(Mutex::new(Ranges::new()));
+        let model = FnDynamics::new("two", 2, 1, |x: &mut [f32], u: &[f32], dt| x[0] += (x[1] + u[0]) * dt).unwrap();
+        let problem = Problem::new(model).with_cost(Record(seen.clone()));
+        let config = MppiConfig {
+            samples: 5,
+            horizon: 3,
+            ..MppiConfig::for_bounds(&[-1.0], &[1.0])
+        };
+        let job = RolloutJob {
+            problem: &problem,
+            state: &[0.5, -0.5],
+            nominal: &[0.0; 3],
+            sampling: None,
+            control_cost: None,
+            control_min: &config.control_min,
+            control_max: &config.control_max,
+            horizon: 3,
+            points: config.rollout_points,
+            dt: 0.1,
+        };
+        let mut ws = Workspace::new(&problem, 5);
+        let buffers: Vec<_> = ws.batch_buffers().iter().map(|b| range(&Batch::new(b, 5))).collect();
+        assert_eq!(buffers[0].len(), 2 * 5 * 4, "two components of five rollouts, in bytes");
+        for n in [5, 2] {
+            seen.lock().unwrap().clear();
+            job.evaluate(0, &mut ws, &mut vec![0.0; n]);
+            let seen = seen.lock().unwrap();
+            assert_eq!(seen.len(), 3, "one running call per point");
+            for [state, control] in seen.iter() {
+                assert_eq!((state.start, state.len()), (buffers[0].start, 2 * n * 4));
+                assert_eq!((control.start, control.len()), (buffers[1].start, n * 4));
             }
         }
     }

@@ -8,7 +8,7 @@ use common::{goal_distance, path_deviation, terminal_goal};
 use mppi::{Backend, Controller, FnCost, Handle, MppiConfig, Problem, SerialBackend, SolveContext};
 use mppi_costs::{GoalDistance, TerminalGoal};
 use mppi_cpu::RayonBackend;
-use mppi_dynamics::{KinematicBicycle, Unicycle};
+use mppi_dynamics::{DoubleIntegrator, KinematicBicycle, Unicycle};
 
 const STATE: [f32; 3] = [0.0, 0.0, 0.0];
 
@@ -141,6 +141,49 @@ fn a_model_changes_its_parameters_but_not_its_dimensions() {
 }
 
 #[test]
+fn a_model_is_replaced_by_one_of_another_type_with_the_same_dimensions() {
+    let ahead = || FnCost::new("ahead", |x: &[f32], _u: &[f32], _t| -x[0]);
+    let config = MppiConfig::for_bounds(&[-1.0, -1.0], &[1.0, 1.0]);
+    let problem = Problem::new(KinematicBicycle { wheelbase: 2.5 }).with_cost(ahead());
+    let model = problem.dynamics_handle::<KinematicBicycle>().unwrap();
+    let mut replaced = Controller::new(config.clone(), problem, SerialBackend::default()).unwrap();
+    let rebuilt = Problem::new(DoubleIntegrator).with_cost(ahead());
+    let mut rebuilt = Controller::new(config, rebuilt, SerialBackend::default()).unwrap();
+    // Three states instead of four: refused, naming the field, and the bicycle stays.
+    let err = replaced.replace_dynamics(Box::new(Unicycle)).err().unwrap();
+    assert_eq!(err.field(), Some("dynamics"), "{err}");
+    let err = replaced
+        .replace_dynamics(Box::new(KinematicBicycle { wheelbase: 0.0 }))
+        .err()
+        .unwrap();
+    assert!(err.field().is_some_and(|f| f.contains("wheelbase")), "{err}");
+    assert_eq!(replaced.part(model).unwrap().wheelbase, 2.5);
+    let old = replaced.replace_dynamics(Box::new(DoubleIntegrator)).unwrap();
+    assert_eq!(old.name(), "kinematic_bicycle");
+    assert_eq!(replaced.problem().dynamics().name(), "double_integrator");
+    // The bicycle's handle no longer names a bicycle: an error, not a panic.
+    let err = replaced.part(model).unwrap_err();
+    assert_eq!(err.field(), Some("handle"), "{err}");
+    assert!(replaced.update_part(model, |m| m.wheelbase = 1.0).is_err());
+    assert!(replaced.problem().dynamics_handle::<DoubleIntegrator>().is_some());
+    // Solves as a controller built with the new model, bit for bit.
+    let state = [0.1f32, -0.2, 0.3, 0.0];
+    for i in 0..3 {
+        let ctx = SolveContext::new(0.1 * i as f32, &state);
+        let a = replaced.solve(&ctx).unwrap().optimal.clone();
+        let b = rebuilt.solve(&ctx).unwrap().optimal.clone();
+        assert_eq!(
+            a.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+            b.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+        );
+        assert_eq!(
+            replaced.rollout_costs().iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+            rebuilt.rollout_costs().iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+        );
+    }
+}
+
+#[test]
 fn a_term_built_from_a_spec_is_replaced_by_index() {
     let spec: Box<dyn mppi::CostSpec> = Box::new(TerminalGoal {
         goal: [10.0, 3.0],
@@ -200,7 +243,9 @@ fn a_boxed_backend_is_told_of_every_change() {
     let mut controller = Controller::new(MppiConfig::paper(), problem, backend).unwrap();
     controller.update_part(distance, |g| g.weight = 10.0).unwrap();
     controller.replace_cost(1, Box::new(terminal_goal())).map(drop).unwrap();
+    controller.replace_dynamics(Box::new(Unicycle)).map(drop).unwrap();
     // A rejected value never reaches the backend.
     assert!(controller.update_part(distance, |g| g.weight = -1.0).is_err());
-    assert_eq!(told.load(std::sync::atomic::Ordering::Relaxed), 2);
+    assert!(controller.replace_dynamics(Box::new(DoubleIntegrator)).is_err());
+    assert_eq!(told.load(std::sync::atomic::Ordering::Relaxed), 3);
 }
