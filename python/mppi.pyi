@@ -20,7 +20,9 @@ class SolveError(RuntimeError):
 @final
 class Dynamics:
     """Dynamics written in Python: `step(x, u, dt)` gets a chunk's states `(K, state_dim)` and
-    controls `(K, control_dim)` (float32 copies) and returns the next states `(K, state_dim)`."""
+    controls `(K, control_dim)` and returns the next states `(K, state_dim)`. The arguments are
+    read-only float32 views of the controller's rollout workspace, not copies: one kept after
+    the call shows the values of later steps (copy it to keep these)."""
 
     def __new__(
         cls,
@@ -40,7 +42,8 @@ class Dynamics:
 @final
 class Cost:
     """A cost term written in Python: `running(x, u, point)` and `terminal(x)` return each
-    rollout's cost `(K,)`; the term is the sum of both."""
+    rollout's cost `(K,)`; the term is the sum of both. Their arguments are read-only views,
+    as for `Dynamics`."""
 
     def __new__(
         cls,
@@ -126,6 +129,7 @@ class Controller:
     def nominal(self) -> _F32: ...
     def set_nominal(self, nominal: _ArrayLike) -> None: ...
     def set_cost(self, which: Union[int, str], spec: Union[_Spec, Cost]) -> None: ...
+    def set_dynamics(self, spec: Union[_Spec, Dynamics]) -> None: ...
     @property
     def cost_names(self) -> list[str]: ...
     def prediction_times(self, time: float) -> _F32: ...

@@ -8,7 +8,7 @@ use pyo3::types::PyList;
 
 use crate::arrays::{from_f32, to_f32, to_f32_shaped};
 use crate::errors;
-use crate::parts::{ErrorSlot, PyCost, PyDynamics, PythonBackend};
+use crate::parts::{PyCost, PyDynamics, PythonBackend, Shared};
 use crate::spec::{self, BackendSpec};
 
 type Core = Controller<Box<dyn Backend + Sync>>;
@@ -20,22 +20,22 @@ pub struct PyController {
     core: Core,
     /// Where the Python parts store their exceptions; `None` when every part is built-in, and
     /// the solve then runs without the GIL.
-    python: Option<ErrorSlot>,
+    python: Option<Shared>,
 }
 
-/// Builds the problem from the Python arguments, giving Python parts `errors`; returns it and
+/// Builds the problem from the Python arguments, giving Python parts `shared`; returns it and
 /// whether any part is written in Python.
 fn problem(
     py: Python<'_>,
     dynamics: &Bound<'_, PyAny>,
     costs: &Bound<'_, PyAny>,
-    errors: &ErrorSlot,
+    shared: &Shared,
 ) -> PyResult<(Problem, bool)> {
     let mut python = false;
     let model: Box<dyn mppi::Dynamics> = match dynamics.cast::<PyDynamics>() {
         Ok(d) => {
             python = true;
-            Box::new(d.get().part(py, errors))
+            Box::new(d.get().part(py, shared))
         }
         Err(_) => spec::dynamics(dynamics)?,
     };
@@ -45,7 +45,7 @@ fn problem(
         terms.push(match c.cast::<PyCost>() {
             Ok(c) => {
                 python = true;
-                Box::new(c.get().part(py, errors))
+                Box::new(c.get().part(py, shared))
             }
             Err(_) => spec::cost(&c, &format!("costs[{i}]"))?,
         });
@@ -58,7 +58,7 @@ impl PyController {
         config: MppiConfig,
         problem: Problem,
         backend: Box<dyn Backend + Sync>,
-        python: Option<ErrorSlot>,
+        python: Option<Shared>,
     ) -> PyResult<Self> {
         let core = Controller::new(config, problem, backend).map_err(errors::config)?;
         Ok(Self { core, python })
@@ -164,6 +164,17 @@ impl PyController {
         })
     }
 
+    /// What a new Python `part` (named in the error) shares with this controller's backend;
+    /// an error when every part is built-in, since that backend may run rollouts on worker
+    /// threads, which must not call Python.
+    fn shared(&self, part: &str) -> PyResult<&Shared> {
+        self.python.as_ref().ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "a Python {part} needs a controller built with a Python part (its solves run on the calling thread)"
+            ))
+        })
+    }
+
     /// The index of cost term `which`: an index, or the name of the first term so named.
     fn cost_index(&self, which: &Bound<'_, PyAny>) -> PyResult<usize> {
         let count = self.core.problem().costs().len();
@@ -197,8 +208,8 @@ impl PyController {
     ) -> PyResult<Self> {
         let config: MppiConfig = spec::from_py(mppi, "mppi")?;
         let empty = PyList::empty(py);
-        let errors = ErrorSlot::default();
-        let (problem, python) = problem(py, dynamics, costs.unwrap_or(empty.as_any()), &errors)?;
+        let shared = Shared::default();
+        let (problem, python) = problem(py, dynamics, costs.unwrap_or(empty.as_any()), &shared)?;
         let backend: Option<BackendSpec> = backend.map(|b| spec::from_py(b, "backend")).transpose()?;
         if !python {
             return Self::build(
@@ -213,12 +224,11 @@ impl PyController {
                 "backend: Python parts run on the calling thread; give {\"kind\": \"serial\"} or no backend",
             ));
         }
-        let samples = config.samples;
         Self::build(
             config,
             problem,
-            Box::new(PythonBackend::new(samples, errors.clone())),
-            Some(errors),
+            Box::new(PythonBackend::new(shared.clone())),
+            Some(shared),
         )
     }
 
@@ -305,17 +315,24 @@ impl PyController {
     /// Python part, a `Cost`; a bad spec raises `ValueError` and leaves the term as it was.
     fn set_cost(&mut self, py: Python<'_>, which: &Bound<'_, PyAny>, spec: &Bound<'_, PyAny>) -> PyResult<()> {
         let index = self.cost_index(which)?;
-        let cost: Box<dyn mppi::Cost> = match (spec.cast::<PyCost>(), &self.python) {
-            (Ok(c), Some(slot)) => Box::new(c.get().part(py, slot)),
-            // Its backend may run rollouts on worker threads, which must not call Python.
-            (Ok(_), None) => {
-                return Err(PyValueError::new_err(
-                    "a Python cost needs a controller built with a Python part (its solves run on the calling thread)",
-                ));
-            }
-            (Err(_), _) => spec::cost(spec, &format!("costs[{index}]"))?,
+        let cost: Box<dyn mppi::Cost> = match spec.cast::<PyCost>() {
+            Ok(c) => Box::new(c.get().part(py, self.shared("cost")?)),
+            Err(_) => spec::cost(spec, &format!("costs[{index}]"))?,
         };
         self.core.replace_cost(index, cost).map(drop).map_err(errors::config)
+    }
+
+    /// Replaces the dynamics for the next solves with the built-in model `spec` describes (a
+    /// dict as in the TOML configs) or, in a controller built with a Python part, a
+    /// `Dynamics`. The new model must keep `state_dim` and `control_dim`; a bad spec or other
+    /// dimensions raise `ValueError` naming the field, and leave the model and the nominal as
+    /// they were.
+    fn set_dynamics(&mut self, py: Python<'_>, spec: &Bound<'_, PyAny>) -> PyResult<()> {
+        let model: Box<dyn mppi::Dynamics> = match spec.cast::<PyDynamics>() {
+            Ok(d) => Box::new(d.get().part(py, self.shared("dynamics")?)),
+            Err(_) => spec::dynamics(spec)?,
+        };
+        self.core.replace_dynamics(model).map(drop).map_err(errors::config)
     }
 
     /// Names of the cost terms, in the order of `SolveReport.best_terms`.

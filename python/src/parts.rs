@@ -1,45 +1,89 @@
 //! Python-written dynamics and costs as batched callables, and the backend that runs them.
 //!
 //! Every callable gets a whole chunk of rollouts per call as `(K, dim)` arrays. The core's
-//! batches are structure-of-arrays (component-major), so each argument is a `(dim, K)`
-//! C-ordered array transposed: the transpose is free, the array itself is a copy of the
-//! batch. A view straight into the core's workspace would be unsound here, since a callable
-//! may keep its argument after it returns, when the workspace has moved on.
+//! batches are structure-of-arrays (component-major), so each argument is a Fortran-ordered
+//! `(K, dim)` view of the batch itself, not a copy: the [`PythonBackend`] keeps its rollout
+//! [`Workspace`] inside a Python object ([`Lent`]) that every view holds as its `base`, so a
+//! callable that keeps its argument holds memory that lives as long as the view, never a
+//! dangling pointer. The views are read-only (`writeable` is off, and the base exposes no
+//! buffer through which it could be turned back on). Sound because:
+//! - a view is made only of a batch that lies in the lent workspace's buffers (checked
+//!   against [`Workspace::batch_buffers`]); batches from anywhere else, like the controller's
+//!   one-rollout replays, are copied;
+//! - a solve with Python parts holds the GIL throughout, so the core writes the buffers only
+//!   while no Python code runs, and Python reads them only while the core is inside a
+//!   callable (or after the solve), never at the same time.
+//!
+//! A kept view shows whatever the workspace holds when it is read: the states of a later step
+//! or solve, not those of the call it was given to (documented in the stubs).
 //!
 //! The core's part traits cannot fail, so the first exception a callable raises is stored in
-//! an [`ErrorSlot`] shared by the controller's Python parts; later calls are skipped, the
+//! the [`Shared`] state of the controller's Python parts; later calls are skipped, the
 //! [`PythonBackend`] ends the evaluation with an error, and the controller re-raises the
 //! exception (with its traceback) after restoring the nominal.
 
+use std::ops::Range;
 use std::sync::{Arc, Mutex, MutexGuard};
 
-use mppi::{Backend, Batch, BatchMut, ConfigError, Problem, RolloutJob, SerialBackend, SolveError};
+use mppi::{Backend, Batch, BatchMut, ConfigError, Problem, RolloutJob, SolveError, Workspace};
+use numpy::PyArray2;
+use numpy::ndarray::{ArrayView2, ShapeBuilder};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use crate::arrays;
 
-/// The first exception a Python part raised during the current solve.
-#[derive(Clone, Default)]
-pub struct ErrorSlot(Arc<Mutex<Option<PyErr>>>);
+/// A lock that a panic elsewhere must not make unusable: the value inside stays valid.
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
 
-impl ErrorSlot {
-    fn lock(&self) -> MutexGuard<'_, Option<PyErr>> {
-        // A poisoned lock still holds a valid Option; a panic elsewhere must not hide the error.
-        self.0.lock().unwrap_or_else(|e| e.into_inner())
+/// The rollout workspace of a [`PythonBackend`], owned by Python so that the views lent to
+/// callables keep it alive; never exposed as a class of the module.
+#[pyclass(module = "mppi", name = "_Workspace", frozen)]
+pub struct Lent {
+    workspace: Mutex<Workspace>,
+    /// Addresses of the workspace's batch buffers, fixed for its life.
+    buffers: [Range<usize>; 2],
+}
+
+impl Lent {
+    /// Whether `data` lies in one of the workspace's batch buffers.
+    fn holds(&self, data: &[f32]) -> bool {
+        let r = data.as_ptr_range();
+        let (start, end) = (r.start as usize, r.end as usize);
+        self.buffers.iter().any(|b| b.start <= start && end <= b.end)
     }
+}
 
+/// What a controller's Python parts share with its backend: the first exception a part
+/// raised during the current solve, and the workspace whose batches they may view.
+#[derive(Clone, Default)]
+pub struct Shared {
+    error: Arc<Mutex<Option<PyErr>>>,
+    lent: Arc<Mutex<Option<Py<Lent>>>>,
+}
+
+impl Shared {
     fn is_set(&self) -> bool {
-        self.lock().is_some()
+        lock(&self.error).is_some()
     }
 
     fn store(&self, e: PyErr) {
-        self.lock().get_or_insert(e);
+        lock(&self.error).get_or_insert(e);
     }
 
     /// Takes the stored exception, leaving the slot empty for the next solve.
     pub fn take(&self) -> Option<PyErr> {
-        self.lock().take()
+        lock(&self.error).take()
+    }
+
+    /// The lent workspace, if `data` lies in it.
+    fn owner_of(&self, py: Python<'_>, data: &[f32]) -> Option<Py<Lent>> {
+        lock(&self.lent)
+            .as_ref()
+            .filter(|l| l.get().holds(data))
+            .map(|l| l.clone_ref(py))
     }
 
     /// Runs `f` with the GIL unless an exception is already stored, storing the one it raises.
@@ -52,9 +96,24 @@ impl ErrorSlot {
     }
 }
 
-/// `batch` as a `(K, dim)` NumPy array (a transposed copy, see the module docs).
-fn rollouts<'py>(py: Python<'py>, batch: &Batch<'_>) -> PyResult<Bound<'py, PyAny>> {
-    arrays::from_f32(py, batch.as_slice(), &[batch.dim(), batch.len()])?.getattr("T")
+/// `batch` as a read-only `(K, dim)` NumPy array: a view of the lent workspace when the batch
+/// lies in it, else a copy (see the module docs).
+fn rollouts<'py>(py: Python<'py>, shared: &Shared, batch: &Batch<'_>) -> PyResult<Bound<'py, PyAny>> {
+    let (data, shape) = (batch.as_slice(), (batch.len(), batch.dim()));
+    let array = match shared.owner_of(py, data) {
+        Some(owner) => {
+            let view = ArrayView2::from_shape(shape.f(), data).map_err(|e| PyValueError::new_err(e.to_string()))?;
+            // SAFETY: `data` lies in the buffers of the workspace `owner` holds, which keep
+            // their addresses until the workspace drops, and the new array holds `owner` as its
+            // base, so the memory outlives the array. The array is made read-only before Python
+            // sees it, and the core writes the buffers only while this thread holds the GIL
+            // outside any Python code (see the module docs), so no access races.
+            unsafe { PyArray2::borrow_from_array(&view, owner.into_bound(py).into_any()) }.into_any()
+        }
+        None => arrays::from_f32(py, data, &[shape.1, shape.0])?.getattr("T")?,
+    };
+    array.getattr("flags")?.setattr("writeable", false)?;
+    Ok(array)
 }
 
 /// A callable's result as `f32` values of shape `expected`, named `what` in errors.
@@ -69,7 +128,9 @@ fn result(out: &Bound<'_, PyAny>, what: &str, expected: &[usize]) -> PyResult<nu
 }
 
 /// Dynamics written in Python: `step(x, u, dt)` gets the states `(K, state_dim)` and controls
-/// `(K, control_dim)` of a chunk of rollouts and returns the next states `(K, state_dim)`.
+/// `(K, control_dim)` of a chunk of rollouts and returns the next states `(K, state_dim)`. The
+/// arguments are read-only float32 views of the controller's rollout workspace, not copies:
+/// one kept after the call shows the values of later steps (copy it to keep these).
 #[pyclass(module = "mppi", name = "Dynamics", frozen)]
 pub struct PyDynamics {
     step: Py<PyAny>,
@@ -120,14 +181,14 @@ impl PyDynamics {
 }
 
 impl PyDynamics {
-    /// The core part calling this model, storing its exceptions in `errors`.
-    pub fn part(&self, py: Python<'_>, errors: &ErrorSlot) -> DynamicsPart {
+    /// The core part calling this model, sharing `shared` with the backend.
+    pub fn part(&self, py: Python<'_>, shared: &Shared) -> DynamicsPart {
         DynamicsPart {
             step: self.step.clone_ref(py),
             state_dim: self.state_dim,
             control_dim: self.control_dim,
             name: self.name.clone(),
-            errors: errors.clone(),
+            shared: shared.clone(),
         }
     }
 }
@@ -138,7 +199,7 @@ pub struct DynamicsPart {
     state_dim: usize,
     control_dim: usize,
     name: String,
-    errors: ErrorSlot,
+    shared: Shared,
 }
 
 impl mppi::Dynamics for DynamicsPart {
@@ -155,11 +216,16 @@ impl mppi::Dynamics for DynamicsPart {
     }
 
     fn step(&self, state: &mut BatchMut<'_>, control: &Batch<'_>, dt: f32) {
-        self.errors.call(|py| {
+        self.shared.call(|py| {
             let (k, nx) = (state.len(), self.state_dim);
-            let out = self
-                .step
-                .call1(py, (rollouts(py, &state.as_batch())?, rollouts(py, control)?, dt))?;
+            let out = self.step.call1(
+                py,
+                (
+                    rollouts(py, &self.shared, &state.as_batch())?,
+                    rollouts(py, &self.shared, control)?,
+                    dt,
+                ),
+            )?;
             let next = result(out.bind(py), &format!("dynamics {:?} step", self.name), &[k, nx])?;
             let data = state.as_mut_slice();
             for ((r, i), v) in next.indexed_iter().map(|(ix, v)| ((ix[0], ix[1]), v)) {
@@ -172,7 +238,8 @@ impl mppi::Dynamics for DynamicsPart {
 
 /// A cost term written in Python: `running(x, u, point)` gets a chunk's states `(K, state_dim)`
 /// and controls `(K, control_dim)` at a costed point and returns each rollout's cost `(K,)`;
-/// `terminal(x)` gets the final states and returns `(K,)`. The term is the sum of both.
+/// `terminal(x)` gets the final states and returns `(K,)`. The term is the sum of both. Their
+/// arguments are read-only views, as for `Dynamics`.
 #[pyclass(module = "mppi", name = "Cost", frozen)]
 pub struct PyCost {
     running: Option<Py<PyAny>>,
@@ -207,13 +274,13 @@ impl PyCost {
 }
 
 impl PyCost {
-    /// The core part calling this term, storing its exceptions in `errors`.
-    pub fn part(&self, py: Python<'_>, errors: &ErrorSlot) -> CostPart {
+    /// The core part calling this term, sharing `shared` with the backend.
+    pub fn part(&self, py: Python<'_>, shared: &Shared) -> CostPart {
         CostPart {
             running: self.running.as_ref().map(|f| f.clone_ref(py)),
             terminal: self.terminal.as_ref().map(|f| f.clone_ref(py)),
             name: self.name.clone(),
-            errors: errors.clone(),
+            shared: shared.clone(),
         }
     }
 }
@@ -223,7 +290,7 @@ pub struct CostPart {
     running: Option<Py<PyAny>>,
     terminal: Option<Py<PyAny>>,
     name: String,
-    errors: ErrorSlot,
+    shared: Shared,
 }
 
 impl CostPart {
@@ -244,10 +311,12 @@ impl mppi::Cost for CostPart {
 
     fn running(&self, point: usize, state: &Batch<'_>, control: &Batch<'_>, acc: &mut [f32]) {
         if let Some(f) = &self.running {
-            self.errors.call(|py| {
-                let out = f
-                    .bind(py)
-                    .call1((rollouts(py, state)?, rollouts(py, control)?, point))?;
+            self.shared.call(|py| {
+                let out = f.bind(py).call1((
+                    rollouts(py, &self.shared, state)?,
+                    rollouts(py, &self.shared, control)?,
+                    point,
+                ))?;
                 self.add(&out, "running", acc)
             });
         }
@@ -255,28 +324,36 @@ impl mppi::Cost for CostPart {
 
     fn terminal(&self, state: &Batch<'_>, acc: &mut [f32]) {
         if let Some(f) = &self.terminal {
-            self.errors.call(|py| {
-                let out = f.bind(py).call1((rollouts(py, state)?,))?;
+            self.shared.call(|py| {
+                let out = f.bind(py).call1((rollouts(py, &self.shared, state)?,))?;
                 self.add(&out, "terminal", acc)
             });
         }
     }
 }
 
-/// The backend of a problem with Python parts: all K rollouts as one chunk of the serial
-/// backend, on the calling thread; the evaluation fails when a part stored an exception.
+/// The backend of a problem with Python parts: all K rollouts as one chunk, on the calling
+/// thread, in a workspace lent to the parts (see the module docs); the evaluation fails when
+/// a part stored an exception.
 pub struct PythonBackend {
-    serial: SerialBackend,
-    errors: ErrorSlot,
+    shared: Shared,
 }
 
 impl PythonBackend {
-    /// One chunk of `samples` rollouts, failing on the exceptions stored in `errors`.
-    pub fn new(samples: usize, errors: ErrorSlot) -> Self {
-        Self {
-            serial: SerialBackend::new(samples),
-            errors,
-        }
+    /// A backend for the parts sharing `shared`.
+    pub fn new(shared: Shared) -> Self {
+        Self { shared }
+    }
+
+    /// The lent workspace (set by `prepare`).
+    fn lent(&self, py: Python<'_>) -> Result<Py<Lent>, SolveError> {
+        lock(&self.shared.lent)
+            .as_ref()
+            .map(|l| l.clone_ref(py))
+            .ok_or_else(|| SolveError::Backend {
+                backend: "python".into(),
+                message: "evaluated before prepare".into(),
+            })
     }
 }
 
@@ -286,12 +363,31 @@ impl Backend for PythonBackend {
     }
 
     fn prepare(&mut self, problem: &Problem, samples: usize, horizon: usize) -> Result<(), ConfigError> {
-        self.serial.prepare(problem, samples, horizon)
+        let workspace = Workspace::with_control_history(problem, samples.max(1), horizon);
+        let buffers = workspace.batch_buffers().map(|b| {
+            let r = b.as_ptr_range();
+            r.start as usize..r.end as usize
+        });
+        let lent = Lent {
+            workspace: Mutex::new(workspace),
+            buffers,
+        };
+        // A new object each time: views of the old workspace keep it alive.
+        let lent = Python::attach(|py| Py::new(py, lent)).map_err(|e| ConfigError::Backend {
+            backend: "python".into(),
+            message: format!("its workspace as a Python object: {e}"),
+        })?;
+        *lock(&self.shared.lent) = Some(lent);
+        Ok(())
     }
 
     fn evaluate(&mut self, job: &RolloutJob<'_>, costs: &mut [f32]) -> Result<(), SolveError> {
-        self.serial.evaluate(job, costs)?;
-        if self.errors.is_set() {
+        Python::attach(|py| {
+            let lent = self.lent(py)?;
+            job.evaluate(0, &mut lock(&lent.get().workspace), costs);
+            Ok::<_, SolveError>(())
+        })?;
+        if self.shared.is_set() {
             return Err(SolveError::Backend {
                 backend: "python".into(),
                 message: "a Python part raised an exception".into(),
@@ -301,6 +397,12 @@ impl Backend for PythonBackend {
     }
 
     fn accumulate_weighted(&self, weights: &[f32], update: &mut [f64]) -> bool {
-        self.serial.accumulate_weighted(weights, update)
+        Python::attach(|py| match self.lent(py) {
+            Ok(lent) => {
+                lock(&lent.get().workspace).accumulate_weighted(weights, update);
+                true
+            }
+            Err(_) => false,
+        })
     }
 }

@@ -48,6 +48,81 @@ def test_callables_get_batched_float32_views():
     assert {s[0][0] for s in seen} == {128, 1}
 
 
+def test_callables_get_read_only_views_of_one_workspace():
+    kept: list[tuple[str, np.ndarray]] = []
+    values: list[np.ndarray] = []
+
+    def step(x, u, dt):
+        kept.extend([("x", x), ("u", u)])
+        values.append(x.copy())
+        return double_integrator_step(x, u, dt)
+
+    def running(x, u, point):
+        kept.extend([("x", x), ("u", u)])
+        return np.zeros(len(x), dtype=np.float32)
+
+    ctrl = mppi.Controller(settings(**INTEGRATOR, samples=16, horizon=4),
+                           mppi.Dynamics(step, state_dim=4, control_dim=2), [mppi.Cost(running)])
+    ctrl.command(np.zeros(4))
+    batched = [(name, a) for name, a in kept if a.shape[0] == 16]
+    xs = [a for name, a in batched if name == "x"]
+    us = [a for name, a in batched if name == "u"]
+    assert len(xs) == 8 and len(us) == 8, "4 steps and 4 costed points"
+    for a in xs + us:
+        # Views, not copies: the (K, dim) arrays are transposes of the component-major batch.
+        assert not a.flags.owndata and a.base is not None and a.flags.f_contiguous
+        assert not a.flags.writeable
+        with pytest.raises(ValueError):
+            a[0, 0] = 1.0
+        with pytest.raises(ValueError):
+            a.flags.writeable = True
+    # Every step and point sees the same memory: one workspace, the states updated in place.
+    assert all(np.shares_memory(xs[0], x) for x in xs)
+    assert all(np.shares_memory(us[0], u) for u in us)
+    assert not np.shares_memory(xs[0], us[0])
+    # A kept view shows what the workspace holds now (the last step's states), not a snapshot.
+    assert not np.array_equal(values[0], values[-1])
+    np.testing.assert_array_equal(xs[0], xs[-1])
+    # The replays of one rollout come from elsewhere: read-only copies.
+    single = [a for _, a in kept if a.shape[0] == 1]
+    assert single and not any(np.shares_memory(a, xs[0]) for a in single)
+    assert all(not a.flags.writeable for a in single)
+    # A kept view keeps its memory alive after the controller is gone.
+    snapshot = xs[0].copy()
+    del ctrl
+    import gc
+    gc.collect()
+    np.testing.assert_array_equal(xs[0], snapshot)
+
+
+def test_set_dynamics_swaps_python_and_built_in_models():
+    goal = [1.0, 0.5]
+    costs = [mppi.Cost(terminal=terminal_goal(goal, 5.0))]
+    x = np.array([0.1, -0.2, 0.3, 0.5], dtype=np.float32)
+    builtin = mppi.Controller(settings(**INTEGRATOR), {"kind": "double_integrator"}, costs)
+    expected = [builtin.command(x) for _ in range(2)]
+
+    def slow(x, u, dt):
+        return double_integrator_step(x, 0.5 * u, dt)
+
+    ctrl = mppi.Controller(settings(**INTEGRATOR), mppi.Dynamics(slow, state_dim=4, control_dim=2), costs)
+    assert not np.allclose(ctrl.command(x), expected[0], rtol=1e-4, atol=1e-5)
+    models: list[mppi.Dynamics | dict] = [python_integrator(), {"kind": "double_integrator"}]
+    for model in models:
+        ctrl.reset()
+        ctrl.set_dynamics(model)
+        assert ctrl.backend == "python"
+        for want in expected:
+            np.testing.assert_allclose(ctrl.command(x), want, rtol=1e-4, atol=1e-5)
+    nominal = ctrl.nominal
+    with pytest.raises(ValueError, match="invalid dynamics = \\(3, 2\\)"):
+        ctrl.set_dynamics(mppi.Dynamics(slow, state_dim=3, control_dim=2))
+    assert np.array_equal(ctrl.nominal, nominal)
+    # The built-in model is still the one in use.
+    ctrl.reset()
+    np.testing.assert_allclose(ctrl.command(x), expected[0], rtol=1e-4, atol=1e-5)
+
+
 def test_closed_loop_with_python_parts_reaches_the_goal():
     goal = np.array([1.5, -1.0], dtype=np.float32)
 

@@ -106,6 +106,47 @@ def test_bad_set_cost_names_the_field_and_keeps_the_term(goal):
     assert np.array_equal(ctrl.command(np.zeros(3)), unicycle_controller(goal).command(np.zeros(3)))
 
 
+FOUR_STATES = {"noise_sigma": [1.0, 0.5], "control_min": [-2.0, -0.5], "control_max": [2.0, 0.5]}
+TO_GOAL = [{"kind": "terminal_goal", "goal": [1.0, 0.5], "weight": 5.0}]
+BICYCLE = {"kind": "kinematic_bicycle", "wheelbase": 2.5}
+
+
+def test_set_dynamics_matches_a_controller_built_with_the_new_model():
+    x = np.array([0.1, -0.2, 0.3, 0.5], dtype=np.float32)
+    changed = mppi.Controller(settings(**FOUR_STATES), BICYCLE, TO_GOAL)
+    bicycle = changed.command(x)
+    changed.reset()
+    changed.set_dynamics({"kind": "double_integrator"})
+    fresh = mppi.Controller(settings(**FOUR_STATES), {"kind": "double_integrator"}, TO_GOAL)
+    commands = [changed.command(x) for _ in range(3)]
+    assert not np.array_equal(commands[0], bicycle)
+    for got in commands:
+        assert np.array_equal(got, fresh.command(x))
+
+
+@pytest.mark.parametrize(
+    ("spec", "message"),
+    [
+        ({"kind": "unicycle"}, "invalid dynamics = \\(3, 2\\): a changed model must keep"),
+        ({"kind": "kinematic_bicycle", "wheelbase": 0.0}, "wheelbase"),
+        ({"kind": "unicyle"}, "unknown variant `unicyle`"),
+        (mppi.Dynamics(lambda x, u, dt: x, state_dim=4, control_dim=2),
+         "a Python dynamics needs a controller built with a Python part"),
+    ],
+)
+def test_bad_set_dynamics_names_the_field_and_keeps_model_and_nominal(spec, message):
+    x = np.array([0.1, -0.2, 0.3, 0.5], dtype=np.float32)
+    ctrl = mppi.Controller(settings(**FOUR_STATES), BICYCLE, TO_GOAL)
+    nominal = np.full((ctrl.horizon, 2), 0.25, dtype=np.float32)
+    ctrl.set_nominal(nominal)
+    with pytest.raises(ValueError, match=message):
+        ctrl.set_dynamics(spec)
+    assert np.array_equal(ctrl.nominal, nominal)
+    fresh = mppi.Controller(settings(**FOUR_STATES), BICYCLE, TO_GOAL)
+    fresh.set_nominal(nominal)
+    assert np.array_equal(ctrl.command(x), fresh.command(x))
+
+
 @pytest.mark.parametrize(
     ("mppi_overrides", "dynamics", "costs", "message"),
     [
