@@ -3,7 +3,7 @@
 
 use mppi::ConfigError;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::backend::Backends;
 use crate::config::BenchmarkConfig;
@@ -15,7 +15,7 @@ use crate::scenario::{Level, Scene, generate};
 use crate::stats;
 
 /// Which episodes to run.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct RunPlan {
     /// Levels, in order.
     pub levels: Vec<Level>,
@@ -43,7 +43,7 @@ pub fn noise_seed(seed: u32, repeat: u32) -> u64 {
 }
 
 /// One finished episode.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EpisodeRecord {
     /// Method name.
     pub method: String,

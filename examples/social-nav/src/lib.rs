@@ -10,7 +10,8 @@
 //!   [`driver::record`].
 //! - [`episode`]: the reference's simulator as a driver world ([`episode::SceneWorld`]) and
 //!   one episode of it ([`episode::run_episode`]).
-//! - [`benchmark`]: many episodes in parallel and their per-(method, level) summaries.
+//! - [`benchmark`]: many episodes in parallel and their per-(method, level) summaries;
+//!   [`shard`]: a run split into parts of its seeds (one per machine) and merged back.
 //! - [`perception`]: the oracle or a predictor fed with noisy observations; [`adaptive`]: the
 //!   adaptive human-cost weight; [`ablation`]: the conservatism study (presets per row, three
 //!   perception modes, tables and figures).
@@ -41,5 +42,6 @@ pub mod output;
 pub mod paper;
 pub mod perception;
 pub mod scenario;
+pub mod shard;
 pub mod stats;
 pub mod viewer;

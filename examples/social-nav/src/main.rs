@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use clap::Parser;
+use clap::{Parser, Subcommand};
 use social_nav::backend::Backends;
 use social_nav::benchmark::{noise_seed, run_benchmark, scenes, summarize};
 use social_nav::cli::{RecordTarget, RunArgs, progress_bar};
@@ -12,12 +12,15 @@ use social_nav::episode::{Outcome, Recording, run_episode};
 use social_nav::figures::{plot_episode, plot_planning_snapshot};
 use social_nav::output;
 use social_nav::scenario::{Level, generate};
+use social_nav::shard::{Shard, ShardOutput, merge};
 
 /// Runs the paper's social-navigation benchmark (vanilla MPPI vs PGIF MPPI) and writes
 /// summary.json, episodes.csv, scenes.json, table.md and figures into --out.
 #[derive(Debug, Parser)]
-#[command(version, about)]
+#[command(version, about, args_conflicts_with_subcommands = true)]
 struct Args {
+    #[command(subcommand)]
+    command: Option<Command>,
     #[command(flatten)]
     run: RunArgs,
     /// Output folder.
@@ -49,6 +52,26 @@ struct Args {
     /// Print the built-in config as TOML and exit.
     #[arg(long)]
     print_config: bool,
+    /// Run only part INDEX (from 0) of COUNT contiguous parts of the scene seeds, e.g. `0/4`,
+    /// and write its episodes to `shard-INDEX-of-COUNT.toml` in --out for `social-nav merge`
+    /// (no other files, figures or recordings).
+    #[arg(long, value_name = "INDEX/COUNT", conflicts_with = "record")]
+    shard: Option<Shard>,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Merge the shard files of one run (`--shard`) into the files one run over all its seeds
+    /// writes (summary.json, episodes.csv, scenes.json, table.md; no figures), the same
+    /// except the timings.
+    Merge {
+        /// The shard files, every shard of the run once, in any order.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long, default_value = "results/paper")]
+        out: PathBuf,
+    },
 }
 
 fn main() {
@@ -59,12 +82,28 @@ fn main() {
 }
 
 fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
+    if let Some(Command::Merge { files, out }) = &args.command {
+        let outputs = files
+            .iter()
+            .map(|f| ShardOutput::load(f))
+            .collect::<Result<Vec<_>, _>>()?;
+        let (config, plan, records) = merge(&outputs)?;
+        let summaries = summarize(&config, &plan, &records);
+        let files = output::write_all(out, &scenes(&plan), &records, &summaries)?;
+        println!("{}", output::markdown_table(&summaries));
+        println!("{} episodes from {} shards.", records.len(), outputs.len());
+        for f in files {
+            println!("wrote {}", f.display());
+        }
+        return Ok(());
+    }
     let config = args.run.benchmark_config()?;
     if args.print_config {
         print!("{}", config.to_toml());
         return Ok(());
     }
-    let plan = args.run.plan()?;
+    let whole = args.run.plan()?;
+    let plan = args.shard.map_or_else(|| whole.clone(), |s| s.plan(&whole));
     let total = plan.levels.len() * plan.seeds.len() * plan.noise_seeds as usize * config.methods.len();
     let bar = progress_bar(total);
     let backends = Backends::open(args.run.backend)?;
@@ -73,6 +112,15 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     let summaries = summarize(&config, &plan, &records);
+    if let Some(shard) = args.shard {
+        let path = ShardOutput::new(&config, &whole, shard, records).write(&args.out)?;
+        println!("{}", output::markdown_table(&summaries));
+        println!(
+            "shard {shard}: {total} episodes in {wall:.1} s wall time; wrote {}",
+            path.display()
+        );
+        return Ok(());
+    }
     let mut files = output::write_all(&args.out, &scenes(&plan), &records, &summaries)?;
     if !args.no_figures {
         files.extend(figures(&args, &config, &records, &backends)?);

@@ -1,0 +1,187 @@
+//! Sweeps split across machines: each [`Shard`] runs a contiguous part of the scene seeds and
+//! writes a [`ShardOutput`]; [`merge`] puts the outputs of every shard together into the
+//! records one run over all the seeds gives, in the same order and bit for bit except the
+//! timings (wall-clock measurements), so the summaries and files written from them are too.
+//!
+//! Shard files are TOML: unlike JSON it keeps infinite distances, and its floats read back
+//! exactly.
+
+use std::collections::HashMap;
+use std::fmt;
+use std::path::Path;
+use std::str::FromStr;
+
+use serde::{Deserialize, Serialize};
+
+use crate::benchmark::{EpisodeRecord, RunPlan};
+use crate::config::BenchmarkConfig;
+use crate::scenario::Level;
+
+/// Part `index` (0-based) of `count` parts of a run's scene seeds (`--shard INDEX/COUNT`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// Which part, below `count`.
+    pub index: u32,
+    /// How many parts.
+    pub count: u32,
+}
+
+impl Shard {
+    /// A shard, checked: `index < count`.
+    pub fn new(index: u32, count: u32) -> Result<Self, String> {
+        if index >= count {
+            return Err(format!("--shard {index}/{count}: the index must be below the count"));
+        }
+        Ok(Self { index, count })
+    }
+
+    /// This shard's part of `seeds`: contiguous, in order, the first `len % count` parts one
+    /// seed longer; empty when there are fewer seeds than shards.
+    pub fn seeds<'a>(&self, seeds: &'a [u32]) -> &'a [u32] {
+        let (count, index) = (self.count as usize, self.index as usize);
+        let (base, extra) = (seeds.len() / count, seeds.len() % count);
+        let start = index * base + index.min(extra);
+        &seeds[start..start + base + usize::from(index < extra)]
+    }
+
+    /// The part of `plan` this shard runs.
+    pub fn plan(&self, plan: &RunPlan) -> RunPlan {
+        RunPlan {
+            seeds: self.seeds(&plan.seeds).to_vec(),
+            ..plan.clone()
+        }
+    }
+
+    /// The shard file's name: `shard-INDEX-of-COUNT.toml`.
+    pub fn file_name(&self) -> String {
+        format!("shard-{}-of-{}.toml", self.index, self.count)
+    }
+}
+
+impl fmt::Display for Shard {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+impl FromStr for Shard {
+    type Err = String;
+
+    /// Parses `INDEX/COUNT`, e.g. `0/4`.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let bad = || format!("--shard {s}: expected INDEX/COUNT, e.g. 0/4");
+        let (index, count) = s.split_once('/').ok_or_else(bad)?;
+        Self::new(index.parse().map_err(|_| bad())?, count.parse().map_err(|_| bad())?)
+    }
+}
+
+/// What a shard's run writes: the whole run it is part of (config and plan), which part, and
+/// the records of its episodes.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ShardOutput {
+    /// The benchmark config, as TOML ([`BenchmarkConfig::to_toml`]).
+    pub config: String,
+    /// The whole run's plan, every shard's seeds.
+    pub plan: RunPlan,
+    /// Which part this is.
+    pub shard: Shard,
+    /// This part's records, in the order of [`crate::benchmark::run_benchmark`].
+    pub records: Vec<EpisodeRecord>,
+}
+
+impl ShardOutput {
+    /// The output of running `shard` of `plan` with `config`, giving `records`.
+    pub fn new(config: &BenchmarkConfig, plan: &RunPlan, shard: Shard, records: Vec<EpisodeRecord>) -> Self {
+        Self {
+            config: config.to_toml(),
+            plan: plan.clone(),
+            shard,
+            records,
+        }
+    }
+
+    /// The shard file's text.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("shard outputs serialise")
+    }
+
+    /// Parses a shard file's text; `source` names it in errors.
+    pub fn from_toml(text: &str, source: &str) -> Result<Self, String> {
+        toml::from_str(text).map_err(|e| format!("{source}: not a shard file: {e}"))
+    }
+
+    /// Writes the shard file ([`Shard::file_name`]) into `dir`, created if needed.
+    pub fn write(&self, dir: &Path) -> std::io::Result<std::path::PathBuf> {
+        let named = |e: std::io::Error, p: &Path| std::io::Error::new(e.kind(), format!("{}: {e}", p.display()));
+        std::fs::create_dir_all(dir).map_err(|e| named(e, dir))?;
+        let path = dir.join(self.shard.file_name());
+        std::fs::write(&path, self.to_toml()).map_err(|e| named(e, &path))?;
+        Ok(path)
+    }
+
+    /// Reads a shard file.
+    pub fn load(path: &Path) -> Result<Self, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        Self::from_toml(&text, &path.display().to_string())
+    }
+}
+
+/// The outputs of every shard of one run as that run's config, plan and records, in the order
+/// one run over the whole plan gives them (level, seed, repeat, method). Fails, saying why,
+/// when the outputs come from different runs (config, plan or shard count), when a shard is
+/// missing or given twice, or when an episode is missing, repeated or outside the plan.
+pub fn merge(outputs: &[ShardOutput]) -> Result<(BenchmarkConfig, RunPlan, Vec<EpisodeRecord>), String> {
+    let first = outputs.first().ok_or("merge: no shard outputs")?;
+    let count = first.shard.count;
+    let mut seen = vec![false; count as usize];
+    for o in outputs {
+        if o.config != first.config || o.plan != first.plan || o.shard.count != count {
+            return Err(format!(
+                "merge: shard {} is of another run than shard {} (config, plan or shard count differ)",
+                o.shard, first.shard
+            ));
+        }
+        let slot = seen
+            .get_mut(o.shard.index as usize)
+            .ok_or_else(|| format!("merge: shard {} is outside 0..{count}", o.shard))?;
+        if std::mem::replace(slot, true) {
+            return Err(format!("merge: shard {} is given twice", o.shard));
+        }
+    }
+    if let Some(missing) = seen.iter().position(|s| !s) {
+        return Err(format!("merge: shard {missing}/{count} is missing"));
+    }
+    let config = BenchmarkConfig::from_toml(&first.config, "the shards' config").map_err(|e| e.to_string())?;
+    let plan = first.plan.clone();
+    type Key = (Level, u32, u32, String);
+    let mut by_key: HashMap<Key, EpisodeRecord> = HashMap::new();
+    for r in outputs.iter().flat_map(|o| &o.records) {
+        let key = (r.level, r.seed, r.repeat, r.method.clone());
+        let (level, seed, repeat, method) = &key;
+        if by_key.insert(key.clone(), r.clone()).is_some() {
+            return Err(format!(
+                "merge: episode {method} {level}:{seed}:{repeat} is in more than one record"
+            ));
+        }
+    }
+    let mut records = Vec::with_capacity(by_key.len());
+    for &level in &plan.levels {
+        for &seed in &plan.seeds {
+            for repeat in 0..plan.noise_seeds {
+                for method in &config.methods {
+                    let key = (level, seed, repeat, method.name.clone());
+                    let r = by_key
+                        .remove(&key)
+                        .ok_or_else(|| format!("merge: episode {} {level}:{seed}:{repeat} is missing", method.name))?;
+                    records.push(r);
+                }
+            }
+        }
+    }
+    if let Some((level, seed, repeat, method)) = by_key.into_keys().next() {
+        return Err(format!(
+            "merge: episode {method} {level}:{seed}:{repeat} is not in the run's plan"
+        ));
+    }
+    Ok((config, plan, records))
+}
