@@ -8,7 +8,7 @@ import numpy as np
 import numpy.typing as npt
 from typing_extensions import Self, final
 
-__all__ = ["Controller", "Cost", "Dynamics", "SolveError", "SolveReport"]
+__all__ = ["Controller", "Cost", "Dynamics", "SolveError", "SolveReport", "merge_benchmark", "run_benchmark"]
 
 _F32 = npt.NDArray[np.float32]
 _ArrayLike = npt.ArrayLike
@@ -145,3 +145,21 @@ class Controller:
     def dt(self) -> float: ...
     @property
     def backend(self) -> str: ...
+
+def run_benchmark(
+    *,
+    config: Optional[Union[str, os.PathLike[str]]] = None,
+    seeds: int = 100,
+    first_seed: int = 0,
+    levels: Optional[Sequence[str]] = None,
+    noise_seeds: int = 1,
+    threads: int = 0,
+    shard: Optional[str] = None,
+) -> dict[str, Any]:
+    """Runs the paper benchmark (Table 1) with the options of `social-nav`; returns
+    `{"records": [...], "summaries": [...]}` as plain dicts, and with `shard="INDEX/COUNT"`
+    only that part of the seeds, plus `"shard_file"`, the text of its shard file."""
+
+def merge_benchmark(shards: Sequence[Union[str, os.PathLike[str]]]) -> dict[str, Any]:
+    """Merges every shard of one run (shard file texts or paths) into the records and
+    summaries of one run over all its seeds, the same except the timings."""

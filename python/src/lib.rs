@@ -1,10 +1,11 @@
 //! The MPPI framework as a Python module (`import mppi`): a controller from built-in parts
 //! given as dicts or a TOML file, or from Python-written dynamics and costs; NumPy arrays in
-//! and out. See `docs/python.md`.
+//! and out; the paper benchmark's runs, shards and merges as plain data. See `docs/python.md`.
 
 use pyo3::prelude::*;
 
 mod arrays;
+mod bench;
 mod controller;
 mod errors;
 mod parts;
@@ -18,5 +19,7 @@ fn mppi(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<parts::PyDynamics>()?;
     m.add_class::<parts::PyCost>()?;
     m.add("SolveError", m.py().get_type::<errors::SolveError>())?;
+    m.add_function(wrap_pyfunction!(bench::run_benchmark, m)?)?;
+    m.add_function(wrap_pyfunction!(bench::merge_benchmark, m)?)?;
     Ok(())
 }

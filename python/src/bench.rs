@@ -1,0 +1,115 @@
+//! The paper benchmark (`examples/social-nav`, Table 1) from Python: its episode records and
+//! per-(method, level) summaries as plain dicts and lists, with the CLI's options, a shard of
+//! a run, and the merge of shards.
+
+use std::path::PathBuf;
+
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyString};
+use serde::Serialize;
+use social_nav::backend::{BackendKind, Backends};
+use social_nav::benchmark::{self, EpisodeRecord, RunPlan};
+use social_nav::cli::RunArgs;
+use social_nav::config::BenchmarkConfig;
+use social_nav::scenario::Level;
+use social_nav::shard::{self, Shard, ShardOutput};
+
+use crate::spec::to_py;
+
+/// `{"records": [...], "summaries": [...]}` of `records`, as `summary.json` and
+/// `episodes.csv` hold them (infinite distances become None, as in JSON).
+fn results<'py>(
+    py: Python<'py>,
+    config: &BenchmarkConfig,
+    plan: &RunPlan,
+    records: &[EpisodeRecord],
+) -> PyResult<Bound<'py, PyDict>> {
+    let out = PyDict::new(py);
+    out.set_item("records", plain(py, records)?)?;
+    out.set_item("summaries", plain(py, &benchmark::summarize(config, plan, records))?)?;
+    Ok(out)
+}
+
+/// `value` as plain Python data, through its JSON form.
+fn plain<'py, T: Serialize + ?Sized>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, PyAny>> {
+    let json = serde_json::to_value(value).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    to_py(py, &json)
+}
+
+/// Runs the paper benchmark, every (level, scene seed, noise seed, method) on `threads`
+/// threads (0: one per core) with the GIL released, and returns `{"records": [...],
+/// "summaries": [...]}` as the CLI's `episodes.csv` and `summary.json` hold them. The options
+/// are the CLI's (`social-nav --help`), checked the same way (`ValueError`). With `shard`
+/// (`"INDEX/COUNT"`) only that part of the seeds runs, and `"shard_file"` holds the text of
+/// its shard file for [`merge_benchmark`].
+#[pyfunction]
+#[pyo3(signature = (*, config = None, seeds = 100, first_seed = 0, levels = None, noise_seeds = 1, threads = 0, shard = None))]
+#[allow(clippy::too_many_arguments, reason = "the CLI's options as keyword arguments")]
+pub fn run_benchmark<'py>(
+    py: Python<'py>,
+    config: Option<PathBuf>,
+    seeds: u32,
+    first_seed: u32,
+    levels: Option<Vec<String>>,
+    noise_seeds: u32,
+    threads: usize,
+    shard: Option<&str>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let levels = match levels {
+        Some(names) => names
+            .iter()
+            .map(|l| {
+                l.parse::<Level>()
+                    .map_err(|e| PyValueError::new_err(format!("levels: {e}")))
+            })
+            .collect::<PyResult<_>>()?,
+        None => Level::ALL.to_vec(),
+    };
+    let args = RunArgs {
+        config,
+        seeds,
+        first_seed,
+        levels,
+        noise_seeds,
+        threads,
+        backend: BackendKind::Cpu,
+    };
+    let config = args.benchmark_config().map_err(crate::errors::config)?;
+    let whole = args.plan().map_err(PyValueError::new_err)?;
+    let shard: Option<Shard> = shard.map(str::parse).transpose().map_err(PyValueError::new_err)?;
+    let plan = shard.map_or_else(|| whole.clone(), |s| s.plan(&whole));
+    let records = py
+        .detach(|| benchmark::run_benchmark(&config, &plan, &Backends::Cpu, threads, &|| {}))
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let out = results(py, &config, &plan, &records)?;
+    if let Some(shard) = shard {
+        out.set_item(
+            "shard_file",
+            ShardOutput::new(&config, &whole, shard, records).to_toml(),
+        )?;
+    }
+    Ok(out)
+}
+
+/// Merges the shard files of one run, every shard once in any order, each given as its text
+/// (a `str`, e.g. `run_benchmark(shard=...)["shard_file"]`) or its path (`os.PathLike`, e.g.
+/// written by `social-nav --shard`), into the `{"records": [...], "summaries": [...]}` of one
+/// run over all the seeds: the same except the timings. Shards of different runs, or a shard
+/// missing or given twice, raise `ValueError`.
+#[pyfunction]
+pub fn merge_benchmark<'py>(py: Python<'py>, shards: Vec<Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyDict>> {
+    let outputs = shards
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            if s.is_instance_of::<PyString>() {
+                ShardOutput::from_toml(&s.extract::<String>()?, &format!("shards[{i}]")).map_err(PyValueError::new_err)
+            } else {
+                ShardOutput::load(&s.extract::<PathBuf>()?).map_err(PyValueError::new_err)
+            }
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let (config, plan, records) = shard::merge(&outputs).map_err(PyValueError::new_err)?;
+    results(py, &config, &plan, &records)
+}
