@@ -10,12 +10,14 @@
 //! - a view is made only of a batch that lies in the lent workspace's buffers (checked
 //!   against [`Workspace::batch_buffers`]); batches from anywhere else, like the controller's
 //!   one-rollout replays, are copied;
-//! - a solve with Python parts holds the GIL throughout, so the core writes the buffers only
-//!   while no Python code runs, and Python reads them only while the core is inside a
-//!   callable (or after the solve), never at the same time.
+//! - a solve with Python parts holds the GIL throughout, so on the solving thread the core
+//!   writes the buffers only between callables, never while Python code runs there.
 //!
 //! A kept view shows whatever the workspace holds when it is read: the states of a later step
-//! or solve, not those of the call it was given to (documented in the stubs).
+//! or solve, not those of the call it was given to (documented in the stubs). Another thread
+//! that reads a kept view while a solve runs, in a NumPy routine that released the GIL, races
+//! with the solve's writes as it would with any NumPy array another thread writes: the views
+//! are for the callables, and a copy is what to share.
 //!
 //! The core's part traits cannot fail, so the first exception a callable raises is stored in
 //! the [`Shared`] state of the controller's Python parts; later calls are skipped, the
@@ -106,8 +108,8 @@ fn rollouts<'py>(py: Python<'py>, shared: &Shared, batch: &Batch<'_>) -> PyResul
             // SAFETY: `data` lies in the buffers of the workspace `owner` holds, which keep
             // their addresses until the workspace drops, and the new array holds `owner` as its
             // base, so the memory outlives the array. The array is made read-only before Python
-            // sees it, and the core writes the buffers only while this thread holds the GIL
-            // outside any Python code (see the module docs), so no access races.
+            // sees it, so Python never writes the buffers; the core writes them only between
+            // callables, holding the GIL (see the module docs for readers on other threads).
             unsafe { PyArray2::borrow_from_array(&view, owner.into_bound(py).into_any()) }.into_any()
         }
         None => arrays::from_f32(py, data, &[shape.1, shape.0])?.getattr("T")?,
