@@ -8,7 +8,7 @@ import numpy as np
 import numpy.typing as npt
 from typing_extensions import Self, final
 
-__all__ = ["Controller", "Cost", "Dynamics", "SolveError", "SolveReport"]
+__all__ = ["Controller", "Cost", "Dynamics", "SolveError", "SolveReport", "merge_benchmark", "run_benchmark"]
 
 _F32 = npt.NDArray[np.float32]
 _ArrayLike = npt.ArrayLike
@@ -20,7 +20,9 @@ class SolveError(RuntimeError):
 @final
 class Dynamics:
     """Dynamics written in Python: `step(x, u, dt)` gets a chunk's states `(K, state_dim)` and
-    controls `(K, control_dim)` (float32 copies) and returns the next states `(K, state_dim)`."""
+    controls `(K, control_dim)` and returns the next states `(K, state_dim)`. The arguments are
+    read-only float32 views of the controller's rollout workspace, not copies: one kept after
+    the call shows the values of later steps (copy it to keep these)."""
 
     def __new__(
         cls,
@@ -40,7 +42,8 @@ class Dynamics:
 @final
 class Cost:
     """A cost term written in Python: `running(x, u, point)` and `terminal(x)` return each
-    rollout's cost `(K,)`; the term is the sum of both."""
+    rollout's cost `(K,)`; the term is the sum of both. Their arguments are read-only views,
+    as for `Dynamics`."""
 
     def __new__(
         cls,
@@ -126,6 +129,7 @@ class Controller:
     def nominal(self) -> _F32: ...
     def set_nominal(self, nominal: _ArrayLike) -> None: ...
     def set_cost(self, which: Union[int, str], spec: Union[_Spec, Cost]) -> None: ...
+    def set_dynamics(self, spec: Union[_Spec, Dynamics]) -> None: ...
     @property
     def cost_names(self) -> list[str]: ...
     def prediction_times(self, time: float) -> _F32: ...
@@ -141,3 +145,21 @@ class Controller:
     def dt(self) -> float: ...
     @property
     def backend(self) -> str: ...
+
+def run_benchmark(
+    *,
+    config: Optional[Union[str, os.PathLike[str]]] = None,
+    seeds: int = 100,
+    first_seed: int = 0,
+    levels: Optional[Sequence[str]] = None,
+    noise_seeds: int = 1,
+    threads: int = 0,
+    shard: Optional[str] = None,
+) -> dict[str, Any]:
+    """Runs the paper benchmark (Table 1) with the options of `social-nav`; returns
+    `{"records": [...], "summaries": [...]}` as plain dicts, and with `shard="INDEX/COUNT"`
+    only that part of the seeds, plus `"shard_file"`, the text of its shard file."""
+
+def merge_benchmark(shards: Sequence[Union[str, os.PathLike[str]]]) -> dict[str, Any]:
+    """Merges every shard of one run (shard file texts or paths) into the records and
+    summaries of one run over all its seeds, the same except the timings."""
