@@ -10,6 +10,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use crate::backend::BackendKind;
 use crate::benchmark::RunPlan;
 use crate::config::BenchmarkConfig;
+use crate::crowd::PedestrianMode;
 use crate::scenario::Level;
 
 /// The benchmark config and the episodes to run.
@@ -37,14 +38,24 @@ pub struct RunArgs {
     /// Backend of the rollouts: `cpu`, or `wgpu` (a build with `--features wgpu`).
     #[arg(long, value_enum, default_value_t = BackendKind::Cpu)]
     pub backend: BackendKind,
+    /// Pedestrians `scripted` (the paper) or `reactive` (ORCA around the robot and each
+    /// other; needs a `[perception]` predictor); default: the config's `[crowd] mode`.
+    #[arg(long, value_enum)]
+    pub pedestrians: Option<PedestrianMode>,
 }
 
 impl RunArgs {
-    /// The config file's contents, or the paper preset.
+    /// The config file's contents, or the paper preset, with the `--pedestrians` mode.
     pub fn benchmark_config(&self) -> Result<BenchmarkConfig, mppi::ConfigError> {
-        self.config
+        let mut config = self
+            .config
             .as_deref()
-            .map_or_else(|| Ok(BenchmarkConfig::paper()), BenchmarkConfig::load)
+            .map_or_else(|| Ok(BenchmarkConfig::paper()), BenchmarkConfig::load)?;
+        if let Some(mode) = self.pedestrians {
+            config.crowd.mode = mode;
+            config.validate()?;
+        }
+        Ok(config)
     }
 
     /// The scene seeds, in order; fails when the last would pass `u32::MAX`.

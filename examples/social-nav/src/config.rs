@@ -13,6 +13,7 @@ use mppi_dynamics::Unicycle;
 use serde::{Deserialize, Serialize};
 
 use crate::adaptive::{AdaptiveWeight, ScaledTerm};
+use crate::crowd::CrowdConfig;
 use crate::perception::Perception;
 
 // typetag registers cost kinds at link time: keep the crates that define them linked.
@@ -117,6 +118,9 @@ pub struct BenchmarkConfig {
     /// How the planner sees the pedestrians (default: the oracle, the paper's setting).
     #[serde(default, skip_serializing_if = "Perception::is_oracle")]
     pub perception: Perception,
+    /// How the pedestrians move (default: scripted, blind to the robot, the paper's setting).
+    #[serde(default, skip_serializing_if = "CrowdConfig::is_default")]
+    pub crowd: CrowdConfig,
 }
 
 /// The reference's goal, terminal and path terms (shared by both methods).
@@ -158,6 +162,7 @@ impl BenchmarkConfig {
                 },
             ],
             perception: Perception::default(),
+            crowd: CrowdConfig::default(),
         }
     }
 
@@ -196,6 +201,14 @@ impl BenchmarkConfig {
             "must be between 1 and the horizon",
         )?;
         self.perception.validate()?;
+        self.crowd.validate()?;
+        // Reactive pedestrians have no exact future for an oracle to give.
+        ensure(
+            !(self.crowd.is_reactive() && self.perception.is_oracle()),
+            "crowd.mode",
+            "reactive",
+            "needs a [perception] predictor (reactive pedestrians have no exact future)",
+        )?;
         ensure(
             !self.methods.is_empty(),
             "methods",

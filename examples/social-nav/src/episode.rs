@@ -8,10 +8,11 @@ use mppi_predictors::MotionModel;
 use serde::{Deserialize, Serialize};
 
 use crate::config::{BenchmarkConfig, MethodConfig};
+use crate::crowd::Crowd;
 use crate::driver::metrics::EpisodeMetrics;
 use crate::driver::record::{EpisodeRecording, Recorder};
 use crate::driver::{
-    CommandFilter, EpisodeError, Moved, NoFilter, PedestrianState, Planned, Setup, StepSink, World, drive,
+    CommandFilter, EpisodeError, Moved, NoFilter, PedestrianState, Planned, RobotMotion, Setup, StepSink, World, drive,
 };
 use crate::figures::{EpisodeTrace, Heatmap, PlanningSnapshot};
 use crate::perception::Observer;
@@ -224,24 +225,44 @@ pub fn applied_yaw_rate(optimal: &[f32], yaw_rates: usize) -> f64 {
 }
 
 /// A paper scene as a driver [`World`]: the robot starts at the scene's start, the
-/// pedestrians follow their motion models, the planner sees them through an [`Observer`]
-/// (the oracle or noisy observations) and knows every one from the start.
+/// pedestrians follow their motion models (or, with `[crowd] mode = "reactive"`, keep their
+/// scripted velocity as the preferred one of a [`Crowd`]), the planner sees them through an
+/// [`Observer`] (the oracle or noisy observations of their true positions) and knows every
+/// one from the start.
 pub struct SceneWorld<'a> {
     scene: &'a Scene,
     observer: Observer,
     max_steps: usize,
+    /// The reactive pedestrians and the time they are at.
+    crowd: Option<(Crowd, f64)>,
 }
 
 impl<'a> SceneWorld<'a> {
-    /// The world of `scene` under `config`'s perception and step limit, with the observation
-    /// noise of planner noise seed `noise_seed`.
+    /// The world of `scene` under `config`'s perception, pedestrian mode and step limit, with
+    /// the observation noise of planner noise seed `noise_seed`.
     pub fn new(config: &BenchmarkConfig, scene: &'a Scene, noise_seed: u64) -> Result<Self, ConfigError> {
         let dt = f64::from(config.mppi.dt);
-        Ok(Self {
+        let mut world = Self {
             scene,
             observer: Observer::new(&config.perception, motion_models(scene), noise_seed, dt)?,
             max_steps: config.episode.max_steps,
-        })
+            crowd: None,
+        };
+        if config.crowd.is_reactive() {
+            let mut start = Vec::new();
+            world.scripted(0.0, &mut start);
+            world.crowd = Some((Crowd::new(&config.crowd, start), 0.0));
+        }
+        Ok(world)
+    }
+
+    /// The scripted pedestrians at `time`.
+    fn scripted(&self, time: f64, out: &mut Vec<PedestrianState>) {
+        out.clear();
+        out.extend(self.observer.models().iter().enumerate().map(|(id, m)| {
+            let (position, velocity) = m.state_at(time);
+            PedestrianState { id, position, velocity }
+        }));
     }
 }
 
@@ -265,15 +286,32 @@ impl World for SceneWorld<'_> {
         times: &[f32],
         agents: &mut AgentPredictions,
     ) -> Result<(), PredictError> {
-        self.observer.fill(step, now, times, agents)
+        let current: Option<Vec<[f64; 2]>> = self
+            .crowd
+            .as_ref()
+            .map(|(c, _)| c.pedestrians().iter().map(|p| p.position).collect());
+        self.observer.fill_from(step, now, times, agents, current.as_deref())
+    }
+
+    /// Steps the crowd, if reactive; each pedestrian prefers its scripted velocity at the
+    /// step's start.
+    fn advance(&mut self, time: f64, robot: &RobotMotion) {
+        let models = self.observer.models();
+        if let Some((crowd, at)) = &mut self.crowd {
+            let from = *at;
+            crowd.step(robot, time - from, |p| models[p.id].state_at(from).1);
+            *at = time;
+        }
     }
 
     fn pedestrians(&self, time: f64, out: &mut Vec<PedestrianState>) {
-        out.clear();
-        out.extend(self.observer.models().iter().enumerate().map(|(id, m)| {
-            let (position, velocity) = m.state_at(time);
-            PedestrianState { id, position, velocity }
-        }));
+        match &self.crowd {
+            Some((crowd, _)) => {
+                out.clear();
+                out.extend_from_slice(crowd.pedestrians());
+            }
+            None => self.scripted(time, out),
+        }
     }
 
     fn first_seen(&self, _id: usize) -> Option<f64> {
@@ -470,6 +508,114 @@ fn planning_snapshot(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::crowd::CrowdConfig;
+    use crate::scenario::{Level, LinearPedestrian};
+    use mppi_predictors::ConstantVelocity;
+
+    /// One walker heading down the line x = 0.05 at 1 m/s, from 3 m away, at a robot standing
+    /// at the origin (5 cm off its line: ORCA stalls in an exactly symmetric meeting).
+    fn head_on() -> Scene {
+        Scene {
+            level: Level::Easy,
+            seed: 0,
+            robot_start: [0.0, 0.0, 0.0],
+            goal: [14.0, 0.0],
+            path: vec![[0.0, 0.0], [15.0, 0.0]],
+            pedestrians: vec![PedestrianMotion::Linear(LinearPedestrian {
+                x0: 0.05,
+                y0: 3.0,
+                vx: 0.0,
+                vy: -1.0,
+            })],
+        }
+    }
+
+    /// The walker's positions over 6 s with the robot standing at the origin, and where the
+    /// planner then sees it.
+    fn walk_past_a_standing_robot(config: &BenchmarkConfig) -> (Vec<[f64; 2]>, [f32; 2]) {
+        let scene = head_on();
+        let mut world = SceneWorld::new(config, &scene, 7).unwrap();
+        let robot = RobotMotion {
+            position: [0.0, 0.0],
+            velocity: [0.0, 0.0],
+        };
+        let mut out = Vec::new();
+        let mut agents = AgentPredictions::new();
+        let path = (1..=60)
+            .map(|k| {
+                let t = 0.1 * f64::from(k);
+                world.advance(t, &robot);
+                world.pedestrians(t, &mut out);
+                world.observe(k as usize, t, &[t as f32], &mut agents).unwrap();
+                out[0].position
+            })
+            .collect();
+        (path, agents.current()[0].position)
+    }
+
+    fn reactive(observation_noise: f64) -> BenchmarkConfig {
+        let mut config = BenchmarkConfig::paper();
+        config.perception.predictor = Some(Box::new(ConstantVelocity { window: 3 }));
+        config.perception.observation_noise = observation_noise;
+        config.crowd = CrowdConfig::reactive();
+        config
+    }
+
+    #[test]
+    fn a_reactive_walker_steps_aside_for_a_standing_robot_and_a_scripted_one_does_not() {
+        let nearest = |path: &[[f64; 2]]| path.iter().map(|p| p[0].hypot(p[1])).fold(f64::INFINITY, f64::min);
+        let (scripted, _) = walk_past_a_standing_robot(&BenchmarkConfig::paper());
+        assert!(nearest(&scripted) < 0.1 && scripted.iter().all(|p| p[0] == 0.05));
+        let (walked, seen) = walk_past_a_standing_robot(&reactive(0.0));
+        let aside = walked.iter().map(|p| (p[0] - 0.05).abs()).fold(0.0, f64::max);
+        assert!(nearest(&walked) >= 0.55 - 1e-3, "{}", nearest(&walked));
+        assert!(
+            aside > 0.3 && walked[59][1] < -1.0,
+            "aside {aside}, ended {:?}",
+            walked[59]
+        );
+        // Noiseless observations are the simulated positions, not the script's.
+        assert_eq!(seen, walked[59].map(|c| c as f32));
+        // With noise, the planner sees the simulated position plus the stated draw.
+        let (noisy, seen) = walk_past_a_standing_robot(&reactive(0.1));
+        assert_eq!(noisy, walked);
+        let off = (f64::from(seen[0]) - noisy[59][0]).hypot(f64::from(seen[1]) - noisy[59][1]);
+        assert!(off > 0.0 && off < 0.6, "{off}");
+    }
+
+    #[test]
+    fn reactive_episodes_repeat_and_pedestrians_leave_their_script() {
+        let config = reactive(0.1);
+        let scene = crate::scenario::generate(Level::Hard, 3);
+        let pgif = config.method("pgif").unwrap();
+        let run = || {
+            let recording = Recording {
+                trace: true,
+                ..Recording::default()
+            };
+            run_episode(&config, pgif, &scene, 11, mppi::SerialBackend::default(), recording).unwrap()
+        };
+        let (a, b) = (run(), run());
+        let (ta, tb) = (a.trace.unwrap(), b.trace.unwrap());
+        assert_eq!((ta.robot.clone(), ta.pedestrians.clone()), (tb.robot, tb.pedestrians));
+        // Some pedestrian left its script (the robot is in the way of at least one of seven).
+        let models = motion_models(&scene);
+        let off_script = ta.pedestrians.iter().zip(&models).any(|(track, m)| {
+            track.iter().enumerate().any(|(k, p)| {
+                let (q, _) = m.state_at(0.1 * k as f64);
+                (p[0] - q[0]).hypot(p[1] - q[1]) > 0.05
+            })
+        });
+        assert!(off_script);
+    }
+
+    #[test]
+    fn reactive_pedestrians_need_a_predictor() {
+        let mut config = BenchmarkConfig::paper();
+        config.crowd = CrowdConfig::reactive();
+        assert_eq!(config.validate().unwrap_err().field(), Some("crowd.mode"));
+        assert!(reactive(0.1).validate().is_ok());
+    }
 
     #[test]
     fn robot_step_moves_with_the_first_control_and_turns_by_the_mean_of_three() {

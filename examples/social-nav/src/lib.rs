@@ -11,6 +11,7 @@
 //! - [`episode`]: the reference's simulator as a driver world ([`episode::SceneWorld`]) and
 //!   one episode of it ([`episode::run_episode`]).
 //! - [`benchmark`]: many episodes in parallel and their per-(method, level) summaries.
+//! - [`crowd`]: reactive pedestrians (ORCA around the robot and each other), a world option.
 //! - [`perception`]: the oracle or a predictor fed with noisy observations; [`adaptive`]: the
 //!   adaptive human-cost weight; [`ablation`]: the conservatism study (presets per row, three
 //!   perception modes, tables and figures).
@@ -34,6 +35,7 @@ pub mod backend;
 pub mod benchmark;
 pub mod cli;
 pub mod config;
+pub mod crowd;
 pub mod driver;
 pub mod episode;
 pub mod figures;

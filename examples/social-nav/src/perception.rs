@@ -128,6 +128,21 @@ impl Observer {
         times: &[f32],
         agents: &mut AgentPredictions,
     ) -> Result<(), PredictError> {
+        self.fill_from(step, now, times, agents, None)
+    }
+
+    /// [`Observer::fill`], observing at `now` the true positions `current` (one per model, a
+    /// reactive crowd's) when given instead of the motion models; the history before t = 0
+    /// always comes from the models (nobody reacts before the episode starts). The oracle
+    /// reads the models only.
+    pub fn fill_from(
+        &mut self,
+        step: usize,
+        now: f64,
+        times: &[f32],
+        agents: &mut AgentPredictions,
+        current: Option<&[[f64; 2]]>,
+    ) -> Result<(), PredictError> {
         match &mut self.source {
             Source::Oracle(oracle) => {
                 let current: Vec<AgentState> = self.models.iter().map(|m| m.agent_state(now)).collect();
@@ -157,7 +172,10 @@ impl Observer {
                     seen.push(t as f32);
                     let key = NoiseKey::new(*key_seed, k as u64);
                     for (i, (m, obs)) in self.models.iter().zip(positions.iter_mut()).enumerate() {
-                        let (p, _) = m.state_at(t);
+                        let p = match current {
+                            Some(c) if k > *history => c[i],
+                            _ => m.state_at(t).0,
+                        };
                         let (zx, zy) = key.normal_pair(i as u32);
                         obs.push([
                             (p[0] + *sigma * f64::from(zx)) as f32,

@@ -6,6 +6,7 @@ use std::path::Path;
 use social_nav::ablation::{compared_presets, load_presets};
 use social_nav::backend::BackendKind;
 use social_nav::cli::{MAX_NOISE_SEEDS, RunArgs};
+use social_nav::crowd::PedestrianMode;
 use social_nav::scenario::Level;
 
 fn args() -> RunArgs {
@@ -17,7 +18,19 @@ fn args() -> RunArgs {
         noise_seeds: 1,
         threads: 1,
         backend: BackendKind::Cpu,
+        pedestrians: None,
     }
+}
+
+#[test]
+fn the_pedestrian_mode_option_sets_the_config_and_is_checked() {
+    assert!(!args().benchmark_config().unwrap().crowd.is_reactive());
+    // The paper preset's oracle has no future to give for reactive pedestrians.
+    let reactive = RunArgs {
+        pedestrians: Some(PedestrianMode::Reactive),
+        ..args()
+    };
+    assert_eq!(reactive.benchmark_config().unwrap_err().field(), Some("crowd.mode"));
 }
 
 fn plan_error(args: RunArgs) -> String {

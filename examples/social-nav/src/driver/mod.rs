@@ -41,6 +41,15 @@ pub struct PedestrianState {
     pub velocity: [f64; 2],
 }
 
+/// The robot after a move, as a world's pedestrians may see it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobotMotion {
+    /// Centre (m).
+    pub position: [f64; 2],
+    /// The velocity of its last move (m/s).
+    pub velocity: [f64; 2],
+}
+
 /// Where an episode happens: the robot's task, the planner's view and the pedestrians' truth.
 pub trait World {
     /// Time of the first step (s).
@@ -62,7 +71,13 @@ pub trait World {
         times: &[f32],
         agents: &mut AgentPredictions,
     ) -> Result<(), PredictError>;
-    /// Writes every pedestrian present at `time` into `out`, in id order.
+    /// Moves the pedestrians to `time`, the end of a step, after the robot moved to `robot`;
+    /// called once per step before [`World::pedestrians`] at `time`. The default does
+    /// nothing: pedestrians that are a function of time alone (scripted or recorded).
+    fn advance(&mut self, _time: f64, _robot: &RobotMotion) {}
+    /// Writes every pedestrian present at `time` into `out`, in id order (a world whose
+    /// pedestrians react knows them at the start and at the time of its last
+    /// [`World::advance`] only).
     fn pedestrians(&self, time: f64, out: &mut Vec<PedestrianState>);
     /// When pedestrian `id` first became observable (s), if known.
     fn first_seen(&self, id: usize) -> Option<f64>;
@@ -330,6 +345,12 @@ impl<'a, 's, B: Backend, W: World + ?Sized> Run<'a, 's, B, W> {
         self.pose = to;
         self.trajectory.push([to[0], to[1]]);
         let later = self.now(step) + dt;
+        let velocity = [(to[0] - from[0]) / dt, (to[1] - from[1]) / dt];
+        let robot = RobotMotion {
+            position: [to[0], to[1]],
+            velocity,
+        };
+        self.world.advance(later, &robot);
         self.world.pedestrians(later, &mut self.pedestrians);
         let closest = closest(&self.pedestrians, [to[0], to[1]]);
         let nearest = closest.map_or(f64::INFINITY, |c| c.1);
@@ -360,7 +381,7 @@ impl<'a, 's, B: Backend, W: World + ?Sized> Run<'a, 's, B, W> {
                 time: later,
                 seen_for: later - self.world.first_seen(p.id).unwrap_or(later),
                 robot_speed: speed,
-                robot_velocity: [(to[0] - from[0]) / dt, (to[1] - from[1]) / dt],
+                robot_velocity: velocity,
                 pedestrian_velocity: p.velocity,
                 offset: [p.position[0] - to[0], p.position[1] - to[1]],
             });
