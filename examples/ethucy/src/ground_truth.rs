@@ -76,6 +76,12 @@ impl<'a> GroundTruth<'a> {
         self.closest(time, point).map_or(f64::INFINITY, |c| c.1)
     }
 
+    /// Time (s) of pedestrian `index`'s last annotation, when it leaves the scene.
+    pub fn last_seen(&self, index: usize) -> Option<f64> {
+        let p = self.data.pedestrians.get(index)?;
+        Some(self.data.frame_times[*p.frames.last()?])
+    }
+
     /// Time (s) of pedestrian `index`'s first annotation, when the planner can first see it.
     pub fn first_seen(&self, index: usize) -> Option<f64> {
         let p = self.data.pedestrians.get(index)?;

@@ -1,6 +1,6 @@
 //! ETH/UCY real pedestrian recordings: a loader for the `frame id x y` text format, the
 //! standard predictor evaluation (8 observed, 12 predicted frames; ADE, FDE) and a replay
-//! navigation benchmark among the recorded, non-reactive pedestrians.
+//! navigation benchmark among the recorded pedestrians, as recorded or reactive.
 //!
 //! - [`data`]: [`load`] / [`parse`] a file into a [`Dataset`] of timestamped tracks, with a
 //!   typed [`LoadError`] naming file and line for malformed input.
@@ -9,7 +9,7 @@
 //! - Replay: [`observation`] (what the planner may see at time `t`: annotations at or before
 //!   `t` only), [`ground_truth`] (interpolated positions for collision checks),
 //!   [`scenarios`] (start, goal and start times from the data), [`methods`] (social-nav's
-//!   configs retargeted), [`replay`] (one episode), [`metrics`], [`benchmark`] (many episodes
+//!   configs retargeted), [`reactive`] (the recorded pedestrians made reactive), [`replay`] (one episode), [`metrics`], [`benchmark`] (many episodes
 //!   and summaries) and [`report`] (the markdown table).
 //!
 //! ```
@@ -31,6 +31,7 @@ pub mod ground_truth;
 pub mod methods;
 pub mod metrics;
 pub mod observation;
+pub mod reactive;
 pub mod replay;
 pub mod report;
 pub mod scenarios;

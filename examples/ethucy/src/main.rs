@@ -17,6 +17,7 @@ use safety_filter::SafetyFilterConfig;
 use serde::Serialize;
 use social_nav::benchmark::noise_seed;
 use social_nav::config::BenchmarkConfig;
+use social_nav::crowd::PedestrianMode;
 use social_nav::driver::record::{EpisodeRecording, Recorder};
 
 /// Scores constant velocity (last step and observation mean), constant turn rate and circular
@@ -86,6 +87,11 @@ struct ReplayArgs {
     /// in --out; format: docs/episode-metrics.md), e.g. `--record crowds_zara01.txt:crossing:3`.
     #[arg(long, value_name = "FILE:KIND:WINDOW")]
     record: Option<String>,
+    /// Pedestrians `scripted` (as recorded, the default) or `reactive` (heading for their
+    /// recorded positions, avoiding the robot and each other by ORCA); default: each config's
+    /// `[crowd] mode`.
+    #[arg(long, value_enum)]
+    pedestrians: Option<PedestrianMode>,
     /// Stride of the rollouts kept in --record's files.
     #[arg(long, default_value_t = 16)]
     record_stride: usize,
@@ -213,6 +219,11 @@ fn replay(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             config: BenchmarkConfig::load(path)?,
         });
     }
+    if let Some(mode) = r.pedestrians {
+        for c in &mut configs {
+            c.config.crowd.mode = mode;
+        }
+    }
     let filter = filter_config(r)?;
     let mut methods = select(&configs, &r.methods)?;
     if let Some(f) = &filter {
@@ -267,19 +278,23 @@ fn replay(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     if let Some(target) = &r.record {
         record(args, target, &scenes, &methods, perception)?;
     }
+    let pedestrians = r
+        .pedestrians
+        .map_or("as each config says".into(), |m| format!("{m:?}").to_lowercase());
     let started = std::time::Instant::now();
     let records = run_replays(&scenes, &methods, perception, r.threads, &|| {})?;
     let wall_s = started.elapsed().as_secs_f64();
     let summaries = summarize(&records);
     let mut table = format!(
         "Replay benchmark: frame step {} s, {} windows per scene and kind, step limit {:.2} per \
-         metre, constant-velocity predictions (window {}, history {}), {} episodes in \
-         {wall_s:.1} s.\n\n",
+         metre, constant-velocity predictions (window {}, history {}), pedestrians {}, {} \
+         episodes in {wall_s:.1} s.\n\n",
         args.frame_step,
         r.windows,
         r.steps_per_metre,
         r.cv_window,
         r.history,
+        pedestrians,
         records.len()
     );
     table += &ethucy::report::replay_table(&summaries);
@@ -290,6 +305,7 @@ fn replay(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         "plan": plan,
         "cv_window": r.cv_window,
         "history": r.history,
+        "pedestrians": pedestrians,
         "scenes": scene_info,
         "wall_s": wall_s,
         "summaries": summaries,

@@ -1,5 +1,7 @@
 //! One replay episode: the robot drives from a scenario's start to its goal among the
-//! recorded pedestrians, who move as recorded and do not react to it.
+//! recorded pedestrians, who move as recorded and do not react to it, or (the method
+//! config's `[crowd] mode = "reactive"`, `--pedestrians reactive`) react to it and to each
+//! other ([`crate::reactive`]).
 //!
 //! The scenario is a social-nav driver [`World`] ([`ReplayWorld`]): each robot step
 //! (`mppi.dt`, 0.1 s in both presets) the planner sees the [`Observation`] at the current
@@ -13,13 +15,15 @@
 
 use mppi::{AgentPredictions, AgentState, Backend, PredictError, Predictor};
 use serde::Serialize;
-use social_nav::driver::{CommandFilter, EpisodeError, PedestrianState, Setup, StepSink, World, drive};
+use social_nav::crowd::CrowdConfig;
+use social_nav::driver::{CommandFilter, EpisodeError, PedestrianState, RobotMotion, Setup, StepSink, World, drive};
 
 use crate::Dataset;
 use crate::ground_truth::GroundTruth;
 use crate::methods::{ReplayMethod, retarget};
 use crate::metrics::{CollisionInfo, ReplayResult};
 use crate::observation::Observation;
+use crate::reactive::ReactiveReplay;
 use crate::scenarios::Scenario;
 
 /// What the planner is given besides the method.
@@ -31,24 +35,36 @@ pub struct Perception<'a> {
     pub history: usize,
 }
 
-/// A scenario of a recording as a driver world.
+/// A scenario of a recording as a driver world, its pedestrians as recorded or reactive.
 pub struct ReplayWorld<'a> {
     data: &'a Dataset,
     truth: GroundTruth<'a>,
     scenario: &'a Scenario,
     perception: Perception<'a>,
     current: Vec<AgentState>,
+    reactive: Option<ReactiveReplay<'a>>,
 }
 
 impl<'a> ReplayWorld<'a> {
-    /// The world of `scenario` in `data`, seen through `perception`.
-    pub fn new(data: &'a Dataset, scenario: &'a Scenario, perception: Perception<'a>) -> Self {
+    /// The world of `scenario` in `data`, seen through `perception`, its pedestrians moving
+    /// as `crowd` says with a robot step of `dt` (s).
+    pub fn new(
+        data: &'a Dataset,
+        scenario: &'a Scenario,
+        perception: Perception<'a>,
+        crowd: &CrowdConfig,
+        dt: f64,
+    ) -> Self {
+        let stride = (data.frame_step / dt).round().max(1.0) as usize;
         Self {
             data,
             truth: GroundTruth::new(data),
             scenario,
             perception,
             current: Vec::new(),
+            reactive: crowd
+                .is_reactive()
+                .then(|| ReactiveReplay::new(data, crowd, scenario.start_time, stride)),
         }
     }
 }
@@ -72,6 +88,7 @@ impl World for ReplayWorld<'_> {
         self.scenario.max_steps
     }
 
+    /// The recorded annotations, or with reactive pedestrians their simulated samples.
     fn observe(
         &mut self,
         _step: usize,
@@ -79,24 +96,44 @@ impl World for ReplayWorld<'_> {
         times: &[f32],
         agents: &mut AgentPredictions,
     ) -> Result<(), PredictError> {
-        let observation = Observation::at(self.data, now, self.perception.history);
-        let tracks: Vec<mppi::Track<'_>> = observation.tracks().iter().map(|t| t.track()).collect();
+        let history = self.perception.history;
+        let tracks: Vec<mppi::Track<'_>> = match &self.reactive {
+            Some(r) => r
+                .observed(history)
+                .map(|(id, times, positions)| mppi::Track { id, times, positions })
+                .collect(),
+            None => Observation::at(self.data, now, history)
+                .tracks()
+                .iter()
+                .map(|t| t.track())
+                .collect(),
+        };
+        let predictor = self.perception.predictor;
         self.current.clear();
         for track in &tracks {
             let mut state = [AgentState::default()];
-            self.perception.predictor.predict(track, &[now as f32], &mut state)?;
+            predictor.predict(track, &[now as f32], &mut state)?;
             self.current.push(state[0]);
         }
         agents.reset(times, &self.current);
-        agents.predict_with(self.perception.predictor, &tracks)
+        agents.predict_with(predictor, &tracks)
+    }
+
+    fn advance(&mut self, time: f64, robot: &RobotMotion) {
+        if let Some(r) = &mut self.reactive {
+            r.advance(time, robot);
+        }
     }
 
     fn pedestrians(&self, time: f64, out: &mut Vec<PedestrianState>) {
         out.clear();
-        out.extend((0..self.data.pedestrians.len()).filter_map(|id| {
-            let (position, velocity) = self.truth.state(id, time)?;
-            Some(PedestrianState { id, position, velocity })
-        }));
+        match &self.reactive {
+            Some(r) => out.extend_from_slice(r.pedestrians()),
+            None => out.extend((0..self.data.pedestrians.len()).filter_map(|id| {
+                let (position, velocity) = self.truth.state(id, time)?;
+                Some(PedestrianState { id, position, velocity })
+            })),
+        }
     }
 
     fn first_seen(&self, id: usize) -> Option<f64> {
@@ -133,7 +170,7 @@ pub fn run_replay<B: Backend>(
         method: &retargeted,
         noise_seed,
     };
-    let mut world = ReplayWorld::new(data, scenario, perception);
+    let mut world = ReplayWorld::new(data, scenario, perception, &config.crowd, f64::from(config.mppi.dt));
     let driven = drive(&setup, &mut world, backend, filter, sinks)?;
     let contact = driven.result.metrics.contact;
     let mut result = ReplayResult::new(

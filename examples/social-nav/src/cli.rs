@@ -53,7 +53,6 @@ impl RunArgs {
             .map_or_else(|| Ok(BenchmarkConfig::paper()), BenchmarkConfig::load)?;
         if let Some(mode) = self.pedestrians {
             config.crowd.mode = mode;
-            config.validate()?;
         }
         Ok(config)
     }

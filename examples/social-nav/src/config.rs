@@ -202,13 +202,6 @@ impl BenchmarkConfig {
         )?;
         self.perception.validate()?;
         self.crowd.validate()?;
-        // Reactive pedestrians have no exact future for an oracle to give.
-        ensure(
-            !(self.crowd.is_reactive() && self.perception.is_oracle()),
-            "crowd.mode",
-            "reactive",
-            "needs a [perception] predictor (reactive pedestrians have no exact future)",
-        )?;
         ensure(
             !self.methods.is_empty(),
             "methods",

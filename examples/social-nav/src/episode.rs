@@ -239,8 +239,14 @@ pub struct SceneWorld<'a> {
 
 impl<'a> SceneWorld<'a> {
     /// The world of `scene` under `config`'s perception, pedestrian mode and step limit, with
-    /// the observation noise of planner noise seed `noise_seed`.
+    /// the observation noise of planner noise seed `noise_seed`; reactive pedestrians need a
+    /// perception predictor (they have no exact future for the oracle to give).
     pub fn new(config: &BenchmarkConfig, scene: &'a Scene, noise_seed: u64) -> Result<Self, ConfigError> {
+        let reactive = config.crowd.is_reactive();
+        if reactive && config.perception.is_oracle() {
+            let reason = "needs a [perception] predictor: reactive pedestrians have no exact future";
+            return Err(ConfigError::invalid("crowd.mode", "reactive", reason));
+        }
         let dt = f64::from(config.mppi.dt);
         let mut world = Self {
             scene,
@@ -248,7 +254,7 @@ impl<'a> SceneWorld<'a> {
             max_steps: config.episode.max_steps,
             crowd: None,
         };
-        if config.crowd.is_reactive() {
+        if reactive {
             let mut start = Vec::new();
             world.scripted(0.0, &mut start);
             world.crowd = Some((Crowd::new(&config.crowd, start), 0.0));
@@ -613,8 +619,10 @@ mod tests {
     fn reactive_pedestrians_need_a_predictor() {
         let mut config = BenchmarkConfig::paper();
         config.crowd = CrowdConfig::reactive();
-        assert_eq!(config.validate().unwrap_err().field(), Some("crowd.mode"));
-        assert!(reactive(0.1).validate().is_ok());
+        let scene = head_on();
+        let err = SceneWorld::new(&config, &scene, 0).err().unwrap();
+        assert_eq!(err.field(), Some("crowd.mode"));
+        assert!(SceneWorld::new(&reactive(0.1), &scene, 0).is_ok());
     }
 
     #[test]

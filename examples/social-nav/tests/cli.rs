@@ -23,14 +23,13 @@ fn args() -> RunArgs {
 }
 
 #[test]
-fn the_pedestrian_mode_option_sets_the_config_and_is_checked() {
+fn the_pedestrian_mode_option_sets_the_config() {
     assert!(!args().benchmark_config().unwrap().crowd.is_reactive());
-    // The paper preset's oracle has no future to give for reactive pedestrians.
     let reactive = RunArgs {
         pedestrians: Some(PedestrianMode::Reactive),
         ..args()
     };
-    assert_eq!(reactive.benchmark_config().unwrap_err().field(), Some("crowd.mode"));
+    assert!(reactive.benchmark_config().unwrap().crowd.is_reactive());
 }
 
 fn plan_error(args: RunArgs) -> String {
