@@ -12,8 +12,9 @@ use ethucy::replay::{Perception, run_replay};
 use mppi::SerialBackend;
 use mppi_predictors::ConstantVelocity;
 use safety_filter::SafetyFilterConfig;
-use safety_filter::benchmark::EpisodeFilter;
-use social_nav::driver::NoFilter;
+use safety_filter::benchmark::{EpisodeFilter, TracedFilter};
+use social_nav::crowd::PedestrianMode;
+use social_nav::driver::{NoFilter, Planned, StepSink};
 use social_nav::episode::Outcome;
 
 const CV: ConstantVelocity = ConstantVelocity { window: 1 };
@@ -80,6 +81,67 @@ fn the_safety_filter_runs_in_a_replay_episode() {
     assert_eq!(records[1].method, "vanilla@paper+cbf");
     assert_eq!(records[0].result.episode.outcome, plain.result.episode.outcome);
     assert_eq!(records[1].result.episode.steps, filtered.result.episode.steps);
+}
+
+/// Keeps the planner's current view of the pedestrians at every step.
+#[derive(Default)]
+struct PlannerView(Vec<Vec<[f64; 2]>>);
+
+impl StepSink for PlannerView {
+    fn planned(&mut self, view: &Planned<'_>) {
+        let current = view.agents.current().iter();
+        self.0.push(
+            current
+                .map(|a| [f64::from(a.position[0]), f64::from(a.position[1])])
+                .collect(),
+        );
+    }
+}
+
+#[test]
+fn the_replay_filter_uses_the_planners_view_never_the_recording_when_reactive() {
+    let mut configs = NamedConfig::presets();
+    let data = parse(&crossing_walker(3.0, 0.0), "walker", 0.4).unwrap();
+    for mode in [PedestrianMode::Scripted, PedestrianMode::Reactive] {
+        configs[0].config.crowd.mode = mode;
+        let vanilla = select(&configs, &["vanilla@paper".to_string()]).unwrap()[0];
+        let inner = EpisodeFilter::new(&SafetyFilterConfig::paper()).unwrap();
+        let mut filter = TracedFilter {
+            inner,
+            used: Vec::new(),
+        };
+        let mut view = PlannerView::default();
+        let backend = SerialBackend::default();
+        run_replay(
+            &vanilla,
+            &data,
+            &CROSSING,
+            perception(),
+            0,
+            backend,
+            &mut filter,
+            &mut [&mut view],
+        )
+        .unwrap();
+        let used: Vec<Vec<[f64; 2]>> = filter
+            .used
+            .iter()
+            .map(|(_, p)| p.iter().map(|q| q.position).collect())
+            .collect();
+        assert_eq!(used, view.0, "{mode:?}");
+        // The recording keeps the walker exactly on x = 5; reactive, it steps off the line
+        // for the robot and the filter sees it there.
+        let farthest = filter
+            .used
+            .iter()
+            .flat_map(|(_, p)| p.iter().map(|q| (q.position[0] - 5.0).abs()))
+            .fold(0.0, f64::max);
+        assert_eq!(
+            farthest > 0.0,
+            mode == PedestrianMode::Reactive,
+            "{mode:?}: {farthest} m"
+        );
+    }
 }
 
 #[test]

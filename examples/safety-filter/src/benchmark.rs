@@ -125,6 +125,25 @@ impl CommandFilter for EpisodeFilter {
     }
 }
 
+/// An [`EpisodeFilter`] that also keeps what it was given at each step: the time and the
+/// pedestrians of [`pedestrians_of`] (to check where a filter's inputs come from).
+#[derive(Debug)]
+pub struct TracedFilter {
+    /// The filter.
+    pub inner: EpisodeFilter,
+    /// (time, pedestrians) of every step, in order.
+    pub used: Vec<(f64, Vec<Pedestrian>)>,
+}
+
+impl CommandFilter for TracedFilter {
+    fn filter(&mut self, input: &FilterInput<'_>) -> Option<[f64; 2]> {
+        let mut pedestrians = Vec::new();
+        pedestrians_of(input, &mut pedestrians);
+        self.used.push((input.time, pedestrians));
+        CommandFilter::filter(&mut self.inner, input)
+    }
+}
+
 /// Runs one episode, filtered when `filter` is given; returns the episode and, when
 /// filtered, what the filter did.
 pub fn run_one(
