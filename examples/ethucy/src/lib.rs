@@ -9,8 +9,10 @@
 //! - Replay: [`observation`] (what the planner may see at time `t`: annotations at or before
 //!   `t` only), [`ground_truth`] (interpolated positions for collision checks),
 //!   [`scenarios`] (start, goal and start times from the data), [`methods`] (social-nav's
-//!   configs retargeted), [`reactive`] (the recorded pedestrians made reactive), [`replay`] (one episode), [`metrics`], [`benchmark`] (many episodes
-//!   and summaries) and [`report`] (the markdown table).
+//!   configs retargeted), [`reactive`] (the recorded pedestrians made reactive), [`replay`]
+//!   (one episode), [`metrics`], [`benchmark`] (many episodes and summaries), [`report`]
+//!   (the markdown table) and [`split`] (the fixed protocol's tuning and report halves of
+//!   each timeline).
 //!
 //! ```
 //! use ethucy::{eval, parse};
@@ -35,5 +37,6 @@ pub mod reactive;
 pub mod replay;
 pub mod report;
 pub mod scenarios;
+pub mod split;
 
 pub use data::{Dataset, LoadError, Pedestrian, load, parse};

@@ -11,6 +11,7 @@ use ethucy::eval::{self, Protocol, Score};
 use ethucy::methods::{NamedConfig, ReplayMethod, select};
 use ethucy::replay::Perception;
 use ethucy::scenarios::{Scenario, ScenarioKind, ScenarioPlan, SceneGeometry, scenarios};
+use ethucy::split::{Split, split_of};
 use mppi::Predictor;
 use mppi_predictors::{CircularOrbit, ConstantTurnRate, ConstantVelocity};
 use safety_filter::SafetyFilterConfig;
@@ -92,6 +93,10 @@ struct ReplayArgs {
     /// `[crowd] mode`.
     #[arg(long, value_enum)]
     pedestrians: Option<PedestrianMode>,
+    /// Keep only the windows of one half of each recording's timeline (the fixed protocol:
+    /// `tuning` the first, `report` the second; windows across the midpoint are in neither).
+    #[arg(long, value_enum)]
+    split: Option<Split>,
     /// Stride of the rollouts kept in --record's files.
     #[arg(long, default_value_t = 16)]
     record_stride: usize,
@@ -251,16 +256,21 @@ fn replay(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         let mut all = Vec::new();
         let mut skipped = Vec::new();
         for &kind in &r.kinds {
-            let set = scenarios(data, &geometry, kind, &plan).map_err(|e| format!("{name}: {e}"))?;
+            let mut set = scenarios(data, &geometry, kind, &plan).map_err(|e| format!("{name}: {e}"))?;
+            let generated = set.scenarios.len();
+            if let Some(half) = r.split {
+                set.scenarios.retain(|s| split_of(data, s, plan.dt) == Some(half));
+            }
             eprintln!(
-                "{name}: {} {} scenarios ({} windows skipped), {:.1} m, {} steps",
+                "{name}: {} {} scenarios ({} windows skipped, {} outside the split), {:.1} m, {} steps",
                 set.scenarios.len(),
                 kind.as_str(),
                 set.skipped,
+                generated - set.scenarios.len(),
                 set.scenarios.first().map_or(f64::NAN, |s| s.distance()),
                 set.scenarios.first().map_or(0, |s| s.max_steps),
             );
-            skipped.push(serde_json::json!({"kind": kind, "scenarios": set.scenarios.len(), "skipped": set.skipped}));
+            skipped.push(serde_json::json!({"kind": kind, "scenarios": set.scenarios.len(), "skipped": set.skipped, "outside_split": generated - set.scenarios.len()}));
             all.extend(set.scenarios);
         }
         scene_info.push(serde_json::json!({"file": name, "geometry": geometry, "scenario_sets": skipped}));
@@ -306,6 +316,7 @@ fn replay(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         "cv_window": r.cv_window,
         "history": r.history,
         "pedestrians": pedestrians,
+        "split": r.split,
         "scenes": scene_info,
         "wall_s": wall_s,
         "summaries": summaries,
