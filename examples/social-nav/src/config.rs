@@ -242,6 +242,17 @@ mod tests {
     }
 
     #[test]
+    fn shipped_crowds_config_is_the_best_preset_seen_through_cv_0_1() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/configs");
+        let crowds = BenchmarkConfig::load(&Path::new(dir).join("crowds/best-cv-0.1.toml")).unwrap();
+        let mut best = BenchmarkConfig::load(&Path::new(dir).join("ablation/11-pgif-best.toml")).unwrap();
+        crate::ablation::PerceptionMode::Observed { sigma: 0.1 }.apply(&mut best);
+        let as_json = |c: &BenchmarkConfig| serde_json::to_value(c).unwrap();
+        assert_eq!(as_json(&crowds), as_json(&best));
+        assert!(!crowds.crowd.is_reactive());
+    }
+
+    #[test]
     fn shipped_library_default_config_loads() {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/library-default.toml");
         let config = BenchmarkConfig::load(Path::new(path)).unwrap();
