@@ -51,10 +51,15 @@ impl RunArgs {
             .config
             .as_deref()
             .map_or_else(|| Ok(BenchmarkConfig::paper()), BenchmarkConfig::load)?;
+        self.apply_pedestrians(&mut config);
+        Ok(config)
+    }
+
+    /// Sets `config`'s pedestrian mode to `--pedestrians`, if given.
+    pub fn apply_pedestrians(&self, config: &mut BenchmarkConfig) {
         if let Some(mode) = self.pedestrians {
             config.crowd.mode = mode;
         }
-        Ok(config)
     }
 
     /// The scene seeds, in order; fails when the last would pass `u32::MAX`.

@@ -102,6 +102,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         for (path, _) in &presets {
             let mut config = BenchmarkConfig::load(path)?;
             mode.apply(&mut config);
+            args.run.apply_pedestrians(&mut config);
             let recs = run_benchmark(&config, &plan, &backends, args.run.threads, &|| bar.inc(1))?;
             for s in summarize(&config, &plan, &recs) {
                 rows.push(AblationRow::new(mode, path.display().to_string(), s, &recs));
