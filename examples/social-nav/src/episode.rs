@@ -590,7 +590,7 @@ mod tests {
     }
 
     #[test]
-    fn reactive_episodes_repeat_and_pedestrians_leave_their_script() {
+    fn reactive_episodes_repeat_and_pedestrians_leave_their_script_without_overlapping() {
         let config = reactive(0.1);
         let scene = crate::scenario::generate(Level::Hard, 3);
         let pgif = config.method("pgif").unwrap();
@@ -613,6 +613,28 @@ mod tests {
             })
         });
         assert!(off_script);
+        // Scripted, two of the seven pass within 6 cm of each other; reactive, no two ever
+        // overlap.
+        let script_closest = (0..ta.robot.len())
+            .map(|k| closest_pair(&models.iter().map(|m| m.state_at(0.1 * k as f64).0).collect::<Vec<_>>()))
+            .fold(f64::INFINITY, f64::min);
+        let crowd_closest = (0..ta.robot.len())
+            .map(|k| closest_pair(&ta.pedestrians.iter().map(|p| p[k]).collect::<Vec<_>>()))
+            .fold(f64::INFINITY, f64::min);
+        let apart = 2.0 * config.crowd.pedestrian_radius - 1e-3;
+        assert!(
+            script_closest < 0.1 && crowd_closest >= apart,
+            "scripted {script_closest} m, reactive {crowd_closest} m"
+        );
+    }
+
+    /// The smallest distance between two of `positions`.
+    fn closest_pair(positions: &[[f64; 2]]) -> f64 {
+        let pairs = positions
+            .iter()
+            .enumerate()
+            .flat_map(|(i, a)| positions[i + 1..].iter().map(move |b| (a[0] - b[0]).hypot(a[1] - b[1])));
+        pairs.fold(f64::INFINITY, f64::min)
     }
 
     #[test]
