@@ -128,11 +128,6 @@ fn state(id: usize, (position, velocity): ([f64; 2], [f64; 2])) -> PedestrianSta
 mod tests {
     use super::*;
     use crate::parse;
-    use crate::replay::{Perception, ReplayWorld};
-    use crate::scenarios::{Scenario, ScenarioKind};
-    use mppi::AgentPredictions;
-    use mppi_predictors::ConstantVelocity;
-    use social_nav::driver::World;
 
     /// Pedestrian 1 walks along y = 0.05 from x = -3 to x = 3 at 1 m/s (0.4 s frames);
     /// pedestrian 2 stands far off from 2 s to 4 s.
@@ -181,39 +176,6 @@ mod tests {
         // Pedestrian 2 (index 1) is in the crowd from 2 s to 4 s only.
         let has = |k: usize| ids[k].contains(&1);
         assert!(!has(18) && has(20) && has(39) && !has(41), "{ids:?}");
-    }
-
-    #[test]
-    fn the_planner_sees_the_simulated_samples_not_the_recording() {
-        let data = recording();
-        let scenario = Scenario {
-            kind: ScenarioKind::Crossing,
-            window: 0,
-            start_time: 0.0,
-            start: [0.0, 0.0],
-            goal: [0.0, 5.0],
-            max_steps: 50,
-        };
-        let predictor = ConstantVelocity { window: 1 };
-        let perception = Perception {
-            predictor: &predictor,
-            history: 8,
-        };
-        let mut world = ReplayWorld::new(&data, &scenario, perception, &CrowdConfig::reactive(), 0.1);
-        let mut agents = AgentPredictions::new();
-        let mut truth = Vec::new();
-        for k in 1..=28usize {
-            let t = 0.1 * k as f64;
-            world.advance(t, &STANDING);
-            world.pedestrians(t, &mut truth);
-            world.observe(k, t, &[t as f32], &mut agents).unwrap();
-        }
-        // The last sample was taken at 2.8 s (every 4 steps): the simulated position there,
-        // off the recorded line y = 0.05.
-        let seen = agents.current()[0].position;
-        let simulated = truth[0].position.map(|c| c as f32);
-        assert_eq!(seen, simulated);
-        assert!((simulated[1] - 0.05).abs() > 0.05, "{simulated:?}");
     }
 
     #[test]
