@@ -11,12 +11,14 @@ use ethucy::eval::{self, Protocol, Score};
 use ethucy::methods::{NamedConfig, ReplayMethod, select};
 use ethucy::replay::Perception;
 use ethucy::scenarios::{Scenario, ScenarioKind, ScenarioPlan, SceneGeometry, scenarios};
+use ethucy::split::{Split, split_of};
 use mppi::Predictor;
 use mppi_predictors::{CircularOrbit, ConstantTurnRate, ConstantVelocity};
 use safety_filter::SafetyFilterConfig;
 use serde::Serialize;
 use social_nav::benchmark::noise_seed;
 use social_nav::config::BenchmarkConfig;
+use social_nav::crowd::PedestrianMode;
 use social_nav::driver::record::{EpisodeRecording, Recorder};
 
 /// Scores constant velocity (last step and observation mean), constant turn rate and circular
@@ -86,6 +88,15 @@ struct ReplayArgs {
     /// in --out; format: docs/episode-metrics.md), e.g. `--record crowds_zara01.txt:crossing:3`.
     #[arg(long, value_name = "FILE:KIND:WINDOW")]
     record: Option<String>,
+    /// Pedestrians `scripted` (as recorded, the default) or `reactive` (heading for their
+    /// recorded positions, avoiding the robot and each other by ORCA); default: each config's
+    /// `[crowd] mode`.
+    #[arg(long, value_enum)]
+    pedestrians: Option<PedestrianMode>,
+    /// Keep only the windows of one half of each recording's timeline (the fixed protocol:
+    /// `tuning` the first, `report` the second; windows across the midpoint are in neither).
+    #[arg(long, value_enum)]
+    split: Option<Split>,
     /// Stride of the rollouts kept in --record's files.
     #[arg(long, default_value_t = 16)]
     record_stride: usize,
@@ -213,6 +224,11 @@ fn replay(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             config: BenchmarkConfig::load(path)?,
         });
     }
+    if let Some(mode) = r.pedestrians {
+        for c in &mut configs {
+            c.config.crowd.mode = mode;
+        }
+    }
     let filter = filter_config(r)?;
     let mut methods = select(&configs, &r.methods)?;
     if let Some(f) = &filter {
@@ -240,16 +256,21 @@ fn replay(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         let mut all = Vec::new();
         let mut skipped = Vec::new();
         for &kind in &r.kinds {
-            let set = scenarios(data, &geometry, kind, &plan).map_err(|e| format!("{name}: {e}"))?;
+            let mut set = scenarios(data, &geometry, kind, &plan).map_err(|e| format!("{name}: {e}"))?;
+            let generated = set.scenarios.len();
+            if let Some(half) = r.split {
+                set.scenarios.retain(|s| split_of(data, s, plan.dt) == Some(half));
+            }
             eprintln!(
-                "{name}: {} {} scenarios ({} windows skipped), {:.1} m, {} steps",
+                "{name}: {} {} scenarios ({} windows skipped, {} outside the split), {:.1} m, {} steps",
                 set.scenarios.len(),
                 kind.as_str(),
                 set.skipped,
+                generated - set.scenarios.len(),
                 set.scenarios.first().map_or(f64::NAN, |s| s.distance()),
                 set.scenarios.first().map_or(0, |s| s.max_steps),
             );
-            skipped.push(serde_json::json!({"kind": kind, "scenarios": set.scenarios.len(), "skipped": set.skipped}));
+            skipped.push(serde_json::json!({"kind": kind, "scenarios": set.scenarios.len(), "skipped": set.skipped, "outside_split": generated - set.scenarios.len()}));
             all.extend(set.scenarios);
         }
         scene_info.push(serde_json::json!({"file": name, "geometry": geometry, "scenario_sets": skipped}));
@@ -267,19 +288,23 @@ fn replay(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     if let Some(target) = &r.record {
         record(args, target, &scenes, &methods, perception)?;
     }
+    let pedestrians = r
+        .pedestrians
+        .map_or("as each config says".into(), |m| format!("{m:?}").to_lowercase());
     let started = std::time::Instant::now();
     let records = run_replays(&scenes, &methods, perception, r.threads, &|| {})?;
     let wall_s = started.elapsed().as_secs_f64();
     let summaries = summarize(&records);
     let mut table = format!(
         "Replay benchmark: frame step {} s, {} windows per scene and kind, step limit {:.2} per \
-         metre, constant-velocity predictions (window {}, history {}), {} episodes in \
-         {wall_s:.1} s.\n\n",
+         metre, constant-velocity predictions (window {}, history {}), pedestrians {}, {} \
+         episodes in {wall_s:.1} s.\n\n",
         args.frame_step,
         r.windows,
         r.steps_per_metre,
         r.cv_window,
         r.history,
+        pedestrians,
         records.len()
     );
     table += &ethucy::report::replay_table(&summaries);
@@ -290,6 +315,8 @@ fn replay(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         "plan": plan,
         "cv_window": r.cv_window,
         "history": r.history,
+        "pedestrians": pedestrians,
+        "split": r.split,
         "scenes": scene_info,
         "wall_s": wall_s,
         "summaries": summaries,

@@ -13,6 +13,7 @@ use mppi_dynamics::Unicycle;
 use serde::{Deserialize, Serialize};
 
 use crate::adaptive::{AdaptiveWeight, ScaledTerm};
+use crate::crowd::CrowdConfig;
 use crate::perception::Perception;
 
 // typetag registers cost kinds at link time: keep the crates that define them linked.
@@ -117,6 +118,9 @@ pub struct BenchmarkConfig {
     /// How the planner sees the pedestrians (default: the oracle, the paper's setting).
     #[serde(default, skip_serializing_if = "Perception::is_oracle")]
     pub perception: Perception,
+    /// How the pedestrians move (default: scripted, blind to the robot, the paper's setting).
+    #[serde(default, skip_serializing_if = "CrowdConfig::is_default")]
+    pub crowd: CrowdConfig,
 }
 
 /// The reference's goal, terminal and path terms (shared by both methods).
@@ -158,6 +162,7 @@ impl BenchmarkConfig {
                 },
             ],
             perception: Perception::default(),
+            crowd: CrowdConfig::default(),
         }
     }
 
@@ -196,6 +201,7 @@ impl BenchmarkConfig {
             "must be between 1 and the horizon",
         )?;
         self.perception.validate()?;
+        self.crowd.validate()?;
         ensure(
             !self.methods.is_empty(),
             "methods",
@@ -233,6 +239,17 @@ mod tests {
         let file = BenchmarkConfig::from_toml(&shipped(), "paper.toml").unwrap();
         let as_json = |c: &BenchmarkConfig| serde_json::to_value(c).unwrap();
         assert_eq!(as_json(&file), as_json(&BenchmarkConfig::paper()));
+    }
+
+    #[test]
+    fn shipped_crowds_config_is_the_best_preset_seen_through_cv_0_1() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/configs");
+        let crowds = BenchmarkConfig::load(&Path::new(dir).join("crowds/best-cv-0.1.toml")).unwrap();
+        let mut best = BenchmarkConfig::load(&Path::new(dir).join("ablation/11-pgif-best.toml")).unwrap();
+        crate::ablation::PerceptionMode::Observed { sigma: 0.1 }.apply(&mut best);
+        let as_json = |c: &BenchmarkConfig| serde_json::to_value(c).unwrap();
+        assert_eq!(as_json(&crowds), as_json(&best));
+        assert!(!crowds.crowd.is_reactive());
     }
 
     #[test]

@@ -12,6 +12,7 @@
 //!   one episode of it ([`episode::run_episode`]).
 //! - [`benchmark`]: many episodes in parallel and their per-(method, level) summaries;
 //!   [`shard`]: a run split into parts of its seeds (one per machine) and merged back.
+//! - [`crowd`]: reactive pedestrians (ORCA around the robot and each other), a world option.
 //! - [`perception`]: the oracle or a predictor fed with noisy observations; [`adaptive`]: the
 //!   adaptive human-cost weight; [`ablation`]: the conservatism study (presets per row, three
 //!   perception modes, tables and figures).
@@ -35,6 +36,7 @@ pub mod backend;
 pub mod benchmark;
 pub mod cli;
 pub mod config;
+pub mod crowd;
 pub mod driver;
 pub mod episode;
 pub mod figures;
