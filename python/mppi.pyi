@@ -8,7 +8,17 @@ import numpy as np
 import numpy.typing as npt
 from typing_extensions import Self, final
 
-__all__ = ["Controller", "Cost", "Dynamics", "SolveError", "SolveReport", "merge_benchmark", "run_benchmark"]
+__all__ = [
+    "Controller",
+    "Cost",
+    "Dynamics",
+    "SolveError",
+    "SolveReport",
+    "evaluate_predictors",
+    "load_ethucy",
+    "merge_benchmark",
+    "run_benchmark",
+]
 
 _F32 = npt.NDArray[np.float32]
 _ArrayLike = npt.ArrayLike
@@ -155,6 +165,7 @@ def run_benchmark(
     noise_seeds: int = 1,
     threads: int = 0,
     shard: Optional[str] = None,
+    pedestrians: Optional[str] = None,
 ) -> dict[str, Any]:
     """Runs the paper benchmark (Table 1) with the options of `social-nav`; returns
     `{"records": [...], "summaries": [...]}` as plain dicts, and with `shard="INDEX/COUNT"`
@@ -163,3 +174,16 @@ def run_benchmark(
 def merge_benchmark(shards: Sequence[Union[str, os.PathLike[str]]]) -> dict[str, Any]:
     """Merges every shard of one run (shard file texts or paths) into the records and
     summaries of one run over all its seeds, the same except the timings."""
+
+def load_ethucy(path: Union[str, os.PathLike[str]], *, frame_step: float = 0.4) -> dict[str, Any]:
+    """Loads an ETH/UCY file (`frame id x y` rows): `{"source", "frame_step",
+    "frame_interval", "rows", "frames", "frame_times", "pedestrians"}`, each pedestrian
+    `{"id", "frames" (int64), "times" (float32), "positions" (float32, (n, 2))}`; raises
+    `OSError` for an unreadable file, `ValueError` for malformed contents."""
+
+def evaluate_predictors(
+    data: Sequence[Union[str, os.PathLike[str]]], *, frame_step: float = 0.4
+) -> dict[str, Any]:
+    """Scores the `ethucy` CLI's predictors on each file with the standard protocol (8
+    observed, 12 predicted frames): `{"frame_step", "protocol", "rows"}` as `results.json`,
+    one row `{"file", "predictor", "windows", "pairs", "ade", "fde"}` per (file, predictor)."""

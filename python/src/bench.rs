@@ -12,6 +12,7 @@ use social_nav::backend::{BackendKind, Backends};
 use social_nav::benchmark::{self, EpisodeRecord, RunPlan};
 use social_nav::cli::RunArgs;
 use social_nav::config::BenchmarkConfig;
+use social_nav::crowd::PedestrianMode;
 use social_nav::scenario::Level;
 use social_nav::shard::{self, Shard, ShardOutput};
 
@@ -32,7 +33,7 @@ fn results<'py>(
 }
 
 /// `value` as plain Python data, through its JSON form.
-fn plain<'py, T: Serialize + ?Sized>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, PyAny>> {
+pub fn plain<'py, T: Serialize + ?Sized>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, PyAny>> {
     let json = serde_json::to_value(value).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     to_py(py, &json)
 }
@@ -42,9 +43,10 @@ fn plain<'py, T: Serialize + ?Sized>(py: Python<'py>, value: &T) -> PyResult<Bou
 /// "summaries": [...]}` as the CLI's `episodes.csv` and `summary.json` hold them. The options
 /// are the CLI's (`social-nav --help`), checked the same way (`ValueError`). With `shard`
 /// (`"INDEX/COUNT"`) only that part of the seeds runs, and `"shard_file"` holds the text of
-/// its shard file for [`merge_benchmark`].
+/// its shard file for [`merge_benchmark`]. `pedestrians` (`"scripted"` or `"reactive"`) is
+/// the CLI's `--pedestrians`.
 #[pyfunction]
-#[pyo3(signature = (*, config = None, seeds = 100, first_seed = 0, levels = None, noise_seeds = 1, threads = 0, shard = None))]
+#[pyo3(signature = (*, config = None, seeds = 100, first_seed = 0, levels = None, noise_seeds = 1, threads = 0, shard = None, pedestrians = None))]
 #[allow(clippy::too_many_arguments, reason = "the CLI's options as keyword arguments")]
 pub fn run_benchmark<'py>(
     py: Python<'py>,
@@ -55,6 +57,7 @@ pub fn run_benchmark<'py>(
     noise_seeds: u32,
     threads: usize,
     shard: Option<&str>,
+    pedestrians: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let levels = match levels {
         Some(names) => names
@@ -74,6 +77,10 @@ pub fn run_benchmark<'py>(
         noise_seeds,
         threads,
         backend: BackendKind::Cpu,
+        pedestrians: pedestrians
+            .map(|p| serde_json::from_value::<PedestrianMode>(p.into()))
+            .transpose()
+            .map_err(|e| PyValueError::new_err(format!("pedestrians: {e}")))?,
     };
     let config = args.benchmark_config().map_err(crate::errors::config)?;
     let whole = args.plan().map_err(PyValueError::new_err)?;

@@ -55,6 +55,11 @@ def test_records_and_summaries_are_plain_data(full):
     assert "shard_file" not in full
 
 
+def test_scripted_pedestrians_are_the_papers_default(full):
+    scripted = mppi.run_benchmark(levels=["easy"], seeds=3, first_seed=5, threads=1, pedestrians="scripted")
+    assert untimed(scripted) == untimed(full)
+
+
 def test_two_shards_merged_equal_the_full_run(full, tmp_path):
     shards = [tiny(shard=f"{i}/2") for i in range(2)]
     assert [len(s["records"]) for s in shards] == [4, 2], "seeds 5, 6 and then 7"
@@ -72,6 +77,8 @@ def test_bad_options_and_shards_raise_value_error():
         mppi.run_benchmark(levels=["easyy"], seeds=1)
     with pytest.raises(ValueError, match="--seeds and --noise-seeds must be at least 1"):
         mppi.run_benchmark(seeds=0)
+    with pytest.raises(ValueError, match="pedestrians: unknown variant `calm`"):
+        mppi.run_benchmark(seeds=1, pedestrians="calm")
     with pytest.raises(ValueError, match="below the count"):
         tiny(shard="2/2")
     one = mppi.run_benchmark(levels=["easy"], seeds=2, threads=1, shard="1/2")

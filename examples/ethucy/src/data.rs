@@ -145,6 +145,16 @@ pub struct Dataset {
     pub pedestrians: Vec<Pedestrian>,
 }
 
+impl Dataset {
+    /// The file name of [`Dataset::source`] (the whole source when it has none): the name
+    /// reports use.
+    pub fn file_name(&self) -> String {
+        Path::new(&self.source)
+            .file_name()
+            .map_or(self.source.clone(), |n| n.to_string_lossy().into_owned())
+    }
+}
+
 /// Largest annotation file read: 256 MiB (the ETH/UCY files are under 1 MiB).
 pub const MAX_FILE_BYTES: u64 = 256 << 20;
 

@@ -7,11 +7,14 @@
 //! the mean Euclidean error over the predicted points, FDE the error at the last one; both are
 //! averaged over all (window, pedestrian) pairs.
 
+use std::path::Path;
+
 use mppi::{AgentState, PredictError, Predictor};
 use mppi_predictors::metrics::displacement_errors;
+use mppi_predictors::{CircularOrbit, ConstantTurnRate, ConstantVelocity};
 use serde::{Deserialize, Serialize};
 
-use crate::Dataset;
+use crate::{Dataset, LoadError};
 
 /// Observed and predicted frame counts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -125,4 +128,63 @@ pub fn evaluate(
         ade: (pairs > 0).then(|| ade / pairs as f64),
         fde: (pairs > 0).then(|| fde / pairs as f64),
     })
+}
+
+/// The predictors the evaluation scores, each with its report name: constant velocity (last
+/// step and mean over the observation), constant turn rate and circular orbit.
+pub fn standard_predictors() -> [(&'static str, Box<dyn Predictor>); 4] {
+    [
+        (
+            "cv_last (ConstantVelocity window 1)",
+            Box::new(ConstantVelocity { window: 1 }),
+        ),
+        (
+            "cv_mean (ConstantVelocity window 7)",
+            Box::new(ConstantVelocity { window: 7 }),
+        ),
+        ("constant_turn_rate (default)", Box::new(ConstantTurnRate::default())),
+        ("circular_orbit (default fit)", Box::new(CircularOrbit::default())),
+    ]
+}
+
+/// One row of the evaluation's table: a predictor's score on a file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Row {
+    /// The file name.
+    pub file: String,
+    /// The predictor's report name (see [`standard_predictors`]).
+    pub predictor: String,
+    /// Its score.
+    #[serde(flatten)]
+    pub score: Score,
+}
+
+/// Why [`evaluate_files`] stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum EvalError {
+    /// A file could not be loaded.
+    #[error(transparent)]
+    Load(#[from] LoadError),
+    /// A predictor failed on a window.
+    #[error(transparent)]
+    Predict(#[from] PredictError),
+}
+
+/// Scores every [`standard_predictors`] entry on each of `paths` (loaded with `frame_step`
+/// seconds per frame) with `protocol`: rows by file, then predictor.
+pub fn evaluate_files(paths: &[impl AsRef<Path>], frame_step: f64, protocol: &Protocol) -> Result<Vec<Row>, EvalError> {
+    let predictors = standard_predictors();
+    let mut rows = Vec::new();
+    for path in paths {
+        let data = crate::load(path, frame_step)?;
+        let windows = windows(&data, protocol);
+        for (name, p) in &predictors {
+            rows.push(Row {
+                file: data.file_name(),
+                predictor: name.to_string(),
+                score: evaluate(&data, &windows, protocol, p.as_ref())?,
+            });
+        }
+    }
+    Ok(rows)
 }

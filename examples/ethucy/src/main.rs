@@ -7,15 +7,13 @@ use std::path::{Path, PathBuf};
 
 use clap::Parser;
 use ethucy::benchmark::{ReplayScene, run_one, run_replays, summarize};
-use ethucy::eval::{self, Protocol, Score};
+use ethucy::eval::{self, Protocol};
 use ethucy::methods::{NamedConfig, ReplayMethod, select};
 use ethucy::replay::Perception;
 use ethucy::scenarios::{Scenario, ScenarioKind, ScenarioPlan, SceneGeometry, scenarios};
 use ethucy::split::{Split, split_of};
-use mppi::Predictor;
-use mppi_predictors::{CircularOrbit, ConstantTurnRate, ConstantVelocity};
+use mppi_predictors::ConstantVelocity;
 use safety_filter::SafetyFilterConfig;
-use serde::Serialize;
 use social_nav::benchmark::noise_seed;
 use social_nav::config::BenchmarkConfig;
 use social_nav::crowd::PedestrianMode;
@@ -102,15 +100,6 @@ struct ReplayArgs {
     record_stride: usize,
 }
 
-/// One table row.
-#[derive(Debug, Serialize)]
-struct Row {
-    file: String,
-    predictor: String,
-    #[serde(flatten)]
-    score: Score,
-}
-
 fn main() {
     let args = Args::parse();
     let run = if args.replay { replay } else { evaluate };
@@ -118,12 +107,6 @@ fn main() {
         eprintln!("error: {e}");
         std::process::exit(1);
     }
-}
-
-/// The file name of `path`, or `fallback`.
-fn file_name(path: &Path, fallback: &str) -> String {
-    path.file_name()
-        .map_or(fallback.to_string(), |n| n.to_string_lossy().into_owned())
 }
 
 /// Writes `contents` into `out/name`, naming the file on error.
@@ -134,33 +117,8 @@ fn write(out: &Path, name: &str, contents: &str) -> Result<(), String> {
 }
 
 fn evaluate(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
-    let predictors: [(&str, Box<dyn Predictor>); 4] = [
-        (
-            "cv_last (ConstantVelocity window 1)",
-            Box::new(ConstantVelocity { window: 1 }),
-        ),
-        (
-            "cv_mean (ConstantVelocity window 7)",
-            Box::new(ConstantVelocity { window: 7 }),
-        ),
-        ("constant_turn_rate (default)", Box::new(ConstantTurnRate::default())),
-        ("circular_orbit (default fit)", Box::new(CircularOrbit::default())),
-    ];
     let protocol = Protocol::default();
-    let mut rows = Vec::new();
-    for path in &args.data {
-        let data = ethucy::load(path, args.frame_step)?;
-        let windows = eval::windows(&data, &protocol);
-        let file = file_name(path, &data.source);
-        for (name, p) in &predictors {
-            let score = eval::evaluate(&data, &windows, &protocol, p.as_ref())?;
-            rows.push(Row {
-                file: file.clone(),
-                predictor: name.to_string(),
-                score,
-            });
-        }
-    }
+    let rows = eval::evaluate_files(&args.data, args.frame_step, &protocol)?;
     let mut table = format!(
         "Standard protocol: {} observed, {} predicted frames, frame step {} s.\n\n\
          | file | predictor | windows | pairs | ADE, m | FDE, m |\n|---|---|---|---|---|---|\n",
@@ -249,8 +207,8 @@ fn replay(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     };
     let mut scenes = Vec::new();
     let mut scene_info = Vec::new();
-    for (path, data) in args.data.iter().zip(&datasets) {
-        let name = file_name(path, &data.source);
+    for data in &datasets {
+        let name = data.file_name();
         let geometry =
             SceneGeometry::estimate(data).ok_or_else(|| format!("{name}: no pedestrian moves, no main flow"))?;
         let mut all = Vec::new();

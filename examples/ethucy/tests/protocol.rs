@@ -99,3 +99,41 @@ fn constant_velocity_is_exact_on_straight_lines() {
         assert!(s.pairs == 33 && ade < 1e-4 && fde < 1e-4, "{}: {s:?}", p.name());
     }
 }
+
+#[test]
+fn evaluate_files_scores_every_standard_predictor_per_file_in_order() {
+    let dir = std::env::temp_dir().join(format!("ethucy-evaluate-files-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // Two walkers on lines over 25 frames, and a file too short for a window.
+    let lines = rows(1, 0..25, |f| [f as f64 * 0.5, 0.0]) + &rows(2, 0..25, |f| [1.0, f as f64 * 0.25]);
+    let (full, short) = (dir.join("lines.txt"), dir.join("short.txt"));
+    std::fs::write(&full, &lines).unwrap();
+    std::fs::write(&short, rows(1, 0..3, |_| [0.0, 0.0])).unwrap();
+    let protocol = Protocol::default();
+    let got = eval::evaluate_files(&[&short, &full], 0.4, &protocol).unwrap();
+    let data = parse(&lines, "lines", 0.4).unwrap();
+    let windows = eval::windows(&data, &protocol);
+    let names = eval::standard_predictors().map(|(n, _)| n);
+    let expected: Vec<_> = ["short.txt", "lines.txt"]
+        .iter()
+        .flat_map(|&f| names.map(|n| (f, n)))
+        .collect();
+    let order: Vec<_> = got.iter().map(|r| (r.file.as_str(), r.predictor.as_str())).collect();
+    assert_eq!(order, expected);
+    for (row, (_, p)) in got[4..].iter().zip(eval::standard_predictors()) {
+        assert_eq!(
+            row.score,
+            eval::evaluate(&data, &windows, &protocol, p.as_ref()).unwrap()
+        );
+        assert_eq!((row.score.windows, row.score.pairs), (6, 12));
+    }
+    assert!(got[..4].iter().all(|r| r.score.pairs == 0 && r.score.ade.is_none()));
+    let missing = dir.join("missing.txt");
+    let err = eval::evaluate_files(&[&full, &missing], 0.4, &protocol).unwrap_err();
+    assert!(
+        matches!(err, eval::EvalError::Load(ethucy::LoadError::Io { .. })),
+        "{err}"
+    );
+    assert!(err.to_string().contains("missing.txt"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
