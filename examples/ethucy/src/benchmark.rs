@@ -5,7 +5,7 @@ use mppi::{ConfigError, SerialBackend};
 use rayon::prelude::*;
 use safety_filter::SafetyFilterError;
 use safety_filter::benchmark::EpisodeFilter;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use social_nav::benchmark::{OutcomeStats, noise_seed};
 use social_nav::driver::{CommandFilter, EpisodeError, NoFilter, StepSink};
 use social_nav::episode::{EpisodeResult, Outcome};
@@ -29,7 +29,7 @@ pub struct ReplayScene<'a> {
 }
 
 /// One finished episode.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ReplayRecord {
     /// Scene name.
     pub file: String,

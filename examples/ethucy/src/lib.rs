@@ -12,7 +12,8 @@
 //!   configs retargeted), [`reactive`] (the recorded pedestrians made reactive), [`replay`]
 //!   (one episode), [`metrics`], [`benchmark`] (many episodes and summaries), [`report`]
 //!   (the markdown table) and [`split`] (the fixed protocol's tuning and report halves of
-//!   each timeline).
+//!   each timeline); [`shard`] splits a replay run's windows across machines and merges the
+//!   parts.
 //!
 //! ```
 //! use ethucy::{eval, parse};
@@ -37,6 +38,7 @@ pub mod reactive;
 pub mod replay;
 pub mod report;
 pub mod scenarios;
+pub mod shard;
 pub mod split;
 
 pub use data::{Dataset, LoadError, Pedestrian, load, parse};

@@ -6,11 +6,12 @@
 use std::path::{Path, PathBuf};
 
 use clap::Parser;
-use ethucy::benchmark::{ReplayScene, run_one, run_replays, summarize};
+use ethucy::benchmark::{ReplayRecord, ReplayScene, run_one, run_replays, summarize};
 use ethucy::eval::{self, Protocol};
 use ethucy::methods::{NamedConfig, ReplayMethod, select};
 use ethucy::replay::Perception;
 use ethucy::scenarios::{Scenario, ScenarioKind, ScenarioPlan, SceneGeometry, scenarios};
+use ethucy::shard::{ReplayShardOutput, merge, restrict};
 use ethucy::split::{Split, split_of};
 use mppi_predictors::ConstantVelocity;
 use safety_filter::SafetyFilterConfig;
@@ -18,13 +19,21 @@ use social_nav::benchmark::noise_seed;
 use social_nav::config::BenchmarkConfig;
 use social_nav::crowd::PedestrianMode;
 use social_nav::driver::record::{EpisodeRecording, Recorder};
+use social_nav::shard::Shard;
 
 /// Scores constant velocity (last step and observation mean), constant turn rate and circular
 /// orbit predictors on ETH/UCY files; writes table.md and results.json into --out. With
 /// --replay: the replay navigation benchmark among the recorded pedestrians instead.
 #[derive(Debug, Parser)]
-#[command(version, about)]
+#[command(
+    version,
+    about,
+    args_conflicts_with_subcommands = true,
+    subcommand_negates_reqs = true
+)]
 struct Args {
+    #[command(subcommand)]
+    command: Option<Command>,
     /// Data files in the `frame id x y` format (repeatable or space separated).
     #[arg(long, num_args = 1.., required = true)]
     data: Vec<PathBuf>,
@@ -40,6 +49,21 @@ struct Args {
     replay: bool,
     #[command(flatten)]
     replay_args: ReplayArgs,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum Command {
+    /// Merge the shard files of one replay run (`--replay --shard`) into the files one run
+    /// over all its windows writes (replay_table.md, replay_summary.json,
+    /// replay_episodes.json), the same except the timings.
+    Merge {
+        /// The shard files, every shard of the run once, in any order.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long, default_value = "results/ethucy")]
+        out: PathBuf,
+    },
 }
 
 /// Options of the replay benchmark.
@@ -98,12 +122,21 @@ struct ReplayArgs {
     /// Stride of the rollouts kept in --record's files.
     #[arg(long, default_value_t = 16)]
     record_stride: usize,
+    /// Run only part INDEX (from 0) of COUNT contiguous parts of the windows, e.g. `0/4`, of
+    /// every scene and kind, and write its episodes to `shard-INDEX-of-COUNT.toml` in --out
+    /// for `ethucy merge` (no other files or recordings).
+    #[arg(long, value_name = "INDEX/COUNT", conflicts_with = "record")]
+    shard: Option<Shard>,
 }
 
 fn main() {
     let args = Args::parse();
-    let run = if args.replay { replay } else { evaluate };
-    if let Err(e) = run(&args) {
+    let run = match (&args.command, args.replay) {
+        (Some(Command::Merge { files, out }), _) => merge_shards(files, out),
+        (None, true) => replay(&args),
+        (None, false) => evaluate(&args),
+    };
+    if let Err(e) = run {
         eprintln!("error: {e}");
         std::process::exit(1);
     }
@@ -249,47 +282,96 @@ fn replay(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     let pedestrians = r
         .pedestrians
         .map_or("as each config says".into(), |m| format!("{m:?}").to_lowercase());
-    let started = std::time::Instant::now();
-    let records = run_replays(&scenes, &methods, perception, r.threads, &|| {})?;
-    let wall_s = started.elapsed().as_secs_f64();
-    let summaries = summarize(&records);
-    let mut table = format!(
-        "Replay benchmark: frame step {} s, {} windows per scene and kind, step limit {:.2} per \
-         metre, constant-velocity predictions (window {}, history {}), pedestrians {}, {} \
-         episodes in {wall_s:.1} s.\n\n",
-        args.frame_step,
-        r.windows,
-        r.steps_per_metre,
-        r.cv_window,
-        r.history,
-        pedestrians,
-        records.len()
-    );
-    table += &ethucy::report::replay_table(&summaries);
-    print!("{table}");
-    write(&args.out, "replay_table.md", &table)?;
-    let json = serde_json::json!({
+    // What every shard of this run shares; the scene infos count the whole run's scenarios.
+    let run = serde_json::json!({
         "frame_step": args.frame_step,
         "plan": plan,
         "cv_window": r.cv_window,
         "history": r.history,
         "pedestrians": pedestrians,
         "split": r.split,
+        "methods": methods.iter().map(ReplayMethod::label).collect::<Vec<_>>(),
+        "configs": configs.iter().map(|c| (c.name.clone(), c.config.to_toml())).collect::<std::collections::BTreeMap<_, _>>(),
+        "filter": filter,
         "scenes": scene_info,
-        "wall_s": wall_s,
-        "summaries": summaries,
     });
+    if let Some(shard) = r.shard {
+        restrict(&mut scenes, shard, r.windows);
+    }
+    let started = std::time::Instant::now();
+    let records = run_replays(&scenes, &methods, perception, r.threads, &|| {})?;
+    let wall_s = started.elapsed().as_secs_f64();
+    if let Some(shard) = r.shard {
+        let output = ReplayShardOutput {
+            run: serde_json::to_string(&run)?,
+            files: scenes.iter().map(|s| s.name.clone()).collect(),
+            kinds: r.kinds.clone(),
+            windows: r.windows,
+            shard,
+            records,
+        };
+        let path = output.write(&args.out)?;
+        println!(
+            "shard {shard}: {} episodes in {wall_s:.1} s wall time; wrote {}",
+            output.records.len(),
+            path.display()
+        );
+        return Ok(());
+    }
+    write_replay(&args.out, run, &records, wall_s)
+}
+
+/// `ethucy merge`: the shard files of one run as that run's files.
+fn merge_shards(files: &[PathBuf], out: &Path) -> Result<(), Box<dyn std::error::Error>> {
+    let outputs = files
+        .iter()
+        .map(|f| ReplayShardOutput::load(f))
+        .collect::<Result<Vec<_>, _>>()?;
+    let records = merge(&outputs)?;
+    let run = serde_json::from_str(&outputs[0].run).map_err(|e| format!("merge: the shards' run: {e}"))?;
+    write_replay(out, run, &records, f64::NAN)?;
+    eprintln!("{} episodes from {} shards", records.len(), outputs.len());
+    Ok(())
+}
+
+/// Writes replay_table.md, replay_summary.json (`run` with the wall time and summaries) and
+/// replay_episodes.json into `out`; `wall_s` is NaN for a merge (the shards ran apart).
+fn write_replay(
+    out: &Path,
+    mut run: serde_json::Value,
+    records: &[ReplayRecord],
+    wall_s: f64,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let summaries = summarize(records);
+    let wall = if wall_s.is_nan() {
+        " (merged shards)".into()
+    } else {
+        format!(" in {wall_s:.1} s")
+    };
+    let mut table = format!(
+        "Replay benchmark: frame step {} s, {} windows per scene and kind, step limit {:.2} per \
+         metre, constant-velocity predictions (window {}, history {}), pedestrians {}, {} \
+         episodes{wall}.\n\n",
+        run["frame_step"],
+        run["plan"]["windows"],
+        run["plan"]["steps_per_metre"].as_f64().unwrap_or(f64::NAN),
+        run["cv_window"],
+        run["history"],
+        run["pedestrians"].as_str().unwrap_or_default(),
+        records.len()
+    );
+    table += &ethucy::report::replay_table(&summaries);
+    print!("{table}");
+    write(out, "replay_table.md", &table)?;
+    run["wall_s"] = serde_json::json!(wall_s.is_finite().then_some(wall_s));
+    run["summaries"] = serde_json::to_value(&summaries)?;
     write(
-        &args.out,
+        out,
         "replay_summary.json",
-        &(serde_json::to_string_pretty(&json)? + "\n"),
+        &(serde_json::to_string_pretty(&run)? + "\n"),
     )?;
-    write(
-        &args.out,
-        "replay_episodes.json",
-        &(serde_json::to_string(&records)? + "\n"),
-    )?;
-    eprintln!("wrote {}", args.out.display());
+    write(out, "replay_episodes.json", &(serde_json::to_string(records)? + "\n"))?;
+    eprintln!("wrote {}", out.display());
     Ok(())
 }
 

@@ -8,9 +8,10 @@
 
 use std::collections::HashMap;
 use std::fmt;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use crate::benchmark::{EpisodeRecord, RunPlan};
@@ -35,13 +36,18 @@ impl Shard {
         Ok(Self { index, count })
     }
 
-    /// This shard's part of `seeds`: contiguous, in order, the first `len % count` parts one
-    /// seed longer; empty when there are fewer seeds than shards.
-    pub fn seeds<'a>(&self, seeds: &'a [u32]) -> &'a [u32] {
+    /// This shard's part of `0..len`: contiguous, the first `len % count` parts one longer;
+    /// empty when `len` is below the count. The parts of all shards cover `0..len` in order.
+    pub fn range(&self, len: usize) -> std::ops::Range<usize> {
         let (count, index) = (self.count as usize, self.index as usize);
-        let (base, extra) = (seeds.len() / count, seeds.len() % count);
+        let (base, extra) = (len / count, len % count);
         let start = index * base + index.min(extra);
-        &seeds[start..start + base + usize::from(index < extra)]
+        start..start + base + usize::from(index < extra)
+    }
+
+    /// This shard's part of `seeds` (see [`Shard::range`]).
+    pub fn seeds<'a>(&self, seeds: &'a [u32]) -> &'a [u32] {
+        &seeds[self.range(seeds.len())]
     }
 
     /// The part of `plan` this shard runs.
@@ -102,28 +108,74 @@ impl ShardOutput {
 
     /// The shard file's text.
     pub fn to_toml(&self) -> String {
-        toml::to_string(self).expect("shard outputs serialise")
+        to_toml(self)
     }
 
     /// Parses a shard file's text; `source` names it in errors.
     pub fn from_toml(text: &str, source: &str) -> Result<Self, String> {
-        toml::from_str(text).map_err(|e| format!("{source}: not a shard file: {e}"))
+        from_toml(text, source)
     }
 
     /// Writes the shard file ([`Shard::file_name`]) into `dir`, created if needed.
-    pub fn write(&self, dir: &Path) -> std::io::Result<std::path::PathBuf> {
-        let named = |e: std::io::Error, p: &Path| std::io::Error::new(e.kind(), format!("{}: {e}", p.display()));
-        std::fs::create_dir_all(dir).map_err(|e| named(e, dir))?;
-        let path = dir.join(self.shard.file_name());
-        std::fs::write(&path, self.to_toml()).map_err(|e| named(e, &path))?;
-        Ok(path)
+    pub fn write(&self, dir: &Path) -> std::io::Result<PathBuf> {
+        write(self, self.shard, dir)
     }
 
     /// Reads a shard file.
     pub fn load(path: &Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        Self::from_toml(&text, &path.display().to_string())
+        load(path)
     }
+}
+
+/// A shard file's text: any benchmark's shard output as TOML.
+pub fn to_toml<T: Serialize>(output: &T) -> String {
+    toml::to_string(output).expect("shard outputs serialise")
+}
+
+/// Parses a shard file's text; `source` names it in errors.
+pub fn from_toml<T: DeserializeOwned>(text: &str, source: &str) -> Result<T, String> {
+    toml::from_str(text).map_err(|e| format!("{source}: not a shard file: {e}"))
+}
+
+/// Writes `output` as `shard`'s file ([`Shard::file_name`]) into `dir`, created if needed.
+pub fn write<T: Serialize>(output: &T, shard: Shard, dir: &Path) -> std::io::Result<PathBuf> {
+    let named = |e: std::io::Error, p: &Path| std::io::Error::new(e.kind(), format!("{}: {e}", p.display()));
+    std::fs::create_dir_all(dir).map_err(|e| named(e, dir))?;
+    let path = dir.join(shard.file_name());
+    std::fs::write(&path, to_toml(output)).map_err(|e| named(e, &path))?;
+    Ok(path)
+}
+
+/// Reads a shard file.
+pub fn load<T: DeserializeOwned>(path: &Path) -> Result<T, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    from_toml(&text, &path.display().to_string())
+}
+
+/// Checks that `parts`, each a shard with what identifies its run (config, plan and the
+/// like), are every shard of one run once: the same run and shard count throughout, no shard
+/// missing or given twice.
+pub fn check_parts<R: PartialEq>(parts: &[(Shard, R)]) -> Result<(), String> {
+    let (first, run) = parts.first().ok_or("merge: no shard outputs")?;
+    let count = first.count;
+    let mut seen = vec![false; count as usize];
+    for (shard, r) in parts {
+        if r != run || shard.count != count {
+            return Err(format!(
+                "merge: shard {shard} is of another run than shard {first} (its options or shard count differ)"
+            ));
+        }
+        let slot = seen
+            .get_mut(shard.index as usize)
+            .ok_or_else(|| format!("merge: shard {shard} is outside 0..{count}"))?;
+        if std::mem::replace(slot, true) {
+            return Err(format!("merge: shard {shard} is given twice"));
+        }
+    }
+    if let Some(missing) = seen.iter().position(|s| !s) {
+        return Err(format!("merge: shard {missing}/{count} is missing"));
+    }
+    Ok(())
 }
 
 /// The outputs of every shard of one run as that run's config, plan and records, in the order
@@ -131,26 +183,9 @@ impl ShardOutput {
 /// when the outputs come from different runs (config, plan or shard count), when a shard is
 /// missing or given twice, or when an episode is missing, repeated or outside the plan.
 pub fn merge(outputs: &[ShardOutput]) -> Result<(BenchmarkConfig, RunPlan, Vec<EpisodeRecord>), String> {
-    let first = outputs.first().ok_or("merge: no shard outputs")?;
-    let count = first.shard.count;
-    let mut seen = vec![false; count as usize];
-    for o in outputs {
-        if o.config != first.config || o.plan != first.plan || o.shard.count != count {
-            return Err(format!(
-                "merge: shard {} is of another run than shard {} (config, plan or shard count differ)",
-                o.shard, first.shard
-            ));
-        }
-        let slot = seen
-            .get_mut(o.shard.index as usize)
-            .ok_or_else(|| format!("merge: shard {} is outside 0..{count}", o.shard))?;
-        if std::mem::replace(slot, true) {
-            return Err(format!("merge: shard {} is given twice", o.shard));
-        }
-    }
-    if let Some(missing) = seen.iter().position(|s| !s) {
-        return Err(format!("merge: shard {missing}/{count} is missing"));
-    }
+    let parts: Vec<_> = outputs.iter().map(|o| (o.shard, (&o.config, &o.plan))).collect();
+    check_parts(&parts)?;
+    let first = &outputs[0];
     let config = BenchmarkConfig::from_toml(&first.config, "the shards' config").map_err(|e| e.to_string())?;
     let plan = first.plan.clone();
     type Key = (Level, u32, u32, String);

@@ -1,0 +1,107 @@
+//! Replay shards: two shards of a run's windows, written and read back as shard files and
+//! merged, give the records of one full run bit for bit except the timings.
+
+use ethucy::benchmark::{ReplayRecord, ReplayScene, ReplaySummary, run_replays, summarize};
+use ethucy::load;
+use ethucy::methods::{NamedConfig, select};
+use ethucy::replay::Perception;
+use ethucy::scenarios::{ScenarioKind, ScenarioPlan, SceneGeometry, scenarios};
+use ethucy::shard::{ReplayShardOutput, merge, restrict};
+use mppi_predictors::ConstantVelocity;
+use social_nav::shard::Shard;
+
+const WINDOWS: usize = 3;
+const KINDS: [ScenarioKind; 2] = [ScenarioKind::Crossing, ScenarioKind::Along];
+
+/// The records without the wall-clock planning times.
+fn untimed(mut records: Vec<ReplayRecord>) -> Vec<ReplayRecord> {
+    for r in &mut records {
+        r.result.episode.step_ms.clear();
+    }
+    records
+}
+
+/// The summaries of `records` without the planning times (NaN without any).
+fn summaries(records: &[ReplayRecord]) -> Vec<ReplaySummary> {
+    let mut out = summarize(records);
+    for s in &mut out {
+        (s.stats.ms_per_step_mean, s.stats.ms_per_step_p95) = (0.0, 0.0);
+    }
+    out
+}
+
+#[test]
+fn two_shards_merged_equal_one_full_run() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/ethucy/biwi_hotel.txt");
+    let data = load(path, 0.4).unwrap();
+    let geometry = SceneGeometry::estimate(&data).unwrap();
+    let plan = ScenarioPlan {
+        windows: WINDOWS,
+        ..ScenarioPlan::default()
+    };
+    let all = KINDS
+        .iter()
+        .flat_map(|&k| scenarios(&data, &geometry, k, &plan).unwrap().scenarios)
+        .collect();
+    let scene = ReplayScene {
+        name: "biwi_hotel.txt".into(),
+        data: &data,
+        scenarios: all,
+    };
+    let configs = NamedConfig::presets();
+    let methods = select(&configs, &["vanilla@paper".to_string()]).unwrap();
+    let cv = ConstantVelocity { window: 1 };
+    let perception = Perception {
+        predictor: &cv,
+        history: 8,
+    };
+    let run = |scenes: &[ReplayScene<'_>]| run_replays(scenes, &methods, perception, 2, &|| {}).unwrap();
+    let full = run(std::slice::from_ref(&scene));
+    assert_eq!(full.len(), KINDS.len() * WINDOWS, "no window skipped on hotel");
+    let outputs: Vec<ReplayShardOutput> = (0..2)
+        .map(|i| {
+            let shard = Shard::new(i, 2).unwrap();
+            let mut scenes = vec![scene.clone()];
+            restrict(&mut scenes, shard, WINDOWS);
+            let output = ReplayShardOutput {
+                run: "the test's run".into(),
+                files: vec![scene.name.clone()],
+                kinds: KINDS.to_vec(),
+                windows: WINDOWS,
+                shard,
+                records: run(&scenes),
+            };
+            // The shard file reads back exactly, timings included.
+            let text = output.to_toml();
+            assert_eq!(ReplayShardOutput::from_toml(&text, "shard").unwrap(), output);
+            output
+        })
+        .collect();
+    // Windows 0, 1 and then 2 of each kind.
+    let windows = |o: &ReplayShardOutput| o.records.iter().map(|r| r.scenario.window).collect::<Vec<_>>();
+    assert_eq!(
+        (windows(&outputs[0]), windows(&outputs[1])),
+        (vec![0, 1, 0, 1], vec![2, 2])
+    );
+    let merged = merge(&[outputs[1].clone(), outputs[0].clone()]).unwrap();
+    assert_eq!(
+        merged[..2],
+        outputs[0].records[..2],
+        "each shard's records come back exactly"
+    );
+    assert_eq!(summaries(&merged), summaries(&full));
+    assert_eq!(untimed(merged), untimed(full));
+
+    // A missing shard, a shard of another run, a record outside its shard: errors.
+    assert!(merge(&outputs[..1]).unwrap_err().contains("shard 1/2 is missing"));
+    let mut other = outputs[1].clone();
+    other.windows = 4;
+    assert!(merge(&[outputs[0].clone(), other]).unwrap_err().contains("another run"));
+    let mut stray = outputs[1].clone();
+    stray.records.push(outputs[0].records[0].clone());
+    let err = merge(&[outputs[0].clone(), stray]).unwrap_err();
+    assert!(
+        err.contains("vanilla@paper biwi_hotel.txt crossing:0 is outside the shard"),
+        "{err}"
+    );
+}
