@@ -51,6 +51,7 @@ struct Args {
     replay_args: ReplayArgs,
 }
 
+/// What to do instead of an evaluation or a replay run.
 #[derive(Debug, clap::Subcommand)]
 enum Command {
     /// Merge the shard files of one replay run (`--replay --shard`) into the files one run
