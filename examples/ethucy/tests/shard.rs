@@ -105,3 +105,54 @@ fn two_shards_merged_equal_one_full_run() {
         "{err}"
     );
 }
+
+/// `value` without its wall-clock fields: each episode's `step_ms`, the summaries' planning
+/// times and `wall_s`.
+fn strip_timings(value: &mut serde_json::Value) {
+    match value {
+        serde_json::Value::Object(map) => {
+            for key in ["step_ms", "ms_per_step_mean", "ms_per_step_p95", "wall_s"] {
+                map.remove(key);
+            }
+            map.values_mut().for_each(strip_timings);
+        }
+        serde_json::Value::Array(items) => items.iter_mut().for_each(strip_timings),
+        _ => {}
+    }
+}
+
+/// `ethucy --replay --shard` twice, then `ethucy merge`: the files of one full run, except
+/// the timings.
+#[test]
+fn the_cli_merge_writes_the_full_runs_files() {
+    let dir = std::env::temp_dir().join(format!("ethucy-cli-shards-{}", std::process::id()));
+    let data = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/ethucy/biwi_hotel.txt");
+    let ethucy = |extra: &[&str]| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_ethucy"))
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    let run = ["--replay", "--data", data, "--windows", "3", "--kinds", "crossing"];
+    let options = [&run[..], &["--methods", "vanilla@paper", "--threads", "1", "--out"]].concat();
+    let path = |p: &str| dir.join(p).to_string_lossy().into_owned();
+    ethucy(&[&options[..], &[&path("full")]].concat());
+    for shard in ["0/2", "1/2"] {
+        let stdout = ethucy(&[&options[..], &[&path("shards"), "--shard", shard]].concat());
+        assert!(stdout.contains(&format!("shard {shard}")), "{stdout}");
+    }
+    let shards = [path("shards/shard-1-of-2.toml"), path("shards/shard-0-of-2.toml")];
+    let stdout = ethucy(&["merge", &shards[0], &shards[1], "--out", &path("merged")]);
+    assert!(stdout.contains("3 episodes (merged shards)"), "{stdout}");
+    for file in ["replay_episodes.json", "replay_summary.json"] {
+        let read = |run: &str| -> serde_json::Value {
+            let mut v = serde_json::from_str(&std::fs::read_to_string(dir.join(run).join(file)).unwrap()).unwrap();
+            strip_timings(&mut v);
+            v
+        };
+        assert_eq!(read("merged"), read("full"), "{file}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
