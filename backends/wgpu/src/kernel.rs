@@ -179,7 +179,8 @@ pub(crate) fn write_data(problem: &Problem, device_bases: &[u32], data: &mut Wgs
     let terms = problem.costs();
     let parts = terms.len() + 1;
     data.clear();
-    data.extend(&vec![0u32; parts]);
+    // Placeholders for the parts' bases, set below as each part starts.
+    (0..parts).for_each(|_| data.push(0u32));
     data.extend(device_bases);
     let base = |data: &WgslData| {
         u32::try_from(data.len()).map_err(|_| crate::backend::solve_error("parts' data of 2^32 words or more".into()))
