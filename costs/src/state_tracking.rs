@@ -114,16 +114,15 @@ impl Cost for StateTracking {
     }
 
     fn write_wgsl_data(&self, data: &mut WgslData) {
-        let terminal = if self.terminal_weights.is_empty() {
-            vec![0.0; self.weights.len()]
-        } else {
-            self.terminal_weights.clone()
-        };
         data.push(StateTrackingHeader {
             rows: self.reference.len() as u32,
         });
         data.extend(&self.weights);
-        data.extend(&terminal);
+        if self.terminal_weights.is_empty() {
+            self.weights.iter().for_each(|_| data.push(0.0f32));
+        } else {
+            data.extend(&self.terminal_weights);
+        }
         for row in &self.reference {
             data.extend(row);
         }

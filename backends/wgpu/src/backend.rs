@@ -129,6 +129,7 @@ impl Backend for WgpuBackend {
             (samples as u64).div_ceil(u64::from(WORKGROUP)),
         )?;
         let kernel = Kernel::assemble(problem, horizon)?;
+        kernel.check_layouts()?;
         let pipeline = self.gpu.pipeline(kernel.source(), &BINDINGS)?;
         let gpu = &self.gpu;
         let copy = wgpu::BufferUsages::COPY_DST;

@@ -25,6 +25,7 @@ pub const WORKGROUP: u32 = 64;
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Kernel {
     source: String,
+    records: Vec<RecordLayout>,
 }
 
 impl Kernel {
@@ -70,7 +71,18 @@ impl Kernel {
             s.push('\n');
         }
         s.push_str(&glue(&model, &terms));
-        Ok(Self { source: s })
+        Ok(Self {
+            source: s,
+            records: parts.records.into_values().collect(),
+        })
+    }
+
+    /// Checks every record's WGSL layout against its Rust one ([`check_record`]): once per
+    /// kernel a backend compiles, not on every assembly (a handle's change assembles anew).
+    pub fn check_layouts(&self) -> Result<(), ConfigError> {
+        self.records
+            .iter()
+            .try_for_each(|r| check_record(r).map_err(unsupported))
     }
 
     /// The assembled WGSL source (also the pipeline cache key).
@@ -127,7 +139,6 @@ impl Parts {
     }
 
     fn add_record(&mut self, what: &str, record: RecordLayout) -> Result<(), ConfigError> {
-        check_record(&record).map_err(|e| unsupported(format!("{what}: {e}")))?;
         match self.records.insert(record.name, record) {
             Some(other) if other != record => Err(unsupported(format!(
                 "{what}: two different records are named {:?}",
