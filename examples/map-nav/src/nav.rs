@@ -232,33 +232,12 @@ pub fn run_nav<B: Backend>(config: &NavConfig, backend: B) -> Result<NavResult, 
 }
 
 /// Why the drive could not be run.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum NavError {
     /// The configuration (or the map) is invalid.
-    Config(ConfigError),
+    #[error(transparent)]
+    Config(#[from] ConfigError),
     /// A solve failed.
-    Solve(SolveError),
-}
-
-impl std::fmt::Display for NavError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Self::Config(e) => write!(f, "{e}"),
-            Self::Solve(e) => write!(f, "{e}"),
-        }
-    }
-}
-
-impl std::error::Error for NavError {}
-
-impl From<ConfigError> for NavError {
-    fn from(e: ConfigError) -> Self {
-        Self::Config(e)
-    }
-}
-
-impl From<SolveError> for NavError {
-    fn from(e: SolveError) -> Self {
-        Self::Solve(e)
-    }
+    #[error(transparent)]
+    Solve(#[from] SolveError),
 }
