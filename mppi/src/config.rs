@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{ConfigError, ensure, ensure_positive};
 use crate::noise::NoiseLayout;
 use crate::shape::NoiseShape;
+use crate::update::UpdateRule;
 
 /// Which rollout states are costed.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -98,6 +99,10 @@ pub struct MppiConfig {
     /// Choose the temperature each solve for a target effective sample size.
     #[serde(default)]
     pub adaptive_temperature: Option<AdaptiveTemperature>,
+    /// How rollout costs become the update's weights: MPPI's softmin (the default), CEM's
+    /// elites or predictive sampling's best rollout (see [`crate::update`]).
+    #[serde(default)]
+    pub update_rule: UpdateRule,
     /// MPPI iterations per solve (each samples around the previous iteration's update).
     #[serde(default = "default_iterations")]
     pub iterations: usize,
@@ -172,6 +177,7 @@ impl MppiConfig {
             control_cost_weight: 0.0,
             smoothing: None,
             adaptive_temperature: None,
+            update_rule: UpdateRule::Mppi,
             iterations: 1,
             time_budget_ms: None,
             memory_limit_bytes: None,
@@ -207,6 +213,7 @@ impl MppiConfig {
             control_cost_weight: 0.1,
             smoothing: Some(SavitzkyGolay { window: 9, order: 3 }),
             adaptive_temperature: None,
+            update_rule: UpdateRule::Mppi,
             iterations: 1,
             time_budget_ms: None,
             memory_limit_bytes: None,
@@ -385,6 +392,7 @@ impl MppiConfig {
                 "must be finite and above min",
             )?;
         }
+        self.update_rule.check(self.update_divisor, self.smoothing.is_some())?;
         ensure(
             self.iterations >= 1,
             "iterations",
@@ -438,6 +446,10 @@ mod tests {
             "initial_control (control channels)"
         );
         assert_eq!(field_of(|c| c.samples = usize::MAX / 4), "samples");
+        assert_eq!(
+            field_of(|c| c.update_rule = UpdateRule::PredictiveSampling),
+            "update_divisor"
+        );
     }
 
     #[test]
@@ -461,6 +473,28 @@ mod tests {
             let json = serde_json::to_string(&c).unwrap();
             assert_eq!(serde_json::from_str::<MppiConfig>(&json).unwrap(), c);
         }
+    }
+
+    #[test]
+    fn update_rules_read_from_toml() {
+        #[derive(Deserialize)]
+        struct Fragment {
+            update_rule: UpdateRule,
+        }
+        let read = |rule: &str| toml::from_str::<Fragment>(&format!("update_rule = {rule}")).map(|f| f.update_rule);
+        assert_eq!(read("\"mppi\"").unwrap(), UpdateRule::Mppi);
+        assert_eq!(read("\"predictive_sampling\"").unwrap(), UpdateRule::PredictiveSampling);
+        assert_eq!(
+            read("{ cem = { elite_fraction = 0.1, spread_floor = 0.05 } }").unwrap(),
+            UpdateRule::Cem {
+                elite_fraction: 0.1,
+                spread_floor: 0.05
+            }
+        );
+        let err = read("{ cem = { elite_fraction = 0.1, spred_floor = 0.05 } }")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("spred_floor"), "{err}");
     }
 
     #[test]

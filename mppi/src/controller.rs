@@ -17,6 +17,7 @@ use crate::report::SolveReport;
 use crate::rollout::{RolloutJob, Sampling, Workspace};
 use crate::shape::NoiseShape;
 use crate::smoothing::Smoother;
+use crate::update::UpdateRule;
 use crate::weights::{WeightStats, weigh};
 
 /// An MPPI controller over a [`Problem`], evaluating rollouts with backend `B`.
@@ -43,6 +44,8 @@ pub struct Controller<B: Backend = SerialBackend> {
     /// Every rollout's total cost (all terms), of the last iteration.
     rollout_totals: Vec<f32>,
     weights: Vec<f32>,
+    /// Scratch of the CEM's elite selection.
+    order: Vec<usize>,
     update: Vec<f64>,
     sample: Vec<f32>,
     /// The nominal before the current solve, restored if it fails.
@@ -67,6 +70,8 @@ struct Plan {
     config: MppiConfig,
     layout: NoiseLayout,
     shape: NoiseShape,
+    /// Per-channel scale of the noise: the CEM's refit spread, ones for the other rules.
+    spread: Vec<f32>,
     nominal: Vec<f32>,
     /// `gamma Sigma^-1 u_t` per step, refreshed before each evaluation.
     control_cost_gradient: Vec<f32>,
@@ -84,6 +89,8 @@ impl Plan {
                 key,
                 layout: self.layout,
                 shape: &self.shape,
+                spread: &self.spread,
+                nominal_first: c.update_rule.samples_nominal(),
             }),
             control_cost: (c.control_cost_weight > 0.0 && key.is_some()).then_some(&self.control_cost_gradient[..]),
             control_min: &c.control_min,
@@ -129,6 +136,7 @@ impl<B: Backend> Controller<B> {
         Ok(Self {
             rollout_totals: vec![0.0; k],
             weights: vec![0.0; k],
+            order: Vec::with_capacity(k),
             update: vec![0.0; t * nu],
             sample: vec![0.0; t * nu],
             nominal_before_solve: nominal.clone(),
@@ -144,6 +152,7 @@ impl<B: Backend> Controller<B> {
             plan: Plan {
                 layout,
                 shape,
+                spread: vec![1.0; nu],
                 nominal,
                 control_cost_gradient: vec![0.0; t * nu],
                 config,
@@ -247,6 +256,12 @@ impl<B: Backend> Controller<B> {
         &self.rollout_totals
     }
 
+    /// The per-channel scale of the noise the next iteration samples with: the CEM's refit
+    /// spread (see [`crate::update`]), ones for the other rules.
+    pub fn spread(&self) -> &[f32] {
+        &self.plan.spread
+    }
+
     /// The normalised weight of every rollout of the last solve's last iteration.
     pub fn weights(&self) -> &[f32] {
         &self.weights
@@ -269,6 +284,7 @@ impl<B: Backend> Controller<B> {
     pub fn reset(&mut self) {
         let initial = self.plan.config.initial_control();
         self.plan.nominal = initial.repeat(self.plan.config.horizon);
+        self.plan.spread.fill(1.0);
         if let Some(s) = self.smoother.as_mut() {
             s.reset(&initial);
         }
@@ -351,7 +367,8 @@ impl<B: Backend> Controller<B> {
         }
         ctx.agents.check_finite()?;
         let c = &self.plan.config;
-        let (iterations, adaptive, temperature) = (c.iterations, c.adaptive_temperature, c.temperature);
+        let (iterations, adaptive, temperature, rule) =
+            (c.iterations, c.adaptive_temperature, c.temperature, c.update_rule);
         let deadline = c
             .time_budget_ms
             .map(|ms| started + Duration::from_secs_f64(f64::from(ms) / 1e3));
@@ -373,7 +390,10 @@ impl<B: Backend> Controller<B> {
                 return Err(e);
             }
             let stats = match weigh(&self.rollout_totals, temperature, adaptive, &mut self.weights) {
-                Ok(stats) => stats,
+                Ok(stats) => WeightStats {
+                    ess: rule.reweigh(&self.rollout_totals, stats.best, &mut self.order, &mut self.weights),
+                    ..stats
+                },
                 Err(e) => {
                     self.plan.nominal.copy_from_slice(&self.nominal_before_solve);
                     return Err(e);
@@ -385,6 +405,7 @@ impl<B: Backend> Controller<B> {
             if last {
                 self.report_samples(ctx.state, key, stats.best);
             }
+            self.refit_spread(ctx.state, key);
             self.apply_update();
             if last {
                 break stats;
@@ -422,6 +443,29 @@ impl<B: Backend> Controller<B> {
                 *u += f64::from(w) * f64::from(s);
             }
         }
+    }
+
+    /// The CEM's spread for the next iteration, from the elites of this one (which sampled
+    /// around the current nominal and spread); nothing for the other rules.
+    fn refit_spread(&mut self, state: &[f32], key: NoiseKey) {
+        let UpdateRule::Cem { spread_floor, .. } = self.plan.config.update_rule else {
+            return;
+        };
+        let nu = self.plan.spread.len();
+        let mut spread = [0.0f32; crate::shape::MAX_CHANNELS];
+        let job = self.plan.job(&self.problem, state, Some(key));
+        let sigma = &self.plan.config.noise_sigma;
+        let controls = |k: usize, out: &mut [f32]| job.rollout_controls(k, out);
+        crate::update::refit_spread(
+            &self.weights,
+            &self.update,
+            sigma,
+            spread_floor,
+            &mut self.sample,
+            controls,
+            &mut spread[..nu],
+        );
+        self.plan.spread.copy_from_slice(&spread[..nu]);
     }
 
     /// `nominal = clip(update / divisor)`, then smoothed if configured.

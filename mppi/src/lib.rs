@@ -66,6 +66,7 @@ pub mod shape;
 pub mod simd;
 pub mod smoothing;
 pub mod spec;
+pub mod update;
 pub mod weights;
 pub mod wgsl;
 mod wgsl_record;
@@ -86,6 +87,7 @@ pub use problem::Problem;
 pub use report::{SolveLog, SolveReport};
 pub use rollout::{RolloutJob, Workspace};
 pub use spec::{CostSpec, DynamicsSpec, PredictorSpec, ProblemSpec};
+pub use update::UpdateRule;
 pub use wgsl::{DeviceData, WgslCode, WgslData};
 
 #[doc(hidden)]

@@ -16,6 +16,10 @@ pub struct Sampling<'a> {
     pub layout: NoiseLayout,
     /// Covariance and time correlation of the noise.
     pub shape: &'a NoiseShape,
+    /// Per-channel scale of the shaped noise (the CEM spread; ones otherwise).
+    pub spread: &'a [f32],
+    /// Rollout 0 is the nominal itself, without noise (predictive sampling).
+    pub nominal_first: bool,
 }
 
 /// Everything needed to evaluate rollouts of one solve. Read-only, shared across threads.
@@ -156,7 +160,12 @@ impl RolloutJob<'_> {
             // Fast path: white, uncorrelated noise is clipped right away; otherwise the raw
             // normals are stored and shaped per rollout below.
             let (m0, s0, lo0, hi0) = if white {
-                (mean[c0], s.shape.sigma(c0), self.control_min[c0], self.control_max[c0])
+                (
+                    mean[c0],
+                    s.shape.sigma(c0) * s.spread[c0],
+                    self.control_min[c0],
+                    self.control_max[c0],
+                )
             } else {
                 (0.0, 1.0, f32::NEG_INFINITY, f32::INFINITY)
             };
@@ -172,7 +181,12 @@ impl RolloutJob<'_> {
                 );
             } else {
                 let (m1, s1, lo1, hi1) = if white {
-                    (mean[c1], s.shape.sigma(c1), self.control_min[c1], self.control_max[c1])
+                    (
+                        mean[c1],
+                        s.shape.sigma(c1) * s.spread[c1],
+                        self.control_min[c1],
+                        self.control_max[c1],
+                    )
                 } else {
                     (0.0, 1.0, f32::NEG_INFINITY, f32::INFINITY)
                 };
@@ -191,11 +205,16 @@ impl RolloutJob<'_> {
         if !white {
             s.shape.shape_columns(t, control, last_noise, n);
             for (ch, column) in control.chunks_exact_mut(n).enumerate() {
-                let (m, lo, hi) = (mean[ch], self.control_min[ch], self.control_max[ch]);
+                let (m, g, lo, hi) = (mean[ch], s.spread[ch], self.control_min[ch], self.control_max[ch]);
                 crate::simd::vectorized(
                     #[inline(always)]
-                    || column.iter_mut().for_each(|u| *u = clip(m + *u, lo, hi)),
+                    || column.iter_mut().for_each(|u| *u = clip(m + g * *u, lo, hi)),
                 );
+            }
+        }
+        if s.nominal_first && first == 0 {
+            for (ch, column) in control.chunks_exact_mut(n).enumerate() {
+                column[0] = clip(mean[ch], self.control_min[ch], self.control_max[ch]);
             }
         }
     }
@@ -206,9 +225,10 @@ impl RolloutJob<'_> {
         let nu = self.control_min.len();
         let mut z = [0.0f32; MAX_CHANNELS];
         let mut last_noise = [0.0f32; MAX_CHANNELS];
+        let sampling = self.sampling.filter(|s| !(s.nominal_first && k == 0));
         for (t, step) in out.chunks_exact_mut(nu).enumerate() {
             let mean = &self.nominal[t * nu..(t + 1) * nu];
-            let Some(s) = self.sampling else {
+            let Some(s) = sampling else {
                 for (ch, u) in step.iter_mut().enumerate() {
                     *u = clip(mean[ch], self.control_min[ch], self.control_max[ch]);
                 }
@@ -224,7 +244,7 @@ impl RolloutJob<'_> {
             if s.shape.is_white_diagonal() {
                 for (ch, u) in step.iter_mut().enumerate() {
                     *u = clip(
-                        mean[ch] + s.shape.sigma(ch) * z[ch],
+                        mean[ch] + s.shape.sigma(ch) * s.spread[ch] * z[ch],
                         self.control_min[ch],
                         self.control_max[ch],
                     );
@@ -232,7 +252,11 @@ impl RolloutJob<'_> {
             } else {
                 s.shape.shape(t, &mut z[..nu], &mut last_noise[..nu]);
                 for (ch, u) in step.iter_mut().enumerate() {
-                    *u = clip(mean[ch] + z[ch], self.control_min[ch], self.control_max[ch]);
+                    *u = clip(
+                        mean[ch] + s.spread[ch] * z[ch],
+                        self.control_min[ch],
+                        self.control_max[ch],
+                    );
                 }
             }
         }
@@ -378,7 +402,8 @@ mod tests {
     use crate::{FnCost, FnDynamics};
 
     /// The controls the kernel applies equal those the update regenerates, for every noise
-    /// shape (white, time-correlated, correlated channels).
+    /// shape (white, time-correlated, correlated channels), with and without a CEM spread and
+    /// the unperturbed nominal as rollout 0.
     #[test]
     fn kernel_and_regenerated_controls_agree() {
         let seen = Arc::new(Mutex::new(vec![0.0f32; 0]));
@@ -398,7 +423,7 @@ mod tests {
             ..MppiConfig::for_bounds(&[-1.0; 3], &[1.0; 3])
         };
         let covariance = vec![vec![0.2, 0.05, 0.0], vec![0.05, 0.3, 0.1], vec![0.0, 0.1, 0.25]];
-        for config in [
+        let configs = [
             MppiConfig {
                 noise_time_correlation: 0.0,
                 ..base.clone()
@@ -409,34 +434,83 @@ mod tests {
                 noise_sigma: vec![0.2f32.sqrt(), 0.3f32.sqrt(), 0.5],
                 ..base.clone()
             },
-        ] {
+        ];
+        let nominal: Vec<f32> = (0..18).map(|i| 0.1 * (i as f32).sin()).collect();
+        for config in configs {
             let shape = config.sampling_plan().unwrap().shape;
-            let nominal: Vec<f32> = (0..18).map(|i| 0.1 * (i as f32).sin()).collect();
-            let layout = NoiseLayout::new(4, 6, 3).unwrap();
+            for (spread, nominal_first) in [([1.0; 3], false), ([0.5, 2.0, 0.25], true)] {
+                let job = RolloutJob {
+                    problem: &problem,
+                    state: &[0.0],
+                    nominal: &nominal,
+                    sampling: Some(Sampling {
+                        key: NoiseKey::new(3, 1),
+                        layout: NoiseLayout::new(4, 6, 3).unwrap(),
+                        shape: &shape,
+                        spread: &spread,
+                        nominal_first,
+                    }),
+                    control_cost: None,
+                    control_min: &config.control_min,
+                    control_max: &config.control_max,
+                    horizon: 6,
+                    points: config.rollout_points,
+                    dt: 0.1,
+                };
+                let mut ws = Workspace::new(&problem, 4);
+                for k in 0..4 {
+                    seen.lock().unwrap().clear();
+                    job.evaluate(k, &mut ws, &mut [0.0]);
+                    let mut regenerated = vec![0.0; 18];
+                    job.rollout_controls(k, &mut regenerated);
+                    assert_eq!(*seen.lock().unwrap(), regenerated, "rollout {k}");
+                    assert_eq!(k == 0 && nominal_first, regenerated == nominal, "rollout {k}");
+                }
+            }
+        }
+    }
+
+    /// The CEM spread scales each channel's noise about the nominal.
+    #[test]
+    fn the_spread_scales_each_channel_of_the_noise() {
+        let model = FnDynamics::new("two", 1, 2, |x: &mut [f32], u: &[f32], dt| x[0] += (u[0] + u[1]) * dt).unwrap();
+        let problem = Problem::new(model);
+        let config = MppiConfig {
+            horizon: 3,
+            noise_sigma: vec![1.0, 1.0],
+            ..MppiConfig::for_bounds(&[-100.0; 2], &[100.0; 2])
+        };
+        let shape = config.sampling_plan().unwrap().shape;
+        let controls = |spread: &[f32]| {
             let job = RolloutJob {
                 problem: &problem,
                 state: &[0.0],
-                nominal: &nominal,
+                nominal: &[0.5; 6],
                 sampling: Some(Sampling {
-                    key: NoiseKey::new(3, 1),
-                    layout,
+                    key: NoiseKey::new(1, 0),
+                    layout: NoiseLayout::new(1, 3, 2).unwrap(),
                     shape: &shape,
+                    spread,
+                    nominal_first: false,
                 }),
                 control_cost: None,
                 control_min: &config.control_min,
                 control_max: &config.control_max,
-                horizon: 6,
+                horizon: 3,
                 points: config.rollout_points,
                 dt: 0.1,
             };
-            let mut ws = Workspace::new(&problem, 4);
-            for k in 0..4 {
-                seen.lock().unwrap().clear();
-                job.evaluate(k, &mut ws, &mut [0.0]);
-                let mut regenerated = vec![0.0; 18];
-                job.rollout_controls(k, &mut regenerated);
-                assert_eq!(*seen.lock().unwrap(), regenerated, "rollout {k}");
-            }
+            let mut out = [0.0; 6];
+            job.rollout_controls(0, &mut out);
+            out
+        };
+        let (one, scaled) = (controls(&[1.0, 1.0]), controls(&[3.0, 0.0]));
+        for (i, (a, b)) in one.iter().zip(scaled).enumerate() {
+            let want = if i % 2 == 0 { 0.5 + 3.0 * (a - 0.5) } else { 0.5 };
+            assert!(
+                (b - want).abs() <= 4e-6 * want.abs().max(1.0),
+                "value {i}: {b} vs {want}"
+            );
         }
     }
 

@@ -13,7 +13,8 @@ use mppi_cpu::{RayonBackend, SpinBackend};
 use mppi_dynamics::{CartPole, DoubleIntegrator};
 
 /// The paper's PGIF problem among walkers, a double integrator past fixed obstacles with
-/// correlated, time-correlated noise, and a cart-pole swing-up with the library default.
+/// correlated, time-correlated noise (also with CEM, and with white noise and predictive
+/// sampling), and a cart-pole swing-up with the library default.
 fn cases() -> Vec<Case> {
     let walkers = vec![
         AgentState::new(4.0, -3.0, 0.1, 0.9),
@@ -47,9 +48,25 @@ fn cases() -> Vec<Case> {
         samples: 256,
         ..MppiConfig::for_bounds(&[-10.0], &[10.0])
     };
+    let cem = MppiConfig {
+        update_rule: mppi::UpdateRule::Cem {
+            elite_fraction: 0.1,
+            spread_floor: 0.05,
+        },
+        ..correlated.clone()
+    };
+    let predictive = MppiConfig {
+        samples: 100,
+        update_rule: mppi::UpdateRule::PredictiveSampling,
+        smoothing: None,
+        noise_time_correlation: 0.0,
+        ..MppiConfig::for_bounds(&[-1.0, -1.0], &[1.0, 1.0])
+    };
     vec![
         paper,
         Case::new("double integrator", correlated, discs, &[0.0; 4]),
+        Case::new("cem", cem, discs, &[0.0; 4]),
+        Case::new("predictive sampling", predictive, discs, &[0.0; 4]),
         Case::new("cart-pole", swing, upright, &[0.0, 0.0, std::f32::consts::PI, 0.0]),
     ]
 }

@@ -28,13 +28,16 @@ const WHITE: u32 = 2;
 const AFTER_EACH_CONTROL: u32 = 4;
 /// Add the control-cost term.
 const CONTROL_COST: u32 = 8;
+/// Rollout 0 is the nominal itself, without noise (predictive sampling).
+const NOMINAL_FIRST: u32 = 16;
 
 /// The flag bits of `Job::flags` by their WGSL names.
-const FLAGS: [(&str, u32); 4] = [
+const FLAGS: [(&str, u32); 5] = [
     ("SAMPLED", SAMPLED),
     ("WHITE", WHITE),
     ("AFTER_EACH_CONTROL", AFTER_EACH_CONTROL),
     ("CONTROL_COST", CONTROL_COST),
+    ("NOMINAL_FIRST", NOMINAL_FIRST),
 ];
 
 impl Job {
@@ -54,6 +57,9 @@ impl Job {
             [u.key0, u.key1] = s.key.raw();
             (u.rho, u.innovation) = s.shape.time_correlation();
             u.flags |= SAMPLED | if s.shape.is_white_diagonal() { WHITE } else { 0 };
+            if s.nominal_first {
+                u.flags |= NOMINAL_FIRST;
+            }
         }
         if job.points == RolloutPoints::AfterEachControl {
             u.flags |= AFTER_EACH_CONTROL;
@@ -85,7 +91,7 @@ mod tests {
             assert_eq!(acc & bit, 0, "bit {bit} used twice");
             acc | bit
         });
-        assert_eq!(all, 0b1111);
+        assert_eq!(all, 0b1_1111);
         assert!(Job::wgsl().contains("const CONTROL_COST: u32 = 8u;"));
     }
 

@@ -6,15 +6,16 @@
 
 @group(0) @binding(0) var<uniform> job: Job;
 // Sections at the *_AT offsets: state, nominal, control bounds, noise factor, control-cost
-// gradient.
+// gradient, noise spread.
 @group(0) @binding(1) var<storage, read> solve: array<f32>;
 @group(0) @binding(3) var<storage, read_write> costs: array<f32>;
 
-// The clipped controls of step t of rollout k; `previous` is the AR(1) state of the noise.
+// The clipped controls of step t of rollout k; `previous` is the AR(1) state of the noise. The
+// shaped noise is scaled per channel by the spread; rollout 0 is the nominal with NOMINAL_FIRST.
 fn rollout_control(k: u32, t: u32, previous: ptr<function, Control>) -> Control {
     var u: Control;
     let mean = NOMINAL_AT + t * NU;
-    if (job.flags & SAMPLED) == 0u {
+    if (job.flags & SAMPLED) == 0u || (k == 0u && (job.flags & NOMINAL_FIRST) != 0u) {
         for (var ch = 0u; ch < NU; ch++) {
             u[ch] = mppi_clip(solve[mean + ch], solve[MIN_AT + ch], solve[MAX_AT + ch]);
         }
@@ -31,7 +32,7 @@ fn rollout_control(k: u32, t: u32, previous: ptr<function, Control>) -> Control 
     }
     if (job.flags & WHITE) != 0u {
         for (var ch = 0u; ch < NU; ch++) {
-            let sigma = solve[FACTOR_AT + ch * NU + ch];
+            let sigma = solve[FACTOR_AT + ch * NU + ch] * solve[SPREAD_AT + ch];
             u[ch] = mppi_clip(solve[mean + ch] + sigma * z[ch], solve[MIN_AT + ch], solve[MAX_AT + ch]);
         }
         return u;
@@ -54,7 +55,7 @@ fn rollout_control(k: u32, t: u32, previous: ptr<function, Control>) -> Control 
         }
     }
     for (var ch = 0u; ch < NU; ch++) {
-        u[ch] = mppi_clip(solve[mean + ch] + z[ch], solve[MIN_AT + ch], solve[MAX_AT + ch]);
+        u[ch] = mppi_clip(solve[mean + ch] + solve[SPREAD_AT + ch] * z[ch], solve[MIN_AT + ch], solve[MAX_AT + ch]);
     }
     return u;
 }

@@ -1,5 +1,5 @@
-//! The solve buffer of the rollout kernel: state, nominal, bounds, noise factor and
-//! control-cost gradient, at offsets that the kernel header receives from here.
+//! The solve buffer of the rollout kernel: state, nominal, bounds, noise factor, control-cost
+//! gradient and noise spread, at offsets that the kernel header receives from here.
 
 use std::fmt::Write;
 
@@ -21,7 +21,7 @@ impl SolveLayout {
     }
 
     /// Each section's WGSL offset name and length in floats, in buffer order.
-    fn sections(&self) -> [(&'static str, usize); 6] {
+    fn sections(&self) -> [(&'static str, usize); 7] {
         let Self { nx, nu, horizon } = *self;
         [
             ("STATE_AT", nx),
@@ -33,6 +33,8 @@ impl SolveLayout {
             ("FACTOR_AT", nu * nu),
             // Time-major (zeros without a control cost).
             ("GRADIENT_AT", horizon * nu),
+            // The per-channel scale of the noise, the CEM spread (zeros without sampling).
+            ("SPREAD_AT", nu),
         ]
     }
 
@@ -68,6 +70,7 @@ impl SolveLayout {
             Some(job.control_max),
             job.sampling.map(|s| s.shape.factor()),
             job.control_cost,
+            job.sampling.map(|s| s.spread),
         ];
         out.clear();
         out.resize(self.len(), 0.0);
@@ -92,11 +95,12 @@ mod tests {
     #[test]
     fn sections_follow_each_other() {
         let l = SolveLayout::new(3, 2, 4);
-        assert_eq!(l.len(), 3 + 8 + 2 + 2 + 4 + 8);
+        assert_eq!(l.len(), 3 + 8 + 2 + 2 + 4 + 8 + 2);
         assert_eq!(
             l.wgsl(),
             "const STATE_AT: u32 = 0u;\nconst NOMINAL_AT: u32 = 3u;\nconst MIN_AT: u32 = 11u;\n\
-             const MAX_AT: u32 = 13u;\nconst FACTOR_AT: u32 = 15u;\nconst GRADIENT_AT: u32 = 19u;\n"
+             const MAX_AT: u32 = 13u;\nconst FACTOR_AT: u32 = 15u;\nconst GRADIENT_AT: u32 = 19u;\n\
+             const SPREAD_AT: u32 = 27u;\n"
         );
     }
 }

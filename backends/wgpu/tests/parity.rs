@@ -196,6 +196,30 @@ fn library_default_noise_shapes_and_control_cost_agree() {
     compare(&gpu, "correlated", correlated, bicycle, &[0.0, 0.0, 0.0, 0.5], 4);
 }
 
+/// CEM (its spread refit each solve, on correlated AR(1) noise) and predictive sampling (the
+/// nominal as rollout 0, white noise) on both backends.
+#[test]
+fn update_rules_agree() {
+    let Some(gpu) = gpu() else { return };
+    let cem = MppiConfig {
+        samples: 256,
+        noise_covariance: Some(vec![vec![0.09, 0.03], vec![0.03, 0.16]]),
+        noise_sigma: vec![0.3, 0.4],
+        update_rule: mppi::UpdateRule::Cem {
+            elite_fraction: 0.1,
+            spread_floor: 0.05,
+        },
+        ..MppiConfig::for_bounds(&[0.0, -1.0], &[1.5, 1.0])
+    };
+    compare(&gpu, "cem", cem, bicycle, &[0.0, 0.0, 0.0, 0.5], 4);
+    let predictive = MppiConfig {
+        update_rule: mppi::UpdateRule::PredictiveSampling,
+        update_divisor: 1.0,
+        ..MppiConfig::paper()
+    };
+    compare(&gpu, "predictive sampling", predictive, vanilla, &[0.0, 0.0, 0.0], 4);
+}
+
 /// The state-generic terms for a model with `nx` states and `nu` controls: tracking of a
 /// reference trajectory with a terminal term, control tracking and soft limits.
 fn tracking(problem: Problem, reference: Vec<Vec<f32>>, nu: usize, limit: f32) -> Problem {
