@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::draws::Draws;
 use crate::error::{ConfigError, ensure, ensure_positive};
 use crate::noise::NoiseLayout;
 use crate::shape::NoiseShape;
@@ -88,6 +89,14 @@ pub struct MppiConfig {
     /// [`crate::shape`].
     #[serde(default)]
     pub noise_time_correlation: f32,
+    /// Spread `s` in [0, 1] of the log-normal factor of normal-log-normal (log-MPPI) noise, which
+    /// keeps the covariance and fattens the tails (0: normal). See [`crate::draws`].
+    #[serde(default)]
+    pub noise_log_normal_sigma: f32,
+    /// Exponent beta in [0, 2] of coloured 1/f^beta noise along the horizon (0: white; 1: pink);
+    /// not with `noise_time_correlation`. See [`crate::draws`].
+    #[serde(default)]
+    pub noise_colour_exponent: f32,
     /// Weight gamma of the information-theoretic control cost `gamma sum_t u_t' Sigma^-1 eps_t`
     /// (Williams et al., "Information-theoretic MPC", 2018), with `u_t` the nominal and `eps_t`
     /// the clipped perturbation. 0 disables it.
@@ -174,6 +183,8 @@ impl MppiConfig {
             update_divisor: 1.0001,
             noise_covariance: None,
             noise_time_correlation: 0.0,
+            noise_log_normal_sigma: 0.0,
+            noise_colour_exponent: 0.0,
             control_cost_weight: 0.0,
             smoothing: None,
             adaptive_temperature: None,
@@ -210,6 +221,8 @@ impl MppiConfig {
             update_divisor: 1.0,
             noise_covariance: None,
             noise_time_correlation: 0.5,
+            noise_log_normal_sigma: 0.0,
+            noise_colour_exponent: 0.0,
             control_cost_weight: 0.1,
             smoothing: Some(SavitzkyGolay { window: 9, order: 3 }),
             adaptive_temperature: None,
@@ -286,11 +299,19 @@ impl MppiConfig {
     pub fn sampling_plan(&self) -> Result<SamplingPlan, ConfigError> {
         self.check_fields()?;
         let nu = self.control_dim();
+        ensure(
+            self.noise_colour_exponent == 0.0 || self.noise_time_correlation == 0.0,
+            "noise_colour_exponent",
+            self.noise_colour_exponent,
+            "cannot be combined with noise_time_correlation",
+        )?;
+        let draws = Draws::new(self.noise_log_normal_sigma, self.noise_colour_exponent, self.horizon)?;
         let shape = NoiseShape::new(
             &self.noise_sigma,
             self.noise_covariance.as_deref(),
             self.noise_time_correlation,
-        )?;
+        )?
+        .with_draws(draws);
         let layout = NoiseLayout::new(self.samples, self.horizon, nu).ok_or_else(|| {
             ConfigError::invalid(
                 "samples",
@@ -449,6 +470,12 @@ mod tests {
         assert_eq!(
             field_of(|c| c.update_rule = UpdateRule::PredictiveSampling),
             "update_divisor"
+        );
+        assert_eq!(field_of(|c| c.noise_log_normal_sigma = 2.0), "noise_log_normal_sigma");
+        assert_eq!(field_of(|c| c.noise_colour_exponent = -1.0), "noise_colour_exponent");
+        assert_eq!(
+            field_of(|c| (c.noise_colour_exponent, c.noise_time_correlation) = (1.0, 0.5)),
+            "noise_colour_exponent"
         );
     }
 

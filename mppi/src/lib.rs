@@ -47,6 +47,7 @@ pub mod conformance;
 pub mod context;
 pub mod controller;
 pub mod cost;
+pub mod draws;
 pub mod dynamics;
 pub mod error;
 pub mod files;

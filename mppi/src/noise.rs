@@ -36,6 +36,9 @@ pub fn mix32(mut x: u32) -> u32 {
 /// Distinguishes the second word of a counter from the first.
 const SECOND_WORD: u32 = 0xa511_e9b3;
 
+/// Derives [`NoiseKey::log_normal`] from a key.
+const LOG_NORMAL_KEY: u32 = 0x6c8e_9cf5;
+
 /// The key of one solve's noise: derived from the user's seed and the solve index.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct NoiseKey {
@@ -50,6 +53,15 @@ impl NoiseKey {
         let k0 = mix32(s ^ solve as u32);
         let k1 = mix32(k0 ^ (solve >> 32) as u32 ^ 0x85eb_ca6b);
         Self { k0, k1 }
+    }
+
+    /// The key of the log-normal factors of normal-log-normal noise (see [`crate::draws`]):
+    /// independent of this key's normals at the same counters.
+    pub fn log_normal(self) -> Self {
+        Self {
+            k0: mix32(self.k0 ^ LOG_NORMAL_KEY),
+            k1: self.k1,
+        }
     }
 
     /// The key's two words `(k0, k1)`, for a GPU twin of [`NoiseKey::words`].
@@ -195,6 +207,8 @@ mod tests {
         assert_ne!(a, NoiseKey::new(2, 0));
         assert_ne!(a, NoiseKey::new(1, 1));
         assert_ne!(a, NoiseKey::new(1 << 32 | 1, 0));
+        assert_ne!(a, a.log_normal());
+        assert_eq!(a.log_normal().raw()[1], a.raw()[1]);
         assert_eq!(a, NoiseKey::new(1, 0));
     }
 

@@ -33,6 +33,11 @@ fn mppi_box_muller(words: vec2<u32>) -> vec2<f32> {
     return vec2<f32>(radius * sc.y, radius * sc.x);
 }
 
+// NoiseKey::log_normal.
+fn mppi_log_normal_key(key: vec2<u32>) -> vec2<u32> {
+    return vec2<u32>(mppi_mix32(key.x ^ 0x6c8e9cf5u), key.y);
+}
+
 fn mppi_normal_pair(key: vec2<u32>, counter: u32) -> vec2<f32> {
     return mppi_box_muller(mppi_words(key, counter));
 }

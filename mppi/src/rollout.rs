@@ -169,7 +169,18 @@ impl RolloutJob<'_> {
             } else {
                 (0.0, 1.0, f32::NEG_INFINITY, f32::INFINITY)
             };
-            if second_column.is_empty() {
+            if !s.shape.draws().is_plain() {
+                // Log-normal factors or FIR taps: a draw per rollout, shaped below.
+                for (j, u0) in first_column.iter_mut().enumerate() {
+                    let (z0, z1) = s
+                        .shape
+                        .draw_pair(s.key, s.layout, (first + j) as u32, t as u32, c0 as u32);
+                    *u0 = z0;
+                    if let Some(u1) = second_column.get_mut(j) {
+                        *u1 = z1;
+                    }
+                }
+            } else if second_column.is_empty() {
                 crate::simd::vectorized(
                     #[inline(always)]
                     || {
@@ -235,7 +246,7 @@ impl RolloutJob<'_> {
                 continue;
             };
             for pair in (0..nu).step_by(2) {
-                let (z0, z1) = s.key.normal_pair(s.layout.counter(k as u32, t as u32, pair as u32));
+                let (z0, z1) = s.shape.draw_pair(s.key, s.layout, k as u32, t as u32, pair as u32);
                 z[pair] = z0;
                 if pair + 1 < nu {
                     z[pair + 1] = z1;
@@ -402,8 +413,8 @@ mod tests {
     use crate::{FnCost, FnDynamics};
 
     /// The controls the kernel applies equal those the update regenerates, for every noise
-    /// shape (white, time-correlated, correlated channels), with and without a CEM spread and
-    /// the unperturbed nominal as rollout 0.
+    /// shape (white, time-correlated, correlated channels, normal-log-normal, coloured), with
+    /// and without a CEM spread and the unperturbed nominal as rollout 0.
     #[test]
     fn kernel_and_regenerated_controls_agree() {
         let seen = Arc::new(Mutex::new(vec![0.0f32; 0]));
@@ -430,6 +441,28 @@ mod tests {
             },
             base.clone(),
             MppiConfig {
+                noise_covariance: Some(covariance.clone()),
+                noise_sigma: vec![0.2f32.sqrt(), 0.3f32.sqrt(), 0.5],
+                ..base.clone()
+            },
+            MppiConfig {
+                noise_log_normal_sigma: 0.4,
+                noise_time_correlation: 0.0,
+                ..base.clone()
+            },
+            MppiConfig {
+                noise_log_normal_sigma: 0.4,
+                ..base.clone()
+            },
+            MppiConfig {
+                noise_colour_exponent: 1.0,
+                noise_time_correlation: 0.0,
+                ..base.clone()
+            },
+            MppiConfig {
+                noise_colour_exponent: 1.5,
+                noise_log_normal_sigma: 0.3,
+                noise_time_correlation: 0.0,
                 noise_covariance: Some(covariance),
                 noise_sigma: vec![0.2f32.sqrt(), 0.3f32.sqrt(), 0.5],
                 ..base.clone()

@@ -1,14 +1,17 @@
 //! The shape of the sampling noise: covariance across channels and correlation in time.
 //!
-//! Each step's noise is `e_t = L z_t` with `z_t` i.i.d. standard normals and `L` the lower
+//! Each step's noise is `e_t = L z_t` with `z_t` i.i.d. standard normals (or the
+//! normal-log-normal or coloured draws of [`crate::draws`]) and `L` the lower
 //! Cholesky factor of the channel covariance `Sigma` (diagonal: `L = diag(sigma)`). With a time
 //! correlation `rho`, the noise is a stationary AR(1) process per rollout,
 //! `e_0 = L z_0`, `e_t = rho e_{t-1} + sqrt(1 - rho^2) L z_t`: covariance `Sigma` at every step,
 //! autocorrelation `rho^|lag|`, a Lorentzian spectrum `S(f) ~ (1 - rho^2) / |1 - rho e^{-i 2 pi f}|^2`
 //! (pink-ish low-pass noise; `rho = 0` is white).
 
+use crate::draws::Draws;
 use crate::error::{ConfigError, ensure};
 use crate::linalg::{cholesky, inverse_from_cholesky};
+use crate::noise::{NoiseKey, NoiseLayout};
 
 /// Largest control dimension (stack buffers in the rollout kernel).
 pub const MAX_CHANNELS: usize = 16;
@@ -24,6 +27,8 @@ pub struct NoiseShape {
     diagonal: bool,
     rho: f32,
     innovation: f32,
+    /// Normal-log-normal and coloured draws (see [`crate::draws`]).
+    draws: Draws,
 }
 
 impl NoiseShape {
@@ -67,7 +72,25 @@ impl NoiseShape {
             diagonal,
             rho,
             innovation: (1.0 - rho * rho).sqrt(),
+            draws: Draws::default(),
         })
+    }
+
+    /// The same shape over `draws` instead of plain standard normals.
+    pub fn with_draws(self, draws: Draws) -> Self {
+        Self { draws, ..self }
+    }
+
+    /// The draw stage.
+    pub fn draws(&self) -> &Draws {
+        &self.draws
+    }
+
+    /// The raw draws of channels `channel` and `channel + 1` of `step` of `rollout`, before
+    /// [`NoiseShape::shape`].
+    #[inline(always)]
+    pub fn draw_pair(&self, key: NoiseKey, layout: NoiseLayout, rollout: u32, step: u32, channel: u32) -> (f32, f32) {
+        self.draws.pair(key, layout, rollout, step, channel)
     }
 
     /// Number of channels.
@@ -86,9 +109,9 @@ impl NoiseShape {
         (self.rho, self.innovation)
     }
 
-    /// True for uncorrelated channels and white noise in time (the vectorised fast path).
+    /// True for uncorrelated channels and white normal noise in time (the vectorised fast path).
     pub fn is_white_diagonal(&self) -> bool {
-        self.diagonal && self.rho == 0.0
+        self.diagonal && self.rho == 0.0 && self.draws.is_plain()
     }
 
     /// Standard deviation of channel `ch` (the diagonal factor).

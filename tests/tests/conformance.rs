@@ -13,8 +13,8 @@ use mppi_cpu::{RayonBackend, SpinBackend};
 use mppi_dynamics::{CartPole, DoubleIntegrator};
 
 /// The paper's PGIF problem among walkers, a double integrator past fixed obstacles with
-/// correlated, time-correlated noise (also with CEM, and with white noise and predictive
-/// sampling), and a cart-pole swing-up with the library default.
+/// correlated, time-correlated noise (also with CEM, with coloured normal-log-normal noise, and
+/// with white noise and predictive sampling), and a cart-pole swing-up with the library default.
 fn cases() -> Vec<Case> {
     let walkers = vec![
         AgentState::new(4.0, -3.0, 0.1, 0.9),
@@ -62,8 +62,15 @@ fn cases() -> Vec<Case> {
         noise_time_correlation: 0.0,
         ..MppiConfig::for_bounds(&[-1.0, -1.0], &[1.0, 1.0])
     };
+    let coloured = MppiConfig {
+        noise_colour_exponent: 1.0,
+        noise_log_normal_sigma: 0.4,
+        noise_time_correlation: 0.0,
+        ..correlated.clone()
+    };
     vec![
         paper,
+        Case::new("coloured log-normal", coloured, discs, &[0.0; 4]),
         Case::new("double integrator", correlated, discs, &[0.0; 4]),
         Case::new("cem", cem, discs, &[0.0; 4]),
         Case::new("predictive sampling", predictive, discs, &[0.0; 4]),

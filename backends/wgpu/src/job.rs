@@ -30,14 +30,20 @@ const AFTER_EACH_CONTROL: u32 = 4;
 const CONTROL_COST: u32 = 8;
 /// Rollout 0 is the nominal itself, without noise (predictive sampling).
 const NOMINAL_FIRST: u32 = 16;
+/// Normal-log-normal draws (the factor's parameters at `LOG_NORMAL_AT`).
+const LOG_NORMAL: u32 = 32;
+/// Coloured draws (the FIR taps at `TAPS_AT`, their scales at `TAP_SCALE_AT`).
+const COLOURED: u32 = 64;
 
 /// The flag bits of `Job::flags` by their WGSL names.
-const FLAGS: [(&str, u32); 5] = [
+const FLAGS: [(&str, u32); 7] = [
     ("SAMPLED", SAMPLED),
     ("WHITE", WHITE),
     ("AFTER_EACH_CONTROL", AFTER_EACH_CONTROL),
     ("CONTROL_COST", CONTROL_COST),
     ("NOMINAL_FIRST", NOMINAL_FIRST),
+    ("LOG_NORMAL", LOG_NORMAL),
+    ("COLOURED", COLOURED),
 ];
 
 impl Job {
@@ -57,8 +63,15 @@ impl Job {
             [u.key0, u.key1] = s.key.raw();
             (u.rho, u.innovation) = s.shape.time_correlation();
             u.flags |= SAMPLED | if s.shape.is_white_diagonal() { WHITE } else { 0 };
-            if s.nominal_first {
-                u.flags |= NOMINAL_FIRST;
+            let draws = s.shape.draws();
+            for (on, bit) in [
+                (s.nominal_first, NOMINAL_FIRST),
+                (draws.log_normal().is_some(), LOG_NORMAL),
+                (draws.fir().is_some(), COLOURED),
+            ] {
+                if on {
+                    u.flags |= bit;
+                }
             }
         }
         if job.points == RolloutPoints::AfterEachControl {
@@ -91,7 +104,7 @@ mod tests {
             assert_eq!(acc & bit, 0, "bit {bit} used twice");
             acc | bit
         });
-        assert_eq!(all, 0b1_1111);
+        assert_eq!(all, 0b111_1111);
         assert!(Job::wgsl().contains("const CONTROL_COST: u32 = 8u;"));
     }
 

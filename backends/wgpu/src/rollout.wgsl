@@ -6,9 +6,39 @@
 
 @group(0) @binding(0) var<uniform> job: Job;
 // Sections at the *_AT offsets: state, nominal, control bounds, noise factor, control-cost
-// gradient, noise spread.
+// gradient, noise spread, log-normal factor, FIR taps and their scales.
 @group(0) @binding(1) var<storage, read> solve: array<f32>;
 @group(0) @binding(3) var<storage, read_write> costs: array<f32>;
+
+// The (normal-log-normal) pair at one counter: Draws::at in mppi's draws.rs.
+fn draw_at(key: vec2<u32>, counter: u32) -> vec2<f32> {
+    let n = mppi_normal_pair(key, counter);
+    if (job.flags & LOG_NORMAL) == 0u {
+        return n;
+    }
+    let m = mppi_normal_pair(mppi_log_normal_key(key), counter);
+    let s = solve[LOG_NORMAL_AT];
+    let mu = solve[LOG_NORMAL_AT + 1u];
+    return vec2<f32>(n.x * mppi_exp(mu + s * m.x), n.y * mppi_exp(mu + s * m.y));
+}
+
+// The raw draws of pair p of step t of rollout k, through the FIR over earlier steps when
+// coloured: Draws::pair.
+fn draw_pair(key: vec2<u32>, k: u32, t: u32, p: u32) -> vec2<f32> {
+    if (job.flags & COLOURED) == 0u {
+        return draw_at(key, (k * HORIZON + t) * PAIRS + p);
+    }
+    var a = 0.0f;
+    var b = 0.0f;
+    for (var i = 0u; i <= t; i++) {
+        let d = draw_at(key, (k * HORIZON + t - i) * PAIRS + p);
+        let h = solve[TAPS_AT + i];
+        a += h * d.x;
+        b += h * d.y;
+    }
+    let scale = solve[TAP_SCALE_AT + t];
+    return vec2<f32>(a * scale, b * scale);
+}
 
 // The clipped controls of step t of rollout k; `previous` is the AR(1) state of the noise. The
 // shaped noise is scaled per channel by the spread; rollout 0 is the nominal with NOMINAL_FIRST.
@@ -24,7 +54,7 @@ fn rollout_control(k: u32, t: u32, previous: ptr<function, Control>) -> Control 
     var z: Control;
     let key = vec2<u32>(job.key0, job.key1);
     for (var p = 0u; p < PAIRS; p++) {
-        let n = mppi_normal_pair(key, (k * HORIZON + t) * PAIRS + p);
+        let n = draw_pair(key, k, t, p);
         z[2u * p] = n.x;
         if 2u * p + 1u < NU {
             z[2u * p + 1u] = n.y;

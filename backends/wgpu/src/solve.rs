@@ -1,5 +1,6 @@
 //! The solve buffer of the rollout kernel: state, nominal, bounds, noise factor, control-cost
-//! gradient and noise spread, at offsets that the kernel header receives from here.
+//! gradient, noise spread and draw parameters, at offsets that the kernel header receives from
+//! here.
 
 use std::fmt::Write;
 
@@ -21,7 +22,7 @@ impl SolveLayout {
     }
 
     /// Each section's WGSL offset name and length in floats, in buffer order.
-    fn sections(&self) -> [(&'static str, usize); 7] {
+    fn sections(&self) -> [(&'static str, usize); 10] {
         let Self { nx, nu, horizon } = *self;
         [
             ("STATE_AT", nx),
@@ -35,6 +36,11 @@ impl SolveLayout {
             ("GRADIENT_AT", horizon * nu),
             // The per-channel scale of the noise, the CEM spread (zeros without sampling).
             ("SPREAD_AT", nu),
+            // The log-normal factor's (s, mu), the FIR taps and their per-step scales (zeros
+            // when off).
+            ("LOG_NORMAL_AT", 2),
+            ("TAPS_AT", horizon),
+            ("TAP_SCALE_AT", horizon),
         ]
     }
 
@@ -63,6 +69,9 @@ impl SolveLayout {
 
     /// Packs the solve buffer of `job` into `out`.
     pub(crate) fn pack(&self, job: &RolloutJob<'_>, out: &mut Vec<f32>) -> Result<(), SolveError> {
+        let draws = job.sampling.map(|s| s.shape.draws());
+        let log_normal = draws.and_then(|d| d.log_normal()).map(|(s, mu)| [s, mu]);
+        let fir = draws.and_then(|d| d.fir());
         let sources = [
             Some(job.state),
             Some(job.nominal),
@@ -71,6 +80,9 @@ impl SolveLayout {
             job.sampling.map(|s| s.shape.factor()),
             job.control_cost,
             job.sampling.map(|s| s.spread),
+            log_normal.as_ref().map(|p| &p[..]),
+            fir.map(|f| f.0),
+            fir.map(|f| f.1),
         ];
         out.clear();
         out.resize(self.len(), 0.0);
@@ -95,12 +107,13 @@ mod tests {
     #[test]
     fn sections_follow_each_other() {
         let l = SolveLayout::new(3, 2, 4);
-        assert_eq!(l.len(), 3 + 8 + 2 + 2 + 4 + 8 + 2);
+        assert_eq!(l.len(), 3 + 8 + 2 + 2 + 4 + 8 + 2 + 2 + 4 + 4);
         assert_eq!(
             l.wgsl(),
             "const STATE_AT: u32 = 0u;\nconst NOMINAL_AT: u32 = 3u;\nconst MIN_AT: u32 = 11u;\n\
              const MAX_AT: u32 = 13u;\nconst FACTOR_AT: u32 = 15u;\nconst GRADIENT_AT: u32 = 19u;\n\
-             const SPREAD_AT: u32 = 27u;\n"
+             const SPREAD_AT: u32 = 27u;\nconst LOG_NORMAL_AT: u32 = 29u;\nconst TAPS_AT: u32 = 31u;\n\
+             const TAP_SCALE_AT: u32 = 35u;\n"
         );
     }
 }

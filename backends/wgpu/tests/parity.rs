@@ -220,6 +220,37 @@ fn update_rules_agree() {
     compare(&gpu, "predictive sampling", predictive, vanilla, &[0.0, 0.0, 0.0], 4);
 }
 
+/// Normal-log-normal draws (with AR(1) noise, and with coloured noise on correlated channels)
+/// and coloured draws alone on both backends.
+#[test]
+fn noise_draws_agree() {
+    let Some(gpu) = gpu() else { return };
+    let base = MppiConfig {
+        samples: 256,
+        ..MppiConfig::for_bounds(&[0.0, -1.0], &[1.5, 1.0])
+    };
+    let log_normal = MppiConfig {
+        noise_log_normal_sigma: 0.5,
+        ..base.clone()
+    };
+    compare(&gpu, "log-normal", log_normal, vanilla, &[0.0, 0.0, 0.0], 4);
+    let pink = MppiConfig {
+        noise_colour_exponent: 1.0,
+        noise_time_correlation: 0.0,
+        ..base.clone()
+    };
+    compare(&gpu, "pink", pink, vanilla, &[0.0, 0.0, 0.0], 4);
+    let both = MppiConfig {
+        noise_covariance: Some(vec![vec![0.09, 0.03], vec![0.03, 0.16]]),
+        noise_sigma: vec![0.3, 0.4],
+        noise_colour_exponent: 1.5,
+        noise_log_normal_sigma: 0.3,
+        noise_time_correlation: 0.0,
+        ..base
+    };
+    compare(&gpu, "coloured log-normal", both, bicycle, &[0.0, 0.0, 0.0, 0.5], 4);
+}
+
 /// The state-generic terms for a model with `nx` states and `nu` controls: tracking of a
 /// reference trajectory with a terminal term, control tracking and soft limits.
 fn tracking(problem: Problem, reference: Vec<Vec<f32>>, nu: usize, limit: f32) -> Problem {

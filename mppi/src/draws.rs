@@ -1,0 +1,221 @@
+//! The raw draws the noise is shaped from: standard normals, optionally normal-log-normal
+//! (heavy-tailed, log-MPPI) and coloured (1/f^beta in time), before the channel factor `L`.
+//!
+//! - **Normal-log-normal** (as in MPPI-Generic's log-MPPI): each standard normal `z` is
+//!   multiplied by an independent log-normal `y = exp(mu + s z')`, `z'` drawn at the same
+//!   counter with a derived key ([`NoiseKey::log_normal`]). With `mu = -s^2`, `E[y^2] = 1`, so
+//!   the draw keeps unit variance (the noise keeps its covariance `Sigma`) while its kurtosis
+//!   grows to `3 exp(4 s^2)` and `E|z y| = sqrt(2 / pi) exp(-s^2 / 2)`.
+//! - **Coloured**: a finite-impulse-response filter over the counter-based draws of earlier
+//!   steps of the same rollout (no state, so any step is regenerated alone),
+//!   `c_t = a_t sum_{i=0}^{t} h_i d_{t-i}`, with Kasdin's fractional-integration taps
+//!   `h_0 = 1, h_i = h_{i-1} (i - 1 + beta / 2) / i` (spectrum `|2 sin(pi f)|^-beta`, about
+//!   `f^-beta` at low frequency) and `a_t = 1 / sqrt(sum_{i<=t} h_i^2)`, so every step keeps
+//!   unit variance. `beta = 0` is white; 1 is pink, 2 brown. It costs `t + 1` draws at step
+//!   `t` (`T (T + 1) / 2` per rollout and channel).
+//!
+//! The kernel (`rollout.rs`), the update's regeneration and the WGSL twin perform the same
+//! operations in the same order.
+
+use crate::error::{ConfigError, ensure};
+use crate::math;
+use crate::noise::{NoiseKey, NoiseLayout};
+
+/// The draw stage of a [`crate::shape::NoiseShape`], derived from the config once.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Draws {
+    /// `(s, mu)` of the log-normal factor; `None`: plain normals.
+    log_normal: Option<(f32, f32)>,
+    /// The FIR taps `h_0..h_{T-1}`; empty: white in time.
+    taps: Vec<f32>,
+    /// The per-step normalisation `a_t`.
+    tap_scale: Vec<f32>,
+}
+
+impl Draws {
+    /// Draws with log-normal spread `log_normal_sigma` (0: plain normals) and colour exponent
+    /// `beta` (0: white) over `horizon` steps; errors name the config field.
+    pub fn new(log_normal_sigma: f32, beta: f32, horizon: usize) -> Result<Self, ConfigError> {
+        ensure(
+            log_normal_sigma.is_finite() && (0.0..=1.0).contains(&log_normal_sigma),
+            "noise_log_normal_sigma",
+            log_normal_sigma,
+            "must be in [0, 1]",
+        )?;
+        ensure(
+            beta.is_finite() && (0.0..=2.0).contains(&beta),
+            "noise_colour_exponent",
+            beta,
+            "must be in [0, 2]",
+        )?;
+        let log_normal = (log_normal_sigma > 0.0).then(|| (log_normal_sigma, -log_normal_sigma * log_normal_sigma));
+        let (taps, tap_scale) = if beta > 0.0 {
+            fir(beta, horizon)
+        } else {
+            Default::default()
+        };
+        Ok(Self {
+            log_normal,
+            taps,
+            tap_scale,
+        })
+    }
+
+    /// True when the draws are plain white standard normals.
+    pub fn is_plain(&self) -> bool {
+        self.log_normal.is_none() && self.taps.is_empty()
+    }
+
+    /// `(s, mu)` of the log-normal factor, for a GPU twin.
+    pub fn log_normal(&self) -> Option<(f32, f32)> {
+        self.log_normal
+    }
+
+    /// The FIR taps and per-step scales (empty when white), for a GPU twin.
+    pub fn fir(&self) -> Option<(&[f32], &[f32])> {
+        (!self.taps.is_empty()).then_some((&self.taps[..], &self.tap_scale[..]))
+    }
+
+    /// The two draws (channels `channel` and `channel + 1`) of `step` of `rollout`.
+    #[inline(always)]
+    pub fn pair(&self, key: NoiseKey, layout: NoiseLayout, rollout: u32, step: u32, channel: u32) -> (f32, f32) {
+        if self.taps.is_empty() {
+            return self.at(key, layout.counter(rollout, step, channel));
+        }
+        let (mut a, mut b) = (0.0f32, 0.0f32);
+        for (i, h) in self.taps[..=step as usize].iter().enumerate() {
+            let (x, y) = self.at(key, layout.counter(rollout, step - i as u32, channel));
+            a += h * x;
+            b += h * y;
+        }
+        let scale = self.tap_scale[step as usize];
+        (a * scale, b * scale)
+    }
+
+    /// The (normal-log-normal) pair at one counter.
+    #[inline(always)]
+    fn at(&self, key: NoiseKey, counter: u32) -> (f32, f32) {
+        let (a, b) = key.normal_pair(counter);
+        match self.log_normal {
+            None => (a, b),
+            Some((s, mu)) => {
+                let (c, d) = key.log_normal().normal_pair(counter);
+                (a * math::exp(mu + s * c), b * math::exp(mu + s * d))
+            }
+        }
+    }
+}
+
+/// Kasdin's taps for exponent `beta` and the unit-variance scale of each step.
+fn fir(beta: f32, horizon: usize) -> (Vec<f32>, Vec<f32>) {
+    let mut taps = Vec::with_capacity(horizon);
+    let (mut h, mut energy) = (1.0f64, 0.0f64);
+    let mut scale = Vec::with_capacity(horizon);
+    for i in 0..horizon {
+        if i > 0 {
+            h *= (i as f64 - 1.0 + f64::from(beta) / 2.0) / i as f64;
+        }
+        energy += h * h;
+        taps.push(h as f32);
+        scale.push((1.0 / energy.sqrt()) as f32);
+    }
+    (taps, scale)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn taps_follow_the_fractional_integration_recursion() {
+        let (taps, scale) = fir(1.0, 4);
+        // h = 1, 1/2, 1/2 * 3/4, 3/8 * 5/6 (hand-computed).
+        assert_eq!(taps, [1.0, 0.5, 0.375, 0.3125]);
+        assert_eq!(scale[0], 1.0);
+        assert!((scale[1] - 1.25f32.sqrt().recip()).abs() < 1e-7);
+        // beta = 2: a random walk.
+        assert_eq!(fir(2.0, 3).0, [1.0, 1.0, 1.0]);
+    }
+
+    #[test]
+    fn normal_log_normal_draws_have_the_stated_moments() {
+        let s = 0.5f64;
+        let draws = Draws::new(s as f32, 0.0, 1).unwrap();
+        let (key, layout) = (NoiseKey::new(4, 2), NoiseLayout::new(200_000, 1, 2).unwrap());
+        let xs: Vec<f64> = (0..200_000)
+            .flat_map(|k| {
+                let (a, b) = draws.pair(key, layout, k, 0, 0);
+                [f64::from(a), f64::from(b)]
+            })
+            .collect();
+        let n = xs.len() as f64;
+        let moment = |p: i32| xs.iter().map(|x| x.powi(p)).sum::<f64>() / n;
+        let abs_mean = xs.iter().map(|x| x.abs()).sum::<f64>() / n;
+        assert!(moment(1).abs() < 0.01, "mean {}", moment(1));
+        assert!((moment(2) - 1.0).abs() < 0.03, "variance {}", moment(2));
+        let want_abs = (2.0 / std::f64::consts::PI).sqrt() * (-s * s / 2.0).exp();
+        assert!(
+            (abs_mean / want_abs - 1.0).abs() < 0.01,
+            "E|x| {abs_mean} vs {want_abs}"
+        );
+        let kurtosis = moment(4) / moment(2).powi(2);
+        let want = 3.0 * (4.0 * s * s).exp();
+        assert!((kurtosis / want - 1.0).abs() < 0.1, "kurtosis {kurtosis} vs {want}");
+    }
+
+    /// The log-log slope of the averaged periodogram of `beta` noise over `steps` steps.
+    fn spectrum_slope(beta: f32, steps: usize) -> (f64, Vec<f64>) {
+        let draws = Draws::new(0.0, beta, steps).unwrap();
+        let runs = 1500;
+        let (key, layout) = (NoiseKey::new(8, 1), NoiseLayout::new(runs, steps, 1).unwrap());
+        let bins = steps / 2;
+        let (mut power, mut variance) = (vec![0.0f64; bins + 1], vec![0.0f64; steps]);
+        for k in 0..runs {
+            let series: Vec<f64> = (0..steps)
+                .map(|t| f64::from(draws.pair(key, layout, k as u32, t as u32, 0).0))
+                .collect();
+            for (v, x) in variance.iter_mut().zip(&series) {
+                *v += x * x / runs as f64;
+            }
+            for (f, p) in power.iter_mut().enumerate() {
+                let w = 2.0 * std::f64::consts::PI * f as f64 / steps as f64;
+                let (re, im) = series.iter().enumerate().fold((0.0, 0.0), |(re, im), (t, x)| {
+                    (re + x * (w * t as f64).cos(), im - x * (w * t as f64).sin())
+                });
+                *p += re * re + im * im;
+            }
+        }
+        // Least squares of ln P on ln f over the bins 1..=steps / 4, below the taps' f^-beta
+        // approximation's upper end.
+        let points: Vec<(f64, f64)> = (1..=steps / 4).map(|f| ((f as f64).ln(), power[f].ln())).collect();
+        let (mx, my) = points.iter().fold((0.0, 0.0), |(a, b), (x, y)| {
+            (a + x / points.len() as f64, b + y / points.len() as f64)
+        });
+        let sxy: f64 = points.iter().map(|(x, y)| (x - mx) * (y - my)).sum();
+        let sxx: f64 = points.iter().map(|(x, _)| (x - mx).powi(2)).sum();
+        (sxy / sxx, variance)
+    }
+
+    #[test]
+    fn coloured_draws_have_the_stated_spectrum_slope_and_unit_variance() {
+        for beta in [0.0f32, 1.0, 1.5] {
+            let (slope, variance) = spectrum_slope(beta, 64);
+            assert!((slope + f64::from(beta)).abs() < 0.15, "beta {beta}: slope {slope}");
+            let mean = variance.iter().sum::<f64>() / variance.len() as f64;
+            assert!((mean - 1.0).abs() < 0.06, "beta {beta}: mean variance {mean}");
+            for (t, v) in variance.iter().enumerate() {
+                assert!((v - 1.0).abs() < 0.15, "beta {beta} step {t}: variance {v}");
+            }
+        }
+    }
+
+    #[test]
+    fn bad_parameters_name_their_field() {
+        let field = |s: f32, beta: f32| Draws::new(s, beta, 4).unwrap_err().field().unwrap().to_string();
+        assert_eq!(field(-0.1, 0.0), "noise_log_normal_sigma");
+        assert_eq!(field(f32::NAN, 0.0), "noise_log_normal_sigma");
+        assert_eq!(field(0.0, 2.5), "noise_colour_exponent");
+        assert!(Draws::new(0.0, 0.0, 4).unwrap().is_plain());
+        assert!(!Draws::new(0.3, 0.0, 4).unwrap().is_plain());
+    }
+}
