@@ -391,7 +391,9 @@ impl<B: Backend> Controller<B> {
             }
             let stats = match weigh(&self.rollout_totals, temperature, adaptive, &mut self.weights) {
                 Ok(stats) => WeightStats {
-                    ess: rule.reweigh(&self.rollout_totals, stats.best, &mut self.order, &mut self.weights),
+                    ess: rule
+                        .reweigh(&self.rollout_totals, stats.best, &mut self.order, &mut self.weights)
+                        .unwrap_or(stats.ess),
                     ..stats
                 },
                 Err(e) => {

@@ -29,8 +29,10 @@ pub fn solve_bytes(samples: usize, horizon: usize, state_dim: usize, control_dim
     let [k, t, nx, nu, terms] = [samples, horizon, state_dim, control_dim, terms].map(|v| v as u64);
     const F32: u64 = 4;
     // Per rollout: cost and weight, and a chunk's columns (state, control, noise state, terms,
-    // control cost, finiteness flag).
-    let per_rollout = F32.checked_mul(nx.checked_add(nu.checked_mul(2)?)?.checked_add(terms)?.checked_add(4)?)?;
+    // control cost, finiteness flag), and the CEM's elite order (a usize).
+    let per_rollout = F32
+        .checked_mul(nx.checked_add(nu.checked_mul(2)?)?.checked_add(terms)?.checked_add(4)?)?
+        .checked_add(8)?;
     // The controls of every rollout and step.
     let history = k.checked_mul(t)?.checked_mul(nu)?.checked_mul(F32)?;
     // Per step: the f64 update, nominal, previous nominal, sample, gradient, report's

@@ -85,12 +85,12 @@ impl UpdateRule {
         matches!(self, Self::PredictiveSampling)
     }
 
-    /// Replaces softmin `weights` with the rule's (unchanged for MPPI), for `costs` whose lowest
-    /// finite value is at `best`; `order` is scratch. Returns the weights' effective sample size
-    /// `1 / sum w^2`.
-    pub fn reweigh(&self, costs: &[f32], best: usize, order: &mut Vec<usize>, weights: &mut [f32]) -> f32 {
+    /// Replaces softmin `weights` with the rule's, for `costs` whose lowest finite value is at
+    /// `best`; `order` is scratch. Returns the new weights' effective sample size
+    /// `1 / sum w^2`, or `None` for MPPI, whose weights stay as they are.
+    pub fn reweigh(&self, costs: &[f32], best: usize, order: &mut Vec<usize>, weights: &mut [f32]) -> Option<f32> {
         match *self {
-            Self::Mppi => {}
+            Self::Mppi => return None,
             Self::Cem { elite_fraction, .. } => {
                 let finite = costs.iter().filter(|c| c.is_finite()).count();
                 // In f32, where 0.3 * 10 is 3 (in f64 the f32 0.3 makes it 3.0000001).
@@ -102,7 +102,7 @@ impl UpdateRule {
                 weights[best] = 1.0;
             }
         }
-        (1.0 / weights.iter().map(|&w| f64::from(w) * f64::from(w)).sum::<f64>()) as f32
+        Some((1.0 / weights.iter().map(|&w| f64::from(w) * f64::from(w)).sum::<f64>()) as f32)
     }
 }
 
@@ -167,7 +167,7 @@ mod tests {
         let ess = CEM.reweigh(&costs, 2, &mut Vec::new(), &mut w);
         let third = 1.0 / 3.0;
         assert_eq!(w, [0.0, 0.0, third, 0.0, third, 0.0, 0.0, third, 0.0, 0.0]);
-        assert!((ess - 3.0).abs() < 1e-5, "{ess}");
+        assert!((ess.unwrap() - 3.0).abs() < 1e-5, "{ess:?}");
         // More elites than finite costs: every finite one.
         let all = UpdateRule::Cem {
             elite_fraction: 1.0,
@@ -181,9 +181,12 @@ mod tests {
     fn predictive_sampling_weighs_the_best_alone() {
         let mut w = [0.25; 4];
         let ess = UpdateRule::PredictiveSampling.reweigh(&[3.0, 1.0, 2.0, 1.0], 1, &mut Vec::new(), &mut w);
-        assert_eq!((w, ess), ([0.0, 1.0, 0.0, 0.0], 1.0));
+        assert_eq!((w, ess), ([0.0, 1.0, 0.0, 0.0], Some(1.0)));
         let mut softmin = [0.25; 4];
-        UpdateRule::Mppi.reweigh(&[3.0; 4], 0, &mut Vec::new(), &mut softmin);
+        assert_eq!(
+            UpdateRule::Mppi.reweigh(&[3.0; 4], 0, &mut Vec::new(), &mut softmin),
+            None
+        );
         assert_eq!(softmin, [0.25; 4]);
     }
 
