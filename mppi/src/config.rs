@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::draws::Draws;
 use crate::error::{ConfigError, ensure, ensure_positive};
+use crate::knots::NoiseKnots;
 use crate::noise::NoiseLayout;
 use crate::shape::NoiseShape;
 use crate::update::UpdateRule;
@@ -97,6 +98,11 @@ pub struct MppiConfig {
     /// not with `noise_time_correlation`. See [`crate::draws`].
     #[serde(default)]
     pub noise_colour_exponent: f32,
+    /// Draw the noise on knots and interpolate it to the steps (zero-order hold, linear or
+    /// Catmull-Rom); `None`: a draw per step. Not with `noise_colour_exponent`. See
+    /// [`crate::knots`].
+    #[serde(default)]
+    pub noise_knots: Option<NoiseKnots>,
     /// Weight gamma of the information-theoretic control cost `gamma sum_t u_t' Sigma^-1 eps_t`
     /// (Williams et al., "Information-theoretic MPC", 2018), with `u_t` the nominal and `eps_t`
     /// the clipped perturbation. 0 disables it.
@@ -185,6 +191,7 @@ impl MppiConfig {
             noise_time_correlation: 0.0,
             noise_log_normal_sigma: 0.0,
             noise_colour_exponent: 0.0,
+            noise_knots: None,
             control_cost_weight: 0.0,
             smoothing: None,
             adaptive_temperature: None,
@@ -223,6 +230,7 @@ impl MppiConfig {
             noise_time_correlation: 0.5,
             noise_log_normal_sigma: 0.0,
             noise_colour_exponent: 0.0,
+            noise_knots: None,
             control_cost_weight: 0.1,
             smoothing: Some(SavitzkyGolay { window: 9, order: 3 }),
             adaptive_temperature: None,
@@ -305,7 +313,12 @@ impl MppiConfig {
             self.noise_colour_exponent,
             "cannot be combined with noise_time_correlation",
         )?;
-        let draws = Draws::new(self.noise_log_normal_sigma, self.noise_colour_exponent, self.horizon)?;
+        let draws = Draws::new(
+            self.noise_log_normal_sigma,
+            self.noise_colour_exponent,
+            self.noise_knots,
+            self.horizon,
+        )?;
         let shape = NoiseShape::new(
             &self.noise_sigma,
             self.noise_covariance.as_deref(),

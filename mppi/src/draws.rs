@@ -1,5 +1,6 @@
 //! The raw draws the noise is shaped from: standard normals, optionally normal-log-normal
-//! (heavy-tailed, log-MPPI) and coloured (1/f^beta in time), before the channel factor `L`.
+//! (heavy-tailed, log-MPPI), and coloured (1/f^beta in time) or interpolated from knots
+//! ([`crate::knots`]), before the channel factor `L`.
 //!
 //! - **Normal-log-normal** (as in MPPI-Generic's log-MPPI): each standard normal `z` is
 //!   multiplied by an independent log-normal `y = exp(mu + s z')`, `z'` drawn at the same
@@ -18,6 +19,7 @@
 //! operations in the same order.
 
 use crate::error::{ConfigError, ensure};
+use crate::knots::{NoiseKnots, StepWeights};
 use crate::math;
 use crate::noise::{NoiseKey, NoiseLayout};
 
@@ -30,12 +32,22 @@ pub struct Draws {
     taps: Vec<f32>,
     /// The per-step normalisation `a_t`.
     tap_scale: Vec<f32>,
+    /// Per step, the knots' interpolation terms; empty: a draw per step.
+    knots: Vec<StepWeights>,
+    /// The same terms as floats, per step four knots then four weights (for a GPU twin).
+    knot_table: Vec<f32>,
 }
 
 impl Draws {
-    /// Draws with log-normal spread `log_normal_sigma` (0: plain normals) and colour exponent
-    /// `beta` (0: white) over `horizon` steps; errors name the config field.
-    pub fn new(log_normal_sigma: f32, beta: f32, horizon: usize) -> Result<Self, ConfigError> {
+    /// Draws with log-normal spread `log_normal_sigma` (0: plain normals), colour exponent
+    /// `beta` (0: white) and `knots` (none: a draw per step) over `horizon` steps; errors name
+    /// the config field.
+    pub fn new(
+        log_normal_sigma: f32,
+        beta: f32,
+        knots: Option<NoiseKnots>,
+        horizon: usize,
+    ) -> Result<Self, ConfigError> {
         ensure(
             log_normal_sigma.is_finite() && (0.0..=1.0).contains(&log_normal_sigma),
             "noise_log_normal_sigma",
@@ -48,6 +60,16 @@ impl Draws {
             beta,
             "must be in [0, 2]",
         )?;
+        if let Some(k) = knots {
+            k.check(horizon)?;
+            ensure(
+                beta == 0.0,
+                "noise_knots",
+                k,
+                "cannot be combined with noise_colour_exponent",
+            )?;
+        }
+        let terms = knots.map(|k| k.weights(horizon)).unwrap_or_default();
         let log_normal = (log_normal_sigma > 0.0).then(|| (log_normal_sigma, -log_normal_sigma * log_normal_sigma));
         let (taps, tap_scale) = if beta > 0.0 {
             fir(beta, horizon)
@@ -58,12 +80,25 @@ impl Draws {
             log_normal,
             taps,
             tap_scale,
+            knot_table: terms.iter().flat_map(knot_row).collect(),
+            knots: terms,
         })
     }
 
     /// True when the draws are plain white standard normals.
     pub fn is_plain(&self) -> bool {
-        self.log_normal.is_none() && self.taps.is_empty()
+        self.log_normal.is_none() && self.taps.is_empty() && self.knots.is_empty()
+    }
+
+    /// The knots' interpolation terms per step (empty without knots).
+    pub fn knots(&self) -> &[StepWeights] {
+        &self.knots
+    }
+
+    /// [`Draws::knots`] as floats, per step the four knots then their four weights (empty
+    /// without knots), for a GPU twin.
+    pub fn knot_table(&self) -> &[f32] {
+        &self.knot_table
     }
 
     /// `(s, mu)` of the log-normal factor, for a GPU twin.
@@ -79,6 +114,15 @@ impl Draws {
     /// The two draws (channels `channel` and `channel + 1`) of `step` of `rollout`.
     #[inline(always)]
     pub fn pair(&self, key: NoiseKey, layout: NoiseLayout, rollout: u32, step: u32, channel: u32) -> (f32, f32) {
+        if let Some(terms) = self.knots.get(step as usize) {
+            let (mut a, mut b) = (0.0f32, 0.0f32);
+            for &(knot, w) in terms {
+                let (x, y) = self.at(key, layout.counter(rollout, knot, channel));
+                a += w * x;
+                b += w * y;
+            }
+            return (a, b);
+        }
         if self.taps.is_empty() {
             return self.at(key, layout.counter(rollout, step, channel));
         }
@@ -104,6 +148,11 @@ impl Draws {
             }
         }
     }
+}
+
+/// One step's terms as four knots (exact as floats) then four weights.
+fn knot_row(terms: &StepWeights) -> [f32; 8] {
+    std::array::from_fn(|i| if i < 4 { terms[i].0 as f32 } else { terms[i - 4].1 })
 }
 
 /// Kasdin's taps for exponent `beta` and the unit-variance scale of each step.
@@ -140,7 +189,7 @@ mod tests {
     #[test]
     fn normal_log_normal_draws_have_the_stated_moments() {
         let s = 0.5f64;
-        let draws = Draws::new(s as f32, 0.0, 1).unwrap();
+        let draws = Draws::new(s as f32, 0.0, None, 1).unwrap();
         let (key, layout) = (NoiseKey::new(4, 2), NoiseLayout::new(200_000, 1, 2).unwrap());
         let xs: Vec<f64> = (0..200_000)
             .flat_map(|k| {
@@ -165,7 +214,7 @@ mod tests {
 
     /// The log-log slope of the averaged periodogram of `beta` noise over `steps` steps.
     fn spectrum_slope(beta: f32, steps: usize) -> (f64, Vec<f64>) {
-        let draws = Draws::new(0.0, beta, steps).unwrap();
+        let draws = Draws::new(0.0, beta, None, steps).unwrap();
         let runs = 1500;
         let (key, layout) = (NoiseKey::new(8, 1), NoiseLayout::new(runs, steps, 1).unwrap());
         let bins = steps / 2;
@@ -211,11 +260,18 @@ mod tests {
 
     #[test]
     fn bad_parameters_name_their_field() {
-        let field = |s: f32, beta: f32| Draws::new(s, beta, 4).unwrap_err().field().unwrap().to_string();
+        let field = |s: f32, beta: f32| Draws::new(s, beta, None, 4).unwrap_err().field().unwrap().to_string();
         assert_eq!(field(-0.1, 0.0), "noise_log_normal_sigma");
         assert_eq!(field(f32::NAN, 0.0), "noise_log_normal_sigma");
         assert_eq!(field(0.0, 2.5), "noise_colour_exponent");
-        assert!(Draws::new(0.0, 0.0, 4).unwrap().is_plain());
-        assert!(!Draws::new(0.3, 0.0, 4).unwrap().is_plain());
+        assert!(Draws::new(0.0, 0.0, None, 4).unwrap().is_plain());
+        assert!(!Draws::new(0.3, 0.0, None, 4).unwrap().is_plain());
+        let linear = NoiseKnots {
+            count: 3,
+            interpolation: crate::knots::Interpolation::Linear,
+        };
+        let knotted = Draws::new(0.0, 1.0, Some(linear), 4).unwrap_err();
+        assert_eq!(knotted.field(), Some("noise_knots"));
+        assert!(!Draws::new(0.0, 0.0, Some(linear), 4).unwrap().is_plain());
     }
 }

@@ -52,6 +52,7 @@ pub mod dynamics;
 pub mod error;
 pub mod files;
 pub mod handle;
+pub mod knots;
 pub mod lanes;
 pub mod lanewise;
 pub mod limits;

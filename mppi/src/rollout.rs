@@ -410,11 +410,12 @@ mod tests {
 
     use super::*;
     use crate::config::MppiConfig;
+    use crate::knots::{Interpolation, NoiseKnots};
     use crate::{FnCost, FnDynamics};
 
     /// The controls the kernel applies equal those the update regenerates, for every noise
-    /// shape (white, time-correlated, correlated channels, normal-log-normal, coloured), with
-    /// and without a CEM spread and the unperturbed nominal as rollout 0.
+    /// shape (white, time-correlated, correlated channels, normal-log-normal, coloured, on
+    /// knots), with and without a CEM spread and the unperturbed nominal as rollout 0.
     #[test]
     fn kernel_and_regenerated_controls_agree() {
         let seen = Arc::new(Mutex::new(vec![0.0f32; 0]));
@@ -460,6 +461,24 @@ mod tests {
                 ..base.clone()
             },
             MppiConfig {
+                noise_knots: Some(NoiseKnots {
+                    count: 3,
+                    interpolation: Interpolation::ZeroOrderHold,
+                }),
+                noise_time_correlation: 0.0,
+                ..base.clone()
+            },
+            MppiConfig {
+                noise_knots: Some(NoiseKnots {
+                    count: 4,
+                    interpolation: Interpolation::CatmullRom,
+                }),
+                noise_log_normal_sigma: 0.3,
+                noise_covariance: Some(covariance.clone()),
+                noise_sigma: vec![0.2f32.sqrt(), 0.3f32.sqrt(), 0.5],
+                ..base.clone()
+            },
+            MppiConfig {
                 noise_colour_exponent: 1.5,
                 noise_log_normal_sigma: 0.3,
                 noise_time_correlation: 0.0,
@@ -501,6 +520,64 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Linear knots: each step's noise is the interpolation of the draws at the two knots
+    /// around it, clipped after interpolation.
+    #[test]
+    fn knotted_noise_interpolates_the_knot_draws_and_is_clipped_after() {
+        let model = FnDynamics::new("one", 1, 1, |x: &mut [f32], u: &[f32], dt| x[0] += u[0] * dt).unwrap();
+        let problem = Problem::new(model);
+        let config = MppiConfig {
+            horizon: 7,
+            noise_sigma: vec![2.0],
+            noise_time_correlation: 0.0,
+            noise_knots: Some(NoiseKnots {
+                count: 3,
+                interpolation: Interpolation::Linear,
+            }),
+            ..MppiConfig::for_bounds(&[-1.0], &[1.0])
+        };
+        let shape = config.sampling_plan().unwrap().shape;
+        let (key, layout) = (NoiseKey::new(2, 3), NoiseLayout::new(8, 7, 1).unwrap());
+        let job = RolloutJob {
+            problem: &problem,
+            state: &[0.0],
+            nominal: &[0.1; 7],
+            sampling: Some(Sampling {
+                key,
+                layout,
+                shape: &shape,
+                spread: &[1.0],
+                nominal_first: false,
+            }),
+            control_cost: None,
+            control_min: &config.control_min,
+            control_max: &config.control_max,
+            horizon: 7,
+            points: config.rollout_points,
+            dt: 0.1,
+        };
+        let mut clipped = 0;
+        for k in 0..8u32 {
+            let mut got = [0.0; 7];
+            job.rollout_controls(k as usize, &mut got);
+            // Knots at steps 0, 3 and 6.
+            let d: Vec<f32> = (0..3).map(|j| key.normal_pair(layout.counter(k, j, 0)).0).collect();
+            for (t, u) in got.iter().enumerate() {
+                let (i, f) = ((t / 3).min(1), (t as f32 / 3.0 - (t / 3).min(1) as f32));
+                let want = 0.1 + 2.0 * ((1.0 - f) * d[i] + f * d[i + 1]);
+                assert!(
+                    (u - want.clamp(-1.0, 1.0)).abs() < 1e-5,
+                    "rollout {k} step {t}: {u} vs {want}"
+                );
+                clipped += usize::from(want.abs() > 1.0);
+            }
+        }
+        assert!(
+            clipped > 0,
+            "some interpolated controls left the bounds and were clipped"
+        );
     }
 
     /// The CEM spread scales each channel's noise about the nominal.

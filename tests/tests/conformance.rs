@@ -13,8 +13,9 @@ use mppi_cpu::{RayonBackend, SpinBackend};
 use mppi_dynamics::{CartPole, DoubleIntegrator};
 
 /// The paper's PGIF problem among walkers, a double integrator past fixed obstacles with
-/// correlated, time-correlated noise (also with CEM, with coloured normal-log-normal noise, and
-/// with white noise and predictive sampling), and a cart-pole swing-up with the library default.
+/// correlated, time-correlated noise (also with CEM, with coloured normal-log-normal noise, on
+/// Catmull-Rom knots, and with white noise and predictive sampling), and a cart-pole swing-up
+/// with the library default.
 fn cases() -> Vec<Case> {
     let walkers = vec![
         AgentState::new(4.0, -3.0, 0.1, 0.9),
@@ -68,8 +69,16 @@ fn cases() -> Vec<Case> {
         noise_time_correlation: 0.0,
         ..correlated.clone()
     };
+    let knotted = MppiConfig {
+        noise_knots: Some(mppi::knots::NoiseKnots {
+            count: 6,
+            interpolation: mppi::knots::Interpolation::CatmullRom,
+        }),
+        ..correlated.clone()
+    };
     vec![
         paper,
+        Case::new("catmull-rom knots", knotted, discs, &[0.0; 4]),
         Case::new("coloured log-normal", coloured, discs, &[0.0; 4]),
         Case::new("double integrator", correlated, discs, &[0.0; 4]),
         Case::new("cem", cem, discs, &[0.0; 4]),

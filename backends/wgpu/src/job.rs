@@ -34,9 +34,11 @@ const NOMINAL_FIRST: u32 = 16;
 const LOG_NORMAL: u32 = 32;
 /// Coloured draws (the FIR taps at `TAPS_AT`, their scales at `TAP_SCALE_AT`).
 const COLOURED: u32 = 64;
+/// Draws on knots (each step's knots and weights at `KNOTS_AT`).
+const KNOTS: u32 = 128;
 
 /// The flag bits of `Job::flags` by their WGSL names.
-const FLAGS: [(&str, u32); 7] = [
+const FLAGS: [(&str, u32); 8] = [
     ("SAMPLED", SAMPLED),
     ("WHITE", WHITE),
     ("AFTER_EACH_CONTROL", AFTER_EACH_CONTROL),
@@ -44,6 +46,7 @@ const FLAGS: [(&str, u32); 7] = [
     ("NOMINAL_FIRST", NOMINAL_FIRST),
     ("LOG_NORMAL", LOG_NORMAL),
     ("COLOURED", COLOURED),
+    ("KNOTS", KNOTS),
 ];
 
 impl Job {
@@ -68,6 +71,7 @@ impl Job {
                 (s.nominal_first, NOMINAL_FIRST),
                 (draws.log_normal().is_some(), LOG_NORMAL),
                 (draws.fir().is_some(), COLOURED),
+                (!draws.knots().is_empty(), KNOTS),
             ] {
                 if on {
                     u.flags |= bit;
@@ -104,7 +108,7 @@ mod tests {
             assert_eq!(acc & bit, 0, "bit {bit} used twice");
             acc | bit
         });
-        assert_eq!(all, 0b111_1111);
+        assert_eq!(all, 0b1111_1111);
         assert!(Job::wgsl().contains("const CONTROL_COST: u32 = 8u;"));
     }
 

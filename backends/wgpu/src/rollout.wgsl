@@ -6,7 +6,7 @@
 
 @group(0) @binding(0) var<uniform> job: Job;
 // Sections at the *_AT offsets: state, nominal, control bounds, noise factor, control-cost
-// gradient, noise spread, log-normal factor, FIR taps and their scales.
+// gradient, noise spread, log-normal factor, FIR taps and their scales, knot terms.
 @group(0) @binding(1) var<storage, read> solve: array<f32>;
 @group(0) @binding(3) var<storage, read_write> costs: array<f32>;
 
@@ -22,9 +22,21 @@ fn draw_at(key: vec2<u32>, counter: u32) -> vec2<f32> {
     return vec2<f32>(n.x * mppi_exp(mu + s * m.x), n.y * mppi_exp(mu + s * m.y));
 }
 
-// The raw draws of pair p of step t of rollout k, through the FIR over earlier steps when
-// coloured: Draws::pair.
+// The raw draws of pair p of step t of rollout k, interpolated from knots or through the FIR
+// over earlier steps when coloured: Draws::pair.
 fn draw_pair(key: vec2<u32>, k: u32, t: u32, p: u32) -> vec2<f32> {
+    if (job.flags & KNOTS) != 0u {
+        let at = KNOTS_AT + t * 8u;
+        var a = 0.0f;
+        var b = 0.0f;
+        for (var m = 0u; m < 4u; m++) {
+            let d = draw_at(key, (k * HORIZON + u32(solve[at + m])) * PAIRS + p);
+            let w = solve[at + 4u + m];
+            a += w * d.x;
+            b += w * d.y;
+        }
+        return vec2<f32>(a, b);
+    }
     if (job.flags & COLOURED) == 0u {
         return draw_at(key, (k * HORIZON + t) * PAIRS + p);
     }

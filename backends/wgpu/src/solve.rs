@@ -22,7 +22,7 @@ impl SolveLayout {
     }
 
     /// Each section's WGSL offset name and length in floats, in buffer order.
-    fn sections(&self) -> [(&'static str, usize); 10] {
+    fn sections(&self) -> [(&'static str, usize); 11] {
         let Self { nx, nu, horizon } = *self;
         [
             ("STATE_AT", nx),
@@ -41,6 +41,8 @@ impl SolveLayout {
             ("LOG_NORMAL_AT", 2),
             ("TAPS_AT", horizon),
             ("TAP_SCALE_AT", horizon),
+            // Per step, four knot indices (as floats) then their four weights.
+            ("KNOTS_AT", horizon * 8),
         ]
     }
 
@@ -72,6 +74,7 @@ impl SolveLayout {
         let draws = job.sampling.map(|s| s.shape.draws());
         let log_normal = draws.and_then(|d| d.log_normal()).map(|(s, mu)| [s, mu]);
         let fir = draws.and_then(|d| d.fir());
+        let knots = draws.map(|d| d.knot_table()).filter(|t| !t.is_empty());
         let sources = [
             Some(job.state),
             Some(job.nominal),
@@ -83,6 +86,7 @@ impl SolveLayout {
             log_normal.as_ref().map(|p| &p[..]),
             fir.map(|f| f.0),
             fir.map(|f| f.1),
+            knots,
         ];
         out.clear();
         out.resize(self.len(), 0.0);
@@ -107,13 +111,13 @@ mod tests {
     #[test]
     fn sections_follow_each_other() {
         let l = SolveLayout::new(3, 2, 4);
-        assert_eq!(l.len(), 3 + 8 + 2 + 2 + 4 + 8 + 2 + 2 + 4 + 4);
+        assert_eq!(l.len(), 3 + 8 + 2 + 2 + 4 + 8 + 2 + 2 + 4 + 4 + 32);
         assert_eq!(
             l.wgsl(),
             "const STATE_AT: u32 = 0u;\nconst NOMINAL_AT: u32 = 3u;\nconst MIN_AT: u32 = 11u;\n\
              const MAX_AT: u32 = 13u;\nconst FACTOR_AT: u32 = 15u;\nconst GRADIENT_AT: u32 = 19u;\n\
              const SPREAD_AT: u32 = 27u;\nconst LOG_NORMAL_AT: u32 = 29u;\nconst TAPS_AT: u32 = 31u;\n\
-             const TAP_SCALE_AT: u32 = 35u;\n"
+             const TAP_SCALE_AT: u32 = 35u;\nconst KNOTS_AT: u32 = 39u;\n"
         );
     }
 }

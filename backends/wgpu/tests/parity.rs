@@ -3,6 +3,7 @@
 //! unless `MPPI_REQUIRE_GPU=1` (set by CI), which makes a missing adapter a failure.
 
 use mppi::conformance::{Case, Tolerance, agrees_with_serial};
+use mppi::knots::{Interpolation, NoiseKnots};
 use mppi::noise::NoiseKey;
 use mppi::{AgentState, Backend, Controller, MppiConfig, Problem, SerialBackend, SolveContext};
 use mppi_costs::{
@@ -220,8 +221,8 @@ fn update_rules_agree() {
     compare(&gpu, "predictive sampling", predictive, vanilla, &[0.0, 0.0, 0.0], 4);
 }
 
-/// Normal-log-normal draws (with AR(1) noise, and with coloured noise on correlated channels)
-/// and coloured draws alone on both backends.
+/// Normal-log-normal draws (with AR(1) noise, and with coloured noise on correlated channels),
+/// coloured draws alone, and draws on knots (zero-order hold, Catmull-Rom) on both backends.
 #[test]
 fn noise_draws_agree() {
     let Some(gpu) = gpu() else { return };
@@ -246,9 +247,17 @@ fn noise_draws_agree() {
         noise_colour_exponent: 1.5,
         noise_log_normal_sigma: 0.3,
         noise_time_correlation: 0.0,
-        ..base
+        ..base.clone()
     };
     compare(&gpu, "coloured log-normal", both, bicycle, &[0.0, 0.0, 0.0, 0.5], 4);
+    for (count, interpolation) in [(4, Interpolation::ZeroOrderHold), (8, Interpolation::CatmullRom)] {
+        let knotted = MppiConfig {
+            noise_knots: Some(NoiseKnots { count, interpolation }),
+            noise_log_normal_sigma: 0.2,
+            ..base.clone()
+        };
+        compare(&gpu, "knots", knotted, vanilla, &[0.0, 0.0, 0.0], 4);
+    }
 }
 
 /// The state-generic terms for a model with `nx` states and `nu` controls: tracking of a

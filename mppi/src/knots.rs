@@ -1,0 +1,185 @@
+//! Noise on knots: each rollout's raw draws live on `N` knots spread over the horizon and are
+//! interpolated to the `T` control steps, so every sample is a smooth (or piecewise-constant)
+//! curve. The nominal stays per step, so the warm-start shift, Savitzky-Golay smoothing and
+//! the update keep their per-step meaning; the interpolated draws then go through the channel
+//! factor, the AR(1) filter (per step), the spread, and clipping after interpolation (so a
+//! cubic's overshoot is clipped), and the control cost charges each step's clipped perturbation.
+//!
+//! Knot `j` sits at step `j (T - 1) / (N - 1)` for the linear and cubic schemes; step `t`'s
+//! position is `s = t (N - 1) / (T - 1)`, in segment `i = min(floor(s), N - 2)` at `u = s - i`:
+//!
+//! - **zero-order hold**: knot `floor(t N / T)` (`N` equal holds); reproduces constants.
+//! - **linear**: `(1 - u) d_i + u d_(i+1)`; reproduces degree 1.
+//! - **Catmull-Rom** (uniform, the cubic Hermite spline with tangents `(d_(i+1) - d_(i-1)) / 2`):
+//!   weights `(-u^3 + 2u^2 - u) / 2`, `(3u^3 - 5u^2 + 2) / 2`, `(-3u^3 + 4u^2 + u) / 2`,
+//!   `(u^3 - u^2) / 2` on knots `i - 1 .. i + 2`, the end knots repeated past the ends;
+//!   interpolates the knots and reproduces degree 2 away from the end segments.
+//!
+//! The draws at knot `j` are those of counter step `j` of the rollout (see
+//! [`crate::noise::NoiseLayout`]); between knots the variance of an interpolated draw is
+//! `sum w^2 <= 1`.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{ConfigError, ensure};
+
+/// How knots are interpolated to the control steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Interpolation {
+    /// Piecewise constant.
+    ZeroOrderHold,
+    /// Piecewise linear.
+    Linear,
+    /// Uniform Catmull-Rom cubic.
+    CatmullRom,
+}
+
+/// The noise's knots (config `noise_knots`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoiseKnots {
+    /// Number of knots N, in [2, horizon].
+    pub count: usize,
+    /// The interpolation scheme.
+    pub interpolation: Interpolation,
+}
+
+/// Up to four `(knot, weight)` terms of one step, summed in order.
+pub type StepWeights = [(u32, f32); 4];
+
+impl NoiseKnots {
+    /// Checks the knot count against `horizon`, naming the field.
+    pub fn check(&self, horizon: usize) -> Result<(), ConfigError> {
+        ensure(
+            self.count >= 2 && self.count <= horizon,
+            "noise_knots.count",
+            self.count,
+            "must be in [2, horizon]",
+        )
+    }
+
+    /// The interpolation weights of every step of `horizon`.
+    pub fn weights(&self, horizon: usize) -> Vec<StepWeights> {
+        (0..horizon).map(|t| self.step(t, horizon)).collect()
+    }
+
+    fn step(&self, t: usize, horizon: usize) -> StepWeights {
+        let n = self.count;
+        let s = if horizon > 1 {
+            t as f64 * (n - 1) as f64 / (horizon - 1) as f64
+        } else {
+            0.0
+        };
+        let i = (s.floor() as usize).min(n - 2);
+        let u = s - i as f64;
+        let knot = |j: isize| j.clamp(0, n as isize - 1) as u32;
+        let i = i as isize;
+        let w = |v: f64| v as f32;
+        match self.interpolation {
+            Interpolation::ZeroOrderHold => [((t * n / horizon) as u32, 1.0), (0, 0.0), (0, 0.0), (0, 0.0)],
+            Interpolation::Linear => [(knot(i), w(1.0 - u)), (knot(i + 1), w(u)), (0, 0.0), (0, 0.0)],
+            Interpolation::CatmullRom => {
+                let (u2, u3) = (u * u, u * u * u);
+                [
+                    (knot(i - 1), w((-u3 + 2.0 * u2 - u) / 2.0)),
+                    (knot(i), w((3.0 * u3 - 5.0 * u2 + 2.0) / 2.0)),
+                    (knot(i + 1), w((-3.0 * u3 + 4.0 * u2 + u) / 2.0)),
+                    (knot(i + 2), w((u3 - u2) / 2.0)),
+                ]
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn knots(count: usize, interpolation: Interpolation) -> NoiseKnots {
+        NoiseKnots { count, interpolation }
+    }
+
+    /// The interpolation of `p` sampled at the knots, at every step of `horizon`.
+    fn interpolate(k: NoiseKnots, horizon: usize, p: impl Fn(f64) -> f64) -> Vec<f64> {
+        k.weights(horizon)
+            .iter()
+            .map(|terms| terms.iter().map(|&(j, w)| f64::from(w) * p(f64::from(j))).sum())
+            .collect()
+    }
+
+    #[test]
+    fn each_scheme_reproduces_the_polynomials_it_claims() {
+        let (n, horizon) = (6, 26);
+        let position = |t: usize| t as f64 * (n - 1) as f64 / (horizon - 1) as f64;
+        let constant = |_: f64| 0.7;
+        for scheme in [
+            Interpolation::ZeroOrderHold,
+            Interpolation::Linear,
+            Interpolation::CatmullRom,
+        ] {
+            for v in interpolate(knots(n, scheme), horizon, constant) {
+                assert!((v - 0.7).abs() < 1e-6, "{scheme:?}: {v}");
+            }
+        }
+        let line = |x: f64| 0.3 - 0.8 * x;
+        for scheme in [Interpolation::Linear, Interpolation::CatmullRom] {
+            let got = interpolate(knots(n, scheme), horizon, line);
+            // Catmull-Rom's repeated end knots bend its first and last segments.
+            let interior = |t: usize| scheme == Interpolation::Linear || (1.0..4.0).contains(&position(t));
+            for (t, v) in got.iter().enumerate().filter(|(t, _)| interior(*t)) {
+                assert!((v - line(position(t))).abs() < 1e-5, "{scheme:?} step {t}: {v}");
+            }
+        }
+        let quadratic = |x: f64| 1.0 + 0.5 * x - 0.25 * x * x;
+        let cr = interpolate(knots(n, Interpolation::CatmullRom), horizon, quadratic);
+        for (t, v) in cr
+            .iter()
+            .enumerate()
+            .filter(|(t, _)| (1.0..4.0).contains(&position(*t)))
+        {
+            assert!((v - quadratic(position(t))).abs() < 1e-5, "step {t}: {v}");
+        }
+        // Not degree 3, and linear not degree 2: the claims are tight.
+        let cubic = |x: f64| x * x * x;
+        let off = |k, p: &dyn Fn(f64) -> f64| {
+            let got = interpolate(knots(n, k), horizon, p);
+            (0..horizon)
+                .map(|t| (got[t] - p(position(t))).abs())
+                .fold(0.0, f64::max)
+        };
+        assert!(off(Interpolation::CatmullRom, &cubic) > 0.01);
+        assert!(off(Interpolation::Linear, &quadratic) > 0.01);
+    }
+
+    #[test]
+    fn knots_are_hit_and_holds_are_equal() {
+        let cr = knots(4, Interpolation::CatmullRom).weights(10);
+        // Knot j at step 3 j: weight 1 on knot j alone.
+        for (j, terms) in [(0, cr[0]), (1, cr[3]), (2, cr[6]), (3, cr[9])] {
+            let on: f32 = terms.iter().filter(|t| t.0 == j).map(|t| t.1).sum();
+            assert!((on - 1.0).abs() < 1e-6, "knot {j}: {terms:?}");
+        }
+        let zoh: Vec<u32> = knots(3, Interpolation::ZeroOrderHold)
+            .weights(6)
+            .iter()
+            .map(|w| w[0].0)
+            .collect();
+        assert_eq!(zoh, [0, 0, 1, 1, 2, 2]);
+    }
+
+    #[test]
+    fn the_knot_count_is_checked_against_the_horizon() {
+        let field = |count, horizon| {
+            knots(count, Interpolation::Linear)
+                .check(horizon)
+                .unwrap_err()
+                .field()
+                .unwrap()
+                .to_string()
+        };
+        assert_eq!(field(1, 10), "noise_knots.count");
+        assert_eq!(field(11, 10), "noise_knots.count");
+        assert!(knots(10, Interpolation::Linear).check(10).is_ok());
+    }
+}
