@@ -508,10 +508,24 @@ mod tests {
 
     #[test]
     fn presets_are_valid_and_round_trip() {
-        for c in [MppiConfig::paper(), MppiConfig::for_bounds(&[-1.0], &[1.0])] {
+        let sampling = MppiConfig {
+            update_rule: UpdateRule::Cem {
+                elite_fraction: 0.2,
+                spread_floor: 0.1,
+            },
+            noise_log_normal_sigma: 0.3,
+            noise_knots: Some(NoiseKnots {
+                count: 5,
+                interpolation: crate::knots::Interpolation::CatmullRom,
+            }),
+            ..MppiConfig::for_bounds(&[-1.0], &[1.0])
+        };
+        for c in [MppiConfig::paper(), MppiConfig::for_bounds(&[-1.0], &[1.0]), sampling] {
             c.validate().unwrap();
             let json = serde_json::to_string(&c).unwrap();
             assert_eq!(serde_json::from_str::<MppiConfig>(&json).unwrap(), c);
+            let text = toml::to_string(&c).unwrap();
+            assert_eq!(toml::from_str::<MppiConfig>(&text).unwrap(), c, "{text}");
         }
     }
 
