@@ -36,7 +36,8 @@ impl RolloutPoints {
 ///
 /// The update is the weighted average of the clipped samples,
 /// `u* = clip(sum_k w_k clip(U + eps_k) / update_divisor)`, which equals the textbook
-/// `U + sum_k w_k eps_k` with `eps_k` the clipped perturbation when `update_divisor = 1`.
+/// `U + sum_k w_k eps_k` with `eps_k` the clipped perturbation when `update_divisor = 1`; the
+/// weights `w_k` are the softmin's unless `update_rule` chooses CEM or predictive sampling.
 ///
 /// ```
 /// let paper = mppi::MppiConfig::paper();

@@ -152,66 +152,10 @@ impl RolloutJob<'_> {
             return;
         };
         let white = s.shape.is_white_diagonal();
-        for (pair, columns) in control.chunks_mut(2 * n).enumerate() {
-            let (c0, c1) = (2 * pair, 2 * pair + 1);
-            let (first_column, second_column) = columns.split_at_mut(n);
-            let base = s.layout.counter(first as u32, t as u32, c0 as u32);
-            let stride = s.layout.rollout_stride();
-            // Fast path: white, uncorrelated noise is clipped right away; otherwise the raw
-            // normals are stored and shaped per rollout below.
-            let (m0, s0, lo0, hi0) = if white {
-                (
-                    mean[c0],
-                    s.shape.sigma(c0) * s.spread[c0],
-                    self.control_min[c0],
-                    self.control_max[c0],
-                )
-            } else {
-                (0.0, 1.0, f32::NEG_INFINITY, f32::INFINITY)
-            };
-            if !s.shape.draws().is_plain() {
-                // Log-normal factors or FIR taps: a draw per rollout, shaped below.
-                for (j, u0) in first_column.iter_mut().enumerate() {
-                    let (z0, z1) = s
-                        .shape
-                        .draw_pair(s.key, s.layout, (first + j) as u32, t as u32, c0 as u32);
-                    *u0 = z0;
-                    if let Some(u1) = second_column.get_mut(j) {
-                        *u1 = z1;
-                    }
-                }
-            } else if second_column.is_empty() {
-                crate::simd::vectorized(
-                    #[inline(always)]
-                    || {
-                        for (j, u0) in first_column.iter_mut().enumerate() {
-                            let (z0, _) = s.key.normal_pair(base.wrapping_add(j as u32 * stride));
-                            *u0 = clip(m0 + s0 * z0, lo0, hi0);
-                        }
-                    },
-                );
-            } else {
-                let (m1, s1, lo1, hi1) = if white {
-                    (
-                        mean[c1],
-                        s.shape.sigma(c1) * s.spread[c1],
-                        self.control_min[c1],
-                        self.control_max[c1],
-                    )
-                } else {
-                    (0.0, 1.0, f32::NEG_INFINITY, f32::INFINITY)
-                };
-                crate::simd::vectorized(
-                    #[inline(always)]
-                    || {
-                        for (j, (u0, u1)) in first_column.iter_mut().zip(second_column.iter_mut()).enumerate() {
-                            let (z0, z1) = s.key.normal_pair(base.wrapping_add(j as u32 * stride));
-                            *u0 = clip(m0 + s0 * z0, lo0, hi0);
-                            *u1 = clip(m1 + s1 * z1, lo1, hi1);
-                        }
-                    },
-                );
-            }
+        if s.shape.draws().is_plain() {
+            self.fill_normals(s, first, t, control, n);
+        } else {
+            fill_draws(s, first, t, control, n);
         }
         if !white {
             s.shape.shape_columns(t, control, last_noise, n);
@@ -226,6 +170,58 @@ impl RolloutJob<'_> {
         if s.nominal_first && first == 0 {
             for (ch, column) in control.chunks_exact_mut(n).enumerate() {
                 column[0] = clip(mean[ch], self.control_min[ch], self.control_max[ch]);
+            }
+        }
+    }
+
+    /// Plain normals of step `t` into `control`: for white diagonal noise the clipped controls
+    /// right away (the fast path), otherwise the raw normals, shaped by the caller.
+    #[inline(always)]
+    fn fill_normals(&self, s: Sampling<'_>, first: usize, t: usize, control: &mut [f32], n: usize) {
+        let nu = self.control_min.len();
+        let mean = &self.nominal[t * nu..(t + 1) * nu];
+        let white = s.shape.is_white_diagonal();
+        // Mean, scale and bounds of a channel: raw normals unless white.
+        let params = |ch: usize| {
+            if white {
+                (
+                    mean[ch],
+                    s.shape.sigma(ch) * s.spread[ch],
+                    self.control_min[ch],
+                    self.control_max[ch],
+                )
+            } else {
+                (0.0, 1.0, f32::NEG_INFINITY, f32::INFINITY)
+            }
+        };
+        for (pair, columns) in control.chunks_mut(2 * n).enumerate() {
+            let (c0, c1) = (2 * pair, 2 * pair + 1);
+            let (first_column, second_column) = columns.split_at_mut(n);
+            let base = s.layout.counter(first as u32, t as u32, c0 as u32);
+            let stride = s.layout.rollout_stride();
+            let (m0, s0, lo0, hi0) = params(c0);
+            if second_column.is_empty() {
+                crate::simd::vectorized(
+                    #[inline(always)]
+                    || {
+                        for (j, u0) in first_column.iter_mut().enumerate() {
+                            let (z0, _) = s.key.normal_pair(base.wrapping_add(j as u32 * stride));
+                            *u0 = clip(m0 + s0 * z0, lo0, hi0);
+                        }
+                    },
+                );
+            } else {
+                let (m1, s1, lo1, hi1) = params(c1);
+                crate::simd::vectorized(
+                    #[inline(always)]
+                    || {
+                        for (j, (u0, u1)) in first_column.iter_mut().zip(second_column.iter_mut()).enumerate() {
+                            let (z0, z1) = s.key.normal_pair(base.wrapping_add(j as u32 * stride));
+                            *u0 = clip(m0 + s0 * z0, lo0, hi0);
+                            *u1 = clip(m1 + s1 * z1, lo1, hi1);
+                        }
+                    },
+                );
             }
         }
     }
@@ -382,6 +378,22 @@ impl RolloutJob<'_> {
     /// [`RolloutJob::evaluate_observed`] without an observer: the hot path.
     pub fn evaluate(&self, first: usize, ws: &mut Workspace, costs: &mut [f32]) {
         self.evaluate_observed(first, ws, costs, |_, _| {});
+    }
+}
+
+/// The raw draws of step `t` (log-normal factors, FIR taps or knots) for rollouts
+/// `first..first + n` into `control`, one rollout at a time; shaped by the caller.
+fn fill_draws(s: Sampling<'_>, first: usize, t: usize, control: &mut [f32], n: usize) {
+    for (pair, columns) in control.chunks_mut(2 * n).enumerate() {
+        let (first_column, second_column) = columns.split_at_mut(n);
+        for (j, u0) in first_column.iter_mut().enumerate() {
+            let k = (first + j) as u32;
+            let (z0, z1) = s.shape.draw_pair(s.key, s.layout, k, t as u32, 2 * pair as u32);
+            *u0 = z0;
+            if let Some(u1) = second_column.get_mut(j) {
+                *u1 = z1;
+            }
+        }
     }
 }
 
