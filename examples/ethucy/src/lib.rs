@@ -12,8 +12,8 @@
 //!   configs retargeted), [`reactive`] (the recorded pedestrians made reactive), [`replay`]
 //!   (one episode), [`metrics`], [`benchmark`] (many episodes and summaries), [`report`]
 //!   (the markdown table) and [`split`] (the fixed protocol's tuning and report halves of
-//!   each timeline); [`shard`] splits a replay run's windows across machines and merges the
-//!   parts.
+//!   each timeline); [`setup`] checks a replay run's options and runs it, whole or a part of
+//!   its windows, and [`shard`] splits the windows across machines and merges the parts.
 //!
 //! ```
 //! use ethucy::{eval, parse};
@@ -38,6 +38,7 @@ pub mod reactive;
 pub mod replay;
 pub mod report;
 pub mod scenarios;
+pub mod setup;
 pub mod shard;
 pub mod split;
 

@@ -6,17 +6,15 @@
 use std::path::{Path, PathBuf};
 
 use clap::Parser;
-use ethucy::benchmark::{ReplayRecord, ReplayScene, run_one, run_replays, summarize};
+use ethucy::benchmark::{ReplayRecord, run_one, summarize};
 use ethucy::eval::{self, Protocol};
-use ethucy::methods::{NamedConfig, ReplayMethod, select};
+use ethucy::methods::ReplayMethod;
 use ethucy::replay::Perception;
-use ethucy::scenarios::{Scenario, ScenarioKind, ScenarioPlan, SceneGeometry, scenarios};
-use ethucy::shard::{ReplayShardOutput, merge, restrict};
-use ethucy::split::{Split, split_of};
-use mppi_predictors::ConstantVelocity;
-use safety_filter::SafetyFilterConfig;
+use ethucy::scenarios::{Scenario, ScenarioKind};
+use ethucy::setup::{DEFAULT_STEPS_PER_METRE, ReplayOptions, ReplaySetup, filter_config};
+use ethucy::shard::{ReplayShardOutput, merge};
+use ethucy::split::Split;
 use social_nav::benchmark::noise_seed;
-use social_nav::config::BenchmarkConfig;
 use social_nav::crowd::PedestrianMode;
 use social_nav::driver::record::{EpisodeRecording, Recorder};
 use social_nav::shard::Shard;
@@ -89,7 +87,7 @@ struct ReplayArgs {
     #[arg(long)]
     config: Vec<PathBuf>,
     /// Step limit per metre of start-goal distance (default: the paper's 200 steps for 14 m).
-    #[arg(long, default_value_t = 200.0 / 14.0)]
+    #[arg(long, default_value_t = DEFAULT_STEPS_PER_METRE)]
     steps_per_metre: f64,
     /// Observation intervals the constant-velocity prediction averages over.
     #[arg(long, default_value_t = 1)]
@@ -199,118 +197,39 @@ fn evaluate(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     Ok(())
 }
 
+/// The library's options of the replay flags.
+fn replay_options(args: &Args) -> Result<ReplayOptions, mppi::ConfigError> {
+    let r = &args.replay_args;
+    Ok(ReplayOptions {
+        frame_step: args.frame_step,
+        windows: r.windows,
+        kinds: r.kinds.clone(),
+        methods: r.methods.clone(),
+        configs: r.config.clone(),
+        steps_per_metre: r.steps_per_metre,
+        cv_window: r.cv_window,
+        history: r.history,
+        filter: r
+            .filter
+            .then(|| filter_config(r.filter_config.as_deref()))
+            .transpose()?,
+        pedestrians: r.pedestrians,
+        split: r.split,
+        ..ReplayOptions::new(args.data.clone())
+    })
+}
+
 fn replay(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     let r = &args.replay_args;
-    if r.windows == 0 || r.history == 0 || r.cv_window == 0 {
-        return Err("--windows, --history and --cv-window must be at least 1".into());
-    }
-    if !(r.steps_per_metre.is_finite() && r.steps_per_metre > 0.0) {
-        return Err(format!("--steps-per-metre must be finite and > 0, got {}", r.steps_per_metre).into());
-    }
-    let mut configs = NamedConfig::presets();
-    for path in &r.config {
-        configs.push(NamedConfig {
-            name: path
-                .file_stem()
-                .map_or("config".into(), |s| s.to_string_lossy().into_owned()),
-            config: BenchmarkConfig::load(path)?,
-        });
-    }
-    if let Some(mode) = r.pedestrians {
-        for c in &mut configs {
-            c.config.crowd.mode = mode;
-        }
-    }
-    let filter = filter_config(r)?;
-    let mut methods = select(&configs, &r.methods)?;
-    if let Some(f) = &filter {
-        let filtered: Vec<_> = methods.iter().map(|m| m.filtered(f)).collect();
-        methods.extend(filtered);
-    }
-    let datasets = args
-        .data
-        .iter()
-        .map(|p| ethucy::load(p, args.frame_step))
-        .collect::<Result<Vec<_>, _>>()?;
-    // Scenarios follow the first method's robot step (0.1 s in both presets).
-    let plan = ScenarioPlan {
-        windows: r.windows,
-        steps_per_metre: r.steps_per_metre,
-        dt: f64::from(methods[0].config.mppi.dt),
-        ..ScenarioPlan::default()
-    };
-    let mut scenes = Vec::new();
-    let mut scene_info = Vec::new();
-    for data in &datasets {
-        let name = data.file_name();
-        let geometry =
-            SceneGeometry::estimate(data).ok_or_else(|| format!("{name}: no pedestrian moves, no main flow"))?;
-        let mut all = Vec::new();
-        let mut skipped = Vec::new();
-        for &kind in &r.kinds {
-            let mut set = scenarios(data, &geometry, kind, &plan).map_err(|e| format!("{name}: {e}"))?;
-            let generated = set.scenarios.len();
-            if let Some(half) = r.split {
-                set.scenarios.retain(|s| split_of(data, s, plan.dt) == Some(half));
-            }
-            eprintln!(
-                "{name}: {} {} scenarios ({} windows skipped, {} outside the split), {:.1} m, {} steps",
-                set.scenarios.len(),
-                kind.as_str(),
-                set.skipped,
-                generated - set.scenarios.len(),
-                set.scenarios.first().map_or(f64::NAN, |s| s.distance()),
-                set.scenarios.first().map_or(0, |s| s.max_steps),
-            );
-            skipped.push(serde_json::json!({"kind": kind, "scenarios": set.scenarios.len(), "skipped": set.skipped, "outside_split": generated - set.scenarios.len()}));
-            all.extend(set.scenarios);
-        }
-        scene_info.push(serde_json::json!({"file": name, "geometry": geometry, "scenario_sets": skipped}));
-        scenes.push(ReplayScene {
-            name,
-            data,
-            scenarios: all,
-        });
-    }
-    let predictor = ConstantVelocity { window: r.cv_window };
-    let perception = Perception {
-        predictor: &predictor,
-        history: r.history,
-    };
+    let setup = ReplaySetup::new(replay_options(args)?, &mut |line| eprintln!("{line}"))?;
     if let Some(target) = &r.record {
-        record(args, target, &scenes, &methods, perception)?;
-    }
-    let pedestrians = r
-        .pedestrians
-        .map_or("as each config says".into(), |m| format!("{m:?}").to_lowercase());
-    // What every shard of this run shares; the scene infos count the whole run's scenarios.
-    let run = serde_json::json!({
-        "frame_step": args.frame_step,
-        "plan": plan,
-        "cv_window": r.cv_window,
-        "history": r.history,
-        "pedestrians": pedestrians,
-        "split": r.split,
-        "methods": methods.iter().map(ReplayMethod::label).collect::<Vec<_>>(),
-        "configs": configs.iter().map(|c| (c.name.clone(), c.config.to_toml())).collect::<std::collections::BTreeMap<_, _>>(),
-        "filter": filter,
-        "scenes": scene_info,
-    });
-    if let Some(shard) = r.shard {
-        restrict(&mut scenes, shard, r.windows);
+        record(args, target, &setup)?;
     }
     let started = std::time::Instant::now();
-    let records = run_replays(&scenes, &methods, perception, r.threads, &|| {})?;
+    let records = setup.run(r.shard, r.threads, &|| {})?;
     let wall_s = started.elapsed().as_secs_f64();
     if let Some(shard) = r.shard {
-        let output = ReplayShardOutput {
-            run: serde_json::to_string(&run)?,
-            files: scenes.iter().map(|s| s.name.clone()).collect(),
-            kinds: r.kinds.clone(),
-            windows: r.windows,
-            shard,
-            records,
-        };
+        let output = setup.shard_output(shard, records);
         let path = output.write(&args.out)?;
         println!(
             "shard {shard}: {} episodes in {wall_s:.1} s wall time; wrote {}",
@@ -319,7 +238,7 @@ fn replay(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         );
         return Ok(());
     }
-    write_replay(&args.out, run, &records, wall_s)
+    write_replay(&args.out, setup.run_info(), &records, wall_s)
 }
 
 /// `ethucy merge`: the shard files of one run as that run's files.
@@ -376,46 +295,31 @@ fn write_replay(
     Ok(())
 }
 
-/// The safety filter of `--filter`: `--filter-config` or the built-in parameters, validated.
-fn filter_config(r: &ReplayArgs) -> Result<Option<SafetyFilterConfig>, Box<dyn std::error::Error>> {
-    if !r.filter {
-        return Ok(None);
-    }
-    let config = match &r.filter_config {
-        Some(path) => {
-            let text = mppi::files::read_config(path)?;
-            toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?
-        }
-        None => SafetyFilterConfig::paper(),
-    };
-    config.validate()?;
-    Ok(Some(config))
-}
-
 /// Every method's episode of the scenario `FILE:KIND:WINDOW`, recorded step by step into --out.
-fn record(
-    args: &Args,
-    target: &str,
-    scenes: &[ReplayScene<'_>],
-    methods: &[ReplayMethod<'_>],
-    perception: Perception<'_>,
-) -> Result<(), Box<dyn std::error::Error>> {
+fn record(args: &Args, target: &str, setup: &ReplaySetup) -> Result<(), Box<dyn std::error::Error>> {
     let bad = || format!("--record {target}: expected FILE:KIND:WINDOW of a replayed scenario");
     let [file, kind, window] = target.split(':').collect::<Vec<_>>()[..] else {
         return Err(bad().into());
     };
     let kind: ScenarioKind = kind.parse().map_err(|_| bad())?;
     let window: usize = window.parse().map_err(|_| bad())?;
+    let scenes = setup.scenes(None);
     let scene = scenes.iter().find(|s| s.name == file).ok_or_else(bad)?;
     let scenario = scene
         .scenarios
         .iter()
         .find(|s| s.kind == kind && s.window == window)
         .ok_or_else(bad)?;
-    for method in methods {
+    for method in &setup.methods() {
         let stem = format!("{}_{file}_{}_{window}", method.label(), kind.as_str()).replace(['+', '@', '.'], "_");
         let path = args.out.join(format!("record_{stem}.json"));
-        let recording = record_one(method, scene.data, scenario, perception, args.replay_args.record_stride)?;
+        let recording = record_one(
+            method,
+            scene.data,
+            scenario,
+            setup.perception(),
+            args.replay_args.record_stride,
+        )?;
         write(&args.out, &format!("record_{stem}.json"), &recording.to_json())?;
         eprintln!("wrote {}", path.display());
     }

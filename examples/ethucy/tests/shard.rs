@@ -1,13 +1,10 @@
 //! Replay shards: two shards of a run's windows, written and read back as shard files and
 //! merged, give the records of one full run bit for bit except the timings.
 
-use ethucy::benchmark::{ReplayRecord, ReplayScene, ReplaySummary, run_replays, summarize};
-use ethucy::load;
-use ethucy::methods::{NamedConfig, select};
-use ethucy::replay::Perception;
-use ethucy::scenarios::{ScenarioKind, ScenarioPlan, SceneGeometry, scenarios};
-use ethucy::shard::{ReplayShardOutput, merge, restrict};
-use mppi_predictors::ConstantVelocity;
+use ethucy::benchmark::{ReplayRecord, ReplaySummary, summarize};
+use ethucy::scenarios::ScenarioKind;
+use ethucy::setup::{ReplayOptions, ReplaySetup, SetupError};
+use ethucy::shard::{ReplayShardOutput, merge};
 use social_nav::shard::Shard;
 
 const WINDOWS: usize = 3;
@@ -30,47 +27,61 @@ fn summaries(records: &[ReplayRecord]) -> Vec<ReplaySummary> {
     out
 }
 
+/// Vanilla MPPI (paper preset) on `windows` windows of each kind of biwi_hotel.
+fn hotel(windows: usize) -> ReplayOptions {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/ethucy/biwi_hotel.txt");
+    ReplayOptions {
+        windows,
+        kinds: KINDS.to_vec(),
+        methods: vec!["vanilla@paper".into()],
+        ..ReplayOptions::new(vec![path.into()])
+    }
+}
+
+#[test]
+fn a_setup_refuses_bad_options_and_names_them() {
+    let err = |o: ReplayOptions| ReplaySetup::new(o, &mut |_| {}).unwrap_err();
+    let e = err(hotel(0));
+    assert!(
+        matches!(e, SetupError::Config(_)) && e.to_string().contains("windows"),
+        "{e}"
+    );
+    let e = err(ReplayOptions {
+        methods: vec!["pgif@nowhere".into()],
+        ..hotel(1)
+    });
+    assert!(e.to_string().contains("unknown method; known: vanilla@paper"), "{e}");
+    let e = err(ReplayOptions {
+        kinds: Vec::new(),
+        ..hotel(1)
+    });
+    assert!(e.to_string().contains("need at least one each"), "{e}");
+    let e = err(ReplayOptions {
+        data: vec!["no/such/file.txt".into()],
+        ..hotel(1)
+    });
+    assert!(
+        matches!(e, SetupError::Load(_)) && e.to_string().contains("no/such/file.txt"),
+        "{e}"
+    );
+    let mut lines = Vec::new();
+    ReplaySetup::new(hotel(2), &mut |l| lines.push(l)).unwrap();
+    assert!(
+        lines.len() == 2 && lines[0].starts_with("biwi_hotel.txt: 2 crossing scenarios"),
+        "{lines:?}"
+    );
+}
+
 #[test]
 fn two_shards_merged_equal_one_full_run() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/ethucy/biwi_hotel.txt");
-    let data = load(path, 0.4).unwrap();
-    let geometry = SceneGeometry::estimate(&data).unwrap();
-    let plan = ScenarioPlan {
-        windows: WINDOWS,
-        ..ScenarioPlan::default()
-    };
-    let all = KINDS
-        .iter()
-        .flat_map(|&k| scenarios(&data, &geometry, k, &plan).unwrap().scenarios)
-        .collect();
-    let scene = ReplayScene {
-        name: "biwi_hotel.txt".into(),
-        data: &data,
-        scenarios: all,
-    };
-    let configs = NamedConfig::presets();
-    let methods = select(&configs, &["vanilla@paper".to_string()]).unwrap();
-    let cv = ConstantVelocity { window: 1 };
-    let perception = Perception {
-        predictor: &cv,
-        history: 8,
-    };
-    let run = |scenes: &[ReplayScene<'_>]| run_replays(scenes, &methods, perception, 2, &|| {}).unwrap();
-    let full = run(std::slice::from_ref(&scene));
+    let setup = ReplaySetup::new(hotel(WINDOWS), &mut |_| {}).unwrap();
+    let run = |shard| setup.run(shard, 2, &|| {}).unwrap();
+    let full = run(None);
     assert_eq!(full.len(), KINDS.len() * WINDOWS, "no window skipped on hotel");
     let outputs: Vec<ReplayShardOutput> = (0..2)
         .map(|i| {
             let shard = Shard::new(i, 2).unwrap();
-            let mut scenes = vec![scene.clone()];
-            restrict(&mut scenes, shard, WINDOWS);
-            let output = ReplayShardOutput {
-                run: "the test's run".into(),
-                files: vec![scene.name.clone()],
-                kinds: KINDS.to_vec(),
-                windows: WINDOWS,
-                shard,
-                records: run(&scenes),
-            };
+            let output = setup.shard_output(shard, run(Some(shard)));
             // The shard file reads back exactly, timings included.
             let text = output.to_toml();
             assert_eq!(ReplayShardOutput::from_toml(&text, "shard").unwrap(), output);
