@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use mppi::Backend;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use social_nav::backend::Backends;
 use social_nav::benchmark::{OutcomeStats, RunPlan, noise_seed, scenes};
 use social_nav::config::{BenchmarkConfig, MethodConfig};
@@ -20,7 +20,7 @@ use social_nav::stats;
 use crate::filter::{Pedestrian, SafetyFilter, SafetyFilterConfig, SafetyFilterError};
 
 /// What the filter did during one episode.
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct FilterStats {
     /// Filtered steps.
     pub steps: usize,
@@ -169,7 +169,7 @@ pub fn run_one(
 }
 
 /// A compared planner: a social-nav method with or without the filter.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Variant {
     /// The social-nav method (`vanilla`, `pgif`).
     pub method: String,
@@ -178,6 +178,19 @@ pub struct Variant {
 }
 
 impl Variant {
+    /// Every method with each of `filtered` (without and with the filter), method by method.
+    pub fn grid(methods: &[String], filtered: &[bool]) -> Vec<Variant> {
+        methods
+            .iter()
+            .flat_map(|m| {
+                filtered.iter().map(move |&f| Variant {
+                    method: m.clone(),
+                    filtered: f,
+                })
+            })
+            .collect()
+    }
+
     /// `method` or `method+cbf`.
     pub fn label(&self) -> String {
         if self.filtered {
@@ -189,7 +202,7 @@ impl Variant {
 }
 
 /// One finished episode.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Record {
     /// The variant's label.
     pub variant: String,

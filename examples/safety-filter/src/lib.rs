@@ -9,6 +9,7 @@
 //! - [`benchmark`]: the filter as social-nav's episode hook ([`benchmark::EpisodeFilter`]), the runner
 //!   over (method, filtered or not, level, seed), summaries and output files.
 //! - [`figure`]: two episode traces stacked into one figure.
+//! - [`shard`]: a run's seeds split across machines, and the merge of the parts.
 //!
 //! ```
 //! use safety_filter::{Pedestrian, SafetyFilterConfig};
@@ -22,6 +23,7 @@
 pub mod benchmark;
 pub mod figure;
 pub mod filter;
+pub mod shard;
 
 pub use filter::{
     Fallback, FilterCounters, FilterOutput, Pedestrian, SLACK_TOLERANCE, SafetyFilter, SafetyFilterConfig,

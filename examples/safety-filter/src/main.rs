@@ -4,19 +4,21 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use clap::{Parser, ValueEnum};
+use clap::{Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use safety_filter::SafetyFilterConfig;
 use safety_filter::benchmark::{
     Record, Variant, collisions_markdown, markdown_table, run_benchmark, run_one, summarize, write_all,
 };
 use safety_filter::figure::plot_pair;
+use safety_filter::shard::{FilterShardOutput, merge};
 use social_nav::backend::Backends;
 use social_nav::benchmark::noise_seed;
 use social_nav::cli::{RecordTarget, RunArgs};
 use social_nav::config::BenchmarkConfig;
 use social_nav::episode::{Outcome, Recording};
 use social_nav::scenario::{Level, generate};
+use social_nav::shard::Shard;
 
 /// With or without the filter.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -31,8 +33,10 @@ enum Mode {
 /// without the CBF-QP safety filter, and writes summary.json, episodes.csv, collisions.md,
 /// filter.toml, table.md and a figure into --out.
 #[derive(Debug, Parser)]
-#[command(version, about)]
+#[command(version, about, args_conflicts_with_subcommands = true)]
 struct Args {
+    #[command(subcommand)]
+    command: Option<Command>,
     #[command(flatten)]
     run: RunArgs,
     /// Safety filter config (TOML); default: the built-in parameters (`--print-filter-config`).
@@ -70,6 +74,26 @@ struct Args {
     /// Print the filter config as TOML and exit.
     #[arg(long)]
     print_filter_config: bool,
+    /// Run only part INDEX (from 0) of COUNT contiguous parts of the scene seeds, e.g. `0/4`,
+    /// and write its episodes to `shard-INDEX-of-COUNT.toml` in --out for `safety-filter
+    /// merge` (no other files, figures or recordings).
+    #[arg(long, value_name = "INDEX/COUNT", conflicts_with = "record")]
+    shard: Option<Shard>,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Merge the shard files of one run (`--shard`) into the files one run over all its seeds
+    /// writes (summary.json, episodes.csv, collisions.md, filter.toml, table.md; no figure),
+    /// the same except the timings.
+    Merge {
+        /// The shard files, every shard of the run once, in any order.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long, default_value = "results/safety-filter")]
+        out: PathBuf,
+    },
 }
 
 fn main() {
@@ -101,24 +125,37 @@ fn filter_config(args: &Args) -> Result<SafetyFilterConfig, Box<dyn std::error::
     Ok(config)
 }
 
+/// `safety-filter merge`: the shard files of one run as that run's files.
+fn merge_shards(files: &[PathBuf], out: &std::path::Path) -> Result<(), Box<dyn std::error::Error>> {
+    let outputs = files
+        .iter()
+        .map(|f| FilterShardOutput::load(f))
+        .collect::<Result<Vec<_>, _>>()?;
+    let run = merge(&outputs)?;
+    let summaries = summarize(&run.plan, &run.variants, &run.records);
+    let written = write_all(out, &run.filter, &run.records, &summaries)?;
+    println!("{}", markdown_table(&summaries));
+    println!("{} episodes from {} shards.", run.records.len(), outputs.len());
+    for f in written {
+        println!("wrote {}", f.display());
+    }
+    Ok(())
+}
+
 fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
+    if let Some(Command::Merge { files, out }) = &args.command {
+        return merge_shards(files, out);
+    }
     let config = args.run.benchmark_config()?;
     let filter = filter_config(&args)?;
     if args.print_filter_config {
         print!("{}", toml::to_string(&filter)?);
         return Ok(());
     }
-    let plan = args.run.plan()?;
-    let variants: Vec<Variant> = args
-        .methods
-        .iter()
-        .flat_map(|m| {
-            args.modes.iter().map(|mode| Variant {
-                method: m.clone(),
-                filtered: *mode == Mode::Filtered,
-            })
-        })
-        .collect();
+    let whole = args.run.plan()?;
+    let plan = args.shard.map_or_else(|| whole.clone(), |s| s.plan(&whole));
+    let filtered: Vec<bool> = args.modes.iter().map(|m| *m == Mode::Filtered).collect();
+    let variants = Variant::grid(&args.methods, &filtered);
     let total = plan.levels.len() * plan.seeds.len() * plan.noise_seeds as usize * variants.len();
     let bar = ProgressBar::new(total as u64);
     bar.set_style(
@@ -133,6 +170,16 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     let summaries = summarize(&plan, &variants, &records);
+    if let Some(shard) = args.shard {
+        let output = FilterShardOutput::new(&config, &filter, &whole, &variants, shard, records);
+        let path = output.write(&args.out)?;
+        println!("{}", markdown_table(&summaries));
+        println!(
+            "shard {shard}: {total} episodes in {wall:.1} s wall time; wrote {}",
+            path.display()
+        );
+        return Ok(());
+    }
     let mut files = write_all(&args.out, &filter, &records, &summaries)?;
     if !args.no_figures {
         files.extend(figure(&args, &config, &filter, &records, &backends)?);

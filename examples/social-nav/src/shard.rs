@@ -188,35 +188,51 @@ pub fn merge(outputs: &[ShardOutput]) -> Result<(BenchmarkConfig, RunPlan, Vec<E
     let first = &outputs[0];
     let config = BenchmarkConfig::from_toml(&first.config, "the shards' config").map_err(|e| e.to_string())?;
     let plan = first.plan.clone();
+    let names: Vec<String> = config.methods.iter().map(|m| m.name.clone()).collect();
+    let all = outputs.iter().flat_map(|o| &o.records);
+    let records = in_plan_order(&plan, &names, all, |r| (r.level, r.seed, r.repeat, r.method.as_str()))?;
+    Ok((config, plan, records))
+}
+
+/// `records` (each keyed by `key` as (level, seed, repeat, name)) in the order a run over
+/// `plan` gives them: level, seed, repeat, then `names` (methods or variants) in order. Fails,
+/// saying why, when an episode is missing, in more than one record or outside the plan.
+pub fn in_plan_order<'a, R: Clone + 'a>(
+    plan: &RunPlan,
+    names: &[String],
+    records: impl IntoIterator<Item = &'a R>,
+    key: impl Fn(&R) -> (Level, u32, u32, &str),
+) -> Result<Vec<R>, String> {
     type Key = (Level, u32, u32, String);
-    let mut by_key: HashMap<Key, EpisodeRecord> = HashMap::new();
-    for r in outputs.iter().flat_map(|o| &o.records) {
-        let key = (r.level, r.seed, r.repeat, r.method.clone());
-        let (level, seed, repeat, method) = &key;
-        if by_key.insert(key.clone(), r.clone()).is_some() {
+    let mut by_key: HashMap<Key, R> = HashMap::new();
+    for r in records {
+        let (level, seed, repeat, name) = key(r);
+        if by_key
+            .insert((level, seed, repeat, name.to_string()), r.clone())
+            .is_some()
+        {
             return Err(format!(
-                "merge: episode {method} {level}:{seed}:{repeat} is in more than one record"
+                "merge: episode {name} {level}:{seed}:{repeat} is in more than one record"
             ));
         }
     }
-    let mut records = Vec::with_capacity(by_key.len());
+    let mut out = Vec::with_capacity(by_key.len());
     for &level in &plan.levels {
         for &seed in &plan.seeds {
             for repeat in 0..plan.noise_seeds {
-                for method in &config.methods {
-                    let key = (level, seed, repeat, method.name.clone());
+                for name in names {
                     let r = by_key
-                        .remove(&key)
-                        .ok_or_else(|| format!("merge: episode {} {level}:{seed}:{repeat} is missing", method.name))?;
-                    records.push(r);
+                        .remove(&(level, seed, repeat, name.clone()))
+                        .ok_or_else(|| format!("merge: episode {name} {level}:{seed}:{repeat} is missing"))?;
+                    out.push(r);
                 }
             }
         }
     }
-    if let Some((level, seed, repeat, method)) = by_key.into_keys().next() {
+    if let Some((level, seed, repeat, name)) = by_key.into_keys().next() {
         return Err(format!(
-            "merge: episode {method} {level}:{seed}:{repeat} is not in the run's plan"
+            "merge: episode {name} {level}:{seed}:{repeat} is not in the run's plan"
         ));
     }
-    Ok((config, plan, records))
+    Ok(out)
 }

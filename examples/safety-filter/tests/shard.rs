@@ -1,0 +1,87 @@
+//! A safety-filter run split into shards of its seeds and merged back gives the records and
+//! summaries of one run over all the seeds, bit for bit except the timings.
+
+use safety_filter::SafetyFilterConfig;
+use safety_filter::benchmark::{Record, Summary, Variant, run_benchmark, summarize};
+use safety_filter::shard::{FilterShardOutput, merge};
+use social_nav::backend::Backends;
+use social_nav::benchmark::RunPlan;
+use social_nav::config::BenchmarkConfig;
+use social_nav::scenario::Level;
+use social_nav::shard::Shard;
+
+/// Records without their planning and QP times.
+fn untimed(records: &[Record]) -> Vec<Record> {
+    let mut records = records.to_vec();
+    for r in &mut records {
+        r.result.step_ms.clear();
+        if let Some(f) = &mut r.filter {
+            f.qp_us.clear();
+        }
+    }
+    records
+}
+
+/// Summaries without their timing statistics.
+fn untimed_summaries(mut summaries: Vec<Summary>) -> Vec<Summary> {
+    for s in &mut summaries {
+        (s.stats.ms_per_step_mean, s.stats.ms_per_step_p95) = (0.0, 0.0);
+        (s.qp_us_mean, s.qp_us_p95) = (None, None);
+    }
+    summaries
+}
+
+#[test]
+fn two_shards_merged_equal_one_full_run() {
+    let config = BenchmarkConfig::paper();
+    let filter = SafetyFilterConfig::paper();
+    let variants = Variant::grid(&["vanilla".into()], &[false, true]);
+    assert_eq!(
+        variants.iter().map(Variant::label).collect::<Vec<_>>(),
+        ["vanilla", "vanilla+cbf"]
+    );
+    let whole = RunPlan {
+        levels: vec![Level::Medium],
+        seeds: vec![0, 1, 2],
+        noise_seeds: 1,
+    };
+    let run = |plan: &RunPlan| run_benchmark(&config, &filter, plan, &variants, &Backends::Cpu, 2, &|| {}).unwrap();
+    let full = run(&whole);
+    let outputs: Vec<FilterShardOutput> = (0..2)
+        .map(|i| {
+            let shard = Shard::new(i, 2).unwrap();
+            let output = FilterShardOutput::new(&config, &filter, &whole, &variants, shard, run(&shard.plan(&whole)));
+            let back = FilterShardOutput::from_toml(&output.to_toml(), "shard").unwrap();
+            assert_eq!(back, output, "the shard file reads back exactly, timings included");
+            back
+        })
+        .collect();
+    assert_eq!(outputs[0].records.len(), 4, "seeds 0, 1 and then 2");
+    let merged = merge(&[outputs[1].clone(), outputs[0].clone()]).unwrap();
+    assert_eq!(
+        (&merged.plan, &merged.variants, &merged.filter),
+        (&whole, &variants, &filter)
+    );
+    assert_eq!(merged.records[..4], outputs[0].records[..]);
+    assert!(
+        merged
+            .records
+            .iter()
+            .any(|r| r.filter.as_ref().is_some_and(|f| f.changed > 0))
+    );
+    assert_eq!(untimed(&merged.records), untimed(&full));
+    assert_eq!(
+        untimed_summaries(summarize(&whole, &variants, &merged.records)),
+        untimed_summaries(summarize(&whole, &variants, &full))
+    );
+
+    let err = merge(&outputs[1..]).unwrap_err();
+    assert!(err.contains("shard 0/2 is missing"), "{err}");
+    let mut stray = outputs[1].clone();
+    stray.records.push(outputs[0].records[0].clone());
+    let err = merge(&[outputs[0].clone(), stray]).unwrap_err();
+    assert!(
+        err.contains("episode vanilla medium:0:0 is in more than one record"),
+        "{err}"
+    );
+}
