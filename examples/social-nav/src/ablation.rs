@@ -11,12 +11,16 @@ use std::path::{Path, PathBuf};
 
 use mppi::ConfigError;
 use mppi_predictors::ConstantVelocity;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-use crate::benchmark::{EpisodeRecord, Summary};
+use crate::backend::Backends;
+use crate::benchmark::{EpisodeRecord, RunPlan, Summary, run_benchmark, summarize};
 use crate::config::BenchmarkConfig;
+use crate::crowd::PedestrianMode;
+use crate::driver::EpisodeError;
 use crate::driver::metrics::FairStats;
 use crate::output::{pct, pct_interval};
+use crate::shard::{self, Shard, ShardOutput, check_parts};
 
 /// How the planner sees the pedestrians in one table.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -145,6 +149,23 @@ pub fn load_presets(dir: &Path) -> Result<Vec<(PathBuf, BenchmarkConfig)>, Confi
     Ok(out)
 }
 
+/// Keeps the presets whose method `rows` names (all when `rows` is empty); a name no preset
+/// of `dir` has, or a name given twice, is an error.
+pub fn select_rows(presets: &mut Vec<(PathBuf, BenchmarkConfig)>, rows: &[String], dir: &Path) -> Result<(), String> {
+    crate::cli::reject_duplicates("--rows", rows)?;
+    if rows.is_empty() {
+        return Ok(());
+    }
+    if let Some(missing) = rows.iter().find(|r| !presets.iter().any(|(_, c)| &c.methods[0].name == *r)) {
+        return Err(format!(
+            "--rows: no preset in {} has a method named `{missing}`",
+            dir.display()
+        ));
+    }
+    presets.retain(|(_, c)| rows.contains(&c.methods[0].name));
+    Ok(())
+}
+
 /// One row of a study table: a preset's summary on one level under one mode.
 #[derive(Debug, Clone, Serialize)]
 pub struct AblationRow {
@@ -174,6 +195,164 @@ impl AblationRow {
             summary,
         }
     }
+}
+
+/// One (mode, preset) of a study: the preset's config under the mode and its episodes.
+#[derive(Debug)]
+pub struct StudyPart {
+    /// Perception mode.
+    pub mode: PerceptionMode,
+    /// The preset's file.
+    pub preset: PathBuf,
+    /// The preset's config with the mode applied.
+    pub config: BenchmarkConfig,
+    /// Its episodes, in the order of [`run_benchmark`].
+    pub records: Vec<EpisodeRecord>,
+}
+
+impl StudyPart {
+    /// The table rows of this part: one per level of `plan`.
+    pub fn rows(&self, plan: &RunPlan) -> Vec<AblationRow> {
+        summarize(&self.config, plan, &self.records)
+            .into_iter()
+            .map(|s| AblationRow::new(self.mode, self.preset.display().to_string(), s, &self.records))
+            .collect()
+    }
+}
+
+/// `preset`'s config with `mode` applied, and `pedestrians` for every config if given.
+pub fn study_config(
+    preset: &Path,
+    mode: PerceptionMode,
+    pedestrians: Option<PedestrianMode>,
+) -> Result<BenchmarkConfig, ConfigError> {
+    let mut config = BenchmarkConfig::load(preset)?;
+    mode.apply(&mut config);
+    if let Some(p) = pedestrians {
+        config.crowd.mode = p;
+    }
+    Ok(config)
+}
+
+/// Runs every preset (by path) under every mode on `plan`, on `threads` threads (0: one per
+/// core), calling `done` after each episode; the parts in (mode, preset) order.
+pub fn run_study(
+    presets: &[PathBuf],
+    modes: &[PerceptionMode],
+    pedestrians: Option<PedestrianMode>,
+    plan: &RunPlan,
+    backends: &Backends,
+    threads: usize,
+    done: &(dyn Fn() + Sync),
+) -> Result<Vec<StudyPart>, EpisodeError> {
+    let mut parts = Vec::new();
+    for &mode in modes {
+        for preset in presets {
+            let config = study_config(preset, mode, pedestrians)?;
+            let records = run_benchmark(&config, plan, backends, threads, done)?;
+            parts.push(StudyPart {
+                mode,
+                preset: preset.clone(),
+                config,
+                records,
+            });
+        }
+    }
+    Ok(parts)
+}
+
+/// What a shard of a study writes: one social-nav shard output per (mode, preset), in that
+/// order, each with the config as the mode set it.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct AblationShardOutput {
+    /// The modes' labels ([`PerceptionMode::label`]), in run order.
+    pub modes: Vec<String>,
+    /// The presets' files, in run order.
+    pub presets: Vec<PathBuf>,
+    /// Which part this is.
+    pub shard: Shard,
+    /// One output per (mode, preset).
+    pub parts: Vec<ShardOutput>,
+}
+
+impl AblationShardOutput {
+    /// The output of running `shard` of `whole` (the whole run's plan), giving `parts`.
+    pub fn new(whole: &RunPlan, shard: Shard, parts: Vec<StudyPart>) -> Self {
+        let mut modes: Vec<String> = parts.iter().map(|p| p.mode.label()).collect();
+        modes.dedup();
+        let presets = parts
+            .iter()
+            .take(parts.len() / modes.len().max(1))
+            .map(|p| p.preset.clone());
+        Self {
+            presets: presets.collect(),
+            modes,
+            shard,
+            parts: parts
+                .into_iter()
+                .map(|p| ShardOutput::new(&p.config, whole, shard, p.records))
+                .collect(),
+        }
+    }
+
+    /// The shard file's text.
+    pub fn to_toml(&self) -> String {
+        shard::to_toml(self)
+    }
+
+    /// Parses a shard file's text; `source` names it in errors.
+    pub fn from_toml(text: &str, source: &str) -> Result<Self, String> {
+        shard::from_toml(text, source)
+    }
+
+    /// Writes the shard file ([`Shard::file_name`]) into `dir`, created if needed.
+    pub fn write(&self, dir: &Path) -> std::io::Result<PathBuf> {
+        shard::write(self, self.shard, dir)
+    }
+
+    /// Reads a shard file.
+    pub fn load(path: &Path) -> Result<Self, String> {
+        shard::load(path)
+    }
+}
+
+/// The outputs of every shard of one study as that study's plan and parts, each part's
+/// episodes in the order one run gives them. Fails, saying why, when the outputs come from
+/// different studies or runs, when a shard is missing or given twice, or when an episode is
+/// missing, repeated or outside the plan.
+pub fn merge(outputs: &[AblationShardOutput]) -> Result<(RunPlan, Vec<StudyPart>), String> {
+    let ids: Vec<_> = outputs
+        .iter()
+        .map(|o| (o.shard, (&o.modes, &o.presets, o.parts.len())))
+        .collect();
+    check_parts(&ids)?;
+    let first = &outputs[0];
+    if first.parts.len() != first.modes.len() * first.presets.len() {
+        return Err(format!(
+            "merge: shard {} has {} parts for its modes and presets",
+            first.shard,
+            first.parts.len()
+        ));
+    }
+    let mut plan = None;
+    let mut parts = Vec::new();
+    for (i, (label, preset)) in first
+        .modes
+        .iter()
+        .flat_map(|m| first.presets.iter().map(move |p| (m, p)))
+        .enumerate()
+    {
+        let mine: Vec<ShardOutput> = outputs.iter().map(|o| o.parts[i].clone()).collect();
+        let (config, whole, records) = shard::merge(&mine)?;
+        plan = Some(whole);
+        parts.push(StudyPart {
+            mode: label.parse()?,
+            preset: preset.clone(),
+            config,
+            records,
+        });
+    }
+    Ok((plan.ok_or("merge: the shards hold no modes or presets")?, parts))
 }
 
 /// The rows of one mode as a markdown table, grouped by level.

@@ -5,22 +5,28 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use clap::Parser;
-use social_nav::ablation::{AblationRow, PerceptionMode, compared_presets, load_presets, markdown};
+use clap::{Parser, Subcommand};
+use social_nav::ablation::{
+    AblationShardOutput, PerceptionMode, StudyPart, compared_presets, load_presets, markdown, merge, run_study, select_rows,
+    study_config,
+};
 use social_nav::backend::Backends;
-use social_nav::benchmark::{EpisodeRecord, noise_seed, run_benchmark, summarize};
+use social_nav::benchmark::{EpisodeRecord, RunPlan, noise_seed};
 use social_nav::cli::{RunArgs, progress_bar, reject_duplicates};
 use social_nav::config::BenchmarkConfig;
 use social_nav::episode::{Outcome, Recording, run_episode};
 use social_nav::figures::{plot_episode, plot_planning_snapshot};
 use social_nav::output;
 use social_nav::scenario::{Level, generate};
+use social_nav::shard::Shard;
 
 /// Runs each preset of --presets (one method each) for each --modes and writes the tables
 /// (markdown and JSON) and figures into --out.
 #[derive(Debug, Parser)]
-#[command(version, about)]
+#[command(version, about, args_conflicts_with_subcommands = true)]
 struct Args {
+    #[command(subcommand)]
+    command: Option<Command>,
     #[command(flatten)]
     run: RunArgs,
     /// Folder of presets, one table row each, in file-name order.
@@ -51,6 +57,26 @@ struct Args {
     /// Skip the figures.
     #[arg(long)]
     no_figures: bool,
+    /// Run only part INDEX (from 0) of COUNT contiguous parts of the scene seeds, e.g. `0/4`,
+    /// and write its episodes to `shard-INDEX-of-COUNT.toml` in --out for `ablation merge`
+    /// (no tables or figures).
+    #[arg(long, value_name = "INDEX/COUNT")]
+    shard: Option<Shard>,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Merge the shard files of one study (`--shard`) into the files one run over all its
+    /// seeds writes (the tables, ablation.json, episodes_<mode>.csv; no figures), the same
+    /// except the timings.
+    Merge {
+        /// The shard files, every shard of the study once, in any order.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long, default_value = "results/ablation")]
+        out: PathBuf,
+    },
 }
 
 fn main() {
@@ -61,86 +87,95 @@ fn main() {
 }
 
 fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
+    if let Some(Command::Merge { files, out }) = &args.command {
+        let outputs = files
+            .iter()
+            .map(|f| AblationShardOutput::load(f))
+            .collect::<Result<Vec<_>, _>>()?;
+        let (plan, parts) = merge(&outputs)?;
+        let written = write_tables(out, &plan, &parts)?;
+        let episodes: usize = parts.iter().map(|p| p.records.len()).sum();
+        println!("{episodes} episodes from {} shards.", outputs.len());
+        written.iter().for_each(|f| println!("wrote {}", f.display()));
+        return Ok(());
+    }
     if args.run.config.is_some() {
         return Err("ablation takes its configs from --presets, not --config".into());
     }
     if args.modes.is_empty() {
         return Err("--modes needs at least one mode".into());
     }
-    let plan = args.run.plan()?;
+    let whole = args.run.plan()?;
+    let plan = args.shard.map_or_else(|| whole.clone(), |s| s.plan(&whole));
     let mut presets = load_presets(&args.presets)?;
-    if !args.rows.is_empty() {
-        if let Some(missing) = args
-            .rows
-            .iter()
-            .find(|r| !presets.iter().any(|(_, c)| &c.methods[0].name == *r))
-        {
-            return Err(format!(
-                "--rows: no preset in {} has a method named `{missing}`",
-                args.presets.display()
-            )
-            .into());
-        }
-        presets.retain(|(_, c)| args.rows.contains(&c.methods[0].name));
-    }
-    reject_duplicates("--rows", &args.rows)?;
+    select_rows(&mut presets, &args.rows, &args.presets)?;
     reject_duplicates("--modes", &args.modes.iter().map(|m| m.label()).collect::<Vec<_>>())?;
-    if !args.no_figures {
+    if !args.no_figures && args.shard.is_none() {
         compared_presets(&args.compare, &presets)?;
     }
-    std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let per_preset = plan.levels.len() * plan.seeds.len() * plan.noise_seeds as usize;
-    let bar = progress_bar(per_preset * presets.len() * args.modes.len());
+    let total = per_preset * presets.len() * args.modes.len();
+    let bar = progress_bar(total);
     let backends = Backends::open(args.run.backend)?;
     let started = Instant::now();
-    let mut all_rows = Vec::new();
-    let mut first_records = Vec::new();
-    let mut files = Vec::new();
-    for (m, &mode) in args.modes.iter().enumerate() {
-        let mut rows = Vec::new();
-        let mut records = Vec::new();
-        for (path, _) in &presets {
-            let mut config = BenchmarkConfig::load(path)?;
-            mode.apply(&mut config);
-            args.run.apply_pedestrians(&mut config);
-            let recs = run_benchmark(&config, &plan, &backends, args.run.threads, &|| bar.inc(1))?;
-            for s in summarize(&config, &plan, &recs) {
-                rows.push(AblationRow::new(mode, path.display().to_string(), s, &recs));
-            }
-            records.extend(recs);
-        }
-        let label = mode.label();
-        let table = markdown(&rows);
-        bar.suspend(|| println!("## {label}\n\n{table}"));
-        files.push(write(&args.out, &format!("table_{label}.md"), &table)?);
-        files.push(write(
-            &args.out,
-            &format!("episodes_{label}.csv"),
-            &output::episodes_csv(&records),
-        )?);
-        if m == 0 {
-            first_records = records;
-        }
-        all_rows.extend(rows);
-    }
+    let paths: Vec<PathBuf> = presets.iter().map(|(p, _)| p.clone()).collect();
+    let parts = run_study(
+        &paths,
+        &args.modes,
+        args.run.pedestrians,
+        &plan,
+        &backends,
+        args.run.threads,
+        &|| bar.inc(1),
+    )?;
     bar.finish_and_clear();
-    files.push(write(
-        &args.out,
-        "ablation.json",
-        &serde_json::to_string_pretty(&all_rows)?,
-    )?);
-    if !args.no_figures {
-        files.extend(figures(&args, &presets, &first_records, &backends)?);
+    let wall = started.elapsed().as_secs_f64();
+    if let Some(shard) = args.shard {
+        let path = AblationShardOutput::new(&whole, shard, parts).write(&args.out)?;
+        println!(
+            "shard {shard}: {total} episodes in {wall:.1} s wall time; wrote {}",
+            path.display()
+        );
+        return Ok(());
     }
-    println!(
-        "{} episodes in {:.1} s wall time.",
-        per_preset * presets.len() * args.modes.len(),
-        started.elapsed().as_secs_f64()
-    );
+    let mut files = write_tables(&args.out, &plan, &parts)?;
+    if !args.no_figures {
+        let first_mode: Vec<&EpisodeRecord> = parts
+            .iter()
+            .take_while(|p| p.mode == args.modes[0])
+            .flat_map(|p| &p.records)
+            .collect();
+        files.extend(figures(&args, &presets, &first_mode, &backends)?);
+    }
+    println!("{total} episodes in {wall:.1} s wall time.");
     for f in files {
         println!("wrote {}", f.display());
     }
     Ok(())
+}
+
+/// Each mode's table (printed too) and episodes, then ablation.json, into `out`; `parts` in
+/// (mode, preset) order.
+fn write_tables(out: &Path, plan: &RunPlan, parts: &[StudyPart]) -> Result<Vec<PathBuf>, Box<dyn std::error::Error>> {
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let mut files = Vec::new();
+    let mut all_rows = Vec::new();
+    for mode_parts in parts.chunk_by(|a, b| a.mode == b.mode) {
+        let rows: Vec<_> = mode_parts.iter().flat_map(|p| p.rows(plan)).collect();
+        let records: Vec<EpisodeRecord> = mode_parts.iter().flat_map(|p| p.records.iter().cloned()).collect();
+        let label = mode_parts[0].mode.label();
+        let table = markdown(&rows);
+        println!("## {label}\n\n{table}");
+        files.push(write(out, &format!("table_{label}.md"), &table)?);
+        files.push(write(
+            out,
+            &format!("episodes_{label}.csv"),
+            &output::episodes_csv(&records),
+        )?);
+        all_rows.extend(rows);
+    }
+    files.push(write(out, "ablation.json", &serde_json::to_string_pretty(&all_rows)?)?);
+    Ok(files)
 }
 
 fn write(dir: &Path, name: &str, contents: &str) -> Result<PathBuf, String> {
@@ -153,7 +188,7 @@ fn write(dir: &Path, name: &str, contents: &str) -> Result<PathBuf, String> {
 fn figures(
     args: &Args,
     presets: &[(PathBuf, BenchmarkConfig)],
-    records: &[EpisodeRecord],
+    records: &[&EpisodeRecord],
     backends: &Backends,
 ) -> Result<Vec<PathBuf>, Box<dyn std::error::Error>> {
     let [(published, published_path), (variant, variant_path)] = compared_presets(&args.compare, presets)?;
@@ -172,8 +207,7 @@ fn figures(
     let scene = generate(args.figure_level, seed);
     let mut files = Vec::new();
     for (name, path) in [(published, published_path), (variant, variant_path)] {
-        let mut config = BenchmarkConfig::load(path)?;
-        args.modes[0].apply(&mut config);
+        let config = study_config(path, args.modes[0], None)?;
         let recording = Recording {
             trace: true,
             snapshot_step: Some(args.figure_step),

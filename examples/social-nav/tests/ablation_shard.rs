@@ -1,0 +1,91 @@
+//! A study split into shards of its seeds and merged back gives the episodes and table rows
+//! of one run over all the seeds, bit for bit except the timings.
+
+use std::path::PathBuf;
+
+use social_nav::ablation::{AblationRow, AblationShardOutput, PerceptionMode, StudyPart, merge, run_study};
+use social_nav::backend::Backends;
+use social_nav::benchmark::{EpisodeRecord, RunPlan};
+use social_nav::scenario::Level;
+use social_nav::shard::Shard;
+
+/// Each part's episodes without their planning times.
+fn untimed(parts: &[StudyPart]) -> Vec<Vec<EpisodeRecord>> {
+    let strip = |r: &EpisodeRecord| EpisodeRecord {
+        result: social_nav::episode::EpisodeResult {
+            step_ms: Vec::new(),
+            ..r.result.clone()
+        },
+        ..r.clone()
+    };
+    parts.iter().map(|p| p.records.iter().map(strip).collect()).collect()
+}
+
+/// The parts' table rows as JSON, without the timing statistics.
+fn rows(plan: &RunPlan, parts: &[StudyPart]) -> Vec<serde_json::Value> {
+    let rows: Vec<AblationRow> = parts.iter().flat_map(|p| p.rows(plan)).collect();
+    rows.iter()
+        .map(|r| {
+            let mut v = serde_json::to_value(r).unwrap();
+            let map = v.as_object_mut().unwrap();
+            map.remove("ms_per_step_mean");
+            map.remove("ms_per_step_p95");
+            v
+        })
+        .collect()
+}
+
+#[test]
+fn two_shards_of_a_study_merged_equal_one_full_run() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("configs/ablation");
+    let presets = [dir.join("01-vanilla.toml"), dir.join("04-pgif.toml")];
+    let modes = [PerceptionMode::Oracle, PerceptionMode::Observed { sigma: 0.05 }];
+    let whole = RunPlan {
+        levels: vec![Level::Easy],
+        seeds: vec![3, 4, 5],
+        noise_seeds: 1,
+    };
+    let study = |plan: &RunPlan| run_study(&presets, &modes, None, plan, &Backends::Cpu, 2, &|| {}).unwrap();
+    let full = study(&whole);
+    let labels: Vec<_> = full
+        .iter()
+        .map(|p| (p.mode.label(), p.config.methods[0].name.clone()))
+        .collect();
+    assert_eq!(
+        labels,
+        [
+            ("oracle", "vanilla"),
+            ("oracle", "pgif"),
+            ("cv-0.05", "vanilla"),
+            ("cv-0.05", "pgif")
+        ]
+        .map(|(m, n)| (m.to_string(), n.to_string()))
+    );
+    let outputs: Vec<AblationShardOutput> = (0..2)
+        .map(|i| {
+            let shard = Shard::new(i, 2).unwrap();
+            let output = AblationShardOutput::new(&whole, shard, study(&shard.plan(&whole)));
+            AblationShardOutput::from_toml(&output.to_toml(), "shard").unwrap()
+        })
+        .collect();
+    assert_eq!(outputs[0].modes, ["oracle", "cv-0.05"]);
+    assert_eq!(outputs[1].parts[0].records.len(), 1, "seeds 3, 4 and then 5");
+    let (plan, merged) = merge(&[outputs[1].clone(), outputs[0].clone()]).unwrap();
+    assert_eq!(plan, whole);
+    assert_eq!(
+        merged[0].records[..2],
+        outputs[0].parts[0].records[..],
+        "records come back exactly"
+    );
+    assert_eq!(untimed(&merged), untimed(&full));
+    assert_eq!(rows(&plan, &merged), rows(&whole, &full));
+    // The noisy mode's predictor survives the shard file: its rows are not the oracle's.
+    assert!(!merged[2].config.perception.is_oracle());
+
+    let err = merge(&outputs[..1]).unwrap_err();
+    assert!(err.contains("shard 1/2 is missing"), "{err}");
+    let mut other = outputs[1].clone();
+    other.modes.pop();
+    let err = merge(&[outputs[0].clone(), other]).unwrap_err();
+    assert!(err.contains("another run"), "{err}");
+}
