@@ -16,8 +16,14 @@ __all__ = [
     "SolveReport",
     "evaluate_predictors",
     "load_ethucy",
+    "merge_ablation",
     "merge_benchmark",
+    "merge_replay",
+    "merge_safety_filter",
+    "run_ablation",
     "run_benchmark",
+    "run_replay",
+    "run_safety_filter",
 ]
 
 _F32 = npt.NDArray[np.float32]
@@ -175,6 +181,48 @@ def merge_benchmark(shards: Sequence[Union[str, os.PathLike[str]]]) -> dict[str,
     """Merges every shard of one run (shard file texts or paths) into the records and
     summaries of one run over all its seeds, the same except the timings."""
 
+def run_ablation(
+    presets: Union[str, os.PathLike[str]],
+    *,
+    modes: Optional[Sequence[str]] = None,
+    rows: Optional[Sequence[str]] = None,
+    seeds: int = 100,
+    first_seed: int = 0,
+    levels: Optional[Sequence[str]] = None,
+    noise_seeds: int = 1,
+    threads: int = 0,
+    shard: Optional[str] = None,
+    pedestrians: Optional[str] = None,
+) -> dict[str, Any]:
+    """Runs the conservatism study as `ablation` does (each preset of the folder under each
+    perception mode, `"oracle"` or `"cv-SIGMA"`): `{"rows": [...], "episodes": {mode:
+    [...]}}` as `ablation.json` and `episodes_<mode>.csv`, and with `shard` `"shard_file"`."""
+
+def merge_ablation(shards: Sequence[Union[str, os.PathLike[str]]]) -> dict[str, Any]:
+    """Merges every shard of one study into its rows and episodes, the same except the timings."""
+
+def run_safety_filter(
+    *,
+    config: Optional[Union[str, os.PathLike[str]]] = None,
+    filter: Optional[dict[str, Any]] = None,
+    methods: Optional[Sequence[str]] = None,
+    modes: Optional[Sequence[str]] = None,
+    seeds: int = 100,
+    first_seed: int = 0,
+    levels: Optional[Sequence[str]] = None,
+    noise_seeds: int = 1,
+    threads: int = 0,
+    shard: Optional[str] = None,
+    pedestrians: Optional[str] = None,
+) -> dict[str, Any]:
+    """Runs the safety-filter benchmark as `safety-filter` does (each method `"unfiltered"`
+    and `"filtered"`, the built-in filter with the fields of `filter`): `{"records": [...],
+    "summaries": [...]}`, and with `shard` `"shard_file"`."""
+
+def merge_safety_filter(shards: Sequence[Union[str, os.PathLike[str]]]) -> dict[str, Any]:
+    """Merges every shard of one safety-filter run into its records and summaries, the same
+    except the timings."""
+
 def load_ethucy(path: Union[str, os.PathLike[str]], *, frame_step: float = 0.4) -> dict[str, Any]:
     """Loads an ETH/UCY file (`frame id x y` rows): `{"source", "frame_step",
     "frame_interval", "rows", "frames", "frame_times", "pedestrians"}`, each pedestrian
@@ -187,3 +235,29 @@ def evaluate_predictors(
     """Scores the `ethucy` CLI's predictors on each file with the standard protocol (8
     observed, 12 predicted frames): `{"frame_step", "protocol", "rows"}` as `results.json`,
     one row `{"file", "predictor", "windows", "pairs", "ade", "fde"}` per (file, predictor)."""
+
+def run_replay(
+    data: Sequence[Union[str, os.PathLike[str]]],
+    *,
+    frame_step: float = 0.4,
+    windows: int = 100,
+    kinds: Optional[Sequence[str]] = None,
+    methods: Optional[Sequence[str]] = None,
+    configs: Optional[Sequence[Union[str, os.PathLike[str]]]] = None,
+    steps_per_metre: float = ...,
+    cv_window: int = 1,
+    history: int = 8,
+    threads: int = 0,
+    filter: bool = False,
+    filter_config: Optional[Union[str, os.PathLike[str]]] = None,
+    pedestrians: Optional[str] = None,
+    split: Optional[str] = None,
+    shard: Optional[str] = None,
+) -> dict[str, Any]:
+    """Runs the `ethucy --replay` benchmark: `{"run", "records", "summaries"}` as
+    `replay_summary.json` and `replay_episodes.json`, and with `shard` (of the windows)
+    `"shard_file"`."""
+
+def merge_replay(shards: Sequence[Union[str, os.PathLike[str]]]) -> dict[str, Any]:
+    """Merges every shard of one replay run into its run, records and summaries, the same
+    except the timings."""

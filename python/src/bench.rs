@@ -8,6 +8,7 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use serde::Serialize;
+use serde::de::DeserializeOwned;
 use social_nav::backend::{BackendKind, Backends};
 use social_nav::benchmark::{self, EpisodeRecord, RunPlan};
 use social_nav::cli::RunArgs;
@@ -38,6 +39,61 @@ pub fn plain<'py, T: Serialize + ?Sized>(py: Python<'py>, value: &T) -> PyResult
     to_py(py, &json)
 }
 
+/// `levels` by name (default: every level), as the CLI's `--levels`.
+pub fn levels(names: Option<Vec<String>>) -> PyResult<Vec<Level>> {
+    let Some(names) = names else {
+        return Ok(Level::ALL.to_vec());
+    };
+    let parse = |l: &String| {
+        l.parse::<Level>()
+            .map_err(|e| PyValueError::new_err(format!("levels: {e}")))
+    };
+    names.iter().map(parse).collect()
+}
+
+/// The CLI's run options (`social-nav --help`) from keyword arguments, checked as it checks them.
+#[allow(clippy::too_many_arguments, reason = "the CLI's options as keyword arguments")]
+pub fn run_args(
+    config: Option<PathBuf>,
+    seeds: u32,
+    first_seed: u32,
+    levels: Option<Vec<String>>,
+    noise_seeds: u32,
+    threads: usize,
+    pedestrians: Option<&str>,
+) -> PyResult<RunArgs> {
+    Ok(RunArgs {
+        config,
+        seeds,
+        first_seed,
+        levels: self::levels(levels)?,
+        noise_seeds,
+        threads,
+        backend: BackendKind::Cpu,
+        pedestrians: pedestrians
+            .map(|p| serde_json::from_value::<PedestrianMode>(p.into()))
+            .transpose()
+            .map_err(|e| PyValueError::new_err(format!("pedestrians: {e}")))?,
+    })
+}
+
+/// A `"INDEX/COUNT"` shard, checked (`ValueError`).
+pub fn shard(shard: Option<&str>) -> PyResult<Option<Shard>> {
+    shard.map(str::parse).transpose().map_err(PyValueError::new_err)
+}
+
+/// Shard files, each given as its text (a `str`) or its path (`os.PathLike`), parsed.
+pub fn shard_files<T: DeserializeOwned>(shards: &[Bound<'_, PyAny>]) -> PyResult<Vec<T>> {
+    let one = |(i, s): (usize, &Bound<'_, PyAny>)| {
+        if s.is_instance_of::<PyString>() {
+            shard::from_toml(&s.extract::<String>()?, &format!("shards[{i}]")).map_err(PyValueError::new_err)
+        } else {
+            shard::load(&s.extract::<PathBuf>()?).map_err(PyValueError::new_err)
+        }
+    };
+    shards.iter().enumerate().map(one).collect()
+}
+
 /// Runs the paper benchmark, every (level, scene seed, noise seed, method) on `threads`
 /// threads (0: one per core) with the GIL released, and returns `{"records": [...],
 /// "summaries": [...]}` as the CLI's `episodes.csv` and `summary.json` hold them. The options
@@ -59,32 +115,10 @@ pub fn run_benchmark<'py>(
     shard: Option<&str>,
     pedestrians: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let levels = match levels {
-        Some(names) => names
-            .iter()
-            .map(|l| {
-                l.parse::<Level>()
-                    .map_err(|e| PyValueError::new_err(format!("levels: {e}")))
-            })
-            .collect::<PyResult<_>>()?,
-        None => Level::ALL.to_vec(),
-    };
-    let args = RunArgs {
-        config,
-        seeds,
-        first_seed,
-        levels,
-        noise_seeds,
-        threads,
-        backend: BackendKind::Cpu,
-        pedestrians: pedestrians
-            .map(|p| serde_json::from_value::<PedestrianMode>(p.into()))
-            .transpose()
-            .map_err(|e| PyValueError::new_err(format!("pedestrians: {e}")))?,
-    };
+    let args = run_args(config, seeds, first_seed, levels, noise_seeds, threads, pedestrians)?;
     let config = args.benchmark_config().map_err(crate::errors::config)?;
     let whole = args.plan().map_err(PyValueError::new_err)?;
-    let shard: Option<Shard> = shard.map(str::parse).transpose().map_err(PyValueError::new_err)?;
+    let shard = self::shard(shard)?;
     let plan = shard.map_or_else(|| whole.clone(), |s| s.plan(&whole));
     let records = py
         .detach(|| benchmark::run_benchmark(&config, &plan, &Backends::Cpu, threads, &|| {}))
@@ -106,17 +140,7 @@ pub fn run_benchmark<'py>(
 /// missing or given twice, raise `ValueError`.
 #[pyfunction]
 pub fn merge_benchmark<'py>(py: Python<'py>, shards: Vec<Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyDict>> {
-    let outputs = shards
-        .iter()
-        .enumerate()
-        .map(|(i, s)| {
-            if s.is_instance_of::<PyString>() {
-                ShardOutput::from_toml(&s.extract::<String>()?, &format!("shards[{i}]")).map_err(PyValueError::new_err)
-            } else {
-                ShardOutput::load(&s.extract::<PathBuf>()?).map_err(PyValueError::new_err)
-            }
-        })
-        .collect::<PyResult<Vec<_>>>()?;
+    let outputs: Vec<ShardOutput> = shard_files(&shards)?;
     let (config, plan, records) = shard::merge(&outputs).map_err(PyValueError::new_err)?;
     results(py, &config, &plan, &records)
 }

@@ -1,7 +1,8 @@
 //! The MPPI framework as a Python module (`import mppi`): a controller from built-in parts
 //! given as dicts or a TOML file, or from Python-written dynamics and costs; NumPy arrays in
-//! and out; the paper benchmark's runs, shards and merges as plain data; the ETH/UCY recordings and
-//! predictor evaluation. See `docs/python.md`.
+//! and out; the paper benchmark's, the ablation study's and the safety-filter benchmark's
+//! runs, shards and merges as plain data; the ETH/UCY recordings, predictor evaluation and
+//! replay benchmark (shards and merges too). See `docs/python.md`.
 
 use pyo3::prelude::*;
 
@@ -12,6 +13,7 @@ mod errors;
 mod parts;
 mod recordings;
 mod spec;
+mod studies;
 
 /// The `mppi` module.
 #[pymodule]
@@ -23,7 +25,13 @@ fn mppi(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SolveError", m.py().get_type::<errors::SolveError>())?;
     m.add_function(wrap_pyfunction!(bench::run_benchmark, m)?)?;
     m.add_function(wrap_pyfunction!(bench::merge_benchmark, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::run_ablation, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::merge_ablation, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::run_safety_filter, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::merge_safety_filter, m)?)?;
     m.add_function(wrap_pyfunction!(recordings::load_ethucy, m)?)?;
     m.add_function(wrap_pyfunction!(recordings::evaluate_predictors, m)?)?;
+    m.add_function(wrap_pyfunction!(recordings::run_replay, m)?)?;
+    m.add_function(wrap_pyfunction!(recordings::merge_replay, m)?)?;
     Ok(())
 }

@@ -1,9 +1,13 @@
 //! The ETH/UCY recordings (`examples/ethucy`) from Python: a file's tracks as NumPy arrays,
-//! and the `ethucy` CLI's predictor evaluation as plain dicts.
+//! and the `ethucy` CLI's predictor evaluation and replay benchmark (with its shards and
+//! their merge) as plain dicts.
 
 use std::path::PathBuf;
 
+use ethucy::benchmark::{ReplayRecord, summarize};
 use ethucy::eval::{self, EvalError, Protocol};
+use ethucy::setup::{DEFAULT_STEPS_PER_METRE, ReplayOptions, ReplaySetup, SetupError};
+use ethucy::shard::ReplayShardOutput;
 use ethucy::{Dataset, LoadError, Pedestrian};
 use numpy::PyArray1;
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
@@ -84,4 +88,110 @@ pub fn evaluate_predictors<'py>(py: Python<'py>, data: Vec<PathBuf>, frame_step:
     out.set_item("protocol", plain(py, &protocol)?)?;
     out.set_item("rows", plain(py, &rows)?)?;
     Ok(out)
+}
+
+/// A replay setup's error as `OSError` (a file could not be read) or `ValueError`.
+fn setup_error(e: SetupError) -> PyErr {
+    match e {
+        SetupError::Load(e) => load_error(e),
+        e => PyValueError::new_err(e.to_string()),
+    }
+}
+
+/// `{"run": {...}, "records": [...], "summaries": [...]}`: `replay_summary.json`'s run
+/// options and summaries and `replay_episodes.json`'s records.
+fn replay_results<'py>(
+    py: Python<'py>,
+    run: &serde_json::Value,
+    records: &[ReplayRecord],
+) -> PyResult<Bound<'py, PyDict>> {
+    let out = PyDict::new(py);
+    out.set_item("run", crate::spec::to_py(py, run)?)?;
+    out.set_item("records", plain(py, records)?)?;
+    out.set_item("summaries", plain(py, &summarize(records))?)?;
+    Ok(out)
+}
+
+/// Runs the `ethucy --replay` benchmark on the files of `data` with its options (`ethucy
+/// --help`; `filter`: also every method through the CBF-QP filter, with `filter_config` a
+/// TOML file or the built-in parameters), the GIL released. Returns `{"run", "records",
+/// "summaries"}` as `replay_summary.json` and `replay_episodes.json` hold them; with `shard`
+/// (`"INDEX/COUNT"` of the windows) also `"shard_file"` for [`merge_replay`].
+#[pyfunction]
+#[pyo3(signature = (data, *, frame_step = 0.4, windows = 100, kinds = None, methods = None, configs = None, steps_per_metre = DEFAULT_STEPS_PER_METRE, cv_window = 1, history = 8, threads = 0, filter = false, filter_config = None, pedestrians = None, split = None, shard = None))]
+#[allow(clippy::too_many_arguments, reason = "the CLI's options as keyword arguments")]
+pub fn run_replay<'py>(
+    py: Python<'py>,
+    data: Vec<PathBuf>,
+    frame_step: f64,
+    windows: usize,
+    kinds: Option<Vec<String>>,
+    methods: Option<Vec<String>>,
+    configs: Option<Vec<PathBuf>>,
+    steps_per_metre: f64,
+    cv_window: usize,
+    history: usize,
+    threads: usize,
+    filter: bool,
+    filter_config: Option<PathBuf>,
+    pedestrians: Option<&str>,
+    split: Option<&str>,
+    shard: Option<&str>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let defaults = ReplayOptions::new(data);
+    let named = |what: &str, e: serde_json::Error| PyValueError::new_err(format!("{what}: {e}"));
+    let options = ReplayOptions {
+        frame_step,
+        windows,
+        kinds: match kinds {
+            Some(k) => k
+                .iter()
+                .map(|k| k.parse())
+                .collect::<Result<_, _>>()
+                .map_err(PyValueError::new_err)?,
+            None => defaults.kinds.clone(),
+        },
+        methods: methods.unwrap_or_else(|| defaults.methods.clone()),
+        configs: configs.unwrap_or_default(),
+        steps_per_metre,
+        cv_window,
+        history,
+        filter: filter
+            .then(|| ethucy::setup::filter_config(filter_config.as_deref()))
+            .transpose()
+            .map_err(crate::errors::config)?,
+        pedestrians: pedestrians
+            .map(|p| serde_json::from_value(p.into()).map_err(|e| named("pedestrians", e)))
+            .transpose()?,
+        split: split
+            .map(|s| serde_json::from_value(s.into()).map_err(|e| named("split", e)))
+            .transpose()?,
+        ..defaults
+    };
+    let shard = crate::bench::shard(shard)?;
+    let (setup, records) = py.detach(|| {
+        let setup = ReplaySetup::new(options, &mut |_| {}).map_err(setup_error)?;
+        let records = setup
+            .run(shard, threads, &|| {})
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        Ok::<_, PyErr>((setup, records))
+    })?;
+    let out = replay_results(py, &setup.run_info(), &records)?;
+    if let Some(shard) = shard {
+        out.set_item("shard_file", setup.shard_output(shard, records).to_toml())?;
+    }
+    Ok(out)
+}
+
+/// Merges the shard files of one replay run (texts or paths, every shard once in any order)
+/// into the `{"run", "records", "summaries"}` of one run over all the windows: the same
+/// except the timings. Shards of different runs, or a shard missing or given twice, raise
+/// `ValueError`.
+#[pyfunction]
+pub fn merge_replay<'py>(py: Python<'py>, shards: Vec<Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyDict>> {
+    let outputs: Vec<ReplayShardOutput> = crate::bench::shard_files(&shards)?;
+    let records = ethucy::shard::merge(&outputs).map_err(PyValueError::new_err)?;
+    let run = serde_json::from_str(&outputs[0].run)
+        .map_err(|e| PyValueError::new_err(format!("merge: the shards' run: {e}")))?;
+    replay_results(py, &run, &records)
 }

@@ -1,6 +1,9 @@
-"""Shared problems for the tests: settings, a NumPy unicycle and a double integrator."""
+"""Shared problems for the tests: settings, a NumPy unicycle and a double integrator; a
+benchmark result without its wall-clock measurements."""
 
 from __future__ import annotations
+
+from typing import Any
 
 import numpy as np
 import pytest
@@ -39,6 +42,19 @@ def double_integrator_step(x: np.ndarray, u: np.ndarray, dt: float) -> np.ndarra
     """The built-in double_integrator's semi-implicit Euler in float32: v += a dt, p += v dt."""
     v = x[:, 2:] + u * np.float32(dt)
     return np.concatenate([x[:, :2] + v * np.float32(dt), v], axis=1)
+
+
+TIMINGS = {"step_ms", "ms_per_step_mean", "ms_per_step_p95", "qp_us", "qp_us_mean", "qp_us_p95", "wall_s"}
+
+
+def untimed(value: Any) -> Any:
+    """`value` (a run's plain data) without its timings, the only fields a merge may change;
+    `shard_file` dropped too (a merged run has none)."""
+    if isinstance(value, dict):
+        return {k: untimed(v) for k, v in value.items() if k not in TIMINGS | {"shard_file"}}
+    if isinstance(value, list):
+        return [untimed(v) for v in value]
+    return value
 
 
 @pytest.fixture

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import mppi
+from conftest import untimed
 
 ETH = pathlib.Path(__file__).resolve().parents[2] / "data" / "ethucy" / "biwi_eth.txt"
 
@@ -103,3 +104,54 @@ def test_bad_files_and_options_raise(tmp_path):
         mppi.evaluate_predictors([ETH, bad])
     with pytest.raises(ValueError, match="frame step must be finite and > 0"):
         mppi.load_ethucy(ETH, frame_step=0.0)
+
+
+HOTEL = ETH.parent / "biwi_hotel.txt"
+
+
+def replay(shard: str | None = None) -> dict:
+    """Vanilla MPPI on three crossing windows of biwi_hotel, or a shard of them."""
+    return mppi.run_replay([HOTEL], windows=3, kinds=["crossing"], methods=["vanilla@paper"], threads=1, shard=shard)
+
+
+@pytest.fixture(scope="module")
+def full_replay() -> dict:
+    return replay()
+
+
+def test_a_replay_run_gives_its_records_summaries_and_options(full_replay):
+    records, summaries, run = full_replay["records"], full_replay["summaries"], full_replay["run"]
+    assert [(r["file"], r["method"], r["scenario"]["kind"], r["scenario"]["window"]) for r in records] == [
+        ("biwi_hotel.txt", "vanilla@paper", "crossing", w) for w in range(3)
+    ]
+    for r in records:
+        assert r["result"]["outcome"] in {"success", "collision", "timeout"}
+        assert r["noise_seed"] == 1000 * r["scenario"]["window"]
+    [s] = summaries
+    assert (s["file"], s["kind"], s["method"], s["episodes"]) == ("biwi_hotel.txt", "crossing", "vanilla@paper", 3)
+    assert run["methods"] == ["vanilla@paper"] and run["plan"]["windows"] == 3 and run["history"] == 8
+    assert run["scenes"][0]["scenario_sets"][0]["scenarios"] == 3
+
+
+def test_two_replay_shards_merged_equal_the_full_run(full_replay, tmp_path):
+    shards = [replay(shard=f"{i}/2") for i in range(2)]
+    assert [[r["scenario"]["window"] for r in s["records"]] for s in shards] == [[0, 1], [2]]
+    path = tmp_path / "shard-1-of-2.toml"
+    path.write_text(shards[1]["shard_file"])
+    merged = mppi.merge_replay([path, shards[0]["shard_file"]])
+    assert untimed(merged) == untimed(full_replay)
+    with pytest.raises(ValueError, match="shard 0/2 is missing"):
+        mppi.merge_replay([path])
+
+
+def test_bad_replay_options_raise():
+    with pytest.raises(ValueError, match="unknown scenario kind"):
+        mppi.run_replay([HOTEL], kinds=["diagonal"])
+    with pytest.raises(ValueError, match="unknown method; known: vanilla@paper"):
+        mppi.run_replay([HOTEL], methods=["pgif@nowhere"])
+    with pytest.raises(ValueError, match="windows"):
+        mppi.run_replay([HOTEL], windows=0)
+    with pytest.raises(ValueError, match="split: unknown variant `middle`"):
+        mppi.run_replay([HOTEL], split="middle")
+    with pytest.raises(OSError, match="no/such/file.txt"):
+        mppi.run_replay(["no/such/file.txt"])

@@ -156,7 +156,10 @@ pub fn select_rows(presets: &mut Vec<(PathBuf, BenchmarkConfig)>, rows: &[String
     if rows.is_empty() {
         return Ok(());
     }
-    if let Some(missing) = rows.iter().find(|r| !presets.iter().any(|(_, c)| &c.methods[0].name == *r)) {
+    if let Some(missing) = rows
+        .iter()
+        .find(|r| !presets.iter().any(|(_, c)| &c.methods[0].name == *r))
+    {
         return Err(format!(
             "--rows: no preset in {} has a method named `{missing}`",
             dir.display()

@@ -7,8 +7,8 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand};
 use social_nav::ablation::{
-    AblationShardOutput, PerceptionMode, StudyPart, compared_presets, load_presets, markdown, merge, run_study, select_rows,
-    study_config,
+    AblationShardOutput, PerceptionMode, StudyPart, compared_presets, load_presets, markdown, merge, run_study,
+    select_rows, study_config,
 };
 use social_nav::backend::Backends;
 use social_nav::benchmark::{EpisodeRecord, RunPlan, noise_seed};
