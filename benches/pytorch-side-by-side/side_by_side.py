@@ -8,15 +8,16 @@ wrap(theta)^2 + 0.1 theta-dot^2 + 0.001 u^2 per step. A step counts as upright w
 |wrap(theta)| < 0.3 rad at its start.
 
 For each K and thread count it runs pytorch_mppi (float32 and float64, the README's dtype),
-then `pendulum-side-by-side` (benches/src/bin), which runs our closures, lane form and
+our Python package (`import mppi`) with built-in parts and with Python callables, then
+`pendulum-side-by-side` (benches/src/bin), which runs our closures, lane form and
 hand-written batched impl on the same problem, and prints one table: mean ms per command over
 the seeds, total cost and steps upright (min-max over seeds), and the faster pytorch_mppi
-dtype's time over each row's.
+dtype's time over each row's. A last table times the paper's PGIF solve from Python.
 
-Run from the repository root, in a venv with `pip install torch pytorch-mppi`:
+Run from the repository root, in a venv with `pip install torch pytorch-mppi ./python`:
 
     cargo build --release -p mppi-benches --bin pendulum-side-by-side
-    python benches/pytorch-side-by-side/side_by_side.py [--seeds 3]
+    python benches/pytorch-side-by-side/side_by_side.py [--seeds 3] [--no-rust-bin]
 """
 
 import argparse
@@ -26,13 +27,18 @@ import math
 import platform
 import subprocess
 import time
+import tomllib
 from pathlib import Path
 
+import numpy as np
 import torch
 from pytorch_mppi import MPPI
 
+import mppi
+
 STEPS = 200
 UPRIGHT = 0.3
+PAPER = Path(__file__).resolve().parents[2] / "examples" / "social-nav" / "configs" / "paper.toml"
 RUST_BIN = Path(__file__).resolve().parents[2] / "target" / "release" / "pendulum-side-by-side"
 
 
@@ -101,6 +107,86 @@ def torch_rows(samples, threads, seeds):
     return rows
 
 
+def mppi_settings(samples, seed):
+    """pytorch_mppi's settings as our `[mppi]` table (white noise, lambda U' Sigma^-1 eps)."""
+    return {"samples": samples, "horizon": 15, "dt": 0.05, "temperature": 1.0, "noise_sigma": [math.sqrt(10.0)],
+            "noise_time_correlation": 0.0, "control_cost_weight": 1.0, "smoothing": None, "seed": seed,
+            "control_min": [-2.0], "control_max": [2.0]}
+
+
+def numpy_step(x, u, dt):
+    """pytorch_mppi's pendulum model, batched in NumPy: x (K, 2), u (K, 1)."""
+    torque = np.clip(u[:, 0], -2.0, 2.0)
+    speed = x[:, 1] + (-15.0 * np.sin(x[:, 0] + math.pi) + 3.0 * torque) * dt
+    return np.stack([x[:, 0] + speed * dt, np.clip(speed, -8.0, 8.0)], axis=1)
+
+
+def numpy_cost(x, u, point):
+    return angle_normalize(x[:, 0]) ** 2 + 0.1 * x[:, 1] ** 2
+
+
+# Our Python package: the built-in pendulum (g / l = 15, 1 / (m l^2) = 3; no speed clamp) and
+# state tracking to upright (theta^2 + 0.1 theta-dot^2, theta not wrapped), or the model and
+# cost above as Python callables (always one thread: the GIL is held).
+PYTHON_FORMS = {
+    "ours from Python, built-in parts": lambda: (
+        {"kind": "pendulum", "mass": 1.0 / 3.0, "length": 1.0, "gravity": 15.0},
+        [{"kind": "state_tracking", "reference": [[0.0, 0.0]], "weights": [1.0, 0.1]}]),
+    "ours from Python, Python callables": lambda: (
+        mppi.Dynamics(numpy_step, state_dim=2, control_dim=1), [mppi.Cost(numpy_cost, name="pendulum")]),
+}
+
+
+def python_episode(form, samples, threads, seed, steps=STEPS):
+    dynamics, costs = PYTHON_FORMS[form]()
+    # With Python parts the solve runs on the calling thread whatever the thread count.
+    callables = isinstance(dynamics, mppi.Dynamics)
+    backend = None if callables or threads == 1 else {"kind": "rayon", "threads": threads}
+    ctrl = mppi.Controller(mppi_settings(samples, seed), dynamics, costs, backend=backend or {"kind": "serial"})
+    state = [math.pi, 0.0]
+    total, upright, spent = 0.0, 0, 0.0
+    for _ in range(steps):
+        x = np.array(state, dtype=np.float32)
+        started = time.perf_counter()
+        u = float(ctrl.command(x)[0])
+        spent += time.perf_counter() - started
+        upright += abs(angle_normalize(state[0])) < UPRIGHT
+        state, cost = plant_step(state, u)
+        total += cost
+    return {"ms_per_command": spent * 1e3 / steps, "total_cost": total, "upright": upright}
+
+
+def python_rows(samples, threads, seeds):
+    rows = {}
+    for form in PYTHON_FORMS:
+        python_episode(form, samples, threads, 0, steps=20)  # warm-up
+        rows[form] = [python_episode(form, samples, threads, seed) for seed in range(seeds)]
+    return rows
+
+
+def pgif_table(solves=50):
+    """The paper's PGIF solve (examples/social-nav/configs/paper.toml: its [mppi] table, the
+    unicycle and the pgif method's costs) from Python with built-in parts, among four
+    walkers: mean ms per solve on 1 and 2 threads."""
+    paper = tomllib.loads(PAPER.read_text())
+    settings = paper["mppi"]
+    costs = next(m["costs"] for m in paper["methods"] if m["name"] == "pgif")
+    walkers = np.array([[3.0, 1.0, 0.0, -0.5], [5.0, -1.0, 0.0, 0.5], [7.0, 0.5, -0.5, 0.0], [9.0, -0.5, 0.3, 0.3]])
+    print()
+    print("| solve | threads | ms per solve |")
+    print("|---|---|---|")
+    for threads in (1, 2):
+        backend = {"kind": "serial"} if threads == 1 else {"kind": "rayon", "threads": threads}
+        ctrl = mppi.Controller(settings, {"kind": "unicycle"}, costs, backend=backend)
+        ctrl.solve(np.zeros(3), time=0.0, agents=walkers)  # warm-up
+        started = time.perf_counter()
+        for k in range(solves):
+            ctrl.solve(np.zeros(3), time=0.1 * k, agents=walkers)
+        ms = (time.perf_counter() - started) * 1e3 / solves
+        what = f"paper's PGIF, K {settings['samples']}, T {settings['horizon']}, 4 walkers, from Python (built-in parts)"
+        print(f"| {what} | {threads} | {ms:.3f} |", flush=True)
+
+
 def rust_rows(samples, threads, seeds, binary):
     out = subprocess.run(
         [str(binary), str(samples), str(threads), str(seeds)], check=True, capture_output=True, text=True
@@ -123,6 +209,7 @@ def main():
     parser.add_argument("--samples", type=int, nargs="+", default=[1000, 4096])
     parser.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     parser.add_argument("--rust-bin", type=Path, default=RUST_BIN)
+    parser.add_argument("--no-rust-bin", action="store_true", help="leave out the Rust binary's rows")
     args = parser.parse_args()
     print(f"torch {torch.__version__}, pytorch_mppi {importlib.metadata.version('pytorch-mppi')}, "
           f"python {platform.python_version()}, {args.seeds} seeds x {STEPS} steps")
@@ -132,7 +219,9 @@ def main():
     for samples in args.samples:
         for threads in args.threads:
             rows = torch_rows(samples, threads, args.seeds)
-            rows.update(rust_rows(samples, threads, args.seeds, args.rust_bin))
+            rows.update(python_rows(samples, threads, args.seeds))
+            if not args.no_rust_bin:
+                rows.update(rust_rows(samples, threads, args.seeds, args.rust_bin))
             mean_ms = {name: sum(r["ms_per_command"] for r in runs) / len(runs) for name, runs in rows.items()}
             reference = min(mean_ms[name] for name in mean_ms if name.startswith("pytorch_mppi"))
             for name, runs in rows.items():
@@ -141,6 +230,7 @@ def main():
                 upright = span([r["upright"] for r in runs], "{}")
                 print(f"| {samples} | {threads} | {name} | {ms:.3f} | {cost} | {upright} | {reference / ms:.1f}x |",
                       flush=True)
+    pgif_table()
 
 
 if __name__ == "__main__":
