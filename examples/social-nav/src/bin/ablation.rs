@@ -67,7 +67,7 @@ struct Args {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Merge the shard files of one study (`--shard`) into the files one run over all its
-    /// seeds writes (the tables, ablation.json, episodes_<mode>.csv; no figures), the same
+    /// seeds writes (the tables, ablation.json, `episodes_<mode>.csv`; no figures), the same
     /// except the timings.
     Merge {
         /// The shard files, every shard of the study once, in any order.
