@@ -10,7 +10,7 @@
 //! | [`TerminalGoal`] | `w |p_T - g|^2` | `terminal_goal` |
 //! | [`PathDeviation`] | `w sqrt(sum_t e_t^2)` or `w sum_t e_t^2`, `e_t` the distance to a polyline | `path_deviation` |
 //! | [`ControlEffort`] | `sum_t sum_j w_j u_j^2` | `control_effort` |
-//! | [`StateTracking`] | `sum_t sum_i w_i (x_i - r_{t,i})^2` plus a terminal term (any state components) | `state_tracking` |
+//! | [`StateTracking`] | `sum_t sum_i w_i (x_i - r_{t,i})^2` plus a terminal term (any state components; angles wrapped) | `state_tracking` |
 //! | [`ControlTracking`] | `sum_t sum_j w_j (u_j - r_j)^2` | `control_tracking` |
 //! | [`ControlRate`] | `sum_t sum_j w_j (u_{t,j} - u_{t-1,j})^2`, the model wrapped in `WithControlChange` | `control_rate` |
 //! | [`Costmap`] | `w sum_t c(p_t)`, `c` the bilinear value of an occupancy grid (optionally inflated) loaded from a ROS `map_server` map | `costmap` |

@@ -4,10 +4,13 @@ use mppi::error::{ensure, ensure_dim};
 use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
-/// `sum_t sum_i weights[i] (x_{t,i} - r_{t,i})^2 + sum_i terminal_weights[i] (x_{T,i} - r_{last,i})^2`.
+/// `sum_t sum_i weights[i] e_{t,i}^2 + sum_i terminal_weights[i] e_{T,i}^2`, with the error
+/// `e_{t,i} = x_{t,i} - r_{t,i}`.
 ///
 /// `reference` holds one state per costed point of a solve, the last held beyond its end: a
-/// single row is a fixed target. An empty `terminal_weights` means no terminal term.
+/// single row is a fixed target. An empty `terminal_weights` means no terminal term. The
+/// components listed in `angles` are angles in radians: their error is wrapped to `[-pi, pi)`
+/// ([`wrap_angle`]), so a pendulum one turn past upright is upright.
 ///
 /// ```
 /// use mppi_costs::StateTracking;
@@ -25,6 +28,9 @@ pub struct StateTracking {
     /// Terminal weight per state component; empty: no terminal term.
     #[serde(default)]
     pub terminal_weights: Vec<f32>,
+    /// State components that are angles (radians), their error wrapped; empty: none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub angles: Vec<usize>,
 }
 
 impl StateTracking {
@@ -34,7 +40,14 @@ impl StateTracking {
             reference: vec![target],
             weights,
             terminal_weights: Vec::new(),
+            angles: Vec::new(),
         }
+    }
+
+    /// Wraps the error of the state components `angles` (radians) to `[-pi, pi)`.
+    pub fn with_angles(mut self, angles: Vec<usize>) -> Self {
+        self.angles = angles;
+        self
     }
 
     /// Adds a terminal term of `factor` times the running weights.
@@ -48,17 +61,48 @@ impl StateTracking {
     }
 }
 
-/// Adds `sum_i weights[i] (x_i - r_i)^2` per rollout to `acc`.
-fn add_weighted_squares(state: &Batch<'_>, reference: &[f32], weights: &[f32], acc: &mut [f32]) {
+/// One turn (2 pi) as an f32, and its reciprocal: literals the WGSL twin repeats exactly.
+const TURN: f32 = 6.283_185_5;
+const PER_TURN: f32 = 0.159_154_94;
+
+/// `e` less the whole turns nearest to it: in `[-pi, pi)` up to rounding, `e` itself there.
+///
+/// ```
+/// use mppi_costs::state_tracking::wrap_angle;
+/// use std::f32::consts::PI;
+/// assert_eq!(wrap_angle(0.5), 0.5);
+/// assert!((wrap_angle(2.0 * PI + 0.5) - 0.5).abs() < 1e-6);
+/// assert!((wrap_angle(-PI - 0.25) - (PI - 0.25)).abs() < 1e-6);
+/// ```
+#[inline(always)]
+pub fn wrap_angle(e: f32) -> f32 {
+    e - TURN * (e * PER_TURN + 0.5).floor()
+}
+
+/// Adds `sum_i weights[i] e_i^2` per rollout to `acc`, `e_i = x_i - r_i` (wrapped for `angles`).
+fn add_weighted_squares(state: &Batch<'_>, reference: &[f32], weights: &[f32], angles: &[usize], acc: &mut [f32]) {
     for (i, (&r, &w)) in reference.iter().zip(weights).enumerate() {
-        mppi::simd::vectorized(
-            #[inline(always)]
-            || {
-                for (a, &x) in acc.iter_mut().zip(state.column(i)) {
-                    *a += w * (x - r) * (x - r);
-                }
-            },
-        );
+        let column = state.column(i);
+        if angles.contains(&i) {
+            mppi::simd::vectorized(
+                #[inline(always)]
+                || {
+                    for (a, &x) in acc.iter_mut().zip(column) {
+                        let e = wrap_angle(x - r);
+                        *a += w * e * e;
+                    }
+                },
+            );
+        } else {
+            mppi::simd::vectorized(
+                #[inline(always)]
+                || {
+                    for (a, &x) in acc.iter_mut().zip(column) {
+                        *a += w * (x - r) * (x - r);
+                    }
+                },
+            );
+        }
     }
 }
 
@@ -88,6 +132,11 @@ impl Cost for StateTracking {
                 self.terminal_weights.len(),
             )?;
         }
+        for (n, &i) in self.angles.iter().enumerate() {
+            let field = format!("state_tracking.angles[{n}]");
+            ensure(i < self.weights.len(), &field, i, "must name a state component")?;
+            ensure(!self.angles[..n].contains(&i), &field, i, "is listed twice")?;
+        }
         Ok(())
     }
 
@@ -100,12 +149,12 @@ impl Cost for StateTracking {
     }
 
     fn running(&self, point: usize, state: &Batch<'_>, _control: &Batch<'_>, acc: &mut [f32]) {
-        add_weighted_squares(state, self.row(point), &self.weights, acc);
+        add_weighted_squares(state, self.row(point), &self.weights, &self.angles, acc);
     }
 
     fn terminal(&self, state: &Batch<'_>, acc: &mut [f32]) {
         if !self.terminal_weights.is_empty() {
-            add_weighted_squares(state, self.row(usize::MAX), &self.terminal_weights, acc);
+            add_weighted_squares(state, self.row(usize::MAX), &self.terminal_weights, &self.angles, acc);
         }
     }
 
@@ -122,6 +171,9 @@ impl Cost for StateTracking {
             self.weights.iter().for_each(|_| data.push(0.0f32));
         } else {
             data.extend(&self.terminal_weights);
+        }
+        for i in 0..self.weights.len() {
+            data.push(if self.angles.contains(&i) { 1.0f32 } else { 0.0 });
         }
         for row in &self.reference {
             data.extend(row);
@@ -153,6 +205,7 @@ mod tests {
             reference: vec![vec![1.0, 0.0], vec![2.0, 1.0]],
             weights: vec![2.0, 0.5],
             terminal_weights: vec![10.0, 0.0],
+            angles: vec![],
         };
         cost.validate().unwrap();
         // Two rollouts at (3, 3) and (1, 0).
@@ -168,6 +221,31 @@ mod tests {
         cost.terminal(&x, &mut acc);
         // 10 (1)^2 each.
         assert_eq!(acc, [26.5, 12.5]);
+    }
+
+    #[test]
+    fn angle_errors_are_wrapped_to_the_nearest_turn() {
+        use std::f32::consts::{PI, TAU};
+        // Reference 0.5 for both, component 0 an angle: rollout 0 has both components at
+        // 0.5 + 2 pi (a whole turn: wrapped to 0), rollout 1 at 0.5 - 3 pi (wrapped to -pi).
+        let cost = StateTracking::to_state(vec![0.5, 0.5], vec![1.0, 1.0]).with_angles(vec![0]);
+        cost.validate().unwrap();
+        let state = [0.5 + TAU, 0.5 - 3.0 * PI, 0.5 + TAU, 0.5 - 3.0 * PI];
+        let (x, u) = (Batch::new(&state, 2), Batch::new(&[0.0; 2], 2));
+        let mut acc = [0.0; 2];
+        cost.running(0, &x, &u, &mut acc);
+        assert!((acc[0] - TAU * TAU).abs() < 1e-4, "{acc:?}");
+        assert!((acc[1] - (PI * PI + 9.0 * PI * PI)).abs() < 1e-3, "{acc:?}");
+        for (e, wrapped) in [
+            (0.0, 0.0),
+            (3.0, 3.0),
+            (-3.0, -3.0),
+            (PI + 0.5, 0.5 - PI),
+            (-7.0, TAU - 7.0),
+        ] {
+            assert!((wrap_angle(e) - wrapped).abs() < 1e-6, "{e} -> {}", wrap_angle(e));
+        }
+        assert!((-PI..PI).contains(&wrap_angle(-PI)), "-pi stays in [-pi, pi)");
     }
 
     #[test]
@@ -208,6 +286,11 @@ mod tests {
             ..good.clone()
         };
         assert_eq!(field(terminal), "state_tracking.terminal_weights");
+        assert_eq!(field(good.clone().with_angles(vec![2])), "state_tracking.angles[0]");
+        assert_eq!(
+            field(good.clone().with_angles(vec![1, 0, 1])),
+            "state_tracking.angles[2]"
+        );
         assert!(good.check_dims(3, 1).is_err());
     }
 }

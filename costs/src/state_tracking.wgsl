@@ -1,15 +1,25 @@
 // WGSL twin of StateTracking: data = a StateTrackingHeader, running weights (NX f32),
-// terminal weights (NX f32, zeros for none), then the reference rows (NX f32 each).
+// terminal weights (NX f32, zeros for none), angle flags (NX f32, 1 for a wrapped component),
+// then the reference rows (NX f32 each).
 fn state_tracking_initial(base: u32) -> f32 {
     return 0.0f;
+}
+
+// wrap_angle's twin: the same literals for a turn and its reciprocal.
+fn state_tracking_wrap(e: f32) -> f32 {
+    return e - 6.2831855f * floor(e * 0.15915494f + 0.5f);
 }
 
 fn state_tracking_squares(base: u32, weights: u32, row: u32, x: State, acc: f32) -> f32 {
     var a = acc;
     var s = x;
-    let r = base + StateTrackingHeader_WORDS + 2u * NX + row * NX;
+    let angles = base + StateTrackingHeader_WORDS + 2u * NX;
+    let r = angles + NX + row * NX;
     for (var i = 0u; i < NX; i++) {
-        let e = s[i] - mppi_f32(r + i);
+        var e = s[i] - mppi_f32(r + i);
+        if mppi_f32(angles + i) != 0.0f {
+            e = state_tracking_wrap(e);
+        }
         a += mppi_f32(weights + i) * e * e;
     }
     return a;

@@ -45,6 +45,7 @@ fn generic_costs(problem: Problem, nx: usize, nu: usize) -> Problem {
             reference: vec![vec![1.0; nx], vec![2.0; nx]],
             weights: vec![1.0; nx],
             terminal_weights: vec![3.0; nx],
+            angles: vec![0],
         })
         .with_cost(StateTracking::to_state(vec![0.5; nx], vec![1.0; nx]))
         .with_cost(ControlTracking {

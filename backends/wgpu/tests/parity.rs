@@ -261,14 +261,16 @@ fn noise_draws_agree() {
 }
 
 /// The state-generic terms for a model with `nx` states and `nu` controls: tracking of a
-/// reference trajectory with a terminal term, control tracking and soft limits.
-fn tracking(problem: Problem, reference: Vec<Vec<f32>>, nu: usize, limit: f32) -> Problem {
+/// reference trajectory with a terminal term (the components `angles` wrapped), control
+/// tracking and soft limits.
+fn tracking(problem: Problem, reference: Vec<Vec<f32>>, angles: Vec<usize>, nu: usize, limit: f32) -> Problem {
     let nx = reference[0].len();
     problem
         .with_cost(StateTracking {
             reference,
             weights: (0..nx).map(|i| 1.0 / (1 + i) as f32).collect(),
             terminal_weights: vec![5.0; nx],
+            angles,
         })
         .with_cost(ControlTracking {
             target: vec![0.2; nu],
@@ -285,7 +287,7 @@ fn double_integrator() -> Problem {
     let reference = (0..30)
         .map(|t| vec![0.1 * t as f32, 0.05 * t as f32, 1.0, 0.5])
         .collect();
-    tracking(Problem::new(DoubleIntegrator), reference, 2, 1.5).with_cost(FixedObstacles {
+    tracking(Problem::new(DoubleIntegrator), reference, vec![], 2, 1.5).with_cost(FixedObstacles {
         discs: vec![[1.0, 0.6, 0.4], [2.0, 1.0, 0.3]],
         segments: vec![[[0.0, -0.5], [4.0, -0.5]]],
         polygons: vec![vec![[1.5, -0.2], [2.5, -0.2], [2.0, 0.4]]],
@@ -298,11 +300,11 @@ fn pendulum() -> Problem {
         damping: 0.1,
         ..Pendulum::default()
     };
-    tracking(Problem::new(model), vec![vec![0.0, 0.0]], 1, 8.0)
+    tracking(Problem::new(model), vec![vec![0.0, 0.0]], vec![0], 1, 8.0)
 }
 
 fn cart_pole() -> Problem {
-    tracking(Problem::new(CartPole::default()), vec![vec![0.0; 4]], 1, 6.0)
+    tracking(Problem::new(CartPole::default()), vec![vec![0.0; 4]], vec![2], 1, 6.0)
 }
 
 /// The double integrator carrying its last control and its change, with a control-rate term.
@@ -311,6 +313,7 @@ fn smooth_double_integrator() -> Problem {
     tracking(
         Problem::new(WithControlChange::new(DoubleIntegrator)),
         reference,
+        vec![],
         2,
         1.5,
     )
