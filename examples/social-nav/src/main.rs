@@ -15,7 +15,7 @@ use social_nav::scenario::{Level, generate};
 use social_nav::shard::{Shard, ShardOutput, merge};
 
 /// Runs the paper's social-navigation benchmark (vanilla MPPI vs PGIF MPPI) and writes
-/// summary.json, episodes.csv, scenes.json, table.md and figures into --out.
+/// summary.json, episodes.csv, scenes.json, table.md, config.toml and figures into --out.
 #[derive(Debug, Parser)]
 #[command(version, about, args_conflicts_with_subcommands = true)]
 struct Args {
@@ -62,7 +62,7 @@ struct Args {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Merge the shard files of one run (`--shard`) into the files one run over all its seeds
-    /// writes (summary.json, episodes.csv, scenes.json, table.md; no figures), the same
+    /// writes (summary.json, episodes.csv, scenes.json, table.md, config.toml; no figures), the same
     /// except the timings.
     Merge {
         /// The shard files, every shard of the run once, in any order.
@@ -89,7 +89,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
             .collect::<Result<Vec<_>, _>>()?;
         let (config, plan, records) = merge(&outputs)?;
         let summaries = summarize(&config, &plan, &records);
-        let files = output::write_all(out, &scenes(&plan), &records, &summaries)?;
+        let files = output::write_all(out, &config, &scenes(&plan), &records, &summaries)?;
         println!("{}", output::markdown_table(&summaries));
         println!("{} episodes from {} shards.", records.len(), outputs.len());
         for f in files {
@@ -121,7 +121,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         );
         return Ok(());
     }
-    let mut files = output::write_all(&args.out, &scenes(&plan), &records, &summaries)?;
+    let mut files = output::write_all(&args.out, &config, &scenes(&plan), &records, &summaries)?;
     if !args.no_figures {
         files.extend(figures(&args, &config, &records, &backends)?);
     }

@@ -1,10 +1,11 @@
-//! Output files: summary.json, episodes.csv, scenes.json, and the markdown table.
+//! Output files: summary.json, episodes.csv, scenes.json, the markdown table and the run's config.
 
 use std::fmt::Write as _;
 use std::io;
 use std::path::{Path, PathBuf};
 
 use crate::benchmark::{EpisodeRecord, Summary};
+use crate::config::BenchmarkConfig;
 use crate::driver::metrics::{EpisodeMetrics, FairStats};
 use crate::scenario::Scene;
 
@@ -106,15 +107,19 @@ pub fn markdown_table(summaries: &[Summary]) -> String {
     s
 }
 
-/// Writes summary.json, episodes.csv, scenes.json and table.md into `dir` (created if needed).
+/// Writes summary.json, episodes.csv, scenes.json, table.md and the run's config.toml (which
+/// `--config` reads back: the perception, the pedestrians' mode and every setting) into `dir`
+/// (created if needed).
 pub fn write_all(
     dir: &Path,
+    config: &BenchmarkConfig,
     scenes: &[Scene],
     records: &[EpisodeRecord],
     summaries: &[Summary],
 ) -> io::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", dir.display())))?;
     Ok(vec![
+        write(dir, "config.toml", &config.to_toml())?,
         write(dir, "summary.json", &to_json(summaries))?,
         write(dir, "episodes.csv", &episodes_csv(records))?,
         write(dir, "scenes.json", &to_json(scenes))?,

@@ -100,8 +100,8 @@ fn two_shards_merged_equal_one_full_run() {
     assert!(merge(&[]).is_err());
 }
 
-/// `social-nav --shard` twice, then `social-nav merge`: the files of one full run, except the
-/// timing column of episodes.csv.
+/// `social-nav --shard` twice, then `social-nav merge`: the files of one full run (its config
+/// included), except the timing column of episodes.csv.
 #[test]
 fn the_cli_shards_and_merges() {
     let dir = std::env::temp_dir().join(format!("social-nav-shard-{}", std::process::id()));
@@ -144,6 +144,10 @@ fn the_cli_shards_and_merges() {
     assert!(stdout.contains("6 episodes from 2 shards"), "{stdout}");
     let read = |run: &str, file: &str| std::fs::read_to_string(dir.join(run).join(file)).unwrap();
     assert_eq!(read("merged", "scenes.json"), read("full", "scenes.json"));
+    // The run's config is written beside its results and reads back as the config it ran.
+    assert_eq!(read("merged", "config.toml"), read("full", "config.toml"));
+    let written = BenchmarkConfig::from_toml(&read("full", "config.toml"), "config.toml").unwrap();
+    assert_eq!(written.to_toml(), BenchmarkConfig::paper().to_toml());
     let untimed = |csv: String| {
         csv.lines()
             .map(|l| l.rsplit_once(',').unwrap().0.to_string())
