@@ -85,3 +85,61 @@ fn two_shards_merged_equal_one_full_run() {
         "{err}"
     );
 }
+
+/// `safety-filter --shard` twice, then `safety-filter merge`: the episodes of one full run,
+/// except their two timing columns, its filter config and its collisions.
+#[test]
+fn the_cli_shards_and_merges() {
+    let dir = std::env::temp_dir().join(format!("safety-filter-shard-{}", std::process::id()));
+    let run = |args: &[&str]| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_safety-filter"))
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let path = |p: &str| dir.join(p).display().to_string();
+    let common = [
+        "--methods",
+        "vanilla",
+        "--levels",
+        "medium",
+        "--seeds",
+        "3",
+        "--threads",
+        "1",
+    ];
+    run(&[&common[..], &["--no-figures", "--out", &path("full")]].concat());
+    for shard in ["1/2", "0/2"] {
+        let stdout = run(&[&common[..], &["--shard", shard, "--out", &path("shards")]].concat());
+        assert!(stdout.contains(&format!("shard {shard}")), "{stdout}");
+    }
+    let (first, second) = (path("shards/shard-0-of-2.toml"), path("shards/shard-1-of-2.toml"));
+    let stdout = run(&["merge", &first, &second, "--out", &path("merged")]);
+    assert!(stdout.contains("6 episodes from 2 shards"), "{stdout}");
+    let read = |run: &str, file: &str| std::fs::read_to_string(dir.join(run).join(file)).unwrap();
+    let untimed = |csv: String| {
+        csv.lines()
+            .map(|l| l.rsplitn(3, ',').nth(2).unwrap().to_string())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(
+        untimed(read("merged", "episodes.csv")),
+        untimed(read("full", "episodes.csv"))
+    );
+    for file in ["filter.toml", "collisions.md"] {
+        assert_eq!(read("merged", file), read("full", file), "{file}");
+    }
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_safety-filter"))
+        .args(["merge", &second, "--out", &path("none")])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("shard 0/2 is missing"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -89,3 +89,61 @@ fn two_shards_of_a_study_merged_equal_one_full_run() {
     let err = merge(&[outputs[0].clone(), other]).unwrap_err();
     assert!(err.contains("another run"), "{err}");
 }
+
+/// `ablation --shard` twice, then `ablation merge`: the episodes of one full run, except their
+/// timing column, and its tables.
+#[test]
+fn the_cli_shards_and_merges_a_study() {
+    let dir = std::env::temp_dir().join(format!("ablation-shard-{}", std::process::id()));
+    let run = |args: &[&str]| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_ablation"))
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let path = |p: &str| dir.join(p).display().to_string();
+    let presets = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/ablation");
+    let common = [
+        "--presets",
+        presets,
+        "--rows",
+        "vanilla,pgif",
+        "--modes",
+        "oracle",
+        "--levels",
+        "easy",
+        "--seeds",
+        "3",
+        "--threads",
+        "1",
+    ];
+    run(&[&common[..], &["--no-figures", "--out", &path("full")]].concat());
+    for shard in ["0/2", "1/2"] {
+        let stdout = run(&[&common[..], &["--shard", shard, "--out", &path("shards")]].concat());
+        assert!(stdout.contains(&format!("shard {shard}")), "{stdout}");
+    }
+    let (first, second) = (path("shards/shard-0-of-2.toml"), path("shards/shard-1-of-2.toml"));
+    let stdout = run(&["merge", &second, &first, "--out", &path("merged")]);
+    assert!(stdout.contains("6 episodes from 2 shards"), "{stdout}");
+    let untimed = |run: &str| {
+        let csv = std::fs::read_to_string(dir.join(run).join("episodes_oracle.csv")).unwrap();
+        csv.lines()
+            .map(|l| l.rsplit_once(',').unwrap().0.to_string())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(untimed("merged"), untimed("full"));
+    assert!(dir.join("merged/table_oracle.md").exists() && dir.join("merged/ablation.json").exists());
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ablation"))
+        .args(["merge", &first, "--out", &path("none")])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("shard 1/2 is missing"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
