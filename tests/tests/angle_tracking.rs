@@ -44,8 +44,11 @@ fn upright_steps(angles: Vec<usize>) -> usize {
 }
 
 #[test]
-fn a_wrapped_angle_swings_the_pendulum_up_and_holds_it() {
+fn only_a_wrapped_angle_swings_the_pendulum_up_and_holds_it() {
     // pytorch_mppi's own controller holds it upright for 136-137 of the 200 steps.
     let wrapped = upright_steps(vec![0]);
     assert!(wrapped >= 120, "upright for {wrapped} of {STEPS} steps");
+    // Unwrapped, `theta^2` is not the task: a turn past upright costs (2 pi)^2.
+    let unwrapped = upright_steps(vec![]);
+    assert!(unwrapped < wrapped / 4, "unwrapped: {unwrapped}, wrapped: {wrapped}");
 }
