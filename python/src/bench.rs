@@ -8,14 +8,13 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use serde::Serialize;
-use serde::de::DeserializeOwned;
 use social_nav::backend::{BackendKind, Backends};
 use social_nav::benchmark::{self, EpisodeRecord, RunPlan};
 use social_nav::cli::RunArgs;
 use social_nav::config::BenchmarkConfig;
 use social_nav::crowd::PedestrianMode;
 use social_nav::scenario::Level;
-use social_nav::shard::{self, Shard, ShardOutput};
+use social_nav::shard::{self, Shard, ShardFile, ShardOutput};
 
 use crate::spec::to_py;
 
@@ -83,12 +82,12 @@ pub fn shard(shard: Option<&str>) -> PyResult<Option<Shard>> {
 }
 
 /// Shard files, each given as its text (a `str`) or its path (`os.PathLike`), parsed.
-pub fn shard_files<T: DeserializeOwned>(shards: &[Bound<'_, PyAny>]) -> PyResult<Vec<T>> {
+pub fn shard_files<T: ShardFile>(shards: &[Bound<'_, PyAny>]) -> PyResult<Vec<T>> {
     let one = |(i, s): (usize, &Bound<'_, PyAny>)| {
         if s.is_instance_of::<PyString>() {
-            shard::from_toml(&s.extract::<String>()?, &format!("shards[{i}]")).map_err(PyValueError::new_err)
+            T::from_toml(&s.extract::<String>()?, &format!("shards[{i}]")).map_err(PyValueError::new_err)
         } else {
-            shard::load(&s.extract::<PathBuf>()?).map_err(PyValueError::new_err)
+            T::load(&s.extract::<PathBuf>()?).map_err(PyValueError::new_err)
         }
     };
     shards.iter().enumerate().map(one).collect()

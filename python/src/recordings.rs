@@ -13,6 +13,7 @@ use numpy::PyArray1;
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
+use social_nav::shard::ShardFile;
 
 use crate::arrays::from_f32;
 use crate::bench::plain;

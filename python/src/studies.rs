@@ -14,6 +14,7 @@ use social_nav::ablation::{self, AblationShardOutput, PerceptionMode, StudyPart}
 use social_nav::backend::Backends;
 use social_nav::benchmark::RunPlan;
 use social_nav::cli::reject_duplicates;
+use social_nav::shard::ShardFile;
 
 use crate::bench::{plain, run_args, shard, shard_files};
 use crate::spec::{from_json, to_json};

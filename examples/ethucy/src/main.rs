@@ -17,7 +17,7 @@ use ethucy::split::Split;
 use social_nav::benchmark::noise_seed;
 use social_nav::crowd::PedestrianMode;
 use social_nav::driver::record::{EpisodeRecording, Recorder};
-use social_nav::shard::Shard;
+use social_nav::shard::{Shard, ShardFile};
 
 /// Scores constant velocity (last step and observation mean), constant turn rate and circular
 /// orbit predictors on ETH/UCY files; writes table.md and results.json into --out. With

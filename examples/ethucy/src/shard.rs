@@ -2,12 +2,10 @@
 //! of the replay windows of every scene and kind and writes a [`ReplayShardOutput`];
 //! [`merge`] puts the outputs of every shard of one run together into the records one run
 //! over all the windows gives, in the same order and bit for bit except the timings. The
-//! shard files are TOML, written and read by social-nav's [`social_nav::shard`] helpers.
-
-use std::path::{Path, PathBuf};
+//! shard files are TOML, written and read by social-nav's [`social_nav::shard`] helpers ([`social_nav::shard::ShardFile`]).
 
 use serde::{Deserialize, Serialize};
-use social_nav::shard::{self, Shard, check_parts};
+use social_nav::shard::{Shard, ShardFile, check_parts};
 
 use crate::benchmark::{ReplayRecord, ReplayScene};
 use crate::scenarios::ScenarioKind;
@@ -39,25 +37,9 @@ pub struct ReplayShardOutput {
     pub records: Vec<ReplayRecord>,
 }
 
-impl ReplayShardOutput {
-    /// The shard file's text.
-    pub fn to_toml(&self) -> String {
-        shard::to_toml(self)
-    }
-
-    /// Parses a shard file's text; `source` names it in errors.
-    pub fn from_toml(text: &str, source: &str) -> Result<Self, String> {
-        shard::from_toml(text, source)
-    }
-
-    /// Writes the shard file ([`Shard::file_name`]) into `dir`, created if needed.
-    pub fn write(&self, dir: &Path) -> std::io::Result<PathBuf> {
-        shard::write(self, self.shard, dir)
-    }
-
-    /// Reads a shard file.
-    pub fn load(path: &Path) -> Result<Self, String> {
-        shard::load(path)
+impl ShardFile for ReplayShardOutput {
+    fn shard(&self) -> Shard {
+        self.shard
     }
 }
 

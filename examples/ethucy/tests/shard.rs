@@ -5,7 +5,7 @@ use ethucy::benchmark::{ReplayRecord, ReplaySummary, summarize};
 use ethucy::scenarios::ScenarioKind;
 use ethucy::setup::{ReplayOptions, ReplaySetup, SetupError};
 use ethucy::shard::{ReplayShardOutput, merge};
-use social_nav::shard::Shard;
+use social_nav::shard::{Shard, ShardFile};
 
 const WINDOWS: usize = 3;
 const KINDS: [ScenarioKind; 2] = [ScenarioKind::Crossing, ScenarioKind::Along];

@@ -18,7 +18,7 @@ use social_nav::cli::{RecordTarget, RunArgs};
 use social_nav::config::BenchmarkConfig;
 use social_nav::episode::{Outcome, Recording};
 use social_nav::scenario::{Level, generate};
-use social_nav::shard::Shard;
+use social_nav::shard::{Shard, ShardFile};
 
 /// With or without the filter.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

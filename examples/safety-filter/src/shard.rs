@@ -4,12 +4,10 @@
 //! the same order and bit for bit except the timings. The shard files are TOML, written and
 //! read by social-nav's [`social_nav::shard`] helpers.
 
-use std::path::{Path, PathBuf};
-
 use serde::{Deserialize, Serialize};
 use social_nav::benchmark::RunPlan;
 use social_nav::config::BenchmarkConfig;
-use social_nav::shard::{self, Shard, check_parts, in_plan_order};
+use social_nav::shard::{Shard, ShardFile, check_parts, in_plan_order};
 
 use crate::benchmark::{Record, Variant};
 use crate::filter::SafetyFilterConfig;
@@ -64,25 +62,11 @@ impl FilterShardOutput {
             records,
         }
     }
+}
 
-    /// The shard file's text.
-    pub fn to_toml(&self) -> String {
-        shard::to_toml(self)
-    }
-
-    /// Parses a shard file's text; `source` names it in errors.
-    pub fn from_toml(text: &str, source: &str) -> Result<Self, String> {
-        shard::from_toml(text, source)
-    }
-
-    /// Writes the shard file ([`Shard::file_name`]) into `dir`, created if needed.
-    pub fn write(&self, dir: &Path) -> std::io::Result<PathBuf> {
-        shard::write(self, self.shard, dir)
-    }
-
-    /// Reads a shard file.
-    pub fn load(path: &Path) -> Result<Self, String> {
-        shard::load(path)
+impl ShardFile for FilterShardOutput {
+    fn shard(&self) -> Shard {
+        self.shard
     }
 }
 

@@ -1,6 +1,12 @@
 //! A safety-filter run split into shards of its seeds and merged back gives the records and
 //! summaries of one run over all the seeds, bit for bit except the timings.
 
+// The runners' shared CLI check, from social-nav's tests.
+#[path = "../../social-nav/tests/sharded_cli/mod.rs"]
+mod sharded_cli;
+
+use std::path::PathBuf;
+
 use safety_filter::SafetyFilterConfig;
 use safety_filter::benchmark::{Record, Summary, Variant, run_benchmark, summarize};
 use safety_filter::shard::{FilterShardOutput, merge};
@@ -8,7 +14,7 @@ use social_nav::backend::Backends;
 use social_nav::benchmark::RunPlan;
 use social_nav::config::BenchmarkConfig;
 use social_nav::scenario::Level;
-use social_nav::shard::Shard;
+use social_nav::shard::{Shard, ShardFile};
 
 /// Records without their planning and QP times.
 fn untimed(records: &[Record]) -> Vec<Record> {
@@ -91,20 +97,7 @@ fn two_shards_merged_equal_one_full_run() {
 #[test]
 fn the_cli_shards_and_merges() {
     let dir = std::env::temp_dir().join(format!("safety-filter-shard-{}", std::process::id()));
-    let run = |args: &[&str]| {
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_safety-filter"))
-            .args(args)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        String::from_utf8(out.stdout).unwrap()
-    };
-    let path = |p: &str| dir.join(p).display().to_string();
-    let common = [
+    let args = [
         "--methods",
         "vanilla",
         "--levels",
@@ -114,32 +107,12 @@ fn the_cli_shards_and_merges() {
         "--threads",
         "1",
     ];
-    run(&[&common[..], &["--no-figures", "--out", &path("full")]].concat());
-    for shard in ["1/2", "0/2"] {
-        let stdout = run(&[&common[..], &["--shard", shard, "--out", &path("shards")]].concat());
-        assert!(stdout.contains(&format!("shard {shard}")), "{stdout}");
-    }
-    let (first, second) = (path("shards/shard-0-of-2.toml"), path("shards/shard-1-of-2.toml"));
-    let stdout = run(&["merge", &first, &second, "--out", &path("merged")]);
-    assert!(stdout.contains("6 episodes from 2 shards"), "{stdout}");
-    let read = |run: &str, file: &str| std::fs::read_to_string(dir.join(run).join(file)).unwrap();
-    let untimed = |csv: String| {
-        csv.lines()
-            .map(|l| l.rsplitn(3, ',').nth(2).unwrap().to_string())
-            .collect::<Vec<_>>()
-    };
-    assert_eq!(
-        untimed(read("merged", "episodes.csv")),
-        untimed(read("full", "episodes.csv"))
-    );
+    let (full, merged) = sharded_cli::shard_and_merge(env!("CARGO_BIN_EXE_safety-filter"), &args, 6, &dir);
+    let read = |run: &PathBuf, file: &str| std::fs::read_to_string(run.join(file)).unwrap();
+    let untimed = |run: &PathBuf| sharded_cli::untimed(&read(run, "episodes.csv"), 2);
+    assert_eq!(untimed(&merged), untimed(&full));
     for file in ["filter.toml", "collisions.md"] {
-        assert_eq!(read("merged", file), read("full", file), "{file}");
+        assert_eq!(read(&merged, file), read(&full, file), "{file}");
     }
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_safety-filter"))
-        .args(["merge", &second, "--out", &path("none")])
-        .output()
-        .unwrap();
-    assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("shard 0/2 is missing"));
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -20,7 +20,7 @@ use crate::crowd::PedestrianMode;
 use crate::driver::EpisodeError;
 use crate::driver::metrics::FairStats;
 use crate::output::{pct, pct_interval};
-use crate::shard::{self, Shard, ShardOutput, check_parts};
+use crate::shard::{Shard, ShardFile, ShardOutput, check_parts};
 
 /// How the planner sees the pedestrians in one table.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -297,25 +297,11 @@ impl AblationShardOutput {
                 .collect(),
         }
     }
+}
 
-    /// The shard file's text.
-    pub fn to_toml(&self) -> String {
-        shard::to_toml(self)
-    }
-
-    /// Parses a shard file's text; `source` names it in errors.
-    pub fn from_toml(text: &str, source: &str) -> Result<Self, String> {
-        shard::from_toml(text, source)
-    }
-
-    /// Writes the shard file ([`Shard::file_name`]) into `dir`, created if needed.
-    pub fn write(&self, dir: &Path) -> std::io::Result<PathBuf> {
-        shard::write(self, self.shard, dir)
-    }
-
-    /// Reads a shard file.
-    pub fn load(path: &Path) -> Result<Self, String> {
-        shard::load(path)
+impl ShardFile for AblationShardOutput {
+    fn shard(&self) -> Shard {
+        self.shard
     }
 }
 
@@ -346,7 +332,7 @@ pub fn merge(outputs: &[AblationShardOutput]) -> Result<(RunPlan, Vec<StudyPart>
         .enumerate()
     {
         let mine: Vec<ShardOutput> = outputs.iter().map(|o| o.parts[i].clone()).collect();
-        let (config, whole, records) = shard::merge(&mine)?;
+        let (config, whole, records) = crate::shard::merge(&mine)?;
         plan = Some(whole);
         parts.push(StudyPart {
             mode: label.parse()?,

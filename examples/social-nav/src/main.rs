@@ -12,7 +12,7 @@ use social_nav::episode::{Outcome, Recording, run_episode};
 use social_nav::figures::{plot_episode, plot_planning_snapshot};
 use social_nav::output;
 use social_nav::scenario::{Level, generate};
-use social_nav::shard::{Shard, ShardOutput, merge};
+use social_nav::shard::{Shard, ShardFile, ShardOutput, merge};
 
 /// Runs the paper's social-navigation benchmark (vanilla MPPI vs PGIF MPPI) and writes
 /// summary.json, episodes.csv, scenes.json, table.md, config.toml and figures into --out.

@@ -105,51 +105,44 @@ impl ShardOutput {
             records,
         }
     }
+}
+
+impl ShardFile for ShardOutput {
+    fn shard(&self) -> Shard {
+        self.shard
+    }
+}
+
+/// A runner's shard output as a file: TOML (which reads every float back exactly), named
+/// [`Shard::file_name`]. Every runner's shard writes one and its merge reads them.
+pub trait ShardFile: Serialize + DeserializeOwned {
+    /// Which part of its run this is.
+    fn shard(&self) -> Shard;
 
     /// The shard file's text.
-    pub fn to_toml(&self) -> String {
-        to_toml(self)
+    fn to_toml(&self) -> String {
+        toml::to_string(self).expect("shard outputs serialise")
     }
 
     /// Parses a shard file's text; `source` names it in errors.
-    pub fn from_toml(text: &str, source: &str) -> Result<Self, String> {
-        from_toml(text, source)
+    fn from_toml(text: &str, source: &str) -> Result<Self, String> {
+        toml::from_str(text).map_err(|e| format!("{source}: not a shard file: {e}"))
     }
 
-    /// Writes the shard file ([`Shard::file_name`]) into `dir`, created if needed.
-    pub fn write(&self, dir: &Path) -> std::io::Result<PathBuf> {
-        write(self, self.shard, dir)
+    /// Writes the shard file into `dir`, created if needed.
+    fn write(&self, dir: &Path) -> std::io::Result<PathBuf> {
+        let named = |e: std::io::Error, p: &Path| std::io::Error::new(e.kind(), format!("{}: {e}", p.display()));
+        std::fs::create_dir_all(dir).map_err(|e| named(e, dir))?;
+        let path = dir.join(self.shard().file_name());
+        std::fs::write(&path, self.to_toml()).map_err(|e| named(e, &path))?;
+        Ok(path)
     }
 
     /// Reads a shard file.
-    pub fn load(path: &Path) -> Result<Self, String> {
-        load(path)
+    fn load(path: &Path) -> Result<Self, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        Self::from_toml(&text, &path.display().to_string())
     }
-}
-
-/// A shard file's text: any benchmark's shard output as TOML.
-pub fn to_toml<T: Serialize>(output: &T) -> String {
-    toml::to_string(output).expect("shard outputs serialise")
-}
-
-/// Parses a shard file's text; `source` names it in errors.
-pub fn from_toml<T: DeserializeOwned>(text: &str, source: &str) -> Result<T, String> {
-    toml::from_str(text).map_err(|e| format!("{source}: not a shard file: {e}"))
-}
-
-/// Writes `output` as `shard`'s file ([`Shard::file_name`]) into `dir`, created if needed.
-pub fn write<T: Serialize>(output: &T, shard: Shard, dir: &Path) -> std::io::Result<PathBuf> {
-    let named = |e: std::io::Error, p: &Path| std::io::Error::new(e.kind(), format!("{}: {e}", p.display()));
-    std::fs::create_dir_all(dir).map_err(|e| named(e, dir))?;
-    let path = dir.join(shard.file_name());
-    std::fs::write(&path, to_toml(output)).map_err(|e| named(e, &path))?;
-    Ok(path)
-}
-
-/// Reads a shard file.
-pub fn load<T: DeserializeOwned>(path: &Path) -> Result<T, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    from_toml(&text, &path.display().to_string())
 }
 
 /// Checks that `parts`, each a shard with what identifies its run (config, plan and the

@@ -1,13 +1,15 @@
 //! A study split into shards of its seeds and merged back gives the episodes and table rows
 //! of one run over all the seeds, bit for bit except the timings.
 
+mod sharded_cli;
+
 use std::path::PathBuf;
 
 use social_nav::ablation::{AblationRow, AblationShardOutput, PerceptionMode, StudyPart, merge, run_study};
 use social_nav::backend::Backends;
 use social_nav::benchmark::{EpisodeRecord, RunPlan};
 use social_nav::scenario::Level;
-use social_nav::shard::Shard;
+use social_nav::shard::{Shard, ShardFile};
 
 /// Each part's episodes without their planning times.
 fn untimed(parts: &[StudyPart]) -> Vec<Vec<EpisodeRecord>> {
@@ -95,21 +97,8 @@ fn two_shards_of_a_study_merged_equal_one_full_run() {
 #[test]
 fn the_cli_shards_and_merges_a_study() {
     let dir = std::env::temp_dir().join(format!("ablation-shard-{}", std::process::id()));
-    let run = |args: &[&str]| {
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_ablation"))
-            .args(args)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        String::from_utf8(out.stdout).unwrap()
-    };
-    let path = |p: &str| dir.join(p).display().to_string();
     let presets = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/ablation");
-    let common = [
+    let args = [
         "--presets",
         presets,
         "--rows",
@@ -123,27 +112,10 @@ fn the_cli_shards_and_merges_a_study() {
         "--threads",
         "1",
     ];
-    run(&[&common[..], &["--no-figures", "--out", &path("full")]].concat());
-    for shard in ["0/2", "1/2"] {
-        let stdout = run(&[&common[..], &["--shard", shard, "--out", &path("shards")]].concat());
-        assert!(stdout.contains(&format!("shard {shard}")), "{stdout}");
-    }
-    let (first, second) = (path("shards/shard-0-of-2.toml"), path("shards/shard-1-of-2.toml"));
-    let stdout = run(&["merge", &second, &first, "--out", &path("merged")]);
-    assert!(stdout.contains("6 episodes from 2 shards"), "{stdout}");
-    let untimed = |run: &str| {
-        let csv = std::fs::read_to_string(dir.join(run).join("episodes_oracle.csv")).unwrap();
-        csv.lines()
-            .map(|l| l.rsplit_once(',').unwrap().0.to_string())
-            .collect::<Vec<_>>()
-    };
-    assert_eq!(untimed("merged"), untimed("full"));
-    assert!(dir.join("merged/table_oracle.md").exists() && dir.join("merged/ablation.json").exists());
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ablation"))
-        .args(["merge", &first, "--out", &path("none")])
-        .output()
-        .unwrap();
-    assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("shard 1/2 is missing"));
+    let (full, merged) = sharded_cli::shard_and_merge(env!("CARGO_BIN_EXE_ablation"), &args, 6, &dir);
+    let untimed =
+        |run: &PathBuf| sharded_cli::untimed(&std::fs::read_to_string(run.join("episodes_oracle.csv")).unwrap(), 1);
+    assert_eq!(untimed(&merged), untimed(&full));
+    assert!(merged.join("table_oracle.md").exists() && merged.join("ablation.json").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -1,12 +1,16 @@
 //! A run split into shards of its seeds and merged back gives the records, summaries and
 //! files of one run over all the seeds, bit for bit except the timings.
 
+mod sharded_cli;
+
+use std::path::PathBuf;
+
 use social_nav::backend::Backends;
 use social_nav::benchmark::{EpisodeRecord, RunPlan, Summary, run_benchmark, summarize};
 use social_nav::config::BenchmarkConfig;
 use social_nav::output::episodes_csv;
 use social_nav::scenario::Level;
-use social_nav::shard::{Shard, ShardOutput, merge};
+use social_nav::shard::{Shard, ShardFile, ShardOutput, merge};
 
 /// Records with their planning times (wall-clock measurements) dropped.
 fn without_timing(records: &[EpisodeRecord]) -> Vec<EpisodeRecord> {
@@ -105,20 +109,7 @@ fn two_shards_merged_equal_one_full_run() {
 #[test]
 fn the_cli_shards_and_merges() {
     let dir = std::env::temp_dir().join(format!("social-nav-shard-{}", std::process::id()));
-    let run = |args: &[&str]| {
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_social-nav"))
-            .args(args)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        String::from_utf8(out.stdout).unwrap()
-    };
-    let path = |p: &str| dir.join(p).display().to_string();
-    let common = [
+    let args = [
         "--levels",
         "easy",
         "--seeds",
@@ -128,42 +119,15 @@ fn the_cli_shards_and_merges() {
         "--threads",
         "1",
     ];
-    let (full, shards, merged) = (path("full"), path("shards"), path("merged"));
-    run(&[&common[..], &["--no-figures", "--out", &full]].concat());
-    for shard in ["1/2", "0/2"] {
-        let stdout = run(&[&common[..], &["--shard", shard, "--out", &shards]].concat());
-        assert!(stdout.contains(&format!("shard {shard}")), "{stdout}");
+    let (full, merged) = sharded_cli::shard_and_merge(env!("CARGO_BIN_EXE_social-nav"), &args, 6, &dir);
+    let read = |run: &PathBuf, file: &str| std::fs::read_to_string(run.join(file)).unwrap();
+    for file in ["scenes.json", "config.toml"] {
+        assert_eq!(read(&merged, file), read(&full, file), "{file}");
     }
-    let stdout = run(&[
-        "merge",
-        &path("shards/shard-0-of-2.toml"),
-        &path("shards/shard-1-of-2.toml"),
-        "--out",
-        &merged,
-    ]);
-    assert!(stdout.contains("6 episodes from 2 shards"), "{stdout}");
-    let read = |run: &str, file: &str| std::fs::read_to_string(dir.join(run).join(file)).unwrap();
-    assert_eq!(read("merged", "scenes.json"), read("full", "scenes.json"));
-    // The run's config is written beside its results and reads back as the config it ran.
-    assert_eq!(read("merged", "config.toml"), read("full", "config.toml"));
-    let written = BenchmarkConfig::from_toml(&read("full", "config.toml"), "config.toml").unwrap();
+    // The run's config reads back as the config it ran.
+    let written = BenchmarkConfig::from_toml(&read(&full, "config.toml"), "config.toml").unwrap();
     assert_eq!(written.to_toml(), BenchmarkConfig::paper().to_toml());
-    let untimed = |csv: String| {
-        csv.lines()
-            .map(|l| l.rsplit_once(',').unwrap().0.to_string())
-            .collect::<Vec<_>>()
-    };
-    assert_eq!(
-        untimed(read("merged", "episodes.csv")),
-        untimed(read("full", "episodes.csv"))
-    );
-    // A shard missing: an error naming it, and nothing written.
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_social-nav"))
-        .args(["merge", &path("shards/shard-1-of-2.toml"), "--out", &path("none")])
-        .output()
-        .unwrap();
-    assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("shard 0/2 is missing"));
-    assert!(!dir.join("none").exists());
+    let untimed = |run: &PathBuf| sharded_cli::untimed(&read(run, "episodes.csv"), 1);
+    assert_eq!(untimed(&merged), untimed(&full));
     std::fs::remove_dir_all(&dir).unwrap();
 }

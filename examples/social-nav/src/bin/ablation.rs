@@ -18,7 +18,7 @@ use social_nav::episode::{Outcome, Recording, run_episode};
 use social_nav::figures::{plot_episode, plot_planning_snapshot};
 use social_nav::output;
 use social_nav::scenario::{Level, generate};
-use social_nav::shard::Shard;
+use social_nav::shard::{Shard, ShardFile};
 
 /// Runs each preset of --presets (one method each) for each --modes and writes the tables
 /// (markdown and JSON) and figures into --out.
