@@ -84,26 +84,25 @@ fn add_weighted_squares(state: &Batch<'_>, reference: &[f32], weights: &[f32], a
     for (i, (&r, &w)) in reference.iter().zip(weights).enumerate() {
         let column = state.column(i);
         if angles.contains(&i) {
-            mppi::simd::vectorized(
-                #[inline(always)]
-                || {
-                    for (a, &x) in acc.iter_mut().zip(column) {
-                        let e = wrap_angle(x - r);
-                        *a += w * e * e;
-                    }
-                },
-            );
+            add_squares(column, w, acc, |x| wrap_angle(x - r));
         } else {
-            mppi::simd::vectorized(
-                #[inline(always)]
-                || {
-                    for (a, &x) in acc.iter_mut().zip(column) {
-                        *a += w * (x - r) * (x - r);
-                    }
-                },
-            );
+            add_squares(column, w, acc, |x| x - r);
         }
     }
+}
+
+/// Adds `w error(x)^2` per rollout to `acc`; one vectorised loop per error form.
+#[inline(always)]
+fn add_squares(column: &[f32], w: f32, acc: &mut [f32], error: impl Fn(f32) -> f32) {
+    mppi::simd::vectorized(
+        #[inline(always)]
+        || {
+            for (a, &x) in acc.iter_mut().zip(column) {
+                let e = error(x);
+                *a += w * e * e;
+            }
+        },
+    );
 }
 
 impl Cost for StateTracking {

@@ -62,8 +62,8 @@ struct Args {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Merge the shard files of one run (`--shard`) into the files one run over all its seeds
-    /// writes (summary.json, episodes.csv, scenes.json, table.md, config.toml; no figures), the same
-    /// except the timings.
+    /// writes (summary.json, episodes.csv, scenes.json, table.md, config.toml; no figures),
+    /// the same except the timings.
     Merge {
         /// The shard files, every shard of the run once, in any order.
         #[arg(required = true)]
