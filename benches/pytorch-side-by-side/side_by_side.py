@@ -79,6 +79,20 @@ def plant_step(state, u):
     return [th + newthdot * 0.05, newthdot], cost
 
 
+def plant_episode(command, steps):
+    """The plant from hanging at rest under `command(state) -> torque`, each call timed."""
+    state = [math.pi, 0.0]
+    total, upright, spent = 0.0, 0, 0.0
+    for _ in range(steps):
+        started = time.perf_counter()
+        u = command(state)
+        spent += time.perf_counter() - started
+        upright += abs(angle_normalize(state[0])) < UPRIGHT
+        state, cost = plant_step(state, u)
+        total += cost
+    return {"ms_per_command": spent * 1e3 / steps, "total_cost": total, "upright": upright}
+
+
 def torch_episode(samples, seed, dtype, steps=STEPS):
     torch.manual_seed(seed)
     ctrl = MPPI(
@@ -92,16 +106,7 @@ def torch_episode(samples, seed, dtype, steps=STEPS):
         u_min=torch.tensor(-2.0, dtype=dtype),
         u_max=torch.tensor(2.0, dtype=dtype),
     )
-    state = [math.pi, 0.0]
-    total, upright, spent = 0.0, 0, 0.0
-    for _ in range(steps):
-        started = time.perf_counter()
-        u = float(ctrl.command(torch.tensor(state, dtype=dtype)))
-        spent += time.perf_counter() - started
-        upright += abs(angle_normalize(state[0])) < UPRIGHT
-        state, cost = plant_step(state, u)
-        total += cost
-    return {"ms_per_command": spent * 1e3 / steps, "total_cost": total, "upright": upright}
+    return plant_episode(lambda state: float(ctrl.command(torch.tensor(state, dtype=dtype))), steps)
 
 
 def torch_rows(samples, threads, seeds):
@@ -149,17 +154,7 @@ def python_episode(form, samples, threads, seed, steps=STEPS):
     callables = isinstance(dynamics, mppi.Dynamics)
     backend = None if callables or threads == 1 else {"kind": "rayon", "threads": threads}
     ctrl = mppi.Controller(mppi_settings(samples, seed), dynamics, costs, backend=backend or {"kind": "serial"})
-    state = [math.pi, 0.0]
-    total, upright, spent = 0.0, 0, 0.0
-    for _ in range(steps):
-        x = np.array(state, dtype=np.float32)
-        started = time.perf_counter()
-        u = float(ctrl.command(x)[0])
-        spent += time.perf_counter() - started
-        upright += abs(angle_normalize(state[0])) < UPRIGHT
-        state, cost = plant_step(state, u)
-        total += cost
-    return {"ms_per_command": spent * 1e3 / steps, "total_cost": total, "upright": upright}
+    return plant_episode(lambda state: float(ctrl.command(np.array(state, dtype=np.float32))[0]), steps)
 
 
 def python_rows(samples, threads, seeds):
