@@ -111,34 +111,61 @@ impl Draws {
         (!self.taps.is_empty()).then_some((&self.taps[..], &self.tap_scale[..]))
     }
 
-    /// The two draws (channels `channel` and `channel + 1`) of `step` of `rollout`.
+    /// The two draws (channels `channel` and `channel + 1`) of `step` of `rollout`: the pair at
+    /// the step's own counter, or, with knots or taps, the sum from 0 of `w * pair` over
+    /// [`Draws::terms`] in order, times [`Draws::scale`].
     #[inline(always)]
     pub fn pair(&self, key: NoiseKey, layout: NoiseLayout, rollout: u32, step: u32, channel: u32) -> (f32, f32) {
-        if let Some(terms) = self.knots.get(step as usize) {
-            let (mut a, mut b) = (0.0f32, 0.0f32);
-            for &(knot, w) in terms {
-                let (x, y) = self.at(key, layout.counter(rollout, knot, channel));
-                a += w * x;
-                b += w * y;
-            }
-            return (a, b);
-        }
-        if self.taps.is_empty() {
+        let Some(terms) = self.terms(step) else {
             return self.at(key, layout.counter(rollout, step, channel));
-        }
+        };
         let (mut a, mut b) = (0.0f32, 0.0f32);
-        for (i, h) in self.taps[..=step as usize].iter().enumerate() {
-            let (x, y) = self.at(key, layout.counter(rollout, step - i as u32, channel));
-            a += h * x;
-            b += h * y;
+        for (counter_step, w) in terms {
+            let (x, y) = self.at(key, layout.counter(rollout, counter_step, channel));
+            a += w * x;
+            b += w * y;
         }
-        let scale = self.tap_scale[step as usize];
-        (a * scale, b * scale)
+        match self.scale(step) {
+            Some(scale) => (a * scale, b * scale),
+            None => (a, b),
+        }
+    }
+
+    /// The `(counter step, weight)` terms whose pairs make the draws of `step`: its knots' or
+    /// its FIR taps' (`step - i` weighted `h_i`); `None`: the step's own pair, unweighted.
+    #[inline(always)]
+    pub fn terms(&self, step: u32) -> Option<impl Iterator<Item = (u32, f32)> + '_> {
+        let s = step as usize;
+        if self.knots.is_empty() && self.taps.is_empty() {
+            return None;
+        }
+        // A zero weight adds a signed zero, which leaves a sum that starts at +0 unchanged
+        // (it never becomes -0), so skipping it saves the draw and keeps the bits.
+        let knots = self
+            .knots
+            .get(s)
+            .into_iter()
+            .flatten()
+            .copied()
+            .filter(|&(_, w)| w != 0.0);
+        let taps = self
+            .taps
+            .get(..=s)
+            .filter(|_| self.knots.is_empty())
+            .unwrap_or_default();
+        Some(knots.chain(taps.iter().enumerate().map(move |(i, &h)| (step - i as u32, h))))
+    }
+
+    /// The factor applied to the sum of [`Draws::terms`] of `step`: the FIR's unit-variance
+    /// scale, `None` without taps.
+    #[inline(always)]
+    pub fn scale(&self, step: u32) -> Option<f32> {
+        self.tap_scale.get(step as usize).copied()
     }
 
     /// The (normal-log-normal) pair at one counter.
     #[inline(always)]
-    fn at(&self, key: NoiseKey, counter: u32) -> (f32, f32) {
+    pub fn at(&self, key: NoiseKey, counter: u32) -> (f32, f32) {
         let (a, b) = key.normal_pair(counter);
         match self.log_normal {
             None => (a, b),

@@ -382,19 +382,55 @@ impl RolloutJob<'_> {
 }
 
 /// The raw draws of step `t` (log-normal factors, FIR taps or knots) for rollouts
-/// `first..first + n` into `control`, one rollout at a time; shaped by the caller.
+/// `first..first + n` into `control`, shaped by the caller. Each term's pairs are added to
+/// every rollout's column in one vectorised pass, in [`crate::draws::Draws::pair`]'s order, so
+/// the sums are its bit for bit.
 fn fill_draws(s: Sampling<'_>, first: usize, t: usize, control: &mut [f32], n: usize) {
+    let draws = s.shape.draws();
     for (pair, columns) in control.chunks_mut(2 * n).enumerate() {
-        let (first_column, second_column) = columns.split_at_mut(n);
-        for (j, u0) in first_column.iter_mut().enumerate() {
-            let k = (first + j) as u32;
-            let (z0, z1) = s.shape.draw_pair(s.key, s.layout, k, t as u32, 2 * pair as u32);
-            *u0 = z0;
-            if let Some(u1) = second_column.get_mut(j) {
-                *u1 = z1;
-            }
+        let at = |step: u32| s.layout.counter(first as u32, step, 2 * pair as u32);
+        let Some(terms) = draws.terms(t as u32) else {
+            add_pairs(s, at(t as u32), None, columns, n);
+            continue;
+        };
+        columns.fill(0.0);
+        for (step, w) in terms {
+            add_pairs(s, at(step), Some(w), columns, n);
+        }
+        if let Some(scale) = draws.scale(t as u32) {
+            columns.iter_mut().for_each(|u| *u *= scale);
         }
     }
+}
+
+/// The pairs of rollouts `0..n` from counter `base` (one rollout stride apart) into the two
+/// columns of `columns` (one for the last of an odd number of channels): stored, or with a
+/// weight `w`, added as `w * pair`.
+#[inline(always)]
+fn add_pairs(s: Sampling<'_>, base: u32, w: Option<f32>, columns: &mut [f32], n: usize) {
+    let (draws, stride) = (s.shape.draws(), s.layout.rollout_stride());
+    let (c0, c1) = columns.split_at_mut(n);
+    // A closure is not inlined into the vectorised function for sure; this fn is.
+    #[inline(always)]
+    fn pair_of(draws: &crate::draws::Draws, s: &Sampling<'_>, counter: u32) -> (f32, f32) {
+        draws.at(s.key, counter)
+    }
+    let pair = |j: usize| pair_of(draws, &s, base.wrapping_add(j as u32 * stride));
+    crate::simd::vectorized(
+        #[inline(always)]
+        || match (w, c1.is_empty()) {
+            (None, true) => c0.iter_mut().enumerate().for_each(|(j, u0)| *u0 = pair(j).0),
+            (None, false) => c0.iter_mut().zip(c1.iter_mut()).enumerate().for_each(|(j, (u0, u1))| {
+                (*u0, *u1) = pair(j);
+            }),
+            (Some(w), true) => c0.iter_mut().enumerate().for_each(|(j, u0)| *u0 += w * pair(j).0),
+            (Some(w), false) => c0.iter_mut().zip(c1.iter_mut()).enumerate().for_each(|(j, (u0, u1))| {
+                let (x, y) = pair(j);
+                *u0 += w * x;
+                *u1 += w * y;
+            }),
+        },
+    );
 }
 
 /// Makes `flags[k]` NaN where a value of rollout `k` in `columns` (column-major, one column

@@ -179,6 +179,8 @@ pub struct LapResult {
     pub contact: Option<(Contact, f32)>,
     /// Car states `(x, y, psi, v)`, one per control step from t = 0.
     pub states: Vec<[f32; 4]>,
+    /// The controls applied (acceleration, steering angle), one per step.
+    pub controls: Vec<[f32; 2]>,
     /// Nominal cost and wall time of each solve.
     pub solves: SolveLog,
     /// Smallest gap between the car's disc and any obstacle (m).
@@ -199,6 +201,7 @@ pub fn run_lap<B: Backend>(config: &LapConfig, backend: B) -> Result<LapResult, 
         lap_time: None,
         contact: None,
         states: vec![x],
+        controls: Vec::new(),
         solves: SolveLog::default(),
         min_obstacle_gap: f32::INFINITY,
         min_edge_gap: f32::INFINITY,
@@ -213,6 +216,7 @@ pub fn run_lap<B: Backend>(config: &LapConfig, backend: B) -> Result<LapResult, 
         let u = [report.command()[0], report.command()[1]];
         step_single(controller.problem().dynamics(), &mut x, &u, dt);
         result.states.push(x);
+        result.controls.push(u);
         let t = (step + 1) as f32 * dt;
 
         let edge_gap = config.track.half_width - track.lateral(x[0], x[1]).abs() - config.robot_radius;

@@ -1,0 +1,53 @@
+//! car-lap: a kinematic bicycle laps a curved track among obstacles (the example's defaults);
+//! success is a lap without contact, run `i` uses MPPI seed `i`.
+
+use car_lap::lap::{LapConfig, run_lap};
+use mppi::{MppiConfig, SerialBackend};
+
+use crate::task::{RunError, RunMeasure, Task, control_change, mean};
+
+/// The car-lap example's lap, `runs` noise seeds.
+#[derive(Debug, Clone)]
+pub struct CarLap {
+    /// Number of seeds.
+    pub runs: usize,
+}
+
+impl Task for CarLap {
+    fn name(&self) -> &str {
+        "car-lap"
+    }
+
+    fn base(&self) -> MppiConfig {
+        LapConfig::default().mppi
+    }
+
+    fn runs(&self) -> usize {
+        self.runs
+    }
+
+    fn calibration_runs(&self) -> Vec<usize> {
+        (0..self.runs.min(2)).collect()
+    }
+
+    fn smoothness(&self) -> &str {
+        "mean |du| per step / control range, both channels"
+    }
+
+    fn run(&self, config: &MppiConfig, index: usize) -> Result<RunMeasure, RunError> {
+        let lap = LapConfig {
+            mppi: MppiConfig {
+                seed: index as u64,
+                ..config.clone()
+            },
+            ..LapConfig::default()
+        };
+        let result = run_lap(&lap, SerialBackend::default()).map_err(|e| e.to_string())?;
+        Ok(RunMeasure {
+            success: result.achieved,
+            mean_cost: mean(result.solves.costs.iter().map(|&c| f64::from(c))),
+            smoothness: control_change(result.controls.as_flattened(), config),
+            solve_ms: result.solves.times.iter().map(|t| t.as_secs_f64() * 1e3).collect(),
+        })
+    }
+}
