@@ -8,7 +8,8 @@
 //! Knot `j` sits at step `j (T - 1) / (N - 1)` for the linear and cubic schemes; step `t`'s
 //! position is `s = t (N - 1) / (T - 1)`, in segment `i = min(floor(s), N - 2)` at `u = s - i`:
 //!
-//! - **zero-order hold**: knot `floor(t N / T)` (`N` equal holds); reproduces constants.
+//! - **zero-order hold**: knot `floor(t N / T)` (`N` equal holds, knot `j` at its hold's first
+//!   step); reproduces constants.
 //! - **linear**: `(1 - u) d_i + u d_(i+1)`; reproduces degree 1.
 //! - **Catmull-Rom** (uniform, the cubic Hermite spline with tangents `(d_(i+1) - d_(i-1)) / 2`):
 //!   weights `(-u^3 + 2u^2 - u) / 2`, `(3u^3 - 5u^2 + 2) / 2`, `(-3u^3 + 4u^2 + u) / 2`,
@@ -61,13 +62,21 @@ impl NoiseKnots {
 
     /// The interpolation weights of every step of `horizon`.
     pub fn weights(&self, horizon: usize) -> Vec<StepWeights> {
-        (0..horizon).map(|t| self.step(t, horizon)).collect()
+        (0..horizon).map(|t| self.weights_at(t as f64, horizon)).collect()
     }
 
-    fn step(&self, t: usize, horizon: usize) -> StepWeights {
+    /// The interpolation weights at `position` (in steps, in `[0, horizon - 1]`): at a whole
+    /// step `t`, exactly step `t`'s.
+    pub fn weights_at(&self, position: f64, horizon: usize) -> StepWeights {
         let n = self.count;
+        if self.interpolation == Interpolation::ZeroOrderHold {
+            // At a whole step t, floor(t N / T) in f64 is the integer division: a quotient
+            // short of an integer is short by at least 1 / T, far above the rounding.
+            let knot = ((position * n as f64 / horizon as f64).floor() as usize).min(n - 1);
+            return [(knot as u32, 1.0), (0, 0.0), (0, 0.0), (0, 0.0)];
+        }
         let s = if horizon > 1 {
-            t as f64 * (n - 1) as f64 / (horizon - 1) as f64
+            position * (n - 1) as f64 / (horizon - 1) as f64
         } else {
             0.0
         };
@@ -76,18 +85,24 @@ impl NoiseKnots {
         let knot = |j: isize| j.clamp(0, n as isize - 1) as u32;
         let i = i as isize;
         let w = |v: f64| v as f32;
+        if self.interpolation == Interpolation::Linear {
+            return [(knot(i), w(1.0 - u)), (knot(i + 1), w(u)), (0, 0.0), (0, 0.0)];
+        }
+        let (u2, u3) = (u * u, u * u * u);
+        [
+            (knot(i - 1), w((-u3 + 2.0 * u2 - u) / 2.0)),
+            (knot(i), w((3.0 * u3 - 5.0 * u2 + 2.0) / 2.0)),
+            (knot(i + 1), w((-3.0 * u3 + 4.0 * u2 + u) / 2.0)),
+            (knot(i + 2), w((u3 - u2) / 2.0)),
+        ]
+    }
+
+    /// Knot `j`'s position in steps: `j (T - 1) / (N - 1)` for linear and Catmull-Rom, the
+    /// first step of its hold (the smallest `t` with `floor(t N / T) = j`) for zero-order hold.
+    pub fn position(&self, j: usize, horizon: usize) -> f64 {
         match self.interpolation {
-            Interpolation::ZeroOrderHold => [((t * n / horizon) as u32, 1.0), (0, 0.0), (0, 0.0), (0, 0.0)],
-            Interpolation::Linear => [(knot(i), w(1.0 - u)), (knot(i + 1), w(u)), (0, 0.0), (0, 0.0)],
-            Interpolation::CatmullRom => {
-                let (u2, u3) = (u * u, u * u * u);
-                [
-                    (knot(i - 1), w((-u3 + 2.0 * u2 - u) / 2.0)),
-                    (knot(i), w((3.0 * u3 - 5.0 * u2 + 2.0) / 2.0)),
-                    (knot(i + 1), w((-3.0 * u3 + 4.0 * u2 + u) / 2.0)),
-                    (knot(i + 2), w((u3 - u2) / 2.0)),
-                ]
-            }
+            Interpolation::ZeroOrderHold => (j * horizon).div_ceil(self.count) as f64,
+            _ => j as f64 * (horizon - 1) as f64 / (self.count - 1) as f64,
         }
     }
 }
@@ -166,6 +181,38 @@ mod tests {
             .map(|w| w[0].0)
             .collect();
         assert_eq!(zoh, [0, 0, 1, 1, 2, 2]);
+    }
+
+    #[test]
+    fn each_knot_sits_at_its_position() {
+        for scheme in [
+            Interpolation::ZeroOrderHold,
+            Interpolation::Linear,
+            Interpolation::CatmullRom,
+        ] {
+            for (n, horizon) in [(2, 10), (5, 40), (8, 8), (6, 25)] {
+                let k = knots(n, scheme);
+                for j in 0..n {
+                    let terms = k.weights_at(k.position(j, horizon), horizon);
+                    let on: f32 = terms.iter().filter(|t| t.0 == j as u32).map(|t| t.1).sum();
+                    assert!((on - 1.0).abs() < 1e-6, "{scheme:?} {n}/{horizon} knot {j}: {terms:?}");
+                }
+            }
+        }
+        // The hold's first step: knot 1 of 3 over 7 steps holds steps 3 and 4.
+        assert_eq!(knots(3, Interpolation::ZeroOrderHold).position(1, 7), 3.0);
+    }
+
+    #[test]
+    fn zero_order_hold_in_f64_is_the_integer_hold_at_whole_steps() {
+        for horizon in 2..=64 {
+            for n in 2..=horizon {
+                let k = knots(n, Interpolation::ZeroOrderHold);
+                for (t, terms) in k.weights(horizon).iter().enumerate() {
+                    assert_eq!(terms[0], ((t * n / horizon) as u32, 1.0), "{n}/{horizon} step {t}");
+                }
+            }
+        }
     }
 
     #[test]
