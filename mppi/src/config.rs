@@ -7,6 +7,7 @@ use crate::error::{ConfigError, ensure, ensure_positive};
 use crate::knots::NoiseKnots;
 use crate::noise::NoiseLayout;
 use crate::shape::NoiseShape;
+use crate::spline_nominal::SplineNominal;
 use crate::update::UpdateRule;
 
 /// Which rollout states are costed.
@@ -100,8 +101,8 @@ pub struct MppiConfig {
     #[serde(default)]
     pub noise_colour_exponent: f32,
     /// Draw the noise on knots and interpolate it to the steps (zero-order hold, linear or
-    /// Catmull-Rom); `None`: a draw per step. Not with `noise_colour_exponent`. See
-    /// [`crate::knots`].
+    /// Catmull-Rom), and with `nominal` the nominal too; `None`: a draw per step. Not with
+    /// `noise_colour_exponent`. See [`crate::knots`] and [`crate::spline_nominal`].
     #[serde(default)]
     pub noise_knots: Option<NoiseKnots>,
     /// Weight gamma of the information-theoretic control cost `gamma sum_t u_t' Sigma^-1 eps_t`
@@ -303,8 +304,8 @@ impl MppiConfig {
     }
 
     /// Checks every field (the error names the first bad one) and derives, once, what the
-    /// controller samples with: the noise counters' layout and the noise shape (the
-    /// covariance's factor and inverse).
+    /// controller samples with: the noise counters' layout, the noise shape (the
+    /// covariance's factor and inverse) and, on knots, the nominal's spline.
     pub fn sampling_plan(&self) -> Result<SamplingPlan, ConfigError> {
         self.check_fields()?;
         let nu = self.control_dim();
@@ -320,6 +321,11 @@ impl MppiConfig {
             self.noise_knots,
             self.horizon,
         )?;
+        let spline = self
+            .noise_knots
+            .filter(|k| k.nominal)
+            .map(|k| SplineNominal::new(k, self.horizon))
+            .transpose()?;
         let shape = NoiseShape::new(
             &self.noise_sigma,
             self.noise_covariance.as_deref(),
@@ -333,7 +339,7 @@ impl MppiConfig {
                 "samples * horizon * ceil(channels / 2) must fit the 2^32 noise counters",
             )
         })?;
-        Ok(SamplingPlan { layout, shape })
+        Ok(SamplingPlan { layout, shape, spline })
     }
 
     fn check_fields(&self) -> Result<(), ConfigError> {
@@ -448,6 +454,8 @@ pub struct SamplingPlan {
     pub layout: NoiseLayout,
     /// The noise's covariance across channels and correlation in time.
     pub shape: NoiseShape,
+    /// The nominal's spline when it lives on the knots (`noise_knots.nominal`).
+    pub spline: Option<SplineNominal>,
 }
 
 #[cfg(test)]
@@ -518,6 +526,7 @@ mod tests {
             noise_knots: Some(NoiseKnots {
                 count: 5,
                 interpolation: crate::knots::Interpolation::CatmullRom,
+                nominal: false,
             }),
             ..MppiConfig::for_bounds(&[-1.0], &[1.0])
         };
@@ -550,6 +559,33 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.contains("spred_floor"), "{err}");
+    }
+
+    #[test]
+    fn noise_knots_read_from_toml_with_the_nominal_off_by_default() {
+        #[derive(Deserialize)]
+        struct Fragment {
+            noise_knots: NoiseKnots,
+        }
+        let read = |knots: &str| toml::from_str::<Fragment>(&format!("noise_knots = {knots}")).map(|f| f.noise_knots);
+        let on = read("{ count = 8, interpolation = \"linear\", nominal = true }").unwrap();
+        let want = NoiseKnots {
+            count: 8,
+            interpolation: crate::knots::Interpolation::Linear,
+            nominal: true,
+        };
+        assert_eq!(on, want);
+        let off = read("{ count = 8, interpolation = \"linear\" }").unwrap();
+        assert!(!off.nominal);
+        // Written only when on, so noise-only configs read as before.
+        assert!(!toml::to_string(&off).unwrap().contains("nominal"));
+        let config = MppiConfig {
+            noise_knots: Some(on),
+            ..MppiConfig::for_bounds(&[-1.0], &[1.0])
+        };
+        let text = toml::to_string(&config).unwrap();
+        assert_eq!(toml::from_str::<MppiConfig>(&text).unwrap(), config, "{text}");
+        assert!(read("{ count = 8, interpolation = \"linear\", nominl = true }").is_err());
     }
 
     #[test]

@@ -17,6 +17,7 @@ use crate::report::SolveReport;
 use crate::rollout::{RolloutJob, Sampling, Workspace};
 use crate::shape::NoiseShape;
 use crate::smoothing::Smoother;
+use crate::spline_nominal::SplineNominal;
 use crate::update::UpdateRule;
 use crate::weights::{WeightStats, weigh};
 
@@ -65,7 +66,7 @@ pub struct Controller<B: Backend = SerialBackend> {
 }
 
 /// The config and what the controller derives from it, plus the nominal: everything a
-/// rollout job borrows.
+/// rollout job borrows, and the nominal's knots.
 struct Plan {
     config: MppiConfig,
     layout: NoiseLayout,
@@ -75,6 +76,20 @@ struct Plan {
     nominal: Vec<f32>,
     /// `gamma Sigma^-1 u_t` per step, refreshed before each evaluation.
     control_cost_gradient: Vec<f32>,
+    /// `None`: the nominal is per step.
+    knots: Option<NominalKnots>,
+}
+
+/// The nominal's knots when it is a spline (`noise_knots.nominal`, see
+/// [`crate::spline_nominal`]).
+struct NominalKnots {
+    spline: SplineNominal,
+    /// The knots (time-major, `N x channels`) whose clipped spline is the nominal.
+    values: Vec<f32>,
+    /// The knots before the current solve, restored if it fails.
+    before_solve: Vec<f32>,
+    /// Scratch of the shift.
+    scratch: Vec<f32>,
 }
 
 impl Plan {
@@ -101,6 +116,47 @@ impl Plan {
         }
     }
 
+    /// Clips the nominal to the control bounds.
+    fn clip_nominal(&mut self) {
+        let c = &self.config;
+        let nu = c.control_dim();
+        for (i, n) in self.nominal.iter_mut().enumerate() {
+            *n = crate::math::clip(*n, c.control_min[i % nu], c.control_max[i % nu]);
+        }
+    }
+
+    /// On knots, the nominal's least-squares knots and the nominal re-expanded from them;
+    /// nothing per step.
+    fn project_nominal(&mut self) {
+        if let Some(k) = self.knots.as_mut() {
+            k.spline.project(&self.nominal, &mut k.values);
+            self.expand_knots();
+        }
+    }
+
+    /// On knots, `nominal = clip(W knots)`; nothing per step.
+    fn expand_knots(&mut self) {
+        if let Some(k) = &self.knots {
+            k.spline.expand(&k.values, &mut self.nominal);
+            self.clip_nominal();
+        }
+    }
+
+    /// The warm-start shift: one step, the last control repeated; on knots, the spline
+    /// re-sampled one step later.
+    fn shift_nominal(&mut self) {
+        match self.knots.as_mut() {
+            None => {
+                let nu = self.config.control_dim();
+                self.nominal.copy_within(nu.., 0);
+            }
+            Some(k) => {
+                k.spline.shift(&mut k.values, &mut k.scratch);
+                self.expand_knots();
+            }
+        }
+    }
+
     fn refresh_control_cost_gradient(&mut self) {
         let (nu, gamma) = (self.config.control_dim(), self.config.control_cost_weight);
         if gamma == 0.0 {
@@ -124,7 +180,7 @@ impl<B: Backend> Controller<B> {
         // Against the model first, so a wrong count names its own field.
         let model = problem.dynamics();
         config.check_channels(model.control_dim(), model.name())?;
-        let SamplingPlan { layout, shape } = config.sampling_plan()?;
+        let SamplingPlan { layout, shape, spline } = config.sampling_plan()?;
         problem.check(config.control_dim())?;
         crate::limits::check(&config, &problem)?;
         let (k, t, nu) = (config.samples, config.horizon, config.control_dim());
@@ -133,6 +189,15 @@ impl<B: Backend> Controller<B> {
         let initial = config.initial_control();
         let smoother = config.smoothing.map(|sg| Smoother::new(sg, &initial, t));
         let nominal = initial.repeat(t);
+        let knots = spline.map(|spline| {
+            let values = initial.repeat(spline.count());
+            NominalKnots {
+                spline,
+                before_solve: values.clone(),
+                scratch: values.clone(),
+                values,
+            }
+        });
         Ok(Self {
             rollout_totals: vec![0.0; k],
             weights: vec![0.0; k],
@@ -155,6 +220,7 @@ impl<B: Backend> Controller<B> {
                 spread: vec![1.0; nu],
                 nominal,
                 control_cost_gradient: vec![0.0; t * nu],
+                knots,
                 config,
             },
             problem,
@@ -246,9 +312,17 @@ impl<B: Backend> Controller<B> {
         &self.report
     }
 
-    /// The nominal control sequence the next solve samples around (time-major).
+    /// The nominal control sequence the next solve samples around (time-major); on knots
+    /// (`noise_knots.nominal`), the spline through [`Controller::knots`] at every step,
+    /// clipped to the control bounds.
     pub fn nominal(&self) -> &[f32] {
         &self.plan.nominal
+    }
+
+    /// The nominal's knots (time-major, `N x channels`) when it is a spline
+    /// (`noise_knots.nominal`, see [`crate::spline_nominal`]); `None` when it is per step.
+    pub fn knots(&self) -> Option<&[f32]> {
+        self.plan.knots.as_ref().map(|k| &k.values[..])
     }
 
     /// The cost of every rollout of the last solve's last iteration (non-finite ones included).
@@ -268,6 +342,7 @@ impl<B: Backend> Controller<B> {
     }
 
     /// Replaces the nominal (e.g. with a safety-filtered command); length `horizon * channels`.
+    /// On knots the nominal becomes the clipped spline through `nominal`'s least-squares knots.
     pub fn set_nominal(&mut self, nominal: &[f32]) -> Result<(), ConfigError> {
         crate::error::ensure_dim("nominal length", self.plan.nominal.len(), nominal.len())?;
         crate::error::ensure(
@@ -277,13 +352,18 @@ impl<B: Backend> Controller<B> {
             "must be finite",
         )?;
         self.plan.nominal.copy_from_slice(nominal);
+        self.plan.project_nominal();
         Ok(())
     }
 
-    /// Back to the initial nominal and solve index 0 (a new episode with the same seed).
+    /// Back to the initial nominal (on knots, every knot the initial control) and solve index 0
+    /// (a new episode with the same seed).
     pub fn reset(&mut self) {
         let initial = self.plan.config.initial_control();
         self.plan.nominal = initial.repeat(self.plan.config.horizon);
+        if let Some(k) = self.plan.knots.as_mut() {
+            k.values = initial.repeat(k.spline.count());
+        }
         self.plan.spread.fill(1.0);
         if let Some(s) = self.smoother.as_mut() {
             s.reset(&initial);
@@ -376,6 +456,9 @@ impl<B: Backend> Controller<B> {
             cost.prepare(ctx, c.horizon)?;
         }
         self.nominal_before_solve.copy_from_slice(&self.plan.nominal);
+        if let Some(k) = self.plan.knots.as_mut() {
+            k.before_solve.copy_from_slice(&k.values);
+        }
         let mut done = 0;
         let stats = loop {
             let key = NoiseKey::new(self.plan.config.seed, self.draw_index);
@@ -386,7 +469,7 @@ impl<B: Backend> Controller<B> {
                 &mut self.rollout_totals,
             );
             if let Err(e) = evaluated {
-                self.plan.nominal.copy_from_slice(&self.nominal_before_solve);
+                self.restore_nominal();
                 return Err(e);
             }
             let stats = match weigh(&self.rollout_totals, temperature, adaptive, &mut self.weights) {
@@ -397,7 +480,7 @@ impl<B: Backend> Controller<B> {
                     ..stats
                 },
                 Err(e) => {
-                    self.plan.nominal.copy_from_slice(&self.nominal_before_solve);
+                    self.restore_nominal();
                     return Err(e);
                 }
             };
@@ -414,7 +497,7 @@ impl<B: Backend> Controller<B> {
             }
         };
         if let Err(e) = self.report_nominal(ctx.state, stats) {
-            self.plan.nominal.copy_from_slice(&self.nominal_before_solve);
+            self.restore_nominal();
             return Err(e);
         }
         self.report.iterations = done;
@@ -424,10 +507,17 @@ impl<B: Backend> Controller<B> {
             s.push_command(self.report.command());
         }
         if self.plan.config.shift_nominal {
-            let nu = self.plan.config.control_dim();
-            self.plan.nominal.copy_within(nu.., 0);
+            self.plan.shift_nominal();
         }
         Ok(&self.report)
+    }
+
+    /// Puts back the nominal and its knots of before the solve.
+    fn restore_nominal(&mut self) {
+        self.plan.nominal.copy_from_slice(&self.nominal_before_solve);
+        if let Some(k) = self.plan.knots.as_mut() {
+            k.values.copy_from_slice(&k.before_solve);
+        }
     }
 
     /// `update = sum_k w_k clip(u_k)`, from the backend's stored controls or else by
@@ -470,20 +560,19 @@ impl<B: Backend> Controller<B> {
         self.plan.spread.copy_from_slice(&spread[..nu]);
     }
 
-    /// `nominal = clip(update / divisor)`, then smoothed if configured.
+    /// `nominal = clip(update / divisor)`, then smoothed and clipped if configured, then on
+    /// knots projected onto them and re-expanded.
     fn apply_update(&mut self) {
-        let c = &self.plan.config;
-        let (nu, divisor) = (c.control_dim(), f64::from(c.update_divisor));
-        for (i, (n, u)) in self.plan.nominal.iter_mut().zip(&self.update).enumerate() {
-            let ch = i % nu;
-            *n = crate::math::clip((u / divisor) as f32, c.control_min[ch], c.control_max[ch]);
+        let divisor = f64::from(self.plan.config.update_divisor);
+        for (n, u) in self.plan.nominal.iter_mut().zip(&self.update) {
+            *n = (u / divisor) as f32;
         }
+        self.plan.clip_nominal();
         if let Some(s) = self.smoother.as_mut() {
             s.apply(&mut self.plan.nominal);
-            for (i, n) in self.plan.nominal.iter_mut().enumerate() {
-                *n = crate::math::clip(*n, c.control_min[i % nu], c.control_max[i % nu]);
-            }
+            self.plan.clip_nominal();
         }
+        self.plan.project_nominal();
     }
 
     /// Replays the best rollout (its cost terms) and the requested strided rollouts, around the

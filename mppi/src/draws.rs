@@ -269,6 +269,7 @@ mod tests {
         let linear = NoiseKnots {
             count: 3,
             interpolation: crate::knots::Interpolation::Linear,
+            nominal: false,
         };
         let knotted = Draws::new(0.0, 1.0, Some(linear), 4).unwrap_err();
         assert_eq!(knotted.field(), Some("noise_knots"));

@@ -1,9 +1,12 @@
 //! Noise on knots: each rollout's raw draws live on `N` knots spread over the horizon and are
 //! interpolated to the `T` control steps, so every sample is a smooth (or piecewise-constant)
-//! curve. The nominal stays per step, so the warm-start shift, Savitzky-Golay smoothing and
-//! the update keep their per-step meaning; the interpolated draws then go through the channel
-//! factor, the AR(1) filter (per step), the spread, and clipping after interpolation (so a
-//! cubic's overshoot is clipped), and the control cost charges each step's clipped perturbation.
+//! curve. By default the nominal stays per step, so the warm-start shift, Savitzky-Golay
+//! smoothing and the update keep their per-step meaning; with `nominal = true` it is a spline
+//! through the same knots too (each iteration's per-step update projected onto them, the shift
+//! the spline re-sampled one step later: see [`crate::spline_nominal`]). Either way the
+//! interpolated draws go through the channel factor, the AR(1) filter (per step), the spread,
+//! and clipping after interpolation (so a cubic's overshoot is clipped), and the control cost
+//! charges each step's clipped perturbation.
 //!
 //! Knot `j` sits at step `j (T - 1) / (N - 1)` for the linear and cubic schemes; step `t`'s
 //! position is `s = t (N - 1) / (T - 1)`, in segment `i = min(floor(s), N - 2)` at `u = s - i`:
@@ -44,6 +47,10 @@ pub struct NoiseKnots {
     pub count: usize,
     /// The interpolation scheme.
     pub interpolation: Interpolation,
+    /// The nominal is also a spline through the N knots (see [`crate::spline_nominal`]);
+    /// `false`: it stays per step.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub nominal: bool,
 }
 
 /// Up to four `(knot, weight)` terms of one step, summed in order.
@@ -112,7 +119,11 @@ mod tests {
     use super::*;
 
     fn knots(count: usize, interpolation: Interpolation) -> NoiseKnots {
-        NoiseKnots { count, interpolation }
+        NoiseKnots {
+            count,
+            interpolation,
+            nominal: false,
+        }
     }
 
     /// The interpolation of `p` sampled at the knots, at every step of `horizon`.

@@ -68,6 +68,7 @@ pub mod shape;
 pub mod simd;
 pub mod smoothing;
 pub mod spec;
+pub mod spline_nominal;
 pub mod update;
 pub mod weights;
 pub mod wgsl;

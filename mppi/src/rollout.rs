@@ -476,6 +476,7 @@ mod tests {
                 noise_knots: Some(NoiseKnots {
                     count: 3,
                     interpolation: Interpolation::ZeroOrderHold,
+                    nominal: false,
                 }),
                 noise_time_correlation: 0.0,
                 ..base.clone()
@@ -484,6 +485,7 @@ mod tests {
                 noise_knots: Some(NoiseKnots {
                     count: 4,
                     interpolation: Interpolation::CatmullRom,
+                    nominal: false,
                 }),
                 noise_log_normal_sigma: 0.3,
                 noise_covariance: Some(covariance.clone()),
@@ -547,6 +549,7 @@ mod tests {
             noise_knots: Some(NoiseKnots {
                 count: 3,
                 interpolation: Interpolation::Linear,
+                nominal: false,
             }),
             ..MppiConfig::for_bounds(&[-1.0], &[1.0])
         };

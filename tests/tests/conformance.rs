@@ -14,7 +14,8 @@ use mppi_dynamics::{CartPole, DoubleIntegrator};
 
 /// The paper's PGIF problem among walkers, a double integrator past fixed obstacles with
 /// correlated, time-correlated noise (also with CEM, with coloured normal-log-normal noise, on
-/// Catmull-Rom knots, and with white noise and predictive sampling), and a cart-pole swing-up
+/// Catmull-Rom knots, with the nominal on linear knots, and with white noise and predictive
+/// sampling), and a cart-pole swing-up
 /// with the library default.
 fn cases() -> Vec<Case> {
     let walkers = vec![
@@ -73,12 +74,23 @@ fn cases() -> Vec<Case> {
         noise_knots: Some(mppi::knots::NoiseKnots {
             count: 6,
             interpolation: mppi::knots::Interpolation::CatmullRom,
+            nominal: false,
+        }),
+        ..correlated.clone()
+    };
+    // The nominal on linear knots, shifted as a spline.
+    let nominal_on_knots = MppiConfig {
+        noise_knots: Some(mppi::knots::NoiseKnots {
+            count: 8,
+            interpolation: mppi::knots::Interpolation::Linear,
+            nominal: true,
         }),
         ..correlated.clone()
     };
     vec![
         paper,
         Case::new("catmull-rom knots", knotted, discs, &[0.0; 4]),
+        Case::new("nominal on knots", nominal_on_knots, discs, &[0.0; 4]),
         Case::new("coloured log-normal", coloured, discs, &[0.0; 4]),
         Case::new("double integrator", correlated, discs, &[0.0; 4]),
         Case::new("cem", cem, discs, &[0.0; 4]),

@@ -3,7 +3,8 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use mppi::{Backend, SerialBackend, SolveContext};
+use mppi::knots::{Interpolation, NoiseKnots};
+use mppi::{Backend, MppiConfig, SerialBackend, SolveContext};
 use mppi_cpu::{RayonBackend, SpinBackend};
 
 mod common;
@@ -36,8 +37,11 @@ unsafe impl GlobalAlloc for Counting {
 static GLOBAL: Counting = Counting;
 
 fn allocations_in_solves<B: Backend>(backend: B) -> usize {
-    let mut controller =
-        mppi::Controller::new(mppi::MppiConfig::paper(), common::paper_problem(true), backend).unwrap();
+    allocations_in_solves_of(MppiConfig::paper(), backend)
+}
+
+fn allocations_in_solves_of<B: Backend>(config: MppiConfig, backend: B) -> usize {
+    let mut controller = mppi::Controller::new(config, common::paper_problem(true), backend).unwrap();
     controller.record_rollouts(16);
     let agents = common::predictions(&controller, &common::three_pedestrians(), 0.0);
     let mut state = [0.0f32, 0.0, 0.0];
@@ -82,4 +86,24 @@ fn solves_do_not_allocate() {
             "spin backend, {threads} threads, chunks of {chunk}"
         );
     }
+    // The nominal on knots: projected after each update and shifted as a spline.
+    let knotted = MppiConfig {
+        noise_knots: Some(NoiseKnots {
+            count: 8,
+            interpolation: Interpolation::CatmullRom,
+            nominal: true,
+        }),
+        shift_nominal: true,
+        ..MppiConfig::paper()
+    };
+    assert_eq!(
+        allocations_in_solves_of(knotted.clone(), SerialBackend::default()),
+        0,
+        "serial backend, nominal on knots"
+    );
+    assert_eq!(
+        allocations_in_solves_of(knotted, RayonBackend::new(2, 64).unwrap()),
+        0,
+        "rayon backend, nominal on knots"
+    );
 }

@@ -252,7 +252,11 @@ fn noise_draws_agree() {
     compare(&gpu, "coloured log-normal", both, bicycle, &[0.0, 0.0, 0.0, 0.5], 4);
     for (count, interpolation) in [(4, Interpolation::ZeroOrderHold), (8, Interpolation::CatmullRom)] {
         let knotted = MppiConfig {
-            noise_knots: Some(NoiseKnots { count, interpolation }),
+            noise_knots: Some(NoiseKnots {
+                count,
+                interpolation,
+                nominal: false,
+            }),
             noise_log_normal_sigma: 0.2,
             ..base.clone()
         };
