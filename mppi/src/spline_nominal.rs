@@ -15,8 +15,10 @@
 //! - **warm-start shift** (`shift_nominal`): the spline re-sampled one step later at the knots,
 //!   `k = S k`, row `j` of `S` holding the weights at `min(tau_j + 1, T - 1)` (`tau_j` the
 //!   knot's position, [`NoiseKnots::position`]), so the last knot is held as the per-step shift
-//!   holds the last control; then `u = clip(W k)`. Zero-order hold's knot sits at the first
-//!   step of its hold, so with holds longer than one step its shift keeps the knots.
+//!   holds the last control; then `u = clip(W k)`. A piecewise constant re-sampled at a point
+//!   would not move until the shift crosses a hold, so zero-order hold takes the shifted steps'
+//!   mean over each hold instead (their least-squares value): `((L - 1) k_j + k_(j+1)) / L` for
+//!   a hold of `L` steps, the last hold kept.
 //! - [`crate::Controller::set_nominal`] projects the given sequence the same way, and
 //!   [`crate::Controller::reset`] sets every knot to the initial control (the per-step nominal
 //!   is then exactly the initial control repeated).
@@ -25,7 +27,7 @@
 //! clipping after interpolation, the AR(1) filter, the CEM's spread and every backend.
 
 use crate::error::ConfigError;
-use crate::knots::{NoiseKnots, StepWeights};
+use crate::knots::{Interpolation, NoiseKnots, StepWeights};
 use crate::linalg::{cholesky, inverse_from_cholesky};
 
 /// The interpolation `W` of a nominal on knots (the noise's step weights), its least-squares
@@ -75,7 +77,10 @@ impl SplineNominal {
         }
         let end = (horizon - 1) as f64;
         let shift = (0..n)
-            .map(|j| knots.weights_at((knots.position(j, horizon) + 1.0).min(end), horizon))
+            .map(|j| match knots.interpolation {
+                Interpolation::ZeroOrderHold => hold_shift(n, j, horizon),
+                _ => knots.weights_at((knots.position(j, horizon) + 1.0).min(end), horizon),
+            })
             .collect();
         Ok(Self {
             count: n,
@@ -113,6 +118,24 @@ impl SplineNominal {
         apply(&self.shift, knots, scratch);
         knots.copy_from_slice(scratch);
     }
+}
+
+/// Zero-order hold's shift of knot `j` of `count` over `horizon` steps: the mean of the
+/// one-step-shifted steps of its hold, `((L - 1) k_j + k_(j+1)) / L` for a hold of `L` steps
+/// (the last hold keeps its knot, as the per-step shift holds the last control).
+fn hold_shift(count: usize, j: usize, horizon: usize) -> StepWeights {
+    if j + 1 == count {
+        return [(j as u32, 1.0), (0, 0.0), (0, 0.0), (0, 0.0)];
+    }
+    // Hold j covers steps ceil(j T / N) .. ceil((j + 1) T / N).
+    let start = |j: usize| (j * horizon).div_ceil(count);
+    let len = (start(j + 1) - start(j)) as f32;
+    [
+        (j as u32, (len - 1.0) / len),
+        (j as u32 + 1, 1.0 / len),
+        (0, 0.0),
+        (0, 0.0),
+    ]
 }
 
 /// `out = M knots` for the sparse rows `M`, per channel, summed in f64.
@@ -238,12 +261,34 @@ mod tests {
     }
 
     #[test]
-    fn zero_order_hold_shifts_a_knot_whose_hold_is_one_step() {
-        // 3 knots over 4 steps hold steps [0, 1], [2], [3]: one step after knot 0's first step
-        // is still knot 0, one after knot 1's is knot 2.
+    fn zero_order_hold_shifts_each_hold_to_its_shifted_mean() {
+        // 3 knots over 4 steps hold steps [0, 1], [2], [3]. Shifted, the steps are
+        // (1, 2, 3, 3): hold 0's mean is 1.5, hold 1 takes knot 2, the last is kept.
         let s = spline(3, Interpolation::ZeroOrderHold, 4);
         let mut knots = [1.0, 2.0, 3.0];
         s.shift(&mut knots, &mut [0.0; 3]);
-        assert_eq!(knots, [1.0, 3.0, 3.0]);
+        assert_eq!(knots, [1.5, 3.0, 3.0]);
+        // 2 knots over 8 steps, holds of 4: knot 0 becomes (3 * 1 + 5) / 4.
+        let s = spline(2, Interpolation::ZeroOrderHold, 8);
+        let mut knots = [1.0, 5.0];
+        s.shift(&mut knots, &mut [0.0; 2]);
+        assert_eq!(knots, [2.0, 5.0]);
+    }
+
+    #[test]
+    fn zero_order_hold_shift_is_the_least_squares_fit_of_the_shifted_steps() {
+        let (n, t) = (5, 23);
+        let s = spline(n, Interpolation::ZeroOrderHold, t);
+        let knots: Vec<f32> = (0..n).map(|j| (j * j) as f32 - 2.0).collect();
+        let mut steps = vec![0.0; t];
+        s.expand(&knots, &mut steps);
+        steps.copy_within(1.., 0);
+        let mut fitted = vec![0.0; n];
+        s.project(&steps, &mut fitted);
+        let mut shifted = knots.clone();
+        s.shift(&mut shifted, &mut vec![0.0; n]);
+        for (a, b) in shifted.iter().zip(&fitted) {
+            assert!((a - b).abs() < 1e-5, "{shifted:?} vs {fitted:?}");
+        }
     }
 }
