@@ -69,6 +69,12 @@ pub fn run_study(
     let names: Vec<&str> = tasks.iter().map(|t| t.name()).collect();
     let baseline = Variant::of(Vec::new(), factors);
     let singles: Vec<Variant> = (0..factors.len()).map(|i| Variant::of(vec![i], factors)).collect();
+    // Every single's settings on every task first, so a bad factor fails before any run.
+    for &task in tasks {
+        for variant in &singles {
+            variant.config(task, factors)?;
+        }
+    }
     let mut rows = Vec::new();
     let run = |task: &dyn Task, variant: &Variant, budget: Budget, rows: &mut Vec<Row>| {
         let mut config = variant.config(task, factors)?;

@@ -2,7 +2,7 @@
 //! once per index (a noise seed or a scene) with a variant's settings, measured the same way
 //! for every variant ([`RunMeasure`]).
 
-use mppi::MppiConfig;
+use mppi::{MppiConfig, SolveLog};
 
 /// Why a run could not be made (a bad config, a failed solve).
 pub type RunError = Box<dyn std::error::Error + Send + Sync>;
@@ -20,6 +20,19 @@ pub struct RunMeasure {
     pub solve_ms: Vec<f64>,
 }
 
+impl RunMeasure {
+    /// The measures of a run whose solves `log` recorded (the nominal's cost and wall time of
+    /// each).
+    pub fn from_log(success: bool, log: &SolveLog, smoothness: f64) -> Self {
+        Self {
+            success,
+            mean_cost: mean(log.costs.iter().map(|&c| f64::from(c))),
+            smoothness,
+            solve_ms: log.times.iter().map(|t| t.as_secs_f64() * 1e3).collect(),
+        }
+    }
+}
+
 /// A problem the study runs every variant on.
 pub trait Task: Sync {
     /// Short name used in tables.
@@ -28,8 +41,11 @@ pub trait Task: Sync {
     fn base(&self) -> MppiConfig;
     /// Number of runs (indices `0..runs`).
     fn runs(&self) -> usize;
-    /// The runs that time a variant when its samples are chosen for equal time.
-    fn calibration_runs(&self) -> Vec<usize>;
+    /// The runs that time a variant when its samples are chosen for equal time: the first
+    /// two unless the task says otherwise.
+    fn calibration_runs(&self) -> Vec<usize> {
+        (0..self.runs().min(2)).collect()
+    }
     /// What [`RunMeasure::smoothness`] measures, in words with its unit.
     fn smoothness(&self) -> &str;
     /// Runs index `index` with `config` (the task sets its seed).

@@ -4,7 +4,7 @@
 use car_lap::lap::{LapConfig, run_lap};
 use mppi::{MppiConfig, SerialBackend};
 
-use crate::task::{RunError, RunMeasure, Task, control_change, mean};
+use crate::task::{RunError, RunMeasure, Task, control_change};
 
 /// The car-lap example's lap, `runs` noise seeds.
 #[derive(Debug, Clone)]
@@ -26,10 +26,6 @@ impl Task for CarLap {
         self.runs
     }
 
-    fn calibration_runs(&self) -> Vec<usize> {
-        (0..self.runs.min(2)).collect()
-    }
-
     fn smoothness(&self) -> &str {
         "mean |du| per step / control range, both channels"
     }
@@ -43,11 +39,7 @@ impl Task for CarLap {
             ..LapConfig::default()
         };
         let result = run_lap(&lap, SerialBackend::default()).map_err(|e| e.to_string())?;
-        Ok(RunMeasure {
-            success: result.achieved,
-            mean_cost: mean(result.solves.costs.iter().map(|&c| f64::from(c))),
-            smoothness: control_change(result.controls.as_flattened(), config),
-            solve_ms: result.solves.times.iter().map(|t| t.as_secs_f64() * 1e3).collect(),
-        })
+        let smoothness = control_change(result.controls.as_flattened(), config);
+        Ok(RunMeasure::from_log(result.achieved, &result.solves, smoothness))
     }
 }

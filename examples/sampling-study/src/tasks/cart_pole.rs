@@ -5,7 +5,7 @@
 use mppi::{MppiConfig, SerialBackend};
 use pendulum::{SwingUp, run_swing_up};
 
-use crate::task::{RunError, RunMeasure, Task, control_change, mean};
+use crate::task::{RunError, RunMeasure, Task, control_change};
 
 /// The pendulum example's swing-up, `runs` noise seeds.
 #[derive(Debug, Clone)]
@@ -27,10 +27,6 @@ impl Task for CartPole {
         self.runs
     }
 
-    fn calibration_runs(&self) -> Vec<usize> {
-        (0..self.runs.min(2)).collect()
-    }
-
     fn smoothness(&self) -> &str {
         "mean |du| per step / force range"
     }
@@ -44,11 +40,11 @@ impl Task for CartPole {
             ..SwingUp::default()
         };
         let run = run_swing_up(&settings, SerialBackend::default()).map_err(|e| e.to_string())?;
-        Ok(RunMeasure {
-            success: run.achieved_at.is_some() && !run.left_rail,
-            mean_cost: mean(run.solves.costs.iter().map(|&c| f64::from(c))),
-            smoothness: control_change(&run.forces, config),
-            solve_ms: run.solves.times.iter().map(|t| t.as_secs_f64() * 1e3).collect(),
-        })
+        let success = run.achieved_at.is_some() && !run.left_rail;
+        Ok(RunMeasure::from_log(
+            success,
+            &run.solves,
+            control_change(&run.forces, config),
+        ))
     }
 }

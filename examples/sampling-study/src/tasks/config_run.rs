@@ -5,7 +5,7 @@
 use config_run::{BackendSpec, RunSpec};
 use mppi::MppiConfig;
 
-use crate::task::{RunError, RunMeasure, Task, control_change, mean};
+use crate::task::{RunError, RunMeasure, Task, control_change};
 
 /// The shipped unicycle-among-obstacles problem.
 pub const UNICYCLE_OBSTACLES: &str = include_str!("../../../config-run/configs/unicycle_obstacles.toml");
@@ -56,10 +56,6 @@ impl Task for ConfigRun {
         self.runs
     }
 
-    fn calibration_runs(&self) -> Vec<usize> {
-        (0..self.runs.min(2)).collect()
-    }
-
     fn smoothness(&self) -> &str {
         "mean |du| per step / control range, both channels"
     }
@@ -70,16 +66,13 @@ impl Task for ConfigRun {
             seed: index as u64,
             ..config.clone()
         };
-        let (mut controls, mut costs) = (Vec::new(), Vec::new());
-        let result = config_run::run(&spec, |step| {
-            controls.extend_from_slice(step.command);
-            costs.push(f64::from(step.cost));
-        })?;
-        Ok(RunMeasure {
-            success: result.succeeded(&spec) == Some(true),
-            mean_cost: mean(costs),
-            smoothness: control_change(&controls, config),
-            solve_ms: result.solves.times.iter().map(|t| t.as_secs_f64() * 1e3).collect(),
-        })
+        let mut controls = Vec::new();
+        let result = config_run::run(&spec, |step| controls.extend_from_slice(step.command))?;
+        let success = result.succeeded(&spec) == Some(true);
+        Ok(RunMeasure::from_log(
+            success,
+            &result.solves,
+            control_change(&controls, config),
+        ))
     }
 }

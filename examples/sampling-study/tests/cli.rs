@@ -1,0 +1,72 @@
+//! The binary end to end on a tiny protocol: every task, variant and budget measured, the
+//! page's block replaced, bad input named.
+
+use std::path::Path;
+use std::process::Command;
+
+fn study(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_sampling-study"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+#[test]
+fn a_tiny_study_fills_every_row_and_the_page() {
+    let dir = std::env::temp_dir().join(format!("sampling-study-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let page = dir.join("page.md");
+    std::fs::write(
+        &page,
+        "before\n<!-- generated: sampling-study -->\nold\n<!-- end -->\nafter\n",
+    )
+    .unwrap();
+    let factors = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/two-factors.toml");
+    let out = dir.join("out");
+    let run = study(&[
+        "--runs",
+        "1",
+        "--seeds",
+        "1",
+        "--factors",
+        factors.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--write",
+        page.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let results: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    let rows = results["rows"].as_array().unwrap();
+    // 4 tasks x (baseline, 2 singles, their pair) x 2 budgets.
+    assert_eq!(rows.len(), 4 * 4 * 2);
+    assert_eq!(results["combined"], serde_json::json!(["ar1+savgol"]));
+    for row in rows {
+        let s = &row["summary"];
+        assert!(s["median_ms"].as_f64().unwrap() > 0.0, "{row}");
+        assert!(s["mean_cost"].as_f64().unwrap().is_finite(), "{row}");
+    }
+    let written = std::fs::read_to_string(&page).unwrap();
+    assert!(written.starts_with("before\n<!-- generated: sampling-study -->\nMeasured by"));
+    assert!(written.ends_with("<!-- end -->\nafter\n") && !written.contains("\nold\n"));
+    assert!(written.contains("#### social-nav (3 runs per variant"), "{written}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_bad_factor_file_is_named() {
+    let dir = std::env::temp_dir().join(format!("sampling-study-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.toml");
+    std::fs::write(
+        &bad,
+        "[[factor]]\nkey = \"x\"\nname = \"x\"\nset = { noise_sigmaa = 1.0 }\n",
+    )
+    .unwrap();
+    let run = study(&["--runs", "1", "--seeds", "1", "--factors", bad.to_str().unwrap()]);
+    assert!(!run.status.success());
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(err.contains("noise_sigmaa"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
