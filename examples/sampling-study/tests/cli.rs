@@ -4,6 +4,13 @@
 use std::path::Path;
 use std::process::Command;
 
+/// A fresh folder of this test process.
+fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("sampling-study-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
 fn study(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_sampling-study"))
         .args(args)
@@ -13,8 +20,7 @@ fn study(args: &[&str]) -> std::process::Output {
 
 #[test]
 fn a_tiny_study_fills_every_row_and_the_page() {
-    let dir = std::env::temp_dir().join(format!("sampling-study-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("cli");
     let page = dir.join("page.md");
     std::fs::write(
         &page,
@@ -56,8 +62,7 @@ fn a_tiny_study_fills_every_row_and_the_page() {
 
 #[test]
 fn a_bad_factor_file_is_named() {
-    let dir = std::env::temp_dir().join(format!("sampling-study-bad-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("bad");
     let bad = dir.join("bad.toml");
     std::fs::write(
         &bad,
