@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 use crate::draws::Draws;
 use crate::error::{ConfigError, ensure, ensure_positive};
 use crate::knots::NoiseKnots;
-use crate::noise::NoiseLayout;
+use crate::noise::{NoiseGenerator, NoiseLayout};
 use crate::shape::NoiseShape;
 use crate::spline_nominal::SplineNominal;
 use crate::update::UpdateRule;
@@ -105,6 +105,11 @@ pub struct MppiConfig {
     /// `noise_colour_exponent`. See [`crate::knots`] and [`crate::spline_nominal`].
     #[serde(default)]
     pub noise_knots: Option<NoiseKnots>,
+    /// How counters become normals: `"standard"` (the default) or `"fast"`, about half the
+    /// hash rounds and a lower-degree transform (normals within 2e-5 of exact). See
+    /// [`crate::noise`].
+    #[serde(default, skip_serializing_if = "NoiseGenerator::is_standard")]
+    pub noise_generator: NoiseGenerator,
     /// Weight gamma of the information-theoretic control cost `gamma sum_t u_t' Sigma^-1 eps_t`
     /// (Williams et al., "Information-theoretic MPC", 2018), with `u_t` the nominal and `eps_t`
     /// the clipped perturbation. 0 disables it.
@@ -194,6 +199,7 @@ impl MppiConfig {
             noise_log_normal_sigma: 0.0,
             noise_colour_exponent: 0.0,
             noise_knots: None,
+            noise_generator: NoiseGenerator::Standard,
             control_cost_weight: 0.0,
             smoothing: None,
             adaptive_temperature: None,
@@ -233,6 +239,7 @@ impl MppiConfig {
             noise_log_normal_sigma: 0.0,
             noise_colour_exponent: 0.0,
             noise_knots: None,
+            noise_generator: NoiseGenerator::Standard,
             control_cost_weight: 0.1,
             smoothing: Some(SavitzkyGolay { window: 9, order: 3 }),
             adaptive_temperature: None,
@@ -586,6 +593,22 @@ mod tests {
         let text = toml::to_string(&config).unwrap();
         assert_eq!(toml::from_str::<MppiConfig>(&text).unwrap(), config, "{text}");
         assert!(read("{ count = 8, interpolation = \"linear\", nominl = true }").is_err());
+    }
+
+    #[test]
+    fn the_noise_generator_reads_from_toml_and_is_written_only_when_fast() {
+        let paper = MppiConfig::paper();
+        assert!(!toml::to_string(&paper).unwrap().contains("noise_generator"));
+        let fast = MppiConfig {
+            noise_generator: NoiseGenerator::Fast,
+            ..paper
+        };
+        let text = toml::to_string(&fast).unwrap();
+        assert!(text.contains("noise_generator = \"fast\""), "{text}");
+        assert_eq!(toml::from_str::<MppiConfig>(&text).unwrap(), fast);
+        let standard = text.replace("\"fast\"", "\"standard\"");
+        assert_eq!(toml::from_str::<MppiConfig>(&standard).unwrap(), MppiConfig::paper());
+        assert!(toml::from_str::<MppiConfig>(&text.replace("\"fast\"", "\"quick\"")).is_err());
     }
 
     #[test]

@@ -461,7 +461,8 @@ impl<B: Backend> Controller<B> {
         }
         let mut done = 0;
         let stats = loop {
-            let key = NoiseKey::new(self.plan.config.seed, self.draw_index);
+            let key =
+                NoiseKey::new(self.plan.config.seed, self.draw_index).with_generator(self.plan.config.noise_generator);
             self.draw_index += 1;
             self.plan.refresh_control_cost_gradient();
             let evaluated = self.backend.evaluate(

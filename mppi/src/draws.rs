@@ -21,7 +21,7 @@
 use crate::error::{ConfigError, ensure};
 use crate::knots::{NoiseKnots, StepWeights};
 use crate::math;
-use crate::noise::{NoiseKey, NoiseLayout};
+use crate::noise::{Generator, NoiseKey, NoiseLayout, with_generator};
 
 /// The draw stage of a [`crate::shape::NoiseShape`], derived from the config once.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -163,14 +163,21 @@ impl Draws {
         self.tap_scale.get(step as usize).copied()
     }
 
-    /// The (normal-log-normal) pair at one counter.
+    /// The (normal-log-normal) pair at one counter, with the key's generator.
     #[inline(always)]
     pub fn at(&self, key: NoiseKey, counter: u32) -> (f32, f32) {
-        let (a, b) = key.normal_pair(counter);
+        with_generator!(key.generator(), G => self.at_with::<G>(key, counter))
+    }
+
+    /// [`Draws::at`] with the generator as a type, `G` the key's generator: for loops over
+    /// many counters, which choose it once.
+    #[inline(always)]
+    pub fn at_with<G: Generator>(&self, key: NoiseKey, counter: u32) -> (f32, f32) {
+        let (a, b) = G::normal_pair(key, counter);
         match self.log_normal {
             None => (a, b),
             Some((s, mu)) => {
-                let (c, d) = key.log_normal().normal_pair(counter);
+                let (c, d) = G::normal_pair(key.log_normal(), counter);
                 (a * math::exp(mu + s * c), b * math::exp(mu + s * d))
             }
         }

@@ -86,6 +86,7 @@ pub use error::{ConfigError, PredictError, SolveError};
 pub use handle::Handle;
 pub use lanes::Real;
 pub use lanewise::{LaneCost, LaneDynamics, RealCost, RealDynamics};
+pub use noise::NoiseGenerator;
 pub use problem::Problem;
 pub use report::{SolveLog, SolveReport};
 pub use rollout::{RolloutJob, Workspace};

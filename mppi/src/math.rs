@@ -11,6 +11,12 @@
 //! - [`ln`]: error below 2e-7 * max(1, |ln x|) on positive normal inputs.
 //! - [`sin`], [`cos`]: absolute error below 3e-7 for |x| <= 1000.
 //! - [`sincos_turns`]: absolute error below 3e-7 for any turn fraction.
+//! - [`fast_ln`]: relative error below 2e-6 on positive normal inputs (so its sign is kept).
+//! - [`fast_sincos_turns`]: absolute error below 2e-6 for any turn fraction.
+//!
+//! The `fast_` forms are lower-degree fits for the fast noise generator
+//! ([`crate::noise::Fast`]): Chebyshev interpolants (near minimax) instead of Taylor series,
+//! and no division in `fast_ln`.
 //!
 //! ```
 //! let y = mppi::math::exp(1.0);
@@ -49,24 +55,45 @@ pub fn exp(x: f32) -> f32 {
     if x < -87.33 { 0.0 } else { y }
 }
 
+/// `x = 2^e m` with `m` in [sqrt(1/2), sqrt(2)), as `(e, m)`, for a positive normal `x`.
+#[inline(always)]
+fn log_reduce(x: f32) -> (f32, f32) {
+    let bits = x.to_bits();
+    let exponent = ((bits >> 23) & 0xff) as i32 - 127;
+    let mantissa = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000);
+    // Bring the mantissa into [sqrt(1/2), sqrt(2)) so that m - 1 is in [-0.293, 0.415).
+    let big = mantissa > std::f32::consts::SQRT_2;
+    let m = if big { mantissa * 0.5 } else { mantissa };
+    ((exponent + i32::from(big)) as f32, m)
+}
+
 /// Natural logarithm of a positive normal f32. Non-positive inputs give garbage, as callers
 /// pass only uniforms in (0, 1).
 #[inline(always)]
 pub fn ln(x: f32) -> f32 {
     const LN2_HI: f32 = 0.693_145_75;
     const LN2_LO: f32 = 1.428_606_8e-6;
-    let bits = x.to_bits();
-    let exponent = ((bits >> 23) & 0xff) as i32 - 127;
-    let mantissa = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000);
-    // Bring the mantissa into [sqrt(1/2), sqrt(2)) so the series argument stays below 0.172.
-    let big = mantissa > std::f32::consts::SQRT_2;
-    let m = if big { mantissa * 0.5 } else { mantissa };
-    let e = (exponent + i32::from(big)) as f32;
+    let (e, m) = log_reduce(x);
+    // The series argument stays below 0.172.
     let s = (m - 1.0) / (m + 1.0);
     let s2 = s * s;
     // ln(m) = 2 atanh(s) = 2 (s + s^3/3 + ... + s^9/9); next term below 1e-9.
     let series = 2.0 * s * (1.0 + s2 * (1.0 / 3.0 + s2 * (1.0 / 5.0 + s2 * (1.0 / 7.0 + s2 * (1.0 / 9.0)))));
     e * LN2_HI + (series + e * LN2_LO)
+}
+
+/// [`ln`] with a division-free degree-6 polynomial: relative error below 2e-6 (see the
+/// [module](self) doc). Non-positive inputs give garbage.
+#[inline(always)]
+pub fn fast_ln(x: f32) -> f32 {
+    let (e, m) = log_reduce(x);
+    // ln(1 + f) = f p(f), p the Chebyshev interpolant of ln(1 + f) / f on m's range: relative
+    // truncation below 1.3e-6, and m - 1 is exact (Sterbenz), so ln x keeps its sign near 1.
+    let f = m - 1.0;
+    let p = 1.000_001_1
+        + f * (-0.500_008_76
+            + f * (0.333_135_63 + f * (-0.249_203_37 + f * (0.205_254_44 + f * (-0.185_738_4 + f * 0.116_578_065)))));
+    e * std::f32::consts::LN_2 + f * p
 }
 
 /// Sine and cosine polynomials on [-pi/4, pi/4]; truncation below 3e-10.
@@ -119,6 +146,19 @@ pub fn sincos_turns(turns: f32) -> (f32, f32) {
     let (q, qi) = round_with_bits(turns * 4.0);
     let r = (turns - q * 0.25) * std::f32::consts::TAU;
     let (s, c) = sincos_reduced(r);
+    quadrant(s, c, qi)
+}
+
+/// [`sincos_turns`] with polynomials of degrees 5 and 6 in turns: absolute error below 2e-6.
+#[inline(always)]
+pub fn fast_sincos_turns(turns: f32) -> (f32, f32) {
+    let (q, qi) = round_with_bits(turns * 4.0);
+    // |r| <= 1/8 turn; Chebyshev interpolants of sin(2 pi r) / r and (cos(2 pi r) - 1) / r^2
+    // in r^2: truncation below 1.2e-6 and 1.3e-7.
+    let r = turns - q * 0.25;
+    let r2 = r * r;
+    let s = r * (6.283_176_4 + r2 * (-41.331_3 + r2 * 79.824_684));
+    let c = 1.0 + r2 * (-19.739_202 + r2 * (64.931_206 + r2 * -84.055_67));
     quadrant(s, c, qi)
 }
 
@@ -176,6 +216,21 @@ mod tests {
     }
 
     #[test]
+    fn fast_ln_relative_error_bound() {
+        let worst = grid(1e-30, 1.0, 400_000)
+            .chain(grid(1.0, 1e6, 400_000))
+            .chain(grid(0.999, 1.001, 100_000))
+            .filter(|&x| x != 1.0)
+            .map(|x| {
+                let exact = (x as f64).ln();
+                ((fast_ln(x) as f64 - exact) / exact).abs()
+            })
+            .fold(0.0, f64::max);
+        assert!(worst < 2e-6, "fast_ln worst relative error {worst}");
+        assert_eq!(fast_ln(1.0), 0.0);
+    }
+
+    #[test]
     fn sin_cos_error_bound() {
         let worst = grid(-1000.0, 1000.0, 2_000_000)
             .map(|x| {
@@ -199,5 +254,18 @@ mod tests {
             })
             .fold(0.0, f64::max);
         assert!(worst < 3e-7, "sincos_turns worst absolute error {worst}");
+    }
+
+    #[test]
+    fn fast_sincos_turns_error_bound() {
+        let worst = grid(-1.0, 1.0, 2_000_000)
+            .map(|t| {
+                let (s, c) = fast_sincos_turns(t);
+                let a = std::f64::consts::TAU * t as f64;
+                (s as f64 - a.sin()).abs().max((c as f64 - a.cos()).abs())
+            })
+            .fold(0.0, f64::max);
+        assert!(worst < 2e-6, "fast_sincos_turns worst absolute error {worst}");
+        assert_eq!(fast_sincos_turns(0.0), (0.0, 1.0));
     }
 }

@@ -15,17 +15,33 @@ fn mppi_exp(x: f32) -> f32 {
     return select(p * scale, 0.0f, x < -87.33f);
 }
 
-fn mppi_ln(x: f32) -> f32 {
+// x = 2^e m with m in [sqrt(1/2), sqrt(2)), as (e, m).
+fn mppi_log_reduce(x: f32) -> vec2<f32> {
     let bits = bitcast<u32>(x);
     let exponent = i32((bits >> 23u) & 0xffu) - 127;
     let mantissa = bitcast<f32>((bits & 0x007fffffu) | 0x3f800000u);
     let big = mantissa > 1.4142135f;
     let m = select(mantissa, mantissa * 0.5f, big);
-    let e = f32(exponent + select(0, 1, big));
+    return vec2<f32>(f32(exponent + select(0, 1, big)), m);
+}
+
+fn mppi_ln(x: f32) -> f32 {
+    let em = mppi_log_reduce(x);
+    let e = em.x;
+    let m = em.y;
     let s = (m - 1.0f) / (m + 1.0f);
     let s2 = s * s;
     let series = 2.0f * s * (1.0f + s2 * (0.33333334f + s2 * (0.2f + s2 * (0.14285715f + s2 * 0.11111111f))));
     return e * 0.69314575f + (series + e * 1.4286068e-06f);
+}
+
+fn mppi_fast_ln(x: f32) -> f32 {
+    let em = mppi_log_reduce(x);
+    let f = em.y - 1.0f;
+    let p = 1.0000011f
+        + f * (-0.50000876f
+            + f * (0.33313563f + f * (-0.24920337f + f * (0.20525444f + f * (-0.1857384f + f * 0.116578065f)))));
+    return em.x * 0.6931472f + f * p;
 }
 
 // (sin, cos) on [-pi/4, pi/4].
@@ -54,6 +70,16 @@ fn mppi_sincos_turns(turns: f32) -> vec2<f32> {
     let q = round(turns * 4.0f);
     let r = (turns - q * 0.25f) * 6.2831855f;
     return mppi_quadrant(mppi_sincos_reduced(r), i32(q));
+}
+
+// mppi_sincos_turns with the lower-degree polynomials in turns.
+fn mppi_fast_sincos_turns(turns: f32) -> vec2<f32> {
+    let q = round(turns * 4.0f);
+    let r = turns - q * 0.25f;
+    let r2 = r * r;
+    let s = r * (6.2831764f + r2 * (-41.3313f + r2 * 79.824684f));
+    let c = 1.0f + r2 * (-19.739202f + r2 * (64.931206f + r2 * -84.05567f));
+    return mppi_quadrant(vec2<f32>(s, c), i32(q));
 }
 
 fn mppi_clip(x: f32, lo: f32, hi: f32) -> f32 {

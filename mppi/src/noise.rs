@@ -5,20 +5,41 @@
 //! regenerate any rollout's noise instead of storing it, and a GPU kernel computes the very
 //! same 32-bit words.
 //!
-//! The generator is a two-round keyed integer hash (Wellons' `lowbias32` finaliser, a bijection
-//! of u32 with strong avalanche). A counter addresses one pair of standard normals (a
-//! Box-Muller pair), so channels `2j` and `2j + 1` of a step share one counter.
+//! A counter addresses one pair of standard normals (a Box-Muller pair), so channels `2j` and
+//! `2j + 1` of a step share one counter. Two generators map a key and a counter to the pair
+//! ([`NoiseGenerator`], chosen by [`crate::MppiConfig::noise_generator`]; the key carries it,
+//! [`NoiseKey::with_generator`], so every path draws the same numbers):
+//!
+//! - [`Standard`] (the default): each word is two keyed rounds of Wellons' `lowbias32`
+//!   finaliser (a bijection of u32 with strong avalanche), `mix32(mix32(c ^ k0) ^ k1)` and the
+//!   same of `c ^ k0 ^ 0xa511e9b3` (4 `mix32` per pair), then Box-Muller with
+//!   [`math::ln`] and [`math::sincos_turns`] (errors near 2e-7).
+//! - [`Fast`]: `a = mix32(c * 0x9e3779b9 ^ k0)`, `b = mix32(a ^ k1)` (2 `mix32` and a
+//!   multiply per pair), then Box-Muller with [`math::fast_ln`] (a degree-6 polynomial, no
+//!   division) and [`math::fast_sincos_turns`] (degrees 5 and 6): normals within 2e-5 of the
+//!   exact transform of the same uniforms. On the paper's solve the counter hash was about a
+//!   quarter of the time and `ln` (its division) about a sixth; this halves the one and drops
+//!   the division. The counter is multiplied by an odd constant (2^32 / phi) before the single
+//!   round because `mix32(c ^ k0)` alone leaves the top bits of counters a few rollouts apart
+//!   dependent (chi-square 4688 on 256 cells at distance 160, against 255 expected); `b` is
+//!   chained from `a` rather than hashed from `c ^ k1`, which would equal `a` at another
+//!   counter and so repeat draws across the counter space. The tests find no correlation
+//!   within pairs, along the counters or across rollouts and steps, and balanced bits
+//!   (`noise::tests`).
 //!
 //! ```
-//! use mppi::noise::NoiseKey;
+//! use mppi::noise::{NoiseGenerator, NoiseKey};
 //! let key = NoiseKey::new(7, 0);
 //! // The same address always gives the same normal.
 //! assert_eq!(key.normal_pair(42), key.normal_pair(42));
+//! let fast = key.with_generator(NoiseGenerator::Fast);
+//! assert_ne!(fast.normal_pair(42), key.normal_pair(42));
 //! ```
 
 use std::convert::Infallible;
 
 use rand::TryRng;
+use serde::{Deserialize, Serialize};
 
 use crate::math;
 
@@ -36,31 +57,142 @@ pub fn mix32(mut x: u32) -> u32 {
 /// Distinguishes the second word of a counter from the first.
 const SECOND_WORD: u32 = 0xa511_e9b3;
 
+/// Spreads a counter over all bits before the fast generator's single round (2^32 / phi, odd):
+/// one `lowbias32` of `c ^ k0` alone leaves the top bits of counters 160 apart dependent.
+const COUNTER_SPREAD: u32 = 0x9e37_79b9;
+
 /// Derives [`NoiseKey::log_normal`] from a key.
 const LOG_NORMAL_KEY: u32 = 0x6c8e_9cf5;
 
-/// The key of one solve's noise: derived from the user's seed and the solve index.
+/// Which generator maps a key and a counter to a pair of normals (see the [module](self)).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NoiseGenerator {
+    /// Four hash rounds per pair and the accurate Box-Muller transform.
+    #[default]
+    Standard,
+    /// Two hash rounds per pair and a lower-degree Box-Muller transform.
+    Fast,
+}
+
+impl NoiseGenerator {
+    /// True for the default generator (the config then leaves the field out).
+    pub fn is_standard(&self) -> bool {
+        *self == Self::Standard
+    }
+}
+
+/// A generator as a type, so that a hot loop is compiled once per generator and chooses it
+/// once per call (a match outside the loop) rather than per draw.
+pub trait Generator {
+    /// The two raw words of `counter` under `key`.
+    fn words(key: NoiseKey, counter: u32) -> (u32, u32);
+
+    /// The two standard normals of a counter's words.
+    fn normals(words: (u32, u32)) -> (f32, f32);
+
+    /// Two independent standard normals at `counter`.
+    #[inline(always)]
+    fn normal_pair(key: NoiseKey, counter: u32) -> (f32, f32) {
+        Self::normals(Self::words(key, counter))
+    }
+}
+
+/// [`NoiseGenerator::Standard`].
+#[derive(Debug, Clone, Copy)]
+pub struct Standard;
+
+/// [`NoiseGenerator::Fast`].
+#[derive(Debug, Clone, Copy)]
+pub struct Fast;
+
+impl Generator for Standard {
+    #[inline(always)]
+    fn words(key: NoiseKey, counter: u32) -> (u32, u32) {
+        (
+            mix32(mix32(counter ^ key.k0) ^ key.k1),
+            mix32(mix32(counter ^ key.k0 ^ SECOND_WORD) ^ key.k1),
+        )
+    }
+
+    #[inline(always)]
+    fn normals((a, b): (u32, u32)) -> (f32, f32) {
+        box_muller(a, b)
+    }
+}
+
+impl Generator for Fast {
+    #[inline(always)]
+    fn words(key: NoiseKey, counter: u32) -> (u32, u32) {
+        let a = mix32(counter.wrapping_mul(COUNTER_SPREAD) ^ key.k0);
+        (a, mix32(a ^ key.k1))
+    }
+
+    #[inline(always)]
+    fn normals((a, b): (u32, u32)) -> (f32, f32) {
+        let radius = math::sqrt(-2.0 * math::fast_ln(open_unit(a)));
+        let (s, c) = math::fast_sincos_turns(half_open_unit(b));
+        (radius * c, radius * s)
+    }
+}
+
+/// Evaluates `$body` with the type `$g` naming the [`Generator`] of the [`NoiseGenerator`]
+/// `$which`: one match outside the body, which is compiled once per generator.
+macro_rules! with_generator {
+    ($which:expr, $g:ident => $body:expr) => {
+        match $which {
+            $crate::noise::NoiseGenerator::Standard => {
+                type $g = $crate::noise::Standard;
+                $body
+            }
+            $crate::noise::NoiseGenerator::Fast => {
+                type $g = $crate::noise::Fast;
+                $body
+            }
+        }
+    };
+}
+pub(crate) use with_generator;
+
+/// The key of one solve's noise: derived from the user's seed and the solve index, and the
+/// generator its draws use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct NoiseKey {
     k0: u32,
     k1: u32,
+    generator: NoiseGenerator,
 }
 
 impl NoiseKey {
-    /// Key for solve number `solve` of a controller seeded with `seed`.
+    /// Key for solve number `solve` of a controller seeded with `seed`, with the standard
+    /// generator.
     pub fn new(seed: u64, solve: u64) -> Self {
         let s = mix32(mix32(seed as u32 ^ 0x9e37_79b9) ^ (seed >> 32) as u32);
         let k0 = mix32(s ^ solve as u32);
         let k1 = mix32(k0 ^ (solve >> 32) as u32 ^ 0x85eb_ca6b);
-        Self { k0, k1 }
+        Self {
+            k0,
+            k1,
+            generator: NoiseGenerator::Standard,
+        }
+    }
+
+    /// The same key drawing with `generator`.
+    pub fn with_generator(self, generator: NoiseGenerator) -> Self {
+        Self { generator, ..self }
+    }
+
+    /// The generator this key draws with.
+    pub fn generator(self) -> NoiseGenerator {
+        self.generator
     }
 
     /// The key of the log-normal factors of normal-log-normal noise (see [`crate::draws`]):
-    /// independent of this key's normals at the same counters.
+    /// independent of this key's normals at the same counters, with the same generator.
     pub fn log_normal(self) -> Self {
         Self {
             k0: mix32(self.k0 ^ LOG_NORMAL_KEY),
-            k1: self.k1,
+            ..self
         }
     }
 
@@ -69,20 +201,17 @@ impl NoiseKey {
         [self.k0, self.k1]
     }
 
-    /// The two raw words of `counter`.
+    /// The two raw words of `counter` (the key's generator's).
     #[inline(always)]
     pub fn words(self, counter: u32) -> (u32, u32) {
-        (
-            mix32(mix32(counter ^ self.k0) ^ self.k1),
-            mix32(mix32(counter ^ self.k0 ^ SECOND_WORD) ^ self.k1),
-        )
+        with_generator!(self.generator, G => G::words(self, counter))
     }
 
-    /// Two independent standard normals at `counter` (Box-Muller with the math module).
+    /// Two independent standard normals at `counter` (the key's generator's). A loop over many
+    /// counters should choose the generator once, with [`Generator::normal_pair`].
     #[inline(always)]
     pub fn normal_pair(self, counter: u32) -> (f32, f32) {
-        let (a, b) = self.words(counter);
-        box_muller(a, b)
+        with_generator!(self.generator, G => G::normal_pair(self, counter))
     }
 
     /// A stream of words starting at `counter`, usable with any of rand's distributions.
@@ -232,6 +361,181 @@ mod tests {
         assert!((kurt - 3.0).abs() < 0.05, "kurtosis {kurt}");
         assert!(lag1.abs() < 0.01, "lag-1 correlation {lag1}");
         assert!(xs.iter().all(|x| x.is_finite()));
+    }
+
+    /// The normals of `pairs` consecutive counters from 0, both of each pair in turn.
+    fn fast_normals(key: NoiseKey, pairs: u32) -> Vec<f64> {
+        (0..pairs)
+            .flat_map(|c| {
+                let (a, b) = Fast::normal_pair(key, c);
+                [f64::from(a), f64::from(b)]
+            })
+            .collect()
+    }
+
+    /// Pearson correlation of the pairs' two values.
+    fn correlation(pairs: impl Iterator<Item = (f64, f64)> + Clone) -> f64 {
+        let n = pairs.clone().count() as f64;
+        let (sx, sy) = pairs.clone().fold((0.0, 0.0), |(sx, sy), (x, y)| (sx + x, sy + y));
+        let (mx, my) = (sx / n, sy / n);
+        let (sxy, sxx, syy) = pairs.fold((0.0, 0.0, 0.0), |(sxy, sxx, syy), (x, y)| {
+            (
+                sxy + (x - mx) * (y - my),
+                sxx + (x - mx).powi(2),
+                syy + (y - my).powi(2),
+            )
+        });
+        sxy / (sxx * syy).sqrt()
+    }
+
+    /// Pearson's chi-square statistic of `cells` against equal expected counts.
+    fn chi_square(cells: &[u64]) -> f64 {
+        let expected = cells.iter().sum::<u64>() as f64 / cells.len() as f64;
+        cells.iter().map(|&o| (o as f64 - expected).powi(2) / expected).sum()
+    }
+
+    /// 256 cells: chi-square below mean 255 plus 5 standard deviations (22.6).
+    const CHI_SQUARE_256: f64 = 255.0 + 5.0 * 22.6;
+
+    #[test]
+    fn fast_normals_have_normal_moments() {
+        // 10^6 draws: the estimates' standard deviations are 1e-3 (mean), 1.4e-3 (variance),
+        // 2.4e-3 (skewness) and 4.9e-3 (kurtosis); the tolerances are about 4 of them.
+        let xs = fast_normals(NoiseKey::new(3, 5), 500_000);
+        let n = xs.len() as f64;
+        let mean = xs.iter().sum::<f64>() / n;
+        let central = |p: i32| xs.iter().map(|x| (x - mean).powi(p)).sum::<f64>() / n;
+        let var = central(2);
+        let skew = central(3) / var.powf(1.5);
+        let kurt = central(4) / var.powi(2);
+        assert!(mean.abs() < 0.004, "mean {mean}");
+        assert!((var - 1.0).abs() < 0.006, "variance {var}");
+        assert!(skew.abs() < 0.01, "skewness {skew}");
+        assert!((kurt - 3.0).abs() < 0.02, "kurtosis {kurt}");
+        assert!(xs.iter().all(|x| x.is_finite()));
+        // The tails: P(|z| > 3) = 0.0027, its estimate's deviation 5.2e-5.
+        let tail = xs.iter().filter(|x| x.abs() > 3.0).count() as f64 / n;
+        assert!((tail - 0.0027).abs() < 2.5e-4, "P(|z| > 3) {tail}");
+    }
+
+    #[test]
+    fn fast_normals_are_uncorrelated_along_counters_within_pairs_and_across_the_layout() {
+        // 10^6 pairs: a correlation's standard deviation is 1e-3.
+        let limit = 5e-3;
+        let key = NoiseKey::new(11, 2);
+        let xs = fast_normals(key, 1_000_000);
+        let pairs = xs.chunks_exact(2).map(|p| (p[0], p[1]));
+        let within = correlation(pairs.clone());
+        assert!(within.abs() < limit, "the two normals of a pair: {within}");
+        let squares = correlation(pairs.map(|(x, y)| (x * x, y * y)));
+        assert!(squares.abs() < limit, "their squares: {squares}");
+        // Along the counters, each normal of a pair and its square (a dependence that a linear
+        // correlation misses).
+        for lag in 1..=3 {
+            for (name, offset) in [("first", 0), ("second", 1)] {
+                let column = |i: usize| xs[2 * i + offset];
+                let lagged = (0..xs.len() / 2 - lag).map(|i| (column(i), column(i + lag)));
+                let c = correlation(lagged.clone());
+                assert!(c.abs() < limit, "{name} normals at lag {lag}: {c}");
+                let sq = correlation(lagged.map(|(x, y)| (x * x, y * y)));
+                assert!(sq.abs() < limit, "{name} normals' squares at lag {lag}: {sq}");
+            }
+        }
+        // Neighbouring rollouts and steps as the layout addresses them (K = 2500, T = 40, two
+        // channels: steps one counter apart, rollouts 40).
+        let layout = NoiseLayout::new(2500, 40, 2).unwrap();
+        for (name, (dk, dt)) in [("rollouts", (1, 0)), ("steps", (0, 1)), ("both", (1, 1))] {
+            let at = |k: u32, t: u32| f64::from(Fast::normal_pair(key, layout.counter(k, t, 0)).0);
+            let cells = (0..2499u32).flat_map(|k| (0..39u32).map(move |t| (k, t)));
+            let c = correlation(cells.map(|(k, t)| (at(k, t), at(k + dk, t + dt))));
+            assert!(c.abs() < 0.015, "neighbouring {name}: {c}");
+        }
+    }
+
+    #[test]
+    fn fast_words_have_balanced_bits_and_uniform_cells() {
+        let key = NoiseKey::new(5, 9);
+        let n = 1u32 << 20;
+        // The radius words of neighbouring counters, and of rollouts 80 and 160 counters apart
+        // (T = 40, four channels), where a single round of `c ^ k0` fails.
+        let offsets = [1u32, 80, 160];
+        let (mut ones, mut top, mut joint) = ([[0u64; 32]; 2], [0u64; 256], [0u64; 256]);
+        let mut apart = [[0u64; 256]; 3];
+        for c in 0..n {
+            let (a, b) = Fast::words(key, c);
+            for bit in 0..32 {
+                ones[0][bit] += u64::from((a >> bit) & 1);
+                ones[1][bit] += u64::from((b >> bit) & 1);
+            }
+            top[(a >> 24) as usize] += 1;
+            joint[(((a >> 28) << 4) | (b >> 28)) as usize] += 1;
+            for (cells, offset) in apart.iter_mut().zip(offsets) {
+                let other = Fast::words(key, c.wrapping_add(offset)).0;
+                cells[(((a >> 28) << 4) | (other >> 28)) as usize] += 1;
+            }
+        }
+        // Each bit's frequency: standard deviation 4.9e-4.
+        for (word, counts) in ["a", "b"].iter().zip(ones) {
+            for (bit, &count) in counts.iter().enumerate() {
+                let f = count as f64 / f64::from(n);
+                assert!((f - 0.5).abs() < 2.5e-3, "word {word} bit {bit}: {f}");
+            }
+        }
+        let named = [("top byte of a", top), ("a and b", joint)];
+        let apart = offsets
+            .iter()
+            .zip(apart)
+            .map(|(o, cells)| (format!("a, {o} counters apart"), cells));
+        for (name, cells) in named.map(|(n, c)| (n.to_string(), c)).into_iter().chain(apart) {
+            let chi = chi_square(&cells);
+            assert!(chi < CHI_SQUARE_256, "{name}: chi-square {chi}");
+        }
+    }
+
+    #[test]
+    fn fast_normals_are_within_their_bound_of_the_exact_transform() {
+        let key = NoiseKey::new(1, 1).with_generator(NoiseGenerator::Fast);
+        let worst = (0..1_000_000u32)
+            .map(|c| {
+                let (a, b) = key.words(c);
+                let radius = (-2.0 * f64::from(open_unit(a)).ln()).sqrt();
+                let angle = std::f64::consts::TAU * f64::from(half_open_unit(b));
+                let (z0, z1) = key.normal_pair(c);
+                (f64::from(z0) - radius * angle.cos())
+                    .abs()
+                    .max((f64::from(z1) - radius * angle.sin()).abs())
+            })
+            .fold(0.0, f64::max);
+        assert!(worst < 2e-5, "fast normals' worst error {worst}");
+        // The extreme uniforms stay finite, the largest radius about 5.77.
+        for w in [0, u32::MAX] {
+            let (r, _) = Fast::normals((w, 0));
+            assert!(r.is_finite() && r.abs() < 5.8, "{w}: {r}");
+        }
+    }
+
+    #[test]
+    fn the_key_carries_its_generator() {
+        let key = NoiseKey::new(2, 3);
+        let fast = key.with_generator(NoiseGenerator::Fast);
+        assert_eq!(
+            (key.generator(), fast.generator()),
+            (NoiseGenerator::Standard, NoiseGenerator::Fast)
+        );
+        assert_eq!(key.raw(), fast.raw());
+        assert_eq!(fast.log_normal().generator(), NoiseGenerator::Fast);
+        assert_eq!(fast.words(4), Fast::words(key, 4));
+        assert_eq!(key.words(4), Standard::words(key, 4));
+        assert_eq!(fast.normal_pair(4), Fast::normal_pair(key, 4));
+        assert_ne!(fast.normal_pair(4), key.normal_pair(4));
+        let (a, b) = Fast::words(key, 4);
+        assert_eq!(
+            (a, b),
+            (
+                mix32(4u32.wrapping_mul(COUNTER_SPREAD) ^ key.raw()[0]),
+                mix32(a ^ key.raw()[1])
+            )
+        );
     }
 
     #[test]

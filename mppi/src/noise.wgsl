@@ -1,5 +1,7 @@
 // WGSL twin of noise.rs: the same 32-bit words (integer arithmetic wraps in both) and the same
-// Box-Muller transform through the math twin. Needs math.wgsl.
+// Box-Muller transforms through the math twin, for both generators (mppi_* the standard one,
+// mppi_fast_* the fast one; a kernel picks one with mppi::wgsl::noise_generator). Needs
+// math.wgsl.
 
 fn mppi_mix32(x0: u32) -> u32 {
     var x = x0;
@@ -40,4 +42,20 @@ fn mppi_log_normal_key(key: vec2<u32>) -> vec2<u32> {
 
 fn mppi_normal_pair(key: vec2<u32>, counter: u32) -> vec2<f32> {
     return mppi_box_muller(mppi_words(key, counter));
+}
+
+// The fast generator: a = mix32(counter * 0x9e3779b9 ^ k0), b = mix32(a ^ k1).
+fn mppi_fast_words(key: vec2<u32>, counter: u32) -> vec2<u32> {
+    let a = mppi_mix32((counter * 0x9e3779b9u) ^ key.x);
+    return vec2<u32>(a, mppi_mix32(a ^ key.y));
+}
+
+fn mppi_fast_box_muller(words: vec2<u32>) -> vec2<f32> {
+    let radius = sqrt(-2.0f * mppi_fast_ln(mppi_open_unit(words.x)));
+    let sc = mppi_fast_sincos_turns(mppi_half_open_unit(words.y));
+    return vec2<f32>(radius * sc.y, radius * sc.x);
+}
+
+fn mppi_fast_normal_pair(key: vec2<u32>, counter: u32) -> vec2<f32> {
+    return mppi_fast_box_muller(mppi_fast_words(key, counter));
 }

@@ -3,7 +3,7 @@
 use crate::batch::{Batch, BatchMut};
 use crate::config::RolloutPoints;
 use crate::math::clip;
-use crate::noise::{NoiseKey, NoiseLayout};
+use crate::noise::{Generator, NoiseKey, NoiseLayout, with_generator};
 use crate::problem::Problem;
 use crate::shape::{MAX_CHANNELS, NoiseShape};
 
@@ -152,10 +152,11 @@ impl RolloutJob<'_> {
             return;
         };
         let white = s.shape.is_white_diagonal();
+        // The generator is chosen here, once per step and chunk, not per draw.
         if s.shape.draws().is_plain() {
-            self.fill_normals(s, first, t, control, n);
+            with_generator!(s.key.generator(), G => self.fill_normals::<G>(s, first, t, control, n));
         } else {
-            fill_draws(s, first, t, control, n);
+            with_generator!(s.key.generator(), G => fill_draws::<G>(s, first, t, control, n));
         }
         if !white {
             s.shape.shape_columns(t, control, last_noise, n);
@@ -174,10 +175,11 @@ impl RolloutJob<'_> {
         }
     }
 
-    /// Plain normals of step `t` into `control`: for white diagonal noise the clipped controls
-    /// right away (the fast path), otherwise the raw normals, shaped by the caller.
+    /// Plain normals of step `t` into `control` with `G`, the key's generator: for white
+    /// diagonal noise the clipped controls right away (the fast path), otherwise the raw
+    /// normals, shaped by the caller.
     #[inline(always)]
-    fn fill_normals(&self, s: Sampling<'_>, first: usize, t: usize, control: &mut [f32], n: usize) {
+    fn fill_normals<G: Generator>(&self, s: Sampling<'_>, first: usize, t: usize, control: &mut [f32], n: usize) {
         let nu = self.control_min.len();
         let mean = &self.nominal[t * nu..(t + 1) * nu];
         let white = s.shape.is_white_diagonal();
@@ -205,7 +207,7 @@ impl RolloutJob<'_> {
                     #[inline(always)]
                     || {
                         for (j, u0) in first_column.iter_mut().enumerate() {
-                            let (z0, _) = s.key.normal_pair(base.wrapping_add(j as u32 * stride));
+                            let (z0, _) = G::normal_pair(s.key, base.wrapping_add(j as u32 * stride));
                             *u0 = clip(m0 + s0 * z0, lo0, hi0);
                         }
                     },
@@ -216,7 +218,7 @@ impl RolloutJob<'_> {
                     #[inline(always)]
                     || {
                         for (j, (u0, u1)) in first_column.iter_mut().zip(second_column.iter_mut()).enumerate() {
-                            let (z0, z1) = s.key.normal_pair(base.wrapping_add(j as u32 * stride));
+                            let (z0, z1) = G::normal_pair(s.key, base.wrapping_add(j as u32 * stride));
                             *u0 = clip(m0 + s0 * z0, lo0, hi0);
                             *u1 = clip(m1 + s1 * z1, lo1, hi1);
                         }
@@ -382,20 +384,20 @@ impl RolloutJob<'_> {
 }
 
 /// The raw draws of step `t` (log-normal factors, FIR taps or knots) for rollouts
-/// `first..first + n` into `control`, shaped by the caller. Each term's pairs are added to
-/// every rollout's column in one vectorised pass, in [`crate::draws::Draws::pair`]'s order, so
-/// the sums are its bit for bit.
-fn fill_draws(s: Sampling<'_>, first: usize, t: usize, control: &mut [f32], n: usize) {
+/// `first..first + n` into `control` with `G`, the key's generator, shaped by the caller. Each
+/// term's pairs are added to every rollout's column in one vectorised pass, in
+/// [`crate::draws::Draws::pair`]'s order, so the sums are its bit for bit.
+fn fill_draws<G: Generator>(s: Sampling<'_>, first: usize, t: usize, control: &mut [f32], n: usize) {
     let draws = s.shape.draws();
     for (pair, columns) in control.chunks_mut(2 * n).enumerate() {
         let at = |step: u32| s.layout.counter(first as u32, step, 2 * pair as u32);
         let Some(terms) = draws.terms(t as u32) else {
-            add_pairs(s, at(t as u32), None, columns, n);
+            add_pairs::<G>(s, at(t as u32), None, columns, n);
             continue;
         };
         columns.fill(0.0);
         for (step, w) in terms {
-            add_pairs(s, at(step), Some(w), columns, n);
+            add_pairs::<G>(s, at(step), Some(w), columns, n);
         }
         if let Some(scale) = draws.scale(t as u32) {
             columns.iter_mut().for_each(|u| *u *= scale);
@@ -407,15 +409,15 @@ fn fill_draws(s: Sampling<'_>, first: usize, t: usize, control: &mut [f32], n: u
 /// columns of `columns` (one for the last of an odd number of channels): stored, or with a
 /// weight `w`, added as `w * pair`.
 #[inline(always)]
-fn add_pairs(s: Sampling<'_>, base: u32, w: Option<f32>, columns: &mut [f32], n: usize) {
+fn add_pairs<G: Generator>(s: Sampling<'_>, base: u32, w: Option<f32>, columns: &mut [f32], n: usize) {
     let (draws, stride) = (s.shape.draws(), s.layout.rollout_stride());
     let (c0, c1) = columns.split_at_mut(n);
     // A closure is not inlined into the vectorised function for sure; this fn is.
     #[inline(always)]
-    fn pair_of(draws: &crate::draws::Draws, s: &Sampling<'_>, counter: u32) -> (f32, f32) {
-        draws.at(s.key, counter)
+    fn pair_of<G: Generator>(draws: &crate::draws::Draws, s: &Sampling<'_>, counter: u32) -> (f32, f32) {
+        draws.at_with::<G>(s.key, counter)
     }
-    let pair = |j: usize| pair_of(draws, &s, base.wrapping_add(j as u32 * stride));
+    let pair = |j: usize| pair_of::<G>(draws, &s, base.wrapping_add(j as u32 * stride));
     crate::simd::vectorized(
         #[inline(always)]
         || match (w, c1.is_empty()) {
@@ -459,11 +461,13 @@ mod tests {
     use super::*;
     use crate::config::MppiConfig;
     use crate::knots::{Interpolation, NoiseKnots};
+    use crate::noise::NoiseGenerator;
     use crate::{FnCost, FnDynamics};
 
     /// The controls the kernel applies equal those the update regenerates, for every noise
     /// shape (white, time-correlated, correlated channels, normal-log-normal, coloured, on
-    /// knots), with and without a CEM spread and the unperturbed nominal as rollout 0.
+    /// knots), with and without a CEM spread and the unperturbed nominal as rollout 0, with
+    /// either generator.
     #[test]
     fn kernel_and_regenerated_controls_agree() {
         let seen = Arc::new(Mutex::new(vec![0.0f32; 0]));
@@ -538,7 +542,8 @@ mod tests {
             },
         ];
         let nominal: Vec<f32> = (0..18).map(|i| 0.1 * (i as f32).sin()).collect();
-        for config in configs {
+        let generators = [NoiseGenerator::Standard, NoiseGenerator::Fast];
+        for (config, generator) in configs.iter().flat_map(|c| generators.map(|g| (c, g))) {
             let shape = config.sampling_plan().unwrap().shape;
             for (spread, nominal_first) in [([1.0; 3], false), ([0.5, 2.0, 0.25], true)] {
                 let job = RolloutJob {
@@ -546,7 +551,7 @@ mod tests {
                     state: &[0.0],
                     nominal: &nominal,
                     sampling: Some(Sampling {
-                        key: NoiseKey::new(3, 1),
+                        key: NoiseKey::new(3, 1).with_generator(generator),
                         layout: NoiseLayout::new(4, 6, 3).unwrap(),
                         shape: &shape,
                         spread: &spread,

@@ -19,7 +19,8 @@
 //!   [`crate::Cost::wgsl_device_data`]) reads it at `device_data[mppi_device_base + i]`; the
 //!   kernel sets `mppi_device_base` before it calls the part's functions;
 //! - the math twin ([`MATH`]: `mppi_exp`, `mppi_ln`, `mppi_sincos` returning `(sin, cos)`,
-//!   `mppi_sincos_turns`, `mppi_clip`) and the noise twin ([`NOISE`]).
+//!   `mppi_sincos_turns`, `mppi_clip`) and the noise twin ([`NOISE`]) with the solve's
+//!   generator as `mppi_generator_pair(key, counter)` ([`noise_generator`]).
 //!
 //! A dynamics model with prefix `p` defines `fn p_step(base: u32, x: State, u: Control, dt: f32)
 //! -> State`. A cost term with prefix `p` defines the four accumulator functions of
@@ -72,11 +73,34 @@ use std::fmt;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 
+use crate::noise::NoiseGenerator;
+
 /// The WGSL twin of [`crate::math`].
 pub const MATH: &str = include_str!("math.wgsl");
 
-/// The WGSL twin of [`crate::noise`] (needs [`MATH`]).
+/// The WGSL twin of [`crate::noise`], both generators (needs [`MATH`]).
 pub const NOISE: &str = include_str!("noise.wgsl");
+
+/// The WGSL that selects `generator` for a kernel when it is assembled (needs [`NOISE`]):
+/// `mppi_generator_words(key, counter)` and `mppi_generator_pair(key, counter)`, the twins of
+/// [`crate::noise::Generator::words`] and [`crate::noise::Generator::normal_pair`].
+///
+/// ```
+/// use mppi::NoiseGenerator;
+/// assert!(mppi::wgsl::noise_generator(NoiseGenerator::Fast).contains("mppi_fast_normal_pair"));
+/// ```
+pub fn noise_generator(generator: NoiseGenerator) -> String {
+    let prefix = match generator {
+        NoiseGenerator::Standard => "mppi",
+        NoiseGenerator::Fast => "mppi_fast",
+    };
+    format!(
+        "fn mppi_generator_words(key: vec2<u32>, counter: u32) -> vec2<u32> {{\n    \
+         return {prefix}_words(key, counter);\n}}\n\
+         fn mppi_generator_pair(key: vec2<u32>, counter: u32) -> vec2<f32> {{\n    \
+         return {prefix}_normal_pair(key, counter);\n}}\n"
+    )
+}
 
 pub use crate::wgsl_record::{Member, RecordLayout, Scalar, WgslData, WgslMember, WgslRecord, WgslWords};
 

@@ -7,16 +7,16 @@ mod common;
 
 use common::paper_problem;
 use mppi::conformance::{Case, Tolerance};
-use mppi::{AgentState, MppiConfig, Problem, SerialBackend};
+use mppi::{AgentState, MppiConfig, NoiseGenerator, Problem, SerialBackend};
 use mppi_costs::{FixedObstacles, StateTracking};
 use mppi_cpu::{RayonBackend, SpinBackend};
 use mppi_dynamics::{CartPole, DoubleIntegrator};
 
-/// The paper's PGIF problem among walkers, a double integrator past fixed obstacles with
-/// correlated, time-correlated noise (also with CEM, with coloured normal-log-normal noise, on
-/// Catmull-Rom knots, with the nominal on linear knots, and with white noise and predictive
-/// sampling), and a cart-pole swing-up
-/// with the library default.
+/// The paper's PGIF problem among walkers (also with the fast generator), a double integrator
+/// past fixed obstacles with correlated, time-correlated noise (also with CEM, with coloured
+/// normal-log-normal noise, with the same and the fast generator, on Catmull-Rom knots, with
+/// the nominal on linear knots, and with white noise and predictive sampling), and a
+/// cart-pole swing-up with the library default.
 fn cases() -> Vec<Case> {
     let walkers = vec![
         AgentState::new(4.0, -3.0, 0.1, 0.9),
@@ -29,7 +29,7 @@ fn cases() -> Vec<Case> {
         || paper_problem(true),
         &[0.0, 0.0, 0.0],
     )
-    .with_walkers(walkers)
+    .with_walkers(walkers.clone())
     .with_solves(6);
     let discs = || {
         let mut obstacles = FixedObstacles::new(1000.0, 0.2);
@@ -87,8 +87,28 @@ fn cases() -> Vec<Case> {
         }),
         ..correlated.clone()
     };
+    // The fast generator on the plain draws' path and on the non-plain one (log-normal keys,
+    // FIR sums).
+    let fast = MppiConfig {
+        noise_generator: NoiseGenerator::Fast,
+        ..MppiConfig::paper()
+    };
+    let fast_paper = Case::new(
+        "pgif paper, fast generator",
+        fast,
+        || paper_problem(true),
+        &[0.0, 0.0, 0.0],
+    )
+    .with_walkers(walkers.clone())
+    .with_solves(6);
+    let fast_coloured = MppiConfig {
+        noise_generator: NoiseGenerator::Fast,
+        ..coloured.clone()
+    };
     vec![
         paper,
+        fast_paper,
+        Case::new("coloured log-normal, fast generator", fast_coloured, discs, &[0.0; 4]),
         Case::new("catmull-rom knots", knotted, discs, &[0.0; 4]),
         Case::new("nominal on knots", nominal_on_knots, discs, &[0.0; 4]),
         Case::new("coloured log-normal", coloured, discs, &[0.0; 4]),

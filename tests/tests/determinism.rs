@@ -4,7 +4,7 @@ mod common;
 
 use common::{DT, fingerprint, paper_problem, predictions, three_pedestrians};
 use mppi::dynamics::step_single;
-use mppi::{Backend, Controller, MppiConfig, SerialBackend, SolveContext};
+use mppi::{Backend, Controller, MppiConfig, SerialBackend, SolveContext, SolveReport};
 use mppi_cpu::{RayonBackend, SpinBackend};
 use mppi_dynamics::Unicycle;
 
@@ -13,6 +13,11 @@ const SOLVES: usize = 8;
 /// Runs `SOLVES` consecutive solves among three pedestrians, moving the robot with each
 /// command, and returns every report's fingerprint.
 fn run<B: Backend>(config: &MppiConfig, backend: B) -> Vec<Vec<u64>> {
+    run_with(config, backend, fingerprint)
+}
+
+/// [`run`] returning `of(report)` for each solve.
+fn run_with<B: Backend, T>(config: &MppiConfig, backend: B, of: impl Fn(&SolveReport) -> T) -> Vec<T> {
     let mut ctrl = Controller::new(config.clone(), paper_problem(true), backend).unwrap();
     ctrl.record_rollouts(37);
     let models = three_pedestrians();
@@ -23,7 +28,7 @@ fn run<B: Backend>(config: &MppiConfig, backend: B) -> Vec<Vec<u64>> {
         let agents = predictions(&ctrl, &models, now);
         let report = ctrl.solve(&SolveContext::new(now, &x).with_agents(&agents)).unwrap();
         assert!(report.min_cost.is_finite() && report.non_finite == 0);
-        out.push(fingerprint(report));
+        out.push(of(report));
         let u = report.command().to_vec();
         step_single(&Unicycle, &mut x, &u, DT);
     }
@@ -70,6 +75,41 @@ fn assert_backend_independent(config: &MppiConfig) {
 #[test]
 fn paper_preset_is_bit_identical_across_backends() {
     assert_backend_independent(&MppiConfig::paper());
+}
+
+/// FNV-1a of the words.
+fn fnv1a(words: &[u64]) -> u64 {
+    words.iter().fold(0xcbf2_9ce4_8422_2325, |h, w| {
+        w.to_le_bytes()
+            .iter()
+            .fold(h, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
+    })
+}
+
+/// The paper preset's solves are bit for bit those of the code before the noise generator
+/// became a setting: the constants are this test's output on main at 5209c07 (recorded there
+/// before the change). Per solve, the command's bits and an FNV-1a hash of the report's
+/// fingerprint (costs, the optimal sequence, its trajectory and the recorded rollouts).
+#[test]
+fn paper_preset_solves_match_the_bits_recorded_before_the_generator_setting() {
+    // Recorded by this test (with zeros as constants) on main at 5209c07.
+    const RECORDED: [([u32; 2], u64); SOLVES] = [
+        ([0x3fa0_eca2, 0x3fa7_e8fe], 0x5a21_3eb0_cb1e_71cd),
+        ([0x3dde_489e, 0x3fa5_152c], 0x42bf_8391_62a0_82c7),
+        ([0x3fb7_ef8b, 0xbf56_6a78], 0xdbf7_324d_be2c_abca),
+        ([0x3f90_8c4a, 0xbf79_6e0f], 0x3749_9f1c_f3a7_adfd),
+        ([0x3d18_b3a4, 0xbfbf_c87f], 0xcd73_b629_dfca_fd80),
+        ([0x3fcb_b4d5, 0xbfac_e2a9], 0xa1ed_28e7_4c46_0834),
+        ([0x3ec3_9350, 0xbede_88b9], 0x1cb8_1c68_2ea8_302d),
+        ([0x3f9f_b906, 0x3f0b_89ec], 0xa8ae_d7c7_2eb0_6b27),
+    ];
+    let got = run_with(&MppiConfig::paper(), SerialBackend::default(), |r| {
+        (
+            [r.command()[0].to_bits(), r.command()[1].to_bits()],
+            fnv1a(&fingerprint(r)),
+        )
+    });
+    assert_eq!(got, RECORDED, "{got:#x?}");
 }
 
 #[test]

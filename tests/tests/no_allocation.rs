@@ -106,4 +106,13 @@ fn solves_do_not_allocate() {
         0,
         "rayon backend, nominal on knots"
     );
+    let fast = MppiConfig {
+        noise_generator: mppi::NoiseGenerator::Fast,
+        ..MppiConfig::paper()
+    };
+    assert_eq!(
+        allocations_in_solves_of(fast, SpinBackend::new(2, 64).unwrap()),
+        0,
+        "spin backend, fast generator"
+    );
 }
