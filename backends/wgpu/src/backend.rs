@@ -2,7 +2,7 @@
 
 use std::sync::Arc;
 
-use mppi::{Backend, ConfigError, Problem, RolloutJob, SolveError, WgslData};
+use mppi::{Backend, ConfigError, NoiseGenerator, Problem, RolloutJob, SolveError, WgslData};
 
 use crate::device_data::DeviceStore;
 use crate::error::GpuError;
@@ -70,6 +70,8 @@ impl Prepared {
 #[derive(Debug)]
 pub struct WgpuBackend {
     gpu: Gpu,
+    /// The generator the kernel is assembled for: the last sampled job's.
+    generator: NoiseGenerator,
     prepared: Option<Prepared>,
     data: WgslData,
     solve: Vec<f32>,
@@ -80,6 +82,7 @@ impl WgpuBackend {
     pub fn new(gpu: &Gpu) -> Self {
         Self {
             gpu: gpu.clone(),
+            generator: NoiseGenerator::Standard,
             prepared: None,
             data: WgslData::default(),
             solve: Vec::new(),
@@ -128,7 +131,7 @@ impl Backend for WgpuBackend {
             &[("mppi solve", floats(solve_floats)), ("mppi costs", floats(samples))],
             (samples as u64).div_ceil(u64::from(WORKGROUP)),
         )?;
-        let kernel = Kernel::assemble(problem, horizon)?;
+        let kernel = Kernel::assemble_for(problem, horizon, self.generator)?;
         kernel.check_layouts()?;
         let pipeline = self.gpu.pipeline(kernel.source(), &BINDINGS)?;
         let gpu = &self.gpu;
@@ -167,7 +170,7 @@ impl Backend for WgpuBackend {
         let Some(prepared) = &self.prepared else {
             return Ok(());
         };
-        if Kernel::assemble(problem, prepared.horizon)? == prepared.kernel {
+        if Kernel::assemble_for(problem, prepared.horizon, self.generator)? == prepared.kernel {
             return Ok(());
         }
         let (samples, horizon) = (prepared.samples, prepared.horizon);
@@ -175,11 +178,24 @@ impl Backend for WgpuBackend {
     }
 
     fn evaluate(&mut self, job: &RolloutJob<'_>, costs: &mut [f32]) -> Result<(), SolveError> {
+        if let Some(s) = job.sampling
+            && s.key.generator() != self.generator
+        {
+            // The generator is part of the kernel: a controller's first solve with another one
+            // assembles it anew.
+            self.generator = s.key.generator();
+            if let Some(p) = &self.prepared {
+                let (samples, horizon) = (p.samples, p.horizon);
+                self.prepare(job.problem, samples, horizon)
+                    .map_err(|e| solve_error(e.to_string()))?;
+            }
+        }
         let Self {
             gpu,
             prepared,
             data,
             solve,
+            ..
         } = self;
         let prepared = prepared
             .as_mut()

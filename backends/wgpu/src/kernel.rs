@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write;
 
 use mppi::wgsl::RecordLayout;
-use mppi::{ConfigError, Problem, SolveError, WgslCode, WgslData};
+use mppi::{ConfigError, NoiseGenerator, Problem, SolveError, WgslCode, WgslData};
 
 use crate::job::Job;
 use crate::solve::SolveLayout;
@@ -29,9 +29,16 @@ pub struct Kernel {
 }
 
 impl Kernel {
-    /// The kernel for `horizon` steps of `problem`; fails, naming the part, when the dynamics
-    /// or a cost term has no WGSL form or an unusable prefix or record.
+    /// The kernel for `horizon` steps of `problem` with the standard noise generator; fails,
+    /// naming the part, when the dynamics or a cost term has no WGSL form or an unusable
+    /// prefix or record.
     pub fn assemble(problem: &Problem, horizon: usize) -> Result<Self, ConfigError> {
+        Self::assemble_for(problem, horizon, NoiseGenerator::Standard)
+    }
+
+    /// [`Kernel::assemble`] drawing the noise with `generator` (the solves' keys must carry
+    /// it).
+    pub fn assemble_for(problem: &Problem, horizon: usize, generator: NoiseGenerator) -> Result<Self, ConfigError> {
         let dynamics = problem.dynamics();
         let (nx, nu) = (dynamics.state_dim(), dynamics.control_dim());
         let mut parts = Parts::default();
@@ -59,7 +66,13 @@ impl Kernel {
         );
         s.push_str(&Job::wgsl());
         s.push_str(&SolveLayout::new(nx, nu, horizon).wgsl());
-        for source in [mppi::wgsl::MATH, mppi::wgsl::NOISE, include_str!("rollout.wgsl")] {
+        let generator = mppi::wgsl::noise_generator(generator);
+        for source in [
+            mppi::wgsl::MATH,
+            mppi::wgsl::NOISE,
+            generator.as_str(),
+            include_str!("rollout.wgsl"),
+        ] {
             s.push_str(source);
             s.push('\n');
         }

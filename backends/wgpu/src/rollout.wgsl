@@ -10,13 +10,14 @@
 @group(0) @binding(1) var<storage, read> solve: array<f32>;
 @group(0) @binding(3) var<storage, read_write> costs: array<f32>;
 
-// The (normal-log-normal) pair at one counter: Draws::at in mppi's draws.rs.
+// The (normal-log-normal) pair at one counter with the solve's generator (chosen when the
+// kernel is assembled): Draws::at in mppi's draws.rs.
 fn draw_at(key: vec2<u32>, counter: u32) -> vec2<f32> {
-    let n = mppi_normal_pair(key, counter);
+    let n = mppi_generator_pair(key, counter);
     if (job.flags & LOG_NORMAL) == 0u {
         return n;
     }
-    let m = mppi_normal_pair(mppi_log_normal_key(key), counter);
+    let m = mppi_generator_pair(mppi_log_normal_key(key), counter);
     let s = solve[LOG_NORMAL_AT];
     let mu = solve[LOG_NORMAL_AT + 1u];
     return vec2<f32>(n.x * mppi_exp(mu + s * m.x), n.y * mppi_exp(mu + s * m.y));

@@ -115,6 +115,16 @@ fn built_in_parts_assemble_into_valid_kernels() {
                 panic!("{name}, horizon {horizon}: {e}\n{}", kernel.source());
             }
         }
+        let fast = Kernel::assemble_for(&problem, 40, mppi::NoiseGenerator::Fast).unwrap();
+        assert_ne!(
+            fast,
+            Kernel::assemble(&problem, 40).unwrap(),
+            "the generator is part of the kernel"
+        );
+        assert!(fast.source().contains("return mppi_fast_normal_pair(key, counter);"));
+        if let Err(e) = validate(fast.source()) {
+            panic!("{name}, fast generator: {e}\n{}", fast.source());
+        }
     }
 }
 

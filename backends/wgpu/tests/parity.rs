@@ -5,7 +5,7 @@
 use mppi::conformance::{Case, Tolerance, agrees_with_serial};
 use mppi::knots::{Interpolation, NoiseKnots};
 use mppi::noise::NoiseKey;
-use mppi::{AgentState, Backend, Controller, MppiConfig, Problem, SerialBackend, SolveContext};
+use mppi::{AgentState, Backend, Controller, MppiConfig, NoiseGenerator, Problem, SerialBackend, SolveContext};
 use mppi_costs::{
     AgentClearanceConfig, ControlEffort, ControlRate, ControlTracking, FixedObstacles, GoalDistance, PathDeviation,
     PathForm, PgifConfig, PredictionUncertainty, StandingPedestrians, StateLimits, StateTracking, TerminalGoal,
@@ -33,7 +33,6 @@ fn gpu() -> Option<Gpu> {
 #[test]
 fn generator_words_are_equal_and_normals_and_math_agree() {
     let Some(gpu) = gpu() else { return };
-    let key = NoiseKey::new(1234, 7);
     let inputs: Vec<(u32, f32)> = (0..65_536u32)
         .map(|i| {
             let counter = i.wrapping_mul(2_654_435_761);
@@ -41,30 +40,43 @@ fn generator_words_are_equal_and_normals_and_math_agree() {
             (counter, (i as f32 + 0.5) * (80.0 / 65_536.0))
         })
         .collect();
-    let gpu_values = mppi_wgpu::probe::probe(&gpu, key, &inputs).unwrap();
-    let (mut normal, mut exp, mut ln, mut trig) = (0.0f32, 0.0f32, 0.0f32, 0.0f32);
-    for (&(counter, x), g) in inputs.iter().zip(&gpu_values) {
-        let (w0, w1) = key.words(counter);
-        assert_eq!(g.words, [w0, w1], "words at counter {counter}");
-        let (z0, z1) = key.normal_pair(counter);
-        normal = normal.max((g.normals[0] - z0).abs()).max((g.normals[1] - z1).abs());
-        let e = mppi::math::exp(x);
-        exp = exp.max((g.exp - e).abs() / e);
-        ln = ln.max((g.ln - mppi::math::ln(x)).abs());
-        let (s, c) = mppi::math::sincos(x);
-        let (st, ct) = mppi::math::sincos_turns(x);
-        for d in [
-            g.sincos[0] - s,
-            g.sincos[1] - c,
-            g.sincos_turns[0] - st,
-            g.sincos_turns[1] - ct,
-        ] {
-            trig = trig.max(d.abs());
+    for generator in [NoiseGenerator::Standard, NoiseGenerator::Fast] {
+        let key = NoiseKey::new(1234, 7).with_generator(generator);
+        let gpu_values = mppi_wgpu::probe::probe(&gpu, key, &inputs).unwrap();
+        let (mut normal, mut exp, mut ln, mut trig) = (0.0f32, 0.0f32, 0.0f32, 0.0f32);
+        let mut unequal_normals = 0;
+        for (&(counter, x), g) in inputs.iter().zip(&gpu_values) {
+            let (w0, w1) = key.words(counter);
+            assert_eq!(g.words, [w0, w1], "{generator:?} words at counter {counter}");
+            let (z0, z1) = key.normal_pair(counter);
+            unequal_normals += usize::from(g.normals != [z0, z1]);
+            normal = normal.max((g.normals[0] - z0).abs()).max((g.normals[1] - z1).abs());
+            let e = mppi::math::exp(x);
+            exp = exp.max((g.exp - e).abs() / e);
+            ln = ln
+                .max((g.ln - mppi::math::ln(x)).abs())
+                .max((g.fast_ln - mppi::math::fast_ln(x)).abs());
+            let (s, c) = mppi::math::sincos(x);
+            let (st, ct) = mppi::math::sincos_turns(x);
+            let (sf, cf) = mppi::math::fast_sincos_turns(x);
+            for d in [
+                g.sincos[0] - s,
+                g.sincos[1] - c,
+                g.sincos_turns[0] - st,
+                g.sincos_turns[1] - ct,
+                g.fast_sincos_turns[0] - sf,
+                g.fast_sincos_turns[1] - cf,
+            ] {
+                trig = trig.max(d.abs());
+            }
         }
+        eprintln!(
+            "{generator:?}: {unequal_normals} normal pairs not bit-equal, max |normal| diff {normal:e}, \
+             exp rel {exp:e}, ln {ln:e}, sin/cos {trig:e}"
+        );
+        assert!(normal <= 1e-6, "{generator:?} normals differ by {normal}");
+        assert!(exp <= 1e-6 && ln <= 1e-6 && trig <= 1e-6, "{exp} {ln} {trig}");
     }
-    eprintln!("max |normal| diff {normal:e}, exp rel {exp:e}, ln {ln:e}, sin/cos {trig:e}");
-    assert!(normal <= 1e-6, "normals differ by {normal}");
-    assert!(exp <= 1e-6 && ln <= 1e-6 && trig <= 1e-6, "{exp} {ln} {trig}");
 }
 
 /// Seven pedestrians crossing the robot's path (a paper-like scene), some standing.
@@ -140,6 +152,8 @@ mppi::backend_conformance!(
     backend: || gpu().map(|gpu| WgpuBackend::new(&gpu)),
     cases: [
         Case::new("pgif paper", MppiConfig::paper(), || navigation(PgifConfig::paper()), &[0.0, 0.0, 0.0])
+            .with_walkers(walkers()),
+        Case::new("pgif paper, fast generator", MppiConfig { noise_generator: NoiseGenerator::Fast, ..MppiConfig::paper() }, || navigation(PgifConfig::paper()), &[0.0, 0.0, 0.0])
             .with_walkers(walkers()),
         Case::new("double integrator", MppiConfig { samples: 256, ..MppiConfig::for_bounds(&[-1.0; 2], &[1.0; 2]) }, double_integrator, &[0.0; 4]),
     ],
@@ -262,6 +276,15 @@ fn noise_draws_agree() {
         };
         compare(&gpu, "knots", knotted, vanilla, &[0.0, 0.0, 0.0], 4);
     }
+    // The fast generator through the non-plain draws (log-normal keys, the FIR's sums).
+    let fast = MppiConfig {
+        noise_generator: NoiseGenerator::Fast,
+        noise_colour_exponent: 1.0,
+        noise_log_normal_sigma: 0.3,
+        noise_time_correlation: 0.0,
+        ..base.clone()
+    };
+    compare(&gpu, "fast coloured log-normal", fast, vanilla, &[0.0, 0.0, 0.0], 4);
 }
 
 /// The state-generic terms for a model with `nx` states and `nu` controls: tracking of a
