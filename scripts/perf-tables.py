@@ -102,6 +102,22 @@ def paper_solve(est):
     return table(header, rows)
 
 
+def fast_noise(est):
+    """The opt-in fast noise generator (`*_fast`) beside the default, per backend."""
+    backends = [("serial", "serial"), ("rayon2", "rayon, 2 threads"), ("spin2", "spin, 2 threads")]
+    rows = []
+    for peds in PEDESTRIANS:
+        row = [str(peds)]
+        for name, _ in backends:
+            standard, fast = est("paper_solve", f"{name}/{peds}"), est("paper_solve", f"{name}_fast/{peds}")
+            row += [ms(standard), ms(fast), ratio(fast, standard)]
+        rows.append(row)
+    header = ["pedestrians"]
+    for _, label in backends:
+        header += [label, f"{label}, fast", "fast / standard"]
+    return table(header, rows)
+
+
 def busy_core(est):
     names = ["serial", "rayon2", "spin1", "spin2"]
     quiet = {n: est("paper_solve", f"{n}/7") for n in names}
@@ -166,7 +182,7 @@ def peers(est):
     ])
 
 
-TABLES = {"paper_solve": paper_solve, "busy_core": busy_core, "paced": paced, "handoff": handoff, "scaling": scaling, "peers": peers}
+TABLES = {"paper_solve": paper_solve, "fast_noise": fast_noise, "busy_core": busy_core, "paced": paced, "handoff": handoff, "scaling": scaling, "peers": peers}
 
 
 def cpu_name(cpuinfo="/proc/cpuinfo"):

@@ -26,7 +26,8 @@ def paper_solve_rows(root, serial_ns):
     """Every paper_solve row, serial at `serial_ns`, the spin backend on 2 threads at half."""
     for peds in perf.PEDESTRIANS:
         times = {"scalar": 20 * serial_ns, "serial": serial_ns, "rayon1": serial_ns, "rayon2": serial_ns,
-                 "spin1": serial_ns, "spin2": serial_ns / 2}
+                 "spin1": serial_ns, "spin2": serial_ns / 2, "serial_fast": 0.8 * serial_ns,
+                 "rayon2_fast": 0.8 * serial_ns, "spin2_fast": 0.4 * serial_ns}
         for name, ns in times.items():
             write_estimate(root, "paper_solve", f"{name}/{peds}", ns)
 
@@ -60,6 +61,17 @@ class PerfTables(unittest.TestCase):
         self.assertIn("Test CPU (2 cores); load average (1 min) 0.50", out)
         # Rendering its own output again changes nothing.
         self.assertEqual(perf.render(out, self.root, META), out)
+
+    def test_the_fast_noise_rows_stand_beside_the_default(self):
+        paper_solve_rows(self.root, 250_000.0)
+        out = perf.render("<!-- generated: fast_noise -->\n<!-- end -->\n", self.root, META)
+        self.assertIn("| pedestrians | serial | serial, fast | fast / standard | rayon, 2 threads |", out)
+        # 7 pedestrians: fast at 0.8 of serial and rayon, spin 0.1 ms fast against 0.125 ms.
+        self.assertIn("| 7 | 0.25 ms | 0.2 ms | 0.80 | 0.25 ms | 0.2 ms | 0.80 | 0.125 ms | 0.1 ms | 0.80 |", out)
+        (Path(self.root) / "paper_solve" / "spin2_fast" / "7" / "new" / "estimates.json").unlink()
+        with self.assertRaises(perf.Missing) as caught:
+            perf.render("<!-- generated: fast_noise -->\n<!-- end -->\n", self.root, META)
+        self.assertIn("spin2_fast", str(caught.exception))
 
     def test_a_block_without_its_estimates_fails(self):
         page = "<!-- generated: busy_core -->\n<!-- end -->\n"

@@ -6,8 +6,10 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use mppi::{AgentPredictions, Backend, Controller, CostSpec, MppiConfig, Problem, SerialBackend, SolveContext};
-use mppi_benches::{paper_controller, paper_pgif, predictions, scalar};
+use mppi::{
+    AgentPredictions, Backend, Controller, CostSpec, MppiConfig, NoiseGenerator, Problem, SerialBackend, SolveContext,
+};
+use mppi_benches::{paper_controller, paper_controller_with, paper_pgif, predictions, scalar};
 use mppi_costs::{AgentClearanceConfig, ControlEffort, GoalDistance, PathDeviation, PathForm, TerminalGoal};
 use mppi_cpu::{RayonBackend, SpinBackend};
 use mppi_dynamics::Unicycle;
@@ -33,7 +35,8 @@ fn configure<'a>(c: &'a mut Criterion, name: &str) -> criterion::BenchmarkGroup<
 }
 
 /// The paper's solve (K = 512, T = 40) with 1, 4 and 7 pedestrians: the scalar baseline, the
-/// serial backend, and rayon and the spin backend on 1 and 2 threads.
+/// serial backend, and rayon and the spin backend on 1 and 2 threads; then the serial backend
+/// and rayon and spin on 2 threads with the fast noise generator (`*_fast`).
 fn paper_solve(c: &mut Criterion) {
     let mut group = configure(c, "paper_solve");
     group.throughput(Throughput::Elements(512 * 40));
@@ -63,6 +66,18 @@ fn paper_solve(c: &mut Criterion) {
             let (mut spin, agents) = paper_controller(512, 40, peds, SpinBackend::new(threads, 64).unwrap());
             let id = BenchmarkId::new(format!("spin{threads}"), peds);
             group.bench_with_input(id, &peds, |b, _| solve_loop(b, &mut spin, &agents));
+        }
+        // The opt-in fast noise generator (`noise_generator = "fast"`).
+        let fast: [(&str, Box<dyn Backend>); 3] = [
+            ("serial_fast", Box::new(SerialBackend::default())),
+            ("rayon2_fast", Box::new(RayonBackend::new(2, 64).unwrap())),
+            ("spin2_fast", Box::new(SpinBackend::new(2, 64).unwrap())),
+        ];
+        for (name, backend) in fast {
+            let (mut ctrl, agents) = paper_controller_with(512, 40, peds, NoiseGenerator::Fast, backend);
+            group.bench_with_input(BenchmarkId::new(name, peds), &peds, |b, _| {
+                solve_loop(b, &mut ctrl, &agents)
+            });
         }
     }
     group.finish();

@@ -9,7 +9,7 @@
 pub mod pendulum;
 pub mod scalar;
 
-use mppi::{AgentPredictions, AgentState, Backend, Controller, MppiConfig};
+use mppi::{AgentPredictions, AgentState, Backend, Controller, MppiConfig, NoiseGenerator};
 use mppi_costs::StandingPedestrians;
 use social_nav::config::BenchmarkConfig;
 use social_nav::episode::motion_models;
@@ -37,10 +37,22 @@ pub fn paper_controller<B: Backend>(
     peds: usize,
     backend: B,
 ) -> (Controller<B>, AgentPredictions) {
+    paper_controller_with(samples, horizon, peds, NoiseGenerator::Standard, backend)
+}
+
+/// [`paper_controller`] drawing its noise with `generator`.
+pub fn paper_controller_with<B: Backend>(
+    samples: usize,
+    horizon: usize,
+    peds: usize,
+    generator: NoiseGenerator,
+    backend: B,
+) -> (Controller<B>, AgentPredictions) {
     let bench = BenchmarkConfig::paper();
     let config = MppiConfig {
         samples,
         horizon,
+        noise_generator: generator,
         ..bench.mppi.clone()
     };
     let problem = bench
