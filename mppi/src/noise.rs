@@ -463,9 +463,10 @@ mod tests {
         let mut apart = [[0u64; 256]; 3];
         for c in 0..n {
             let (a, b) = Fast::words(key, c);
-            for bit in 0..32 {
-                ones[0][bit] += u64::from((a >> bit) & 1);
-                ones[1][bit] += u64::from((b >> bit) & 1);
+            for (counts, word) in ones.iter_mut().zip([a, b]) {
+                for (bit, count) in counts.iter_mut().enumerate() {
+                    *count += u64::from((word >> bit) & 1);
+                }
             }
             top[(a >> 24) as usize] += 1;
             joint[(((a >> 28) << 4) | (b >> 28)) as usize] += 1;
