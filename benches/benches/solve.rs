@@ -7,10 +7,14 @@ use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use mppi::{
-    AgentPredictions, Backend, Controller, CostSpec, MppiConfig, NoiseGenerator, Problem, SerialBackend, SolveContext,
+    AgentPredictions, Backend, Controller, Cost, CostSpec, MppiConfig, NoiseGenerator, Problem, SerialBackend,
+    SolveContext,
 };
 use mppi_benches::{paper_controller, paper_controller_with, paper_pgif, predictions, scalar};
-use mppi_costs::{AgentClearanceConfig, ControlEffort, GoalDistance, PathDeviation, PathForm, TerminalGoal};
+use mppi_costs::{
+    AgentClearanceConfig, ControlEffort, Costmap, GoalDistance, Inflation, OccupancyGrid, PathDeviation, PathForm,
+    TerminalGoal,
+};
 use mppi_cpu::{RayonBackend, SpinBackend};
 use mppi_dynamics::Unicycle;
 
@@ -200,13 +204,50 @@ fn scaling(c: &mut Criterion) {
 }
 
 fn controller_for<B: Backend>(costs: &[Box<dyn CostSpec>], config: MppiConfig, backend: B) -> Controller<B> {
-    let costs = costs.iter().map(|c| c.build().unwrap()).collect();
+    controller_with(costs, Vec::new(), config, backend)
+}
+
+/// A unicycle controller on the costs of `specs` and the built `costs`.
+fn controller_with<B: Backend>(
+    specs: &[Box<dyn CostSpec>],
+    mut costs: Vec<Box<dyn Cost>>,
+    config: MppiConfig,
+    backend: B,
+) -> Controller<B> {
+    costs.extend(specs.iter().map(|c| c.build().unwrap()));
     Controller::new(config, Problem::from_boxed(Box::new(Unicycle), costs), backend).unwrap()
 }
 
-/// MPPI-Generic's published differential-drive case: 3 costs, T = 100, dt = 0.02; rayon on 2
-/// threads (rows named by K alone) and, at MPPI-Generic's published K, the spin backend on 2
-/// threads (`spin2/K`). The costs stand in for their costmap cost.
+/// The obstacle costmap of the differential-drive case: a 4 m x 3 m grid of 5 cm cells around
+/// the route from (0, 0) to (2, 1), with three occupied blocks, inflated with an inscribed
+/// radius of 0.25 m, a radius of 0.55 m and decay 3 (Nav2's example inflation radius and cost
+/// scaling).
+fn diff_drive_costmap() -> Costmap {
+    let (width, height, resolution) = (80, 60, 0.05);
+    let origin = [-1.0, -1.0, 0.0];
+    // Blocks as [x0, y0, x1, y1] in metres.
+    let blocks = [[0.6, -0.2, 0.9, 0.3], [1.2, 0.6, 1.5, 1.1], [0.2, 0.8, 0.5, 1.2]];
+    let cells = (0..width * height)
+        .map(|i| {
+            let x = origin[0] + (i % width) as f32 * resolution + resolution / 2.0;
+            let y = origin[1] + (i / width) as f32 * resolution + resolution / 2.0;
+            let inside = |b: &[f32; 4]| (b[0]..b[2]).contains(&x) && (b[1]..b[3]).contains(&y);
+            if blocks.iter().any(inside) { 1.0 } else { 0.0 }
+        })
+        .collect();
+    let grid = OccupancyGrid::new(width, height, resolution, origin, cells).unwrap();
+    let inflation = Inflation {
+        inscribed_radius: 0.25,
+        radius: 0.55,
+        decay: 3.0,
+    };
+    Costmap::new(grid, Some(inflation), 100.0).unwrap()
+}
+
+/// MPPI-Generic's published differential-drive case: T = 100, dt = 0.02, a terminal goal, an
+/// obstacle costmap (ours, [`diff_drive_costmap`], not their map) and control effort; rayon on
+/// 2 threads (rows named by K alone) and, at MPPI-Generic's published K, the spin backend on 2
+/// threads (`spin2/K`).
 fn mppi_generic_diff_drive(c: &mut Criterion) {
     let mut group = configure(c, "mppi_generic_diff_drive_T100");
     for samples in [128, 512, 1024, 2048, 4096, 8192, 16384] {
@@ -222,23 +263,18 @@ fn mppi_generic_diff_drive(c: &mut Criterion) {
                 goal: [2.0, 1.0],
                 weight: 10.0,
             }),
-            Box::new(PathDeviation {
-                path: vec![[0.0, 0.0], [2.0, 1.0]],
-                weight: 1.0,
-                form: PathForm::SumOfSquares,
-                extend_ends: false,
-            }),
             Box::new(ControlEffort {
                 weights: vec![0.1, 0.1],
             }),
         ];
-        let mut ctrl = controller_for(&costs, config.clone(), RayonBackend::new(2, 64).unwrap());
+        let costmap = || vec![Box::new(diff_drive_costmap()) as Box<dyn Cost>];
+        let mut ctrl = controller_with(&costs, costmap(), config.clone(), RayonBackend::new(2, 64).unwrap());
         let agents = AgentPredictions::new();
         group.bench_with_input(BenchmarkId::from_parameter(samples), &samples, |b, _| {
             solve_loop(b, &mut ctrl, &agents)
         });
         if [1024, 2048, 4096, 16384].contains(&samples) {
-            let mut ctrl = controller_for(&costs, config, SpinBackend::new(2, 64).unwrap());
+            let mut ctrl = controller_with(&costs, costmap(), config, SpinBackend::new(2, 64).unwrap());
             group.bench_with_input(BenchmarkId::new("spin2", samples), &samples, |b, _| {
                 solve_loop(b, &mut ctrl, &agents)
             });
