@@ -237,19 +237,45 @@ mod tests {
     #[test]
     fn shipped_paper_config_equals_the_built_in_default() {
         let file = BenchmarkConfig::from_toml(&shipped(), "paper.toml").unwrap();
-        let as_json = |c: &BenchmarkConfig| serde_json::to_value(c).unwrap();
         assert_eq!(as_json(&file), as_json(&BenchmarkConfig::paper()));
     }
 
     #[test]
     fn shipped_crowds_config_is_the_best_preset_seen_through_cv_0_1() {
-        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/configs");
-        let crowds = BenchmarkConfig::load(&Path::new(dir).join("crowds/best-cv-0.1.toml")).unwrap();
-        let mut best = BenchmarkConfig::load(&Path::new(dir).join("ablation/11-pgif-best.toml")).unwrap();
+        let crowds = shipped_config("crowds/best-cv-0.1.toml");
+        let mut best = shipped_config("ablation/11-pgif-best.toml");
         crate::ablation::PerceptionMode::Observed { sigma: 0.1 }.apply(&mut best);
-        let as_json = |c: &BenchmarkConfig| serde_json::to_value(c).unwrap();
         assert_eq!(as_json(&crowds), as_json(&best));
         assert!(!crowds.crowd.is_reactive());
+    }
+
+    #[test]
+    fn shipped_study_configs_are_the_best_preset_with_growth_1_in_each_perception_mode() {
+        for mode in crate::ablation::PerceptionMode::STUDY {
+            let file = format!("crowds/study-{}.toml", mode.label());
+            let mut best = shipped_config("ablation/11-pgif-best.toml");
+            mode.apply(&mut best);
+            let mut expected = as_json(&best);
+            let growth = expected["methods"][0]["costs"]
+                .as_array_mut()
+                .unwrap()
+                .iter_mut()
+                .find(|c| c["kind"] == "pgif")
+                .map(|c| &mut c["uncertainty"]["growth"])
+                .unwrap();
+            assert_eq!(*growth, 0.5);
+            *growth = 1.0.into();
+            assert_eq!(as_json(&shipped_config(&file)), expected, "{file}");
+        }
+    }
+
+    fn shipped_config(file: &str) -> BenchmarkConfig {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/configs");
+        BenchmarkConfig::load(&Path::new(dir).join(file)).unwrap()
+    }
+
+    fn as_json(config: &BenchmarkConfig) -> serde_json::Value {
+        serde_json::to_value(config).unwrap()
     }
 
     #[test]
