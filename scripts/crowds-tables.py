@@ -67,8 +67,7 @@ def paper_aim(peds, label, g):
         misses.append(f"collisions {pct(g['collision_rate'])} % (aim at most {pct(PAPER_MAX_COLLISION)} %)")
     if g["success_rate"] < PAPER_MIN_SUCCESS:
         misses.append(f"success {pct(g['success_rate'])} % (aim at least {pct(PAPER_MIN_SUCCESS, 0)} %)")
-    verdict = "met" if not misses else "missed: " + ", ".join(misses)
-    return f"paper, cv-0.1, {peds}, {label}, {g['level']}: {verdict}"
+    return f"paper, cv-0.1, {peds}, {label}, {g['level']}: {verdict(misses)}"
 
 
 def pooled(groups):
@@ -108,8 +107,11 @@ def replay_aim(peds, label, n, c):
     success = c["success"] / n
     if success < REPLAY_MIN_SUCCESS[peds]:
         misses.append(f"success {pct(success)} % (aim at least {pct(REPLAY_MIN_SUCCESS[peds], 0)} %)")
-    verdict = "met" if not misses else "missed: " + ", ".join(misses)
-    return f"replay report halves, {peds}, {label}: {verdict}"
+    return f"replay report halves, {peds}, {label}: {verdict(misses)}"
+
+
+def verdict(misses):
+    return "met" if not misses else "missed: " + ", ".join(misses)
 
 
 def table(header, rows):

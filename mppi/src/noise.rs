@@ -130,9 +130,7 @@ impl Generator for Fast {
 
     #[inline(always)]
     fn normals((a, b): (u32, u32)) -> (f32, f32) {
-        let radius = math::sqrt(-2.0 * math::fast_ln(open_unit(a)));
-        let (s, c) = math::fast_sincos_turns(half_open_unit(b));
-        (radius * c, radius * s)
+        box_muller_with(a, b, math::fast_ln, math::fast_sincos_turns)
     }
 }
 
@@ -239,8 +237,15 @@ pub fn half_open_unit(word: u32) -> f32 {
 /// Box-Muller transform of two words into two standard normals.
 #[inline(always)]
 pub fn box_muller(a: u32, b: u32) -> (f32, f32) {
-    let radius = math::sqrt(-2.0 * math::ln(open_unit(a)));
-    let (s, c) = math::sincos_turns(half_open_unit(b));
+    box_muller_with(a, b, math::ln, math::sincos_turns)
+}
+
+/// Box-Muller with the given `ln` and `sincos_turns` (each generator's pair; as generic
+/// function items they are inlined into the vectorised loops).
+#[inline(always)]
+fn box_muller_with(a: u32, b: u32, ln: impl Fn(f32) -> f32, sincos_turns: impl Fn(f32) -> (f32, f32)) -> (f32, f32) {
+    let radius = math::sqrt(-2.0 * ln(open_unit(a)));
+    let (s, c) = sincos_turns(half_open_unit(b));
     (radius * c, radius * s)
 }
 

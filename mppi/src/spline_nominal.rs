@@ -78,7 +78,7 @@ impl SplineNominal {
         let end = (horizon - 1) as f64;
         let shift = (0..n)
             .map(|j| match knots.interpolation {
-                Interpolation::ZeroOrderHold => hold_shift(n, j, horizon),
+                Interpolation::ZeroOrderHold => hold_shift(&knots, j, horizon),
                 _ => knots.weights_at((knots.position(j, horizon) + 1.0).min(end), horizon),
             })
             .collect();
@@ -120,16 +120,15 @@ impl SplineNominal {
     }
 }
 
-/// Zero-order hold's shift of knot `j` of `count` over `horizon` steps: the mean of the
+/// Zero-order hold's shift of knot `j` of `knots` over `horizon` steps: the mean of the
 /// one-step-shifted steps of its hold, `((L - 1) k_j + k_(j+1)) / L` for a hold of `L` steps
 /// (the last hold keeps its knot, as the per-step shift holds the last control).
-fn hold_shift(count: usize, j: usize, horizon: usize) -> StepWeights {
-    if j + 1 == count {
+fn hold_shift(knots: &NoiseKnots, j: usize, horizon: usize) -> StepWeights {
+    if j + 1 == knots.count {
         return [(j as u32, 1.0), (0, 0.0), (0, 0.0), (0, 0.0)];
     }
-    // Hold j covers steps ceil(j T / N) .. ceil((j + 1) T / N).
-    let start = |j: usize| (j * horizon).div_ceil(count);
-    let len = (start(j + 1) - start(j)) as f32;
+    // Hold j runs from knot j's position to knot j + 1's.
+    let len = (knots.position(j + 1, horizon) - knots.position(j, horizon)) as f32;
     [
         (j as u32, (len - 1.0) / len),
         (j as u32 + 1, 1.0 / len),

@@ -1,14 +1,16 @@
 //! The binary end to end on a tiny protocol: every task, variant and budget measured, the
 //! page's block replaced, bad input named.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// A fresh folder of this test process.
-fn scratch(name: &str) -> std::path::PathBuf {
+/// A fresh folder of this test process holding `file` with `text`: the folder and the file.
+fn scratch(name: &str, file: &str, text: &str) -> (PathBuf, PathBuf) {
     let dir = std::env::temp_dir().join(format!("sampling-study-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    dir
+    let path = dir.join(file);
+    std::fs::write(&path, text).unwrap();
+    (dir, path)
 }
 
 fn study(args: &[&str]) -> std::process::Output {
@@ -20,13 +22,8 @@ fn study(args: &[&str]) -> std::process::Output {
 
 #[test]
 fn a_tiny_study_fills_every_row_and_the_page() {
-    let dir = scratch("cli");
-    let page = dir.join("page.md");
-    std::fs::write(
-        &page,
-        "before\n<!-- generated: sampling-study -->\nold\n<!-- end -->\nafter\n",
-    )
-    .unwrap();
+    let page_text = "before\n<!-- generated: sampling-study -->\nold\n<!-- end -->\nafter\n";
+    let (dir, page) = scratch("cli", "page.md", page_text);
     let factors = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/two-factors.toml");
     let out = dir.join("out");
     let run = study(&[
@@ -62,13 +59,8 @@ fn a_tiny_study_fills_every_row_and_the_page() {
 
 #[test]
 fn a_bad_factor_file_is_named() {
-    let dir = scratch("bad");
-    let bad = dir.join("bad.toml");
-    std::fs::write(
-        &bad,
-        "[[factor]]\nkey = \"x\"\nname = \"x\"\nset = { noise_sigmaa = 1.0 }\n",
-    )
-    .unwrap();
+    let factor = "[[factor]]\nkey = \"x\"\nname = \"x\"\nset = { noise_sigmaa = 1.0 }\n";
+    let (dir, bad) = scratch("bad", "bad.toml", factor);
     let run = study(&["--runs", "1", "--seeds", "1", "--factors", bad.to_str().unwrap()]);
     assert!(!run.status.success());
     let err = String::from_utf8_lossy(&run.stderr);
