@@ -4,7 +4,7 @@
 //! here uses libm), integrates the unicycle, and sums the paper's goal, terminal, path and PGIF
 //! terms with the paper's weights, then weighs and updates as the paper preset does.
 
-use mppi::noise::{NoiseKey, NoiseLayout, half_open_unit, open_unit};
+use mppi::sampling::{NoiseKey, NoiseLayout, half_open_unit, open_unit};
 use mppi::{AgentPredictions, MppiConfig};
 
 const GOAL: [f32; 2] = [14.0, 0.0];

@@ -23,39 +23,15 @@
 //! # let _ = (goal, pgif);
 //! ```
 
-pub mod agent_clearance;
-pub mod control_effort;
-pub mod control_rate;
-pub mod control_tracking;
-pub mod costmap;
-pub mod distance;
-pub mod fixed_obstacles;
-pub mod geometry;
-pub mod goal;
-pub mod map_server;
-pub mod occupancy;
-pub mod path;
-pub mod pgif;
-pub mod pgm;
-pub mod state_limits;
-pub mod state_tracking;
-pub mod terminal;
+pub mod map;
+pub mod terms;
 
-pub use agent_clearance::{AgentClearance, AgentClearanceConfig};
-pub use control_effort::ControlEffort;
-pub use control_rate::ControlRate;
-pub use control_tracking::ControlTracking;
-pub use costmap::{Costmap, CostmapSpec};
-pub use distance::Inflation;
-pub use fixed_obstacles::FixedObstacles;
-pub use goal::GoalDistance;
-pub use map_server::load_map;
-pub use occupancy::OccupancyGrid;
-pub use path::{PathDeviation, PathForm};
-pub use pgif::{Pgif, PgifConfig, PredictionUncertainty, StandingPedestrians};
-pub use state_limits::StateLimits;
-pub use state_tracking::StateTracking;
-pub use terminal::TerminalGoal;
+pub use map::{Costmap, CostmapSpec, Inflation, OccupancyGrid, load_map};
+pub use terms::{
+    AgentClearance, AgentClearanceConfig, ControlEffort, ControlRate, ControlTracking, FixedObstacles, GoalDistance,
+    PathDeviation, PathForm, Pgif, PgifConfig, PredictionUncertainty, StandingPedestrians, StateLimits, StateTracking,
+    TerminalGoal,
+};
 
 use mppi::error::{ConfigError, ensure, ensure_non_negative};
 use mppi::{AgentPredictions, Cost, SolveError};

@@ -44,7 +44,7 @@ impl Dynamics for KinematicBicycle {
         let [x, y, psi, v] = state.columns_mut();
         let [accel, steer] = control.columns();
         let inv_l = 1.0 / self.wheelbase;
-        mppi::simd::vectorized(
+        mppi::math::vectorized(
             #[inline(always)]
             || {
                 for (k, ((a, d), v)) in accel.iter().zip(steer).zip(v.iter_mut()).enumerate() {
@@ -87,7 +87,7 @@ mppi::wgsl_record! {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use mppi::dynamics::step_single;
+    use mppi::problem::step_single;
 
     #[test]
     fn straight_line_with_acceleration() {

@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 /// per control step.
 ///
 /// ```
-/// use mppi::dynamics::step_single;
+/// use mppi::problem::step_single;
 /// use mppi_dynamics::CartPole;
 /// // Pushing the cart right tips the pole left (negative theta).
 /// let mut s = [0.0, 0.0, 0.0, 0.0];
@@ -88,7 +88,7 @@ impl Dynamics for CartPole {
         let [x, v, theta, w] = state.columns_mut();
         let [force] = control.columns();
         let h = dt / self.substeps as f32;
-        mppi::simd::vectorized(
+        mppi::math::vectorized(
             #[inline(always)]
             || {
                 for (k, &f) in force.iter().enumerate() {
@@ -141,7 +141,7 @@ mppi::wgsl_record! {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use mppi::dynamics::step_single;
+    use mppi::problem::step_single;
 
     #[test]
     fn hanging_at_rest_is_an_equilibrium_and_upright_is_unstable() {

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 /// Euler: `v' = v + a dt`, `p' = p + v' dt`.
 ///
 /// ```
-/// use mppi::dynamics::step_single;
+/// use mppi::problem::step_single;
 /// use mppi_dynamics::DoubleIntegrator;
 /// let mut x = [0.0, 0.0, 1.0, 0.0];
 /// step_single(&DoubleIntegrator, &mut x, &[0.0, 2.0], 0.5);
@@ -33,7 +33,7 @@ impl Dynamics for DoubleIntegrator {
     fn step(&self, state: &mut BatchMut<'_>, control: &Batch<'_>, dt: f32) {
         let [x, y, vx, vy] = state.columns_mut();
         let [ax, ay] = control.columns();
-        mppi::simd::vectorized(
+        mppi::math::vectorized(
             #[inline(always)]
             || {
                 for ((p, v), a) in x.iter_mut().zip(vx.iter_mut()).zip(ax) {

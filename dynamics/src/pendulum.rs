@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 /// `omega' = omega + (g / l sin(theta) + (u - b omega) / (m l^2)) dt`, `theta' = theta + omega' dt`.
 ///
 /// ```
-/// use mppi::dynamics::step_single;
+/// use mppi::problem::step_single;
 /// use mppi_dynamics::Pendulum;
 /// // Hanging straight down at rest stays there.
 /// let mut x = [std::f32::consts::PI, 0.0];
@@ -69,7 +69,7 @@ impl Dynamics for Pendulum {
             1.0 / (self.mass * self.length * self.length),
         );
         let b = self.damping;
-        mppi::simd::vectorized(
+        mppi::math::vectorized(
             #[inline(always)]
             || {
                 for ((th, w), u) in theta.iter_mut().zip(omega.iter_mut()).zip(torque) {
@@ -113,7 +113,7 @@ mppi::wgsl_record! {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use mppi::dynamics::step_single;
+    use mppi::problem::step_single;
 
     #[test]
     fn one_step_by_hand() {

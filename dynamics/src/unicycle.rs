@@ -26,7 +26,7 @@ impl Dynamics for Unicycle {
     fn step(&self, state: &mut BatchMut<'_>, control: &Batch<'_>, dt: f32) {
         let [x, y, psi] = state.columns_mut();
         let [v, omega] = control.columns();
-        mppi::simd::vectorized(
+        mppi::math::vectorized(
             #[inline(always)]
             || {
                 for ((((x, y), psi), v), omega) in x.iter_mut().zip(y.iter_mut()).zip(psi.iter_mut()).zip(v).zip(omega)
@@ -55,7 +55,7 @@ impl DynamicsSpec for Unicycle {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use mppi::dynamics::step_single;
+    use mppi::problem::step_single;
 
     #[test]
     fn heading_is_updated_before_position() {

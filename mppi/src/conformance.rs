@@ -38,16 +38,16 @@
 use std::sync::Arc;
 
 use crate::agents::{AgentPredictions, AgentState};
-use crate::backend::{Backend, SerialBackend};
-use crate::batch::Batch;
 use crate::config::MppiConfig;
-use crate::context::SolveContext;
 use crate::controller::Controller;
-use crate::cost::Cost;
-use crate::dynamics::step_single;
 use crate::error::ConfigError;
+use crate::gpu::{DeviceData, WgslCode, WgslData};
+use crate::kernel::{Backend, SerialBackend};
+use crate::problem::Batch;
+use crate::problem::Cost;
 use crate::problem::Problem;
-use crate::wgsl::{DeviceData, WgslCode, WgslData};
+use crate::problem::SolveContext;
+use crate::problem::step_single;
 
 /// One problem the checks run: `solves` closed-loop solves from `start`, the state moved by the
 /// serial controller's command, with `walkers` (constant velocity) as the solve's agents.
@@ -435,7 +435,7 @@ macro_rules! backend_conformance {
 mod tests {
     use super::*;
     use crate::error::{ConfigError, SolveError};
-    use crate::rollout::RolloutJob;
+    use crate::kernel::RolloutJob;
     use crate::{FnCost, FnDynamics};
 
     fn case() -> Case {

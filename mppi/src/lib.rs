@@ -5,11 +5,11 @@
 //! - [`Dynamics`] and [`Cost`] work on chunks of rollouts in structure-of-arrays form
 //!   ([`Batch`]); [`FnDynamics`] and [`FnCost`] adapt per-sample closures, and
 //!   [`LaneDynamics`] and [`LaneCost`] run a model written once over [`Real`] many rollouts
-//!   per instruction ([`lanewise`]).
+//!   per instruction ([`problem`]).
 //! - [`Predictor`] turns observed [`Track`]s into [`AgentPredictions`] at the times the
 //!   controller asks for; a solve receives them in its [`SolveContext`].
 //! - [`Controller`] samples K control sequences around its nominal with noise keyed by
-//!   (seed, solve, rollout, step, channel) ([`noise`]), evaluates them with a [`Backend`],
+//!   (seed, solve, rollout, step, channel) ([`sampling`]), evaluates them with a [`Backend`],
 //!   weighs them with a softmin of temperature lambda, and updates the nominal. Results are
 //!   bit-identical for any backend chunking or thread count.
 //! - [`MppiConfig::paper`] reproduces the paper's reference implementation, quirks as named
@@ -39,60 +39,35 @@
 //! assert!((x[0] - 1.0).abs() < 0.15, "position {}", x[0]);
 //! ```
 
-pub mod agents;
-pub mod backend;
-pub mod batch;
+mod agents;
 pub mod config;
+#[cfg(feature = "conformance")]
 pub mod conformance;
-pub mod context;
 pub mod controller;
-pub mod cost;
-pub mod draws;
-pub mod dynamics;
 pub mod error;
 pub mod files;
-pub mod handle;
-pub mod knots;
-pub mod lanes;
-pub mod lanewise;
-pub mod limits;
-mod linalg;
+pub mod gpu;
+pub mod kernel;
 pub mod math;
 #[cfg(feature = "nalgebra")]
 pub mod nalgebra_io;
-pub mod noise;
 pub mod problem;
-pub mod report;
-pub mod rollout;
-pub mod shape;
-pub mod simd;
-pub mod smoothing;
-pub mod spec;
-pub mod spline_nominal;
+pub mod sampling;
 pub mod update;
-pub mod weights;
-pub mod wgsl;
-mod wgsl_record;
 
 pub use agents::{AgentPredictions, AgentState, Predictor, Track};
-pub use backend::{Backend, SerialBackend};
-pub use batch::{Batch, BatchMut};
 pub use config::{AdaptiveTemperature, MppiConfig, RolloutPoints, SavitzkyGolay};
-pub use context::SolveContext;
-pub use controller::Controller;
-pub use cost::{Cost, FnCost};
-pub use dynamics::{Dynamics, FnDynamics};
+pub use controller::{Controller, SolveLog, SolveReport};
 pub use error::{ConfigError, PredictError, SolveError};
-pub use handle::Handle;
-pub use lanes::Real;
-pub use lanewise::{LaneCost, LaneDynamics, RealCost, RealDynamics};
-pub use noise::NoiseGenerator;
-pub use problem::Problem;
-pub use report::{SolveLog, SolveReport};
-pub use rollout::{RolloutJob, Workspace};
-pub use spec::{CostSpec, DynamicsSpec, PredictorSpec, ProblemSpec};
+pub use gpu::{DeviceData, WgslCode, WgslData};
+pub use kernel::{Backend, DEFAULT_CHUNK, RolloutJob, SerialBackend, Workspace};
+pub use math::Real;
+pub use problem::{
+    Batch, BatchMut, Cost, CostSpec, Dynamics, DynamicsSpec, FnCost, FnDynamics, Handle, LaneCost, LaneDynamics,
+    PredictorSpec, Problem, ProblemSpec, RealCost, RealDynamics, SolveContext, step_single,
+};
+pub use sampling::NoiseGenerator;
 pub use update::UpdateRule;
-pub use wgsl::{DeviceData, WgslCode, WgslData};
 
 #[doc(hidden)]
 pub use bytemuck as __bytemuck;

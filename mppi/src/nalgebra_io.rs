@@ -17,10 +17,10 @@
 pub use nalgebra;
 use nalgebra::{DMatrix, DVector};
 
-use crate::backend::Backend;
 use crate::controller::Controller;
+use crate::controller::SolveReport;
 use crate::error::SolveError;
-use crate::report::SolveReport;
+use crate::kernel::Backend;
 
 impl SolveReport {
     /// [`SolveReport::command`] as a vector.

@@ -2,8 +2,8 @@
 //! spline through its knots, the per-step update of a spline is the knot-space update, and a
 //! closed loop with the shift converges.
 
-use mppi::knots::{Interpolation, NoiseKnots};
-use mppi::spline_nominal::SplineNominal;
+use mppi::sampling::SplineNominal;
+use mppi::sampling::{Interpolation, NoiseKnots};
 use mppi::{Controller, FnCost, FnDynamics, MppiConfig, Problem, SerialBackend, SolveContext};
 
 const SCHEMES: [Interpolation; 3] = [

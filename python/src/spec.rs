@@ -125,7 +125,7 @@ pub enum BackendSpec {
 }
 
 fn default_chunk() -> usize {
-    mppi::backend::DEFAULT_CHUNK
+    mppi::kernel::DEFAULT_CHUNK
 }
 
 impl Default for BackendSpec {

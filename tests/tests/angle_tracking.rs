@@ -2,10 +2,10 @@
 //! (pytorch_mppi's README problem: g / l = 15, 1 / (m l^2) = 3, torque in [-2, 2], T = 15,
 //! lambda 1, noise variance 10) from hanging at rest, with `state_tracking` to upright.
 
-use mppi::dynamics::step_single;
+use mppi::problem::step_single;
 use mppi::{Controller, MppiConfig, Problem, SerialBackend};
 use mppi_costs::StateTracking;
-use mppi_costs::state_tracking::wrap_angle;
+use mppi_costs::terms::wrap_angle;
 use mppi_dynamics::Pendulum;
 
 const DT: f32 = 0.05;

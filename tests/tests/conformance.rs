@@ -71,18 +71,18 @@ fn cases() -> Vec<Case> {
         ..correlated.clone()
     };
     let knotted = MppiConfig {
-        noise_knots: Some(mppi::knots::NoiseKnots {
+        noise_knots: Some(mppi::sampling::NoiseKnots {
             count: 6,
-            interpolation: mppi::knots::Interpolation::CatmullRom,
+            interpolation: mppi::sampling::Interpolation::CatmullRom,
             nominal: false,
         }),
         ..correlated.clone()
     };
     // The nominal on linear knots, shifted as a spline.
     let nominal_on_knots = MppiConfig {
-        noise_knots: Some(mppi::knots::NoiseKnots {
+        noise_knots: Some(mppi::sampling::NoiseKnots {
             count: 8,
-            interpolation: mppi::knots::Interpolation::Linear,
+            interpolation: mppi::sampling::Interpolation::Linear,
             nominal: true,
         }),
         ..correlated.clone()

@@ -1,11 +1,11 @@
-//! The lane form ([`mppi::lanewise`]): the same numbers as the model run on `f32`, bit for bit
+//! The lane form ([`mppi::problem`]): the same numbers as the model run on `f32`, bit for bit
 //! for any chunk size and thread count, and within `mppi::math`'s error bounds of the same
 //! model written as plain closures with libm.
 
 mod common;
 
 use common::fingerprint;
-use mppi::dynamics::step_single;
+use mppi::problem::step_single;
 use mppi::{
     Backend, Batch, BatchMut, Controller, Cost, Dynamics, FnCost, FnDynamics, LaneCost, LaneDynamics, MppiConfig,
     Problem, Real, RealCost, RealDynamics, SerialBackend, SolveContext,

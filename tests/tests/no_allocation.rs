@@ -3,7 +3,7 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use mppi::knots::{Interpolation, NoiseKnots};
+use mppi::sampling::{Interpolation, NoiseKnots};
 use mppi::{Backend, MppiConfig, SerialBackend, SolveContext};
 use mppi_cpu::{RayonBackend, SpinBackend};
 

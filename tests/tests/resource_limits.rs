@@ -23,7 +23,7 @@ fn huge_sample_counts_and_horizons_are_errors_not_aborts() {
         ..base.clone()
     });
     assert!(what.contains("samples = 100000000") && bytes > limit, "{what}");
-    assert!(limit <= mppi::limits::DEFAULT_CEILING);
+    assert!(limit <= mppi::controller::DEFAULT_CEILING);
     let (what, ..) = too_large(MppiConfig {
         horizon: 5_000_000,
         ..base.clone()
@@ -34,7 +34,7 @@ fn huge_sample_counts_and_horizons_are_errors_not_aborts() {
 #[test]
 fn the_limit_is_raisable_and_lowerable_in_the_config() {
     let base = MppiConfig::for_bounds(&[-1.0], &[1.0]);
-    let needed = mppi::limits::solve_bytes(base.samples, base.horizon, 1, 1, 1).unwrap();
+    let needed = mppi::controller::solve_bytes(base.samples, base.horizon, 1, 1, 1).unwrap();
     let (_, bytes, limit) = too_large(MppiConfig {
         memory_limit_bytes: Some(needed - 1),
         ..base.clone()

@@ -26,7 +26,7 @@
 //! assert!(report.command()[0] > 0.0);
 //! ```
 
-use mppi::backend::Chunks;
+use mppi::kernel::Chunks;
 use mppi::{Backend, ConfigError, Controller, MppiConfig, Problem, RolloutJob, SolveError};
 use rayon::prelude::*;
 
@@ -52,7 +52,7 @@ pub fn controller(
     control_min: &[f32],
     control_max: &[f32],
 ) -> Result<Controller<RayonBackend>, ConfigError> {
-    let backend = RayonBackend::new(0, mppi::backend::DEFAULT_CHUNK)?;
+    let backend = RayonBackend::new(0, mppi::kernel::DEFAULT_CHUNK)?;
     Controller::new(MppiConfig::for_bounds(control_min, control_max), problem, backend)
 }
 

@@ -52,7 +52,7 @@ impl Prepared {
 
 /// A [`Backend`] that runs the whole rollout-and-cost evaluation on a GPU through wgpu.
 ///
-/// The kernel is assembled from the parts' WGSL forms ([`mppi::wgsl`]), compiled once per
+/// The kernel is assembled from the parts' WGSL forms ([`mppi::gpu`]), compiled once per
 /// source and device, and fed each solve with the nominal, the noise key and the parts' data;
 /// only the K rollout costs come back. A part's large data ([`mppi::DeviceData`], e.g. a
 /// costmap's cells) stays on the device and is uploaded again only when the part holds new

@@ -3,7 +3,7 @@
 
 use std::fmt::Write;
 
-use mppi::wgsl::WgslRecord;
+use mppi::gpu::WgslRecord;
 use mppi::{RolloutJob, RolloutPoints};
 
 mppi::wgsl_record! {

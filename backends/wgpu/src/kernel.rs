@@ -3,7 +3,7 @@
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
-use mppi::wgsl::RecordLayout;
+use mppi::gpu::RecordLayout;
 use mppi::{ConfigError, NoiseGenerator, Problem, SolveError, WgslCode, WgslData};
 
 use crate::job::Job;
@@ -66,10 +66,10 @@ impl Kernel {
         );
         s.push_str(&Job::wgsl());
         s.push_str(&SolveLayout::new(nx, nu, horizon).wgsl());
-        let generator = mppi::wgsl::noise_generator(generator);
+        let generator = mppi::gpu::noise_generator(generator);
         for source in [
-            mppi::wgsl::MATH,
-            mppi::wgsl::NOISE,
+            mppi::gpu::MATH,
+            mppi::gpu::NOISE,
             generator.as_str(),
             include_str!("rollout.wgsl"),
         ] {
@@ -118,7 +118,7 @@ impl Parts {
     fn add(&mut self, what: &str, code: Option<WgslCode>) -> Result<String, ConfigError> {
         let code = code.ok_or_else(|| {
             unsupported(format!(
-                "{what} has no WGSL form (implement `wgsl` and `write_wgsl_data`, see mppi::wgsl), \
+                "{what} has no WGSL form (implement `wgsl` and `write_wgsl_data`, see mppi::gpu), \
                  or use a CPU backend"
             ))
         })?;
@@ -225,7 +225,7 @@ pub(crate) fn write_data(problem: &Problem, device_bases: &[u32], data: &mut Wgs
 /// mppi::wgsl_record! {
 ///     struct Disc { centre: [f32; 2], radius: f32 }
 /// }
-/// use mppi::wgsl::WgslRecord;
+/// use mppi::gpu::WgslRecord;
 /// mppi_wgpu::kernel::check_record(&Disc::LAYOUT).unwrap();
 /// ```
 pub fn check_record(record: &RecordLayout) -> Result<(), String> {

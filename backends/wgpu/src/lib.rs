@@ -2,7 +2,7 @@
 //! OpenGL ES; Mesa's software Vulkan where there is no GPU).
 //!
 //! [`WgpuBackend`] runs every rollout of a solve, integration and costs, in one dispatch of a
-//! kernel assembled from the parts' WGSL forms ([`mppi::wgsl`]); it returns the K costs and
+//! kernel assembled from the parts' WGSL forms ([`mppi::gpu`]); it returns the K costs and
 //! the controller does the rest on the CPU. Its numbers match the CPU backends': the
 //! counter-based noise words are bit-identical, and the normal transform and transcendental
 //! functions are WGSL twins of `mppi::math` (the tests bound the differences layer by layer).

@@ -1,7 +1,7 @@
 //! The noise generator and math functions evaluated on the device, to check a device against
 //! the CPU (the parity tests use it; so can a user on a new GPU).
 
-use mppi::noise::NoiseKey;
+use mppi::sampling::NoiseKey;
 
 use crate::error::GpuError;
 use crate::gpu::{Binding, Gpu};
@@ -36,9 +36,9 @@ const OUT_WORDS: usize = 13;
 pub fn probe(gpu: &Gpu, key: NoiseKey, inputs: &[(u32, f32)]) -> Result<Vec<ProbeValues>, GpuError> {
     let source = format!(
         "{}\n{}\n{}\n{}",
-        mppi::wgsl::MATH,
-        mppi::wgsl::NOISE,
-        mppi::wgsl::noise_generator(key.generator()),
+        mppi::gpu::MATH,
+        mppi::gpu::NOISE,
+        mppi::gpu::noise_generator(key.generator()),
         include_str!("probe.wgsl")
     );
     let pipeline = gpu.pipeline(&source, &[Binding::Uniform, Binding::Read, Binding::ReadWrite])?;

@@ -155,7 +155,7 @@ fn parts_without_wgsl_are_named() {
 }
 
 /// Every record of `code` and of what it requires.
-fn records(code: mppi::WgslCode, out: &mut Vec<mppi::wgsl::RecordLayout>) {
+fn records(code: mppi::WgslCode, out: &mut Vec<mppi::gpu::RecordLayout>) {
     out.extend(code.records);
     for required in code.requires {
         records(required, out);
@@ -232,7 +232,7 @@ fn impostor_finish(base: u32, acc: f32) -> f32 { return acc * Field_load(base).w
 
 #[test]
 fn a_layout_that_wgsl_disagrees_with_is_named() {
-    use mppi::wgsl::{Member, RecordLayout};
+    use mppi::gpu::{Member, RecordLayout};
     // As if Rust had put `b` after four bytes of padding.
     const PADDED: &[Member] = &[Member::of::<f32>("a", 0), Member::of::<f32>("b", 8)];
     const SHORT: &[Member] = &[Member::of::<f32>("a", 0), Member::of::<f32>("b", 4)];

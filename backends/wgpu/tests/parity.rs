@@ -3,8 +3,8 @@
 //! unless `MPPI_REQUIRE_GPU=1` (set by CI), which makes a missing adapter a failure.
 
 use mppi::conformance::{Case, Tolerance, agrees_with_serial};
-use mppi::knots::{Interpolation, NoiseKnots};
-use mppi::noise::NoiseKey;
+use mppi::sampling::NoiseKey;
+use mppi::sampling::{Interpolation, NoiseKnots};
 use mppi::{AgentState, Backend, Controller, MppiConfig, NoiseGenerator, Problem, SerialBackend, SolveContext};
 use mppi_costs::{
     AgentClearanceConfig, ControlEffort, ControlRate, ControlTracking, FixedObstacles, GoalDistance, PathDeviation,

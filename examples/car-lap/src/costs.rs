@@ -1,5 +1,5 @@
 //! The lap's cost terms, batched: each sees a chunk of rollouts as one slice per state
-//! component and loops over it inside [`mppi::simd::vectorized`].
+//! component and loops over it inside [`mppi::math::vectorized`].
 //!
 //! State components are the kinematic bicycle's `(x, y, psi, v)`.
 
@@ -46,7 +46,7 @@ impl Cost for TrackBoundary {
     fn running(&self, _point: usize, state: &Batch<'_>, _control: &Batch<'_>, acc: &mut [f32]) {
         let [x, y] = state.columns();
         let soft = self.limit - self.margin;
-        mppi::simd::vectorized(
+        mppi::math::vectorized(
             #[inline(always)]
             || {
                 for ((a, &x), &y) in acc.iter_mut().zip(x).zip(y) {
@@ -85,7 +85,7 @@ impl Cost for Progress {
 
     fn running(&self, _point: usize, state: &Batch<'_>, _control: &Batch<'_>, acc: &mut [f32]) {
         let [x, y, psi, v] = state.columns();
-        mppi::simd::vectorized(
+        mppi::math::vectorized(
             #[inline(always)]
             || {
                 for (k, a) in acc.iter_mut().enumerate() {
@@ -131,7 +131,7 @@ impl Cost for Obstacles {
 
     fn running(&self, _point: usize, state: &Batch<'_>, _control: &Batch<'_>, acc: &mut [f32]) {
         let [x, y] = state.columns();
-        mppi::simd::vectorized(
+        mppi::math::vectorized(
             #[inline(always)]
             || {
                 for o in &self.obstacles {
@@ -169,7 +169,7 @@ impl Cost for SpeedTracking {
 
     fn running(&self, _point: usize, state: &Batch<'_>, _control: &Batch<'_>, acc: &mut [f32]) {
         let v = state.column(3);
-        mppi::simd::vectorized(
+        mppi::math::vectorized(
             #[inline(always)]
             || {
                 for (a, &v) in acc.iter_mut().zip(v) {

@@ -6,7 +6,7 @@
 //!   and direction of travel) and circular obstacles.
 //! - [`costs`]: [`costs::TrackBoundary`], [`costs::Progress`], [`costs::Obstacles`] and
 //!   [`costs::SpeedTracking`], each a loop over a chunk of rollouts inside
-//!   [`mppi::simd::vectorized`] using [`mppi::math`].
+//!   [`mppi::math::vectorized`] using [`mppi::math`].
 //! - [`lap`]: the task ([`lap::LapConfig`], [`lap::run_lap`]): a lap completed without
 //!   contact, where contact is the car's disc (radius 0.2 m around its reference point)
 //!   touching an obstacle or crossing a track edge.

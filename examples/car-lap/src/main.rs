@@ -65,7 +65,7 @@ fn run(args: Args) -> Result<bool, Box<dyn std::error::Error>> {
         config.robot_radius,
     );
     println!("MPPI: {}, rayon on {threads} threads", c.summary());
-    let backend = RayonBackend::new(threads, mppi::backend::DEFAULT_CHUNK)?;
+    let backend = RayonBackend::new(threads, mppi::kernel::DEFAULT_CHUNK)?;
     let result = run_lap(&config, backend)?;
     println!("achieved: {}", if result.achieved { "yes" } else { "no" });
     match (result.lap_time, result.contact) {

@@ -88,7 +88,7 @@ fn run(args: Args) -> Result<bool, Box<dyn std::error::Error>> {
         i.radius
     );
     println!("MPPI: {}, rayon on {} threads", config.mppi.summary(), args.threads);
-    let backend = RayonBackend::new(args.threads, mppi::backend::DEFAULT_CHUNK)?;
+    let backend = RayonBackend::new(args.threads, mppi::kernel::DEFAULT_CHUNK)?;
     let result = run_nav(&config, backend)?;
     let time = result.steps as f32 * config.mppi.dt;
     if result.reached {

@@ -7,7 +7,7 @@ use std::collections::BinaryHeap;
 
 use mppi::ConfigError;
 use mppi_costs::OccupancyGrid;
-use mppi_costs::distance::distance_transform;
+use mppi_costs::map::distance_transform;
 
 /// The cost-to-go grid of `map` towards `goal` (world coordinates): each cell's 8-connected
 /// shortest-path length (m) to the goal's cell through cells farther than `clearance` (m)

@@ -22,7 +22,7 @@ pub mod figures;
 
 use std::time::Instant;
 
-use mppi::dynamics::step_single;
+use mppi::problem::step_single;
 use mppi::{Backend, ConfigError, Controller, LaneCost, MppiConfig, Problem, Real, RealCost, SolveContext, SolveLog};
 use mppi_dynamics::CartPole;
 

@@ -77,7 +77,7 @@ fn run(args: Args) -> Result<bool, Box<dyn std::error::Error>> {
          cart within +-{RAIL} m"
     );
     println!("MPPI: {}, rayon on {threads} threads", c.summary());
-    let run = run_swing_up(&settings, RayonBackend::new(threads, mppi::backend::DEFAULT_CHUNK)?)?;
+    let run = run_swing_up(&settings, RayonBackend::new(threads, mppi::kernel::DEFAULT_CHUNK)?)?;
     match run.achieved_at {
         Some(t) => println!("achieved: yes (upright for {HOLD_TIME} s by t = {t:.2} s)"),
         None if run.left_rail => println!("achieved: no (the cart left its rail)"),

@@ -16,7 +16,7 @@
 use std::any::Any;
 
 use mppi::error::{ConfigError, ensure, ensure_non_negative, ensure_positive};
-use mppi::wgsl::WgslRecord;
+use mppi::gpu::WgslRecord;
 use mppi::{
     Backend, Batch, Controller, Cost, DeviceData, Handle, Problem, SolveContext, SolveError, WgslCode, WgslData,
 };

@@ -8,7 +8,7 @@
 //! counter-based generator and `noise_seed` is the episode's planner noise seed.
 
 use mppi::error::{ConfigError, ensure, ensure_non_negative};
-use mppi::noise::NoiseKey;
+use mppi::sampling::NoiseKey;
 use mppi::{AgentPredictions, AgentState, PredictError, Predictor, PredictorSpec, Track};
 use mppi_predictors::{MotionModel, Oracle};
 use serde::{Deserialize, Serialize};

@@ -1,0 +1,115 @@
+//! Quadratic control rate (smoothness), diagonal weights.
+
+use mppi::error::ensure;
+use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode, WgslData};
+use serde::{Deserialize, Serialize};
+
+/// `sum_t sum_j weights[j] (u_{t,j} - u_{t-1,j})^2`: penalises changes of the control from one
+/// step to the next, the first against the command applied last.
+///
+/// The change is read from the last `nu` state components, so the model must carry it: wrap
+/// it in `mppi_dynamics::WithControlChange` (`kind = "with_control_change"`) and start each
+/// solve from the state, the command applied last and zeros.
+///
+/// Most of the term is paid by the sampling noise (about `2 sigma_j^2` per channel and point
+/// for white noise), so a weight too high for the temperature makes the solves degenerate
+/// (`SolveReport::degenerate`) and the commands rougher: keep `weights[j] * 2 sigma_j^2 *
+/// horizon` within a few temperatures, or raise the temperature.
+///
+/// ```
+/// use mppi_costs::ControlRate;
+/// let smooth = ControlRate { weights: vec![0.5, 2.0] };
+/// # let _ = smooth;
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControlRate {
+    /// Weight per control channel.
+    pub weights: Vec<f32>,
+}
+
+impl Cost for ControlRate {
+    fn name(&self) -> &str {
+        "control_rate"
+    }
+
+    fn validate(&self) -> Result<(), ConfigError> {
+        crate::check_weights("control_rate.weights", &self.weights)
+    }
+
+    fn check_dims(&self, state_dim: usize, control_dim: usize) -> Result<(), ConfigError> {
+        mppi::error::ensure_dim(
+            "control_rate.weights (control channels)",
+            control_dim,
+            self.weights.len(),
+        )?;
+        ensure(
+            state_dim > 2 * control_dim,
+            "control_rate.state_dim",
+            state_dim,
+            "needs the last control and its change at the end of the state (wrap the model in WithControlChange)",
+        )
+    }
+
+    fn running(&self, _point: usize, state: &Batch<'_>, _control: &Batch<'_>, acc: &mut [f32]) {
+        let change = state.dim() - self.weights.len();
+        for (j, &w) in self.weights.iter().enumerate() {
+            mppi::math::vectorized(
+                #[inline(always)]
+                || {
+                    for (a, &du) in acc.iter_mut().zip(state.column(change + j)) {
+                        *a += w * du * du;
+                    }
+                },
+            );
+        }
+    }
+
+    fn wgsl(&self) -> Option<WgslCode> {
+        Some(WgslCode::new("control_rate", include_str!("control_rate.wgsl")))
+    }
+
+    fn write_wgsl_data(&self, data: &mut WgslData) {
+        data.extend(&self.weights);
+    }
+}
+
+#[typetag::serde(name = "control_rate")]
+impl CostSpec for ControlRate {
+    fn build(&self) -> Result<Box<dyn Cost>, ConfigError> {
+        crate::validated(self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn weighted_squared_changes() {
+        let cost = ControlRate {
+            weights: vec![2.0, 0.5],
+        };
+        cost.check_dims(5, 2).unwrap();
+        // Two rollouts; state (x, u_last0, u_last1, du0, du1) with changes (2, 2) and (0, -2):
+        // 2 (2)^2 + 0.5 (2)^2 = 10; 0 + 0.5 (-2)^2 = 2.
+        let state = [9.0, 9.0, 5.0, 5.0, 5.0, 5.0, 2.0, 0.0, 2.0, -2.0];
+        let mut acc = [0.0; 2];
+        cost.running(0, &Batch::new(&state, 2), &Batch::new(&[0.0; 4], 2), &mut acc);
+        assert_eq!(acc, [10.0, 2.0]);
+    }
+
+    #[test]
+    fn each_bad_parameter_is_named() {
+        let bad = ControlRate {
+            weights: vec![1.0, f32::NAN],
+        };
+        assert_eq!(bad.validate().unwrap_err().field(), Some("control_rate.weights[1]"));
+        let cost = ControlRate { weights: vec![1.0] };
+        assert_eq!(
+            cost.check_dims(2, 1).unwrap_err().field(),
+            Some("control_rate.state_dim")
+        );
+        assert!(cost.check_dims(5, 2).is_err());
+    }
+}

@@ -1,0 +1,664 @@
+//! Predictive Gaussian Interaction Fields: the paper's anisotropic human cost.
+
+use mppi::error::{ConfigError, ensure_positive};
+use mppi::{Batch, Cost, CostSpec, SolveContext, SolveError, WgslCode, WgslData, math};
+use serde::{Deserialize, Serialize};
+
+/// How the field treats a pedestrian that stands (nearly) still.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "mode", rename_all = "snake_case", deny_unknown_fields)]
+pub enum StandingPedestrians {
+    /// Blend into an isotropic Gaussian of spread `sigma` as the speed s falls below
+    /// `blend_speed`: `g = b g_aniso + (1 - b) g_iso` with `b = min(1, s / blend_speed)`.
+    /// Continuous in the velocity, and a standing pedestrian repels like any other.
+    Isotropic {
+        /// Speed (m/s) at and above which the field is the paper's anisotropic one.
+        blend_speed: f32,
+        /// Spread of the isotropic Gaussian (m).
+        sigma: f32,
+    },
+    /// The reference implementation: with speed 0 the direction `v / (0 + eps)` is zero, so
+    /// the field is 1 everywhere and a standing pedestrian is invisible.
+    Reference,
+}
+
+/// Growth of the pedestrians' position uncertainty with look-ahead, and how the field
+/// spreads with it (the paper's second remedy for conservatism: "scale the forward Gaussian
+/// spread with prediction uncertainty").
+///
+/// At rollout point `t`, predicted `tau = times[t] - now` seconds ahead, the position
+/// uncertainty is `sigma_u = growth * tau` and every spread widens as the kernel convolved
+/// with an isotropic Gaussian of that spread would: `s' = sqrt(s^2 + sigma_u^2)` for the
+/// forward, backward and lateral spreads. With `normalize` the field keeps its mass (a split
+/// normal along the motion times a normal across it): it is multiplied by
+/// `(s_front + s_back) / (s_front' + s_back') * sigma_perp / sigma_perp'`, so a distant,
+/// uncertain prediction is wider and lower, the expected cost under the uncertainty.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PredictionUncertainty {
+    /// Standard deviation of the predicted position per second of look-ahead (m/s).
+    pub growth: f32,
+    /// Keep the field's mass as it widens (see above); without it the peak stays 1.
+    #[serde(default = "yes")]
+    pub normalize: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+impl PredictionUncertainty {
+    /// The widened `(s_front, s_back, sigma_perp)` and the amplitude factor at `sigma_u`.
+    pub fn widen(&self, front: f32, back: f32, perp: f32, sigma_u: f32) -> ([f32; 3], f32) {
+        let w = |s: f32| (s * s + sigma_u * sigma_u).sqrt();
+        let (f, b, p) = (w(front), w(back), w(perp));
+        let amplitude = if self.normalize {
+            (front + back) / (f + b) * (perp / p)
+        } else {
+            1.0
+        };
+        ([f, b, p], amplitude)
+    }
+}
+
+/// PGIF parameters (paper, Section "Predictive Anisotropic Gaussian Interaction Fields").
+///
+/// With pedestrian speed `s = |v| + speed_epsilon`, direction `u = v / s`, normal
+/// `n = (-u_y, u_x)` and `d = p - h`: `d_par = d . u`, `d_perp = d . n`,
+/// `s_par = sigma_front + front_speed_gain * s` where `d_par >= 0`, else `sigma_back`, and the
+/// field is `exp(-((d_par / s_par)^2 + (d_perp / sigma_perp)^2) / 2)`, summed over
+/// pedestrians and rollout points and multiplied by `weight`.
+///
+/// Two options beyond the paper, both off by default (the published field): `discount`
+/// multiplies the field at rollout point `t` by `discount^t` (predicted risk further ahead
+/// counts less; the planner replans every step), and `uncertainty` widens the spreads with
+/// look-ahead ([`PredictionUncertainty`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PgifConfig {
+    /// Weight of the term (paper: 1e6).
+    pub weight: f32,
+    /// Lateral spread (m; paper 0.6).
+    pub sigma_perp: f32,
+    /// Forward spread at zero speed (m; paper 1.2).
+    pub sigma_front: f32,
+    /// Growth of the forward spread with speed (s; paper 0.5).
+    pub front_speed_gain: f32,
+    /// Backward spread (m; paper 0.5).
+    pub sigma_back: f32,
+    /// Added to the speed before normalising the velocity (paper 1e-6).
+    pub speed_epsilon: f32,
+    /// Treatment of standing pedestrians.
+    pub standing: StandingPedestrians,
+    /// Field at rollout point `t` times `discount^t`, in (0, 1] (published: 1, no discount).
+    pub discount: f32,
+    /// Spreads widened with look-ahead (published: none).
+    pub uncertainty: Option<PredictionUncertainty>,
+}
+
+impl PgifConfig {
+    /// The paper's parameters with the reference's behaviour for standing pedestrians.
+    pub fn paper() -> Self {
+        Self {
+            weight: 1e6,
+            sigma_perp: 0.6,
+            sigma_front: 1.2,
+            front_speed_gain: 0.5,
+            sigma_back: 0.5,
+            speed_epsilon: 1e-6,
+            standing: StandingPedestrians::Reference,
+            discount: 1.0,
+            uncertainty: None,
+        }
+    }
+
+    /// Validates and builds the cost.
+    pub fn build(&self) -> Result<Pgif, ConfigError> {
+        crate::check_weight("pgif", self.weight)?;
+        ensure_positive("pgif.sigma_perp", self.sigma_perp)?;
+        ensure_positive("pgif.sigma_front", self.sigma_front)?;
+        ensure_positive("pgif.sigma_back", self.sigma_back)?;
+        mppi::error::ensure_non_negative("pgif.front_speed_gain", self.front_speed_gain)?;
+        mppi::error::ensure_non_negative("pgif.speed_epsilon", self.speed_epsilon)?;
+        if let StandingPedestrians::Isotropic { blend_speed, sigma } = self.standing {
+            ensure_positive("pgif.standing.blend_speed", blend_speed)?;
+            ensure_positive("pgif.standing.sigma", sigma)?;
+        }
+        mppi::error::ensure(
+            self.discount > 0.0 && self.discount <= 1.0,
+            "pgif.discount",
+            self.discount,
+            "must be in (0, 1]",
+        )?;
+        if let Some(u) = self.uncertainty {
+            mppi::error::ensure_non_negative("pgif.uncertainty.growth", u.growth)?;
+        }
+        Ok(Pgif {
+            config: *self,
+            fields: Vec::new(),
+            agents: 0,
+        })
+    }
+}
+
+impl Default for PgifConfig {
+    /// The paper's parameters, with standing pedestrians blended into an isotropic Gaussian
+    /// of the lateral spread below 0.2 m/s.
+    fn default() -> Self {
+        Self {
+            standing: StandingPedestrians::Isotropic {
+                blend_speed: 0.2,
+                sigma: 0.6,
+            },
+            ..Self::paper()
+        }
+    }
+}
+
+#[typetag::serde(name = "pgif")]
+impl CostSpec for PgifConfig {
+    fn build(&self) -> Result<Box<dyn mppi::Cost>, ConfigError> {
+        Ok(Box::new(PgifConfig::build(self)?))
+    }
+}
+
+mppi::wgsl_record! {
+/// One pedestrian's field at one rollout point, precomputed per solve (also the record the
+/// WGSL form reads).
+#[derive(Default)]
+pub struct Field {
+    hx: f32,
+    hy: f32,
+    ux: f32,
+    uy: f32,
+    /// `0.5 / s_par^2` ahead and behind, `0.5 / sigma_perp^2`.
+    front: f32,
+    back: f32,
+    perp: f32,
+    /// Share of the anisotropic field (1 above the blend speed).
+    blend: f32,
+    iso: f32,
+    /// Peak value: `discount^t` times the uncertainty's mass factor (1 when published).
+    amplitude: f32,
+}
+}
+
+/// The PGIF cost (see [`PgifConfig`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pgif {
+    config: PgifConfig,
+    /// Point-major: `fields[t * agents + i]`.
+    fields: Vec<Field>,
+    agents: usize,
+}
+
+impl Pgif {
+    /// The parameters.
+    pub fn config(&self) -> &PgifConfig {
+        &self.config
+    }
+
+    /// The field of one pedestrian with velocity `velocity` at position `at`, as at the first
+    /// rollout point with no look-ahead (no discount, no widening).
+    pub fn field(&self, at: [f32; 2], velocity: [f32; 2]) -> Field {
+        self.field_ahead(at, velocity, 0, 0.0)
+    }
+
+    /// The field of one pedestrian with velocity `velocity` at position `at`, predicted for
+    /// rollout point `point`, `lookahead` seconds after the solve's time.
+    pub fn field_ahead(&self, at: [f32; 2], velocity: [f32; 2], point: usize, lookahead: f32) -> Field {
+        let c = &self.config;
+        let speed = velocity[0].hypot(velocity[1]);
+        let s = speed + c.speed_epsilon;
+        let (ux, uy) = if s > 0.0 {
+            (velocity[0] / s, velocity[1] / s)
+        } else {
+            (0.0, 0.0)
+        };
+        let mut sigma_front = c.sigma_front + c.front_speed_gain * s;
+        let (mut sigma_back, mut sigma_perp) = (c.sigma_back, c.sigma_perp);
+        let mut iso_sigma = match c.standing {
+            StandingPedestrians::Reference => 0.0,
+            StandingPedestrians::Isotropic { sigma, .. } => sigma,
+        };
+        let mut amplitude = if c.discount < 1.0 {
+            c.discount.powi(point as i32)
+        } else {
+            1.0
+        };
+        if let Some(u) = c.uncertainty {
+            let sigma_u = u.growth * lookahead.max(0.0);
+            let ([f, b, p], a) = u.widen(sigma_front, sigma_back, sigma_perp, sigma_u);
+            (sigma_front, sigma_back, sigma_perp) = (f, b, p);
+            iso_sigma = (iso_sigma * iso_sigma + sigma_u * sigma_u).sqrt();
+            amplitude *= a;
+        }
+        let (blend, iso) = match c.standing {
+            StandingPedestrians::Reference => (1.0, 0.0),
+            StandingPedestrians::Isotropic { blend_speed, .. } => {
+                ((speed / blend_speed).min(1.0), 0.5 / (iso_sigma * iso_sigma))
+            }
+        };
+        Field {
+            hx: at[0],
+            hy: at[1],
+            ux,
+            uy,
+            front: 0.5 / (sigma_front * sigma_front),
+            back: 0.5 / (sigma_back * sigma_back),
+            perp: 0.5 / (sigma_perp * sigma_perp),
+            blend,
+            iso,
+            amplitude,
+        }
+    }
+
+    /// The unweighted field value of `f` at `(x, y)`.
+    #[inline(always)]
+    pub fn value(f: &Field, x: f32, y: f32) -> f32 {
+        f.amplitude
+            * if f.blend >= 1.0 {
+                Self::anisotropic(f, x, y)
+            } else {
+                Self::blended(f, x, y)
+            }
+    }
+
+    /// The paper's anisotropic kernel.
+    #[inline(always)]
+    fn anisotropic(f: &Field, x: f32, y: f32) -> f32 {
+        let (dx, dy) = (x - f.hx, y - f.hy);
+        let along = dx * f.ux + dy * f.uy;
+        let across = dy * f.ux - dx * f.uy;
+        let a = if along >= 0.0 { f.front } else { f.back };
+        math::exp(-(along * along * a + across * across * f.perp))
+    }
+
+    /// The anisotropic kernel blended with the isotropic one (slow pedestrians).
+    #[inline(always)]
+    fn blended(f: &Field, x: f32, y: f32) -> f32 {
+        let (dx, dy) = (x - f.hx, y - f.hy);
+        f.blend * Self::anisotropic(f, x, y) + (1.0 - f.blend) * math::exp(-(dx * dx + dy * dy) * f.iso)
+    }
+
+    /// Adds `kernel(f, x, y)` of every rollout to its accumulator (times the amplitude when
+    /// it is not 1, so the published field's sums stay bit for bit).
+    #[inline(always)]
+    fn accumulate(f: &Field, x: &[f32], y: &[f32], acc: &mut [f32], kernel: impl Fn(&Field, f32, f32) -> f32) {
+        if f.amplitude == 1.0 {
+            for ((a, &x), &y) in acc.iter_mut().zip(x).zip(y) {
+                *a += kernel(f, x, y);
+            }
+        } else {
+            for ((a, &x), &y) in acc.iter_mut().zip(x).zip(y) {
+                *a += f.amplitude * kernel(f, x, y);
+            }
+        }
+    }
+}
+
+impl Cost for Pgif {
+    fn name(&self) -> &str {
+        "pgif"
+    }
+
+    fn check_dims(&self, state_dim: usize, _control_dim: usize) -> Result<(), ConfigError> {
+        crate::check_planar("pgif", state_dim)
+    }
+
+    fn prepare(&mut self, ctx: &SolveContext<'_>, points: usize) -> Result<(), SolveError> {
+        crate::check_predictions("pgif", ctx.agents, points)?;
+        let agents = ctx.agents;
+        self.agents = agents.len();
+        self.fields.clear();
+        for t in 0..points {
+            let lookahead = agents.times().get(t).map_or(0.0, |&at| at - ctx.time);
+            for i in 0..agents.len() {
+                let s = agents.at(i, t);
+                let f = self.field_ahead(s.position, s.velocity, t, lookahead);
+                self.fields.push(f);
+            }
+        }
+        Ok(())
+    }
+
+    fn running(&self, point: usize, state: &Batch<'_>, _control: &Batch<'_>, acc: &mut [f32]) {
+        let [x, y] = state.columns();
+        let fields = &self.fields[point * self.agents..(point + 1) * self.agents];
+        mppi::math::vectorized(
+            #[inline(always)]
+            || {
+                for f in fields {
+                    // A local copy lets the compiler keep the parameters in registers; the branch
+                    // stays outside the loop so the common case computes one exponential.
+                    let f = *f;
+                    if f.blend >= 1.0 {
+                        Pgif::accumulate(&f, x, y, acc, Pgif::anisotropic);
+                    } else {
+                        Pgif::accumulate(&f, x, y, acc, Pgif::blended);
+                    }
+                }
+            },
+        );
+    }
+
+    fn finish(&self, acc: &mut [f32]) {
+        acc.iter_mut().for_each(|a| *a *= self.config.weight);
+    }
+
+    fn wgsl(&self) -> Option<WgslCode> {
+        Some(
+            WgslCode::new("pgif", include_str!("pgif.wgsl"))
+                .with_record::<PgifHeader>()
+                .with_record::<Field>(),
+        )
+    }
+
+    fn write_wgsl_data(&self, data: &mut WgslData) {
+        data.push(PgifHeader {
+            weight: self.config.weight,
+            agents: self.agents as u32,
+        });
+        data.extend(&self.fields);
+    }
+}
+
+mppi::wgsl_record! {
+    /// What the WGSL form reads before the fields.
+    struct PgifHeader {
+        weight: f32,
+        agents: u32,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_util::running_at;
+    use mppi::{AgentPredictions, AgentState};
+
+    /// The paper's formula in f64, written independently of the implementation.
+    fn reference(p: [f64; 2], h: [f64; 2], v: [f64; 2]) -> f64 {
+        let s = v[0].hypot(v[1]) + 1e-6;
+        let u = [v[0] / s, v[1] / s];
+        let d = [p[0] - h[0], p[1] - h[1]];
+        let par = d[0] * u[0] + d[1] * u[1];
+        let perp = -d[0] * u[1] + d[1] * u[0];
+        let sp = if par >= 0.0 { 1.2 + 0.5 * s } else { 0.5 };
+        (-0.5 * ((par / sp).powi(2) + (perp / 0.6).powi(2))).exp()
+    }
+
+    fn one_agent(cost: &mut Pgif, h: [f32; 2], v: [f32; 2], points: usize) {
+        let state = [0.0; 3];
+        let current = [AgentState::new(h[0], h[1], v[0], v[1])];
+        let times: Vec<f32> = (0..points).map(|t| t as f32).collect();
+        let agents = AgentPredictions::from_fn(&times, &current, |_, _| current[0]);
+        cost.prepare(&SolveContext::new(0.0, &state).with_agents(&agents), points)
+            .unwrap();
+    }
+
+    #[test]
+    fn hand_computed_values_ahead_behind_beside() {
+        let mut cost = PgifConfig {
+            weight: 1.0,
+            ..PgifConfig::paper()
+        }
+        .build()
+        .unwrap();
+        // Pedestrian at the origin walking +x at 1 m/s: s_par ahead = 1.7, behind 0.5.
+        one_agent(&mut cost, [0.0, 0.0], [1.0, 0.0], 1);
+        let probes = [[1.0, 0.0], [-1.0, 0.0], [0.0, 0.6], [0.5, -0.3]];
+        let got = running_at(&cost, 0, &probes);
+        // ahead: exp(-0.5 (1/1.7)^2) = 0.8411; behind: exp(-0.5 (1/0.5)^2) = exp(-2) = 0.1353;
+        // beside at one lateral sigma: exp(-0.5) = 0.6065.
+        let hand = [(-0.5f64 / (1.7f64 * 1.7)).exp(), (-2f64).exp(), (-0.5f64).exp()];
+        for (g, h) in got.iter().zip(hand) {
+            assert!((*g as f64 - h).abs() < 1e-5, "{got:?} vs {hand:?}");
+        }
+        for (g, p) in got.iter().zip(probes) {
+            assert!((*g as f64 - reference([p[0] as f64, p[1] as f64], [0.0, 0.0], [1.0, 0.0])).abs() < 1e-5);
+        }
+        assert!(got[0] > got[1], "more cost ahead than behind");
+    }
+
+    #[test]
+    fn forward_spread_grows_with_speed() {
+        let mut cost = PgifConfig {
+            weight: 1.0,
+            ..PgifConfig::paper()
+        }
+        .build()
+        .unwrap();
+        let ahead = |cost: &mut Pgif, speed: f32| {
+            one_agent(cost, [0.0, 0.0], [0.0, speed], 1);
+            running_at(cost, 0, &[[0.0, 2.0]])[0]
+        };
+        let (slow, fast) = (ahead(&mut cost, 0.5), ahead(&mut cost, 1.5));
+        assert!(fast > slow);
+        assert!((fast as f64 - reference([0.0, 2.0], [0.0, 0.0], [0.0, 1.5])).abs() < 1e-6);
+    }
+
+    #[test]
+    fn standing_pedestrian_is_visible_by_default_and_invisible_in_the_reference() {
+        let mut lib = PgifConfig {
+            weight: 1.0,
+            ..PgifConfig::default()
+        }
+        .build()
+        .unwrap();
+        one_agent(&mut lib, [3.0, 1.0], [0.0, 0.0], 1);
+        let v = running_at(&lib, 0, &[[3.0, 1.0], [5.0, 1.0]]);
+        assert!((v[0] - 1.0).abs() < 1e-6 && v[0] > v[1], "{v:?}");
+        assert!((v[1] as f64 - (-0.5f64 * (2.0f64 / 0.6).powi(2)).exp()).abs() < 1e-6);
+        let mut paper = PgifConfig {
+            weight: 1.0,
+            ..PgifConfig::paper()
+        }
+        .build()
+        .unwrap();
+        one_agent(&mut paper, [3.0, 1.0], [0.0, 0.0], 1);
+        assert_eq!(running_at(&paper, 0, &[[3.0, 1.0], [5.0, 1.0]]), vec![1.0, 1.0]);
+    }
+
+    #[test]
+    fn blend_is_continuous_in_speed() {
+        let mut cost = PgifConfig {
+            weight: 1.0,
+            ..PgifConfig::default()
+        }
+        .build()
+        .unwrap();
+        let at = |cost: &mut Pgif, speed: f32| {
+            one_agent(cost, [0.0, 0.0], [speed, 0.0], 1);
+            running_at(cost, 0, &[[0.8, 0.3]])[0]
+        };
+        let (a, b) = (at(&mut cost, 0.2 - 1e-4), at(&mut cost, 0.2 + 1e-4));
+        assert!((a - b).abs() < 1e-3, "{a} vs {b}");
+        let (c, d) = (at(&mut cost, 0.0), at(&mut cost, 1e-5));
+        assert!((c - d).abs() < 1e-3, "{c} vs {d}");
+    }
+
+    #[test]
+    fn sums_over_pedestrians_and_points_with_weight() {
+        let mut cost = PgifConfig {
+            weight: 10.0,
+            ..PgifConfig::paper()
+        }
+        .build()
+        .unwrap();
+        let state = [0.0; 3];
+        let current = [
+            AgentState::new(1.0, 0.0, 0.0, 1.0),
+            AgentState::new(0.0, 1.0, -1.0, 0.0),
+        ];
+        let agents = AgentPredictions::from_fn(&[0.1, 0.2], &current, |i, t| {
+            let c = current[i];
+            AgentState::new(
+                c.position[0] + t as f32 * 0.5,
+                c.position[1],
+                c.velocity[0],
+                c.velocity[1],
+            )
+        });
+        cost.prepare(&SolveContext::new(0.0, &state).with_agents(&agents), 2)
+            .unwrap();
+        let xs = [0.3f32, 0.0, 0.0, 0.0];
+        let mut acc = [0.0f32];
+        let st = [xs[0], xs[1], 0.0];
+        let us = [0.0, 0.0];
+        for t in 0..2 {
+            cost.running(t, &Batch::new(&st, 1), &Batch::new(&us, 1), &mut acc);
+        }
+        cost.finish(&mut acc);
+        let mut hand = 0.0;
+        for t in 0..2 {
+            for i in 0..2 {
+                let s = agents.at(i, t);
+                let f = |a: [f32; 2]| [a[0] as f64, a[1] as f64];
+                hand += reference([0.3, 0.0], f(s.position), f(s.velocity));
+            }
+        }
+        assert!(
+            (acc[0] as f64 - 10.0 * hand).abs() < 1e-4,
+            "{} vs {}",
+            acc[0],
+            10.0 * hand
+        );
+    }
+
+    /// One walker at the origin heading +x at 1 m/s, predicted (standing in place) for
+    /// `points` rollout points at 0.1 s, 0.2 s, ... after the solve time 0.
+    fn walker_ahead(cost: &mut Pgif, points: usize) {
+        let state = [0.0; 3];
+        let current = [AgentState::new(0.0, 0.0, 1.0, 0.0)];
+        let times: Vec<f32> = (1..=points).map(|t| 0.1 * t as f32).collect();
+        let agents = AgentPredictions::from_fn(&times, &current, |_, _| current[0]);
+        cost.prepare(&SolveContext::new(0.0, &state).with_agents(&agents), points)
+            .unwrap();
+    }
+
+    #[test]
+    fn discount_scales_point_t_by_discount_to_the_t() {
+        let mut cost = PgifConfig {
+            weight: 1.0,
+            discount: 0.5,
+            ..PgifConfig::paper()
+        }
+        .build()
+        .unwrap();
+        walker_ahead(&mut cost, 3);
+        // Beside at one lateral sigma: exp(-0.5) at point 0, times 0.5 and 0.25 later.
+        let beside = (-0.5f64).exp();
+        for (t, hand) in [beside, 0.5 * beside, 0.25 * beside].into_iter().enumerate() {
+            let got = running_at(&cost, t, &[[0.0, 0.6]])[0] as f64;
+            assert!((got - hand).abs() < 1e-6, "point {t}: {got} vs {hand}");
+        }
+    }
+
+    #[test]
+    fn uncertainty_widens_the_spreads_and_keeps_the_mass() {
+        let u = PredictionUncertainty {
+            growth: 2.0,
+            normalize: true,
+        };
+        // front 1.7, back 0.5, perp 0.6 widened by sigma_u = 0.8 (point 3, 0.4 s ahead).
+        let ([f, b, p], a) = u.widen(1.7, 0.5, 0.6, 0.8);
+        let (hf, hb, hp) = (3.53f64.sqrt(), 0.89f64.sqrt(), 1.0);
+        assert!((f as f64 - hf).abs() < 1e-6 && (b as f64 - hb).abs() < 1e-6 && (p as f64 - hp).abs() < 1e-6);
+        let ha = 2.2 / (hf + hb) * 0.6;
+        assert!((a as f64 - ha).abs() < 1e-6, "{a} vs {ha}");
+        let mut cost = PgifConfig {
+            weight: 1.0,
+            uncertainty: Some(u),
+            ..PgifConfig::paper()
+        }
+        .build()
+        .unwrap();
+        walker_ahead(&mut cost, 4);
+        // Point 3 is 0.4 s ahead: sigma_u = 0.8. Ahead at 1 m and beside at 1 m, by hand.
+        let got = running_at(&cost, 3, &[[1.0, 0.0], [0.0, 1.0]]);
+        let speed = 1.0f64 + 1e-6;
+        let sigma_front = 1.2 + 0.5 * speed;
+        let front = (sigma_front * sigma_front + 0.64).sqrt();
+        // Mass factor: (s_front + s_back) / (s_front' + s_back') * sigma_perp / sigma_perp'.
+        let amp = (sigma_front + 0.5) / (front + hb) * 0.6 / hp;
+        let hand = [amp * (-0.5 / (front * front)).exp(), amp * (-0.5f64).exp()];
+        for (g, h) in got.iter().zip(hand) {
+            assert!((*g as f64 - h).abs() < 1e-5, "{got:?} vs {hand:?}");
+        }
+        // No look-ahead, no widening: point 0 of a solve at its own prediction time.
+        let plain = u.widen(1.7, 0.5, 0.6, 0.0);
+        assert_eq!(plain, ([1.7, 0.5, 0.6], 1.0));
+        let peak_only = PredictionUncertainty { normalize: false, ..u };
+        assert_eq!(peak_only.widen(1.7, 0.5, 0.6, 0.8).1, 1.0);
+    }
+
+    #[test]
+    fn published_options_leave_the_field_unchanged() {
+        let mut cost = PgifConfig {
+            weight: 1.0,
+            ..PgifConfig::paper()
+        }
+        .build()
+        .unwrap();
+        walker_ahead(&mut cost, 3);
+        let far = running_at(&cost, 2, &[[1.0, 0.0]])[0] as f64;
+        assert!((far - reference([1.0, 0.0], [0.0, 0.0], [1.0, 0.0])).abs() < 1e-6);
+    }
+
+    #[test]
+    fn short_predictions_and_bad_parameters_are_errors() {
+        let mut cost = PgifConfig::paper().build().unwrap();
+        let state = [0.0; 3];
+        let agents = AgentPredictions::from_fn(&[0.1], &[AgentState::default()], |_, _| AgentState::default());
+        assert!(
+            cost.prepare(&SolveContext::new(0.0, &state).with_agents(&agents), 2)
+                .is_err()
+        );
+        assert_eq!(
+            PgifConfig {
+                weight: f32::NAN,
+                ..PgifConfig::paper()
+            }
+            .build()
+            .unwrap_err()
+            .field(),
+            Some("pgif.weight")
+        );
+        assert_eq!(
+            PgifConfig {
+                sigma_perp: 0.0,
+                ..PgifConfig::paper()
+            }
+            .build()
+            .unwrap_err()
+            .field(),
+            Some("pgif.sigma_perp")
+        );
+        for discount in [0.0, 1.5, f32::NAN] {
+            assert_eq!(
+                PgifConfig {
+                    discount,
+                    ..PgifConfig::paper()
+                }
+                .build()
+                .unwrap_err()
+                .field(),
+                Some("pgif.discount")
+            );
+        }
+        assert_eq!(
+            PgifConfig {
+                uncertainty: Some(PredictionUncertainty {
+                    growth: -0.1,
+                    normalize: true
+                }),
+                ..PgifConfig::paper()
+            }
+            .build()
+            .unwrap_err()
+            .field(),
+            Some("pgif.uncertainty.growth")
+        );
+    }
+}
