@@ -1,5 +1,7 @@
 //! The conformance suite every backend runs: the same checks for the serial, rayon and wgpu
-//! backends, and for a third-party backend with one macro call.
+//! backends, and for a third-party backend with one macro call. It is behind the core's
+//! `conformance` feature, which a backend enables for its tests only
+//! (`mppi = { version = "0.1", features = ["conformance"] }` in `[dev-dependencies]`).
 //!
 //! A [`Case`] is a config, a problem, a start state and optional walking pedestrians. The
 //! checks: [`agrees_with_serial`] (every rollout cost, the winning rollout and the nominal, solve
