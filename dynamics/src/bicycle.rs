@@ -87,7 +87,7 @@ mppi::wgsl_record! {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use mppi::problem::step_single;
+    use mppi::step_single;
 
     #[test]
     fn straight_line_with_acceleration() {

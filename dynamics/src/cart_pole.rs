@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 /// per control step.
 ///
 /// ```
-/// use mppi::problem::step_single;
+/// use mppi::step_single;
 /// use mppi_dynamics::CartPole;
 /// // Pushing the cart right tips the pole left (negative theta).
 /// let mut s = [0.0, 0.0, 0.0, 0.0];
@@ -141,7 +141,7 @@ mppi::wgsl_record! {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use mppi::problem::step_single;
+    use mppi::step_single;
 
     #[test]
     fn hanging_at_rest_is_an_equilibrium_and_upright_is_unstable() {

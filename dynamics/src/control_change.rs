@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 /// copy of `x`).
 ///
 /// ```
-/// use mppi::problem::step_single;
+/// use mppi::step_single;
 /// use mppi_dynamics::{DoubleIntegrator, WithControlChange};
 /// let model = WithControlChange::new(DoubleIntegrator);
 /// // At (0, 0) moving at (1, 0), the last command (0.5, 0), no change yet.

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 /// Euler: `v' = v + a dt`, `p' = p + v' dt`.
 ///
 /// ```
-/// use mppi::problem::step_single;
+/// use mppi::step_single;
 /// use mppi_dynamics::DoubleIntegrator;
 /// let mut x = [0.0, 0.0, 1.0, 0.0];
 /// step_single(&DoubleIntegrator, &mut x, &[0.0, 2.0], 0.5);

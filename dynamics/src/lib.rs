@@ -16,7 +16,7 @@
 //! parameter is checked by [`mppi::Dynamics::validate`] however the model is built.
 //!
 //! ```
-//! use mppi::problem::step_single;
+//! use mppi::step_single;
 //! use mppi_dynamics::Unicycle;
 //! let mut x = [0.0, 0.0, 0.0];
 //! step_single(&Unicycle, &mut x, &[1.0, 0.0], 0.1);

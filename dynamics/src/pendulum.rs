@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 /// `omega' = omega + (g / l sin(theta) + (u - b omega) / (m l^2)) dt`, `theta' = theta + omega' dt`.
 ///
 /// ```
-/// use mppi::problem::step_single;
+/// use mppi::step_single;
 /// use mppi_dynamics::Pendulum;
 /// // Hanging straight down at rest stays there.
 /// let mut x = [std::f32::consts::PI, 0.0];
@@ -113,7 +113,7 @@ mppi::wgsl_record! {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use mppi::problem::step_single;
+    use mppi::step_single;
 
     #[test]
     fn one_step_by_hand() {

@@ -55,7 +55,7 @@ impl DynamicsSpec for Unicycle {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use mppi::problem::step_single;
+    use mppi::step_single;
 
     #[test]
     fn heading_is_updated_before_position() {

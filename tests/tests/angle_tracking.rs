@@ -2,7 +2,7 @@
 //! (pytorch_mppi's README problem: g / l = 15, 1 / (m l^2) = 3, torque in [-2, 2], T = 15,
 //! lambda 1, noise variance 10) from hanging at rest, with `state_tracking` to upright.
 
-use mppi::problem::step_single;
+use mppi::step_single;
 use mppi::{Controller, MppiConfig, Problem, SerialBackend};
 use mppi_costs::StateTracking;
 use mppi_costs::terms::wrap_angle;

@@ -3,7 +3,7 @@
 mod common;
 
 use common::{DT, GOAL, distance, paper_problem};
-use mppi::problem::step_single;
+use mppi::step_single;
 use mppi::{AgentPredictions, Controller, FnCost, FnDynamics, MppiConfig, Problem, SerialBackend, SolveContext, Track};
 use mppi_dynamics::Unicycle;
 use mppi_predictors::{MotionModel, Oracle};

@@ -2,7 +2,7 @@
 //! carrying its last control and its change, drives to a target with and without the term on
 //! the same seed.
 
-use mppi::problem::step_single;
+use mppi::step_single;
 use mppi_costs::{ControlRate, StateTracking};
 use mppi_dynamics::{DoubleIntegrator, WithControlChange};
 

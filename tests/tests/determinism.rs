@@ -3,7 +3,7 @@
 mod common;
 
 use common::{DT, fingerprint, paper_problem, predictions, three_pedestrians};
-use mppi::problem::step_single;
+use mppi::step_single;
 use mppi::{Backend, Controller, MppiConfig, SerialBackend, SolveContext, SolveReport};
 use mppi_cpu::{RayonBackend, SpinBackend};
 use mppi_dynamics::Unicycle;

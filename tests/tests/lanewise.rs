@@ -5,7 +5,7 @@
 mod common;
 
 use common::fingerprint;
-use mppi::problem::step_single;
+use mppi::step_single;
 use mppi::{
     Backend, Batch, BatchMut, Controller, Cost, Dynamics, FnCost, FnDynamics, LaneCost, LaneDynamics, MppiConfig,
     Problem, Real, RealCost, RealDynamics, SerialBackend, SolveContext,

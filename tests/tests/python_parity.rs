@@ -4,7 +4,7 @@
 //! the same states and times to the Python controller and asserts the same bits. This test
 //! fails when the committed file no longer matches the Rust API; `MPPI_BLESS=1` rewrites it.
 
-use mppi::problem::step_single;
+use mppi::step_single;
 use mppi::{AgentPredictions, AgentState, Controller, MppiConfig, ProblemSpec, SerialBackend, SolveContext};
 use serde::{Deserialize, Serialize};
 

@@ -3,7 +3,7 @@
 mod common;
 
 use common::{DT, GOAL, fingerprint, paper_problem, predictions, three_pedestrians};
-use mppi::problem::step_single;
+use mppi::step_single;
 use mppi::{AgentPredictions, Controller, Cost, MppiConfig, Problem, SerialBackend, SolveContext, SolveReport};
 use mppi_costs::PgifConfig;
 use mppi_dynamics::Unicycle;

@@ -2,7 +2,7 @@
 //! fixed discs, built-in parts only, reaches the goal without touching a disc on every seed,
 //! and its snippet stays within 15 lines.
 
-use mppi::problem::step_single;
+use mppi::step_single;
 use mppi_costs::{FixedObstacles, StateTracking};
 use mppi_dynamics::DoubleIntegrator;
 

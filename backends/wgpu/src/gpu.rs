@@ -53,6 +53,30 @@ const TRIED: &[(wgpu::Backends, &str)] = &[
 ];
 
 impl Gpu {
+    /// The device for a test: [`Gpu::new`], except that a missing adapter is `Ok(None)` when
+    /// the environment says to skip GPU tests (`MPPI_SKIP_GPU=1`) and an error otherwise, so a
+    /// green run means the GPU tests ran.
+    ///
+    /// ```no_run
+    /// let Some(gpu) = mppi_wgpu::Gpu::for_tests().expect("no GPU adapter (MPPI_SKIP_GPU=1 skips)") else {
+    ///     return; // skipped, and said so on stderr
+    /// };
+    /// # let _ = gpu;
+    /// ```
+    pub fn for_tests() -> Result<Option<Self>, GpuError> {
+        match Self::new() {
+            Ok(gpu) => {
+                eprintln!("wgpu adapter: {}", gpu.description());
+                Ok(Some(gpu))
+            }
+            Err(e) if std::env::var("MPPI_SKIP_GPU").is_ok_and(|v| v == "1") => {
+                eprintln!("skipping a GPU test (MPPI_SKIP_GPU=1): {e}");
+                Ok(None)
+            }
+            Err(e) => Err(e),
+        }
+    }
+
     /// Opens the first adapter found on the platform's native API (Metal, DX12), then Vulkan,
     /// then OpenGL ES, preferring a discrete GPU.
     /// Fails with [`GpuError::NoAdapter`], naming what was tried, when there is none.

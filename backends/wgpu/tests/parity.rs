@@ -1,6 +1,6 @@
 //! CPU vs wgpu parity, layer by layer: generator words, normals and math, per-rollout costs,
-//! the updated nominal and the winning rollout. Without an adapter these tests say so and pass,
-//! unless `MPPI_REQUIRE_GPU=1` (set by CI), which makes a missing adapter a failure.
+//! the updated nominal and the winning rollout. Without an adapter these tests fail, unless
+//! `MPPI_SKIP_GPU=1` says to skip them (they then say so and pass).
 
 use mppi::conformance::{Case, Tolerance, agrees_with_serial};
 use mppi::sampling::NoiseKey;
@@ -13,21 +13,9 @@ use mppi_costs::{
 use mppi_dynamics::{CartPole, DoubleIntegrator, KinematicBicycle, Pendulum, Unicycle, WithControlChange};
 use mppi_wgpu::{Gpu, WgpuBackend};
 
-/// The device, or `None` (after saying why) when there is none and CI does not require one.
+/// The device, or `None` when there is none and the run says to skip (`MPPI_SKIP_GPU=1`).
 fn gpu() -> Option<Gpu> {
-    match Gpu::new() {
-        Ok(gpu) => {
-            eprintln!("wgpu adapter: {}", gpu.description());
-            Some(gpu)
-        }
-        Err(e) if std::env::var("MPPI_REQUIRE_GPU").is_ok_and(|v| v == "1") => {
-            panic!("MPPI_REQUIRE_GPU=1 but {e}")
-        }
-        Err(e) => {
-            eprintln!("skipping GPU parity test: {e}");
-            None
-        }
-    }
+    Gpu::for_tests().expect("no GPU adapter: install Mesa's lavapipe, or set MPPI_SKIP_GPU=1 to skip")
 }
 
 #[test]

@@ -2,7 +2,7 @@
 
 use std::time::Instant;
 
-use mppi::problem::step_single;
+use mppi::step_single;
 use mppi::{Backend, ConfigError, Controller, MppiConfig, Problem, SolveContext, SolveError, SolveLog};
 use mppi_costs::ControlEffort;
 use mppi_dynamics::KinematicBicycle;

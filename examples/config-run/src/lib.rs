@@ -46,7 +46,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use mppi::problem::step_single;
+use mppi::step_single;
 use mppi::{
     AgentPredictions, AgentState, Backend, ConfigError, Controller, MppiConfig, ProblemSpec, SerialBackend,
     SolveContext, SolveError, SolveLog,

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use mppi::problem::step_single;
+use mppi::step_single;
 use mppi::{Backend, ConfigError, Controller, Handle, MppiConfig, Problem, SolveContext, SolveError, SolveLog};
 use mppi_costs::{Costmap, Inflation, OccupancyGrid, TerminalGoal, load_map};
 use mppi_dynamics::Unicycle;

@@ -1,7 +1,7 @@
 //! Cart-pole swing-up, written as a user would: the built-in model
 //! ([`mppi_dynamics::CartPole`], state `(x, x', theta, theta')` with `theta = 0` upright, 5
 //! Euler substeps per control step), a cost written once over [`mppi::Real`]
-//! ([`SwingUpCost`], run 16 rollouts per instruction by [`mppi::LaneCost`]) in this
+//! ([`SwingUpCost`], run 16 rollouts side by side by [`mppi::LaneCost`]) in this
 //! one file, the closed loop and its check.
 //!
 //! - [`SwingUpCost`]: `20 (1 - cos theta) + 0.5 x^2 + 0.1 x'^2 + 0.05 theta'^2 + 1e-3 F^2`,
@@ -22,7 +22,7 @@ pub mod figures;
 
 use std::time::Instant;
 
-use mppi::problem::step_single;
+use mppi::step_single;
 use mppi::{Backend, ConfigError, Controller, LaneCost, MppiConfig, Problem, Real, RealCost, SolveContext, SolveLog};
 use mppi_dynamics::CartPole;
 

@@ -1,6 +1,6 @@
 //! The benchmark on the wgpu backend (`cargo test -p social-nav --features wgpu`): every shipped
 //! preset assembles into a valid kernel, and a closed-loop episode follows the CPU run. The
-//! episode test skips without an adapter unless `MPPI_REQUIRE_GPU=1` (set by CI).
+//! episode test fails without an adapter unless `MPPI_SKIP_GPU=1` says to skip it.
 #![cfg(feature = "wgpu")]
 
 use std::path::Path;
@@ -42,10 +42,9 @@ fn every_preset_assembles_into_a_valid_kernel() {
 /// ends the same way.
 #[test]
 fn episode_follows_the_cpu_run() {
-    let gpu = match Gpu::new() {
-        Ok(gpu) => gpu,
-        Err(e) if std::env::var("MPPI_REQUIRE_GPU").is_ok_and(|v| v == "1") => panic!("MPPI_REQUIRE_GPU=1 but {e}"),
-        Err(e) => return eprintln!("skipping GPU episode test: {e}"),
+    let Some(gpu) = Gpu::for_tests().expect("no GPU adapter: install Mesa's lavapipe, or set MPPI_SKIP_GPU=1 to skip")
+    else {
+        return;
     };
     let paper = BenchmarkConfig::paper();
     // The conservatism study's best variant: an adaptively scaled PGIF term (a generated WGSL

@@ -85,7 +85,8 @@ pub struct MppiConfig {
     #[serde(default = "default_one")]
     pub update_divisor: f32,
     /// Full channel covariance of the noise (overrides `noise_sigma`, which must then hold the
-    /// square roots of its diagonal); factorised with faer's Cholesky. See [`crate::sampling`].
+    /// square roots of its diagonal); factorised with the core's own
+    /// Cholesky in f64 (`mppi/src/math/linalg.rs`; tested bit for bit against faer's). See [`crate::sampling`].
     #[serde(default)]
     pub noise_covariance: Option<Vec<Vec<f32>>>,
     /// AR(1) coefficient rho in [0, 1) of the noise along the horizon (0: white). See
@@ -212,7 +213,8 @@ impl MppiConfig {
 
     /// The library default for controls bounded by `control_min` and `control_max`: K = 512,
     /// T = 40, dt = 0.1, lambda = 1, noise sigma a quarter of each control range, shifted warm
-    /// start, textbook rollout points, control cost weight 0.1 lambda, mildly time-correlated
+    /// start, textbook rollout points, control cost weight gamma = 0.1 (fixed, not scaled with
+    /// lambda), mildly time-correlated
     /// noise (rho = 0.5) and Savitzky-Golay smoothing (window 9, order 3). Adaptive
     /// temperature, covariance and iterations are off: turn them on per problem.
     pub fn for_bounds(control_min: &[f32], control_max: &[f32]) -> Self {

@@ -77,7 +77,7 @@
 //! vector wrapper to use the wide instructions.
 //!
 //! ```
-//! use mppi::problem::step_single;
+//! use mppi::step_single;
 //! use mppi::math::Real;
 //! use mppi::problem::{LaneDynamics, RealDynamics};
 //! /// A damped pendulum: state (angle, rate), control torque.
