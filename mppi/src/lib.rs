@@ -67,7 +67,7 @@ pub use problem::{
     PredictorSpec, Problem, ProblemSpec, RealCost, RealDynamics, SolveContext, step_single,
 };
 pub use sampling::NoiseGenerator;
-pub use update::UpdateRule;
+pub use update::{UpdateRule, UpdateRuleSpec};
 
 #[doc(hidden)]
 pub use bytemuck as __bytemuck;

@@ -1,7 +1,7 @@
 //! The update rules in closed form: CEM converges on a quadratic, predictive sampling never
 //! makes the nominal worse.
 
-use mppi::{Controller, FnCost, FnDynamics, MppiConfig, Problem, SerialBackend, SolveContext, UpdateRule};
+use mppi::{Controller, FnCost, FnDynamics, MppiConfig, Problem, SerialBackend, SolveContext, UpdateRuleSpec};
 
 /// Controls that track `target(t)` on two channels, whatever the state (a quadratic in the
 /// controls with its minimum inside the bounds), plus a pull of the state to the origin.
@@ -21,7 +21,7 @@ fn target(t: usize) -> [f32; 2] {
     [0.3 + 0.01 * t as f32, -0.2]
 }
 
-fn config(rule: UpdateRule) -> MppiConfig {
+fn config(rule: UpdateRuleSpec) -> MppiConfig {
     MppiConfig {
         samples: 256,
         horizon: 10,
@@ -35,10 +35,10 @@ fn config(rule: UpdateRule) -> MppiConfig {
 
 #[test]
 fn cem_converges_on_a_quadratic_and_its_spread_shrinks_to_the_floor() {
-    let rule = UpdateRule::Cem {
+    let rule = UpdateRuleSpec::Cem(mppi::update::Cem {
         elite_fraction: 0.1,
         spread_floor: 0.02,
-    };
+    });
     let mut ctrl = Controller::new(config(rule), quadratic(), SerialBackend::default()).unwrap();
     let state = [0.0, 0.0];
     for _ in 0..40 {
@@ -66,8 +66,8 @@ fn cem_converges_on_a_quadratic_and_its_spread_shrinks_to_the_floor() {
 #[test]
 fn predictive_sampling_never_increases_the_nominal_cost() {
     let config = MppiConfig {
-        update_rule: UpdateRule::PredictiveSampling,
-        ..config(UpdateRule::Mppi)
+        update_rule: UpdateRuleSpec::PredictiveSampling,
+        ..config(UpdateRuleSpec::Mppi)
     };
     let mut ctrl = Controller::new(config, quadratic(), SerialBackend::default()).unwrap();
     let state = [0.5, -0.5];
@@ -99,11 +99,63 @@ fn predictive_sampling_never_increases_the_nominal_cost() {
 #[test]
 fn predictive_sampling_rejects_a_divisor_and_smoothing_by_name() {
     let mut ps = MppiConfig::paper();
-    ps.update_rule = UpdateRule::PredictiveSampling;
+    ps.update_rule = UpdateRuleSpec::PredictiveSampling;
     assert_eq!(ps.validate().unwrap_err().field(), Some("update_divisor"));
     ps.update_divisor = 1.0;
     assert!(ps.validate().is_ok());
     let mut smoothed = MppiConfig::for_bounds(&[-1.0], &[1.0]);
-    smoothed.update_rule = UpdateRule::PredictiveSampling;
+    smoothed.update_rule = UpdateRuleSpec::PredictiveSampling;
     assert_eq!(smoothed.validate().unwrap_err().field(), Some("smoothing"));
+}
+
+/// A rule of one's own, written outside the crate: the best two rollouts, weighed alike, and a
+/// spread halved every iteration; it refuses a config with one sample.
+#[derive(Debug)]
+struct BestTwo;
+
+impl mppi::UpdateRule for BestTwo {
+    fn check(&self, config: &MppiConfig) -> Result<(), mppi::ConfigError> {
+        mppi::error::ensure(config.samples >= 2, "samples", config.samples, "best-two needs two")
+    }
+
+    fn weigh(&self, costs: &[f32], _: &mppi::update::WeightStats, order: &mut Vec<usize>, weights: &mut [f32]) -> f32 {
+        order.clear();
+        order.extend(0..costs.len());
+        order.sort_by(|&a, &b| costs[a].total_cmp(&costs[b]));
+        weights.fill(0.0);
+        weights[order[0]] = 0.5;
+        weights[order[1]] = 0.5;
+        2.0
+    }
+
+    fn refit_spread(&self, _: &mut mppi::update::SpreadFit<'_>, spread: &mut [f32]) {
+        spread.iter_mut().for_each(|s| *s *= 0.5);
+    }
+}
+
+#[test]
+fn a_rule_of_ones_own_plugs_in() {
+    let ctrl = Controller::new(config(UpdateRuleSpec::Mppi), quadratic(), SerialBackend::default()).unwrap();
+    let mut ctrl = ctrl.with_update_rule(BestTwo).unwrap();
+    let report = ctrl.solve(&SolveContext::new(0.0, &[0.0, 0.0])).unwrap().clone();
+    let mut order: Vec<usize> = (0..256).collect();
+    order.sort_by(|&a, &b| ctrl.rollout_costs()[a].total_cmp(&ctrl.rollout_costs()[b]));
+    let weighted: Vec<usize> = (0..256).filter(|&k| ctrl.weights()[k] > 0.0).collect();
+    let mut best_two = order[..2].to_vec();
+    best_two.sort();
+    assert_eq!(weighted, best_two);
+    assert_eq!(report.effective_sample_size, 2.0);
+    assert_eq!(ctrl.spread(), [0.5, 0.5]);
+    ctrl.solve(&SolveContext::new(0.1, &[0.0, 0.0])).unwrap();
+    assert_eq!(ctrl.spread(), [0.25, 0.25]);
+    ctrl.reset();
+    assert_eq!(ctrl.spread(), [1.0, 1.0]);
+    // The rule's own check runs against the config.
+    let one = MppiConfig {
+        samples: 1,
+        ..config(UpdateRuleSpec::Mppi)
+    };
+    let ctrl = Controller::new(one, quadratic(), SerialBackend::default()).unwrap();
+    let err = ctrl.with_update_rule(BestTwo).err().unwrap();
+    assert_eq!(err.field(), Some("samples"));
 }

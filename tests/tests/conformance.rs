@@ -51,15 +51,15 @@ fn cases() -> Vec<Case> {
         ..MppiConfig::for_bounds(&[-10.0], &[10.0])
     };
     let cem = MppiConfig {
-        update_rule: mppi::UpdateRule::Cem {
+        update_rule: mppi::UpdateRuleSpec::Cem(mppi::update::Cem {
             elite_fraction: 0.1,
             spread_floor: 0.05,
-        },
+        }),
         ..correlated.clone()
     };
     let predictive = MppiConfig {
         samples: 100,
-        update_rule: mppi::UpdateRule::PredictiveSampling,
+        update_rule: mppi::UpdateRuleSpec::PredictiveSampling,
         smoothing: None,
         noise_time_correlation: 0.0,
         ..MppiConfig::for_bounds(&[-1.0, -1.0], &[1.0, 1.0])

@@ -208,15 +208,15 @@ fn update_rules_agree() {
         samples: 256,
         noise_covariance: Some(vec![vec![0.09, 0.03], vec![0.03, 0.16]]),
         noise_sigma: vec![0.3, 0.4],
-        update_rule: mppi::UpdateRule::Cem {
+        update_rule: mppi::UpdateRuleSpec::Cem(mppi::update::Cem {
             elite_fraction: 0.1,
             spread_floor: 0.05,
-        },
+        }),
         ..MppiConfig::for_bounds(&[0.0, -1.0], &[1.5, 1.0])
     };
     compare(&gpu, "cem", cem, bicycle, &[0.0, 0.0, 0.0, 0.5], 4);
     let predictive = MppiConfig {
-        update_rule: mppi::UpdateRule::PredictiveSampling,
+        update_rule: mppi::UpdateRuleSpec::PredictiveSampling,
         update_divisor: 1.0,
         ..MppiConfig::paper()
     };

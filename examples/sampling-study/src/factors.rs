@@ -2,7 +2,7 @@
 //! sampling field reset) plus one or two factors, each a set of `[mppi]` fields from a TOML
 //! file (the built-in `factors.toml`, or the user's).
 
-use mppi::{ConfigError, MppiConfig, UpdateRule};
+use mppi::{ConfigError, MppiConfig, UpdateRuleSpec};
 use serde::Deserialize;
 
 /// The built-in factors (`examples/sampling-study/factors.toml`).
@@ -54,7 +54,7 @@ pub fn white(config: &MppiConfig) -> MppiConfig {
         noise_knots: None,
         smoothing: None,
         adaptive_temperature: None,
-        update_rule: UpdateRule::Mppi,
+        update_rule: UpdateRuleSpec::Mppi,
         ..config.clone()
     }
 }

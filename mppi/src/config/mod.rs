@@ -8,7 +8,7 @@ use crate::sampling::NoiseKnots;
 use crate::sampling::NoiseShape;
 use crate::sampling::SplineNominal;
 use crate::sampling::{NoiseGenerator, NoiseLayout};
-use crate::update::UpdateRule;
+use crate::update::UpdateRuleSpec;
 
 /// Which rollout states are costed.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -125,7 +125,7 @@ pub struct MppiConfig {
     /// How rollout costs become the update's weights: MPPI's softmin (the default), CEM's
     /// elites or predictive sampling's best rollout (see [`crate::update`]).
     #[serde(default)]
-    pub update_rule: UpdateRule,
+    pub update_rule: UpdateRuleSpec,
     /// MPPI iterations per solve (each samples around the previous iteration's update).
     #[serde(default = "default_iterations")]
     pub iterations: usize,
@@ -204,7 +204,7 @@ impl MppiConfig {
             control_cost_weight: 0.0,
             smoothing: None,
             adaptive_temperature: None,
-            update_rule: UpdateRule::Mppi,
+            update_rule: UpdateRuleSpec::Mppi,
             iterations: 1,
             time_budget_ms: None,
             memory_limit_bytes: None,
@@ -245,7 +245,7 @@ impl MppiConfig {
             control_cost_weight: 0.1,
             smoothing: Some(SavitzkyGolay { window: 9, order: 3 }),
             adaptive_temperature: None,
-            update_rule: UpdateRule::Mppi,
+            update_rule: UpdateRuleSpec::Mppi,
             iterations: 1,
             time_budget_ms: None,
             memory_limit_bytes: None,
@@ -442,7 +442,7 @@ impl MppiConfig {
                 "must be finite and above min",
             )?;
         }
-        self.update_rule.check(self.update_divisor, self.smoothing.is_some())?;
+        self.update_rule.build().check(self)?;
         ensure(
             self.iterations >= 1,
             "iterations",
@@ -499,7 +499,7 @@ mod tests {
         );
         assert_eq!(field_of(|c| c.samples = usize::MAX / 4), "samples");
         assert_eq!(
-            field_of(|c| c.update_rule = UpdateRule::PredictiveSampling),
+            field_of(|c| c.update_rule = UpdateRuleSpec::PredictiveSampling),
             "update_divisor"
         );
         assert_eq!(field_of(|c| c.noise_log_normal_sigma = 2.0), "noise_log_normal_sigma");
@@ -527,10 +527,10 @@ mod tests {
     #[test]
     fn presets_are_valid_and_round_trip() {
         let sampling = MppiConfig {
-            update_rule: UpdateRule::Cem {
+            update_rule: UpdateRuleSpec::Cem(crate::update::Cem {
                 elite_fraction: 0.2,
                 spread_floor: 0.1,
-            },
+            }),
             noise_log_normal_sigma: 0.3,
             noise_knots: Some(NoiseKnots {
                 count: 5,
@@ -552,17 +552,20 @@ mod tests {
     fn update_rules_read_from_toml() {
         #[derive(Deserialize)]
         struct Fragment {
-            update_rule: UpdateRule,
+            update_rule: UpdateRuleSpec,
         }
         let read = |rule: &str| toml::from_str::<Fragment>(&format!("update_rule = {rule}")).map(|f| f.update_rule);
-        assert_eq!(read("\"mppi\"").unwrap(), UpdateRule::Mppi);
-        assert_eq!(read("\"predictive_sampling\"").unwrap(), UpdateRule::PredictiveSampling);
+        assert_eq!(read("\"mppi\"").unwrap(), UpdateRuleSpec::Mppi);
+        assert_eq!(
+            read("\"predictive_sampling\"").unwrap(),
+            UpdateRuleSpec::PredictiveSampling
+        );
         assert_eq!(
             read("{ cem = { elite_fraction = 0.1, spread_floor = 0.05 } }").unwrap(),
-            UpdateRule::Cem {
+            UpdateRuleSpec::Cem(crate::update::Cem {
                 elite_fraction: 0.1,
                 spread_floor: 0.05
-            }
+            })
         );
         let err = read("{ cem = { elite_fraction = 0.1, spred_floor = 0.05 } }")
             .unwrap_err()

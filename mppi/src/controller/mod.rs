@@ -24,7 +24,7 @@ use crate::sampling::NoiseShape;
 use crate::sampling::SplineNominal;
 use crate::sampling::{NoiseKey, NoiseLayout};
 use crate::update::Smoother;
-use crate::update::UpdateRule;
+use crate::update::{SpreadFit, UpdateRule};
 use crate::update::{WeightStats, weigh};
 
 /// An MPPI controller over a [`Problem`], evaluating rollouts with backend `B`.
@@ -77,7 +77,9 @@ struct Plan {
     config: MppiConfig,
     layout: NoiseLayout,
     shape: NoiseShape,
-    /// Per-channel scale of the noise: the CEM's refit spread, ones for the other rules.
+    /// The update rule (the config's, or one given with `Controller::with_update_rule`).
+    rule: Box<dyn UpdateRule>,
+    /// Per-channel scale of the noise: the rule's refit spread (CEM's), ones for the others.
     spread: Vec<f32>,
     nominal: Vec<f32>,
     /// `gamma Sigma^-1 u_t` per step, refreshed before each evaluation.
@@ -111,7 +113,7 @@ impl Plan {
                 layout: self.layout,
                 shape: &self.shape,
                 spread: &self.spread,
-                nominal_first: c.update_rule.samples_nominal(),
+                nominal_first: self.rule.samples_nominal(),
             }),
             control_cost: (c.control_cost_weight > 0.0 && key.is_some()).then_some(&self.control_cost_gradient[..]),
             control_min: &c.control_min,
@@ -221,6 +223,7 @@ impl<B: Backend> Controller<B> {
             trajectory: Vec::with_capacity(t * nx),
             rollout_stride: 0,
             plan: Plan {
+                rule: config.update_rule.build(),
                 layout,
                 shape,
                 spread: vec![1.0; nu],
@@ -232,6 +235,16 @@ impl<B: Backend> Controller<B> {
             problem,
             backend,
         })
+    }
+
+    /// The controller with an update rule of one's own in place of the config's
+    /// `update_rule` (which [`Controller::config`] still shows), checked against the config.
+    /// See [`UpdateRule`] for an example.
+    pub fn with_update_rule(mut self, rule: impl UpdateRule + 'static) -> Result<Self, ConfigError> {
+        rule.check(&self.plan.config)?;
+        self.plan.rule = Box::new(rule);
+        self.plan.spread.fill(1.0);
+        Ok(self)
     }
 
     /// The configuration.
@@ -453,8 +466,7 @@ impl<B: Backend> Controller<B> {
         }
         ctx.agents.check_finite()?;
         let c = &self.plan.config;
-        let (iterations, adaptive, temperature, rule) =
-            (c.iterations, c.adaptive_temperature, c.temperature, c.update_rule);
+        let (iterations, adaptive, temperature) = (c.iterations, c.adaptive_temperature, c.temperature);
         let deadline = c
             .time_budget_ms
             .map(|ms| started + Duration::from_secs_f64(f64::from(ms) / 1e3));
@@ -481,9 +493,10 @@ impl<B: Backend> Controller<B> {
             }
             let stats = match weigh(&self.rollout_totals, temperature, adaptive, &mut self.weights) {
                 Ok(stats) => WeightStats {
-                    ess: rule
-                        .reweigh(&self.rollout_totals, stats.best, &mut self.order, &mut self.weights)
-                        .unwrap_or(stats.ess),
+                    ess: self
+                        .plan
+                        .rule
+                        .weigh(&self.rollout_totals, &stats, &mut self.order, &mut self.weights),
                     ..stats
                 },
                 Err(e) => {
@@ -544,26 +557,22 @@ impl<B: Backend> Controller<B> {
         }
     }
 
-    /// The CEM's spread for the next iteration, from the elites of this one (which sampled
-    /// around the current nominal and spread); nothing for the other rules.
+    /// The rule's noise spread for the next iteration, from this one's weighted rollouts
+    /// (which sampled around the current nominal and spread).
     fn refit_spread(&mut self, state: &[f32], key: NoiseKey) {
-        let UpdateRule::Cem { spread_floor, .. } = self.plan.config.update_rule else {
-            return;
-        };
         let nu = self.plan.spread.len();
         let mut spread = [0.0f32; crate::sampling::MAX_CHANNELS];
+        spread[..nu].copy_from_slice(&self.plan.spread);
         let job = self.plan.job(&self.problem, state, Some(key));
-        let sigma = &self.plan.config.noise_sigma;
-        let controls = |k: usize, out: &mut [f32]| job.rollout_controls(k, out);
-        crate::update::refit_spread(
-            &self.weights,
-            &self.update,
-            sigma,
-            spread_floor,
-            &mut self.sample,
-            controls,
-            &mut spread[..nu],
-        );
+        let mut controls = |k: usize, out: &mut [f32]| job.rollout_controls(k, out);
+        let mut fit = SpreadFit {
+            weights: &self.weights,
+            mean: &self.update,
+            sigma: &self.plan.config.noise_sigma,
+            controls: &mut controls,
+            sample: &mut self.sample,
+        };
+        self.plan.rule.refit_spread(&mut fit, &mut spread[..nu]);
         self.plan.spread.copy_from_slice(&spread[..nu]);
     }
 
