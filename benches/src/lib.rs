@@ -10,7 +10,7 @@ pub mod pendulum;
 pub mod scalar;
 
 use mppi::{AgentPredictions, AgentState, Backend, Controller, MppiConfig, NoiseGenerator};
-use mppi_costs::StandingPedestrians;
+use mppi_costs::StandingAgents;
 use social_nav::config::BenchmarkConfig;
 use social_nav::episode::motion_models;
 use social_nav::scenario::{Level, generate};
@@ -69,7 +69,7 @@ pub fn paper_controller_with<B: Backend>(
 /// The paper's PGIF parameters, for benches that use the cost alone.
 pub fn paper_pgif() -> mppi_costs::PgifConfig {
     mppi_costs::PgifConfig {
-        standing: StandingPedestrians::Reference,
+        standing: StandingAgents::Reference,
         ..mppi_costs::PgifConfig::paper()
     }
 }

@@ -29,7 +29,7 @@ pub mod terms;
 pub use map::{Costmap, CostmapSpec, Inflation, OccupancyGrid, load_map};
 pub use terms::{
     AgentClearance, AgentClearanceConfig, ControlEffort, ControlRate, ControlTracking, FixedObstacles, GoalDistance,
-    PathDeviation, PathForm, Pgif, PgifConfig, PredictionUncertainty, StandingPedestrians, StateLimits, StateTracking,
+    PathDeviation, PathForm, Pgif, PgifConfig, PredictionUncertainty, StandingAgents, StateLimits, StateTracking,
     TerminalGoal,
 };
 

@@ -1,6 +1,6 @@
-//! Other agents (pedestrians): observed tracks in, predicted states per horizon step out.
+//! Other agents (pedestrians, robots, cars): their current and predicted states for one solve.
 
-use crate::error::{PredictError, SolveError};
+use crate::error::SolveError;
 
 /// Position and velocity of an agent at one time.
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -24,53 +24,6 @@ impl AgentState {
             velocity: [vx, vy],
         }
     }
-}
-
-/// The observed history of one agent: positions at strictly increasing times.
-#[derive(Debug, Clone, Copy)]
-pub struct Track<'a> {
-    /// Identifier of the agent (an oracle uses it to look up the true model).
-    pub id: usize,
-    /// Observation times (s), strictly increasing.
-    pub times: &'a [f32],
-    /// Observed positions (m), one per time.
-    pub positions: &'a [[f32; 2]],
-}
-
-impl Track<'_> {
-    /// Checks lengths and times; returns the number of observations.
-    pub fn validate(&self) -> Result<usize, PredictError> {
-        let id = self.id;
-        if self.times.len() != self.positions.len() {
-            return Err(PredictError::Length {
-                id,
-                what: format!("{} times but {} positions", self.times.len(), self.positions.len()),
-            });
-        }
-        if self.times.is_empty() {
-            return Err(PredictError::EmptyTrack { id });
-        }
-        let ordered = self.times.iter().all(|t| t.is_finite())
-            && self.times.windows(2).all(|w| w[1] > w[0])
-            && self.positions.iter().flatten().all(|p| p.is_finite());
-        if ordered {
-            Ok(self.times.len())
-        } else {
-            Err(PredictError::BadTimes { id })
-        }
-    }
-}
-
-/// Turns an agent's observed track into predicted states at given times.
-///
-/// Implement this for your own predictor; see `mppi-predictors` for constant velocity,
-/// circular-orbit fitting and the oracle of the paper's setting.
-pub trait Predictor: Send + Sync {
-    /// A short name for reports.
-    fn name(&self) -> &str;
-
-    /// Writes the predicted state at each of `times` (absolute seconds) into `out`.
-    fn predict(&self, track: &Track<'_>, times: &[f32], out: &mut [AgentState]) -> Result<(), PredictError>;
 }
 
 /// Current and predicted states of every agent for one solve.
@@ -100,7 +53,7 @@ impl AgentPredictions {
 
     /// Sets the times and current states, resizing storage (allocation-free once large enough).
     /// Predictions start as copies of the current states; fill them with
-    /// [`AgentPredictions::agent_mut`] or [`AgentPredictions::predict_with`].
+    /// [`AgentPredictions::agent_mut`] (or a predictor of `mppi-predictors`).
     pub fn reset(&mut self, times: &[f32], current: &[AgentState]) {
         self.times.clear();
         self.times.extend_from_slice(times);
@@ -124,20 +77,11 @@ impl AgentPredictions {
         p
     }
 
-    /// Fills every agent's predictions with `predictor` from its track.
-    pub fn predict_with(&mut self, predictor: &dyn Predictor, tracks: &[Track<'_>]) -> Result<(), PredictError> {
-        if tracks.len() != self.len() {
-            let id = tracks.get(self.len()).map_or(tracks.len(), |t| t.id);
-            return Err(PredictError::Length {
-                id,
-                what: format!("{} tracks for {} agents", tracks.len(), self.len()),
-            });
-        }
-        let steps = self.times.len();
-        for (i, track) in tracks.iter().enumerate() {
-            predictor.predict(track, &self.times, &mut self.predicted[i * steps..(i + 1) * steps])?;
-        }
-        Ok(())
+    /// The prediction times and agent `i`'s predictions, to fill in place (a predictor writes
+    /// one agent's states at every time).
+    pub fn times_and_agent_mut(&mut self, i: usize) -> (&[f32], &mut [AgentState]) {
+        let s = self.steps();
+        (&self.times, &mut self.predicted[i * s..(i + 1) * s])
     }
 
     /// Fails, naming the first one, when a time, current state or prediction is not finite

@@ -94,7 +94,7 @@ impl Case {
     }
 
     /// The same case among `walkers`.
-    pub fn with_walkers(mut self, walkers: Vec<AgentState>) -> Self {
+    pub fn with_agents(mut self, walkers: Vec<AgentState>) -> Self {
         self.walkers = walkers;
         self
     }

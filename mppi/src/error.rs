@@ -249,35 +249,3 @@ impl SolveError {
         matches!(self, Self::AllNonFinite { .. } | Self::NonFiniteNominal { .. })
     }
 }
-
-/// A prediction that could not be made from the given track.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[non_exhaustive]
-pub enum PredictError {
-    /// The track has no observations.
-    #[error("track {id} has no observations")]
-    EmptyTrack {
-        /// The track's id.
-        id: usize,
-    },
-    /// Observation times are not strictly increasing or not finite.
-    #[error("track {id}: observation times must be finite and strictly increasing")]
-    BadTimes {
-        /// The track's id.
-        id: usize,
-    },
-    /// Times and positions differ in length, or the output slice has the wrong length.
-    #[error("track {id}: {what}")]
-    Length {
-        /// The track's id.
-        id: usize,
-        /// Which lengths disagree.
-        what: String,
-    },
-    /// An oracle was asked about an agent it has no model for.
-    #[error("no motion model for agent {id}")]
-    UnknownAgent {
-        /// The agent's id.
-        id: usize,
-    },
-}

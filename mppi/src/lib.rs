@@ -6,8 +6,9 @@
 //!   ([`Batch`]); [`FnDynamics`] and [`FnCost`] adapt per-sample closures, and
 //!   [`LaneDynamics`] and [`LaneCost`] run a model written once over [`Real`] many rollouts
 //!   per instruction ([`problem`]).
-//! - [`Predictor`] turns observed [`Track`]s into [`AgentPredictions`] at the times the
-//!   controller asks for; a solve receives them in its [`SolveContext`].
+//! - Other agents reach a solve as [`AgentPredictions`] (current and predicted states at the
+//!   times the controller asks for) in its [`SolveContext`]; `mppi-predictors` makes them from
+//!   observed tracks.
 //! - [`Controller`] samples K control sequences around its nominal with noise keyed by
 //!   (seed, solve, rollout, step, channel) ([`sampling`]), evaluates them with a [`Backend`],
 //!   weighs them with a softmin of temperature lambda, and updates the nominal. Results are
@@ -55,16 +56,16 @@ pub mod problem;
 pub mod sampling;
 pub mod update;
 
-pub use agents::{AgentPredictions, AgentState, Predictor, Track};
+pub use agents::{AgentPredictions, AgentState};
 pub use config::{AdaptiveTemperature, MppiConfig, RolloutPoints, SavitzkyGolay};
 pub use controller::{Controller, SolveLog, SolveReport};
-pub use error::{ConfigError, PredictError, SolveError};
+pub use error::{ConfigError, SolveError};
 pub use gpu::{DeviceData, WgslCode, WgslData};
 pub use kernel::{Backend, DEFAULT_CHUNK, RolloutJob, SerialBackend, Workspace};
 pub use math::Real;
 pub use problem::{
     Batch, BatchMut, Cost, CostSpec, Dynamics, DynamicsSpec, FnCost, FnDynamics, Handle, LaneCost, LaneDynamics,
-    PredictorSpec, Problem, ProblemSpec, RealCost, RealDynamics, SolveContext, step_single,
+    Problem, ProblemSpec, RealCost, RealDynamics, SolveContext, step_single,
 };
 pub use sampling::NoiseGenerator;
 pub use update::{UpdateRule, UpdateRuleSpec};

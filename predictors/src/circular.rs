@@ -1,7 +1,8 @@
 //! Circular-orbit prediction: fit a circle to the track and follow it.
 
+use crate::{PredictError, Predictor, PredictorSpec, Track};
 use mppi::error::ensure;
-use mppi::{AgentState, ConfigError, PredictError, Predictor, PredictorSpec, Track};
+use mppi::{AgentState, ConfigError};
 use serde::{Deserialize, Serialize};
 
 use crate::ConstantVelocity;

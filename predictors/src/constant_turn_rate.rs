@@ -1,7 +1,8 @@
 //! Constant-turn-rate prediction: speed and turn rate estimated from the last observations.
 
+use crate::{PredictError, Predictor, PredictorSpec, Track};
 use mppi::error::ensure;
-use mppi::{AgentState, ConfigError, PredictError, Predictor, PredictorSpec, Track};
+use mppi::{AgentState, ConfigError};
 use serde::{Deserialize, Serialize};
 
 /// Follows a circular arc at constant speed `v` and turn rate `ω` from the last observed

@@ -1,7 +1,8 @@
 //! Constant-velocity prediction from an observed track.
 
+use crate::{PredictError, Predictor, PredictorSpec, Track};
 use mppi::error::ensure;
-use mppi::{AgentState, ConfigError, PredictError, Predictor, PredictorSpec, Track};
+use mppi::{AgentState, ConfigError};
 use serde::{Deserialize, Serialize};
 
 /// Extrapolates the last observed position with the mean velocity over the last `window`

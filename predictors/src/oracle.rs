@@ -1,6 +1,7 @@
 //! The oracle of the paper's setting: exact predictions from each agent's true motion model.
 
-use mppi::{AgentState, PredictError, Predictor, Track};
+use crate::{PredictError, Predictor, Track};
+use mppi::AgentState;
 use serde::{Deserialize, Serialize};
 
 /// A pedestrian's true motion, as the paper's scenarios define it.

@@ -261,7 +261,7 @@ fn unknown_kinds_are_named() {
     assert!(err.contains("agent_clearance") && err.contains("pgif"), "{err}");
     let err = parse(&problem_toml(r#"kind = "hovercraft""#)).unwrap_err();
     assert!(err.contains("hovercraft") && err.contains("unicycle"), "{err}");
-    let err = toml::from_str::<Box<dyn mppi::PredictorSpec>>("kind = \"crystal_ball\"")
+    let err = toml::from_str::<Box<dyn mppi_predictors::PredictorSpec>>("kind = \"crystal_ball\"")
         .unwrap_err()
         .to_string();
     assert!(
@@ -371,7 +371,7 @@ fn problem_spec_with_every_kind_loads_builds_and_round_trips() {
         "kind = \"constant_velocity\"\nwindow = 3",
         "kind = \"circular_orbit\"\nwindow = 8\nmax_radius = 50.0",
     ] {
-        let spec: Box<dyn mppi::PredictorSpec> = toml::from_str(text).unwrap();
+        let spec: Box<dyn mppi_predictors::PredictorSpec> = toml::from_str(text).unwrap();
         spec.build().unwrap();
     }
 }

@@ -4,9 +4,9 @@ mod common;
 
 use common::{DT, GOAL, distance, paper_problem};
 use mppi::step_single;
-use mppi::{AgentPredictions, Controller, FnCost, FnDynamics, MppiConfig, Problem, SerialBackend, SolveContext, Track};
+use mppi::{AgentPredictions, Controller, FnCost, FnDynamics, MppiConfig, Problem, SerialBackend, SolveContext};
 use mppi_dynamics::Unicycle;
-use mppi_predictors::{MotionModel, Oracle};
+use mppi_predictors::{MotionModel, Oracle, Predictor, Track};
 
 const MAX_STEPS: usize = 200;
 const GOAL_TOLERANCE: f32 = 0.5;
@@ -50,7 +50,7 @@ fn episode(pedestrians: &[MotionModel], pgif: bool) -> Episode {
                 positions: &positions[id..id + 1],
             })
             .collect();
-        agents.predict_with(&oracle, &tracks).unwrap();
+        oracle.predict_all(&tracks, &mut agents).unwrap();
         let report = ctrl.solve(&SolveContext::new(now, &x).with_agents(&agents)).unwrap();
         let u = report.command().to_vec();
         let before = [x[0], x[1]];
@@ -177,6 +177,6 @@ fn oracle_predictions_are_the_motion_model_at_the_prediction_times() {
             positions: &[],
         })
         .collect();
-    agents.predict_with(&Oracle::new(models.to_vec()), &tracks).unwrap();
+    Oracle::new(models.to_vec()).predict_all(&tracks, &mut agents).unwrap();
     assert_eq!(agents, expected);
 }

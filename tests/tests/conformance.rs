@@ -29,7 +29,7 @@ fn cases() -> Vec<Case> {
         || paper_problem(true),
         &[0.0, 0.0, 0.0],
     )
-    .with_walkers(walkers.clone())
+    .with_agents(walkers.clone())
     .with_solves(6);
     let discs = || {
         let mut obstacles = FixedObstacles::new(1000.0, 0.2);
@@ -99,7 +99,7 @@ fn cases() -> Vec<Case> {
         || paper_problem(true),
         &[0.0, 0.0, 0.0],
     )
-    .with_walkers(walkers.clone())
+    .with_agents(walkers.clone())
     .with_solves(6);
     let fast_coloured = MppiConfig {
         noise_generator: NoiseGenerator::Fast,

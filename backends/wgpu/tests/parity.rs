@@ -8,7 +8,7 @@ use mppi::sampling::{Interpolation, NoiseKnots};
 use mppi::{AgentState, Backend, Controller, MppiConfig, NoiseGenerator, Problem, SerialBackend, SolveContext};
 use mppi_costs::{
     AgentClearanceConfig, ControlEffort, ControlRate, ControlTracking, FixedObstacles, GoalDistance, PathDeviation,
-    PathForm, PgifConfig, PredictionUncertainty, StandingPedestrians, StateLimits, StateTracking, TerminalGoal,
+    PathForm, PgifConfig, PredictionUncertainty, StandingAgents, StateLimits, StateTracking, TerminalGoal,
 };
 use mppi_dynamics::{CartPole, DoubleIntegrator, KinematicBicycle, Pendulum, Unicycle, WithControlChange};
 use mppi_wgpu::{Gpu, WgpuBackend};
@@ -131,7 +131,7 @@ fn compare(
 ) {
     let case = Case::new(name, config, problem, start)
         .with_solves(solves)
-        .with_walkers(walkers());
+        .with_agents(walkers());
     agrees_with_serial(WgpuBackend::new(gpu), &case, Tolerance::GPU);
 }
 
@@ -140,9 +140,9 @@ mppi::backend_conformance!(
     backend: || gpu().map(|gpu| WgpuBackend::new(&gpu)),
     cases: [
         Case::new("pgif paper", MppiConfig::paper(), || navigation(PgifConfig::paper()), &[0.0, 0.0, 0.0])
-            .with_walkers(walkers()),
+            .with_agents(walkers()),
         Case::new("pgif paper, fast generator", MppiConfig { noise_generator: NoiseGenerator::Fast, ..MppiConfig::paper() }, || navigation(PgifConfig::paper()), &[0.0, 0.0, 0.0])
-            .with_walkers(walkers()),
+            .with_agents(walkers()),
         Case::new("double integrator", MppiConfig { samples: 256, ..MppiConfig::for_bounds(&[-1.0; 2], &[1.0; 2]) }, double_integrator, &[0.0; 4]),
     ],
     tolerance: Tolerance::GPU,
@@ -171,7 +171,7 @@ fn library_default_noise_shapes_and_control_cost_agree() {
     };
     // Standing pedestrians blended, and both field options beyond the paper (amplitude != 1).
     let blended = PgifConfig {
-        standing: StandingPedestrians::Isotropic {
+        standing: StandingAgents::Isotropic {
             blend_speed: 0.2,
             sigma: 0.6,
         },

@@ -22,7 +22,7 @@ pub use fixed_obstacles::FixedObstacles;
 pub use geometry::{doubled_area, is_convex, polygon_distance, segment_distance};
 pub use goal::GoalDistance;
 pub use path::{PathDeviation, PathForm};
-pub use pgif::{Field, Pgif, PgifConfig, PredictionUncertainty, StandingPedestrians};
+pub use pgif::{Field, Pgif, PgifConfig, PredictionUncertainty, StandingAgents};
 pub use state_limits::StateLimits;
 pub use state_tracking::{StateTracking, wrap_angle};
 pub use terminal::TerminalGoal;

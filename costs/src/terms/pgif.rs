@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 /// How the field treats a pedestrian that stands (nearly) still.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "mode", rename_all = "snake_case", deny_unknown_fields)]
-pub enum StandingPedestrians {
+pub enum StandingAgents {
     /// Blend into an isotropic Gaussian of spread `sigma` as the speed s falls below
     /// `blend_speed`: `g = b g_aniso + (1 - b) g_iso` with `b = min(1, s / blend_speed)`.
     /// Continuous in the velocity, and a standing pedestrian repels like any other.
@@ -89,7 +89,7 @@ pub struct PgifConfig {
     /// Added to the speed before normalising the velocity (paper 1e-6).
     pub speed_epsilon: f32,
     /// Treatment of standing pedestrians.
-    pub standing: StandingPedestrians,
+    pub standing: StandingAgents,
     /// Field at rollout point `t` times `discount^t`, in (0, 1] (published: 1, no discount).
     pub discount: f32,
     /// Spreads widened with look-ahead (published: none).
@@ -106,7 +106,7 @@ impl PgifConfig {
             front_speed_gain: 0.5,
             sigma_back: 0.5,
             speed_epsilon: 1e-6,
-            standing: StandingPedestrians::Reference,
+            standing: StandingAgents::Reference,
             discount: 1.0,
             uncertainty: None,
         }
@@ -120,7 +120,7 @@ impl PgifConfig {
         ensure_positive("pgif.sigma_back", self.sigma_back)?;
         mppi::error::ensure_non_negative("pgif.front_speed_gain", self.front_speed_gain)?;
         mppi::error::ensure_non_negative("pgif.speed_epsilon", self.speed_epsilon)?;
-        if let StandingPedestrians::Isotropic { blend_speed, sigma } = self.standing {
+        if let StandingAgents::Isotropic { blend_speed, sigma } = self.standing {
             ensure_positive("pgif.standing.blend_speed", blend_speed)?;
             ensure_positive("pgif.standing.sigma", sigma)?;
         }
@@ -146,7 +146,7 @@ impl Default for PgifConfig {
     /// of the lateral spread below 0.2 m/s.
     fn default() -> Self {
         Self {
-            standing: StandingPedestrians::Isotropic {
+            standing: StandingAgents::Isotropic {
                 blend_speed: 0.2,
                 sigma: 0.6,
             },
@@ -218,8 +218,8 @@ impl Pgif {
         let mut sigma_front = c.sigma_front + c.front_speed_gain * s;
         let (mut sigma_back, mut sigma_perp) = (c.sigma_back, c.sigma_perp);
         let mut iso_sigma = match c.standing {
-            StandingPedestrians::Reference => 0.0,
-            StandingPedestrians::Isotropic { sigma, .. } => sigma,
+            StandingAgents::Reference => 0.0,
+            StandingAgents::Isotropic { sigma, .. } => sigma,
         };
         let mut amplitude = if c.discount < 1.0 {
             c.discount.powi(point as i32)
@@ -234,8 +234,8 @@ impl Pgif {
             amplitude *= a;
         }
         let (blend, iso) = match c.standing {
-            StandingPedestrians::Reference => (1.0, 0.0),
-            StandingPedestrians::Isotropic { blend_speed, .. } => {
+            StandingAgents::Reference => (1.0, 0.0),
+            StandingAgents::Isotropic { blend_speed, .. } => {
                 ((speed / blend_speed).min(1.0), 0.5 / (iso_sigma * iso_sigma))
             }
         };

@@ -116,8 +116,8 @@ pub struct Pedestrian {
 impl Pedestrian {
     /// The observations `range` (indices into this track) as a predictor input; `index` is
     /// the pedestrian's index in [`Dataset::pedestrians`].
-    pub fn track(&self, index: usize, range: std::ops::Range<usize>) -> mppi::Track<'_> {
-        mppi::Track {
+    pub fn track(&self, index: usize, range: std::ops::Range<usize>) -> mppi_predictors::Track<'_> {
+        mppi_predictors::Track {
             id: index,
             times: &self.times[range.clone()],
             positions: &self.positions[range],

@@ -9,9 +9,9 @@
 
 use std::path::Path;
 
-use mppi::{AgentState, PredictError, Predictor};
+use mppi::AgentState;
 use mppi_predictors::metrics::displacement_errors;
-use mppi_predictors::{CircularOrbit, ConstantTurnRate, ConstantVelocity};
+use mppi_predictors::{CircularOrbit, ConstantTurnRate, ConstantVelocity, PredictError, Predictor};
 use serde::{Deserialize, Serialize};
 
 use crate::{Dataset, LoadError};

@@ -5,7 +5,7 @@
 //! - [`data`]: [`load`] / [`parse`] a file into a [`Dataset`] of timestamped tracks, with a
 //!   typed [`LoadError`] naming file and line for malformed input.
 //! - [`eval`]: the standard windows ([`eval::windows`]) and [`eval::evaluate`] of any
-//!   [`mppi::Predictor`] on them.
+//!   [`mppi_predictors::Predictor`] on them.
 //! - Replay: [`observation`] (what the planner may see at time `t`: annotations at or before
 //!   `t` only), [`ground_truth`] (interpolated positions for collision checks),
 //!   [`scenarios`] (start, goal and start times from the data), [`methods`] (social-nav's

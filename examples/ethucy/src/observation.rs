@@ -47,8 +47,8 @@ impl<'a> ObservedTrack<'a> {
     }
 
     /// The history as a predictor input (track id: the pedestrian index).
-    pub fn track(&self) -> mppi::Track<'a> {
-        mppi::Track {
+    pub fn track(&self) -> mppi_predictors::Track<'a> {
+        mppi_predictors::Track {
             id: self.index,
             times: self.times,
             positions: self.positions,

@@ -13,7 +13,8 @@
 //! `episode.collision_distance`), then the goal (`episode.goal_tolerance`). The step limit is
 //! the scenario's.
 
-use mppi::{AgentPredictions, AgentState, Backend, PredictError, Predictor};
+use mppi::{AgentPredictions, AgentState, Backend};
+use mppi_predictors::{PredictError, Predictor};
 use serde::Serialize;
 use social_nav::crowd::CrowdConfig;
 use social_nav::driver::{CommandFilter, EpisodeError, PedestrianState, RobotMotion, Setup, StepSink, World, drive};
@@ -97,10 +98,10 @@ impl World for ReplayWorld<'_> {
         agents: &mut AgentPredictions,
     ) -> Result<(), PredictError> {
         let history = self.perception.history;
-        let tracks: Vec<mppi::Track<'_>> = match &self.reactive {
+        let tracks: Vec<mppi_predictors::Track<'_>> = match &self.reactive {
             Some(r) => r
                 .observed(history)
-                .map(|(id, times, positions)| mppi::Track { id, times, positions })
+                .map(|(id, times, positions)| mppi_predictors::Track { id, times, positions })
                 .collect(),
             None => Observation::at(self.data, now, history)
                 .tracks()
@@ -116,7 +117,7 @@ impl World for ReplayWorld<'_> {
             self.current.push(state[0]);
         }
         agents.reset(times, &self.current);
-        agents.predict_with(predictor, &tracks)
+        predictor.predict_all(&tracks, agents)
     }
 
     fn advance(&mut self, time: f64, robot: &RobotMotion) {

@@ -2,8 +2,7 @@
 
 use ethucy::eval::{self, Protocol, Window};
 use ethucy::parse;
-use mppi::Predictor;
-use mppi_predictors::{CircularOrbit, ConstantTurnRate, ConstantVelocity};
+use mppi_predictors::{CircularOrbit, ConstantTurnRate, ConstantVelocity, Predictor};
 
 /// Rows `frame id x y` for pedestrian `id` at the given frame indices (frame id = 10 index).
 fn rows(id: usize, frames: impl IntoIterator<Item = usize>, pos: impl Fn(usize) -> [f64; 2]) -> String {

@@ -3,8 +3,8 @@
 
 use std::time::Instant;
 
-use mppi::{AgentPredictions, Backend, ConfigError, PredictError};
-use mppi_predictors::MotionModel;
+use mppi::{AgentPredictions, Backend, ConfigError};
+use mppi_predictors::{MotionModel, PredictError};
 use serde::{Deserialize, Serialize};
 
 use crate::config::{BenchmarkConfig, MethodConfig};

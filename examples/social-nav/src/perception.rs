@@ -9,8 +9,8 @@
 
 use mppi::error::{ConfigError, ensure, ensure_non_negative};
 use mppi::sampling::NoiseKey;
-use mppi::{AgentPredictions, AgentState, PredictError, Predictor, PredictorSpec, Track};
-use mppi_predictors::{MotionModel, Oracle};
+use mppi::{AgentPredictions, AgentState};
+use mppi_predictors::{MotionModel, Oracle, PredictError, Predictor, PredictorSpec, Track};
 use serde::{Deserialize, Serialize};
 
 /// Separates the observation noise from the planner's noise of the same seed.
@@ -154,7 +154,7 @@ impl Observer {
                     })
                     .collect();
                 agents.reset(times, &current);
-                agents.predict_with(&*oracle as &dyn Predictor, &tracks)
+                oracle.predict_all(&tracks, agents)
             }
             Source::Observed {
                 predictor,
@@ -200,7 +200,7 @@ impl Observer {
                     predictor.predict(track, &[now as f32], std::slice::from_mut(c))?;
                 }
                 agents.reset(times, &current);
-                agents.predict_with(predictor.as_ref(), &tracks)
+                predictor.predict_all(&tracks, agents)
             }
         }
     }

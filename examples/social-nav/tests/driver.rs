@@ -1,7 +1,8 @@
 //! The episode driver on hand-made worlds: the fault rules on staged encounters, a backend
 //! failure coming back as an error, and the step recording's JSON round trip.
 
-use mppi::{AgentPredictions, Backend, ConfigError, PredictError, Problem, RolloutJob, SerialBackend, SolveError};
+use mppi::{AgentPredictions, Backend, ConfigError, Problem, RolloutJob, SerialBackend, SolveError};
+use mppi_predictors::PredictError;
 use social_nav::benchmark::noise_seed;
 use social_nav::config::BenchmarkConfig;
 use social_nav::driver::record::EpisodeRecording;

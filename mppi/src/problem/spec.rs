@@ -4,7 +4,6 @@ use std::fmt::Debug;
 
 use serde::{Deserialize, Serialize};
 
-use crate::agents::Predictor;
 use crate::error::ConfigError;
 use crate::problem::Cost;
 use crate::problem::Dynamics;
@@ -22,13 +21,6 @@ pub trait CostSpec: Debug + Send + Sync {
 pub trait DynamicsSpec: Debug + Send + Sync {
     /// Validates the config and builds the model.
     fn build(&self) -> Result<Box<dyn Dynamics>, ConfigError>;
-}
-
-/// Config of a predictor, tagged by `kind`.
-#[typetag::serde(tag = "kind")]
-pub trait PredictorSpec: Debug + Send + Sync {
-    /// Validates the config and builds the predictor.
-    fn build(&self) -> Result<Box<dyn Predictor>, ConfigError>;
 }
 
 /// A whole problem as a config: a dynamics spec and a list of cost specs.

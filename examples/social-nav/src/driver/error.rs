@@ -1,6 +1,7 @@
 //! Why an episode could not be run to its end.
 
-use mppi::{ConfigError, PredictError, SolveError};
+use mppi::{ConfigError, SolveError};
+use mppi_predictors::PredictError;
 
 /// An episode that stopped before its outcome: a bad config, a failed prediction or a failed
 /// solve (a solve whose every rollout cost is non-finite is not an error: the robot keeps its

@@ -18,7 +18,8 @@ pub mod record;
 
 use std::time::Instant;
 
-use mppi::{AgentPredictions, Backend, Controller, PredictError, SolveContext, SolveReport};
+use mppi::{AgentPredictions, Backend, Controller, SolveContext, SolveReport};
+use mppi_predictors::PredictError;
 use serde::{Deserialize, Serialize};
 
 pub use error::EpisodeError;
