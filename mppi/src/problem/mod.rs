@@ -108,7 +108,7 @@
 //!
 //! Serialisable specs that build the runtime parts, so config files name parts by `kind`.
 //!
-//! The runtime traits ([`crate::Dynamics`], [`crate::Cost`], [`crate::Predictor`]) stay free of
+//! The runtime traits ([`Dynamics`], [`Cost`], and `mppi_predictors::Predictor`) stay free of
 //! serde. A spec is a plain config struct; registering it with `#[typetag::serde(name =
 //! "...")]` makes its `kind` usable in any config file, also from a user's own crate (which
 //! the deserialising binary must reference, e.g. `use my_costs as _;`, or the linker drops it).
