@@ -16,7 +16,9 @@
 use mppi::{AgentPredictions, AgentState, Backend, PredictError, Predictor};
 use serde::Serialize;
 use social_nav::crowd::CrowdConfig;
-use social_nav::driver::{CommandFilter, EpisodeError, PedestrianState, RobotMotion, Setup, StepSink, World, drive};
+use social_nav::driver::{
+    CommandFilter, EpisodeError, PedestrianState, RobotMotion, Setup, Sighting, StepSink, World, drive,
+};
 
 use crate::Dataset;
 use crate::ground_truth::GroundTruth;
@@ -42,6 +44,7 @@ pub struct ReplayWorld<'a> {
     scenario: &'a Scenario,
     perception: Perception<'a>,
     current: Vec<AgentState>,
+    sightings: Vec<Sighting>,
     reactive: Option<ReactiveReplay<'a>>,
 }
 
@@ -62,6 +65,7 @@ impl<'a> ReplayWorld<'a> {
             scenario,
             perception,
             current: Vec::new(),
+            sightings: Vec::new(),
             reactive: crowd
                 .is_reactive()
                 .then(|| ReactiveReplay::new(data, crowd, scenario.start_time, stride)),
@@ -110,10 +114,12 @@ impl World for ReplayWorld<'_> {
         };
         let predictor = self.perception.predictor;
         self.current.clear();
+        self.sightings.clear();
         for track in &tracks {
             let mut state = [AgentState::default()];
             predictor.predict(track, &[now as f32], &mut state)?;
             self.current.push(state[0]);
+            self.sightings.extend(sighting(track, &state[0], now));
         }
         agents.reset(times, &self.current);
         agents.predict_with(predictor, &tracks)
@@ -139,6 +145,22 @@ impl World for ReplayWorld<'_> {
     fn first_seen(&self, id: usize) -> Option<f64> {
         self.truth.first_seen(id)
     }
+
+    fn sightings(&self, out: &mut Vec<Sighting>) {
+        out.clone_from(&self.sightings);
+    }
+}
+
+/// The last annotation (or sample) of `track` seen at `now`, with the predictor's velocity
+/// `state`; `None` for an empty track.
+fn sighting(track: &mppi::Track<'_>, state: &AgentState, now: f64) -> Option<Sighting> {
+    let (&t, &p) = (track.times.last()?, track.positions.last()?);
+    Some(Sighting {
+        id: track.id,
+        position: [f64::from(p[0]), f64::from(p[1])],
+        velocity: [f64::from(state.velocity[0]), f64::from(state.velocity[1])],
+        age: (now - f64::from(t)).max(0.0),
+    })
 }
 
 /// An episode's measurements and the robot's positions (start first, one per step).

@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::adaptive::{AdaptiveWeight, ScaledTerm};
 use crate::crowd::CrowdConfig;
+use crate::driver::PassiveSafetyConfig;
 use crate::perception::Perception;
 
 // typetag registers cost kinds at link time: keep the crates that define them linked.
@@ -121,6 +122,9 @@ pub struct BenchmarkConfig {
     /// How the pedestrians move (default: scripted, blind to the robot, the paper's setting).
     #[serde(default, skip_serializing_if = "CrowdConfig::is_default")]
     pub crowd: CrowdConfig,
+    /// The driver's passive-safety stage (default: off; [`crate::driver::passive`]).
+    #[serde(default, skip_serializing_if = "PassiveSafetyConfig::is_default")]
+    pub passive_safety: PassiveSafetyConfig,
 }
 
 /// The reference's goal, terminal and path terms (shared by both methods).
@@ -163,6 +167,7 @@ impl BenchmarkConfig {
             ],
             perception: Perception::default(),
             crowd: CrowdConfig::default(),
+            passive_safety: PassiveSafetyConfig::default(),
         }
     }
 
@@ -202,6 +207,7 @@ impl BenchmarkConfig {
         )?;
         self.perception.validate()?;
         self.crowd.validate()?;
+        self.passive_safety.validate()?;
         ensure(
             !self.methods.is_empty(),
             "methods",

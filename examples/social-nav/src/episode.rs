@@ -12,7 +12,8 @@ use crate::crowd::Crowd;
 use crate::driver::metrics::EpisodeMetrics;
 use crate::driver::record::{EpisodeRecording, Recorder};
 use crate::driver::{
-    CommandFilter, EpisodeError, Moved, NoFilter, PedestrianState, Planned, RobotMotion, Setup, StepSink, World, drive,
+    CommandFilter, EpisodeError, Moved, NoFilter, PedestrianState, Planned, RobotMotion, Setup, Sighting, StepSink,
+    World, drive,
 };
 use crate::figures::{EpisodeTrace, Heatmap, PlanningSnapshot};
 use crate::perception::Observer;
@@ -235,6 +236,8 @@ pub struct SceneWorld<'a> {
     max_steps: usize,
     /// The reactive pedestrians and the time they are at.
     crowd: Option<(Crowd, f64)>,
+    /// The last observations of the latest observe.
+    sightings: Vec<Sighting>,
 }
 
 impl<'a> SceneWorld<'a> {
@@ -253,6 +256,7 @@ impl<'a> SceneWorld<'a> {
             observer: Observer::new(&config.perception, motion_models(scene), noise_seed, dt)?,
             max_steps: config.episode.max_steps,
             crowd: None,
+            sightings: Vec::new(),
         };
         if reactive {
             let mut start = Vec::new();
@@ -296,7 +300,9 @@ impl World for SceneWorld<'_> {
             .crowd
             .as_ref()
             .map(|(c, _)| c.pedestrians().iter().map(|p| p.position).collect());
-        self.observer.fill_from(step, now, times, agents, current.as_deref())
+        self.observer.fill_from(step, now, times, agents, current.as_deref())?;
+        self.observer.sightings(now, agents, &mut self.sightings);
+        Ok(())
     }
 
     /// Steps the crowd, if reactive; each pedestrian prefers its scripted velocity at the
@@ -322,6 +328,10 @@ impl World for SceneWorld<'_> {
 
     fn first_seen(&self, _id: usize) -> Option<f64> {
         Some(0.0)
+    }
+
+    fn sightings(&self, out: &mut Vec<Sighting>) {
+        out.clone_from(&self.sightings);
     }
 }
 

@@ -13,6 +13,8 @@ use mppi::{AgentPredictions, AgentState, PredictError, Predictor, PredictorSpec,
 use mppi_predictors::{MotionModel, Oracle};
 use serde::{Deserialize, Serialize};
 
+use crate::driver::Sighting;
+
 /// Separates the observation noise from the planner's noise of the same seed.
 pub const OBSERVATION_STREAM: u64 = 0x6f62_7365_7276_6500;
 
@@ -129,6 +131,42 @@ impl Observer {
         agents: &mut AgentPredictions,
     ) -> Result<(), PredictError> {
         self.fill_from(step, now, times, agents, None)
+    }
+
+    /// The last observation of every pedestrian after a fill at `now` that gave `agents`:
+    /// the oracle's is the true state now; an observed one's is the latest noisy position,
+    /// the predictor's velocity now and the time since that observation.
+    pub fn sightings(&self, now: f64, agents: &AgentPredictions, out: &mut Vec<Sighting>) {
+        out.clear();
+        let f64s = |v: [f32; 2]| [f64::from(v[0]), f64::from(v[1])];
+        match &self.source {
+            Source::Oracle(_) => out.extend(self.models.iter().enumerate().map(|(id, m)| {
+                let (position, velocity) = m.state_at(now);
+                Sighting {
+                    id,
+                    position,
+                    velocity,
+                    age: 0.0,
+                }
+            })),
+            Source::Observed { times, positions, .. } => {
+                let age = times.last().map_or(0.0, |&t| (now - f64::from(t)).max(0.0));
+                out.extend(
+                    positions
+                        .iter()
+                        .zip(agents.current())
+                        .enumerate()
+                        .filter_map(|(id, (obs, a))| {
+                            Some(Sighting {
+                                id,
+                                position: f64s(*obs.last()?),
+                                velocity: f64s(a.velocity),
+                                age,
+                            })
+                        }),
+                );
+            }
+        }
     }
 
     /// [`Observer::fill`], observing at `now` the true positions `current` (one per model, a

@@ -6,7 +6,7 @@ use social_nav::benchmark::noise_seed;
 use social_nav::config::BenchmarkConfig;
 use social_nav::driver::record::EpisodeRecording;
 use social_nav::driver::{
-    CommandFilter, Driven, EpisodeError, FilterInput, NoFilter, PedestrianState, Setup, World, drive,
+    CommandFilter, Driven, EpisodeError, FilterInput, NoFilter, PedestrianState, Setup, Sighting, World, drive,
 };
 use social_nav::episode::{Outcome, Recording, run_episode};
 use social_nav::scenario::{Level, generate};
@@ -44,6 +44,9 @@ impl World for Encounter {
     }
     fn first_seen(&self, _: usize) -> Option<f64> {
         Some(0.0)
+    }
+    fn sightings(&self, out: &mut Vec<Sighting>) {
+        out.clear();
     }
 }
 

@@ -2,6 +2,7 @@
 
 use social_nav::cli::RecordTarget;
 use social_nav::driver::metrics::{Contact, EpisodeMetrics, FairStats, MetricsMeter};
+use social_nav::driver::passive::{PassiveStats, SetVerdict};
 use social_nav::episode::{EpisodeResult, Outcome};
 use social_nav::scenario::Level;
 
@@ -15,6 +16,7 @@ fn contact(robot_velocity: [f64; 2], pedestrian_velocity: [f64; 2], seen_for: f6
         pedestrian_velocity,
         // The pedestrian 0.5 m ahead (+x) of the robot.
         offset: [0.5, 0.0],
+        passive: None,
     }
 }
 
@@ -70,8 +72,27 @@ fn clearance_freezing_and_stopping_by_hand() {
     assert_eq!(r.freezing, 20.0 / 21.0);
     assert_eq!(
         EpisodeMetrics::default().csv_cells(),
-        "0,0,0,0,,0.000000,0.000000,0.000000,0"
+        "0,0,0,0,,0.000000,0.000000,0.000000,0,0,0,0,0,0"
     );
+    // With the passive-safety stage: a moving contact outside the set, 3 slowed steps, 1 stop.
+    let staged = EpisodeMetrics {
+        contact: Some(Contact {
+            passive: Some(SetVerdict::Outside),
+            ..contact([1.0, 0.0], [0.0, 0.0], 5.0)
+        }),
+        passive: Some(PassiveStats { slowed: 3, stopped: 1 }),
+        ..EpisodeMetrics::default()
+    };
+    assert!(staged.csv_cells().ends_with(",0,1,0,3,1"), "{}", staged.csv_cells());
+    // A contact at rest is counted in none of the three.
+    let resting = EpisodeMetrics {
+        contact: Some(Contact {
+            passive: Some(SetVerdict::Inside),
+            ..contact([0.0, 0.0], [1.0, 0.0], 5.0)
+        }),
+        ..EpisodeMetrics::default()
+    };
+    assert!(resting.csv_cells().ends_with(",0,0,0,0,0"), "{}", resting.csv_cells());
 }
 
 fn result(outcome: Outcome, metrics: EpisodeMetrics) -> EpisodeResult {

@@ -11,9 +11,13 @@
 //! - freezing: share of steps slower than [`FROZEN_SPEED`] farther than
 //!   [`FROZEN_GOAL_DISTANCE`] from the goal; a timeout is *stopped* when every step of its
 //!   last [`STOPPED_FOR`] was slower than [`FROZEN_SPEED`], else *moving*.
+//! - with the passive-safety stage on ([`super::passive`]): where the pedestrian in a contact
+//!   stood against the set the stage computed over the colliding step ([`SetVerdict`]), and
+//!   how often the stage slowed or stopped the robot.
 
 use serde::{Deserialize, Serialize};
 
+use super::passive::{PassiveStats, SetVerdict};
 use crate::episode::{EpisodeResult, Outcome};
 
 /// Robot speed (m/s) above which a collision is the robot's fault by the speed rule.
@@ -49,6 +53,9 @@ pub struct Contact {
     pub pedestrian_velocity: [f64; 2],
     /// From the robot's centre to the pedestrian's at the contact (m).
     pub offset: [f64; 2],
+    /// With the passive-safety stage on: the pedestrian against its computed set.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub passive: Option<SetVerdict>,
 }
 
 impl Contact {
@@ -76,6 +83,11 @@ impl Contact {
     pub fn just_seen(&self) -> bool {
         self.seen_for < JUST_SEEN
     }
+
+    /// At fault by the speed rule with the passive-safety stage's `verdict` on the pedestrian.
+    pub fn moving_with(&self, verdict: SetVerdict) -> bool {
+        self.at_fault_by_speed() && self.passive == Some(verdict)
+    }
 }
 
 /// The fair metrics of one episode.
@@ -94,6 +106,9 @@ pub struct EpisodeMetrics {
     pub freezing: f64,
     /// Every step of the last [`STOPPED_FOR`] was slower than [`FROZEN_SPEED`].
     pub stopped_at_end: bool,
+    /// What the passive-safety stage did, when it was on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub passive: Option<PassiveStats>,
 }
 
 /// Accumulates [`EpisodeMetrics`] step by step.
@@ -162,6 +177,7 @@ impl MetricsMeter {
             clearance_under_0_65: share(self.personal),
             freezing: share(self.frozen),
             stopped_at_end: self.still_run >= self.stopped_steps,
+            passive: None,
         }
     }
 }
@@ -253,23 +269,34 @@ impl FairStats {
 impl EpisodeMetrics {
     /// The CSV columns of [`EpisodeMetrics::csv_cells`].
     pub const CSV_HEADER: &'static str = "at_fault,at_fault_speed,at_fault_velocity,just_seen,min_clearance,\
-                                          clearance_under_0_2,clearance_under_0_65,freezing,stopped_at_end";
+                                          clearance_under_0_2,clearance_under_0_65,freezing,stopped_at_end,\
+                                          moving_unobserved,moving_outside_set,moving_inside_set,\
+                                          passive_slowed,passive_stopped";
 
     /// One episode's CSV cells: the contact rules as 0/1 (0 without a collision), clearance
-    /// (empty with no pedestrian ever present), shares, and the stopped flag as 0/1.
+    /// (empty with no pedestrian ever present), shares, the stopped flag as 0/1, then the
+    /// passive-safety stage's: a moving contact with a pedestrian unobserved, outside or
+    /// inside its set as 0/1, and the steps it slowed and stopped (all 0 with the stage off).
     pub fn csv_cells(&self) -> String {
-        let rule = |f: fn(&Contact) -> bool| u8::from(self.contact.as_ref().is_some_and(f));
+        let rule = |f: &dyn Fn(&Contact) -> bool| u8::from(self.contact.as_ref().is_some_and(f));
+        let moving = |v: SetVerdict| rule(&|c: &Contact| c.moving_with(v));
+        let stats = self.passive.unwrap_or_default();
         format!(
-            "{},{},{},{},{},{:.6},{:.6},{:.6},{}",
-            rule(Contact::at_fault),
-            rule(Contact::at_fault_by_speed),
-            rule(Contact::at_fault_by_velocity),
-            rule(Contact::just_seen),
+            "{},{},{},{},{},{:.6},{:.6},{:.6},{},{},{},{},{},{}",
+            rule(&Contact::at_fault),
+            rule(&Contact::at_fault_by_speed),
+            rule(&Contact::at_fault_by_velocity),
+            rule(&Contact::just_seen),
             self.min_clearance.map_or(String::new(), |c| format!("{c:.6}")),
             self.clearance_under_0_2,
             self.clearance_under_0_65,
             self.freezing,
             u8::from(self.stopped_at_end),
+            moving(SetVerdict::Unobserved),
+            moving(SetVerdict::Outside),
+            moving(SetVerdict::Inside),
+            stats.slowed,
+            stats.stopped,
         )
     }
 }

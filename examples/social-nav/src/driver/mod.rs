@@ -1,6 +1,8 @@
 //! One episode loop for every world: observe, predict and solve, fall back on a solve with no
-//! finite rollout cost, adapt the weight, filter the command (optional stage), move the robot,
-//! move the pedestrians, then check collision and goal, measuring as it goes.
+//! finite rollout cost, adapt the weight, filter the command (optional stage), slow it where
+//! it could meet a pedestrian's reachable set ([`passive`], the config's `[passive_safety]`,
+//! off by default), move the robot, move the pedestrians, then check collision and goal,
+//! measuring as it goes.
 //!
 //! A [`World`] says what the robot observes now, where the pedestrians really are and when
 //! each became observable; the paper's synthetic scenes
@@ -14,6 +16,8 @@ mod error;
 pub mod field;
 mod filter;
 pub mod metrics;
+pub mod passive;
+pub mod reach;
 pub mod record;
 
 use std::time::Instant;
@@ -25,6 +29,7 @@ pub use error::EpisodeError;
 use field::{CostField, FieldGrid};
 pub use filter::{CommandFilter, FilterInput, NoFilter};
 use metrics::{Contact, MetricsMeter};
+pub use passive::{PassiveSafety, PassiveSafetyConfig, Sighting};
 
 use crate::adaptive::{ScaledTerm, adapt};
 use crate::config::{BenchmarkConfig, MethodConfig};
@@ -81,6 +86,10 @@ pub trait World {
     fn pedestrians(&self, time: f64, out: &mut Vec<PedestrianState>);
     /// When pedestrian `id` first became observable (s), if known.
     fn first_seen(&self, id: usize) -> Option<f64>;
+    /// Writes the last observation of every pedestrian in the planner's view of the latest
+    /// [`World::observe`] into `out`: its position, estimated velocity and age at that
+    /// observe's time (what the passive-safety stage grows the reachable sets from).
+    fn sightings(&self, out: &mut Vec<Sighting>);
 }
 
 /// The planner of an episode: a config's MPPI settings and episode rules, one of its methods
@@ -177,6 +186,7 @@ pub fn drive<B: Backend, W: World + ?Sized>(
         let started = Instant::now();
         let scale = run.plan(step)?;
         let filtered = run.filter(step, filter)?;
+        run.secure()?;
         run.meter.planned(step, started, scale);
         if let Some(outcome) = run.advance(step, filtered) {
             run.meter.result.outcome = outcome;
@@ -201,6 +211,8 @@ struct Run<'a, 's, B: Backend, W: World + ?Sized> {
     pose: [f64; 3],
     meter: EpisodeMeter,
     metrics: MetricsMeter,
+    passive: Option<PassiveSafety>,
+    sightings: Vec<Sighting>,
     pedestrians: Vec<PedestrianState>,
     trajectory: Vec<[f64; 2]>,
     nearest: Vec<f64>,
@@ -242,6 +254,12 @@ impl<'a, 's, B: Backend, W: World + ?Sized> Run<'a, 's, B, W> {
             times: Vec::with_capacity(config.mppi.horizon),
             pose,
             metrics: MetricsMeter::new(dt, config.episode.collision_distance),
+            passive: PassiveSafety::new(
+                &config.passive_safety,
+                config.perception.observation_noise,
+                config.episode.collision_distance,
+            ),
+            sightings: Vec::new(),
             pedestrians,
             trajectory: vec![[pose[0], pose[1]]],
             nearest: Vec::with_capacity(max_steps),
@@ -327,12 +345,33 @@ impl<'a, 's, B: Backend, W: World + ?Sized> Run<'a, 's, B, W> {
         let Some([v, omega]) = filter.filter(&input) else {
             return Ok(false);
         };
-        self.optimal[0] = v as f32;
-        self.optimal[1] = omega as f32;
-        if !config.mppi.shift_nominal {
+        self.replace_first(v as f32, omega as f32)?;
+        Ok(true)
+    }
+
+    /// Runs the passive-safety stage, if on, on the command about to execute: the speed it
+    /// cannot keep is lowered, the yaw rate kept.
+    fn secure(&mut self) -> Result<(), EpisodeError> {
+        let Some(stage) = &mut self.passive else {
+            return Ok(());
+        };
+        self.world.sightings(&mut self.sightings);
+        let [speed, yaw_rate] = [self.optimal[0], self.optimal[1]];
+        match stage.secure(self.pose, speed, yaw_rate, self.dt, &self.sightings) {
+            Some(v) => self.replace_first(v, yaw_rate),
+            None => Ok(()),
+        }
+    }
+
+    /// Executes (`speed`, `yaw_rate`) as the first control, written back into the nominal
+    /// unless the nominal is shifted between solves.
+    fn replace_first(&mut self, speed: f32, yaw_rate: f32) -> Result<(), EpisodeError> {
+        self.optimal[0] = speed;
+        self.optimal[1] = yaw_rate;
+        if !self.setup.config.mppi.shift_nominal {
             self.controller.set_nominal(&self.optimal)?;
         }
-        Ok(true)
+        Ok(())
     }
 
     /// Moves the robot and the pedestrians, measures, then checks collision and goal.
@@ -384,6 +423,7 @@ impl<'a, 's, B: Backend, W: World + ?Sized> Run<'a, 's, B, W> {
                 robot_velocity: velocity,
                 pedestrian_velocity: p.velocity,
                 offset: [p.position[0] - to[0], p.position[1] - to[1]],
+                passive: self.passive.as_ref().map(|s| s.verdict(p.id, p.position)),
             });
             return Some(Outcome::Collision);
         }
@@ -393,6 +433,7 @@ impl<'a, 's, B: Backend, W: World + ?Sized> Run<'a, 's, B, W> {
     fn finish(self) -> Driven {
         let mut result = self.meter.finish();
         result.metrics = self.metrics.finish();
+        result.metrics.passive = self.passive.map(|s| s.stats());
         Driven {
             result,
             trajectory: self.trajectory,
