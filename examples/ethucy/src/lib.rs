@@ -4,6 +4,8 @@
 //!
 //! - [`data`]: [`load`] / [`parse`] a file into a [`Dataset`] of timestamped tracks, with a
 //!   typed [`LoadError`] naming file and line for malformed input.
+//! - [`bounds`]: the recorded pedestrians' largest speed, acceleration and velocity-estimate
+//!   error (what social-nav's passive-safety stage must cover).
 //! - [`eval`]: the standard windows ([`eval::windows`]) and [`eval::evaluate`] of any
 //!   [`mppi::Predictor`] on them.
 //! - Replay: [`observation`] (what the planner may see at time `t`: annotations at or before
@@ -28,6 +30,7 @@
 //! ```
 
 pub mod benchmark;
+pub mod bounds;
 pub mod data;
 pub mod eval;
 pub mod ground_truth;

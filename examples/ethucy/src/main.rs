@@ -45,6 +45,12 @@ struct Args {
     /// Run the replay navigation benchmark instead of the predictor evaluation.
     #[arg(long)]
     replay: bool,
+    /// Instead, print the pedestrians' largest speed, acceleration and velocity-estimate error
+    /// (the replay's constant-velocity estimate with --cv-window and --history), recorded and
+    /// reactive (the default `[crowd]`, 0.1 s steps, the robot parked out of reach), per file
+    /// and over all, as JSON, on the --split half of each timeline.
+    #[arg(long, conflicts_with = "replay")]
+    pedestrian_bounds: bool,
     #[command(flatten)]
     replay_args: ReplayArgs,
 }
@@ -132,6 +138,7 @@ fn main() {
     let args = Args::parse();
     let run = match (&args.command, args.replay) {
         (Some(Command::Merge { files, out }), _) => merge_shards(files, out),
+        (None, _) if args.pedestrian_bounds => pedestrian_bounds(&args),
         (None, true) => replay(&args),
         (None, false) => evaluate(&args),
     };
@@ -194,6 +201,34 @@ fn evaluate(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         )
         .into());
     }
+    Ok(())
+}
+
+/// `ethucy --pedestrian-bounds`: the bounds of each file's --split half and of all.
+fn pedestrian_bounds(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    let r = &args.replay_args;
+    let predictor = mppi_predictors::ConstantVelocity { window: r.cv_window };
+    let mut files = serde_json::Map::new();
+    let mut all = social_nav::bounds::PedestrianBounds::default();
+    for path in &args.data {
+        let data = ethucy::load(path, args.frame_step)?;
+        let mid = ethucy::split::midpoint(&data);
+        let span = match r.split {
+            Some(Split::Tuning) => [f64::NEG_INFINITY, mid],
+            Some(Split::Report) => [mid, f64::INFINITY],
+            None => [f64::NEG_INFINITY, f64::INFINITY],
+        };
+        let recorded = ethucy::bounds::recording_bounds(&data, &predictor, r.history, span)?;
+        let crowd = social_nav::crowd::CrowdConfig::reactive();
+        let dt = f64::from(mppi::MppiConfig::paper().dt);
+        let stride = (args.frame_step / dt).round().max(1.0) as usize;
+        let reactive = ethucy::bounds::reactive_bounds(&data, &crowd, span, dt, stride, &predictor, r.history)?;
+        all = all.merge(recorded).merge(reactive);
+        let file = serde_json::json!({ "recorded": recorded, "reactive": reactive });
+        files.insert(data.file_name(), file);
+    }
+    let json = serde_json::json!({ "split": r.split, "files": files, "all": all });
+    println!("{}", serde_json::to_string_pretty(&json)?);
     Ok(())
 }
 

@@ -12,7 +12,9 @@
 //!   one episode of it ([`episode::run_episode`]).
 //! - [`benchmark`]: many episodes in parallel and their per-(method, level) summaries;
 //!   [`shard`]: a run split into parts of its seeds (one per machine) and merged back.
-//! - [`crowd`]: reactive pedestrians (ORCA around the robot and each other), a world option.
+//! - [`crowd`]: reactive pedestrians (ORCA around the robot and each other), a world option;
+//!   [`bounds`]: the pedestrians' largest speed, acceleration and velocity-estimate error
+//!   (what the driver's passive-safety stage must cover).
 //! - [`perception`]: the oracle or a predictor fed with noisy observations; [`adaptive`]: the
 //!   adaptive human-cost weight; [`ablation`]: the conservatism study (presets per row, three
 //!   perception modes, tables and figures).
@@ -34,6 +36,7 @@ pub mod ablation;
 pub mod adaptive;
 pub mod backend;
 pub mod benchmark;
+pub mod bounds;
 pub mod cli;
 pub mod config;
 pub mod crowd;

@@ -52,6 +52,11 @@ struct Args {
     /// Print the built-in config as TOML and exit.
     #[arg(long)]
     print_config: bool,
+    /// Measure the largest pedestrian speed, acceleration and velocity-estimate error over
+    /// the run's scenes and noise seeds under the config's perception and pedestrians (no
+    /// planner: a stand-in robot drives straight to the goal), print them as JSON and exit.
+    #[arg(long)]
+    pedestrian_bounds: bool,
     /// Run only part INDEX (from 0) of COUNT contiguous parts of the scene seeds, e.g. `0/4`,
     /// and write its episodes to `shard-INDEX-of-COUNT.toml` in --out for `social-nav merge`
     /// (no other files, figures or recordings).
@@ -103,6 +108,11 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         return Ok(());
     }
     let whole = args.run.plan()?;
+    if args.pedestrian_bounds {
+        let bounds = social_nav::bounds::plan_bounds(&config, &whole)?;
+        println!("{}", serde_json::to_string_pretty(&bounds)?);
+        return Ok(());
+    }
     let plan = args.shard.map_or_else(|| whole.clone(), |s| s.plan(&whole));
     let total = plan.levels.len() * plan.seeds.len() * plan.noise_seeds as usize * config.methods.len();
     let bar = progress_bar(total);

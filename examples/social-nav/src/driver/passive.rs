@@ -43,8 +43,11 @@ pub enum ReachModel {
     Acceleration,
 }
 
-/// The passive-safety stage's parameters (`[passive_safety]` in a benchmark config); the
-/// defaults and the measurements behind them: docs/crowds.md.
+/// The passive-safety stage's parameters (`[passive_safety]` in a benchmark config). The
+/// defaults cover the largest pedestrian speed (4.37 m/s, an ETH/UCY recording), acceleration
+/// (an ORCA step's at most `(4.37 + 1.5) m/s / 0.1 s`; 26.9 m/s^2 measured) and
+/// velocity-estimate error (4.37 m/s, a pedestrian seen once) of the tuning sets; the
+/// measurements: docs/crowds.md.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PassiveSafetyConfig {
@@ -68,9 +71,9 @@ impl Default for PassiveSafetyConfig {
         Self {
             enabled: false,
             reach: ReachModel::Speed,
-            max_speed: 2.5,
-            max_acceleration: 30.0,
-            velocity_error: 3.0,
+            max_speed: 4.4,
+            max_acceleration: 60.0,
+            velocity_error: 4.4,
             noise_sigmas: 3.0,
         }
     }

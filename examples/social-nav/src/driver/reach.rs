@@ -270,6 +270,6 @@ mod tests {
         assert!(discs.iter().all(|d| !meets(STILL, [v, 0.0], 1.0, d, 0.5)));
         // Reversing towards the disc behind: down to -1.5 m/s.
         let back = fastest_safe_speed(STILL, [1.0, 0.0], -3.0, 1.0, &discs, 0.5);
-        assert!(back >= -1.5 && back < -1.5 + 1e-9, "{back}");
+        assert!((-1.5..-1.5 + 1e-9).contains(&back), "{back}");
     }
 }
