@@ -159,13 +159,10 @@ mod tests {
 
     /// A walker at 1.2 m/s and an orbiter of radius 2 at 0.5 rad/s (1 m/s, 0.5 m/s^2).
     fn scene() -> Scene {
-        Scene {
-            level: Level::Easy,
-            seed: 0,
-            robot_start: [0.0, 0.0, 0.0],
-            goal: [14.0, 0.0],
-            path: vec![[0.0, 0.0], [15.0, 0.0]],
-            pedestrians: vec![
+        Scene::on_course(
+            Level::Easy,
+            0,
+            vec![
                 PedestrianMotion::Linear(LinearPedestrian {
                     x0: 5.0,
                     y0: 20.0,
@@ -180,7 +177,7 @@ mod tests {
                     theta0: 0.0,
                 }),
             ],
-        }
+        )
     }
 
     #[test]

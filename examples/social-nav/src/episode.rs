@@ -531,19 +531,13 @@ mod tests {
     /// One walker heading down the line x = 0.05 at 1 m/s, from 3 m away, at a robot standing
     /// at the origin (5 cm off its line: ORCA stalls in an exactly symmetric meeting).
     fn head_on() -> Scene {
-        Scene {
-            level: Level::Easy,
-            seed: 0,
-            robot_start: [0.0, 0.0, 0.0],
-            goal: [14.0, 0.0],
-            path: vec![[0.0, 0.0], [15.0, 0.0]],
-            pedestrians: vec![PedestrianMotion::Linear(LinearPedestrian {
-                x0: 0.05,
-                y0: 3.0,
-                vx: 0.0,
-                vy: -1.0,
-            })],
-        }
+        let walker = PedestrianMotion::Linear(LinearPedestrian {
+            x0: 0.05,
+            y0: 3.0,
+            vx: 0.0,
+            vy: -1.0,
+        });
+        Scene::on_course(Level::Easy, 0, vec![walker])
     }
 
     /// The walker's positions over 6 s with the robot standing at the origin, and where the

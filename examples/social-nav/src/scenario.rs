@@ -240,13 +240,21 @@ pub fn generate(level: Level, seed: u32) -> Scene {
             theta0,
         }));
     }
-    Scene {
-        level,
-        seed,
-        robot_start: ROBOT_START,
-        goal: GOAL,
-        path: PATH.to_vec(),
-        pedestrians,
+    Scene::on_course(level, seed, pedestrians)
+}
+
+impl Scene {
+    /// A scene of `level` and `seed` on the paper's course ([`ROBOT_START`], [`GOAL`],
+    /// [`PATH`]) with `pedestrians`.
+    pub fn on_course(level: Level, seed: u32, pedestrians: Vec<PedestrianMotion>) -> Self {
+        Self {
+            level,
+            seed,
+            robot_start: ROBOT_START,
+            goal: GOAL,
+            path: PATH.to_vec(),
+            pedestrians,
+        }
     }
 }
 
