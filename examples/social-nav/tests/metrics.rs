@@ -1,7 +1,7 @@
 //! The fair metrics' formulas on hand-made traces and contacts.
 
 use social_nav::cli::RecordTarget;
-use social_nav::driver::metrics::{Contact, EpisodeMetrics, FairStats, MetricsMeter};
+use social_nav::driver::metrics::{Contact, EpisodeMetrics, FairStats, MetricsMeter, PassiveCounts};
 use social_nav::driver::passive::{PassiveStats, SetVerdict};
 use social_nav::episode::{EpisodeResult, Outcome};
 use social_nav::scenario::Level;
@@ -90,9 +90,21 @@ fn clearance_freezing_and_stopping_by_hand() {
             passive: Some(SetVerdict::Inside),
             ..contact([0.0, 0.0], [1.0, 0.0], 5.0)
         }),
+        passive: Some(PassiveStats::default()),
         ..EpisodeMetrics::default()
     };
     assert!(resting.csv_cells().ends_with(",0,0,0,0,0"), "{}", resting.csv_cells());
+    // Over a group: the episodes without the stage are left out; none ran it, no counts.
+    let counts = PassiveCounts::of([&staged, &resting, &EpisodeMetrics::default()].into_iter());
+    let expected = PassiveCounts {
+        episodes: 2,
+        moving_outside_set: 1,
+        slowed_steps: 3,
+        stopped_steps: 1,
+        ..PassiveCounts::default()
+    };
+    assert_eq!(counts, Some(expected));
+    assert_eq!(PassiveCounts::of([&EpisodeMetrics::default()].into_iter()), None);
 }
 
 fn result(outcome: Outcome, metrics: EpisodeMetrics) -> EpisodeResult {
@@ -138,6 +150,7 @@ fn group_statistics_by_hand() {
     assert_eq!(s.just_seen_rate, 0.25);
     assert_eq!((s.clearance_under_0_2_mean, s.clearance_under_0_65_mean), (0.25, 0.5));
     assert_eq!((s.min_clearance_mean, s.min_clearance_min), (Some(-0.1), Some(-0.1)));
+    assert_eq!(s.passive, None);
     assert_eq!(s.freezing_mean, 0.2);
     assert_eq!((s.timeout_stopped_rate, s.timeout_moving_rate), (0.25, 0.25));
     assert_eq!(

@@ -208,6 +208,47 @@ pub struct FairStats {
     pub timeout_stopped_rate: f64,
     /// Share of episodes timing out while moving.
     pub timeout_moving_rate: f64,
+    /// The passive-safety stage's counts, when some episode ran it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub passive: Option<PassiveCounts>,
+}
+
+/// What the passive-safety stage did over a group of episodes: the episodes it ran in, those
+/// ending in a contact faster than [`AT_FAULT_SPEED`] by [`SetVerdict`], and the steps it
+/// slowed and stopped the robot.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct PassiveCounts {
+    /// Episodes with the stage on.
+    pub episodes: usize,
+    /// Moving contacts with a pedestrian unobserved at the step's start.
+    pub moving_unobserved: usize,
+    /// Moving contacts with a pedestrian outside its computed set.
+    pub moving_outside_set: usize,
+    /// Moving contacts with a pedestrian inside its computed set (the guarantee: none).
+    pub moving_inside_set: usize,
+    /// Steps slowed.
+    pub slowed_steps: usize,
+    /// Steps stopped.
+    pub stopped_steps: usize,
+}
+
+impl PassiveCounts {
+    /// The counts of `episodes`; `None` when none ran the stage.
+    pub fn of<'a>(episodes: impl Iterator<Item = &'a EpisodeMetrics>) -> Option<Self> {
+        let mut counts: Option<Self> = None;
+        for m in episodes {
+            let Some(stats) = m.passive else { continue };
+            let c = counts.get_or_insert_default();
+            let moving = |v: SetVerdict| usize::from(m.contact.is_some_and(|k| k.moving_with(v)));
+            c.episodes += 1;
+            c.moving_unobserved += moving(SetVerdict::Unobserved);
+            c.moving_outside_set += moving(SetVerdict::Outside);
+            c.moving_inside_set += moving(SetVerdict::Inside);
+            c.slowed_steps += stats.slowed;
+            c.stopped_steps += stats.stopped;
+        }
+        counts
+    }
 }
 
 impl FairStats {
@@ -242,6 +283,7 @@ impl FairStats {
             freezing_mean: mean(|m| m.freezing),
             timeout_stopped_rate: rate(&|m, t| t && m.stopped_at_end),
             timeout_moving_rate: rate(&|m, t| t && !m.stopped_at_end),
+            passive: PassiveCounts::of(episodes.iter().map(|(m, _)| *m)),
         }
     }
 
