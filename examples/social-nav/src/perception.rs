@@ -302,6 +302,37 @@ mod tests {
     }
 
     #[test]
+    fn sightings_are_the_latest_observations_taken_now() {
+        let mut seen = Vec::new();
+        let mut agents = AgentPredictions::new();
+        // The oracle: the true state now.
+        let mut oracle = Observer::new(&Perception::default(), walker(), 7, 0.1).unwrap();
+        oracle.fill(2, 0.2, &[0.3], &mut agents).unwrap();
+        oracle.sightings(0.2, &agents, &mut seen);
+        assert_eq!(seen.len(), 1);
+        assert_eq!((seen[0].id, seen[0].age, seen[0].velocity), (0, 0.0, [0.5, -1.0]));
+        assert!((seen[0].position[0] - 1.1).abs() < 1e-12 && (seen[0].position[1] - 1.8).abs() < 1e-12);
+        // Observed: the noisy position of this step and the predictor's velocity.
+        let perception = Perception {
+            predictor: Some(Box::new(ConstantVelocity { window: 2 })),
+            observation_noise: 0.1,
+            history: 3,
+        };
+        let mut observed = Observer::new(&perception, walker(), 7, 0.1).unwrap();
+        observed.fill(0, 0.0, &[0.1], &mut agents).unwrap();
+        observed.fill(1, 0.1, &[0.2], &mut agents).unwrap();
+        observed.sightings(0.1, &agents, &mut seen);
+        let Source::Observed { positions, .. } = &observed.source else {
+            unreachable!("a predictor observes")
+        };
+        let last = positions[0].last().unwrap();
+        assert_eq!(seen[0].position, [f64::from(last[0]), f64::from(last[1])]);
+        let v = agents.current()[0].velocity;
+        assert_eq!(seen[0].velocity, [f64::from(v[0]), f64::from(v[1])]);
+        assert!(seen[0].age.abs() < 1e-6, "{:?}", seen[0]);
+    }
+
+    #[test]
     fn bad_fields_are_named() {
         let p = Perception {
             observation_noise: -0.1,

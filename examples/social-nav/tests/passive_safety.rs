@@ -7,7 +7,9 @@ use social_nav::benchmark::noise_seed;
 use social_nav::config::BenchmarkConfig;
 use social_nav::driver::metrics::Contact;
 use social_nav::driver::passive::{ReachModel, SetVerdict};
-use social_nav::driver::{Driven, NoFilter, PassiveSafetyConfig, PedestrianState, Setup, Sighting, World, drive};
+use social_nav::driver::{
+    CommandFilter, Driven, FilterInput, NoFilter, PassiveSafetyConfig, PedestrianState, Setup, Sighting, World, drive,
+};
 use social_nav::episode::{Outcome, Recording, run_episode};
 use social_nav::scenario::{Level, generate};
 
@@ -133,12 +135,25 @@ fn stage(reach: ReachModel) -> PassiveSafetyConfig {
 }
 
 fn run(config: &BenchmarkConfig, world: &mut Walkers) -> Driven {
+    run_filtered(config, world, &mut NoFilter)
+}
+
+fn run_filtered(config: &BenchmarkConfig, world: &mut Walkers, filter: &mut dyn CommandFilter) -> Driven {
     let setup = Setup {
         config,
         method: config.method("vanilla").unwrap(),
         noise_seed: 3,
     };
-    drive(&setup, world, SerialBackend::default(), &mut NoFilter, &mut []).unwrap()
+    drive(&setup, world, SerialBackend::default(), filter, &mut []).unwrap()
+}
+
+/// A filter that replaces every command with full speed straight ahead.
+struct Rush;
+
+impl CommandFilter for Rush {
+    fn filter(&mut self, _: &FilterInput<'_>) -> Option<[f64; 2]> {
+        Some([2.0, 0.0])
+    }
 }
 
 /// A walker at `speed` (m/s) heading `angle` (rad) that would be at `(x, 0)` after `time`.
@@ -235,6 +250,35 @@ fn contacts_the_stage_cannot_prevent_are_counted_by_kind() {
     // Seen where it stands, it is never reached while moving.
     let driven = run(&guarded, &mut Walkers::new(vec![standing(Seen::Truly)], 1));
     assert!(moving_contact(&driven).is_none(), "{:?}", driven.result.metrics.contact);
+}
+
+#[test]
+fn the_stage_runs_after_the_filter() {
+    let standing = Walker {
+        start: [3.0, 0.0],
+        velocity: [0.0, 0.0],
+        seen: Seen::Truly,
+    };
+    let rushed = run_filtered(
+        &config(PassiveSafetyConfig::default()),
+        &mut Walkers::new(vec![standing], 1),
+        &mut Rush,
+    );
+    assert!(moving_contact(&rushed).is_some_and(|c| c.robot_speed > 1.9));
+    let guarded = config(stage(ReachModel::Speed));
+    let driven = run_filtered(&guarded, &mut Walkers::new(vec![standing], 1), &mut Rush);
+    assert_eq!(driven.result.outcome, Outcome::Timeout);
+    // It drove at the filter's 2 m/s until it had to slow, then stood where a step's reach of
+    // the pedestrian (1.5 m/s for 0.1 s) plus the collision distance ends: 0.7 m off.
+    let last = driven.trajectory.last().unwrap();
+    assert!((3.0 - last[0] - 0.7).abs() < 1e-6, "{last:?}");
+    assert!(
+        driven
+            .result
+            .metrics
+            .passive
+            .is_some_and(|s| s.slowed >= 1 && s.stopped > 0)
+    );
 }
 
 #[test]
