@@ -1,20 +1,24 @@
-//! The safety filter as the replay driver's command stage, and the truth the fair metrics read
-//! (pedestrian velocities between annotations).
+//! The replay driver's command stages: the safety filter, and the passive-safety stage (the
+//! world passes each pedestrian's last annotation and its age; a config's
+//! `[passive_safety]` switches it on); and the truth the fair metrics read (pedestrian
+//! velocities between annotations).
 
 mod common;
 
 use common::{CROSSING, walker};
 use ethucy::benchmark::{ReplayScene, run_replays};
 use ethucy::ground_truth::GroundTruth;
-use ethucy::methods::{NamedConfig, select};
+use ethucy::methods::{NamedConfig, ReplayMethod, select};
 use ethucy::parse;
-use ethucy::replay::{Perception, run_replay};
-use mppi::SerialBackend;
+use ethucy::replay::{Perception, ReplayEpisode, ReplayWorld, run_replay};
+use mppi::{AgentPredictions, SerialBackend};
 use mppi_predictors::ConstantVelocity;
 use safety_filter::SafetyFilterConfig;
 use safety_filter::benchmark::{EpisodeFilter, TracedFilter};
-use social_nav::crowd::PedestrianMode;
-use social_nav::driver::{NoFilter, Planned, StepSink};
+use social_nav::config::BenchmarkConfig;
+use social_nav::crowd::{CrowdConfig, PedestrianMode};
+use social_nav::driver::passive::SetVerdict;
+use social_nav::driver::{CommandFilter, NoFilter, PassiveSafetyConfig, Planned, Sighting, StepSink, World};
 use social_nav::episode::Outcome;
 
 const CV: ConstantVelocity = ConstantVelocity { window: 1 };
@@ -32,28 +36,31 @@ fn crossing_walker(meet: f64, offset: f64) -> String {
     walker(1, 100, |t| [5.0, offset + 1.2 * (t - meet)])
 }
 
+/// `method`'s episode of the crossing in `data`, with `filter`.
+fn crossing(method: &ReplayMethod<'_>, data: &ethucy::Dataset, filter: &mut dyn CommandFilter) -> ReplayEpisode {
+    let backend = SerialBackend::default();
+    run_replay(method, data, &CROSSING, perception(), 0, backend, filter, &mut []).unwrap()
+}
+
+/// A recording whose walker crosses x = 5 when `method` does (found with the walker 50 m
+/// away).
+fn walker_meeting(method: &ReplayMethod<'_>) -> ethucy::Dataset {
+    let free = crossing(
+        method,
+        &parse(&crossing_walker(0.0, 50.0), "far", 0.4).unwrap(),
+        &mut NoFilter,
+    );
+    let k = free.trajectory.iter().position(|p| p[0] >= 5.0).unwrap();
+    parse(&crossing_walker(k as f64 * 0.1, 0.0), "walker", 0.4).unwrap()
+}
+
 #[test]
 fn the_safety_filter_runs_in_a_replay_episode() {
     let configs = NamedConfig::presets();
     let labels = vec!["vanilla@paper".to_string()];
     let vanilla = select(&configs, &labels).unwrap()[0];
-    let run = |data: &ethucy::Dataset, filter: &mut dyn social_nav::driver::CommandFilter| {
-        run_replay(
-            &vanilla,
-            data,
-            &CROSSING,
-            perception(),
-            0,
-            SerialBackend::default(),
-            filter,
-            &mut [],
-        )
-        .unwrap()
-    };
-    // When does vanilla pass x = 5 with the walker 50 m away? Then a walker meets it there.
-    let free = run(&parse(&crossing_walker(0.0, 50.0), "far", 0.4).unwrap(), &mut NoFilter);
-    let k = free.trajectory.iter().position(|p| p[0] >= 5.0).unwrap();
-    let data = parse(&crossing_walker(k as f64 * 0.1, 0.0), "walker", 0.4).unwrap();
+    let run = |data: &ethucy::Dataset, filter: &mut dyn CommandFilter| crossing(&vanilla, data, filter);
+    let data = walker_meeting(&vanilla);
     let plain = run(&data, &mut NoFilter);
     assert_eq!(plain.result.episode.outcome, Outcome::Collision, "{:?}", plain.result);
     let config = SafetyFilterConfig::paper();
@@ -160,4 +167,59 @@ fn ground_truth_velocity_is_the_slope_of_the_annotations() {
     assert_eq!(truth.state(0, 0.9), None);
     let p = truth.position(0, 0.6).unwrap();
     assert!((p[0] - 1.0).abs() < 1e-12 && (p[1] - 1.0).abs() < 1e-12, "{p:?}");
+}
+
+#[test]
+fn a_sighting_is_the_last_annotation_with_its_age() {
+    let data = parse(&crossing_walker(5.0, 0.0), "walker", 0.4).unwrap();
+    let mut world = ReplayWorld::new(&data, &CROSSING, perception(), &CrowdConfig::default(), 0.1);
+    let mut agents = AgentPredictions::new();
+    let mut seen = Vec::new();
+    for (step, age) in [(0, 0.0), (1, 0.1), (3, 0.3), (4, 0.0), (6, 0.2)] {
+        let now = 0.1 * step as f64;
+        world.observe(step, now, &[(now + 0.1) as f32], &mut agents).unwrap();
+        world.sightings(&mut seen);
+        let Sighting {
+            id,
+            position,
+            velocity,
+            age: got,
+        } = seen[0];
+        assert_eq!((seen.len(), id), (1, 0));
+        assert!((got - age).abs() < 1e-6, "step {step}: age {got}");
+        // The annotation at now - age.
+        let at = now - age;
+        assert!((position[1] - 1.2 * (at - 5.0)).abs() < 1e-5, "{position:?}");
+        // Seen once at the start: estimated standing; later, walking at 1.2 m/s.
+        let expected = if step < 4 { 0.0 } else { 1.2 };
+        assert!((velocity[1] - expected).abs() < 1e-4, "step {step}: {velocity:?}");
+    }
+}
+
+#[test]
+fn the_config_section_switches_the_stage_on_in_the_replay() {
+    let mut guarded = BenchmarkConfig::paper();
+    guarded.passive_safety = PassiveSafetyConfig {
+        enabled: true,
+        ..PassiveSafetyConfig::default()
+    };
+    let mut configs = NamedConfig::presets();
+    configs.push(NamedConfig {
+        name: "passive".into(),
+        config: guarded,
+    });
+    let labels = ["vanilla@paper".to_string(), "vanilla@passive".to_string()];
+    let methods = select(&configs, &labels).unwrap();
+    let data = walker_meeting(&methods[0]);
+    let plain = crossing(&methods[0], &data, &mut NoFilter);
+    let staged = crossing(&methods[1], &data, &mut NoFilter);
+    assert_eq!(plain.result.episode.outcome, Outcome::Collision);
+    let hit = plain.result.episode.metrics.contact.unwrap();
+    assert!(hit.robot_speed > 0.1 && hit.passive.is_none(), "{hit:?}");
+    let metrics = &staged.result.episode.metrics;
+    let stats = metrics.passive.expect("the stage ran");
+    assert!(stats.slowed + stats.stopped > 0, "{stats:?}");
+    if let Some(c) = metrics.contact {
+        assert!(c.robot_speed <= 0.1 && c.passive == Some(SetVerdict::Inside), "{c:?}");
+    }
 }
