@@ -12,7 +12,8 @@ use crate::crowd::Crowd;
 use crate::driver::metrics::EpisodeMetrics;
 use crate::driver::record::{EpisodeRecording, Recorder};
 use crate::driver::{
-    CommandFilter, EpisodeError, Moved, NoFilter, PedestrianState, Planned, RobotMotion, Setup, StepSink, World, drive,
+    CommandFilter, EpisodeError, Moved, NoFilter, PedestrianState, Planned, RobotMotion, Setup, Sighting, StepSink,
+    World, drive,
 };
 use crate::figures::{EpisodeTrace, Heatmap, PlanningSnapshot};
 use crate::perception::Observer;
@@ -235,6 +236,8 @@ pub struct SceneWorld<'a> {
     max_steps: usize,
     /// The reactive pedestrians and the time they are at.
     crowd: Option<(Crowd, f64)>,
+    /// The last observations of the latest observe.
+    sightings: Vec<Sighting>,
 }
 
 impl<'a> SceneWorld<'a> {
@@ -253,6 +256,7 @@ impl<'a> SceneWorld<'a> {
             observer: Observer::new(&config.perception, motion_models(scene), noise_seed, dt)?,
             max_steps: config.episode.max_steps,
             crowd: None,
+            sightings: Vec::new(),
         };
         if reactive {
             let mut start = Vec::new();
@@ -296,7 +300,9 @@ impl World for SceneWorld<'_> {
             .crowd
             .as_ref()
             .map(|(c, _)| c.pedestrians().iter().map(|p| p.position).collect());
-        self.observer.fill_from(step, now, times, agents, current.as_deref())
+        self.observer.fill_from(step, now, times, agents, current.as_deref())?;
+        self.observer.sightings(now, agents, &mut self.sightings);
+        Ok(())
     }
 
     /// Steps the crowd, if reactive; each pedestrian prefers its scripted velocity at the
@@ -322,6 +328,10 @@ impl World for SceneWorld<'_> {
 
     fn first_seen(&self, _id: usize) -> Option<f64> {
         Some(0.0)
+    }
+
+    fn sightings(&self, out: &mut Vec<Sighting>) {
+        out.clone_from(&self.sightings);
     }
 }
 
@@ -521,19 +531,13 @@ mod tests {
     /// One walker heading down the line x = 0.05 at 1 m/s, from 3 m away, at a robot standing
     /// at the origin (5 cm off its line: ORCA stalls in an exactly symmetric meeting).
     fn head_on() -> Scene {
-        Scene {
-            level: Level::Easy,
-            seed: 0,
-            robot_start: [0.0, 0.0, 0.0],
-            goal: [14.0, 0.0],
-            path: vec![[0.0, 0.0], [15.0, 0.0]],
-            pedestrians: vec![PedestrianMotion::Linear(LinearPedestrian {
-                x0: 0.05,
-                y0: 3.0,
-                vx: 0.0,
-                vy: -1.0,
-            })],
-        }
+        let walker = PedestrianMotion::Linear(LinearPedestrian {
+            x0: 0.05,
+            y0: 3.0,
+            vx: 0.0,
+            vy: -1.0,
+        });
+        Scene::on_course(Level::Easy, 0, vec![walker])
     }
 
     /// The walker's positions over 6 s with the robot standing at the origin, and where the

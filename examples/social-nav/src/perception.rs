@@ -13,6 +13,8 @@ use mppi::{AgentPredictions, AgentState};
 use mppi_predictors::{MotionModel, Oracle, PredictError, Predictor, PredictorSpec, Track};
 use serde::{Deserialize, Serialize};
 
+use crate::driver::Sighting;
+
 /// Separates the observation noise from the planner's noise of the same seed.
 pub const OBSERVATION_STREAM: u64 = 0x6f62_7365_7276_6500;
 
@@ -129,6 +131,42 @@ impl Observer {
         agents: &mut AgentPredictions,
     ) -> Result<(), PredictError> {
         self.fill_from(step, now, times, agents, None)
+    }
+
+    /// The last observation of every pedestrian after a fill at `now` that gave `agents`:
+    /// the oracle's is the true state now; an observed one's is the latest noisy position,
+    /// the predictor's velocity now and the time since that observation.
+    pub fn sightings(&self, now: f64, agents: &AgentPredictions, out: &mut Vec<Sighting>) {
+        out.clear();
+        let f64s = |v: [f32; 2]| [f64::from(v[0]), f64::from(v[1])];
+        match &self.source {
+            Source::Oracle(_) => out.extend(self.models.iter().enumerate().map(|(id, m)| {
+                let (position, velocity) = m.state_at(now);
+                Sighting {
+                    id,
+                    position,
+                    velocity,
+                    age: 0.0,
+                }
+            })),
+            Source::Observed { times, positions, .. } => {
+                let age = times.last().map_or(0.0, |&t| (now - f64::from(t)).max(0.0));
+                out.extend(
+                    positions
+                        .iter()
+                        .zip(agents.current())
+                        .enumerate()
+                        .filter_map(|(id, (obs, a))| {
+                            Some(Sighting {
+                                id,
+                                position: f64s(*obs.last()?),
+                                velocity: f64s(a.velocity),
+                                age,
+                            })
+                        }),
+                );
+            }
+        }
     }
 
     /// [`Observer::fill`], observing at `now` the true positions `current` (one per model, a
@@ -261,6 +299,37 @@ mod tests {
         ];
         assert_eq!(c.position, hand);
         assert!(zx != 0.0 && zy != 0.0);
+    }
+
+    #[test]
+    fn sightings_are_the_latest_observations_taken_now() {
+        let mut seen = Vec::new();
+        let mut agents = AgentPredictions::new();
+        // The oracle: the true state now.
+        let mut oracle = Observer::new(&Perception::default(), walker(), 7, 0.1).unwrap();
+        oracle.fill(2, 0.2, &[0.3], &mut agents).unwrap();
+        oracle.sightings(0.2, &agents, &mut seen);
+        assert_eq!(seen.len(), 1);
+        assert_eq!((seen[0].id, seen[0].age, seen[0].velocity), (0, 0.0, [0.5, -1.0]));
+        assert!((seen[0].position[0] - 1.1).abs() < 1e-12 && (seen[0].position[1] - 1.8).abs() < 1e-12);
+        // Observed: the noisy position of this step and the predictor's velocity.
+        let perception = Perception {
+            predictor: Some(Box::new(ConstantVelocity { window: 2 })),
+            observation_noise: 0.1,
+            history: 3,
+        };
+        let mut observed = Observer::new(&perception, walker(), 7, 0.1).unwrap();
+        observed.fill(0, 0.0, &[0.1], &mut agents).unwrap();
+        observed.fill(1, 0.1, &[0.2], &mut agents).unwrap();
+        observed.sightings(0.1, &agents, &mut seen);
+        let Source::Observed { positions, .. } = &observed.source else {
+            unreachable!("a predictor observes")
+        };
+        let last = positions[0].last().unwrap();
+        assert_eq!(seen[0].position, [f64::from(last[0]), f64::from(last[1])]);
+        let v = agents.current()[0].velocity;
+        assert_eq!(seen[0].velocity, [f64::from(v[0]), f64::from(v[1])]);
+        assert!(seen[0].age.abs() < 1e-6, "{:?}", seen[0]);
     }
 
     #[test]

@@ -1,7 +1,8 @@
 //! The fair metrics' formulas on hand-made traces and contacts.
 
 use social_nav::cli::RecordTarget;
-use social_nav::driver::metrics::{Contact, EpisodeMetrics, FairStats, MetricsMeter};
+use social_nav::driver::metrics::{Contact, EpisodeMetrics, FairStats, MetricsMeter, PassiveCounts};
+use social_nav::driver::passive::{PassiveStats, SetVerdict};
 use social_nav::episode::{EpisodeResult, Outcome};
 use social_nav::scenario::Level;
 
@@ -15,6 +16,7 @@ fn contact(robot_velocity: [f64; 2], pedestrian_velocity: [f64; 2], seen_for: f6
         pedestrian_velocity,
         // The pedestrian 0.5 m ahead (+x) of the robot.
         offset: [0.5, 0.0],
+        passive: None,
     }
 }
 
@@ -70,8 +72,39 @@ fn clearance_freezing_and_stopping_by_hand() {
     assert_eq!(r.freezing, 20.0 / 21.0);
     assert_eq!(
         EpisodeMetrics::default().csv_cells(),
-        "0,0,0,0,,0.000000,0.000000,0.000000,0"
+        "0,0,0,0,,0.000000,0.000000,0.000000,0,0,0,0,0,0"
     );
+    // With the passive-safety stage: a moving contact outside the set, 3 slowed steps, 1 stop.
+    let staged = EpisodeMetrics {
+        contact: Some(Contact {
+            passive: Some(SetVerdict::Outside),
+            ..contact([1.0, 0.0], [0.0, 0.0], 5.0)
+        }),
+        passive: Some(PassiveStats { slowed: 3, stopped: 1 }),
+        ..EpisodeMetrics::default()
+    };
+    assert!(staged.csv_cells().ends_with(",0,1,0,3,1"), "{}", staged.csv_cells());
+    // A contact at rest is counted in none of the three.
+    let resting = EpisodeMetrics {
+        contact: Some(Contact {
+            passive: Some(SetVerdict::Inside),
+            ..contact([0.0, 0.0], [1.0, 0.0], 5.0)
+        }),
+        passive: Some(PassiveStats::default()),
+        ..EpisodeMetrics::default()
+    };
+    assert!(resting.csv_cells().ends_with(",0,0,0,0,0"), "{}", resting.csv_cells());
+    // Over a group: the episodes without the stage are left out; none ran it, no counts.
+    let counts = PassiveCounts::of([&staged, &resting, &EpisodeMetrics::default()].into_iter());
+    let expected = PassiveCounts {
+        episodes: 2,
+        moving_outside_set: 1,
+        slowed_steps: 3,
+        stopped_steps: 1,
+        ..PassiveCounts::default()
+    };
+    assert_eq!(counts, Some(expected));
+    assert_eq!(PassiveCounts::of([&EpisodeMetrics::default()].into_iter()), None);
 }
 
 fn result(outcome: Outcome, metrics: EpisodeMetrics) -> EpisodeResult {
@@ -117,6 +150,7 @@ fn group_statistics_by_hand() {
     assert_eq!(s.just_seen_rate, 0.25);
     assert_eq!((s.clearance_under_0_2_mean, s.clearance_under_0_65_mean), (0.25, 0.5));
     assert_eq!((s.min_clearance_mean, s.min_clearance_min), (Some(-0.1), Some(-0.1)));
+    assert_eq!(s.passive, None);
     assert_eq!(s.freezing_mean, 0.2);
     assert_eq!((s.timeout_stopped_rate, s.timeout_moving_rate), (0.25, 0.25));
     assert_eq!(
