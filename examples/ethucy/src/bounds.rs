@@ -12,7 +12,8 @@
 //! the robot parked out of everyone's reach (the planner is not run), against the
 //! predictor's velocity from their samples.
 
-use mppi::{AgentState, PredictError, Predictor};
+use mppi::AgentState;
+use mppi_predictors::{PredictError, Predictor};
 use social_nav::bounds::PedestrianBounds;
 use social_nav::crowd::CrowdConfig;
 use social_nav::driver::{PedestrianState, RobotMotion};
@@ -79,7 +80,11 @@ pub fn reactive_bounds(
         let mut estimates = Vec::new();
         for (id, times, positions) in replay.observed(history) {
             let mut state = [AgentState::default()];
-            predictor.predict(&mppi::Track { id, times, positions }, &[now as f32], &mut state)?;
+            predictor.predict(
+                &mppi_predictors::Track { id, times, positions },
+                &[now as f32],
+                &mut state,
+            )?;
             estimates.push((id, [f64::from(state[0].velocity[0]), f64::from(state[0].velocity[1])]));
         }
         for p in replay.pedestrians() {

@@ -154,7 +154,7 @@ impl World for ReplayWorld<'_> {
 
 /// The last annotation (or sample) of `track` seen at `now`, with the predictor's velocity
 /// `state`; `None` for an empty track.
-fn sighting(track: &mppi::Track<'_>, state: &AgentState, now: f64) -> Option<Sighting> {
+fn sighting(track: &mppi_predictors::Track<'_>, state: &AgentState, now: f64) -> Option<Sighting> {
     let (&t, &p) = (track.times.last()?, track.positions.last()?);
     Some(Sighting {
         id: track.id,

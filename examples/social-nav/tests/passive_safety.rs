@@ -2,7 +2,8 @@
 //! planner blind to the pedestrians (only the stage sees them), the ambush, the contacts it
 //! cannot prevent counted by kind, and an idle stage changing nothing.
 
-use mppi::{AgentPredictions, PredictError, SerialBackend};
+use mppi::{AgentPredictions, SerialBackend};
+use mppi_predictors::PredictError;
 use social_nav::benchmark::noise_seed;
 use social_nav::config::BenchmarkConfig;
 use social_nav::driver::metrics::Contact;
