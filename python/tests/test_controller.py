@@ -232,3 +232,19 @@ def test_the_gil_is_released_while_rust_solves(goal):
     assert quarter > 0.01, "the solve is too short to tell"
     middle = [t for t in stamps if start + quarter < t < end - quarter]
     assert len(middle) > 1000, len(middle)
+
+
+def test_a_base_gives_the_omitted_settings():
+    bounds = {"control_min": [0.0, -1.0], "control_max": [1.0, 1.0]}
+    based = mppi.Controller({"base": "library_default", **bounds}, {"kind": "unicycle"})
+    spelt = mppi.Controller(
+        {"samples": 512, "horizon": 40, "dt": 0.1, "temperature": 1.0, "noise_sigma": [0.25, 0.5],
+         "noise_time_correlation": 0.5, "control_cost_weight": 0.1,
+         "smoothing": {"window": 9, "order": 3}, **bounds},
+        {"kind": "unicycle"},
+    )
+    x = np.zeros(3, dtype=np.float32)
+    np.testing.assert_array_equal(based.command(x), spelt.command(x))
+    with pytest.raises(ValueError, match="control_min"):
+        mppi.Controller({"base": "library_default", "control_max": [1.0, 1.0]}, {"kind": "unicycle"})
+    assert mppi.Controller({"base": "paper", "seed": 7}, {"kind": "unicycle"}).seed == 7

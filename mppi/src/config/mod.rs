@@ -1,5 +1,10 @@
 //! The controller's configuration, its two presets, and its validation.
 
+mod base;
+mod table;
+
+pub use base::ConfigBase;
+
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ConfigError, ensure, ensure_positive};
@@ -48,8 +53,11 @@ impl RolloutPoints {
 /// bad.temperature = 0.0;
 /// assert_eq!(bad.validate().unwrap_err().field(), Some("temperature"));
 /// ```
+// `remote = "Self"`: the derived reader and writer become inherent functions, which
+// `config/base.rs` wraps to read a table's `base` first; omitted fields come from the base or
+// from `MppiConfig::field_defaults`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(remote = "Self", deny_unknown_fields, default = "base::omitted_fields")]
 pub struct MppiConfig {
     /// Number of sampled rollouts K.
     pub samples: usize,
@@ -66,76 +74,59 @@ pub struct MppiConfig {
     /// Upper control bound per channel.
     pub control_max: Vec<f32>,
     /// Initial nominal control per channel; `None`: the value nearest zero within the bounds.
-    #[serde(default)]
     pub initial_control: Option<Vec<f32>>,
     /// Seed of the counter-based noise.
-    #[serde(default)]
     pub seed: u64,
     /// Shift the nominal one step after each solve (warm start), repeating the last control.
-    #[serde(default = "default_true")]
     pub shift_nominal: bool,
     /// Which rollout states are costed.
-    #[serde(default)]
     pub rollout_points: RolloutPoints,
     /// Predictions for costed point `t` are taken this many steps later than the point's own
     /// time (the paper's reference compares point t with the agent at (t + 1) dt).
-    #[serde(default)]
     pub prediction_lead_steps: u32,
     /// Divisor of the weighted average (the reference divides by 1.0001).
-    #[serde(default = "default_one")]
     pub update_divisor: f32,
     /// Full channel covariance of the noise (overrides `noise_sigma`, which must then hold the
     /// square roots of its diagonal); factorised with the core's own
     /// Cholesky in f64 (`mppi/src/math/linalg.rs`; tested bit for bit against faer's). See [`crate::sampling`].
-    #[serde(default)]
     pub noise_covariance: Option<Vec<Vec<f32>>>,
     /// AR(1) coefficient rho in [0, 1) of the noise along the horizon (0: white). See
     /// [`crate::sampling`].
-    #[serde(default)]
     pub noise_time_correlation: f32,
     /// Spread `s` in [0, 1] of the log-normal factor of normal-log-normal (log-MPPI) noise, which
     /// keeps the covariance and fattens the tails (0: normal). See [`crate::sampling`].
-    #[serde(default)]
     pub noise_log_normal_sigma: f32,
     /// Exponent beta in [0, 2] of coloured 1/f^beta noise along the horizon (0: white; 1: pink);
     /// not with `noise_time_correlation`. See [`crate::sampling`].
-    #[serde(default)]
     pub noise_colour_exponent: f32,
     /// Draw the noise on knots and interpolate it to the steps (zero-order hold, linear or
     /// Catmull-Rom), and with `nominal` the nominal too; `None`: a draw per step. Not with
     /// `noise_colour_exponent`. See [`crate::sampling`] and [`crate::sampling`].
-    #[serde(default)]
     pub noise_knots: Option<NoiseKnots>,
     /// How counters become normals: `"standard"` (the default) or `"fast"`, about half the
     /// hash rounds and a lower-degree transform (normals within 2e-5 of exact). See
     /// [`crate::sampling`].
-    #[serde(default, skip_serializing_if = "NoiseGenerator::is_standard")]
+    #[serde(skip_serializing_if = "NoiseGenerator::is_standard")]
     pub noise_generator: NoiseGenerator,
     /// Weight gamma of the information-theoretic control cost `gamma sum_t u_t' Sigma^-1 eps_t`
     /// (Williams et al., "Information-theoretic MPC", 2018), with `u_t` the nominal and `eps_t`
     /// the clipped perturbation. 0 disables it.
-    #[serde(default)]
     pub control_cost_weight: f32,
     /// Savitzky-Golay smoothing of the updated nominal (see [`crate::update`]).
-    #[serde(default)]
     pub smoothing: Option<SavitzkyGolay>,
     /// Choose the temperature each solve for a target effective sample size.
-    #[serde(default)]
     pub adaptive_temperature: Option<AdaptiveTemperature>,
     /// How rollout costs become the update's weights: MPPI's softmin (the default), CEM's
     /// elites or predictive sampling's best rollout (see [`crate::update`]).
-    #[serde(default)]
     pub update_rule: UpdateRuleSpec,
     /// MPPI iterations per solve (each samples around the previous iteration's update).
-    #[serde(default = "default_iterations")]
     pub iterations: usize,
     /// Wall-clock budget of a solve (ms): iterations stop once it is spent, and the report
     /// says so. Results then depend on timing, so leave it unset where determinism matters.
-    #[serde(default)]
     pub time_budget_ms: Option<f32>,
     /// Most bytes the controller may allocate (see [`crate::controller::solve_bytes`]); `None`: min(8 GiB, half
     /// the machine's memory). A larger config is an error when the controller is built.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub memory_limit_bytes: Option<u64>,
 }
 
@@ -163,18 +154,6 @@ pub struct AdaptiveTemperature {
     pub max: f32,
 }
 
-fn default_iterations() -> usize {
-    1
-}
-
-fn default_true() -> bool {
-    true
-}
-
-fn default_one() -> f32 {
-    1.0
-}
-
 impl MppiConfig {
     /// The paper's preset: the reference implementation's settings and quirks
     /// (K = 512, 40 points with 39 transitions, dt 0.1, lambda 1000, noise variances 60 and 40,
@@ -195,6 +174,43 @@ impl MppiConfig {
             rollout_points: RolloutPoints::FromCurrent,
             prediction_lead_steps: 1,
             update_divisor: 1.0001,
+            noise_covariance: None,
+            noise_time_correlation: 0.0,
+            noise_log_normal_sigma: 0.0,
+            noise_colour_exponent: 0.0,
+            noise_knots: None,
+            noise_generator: NoiseGenerator::Standard,
+            control_cost_weight: 0.0,
+            smoothing: None,
+            adaptive_temperature: None,
+            update_rule: UpdateRuleSpec::Mppi,
+            iterations: 1,
+            time_budget_ms: None,
+            memory_limit_bytes: None,
+        }
+    }
+
+    /// What an omitted field gets in a table without `base`: no initial control (the value
+    /// nearest zero), seed 0, the warm-start shift, textbook rollout points, no prediction
+    /// lead, divisor 1, white noise of the standard generator (no covariance, correlation,
+    /// log-normal, colour or knots), no control cost, no smoothing, no adaptive temperature,
+    /// MPPI's update rule, one iteration, no time budget, the default memory limit. The
+    /// fields without a default (K, T, dt, lambda, sigma and the bounds) are empty here.
+    fn field_defaults() -> Self {
+        Self {
+            samples: 0,
+            horizon: 0,
+            dt: 0.0,
+            temperature: 0.0,
+            noise_sigma: Vec::new(),
+            control_min: Vec::new(),
+            control_max: Vec::new(),
+            initial_control: None,
+            seed: 0,
+            shift_nominal: true,
+            rollout_points: RolloutPoints::default(),
+            prediction_lead_steps: 0,
+            update_divisor: 1.0,
             noise_covariance: None,
             noise_time_correlation: 0.0,
             noise_log_normal_sigma: 0.0,
@@ -546,6 +562,52 @@ mod tests {
             let text = toml::to_string(&c).unwrap();
             assert_eq!(toml::from_str::<MppiConfig>(&text).unwrap(), c, "{text}");
         }
+    }
+
+    #[test]
+    fn a_base_gives_every_omitted_field() {
+        let read = |text: &str| toml::from_str::<MppiConfig>(text).map_err(|e| e.to_string());
+        let library =
+            read("base = \"library_default\"\ncontrol_min = [-1.0, -2.0]\ncontrol_max = [1.0, 2.0]\ntemperature = 0.5")
+                .unwrap();
+        let expected = MppiConfig {
+            temperature: 0.5,
+            ..MppiConfig::for_bounds(&[-1.0, -2.0], &[1.0, 2.0])
+        };
+        assert_eq!(library, expected);
+        let paper = read("base = \"paper\"\nsamples = 256").unwrap();
+        assert_eq!(
+            paper,
+            MppiConfig {
+                samples: 256,
+                ..MppiConfig::paper()
+            }
+        );
+        // The same from JSON, as Python dicts arrive.
+        let json = r#"{"base": "paper", "samples": 256}"#;
+        assert_eq!(serde_json::from_str::<MppiConfig>(json).unwrap(), paper);
+        // Without a base each omitted field has its own default, and the required ones are required.
+        let plain = "samples = 8\nhorizon = 4\ndt = 0.1\ntemperature = 1.0\nnoise_sigma = [0.5]\ncontrol_min = [-1.0]\ncontrol_max = [1.0]";
+        let fields = read(plain).unwrap();
+        assert_eq!(
+            (fields.smoothing, fields.control_cost_weight, fields.shift_nominal),
+            (None, 0.0, true)
+        );
+        assert!(read("horizon = 4").unwrap_err().contains("missing field `samples`"));
+        let err = read("base = \"library_default\"\ncontrol_max = [1.0]").unwrap_err();
+        assert!(err.contains("missing field `control_min`"), "{err}");
+        let err = read("base = \"papr\"").unwrap_err();
+        assert!(err.contains("field `base`") && err.contains("papr"), "{err}");
+        let err = read(&plain.replace("dt = 0.1", "dt = \"fast\"")).unwrap_err();
+        assert!(err.contains("field `dt`"), "{err}");
+        let err = read("base = \"paper\"\nsmoothing = { window = 9, order = \"x\" }").unwrap_err();
+        assert!(err.contains("field `smoothing.order`"), "{err}");
+        let err = read("base = \"paper\"\nsample = 256").unwrap_err();
+        assert!(err.contains("unknown field `sample`"), "{err}");
+        // A written config reads back equal, and never names a base.
+        let text = toml::to_string(&paper).unwrap();
+        assert!(!text.contains("base"), "{text}");
+        assert_eq!(read(&text).unwrap(), paper);
     }
 
     #[test]
