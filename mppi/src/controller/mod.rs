@@ -247,6 +247,53 @@ impl<B: Backend> Controller<B> {
         Ok(self)
     }
 
+    /// Sets the softmin temperature lambda of the next solves (with an adaptive temperature,
+    /// the value it starts from); a bad value is an error naming `temperature`, and the old one
+    /// stays. K, T and the other sizes have no setter: they size the buffers, so a change is a
+    /// new controller.
+    pub fn set_temperature(&mut self, temperature: f32) -> Result<(), ConfigError> {
+        self.reconfigure(|c| c.temperature = temperature)
+    }
+
+    /// Sets the noise's standard deviation per channel for the next solves. With a full
+    /// covariance configured it is refused (sigma is the covariance's diagonal then).
+    pub fn set_noise_sigma(&mut self, sigma: &[f32]) -> Result<(), ConfigError> {
+        crate::error::ensure_dim("noise_sigma length", self.plan.config.control_dim(), sigma.len())?;
+        let covariance = self.plan.config.noise_covariance.is_some();
+        crate::error::ensure(
+            !covariance,
+            "noise_sigma",
+            sigma,
+            "follows noise_covariance, which is set",
+        )?;
+        self.reconfigure(|c| c.noise_sigma = sigma.to_vec())
+    }
+
+    /// Sets the control bounds of the next solves; the nominal (on knots, its spline) is
+    /// clipped to them at once.
+    pub fn set_control_bounds(&mut self, min: &[f32], max: &[f32]) -> Result<(), ConfigError> {
+        let nu = self.plan.config.control_dim();
+        crate::error::ensure_dim("control_min length", nu, min.len())?;
+        crate::error::ensure_dim("control_max length", nu, max.len())?;
+        self.reconfigure(|c| {
+            c.control_min = min.to_vec();
+            c.control_max = max.to_vec();
+        })?;
+        self.plan.clip_nominal();
+        self.plan.project_nominal();
+        Ok(())
+    }
+
+    /// Applies `change` to a copy of the config and takes it, with its noise shape, once it
+    /// validates; otherwise nothing changes.
+    fn reconfigure(&mut self, change: impl FnOnce(&mut MppiConfig)) -> Result<(), ConfigError> {
+        let mut config = self.plan.config.clone();
+        change(&mut config);
+        self.plan.shape = config.sampling_plan()?.shape;
+        self.plan.config = config;
+        Ok(())
+    }
+
     /// The configuration.
     pub fn config(&self) -> &MppiConfig {
         &self.plan.config
