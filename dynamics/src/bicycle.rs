@@ -1,6 +1,7 @@
 //! A kinematic bicycle (car-like robot), integrated at the rear axle.
 
 use mppi::error::ensure_positive;
+use mppi::gpu::GpuForm;
 use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, WgslCode, WgslData, math};
 use serde::{Deserialize, Serialize};
 
@@ -59,11 +60,17 @@ impl Dynamics for KinematicBicycle {
         );
     }
 
-    fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode::new("kinematic_bicycle", include_str!("bicycle.wgsl")).with_record::<KinematicBicycleData>())
+    fn gpu(&self) -> Option<&dyn GpuForm> {
+        Some(self)
+    }
+}
+
+impl GpuForm for KinematicBicycle {
+    fn code(&self) -> WgslCode {
+        WgslCode::new("kinematic_bicycle", include_str!("bicycle.wgsl")).with_record::<KinematicBicycleData>()
     }
 
-    fn write_wgsl_data(&self, data: &mut WgslData) {
+    fn write_data(&self, data: &mut WgslData) {
         data.push(KinematicBicycleData {
             inv_wheelbase: 1.0 / self.wheelbase,
         });

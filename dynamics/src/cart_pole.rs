@@ -1,6 +1,7 @@
 //! The classic cart-pole, angle measured from upright.
 
 use mppi::error::{ensure, ensure_non_negative, ensure_positive};
+use mppi::gpu::GpuForm;
 use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, WgslCode, WgslData, math};
 use serde::{Deserialize, Serialize};
 
@@ -105,11 +106,17 @@ impl Dynamics for CartPole {
         );
     }
 
-    fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode::new("cart_pole", include_str!("cart_pole.wgsl")).with_record::<CartPoleData>())
+    fn gpu(&self) -> Option<&dyn GpuForm> {
+        Some(self)
+    }
+}
+
+impl GpuForm for CartPole {
+    fn code(&self) -> WgslCode {
+        WgslCode::new("cart_pole", include_str!("cart_pole.wgsl")).with_record::<CartPoleData>()
     }
 
-    fn write_wgsl_data(&self, data: &mut WgslData) {
+    fn write_data(&self, data: &mut WgslData) {
         data.push(CartPoleData {
             total_mass: self.cart_mass + self.pole_mass,
             pole_mass: self.pole_mass,

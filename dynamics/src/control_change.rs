@@ -1,6 +1,7 @@
 //! A model whose state also carries the control applied last and its change, for
 //! control-rate costs.
 
+use mppi::gpu::GpuForm;
 use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
@@ -71,8 +72,19 @@ impl Dynamics for WithControlChange {
         }
     }
 
-    fn wgsl(&self) -> Option<WgslCode> {
-        let inner = self.inner.wgsl()?;
+    /// The wrapped model's GPU form, wrapped; none where it has none.
+    fn gpu(&self) -> Option<&dyn GpuForm> {
+        self.inner.gpu().map(|_| self as &dyn GpuForm)
+    }
+}
+
+impl GpuForm for WithControlChange {
+    fn code(&self) -> WgslCode {
+        let inner = self
+            .inner
+            .gpu()
+            .expect("gpu() is Some only where the wrapped model has a form")
+            .code();
         let prefix = format!("with_control_change_{}", inner.prefix);
         let source = format!(
             "fn {prefix}_step(base: u32, x: State, u: Control, dt: f32) -> State {{\n\
@@ -86,16 +98,18 @@ impl Dynamics for WithControlChange {
              \x20   return next;\n}}\n",
             inner = inner.prefix
         );
-        Some(WgslCode {
+        WgslCode {
             prefix: prefix.into(),
             source: source.into(),
             requires: vec![inner],
             records: Vec::new(),
-        })
+        }
     }
 
-    fn write_wgsl_data(&self, data: &mut WgslData) {
-        self.inner.write_wgsl_data(data);
+    fn write_data(&self, data: &mut WgslData) {
+        if let Some(inner) = self.inner.gpu() {
+            inner.write_data(data);
+        }
     }
 }
 

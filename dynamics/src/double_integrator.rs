@@ -1,5 +1,6 @@
 //! A planar point mass driven by its acceleration.
 
+use mppi::gpu::GpuForm;
 use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, WgslCode};
 use serde::{Deserialize, Serialize};
 
@@ -48,11 +49,14 @@ impl Dynamics for DoubleIntegrator {
         );
     }
 
-    fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode::new(
-            "double_integrator",
-            include_str!("double_integrator.wgsl"),
-        ))
+    fn gpu(&self) -> Option<&dyn GpuForm> {
+        Some(self)
+    }
+}
+
+impl GpuForm for DoubleIntegrator {
+    fn code(&self) -> WgslCode {
+        WgslCode::new("double_integrator", include_str!("double_integrator.wgsl"))
     }
 }
 

@@ -1,6 +1,7 @@
 //! A torque-driven pendulum, angle measured from upright.
 
 use mppi::error::{ensure_non_negative, ensure_positive};
+use mppi::gpu::GpuForm;
 use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, WgslCode, WgslData, math};
 use serde::{Deserialize, Serialize};
 
@@ -81,11 +82,17 @@ impl Dynamics for Pendulum {
         );
     }
 
-    fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode::new("pendulum", include_str!("pendulum.wgsl")).with_record::<PendulumData>())
+    fn gpu(&self) -> Option<&dyn GpuForm> {
+        Some(self)
+    }
+}
+
+impl GpuForm for Pendulum {
+    fn code(&self) -> WgslCode {
+        WgslCode::new("pendulum", include_str!("pendulum.wgsl")).with_record::<PendulumData>()
     }
 
-    fn write_wgsl_data(&self, data: &mut WgslData) {
+    fn write_data(&self, data: &mut WgslData) {
         data.push(PendulumData {
             gravity_over_length: self.gravity / self.length,
             inv_inertia: 1.0 / (self.mass * self.length * self.length),

@@ -1,5 +1,6 @@
 //! The paper's unicycle with semi-implicit Euler integration.
 
+use mppi::gpu::GpuForm;
 use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, WgslCode, math};
 use serde::{Deserialize, Serialize};
 
@@ -40,8 +41,14 @@ impl Dynamics for Unicycle {
         );
     }
 
-    fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode::new("unicycle", include_str!("unicycle.wgsl")))
+    fn gpu(&self) -> Option<&dyn GpuForm> {
+        Some(self)
+    }
+}
+
+impl GpuForm for Unicycle {
+    fn code(&self) -> WgslCode {
+        WgslCode::new("unicycle", include_str!("unicycle.wgsl"))
     }
 }
 

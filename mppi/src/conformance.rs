@@ -43,6 +43,7 @@ use crate::agents::{AgentPredictions, AgentState};
 use crate::config::MppiConfig;
 use crate::controller::Controller;
 use crate::error::ConfigError;
+use crate::gpu::GpuForm;
 use crate::gpu::{DeviceData, WgslCode, WgslData};
 use crate::kernel::{Backend, SerialBackend};
 use crate::problem::Batch;
@@ -346,8 +347,14 @@ impl Cost for Target {
         }
     }
 
-    fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode::new(
+    fn gpu(&self) -> Option<&dyn GpuForm> {
+        Some(self)
+    }
+}
+
+impl GpuForm for Target {
+    fn code(&self) -> WgslCode {
+        WgslCode::new(
             "conformance_target",
             "
 fn conformance_target_initial(base: u32) -> f32 { return 0.0f; }
@@ -362,14 +369,14 @@ fn conformance_target_running(base: u32, point: u32, x: State, u: Control, acc: 
 fn conformance_target_terminal(base: u32, x: State, acc: f32) -> f32 { return acc; }
 fn conformance_target_finish(base: u32, acc: f32) -> f32 { return acc; }
 ",
-        ))
+        )
     }
 
-    fn write_wgsl_data(&self, data: &mut WgslData) {
+    fn write_data(&self, data: &mut WgslData) {
         data.push(self.weight);
     }
 
-    fn wgsl_device_data(&self) -> Option<&DeviceData> {
+    fn device_data(&self) -> Option<&DeviceData> {
         Some(&self.target)
     }
 }

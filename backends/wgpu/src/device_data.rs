@@ -18,8 +18,8 @@ pub(crate) struct DeviceStore {
 
 /// Each part's device data: the cost terms in order, then the dynamics.
 fn parts(problem: &Problem) -> impl Iterator<Item = Option<&DeviceData>> {
-    let costs = problem.costs().iter().map(|c| c.wgsl_device_data());
-    costs.chain(std::iter::once(problem.dynamics().wgsl_device_data()))
+    let costs = problem.costs().iter().map(|c| c.gpu().and_then(|g| g.device_data()));
+    costs.chain(std::iter::once(problem.dynamics().gpu().and_then(|g| g.device_data())))
 }
 
 fn buffer(gpu: &Gpu, words: usize) -> wgpu::Buffer {

@@ -42,11 +42,14 @@ impl Kernel {
         let dynamics = problem.dynamics();
         let (nx, nu) = (dynamics.state_dim(), dynamics.control_dim());
         let mut parts = Parts::default();
-        let model = parts.add(&format!("dynamics {:?}", dynamics.name()), dynamics.wgsl())?;
+        let model = parts.add(
+            &format!("dynamics {:?}", dynamics.name()),
+            dynamics.gpu().map(|g| g.code()),
+        )?;
         let terms = problem
             .costs()
             .iter()
-            .map(|c| parts.add(&format!("cost {:?}", c.name()), c.wgsl()))
+            .map(|c| parts.add(&format!("cost {:?}", c.name()), c.gpu().map(|g| g.code())))
             .collect::<Result<Vec<_>, _>>()?;
 
         let mut s = String::new();
@@ -118,7 +121,7 @@ impl Parts {
     fn add(&mut self, what: &str, code: Option<WgslCode>) -> Result<String, ConfigError> {
         let code = code.ok_or_else(|| {
             unsupported(format!(
-                "{what} has no WGSL form (implement `wgsl` and `write_wgsl_data`, see mppi::gpu), \
+                "{what} has no GPU form (implement `mppi::gpu::GpuForm` and return it from `gpu`), \
                  or use a CPU backend"
             ))
         })?;
@@ -211,10 +214,14 @@ pub(crate) fn write_data(problem: &Problem, device_bases: &[u32], data: &mut Wgs
     };
     for (i, term) in terms.iter().enumerate() {
         data.set(i, base(data)?);
-        term.write_wgsl_data(data);
+        if let Some(gpu) = term.gpu() {
+            gpu.write_data(data);
+        }
     }
     data.set(terms.len(), base(data)?);
-    problem.dynamics().write_wgsl_data(data);
+    if let Some(gpu) = problem.dynamics().gpu() {
+        gpu.write_data(data);
+    }
     Ok(())
 }
 

@@ -171,9 +171,9 @@ fn every_shipped_record_has_the_same_layout_in_rust_and_wgsl() {
         generic_costs(Problem::new(Pendulum::default()), 2, 1),
         Problem::new(WithControlChange::new(KinematicBicycle::new(1.0).unwrap())),
     ] {
-        records(problem.dynamics().wgsl().unwrap(), &mut all);
+        records(problem.dynamics().gpu().unwrap().code(), &mut all);
         for cost in problem.costs() {
-            records(cost.wgsl().unwrap(), &mut all);
+            records(cost.gpu().unwrap().code(), &mut all);
         }
     }
     let mut names: Vec<_> = all.iter().map(|r| r.name).collect();
@@ -216,8 +216,13 @@ fn impostor_finish(base: u32, acc: f32) -> f32 { return acc * Field_load(base).w
         fn name(&self) -> &str {
             "impostor"
         }
-        fn wgsl(&self) -> Option<mppi::WgslCode> {
-            Some(self.0.clone())
+        fn gpu(&self) -> Option<&dyn mppi::gpu::GpuForm> {
+            Some(self)
+        }
+    }
+    impl mppi::gpu::GpuForm for Impostor {
+        fn code(&self) -> mppi::WgslCode {
+            self.0.clone()
         }
     }
     let problem = Problem::new(Unicycle)

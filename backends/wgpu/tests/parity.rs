@@ -3,6 +3,7 @@
 //! `MPPI_SKIP_GPU=1` says to skip them (they then say so and pass).
 
 use mppi::conformance::{Case, Tolerance, agrees_with_serial};
+use mppi::gpu::{DeviceData, GpuForm, WgslCode, WgslData};
 use mppi::sampling::NoiseKey;
 use mppi::sampling::{Interpolation, NoiseKnots};
 use mppi::{AgentState, Backend, Controller, MppiConfig, NoiseGenerator, Problem, SerialBackend, SolveContext};
@@ -405,15 +406,21 @@ impl mppi::Dynamics for Cliff {
         }
     }
 
-    fn wgsl(&self) -> Option<mppi::WgslCode> {
+    fn gpu(&self) -> Option<&dyn GpuForm> {
+        Some(self)
+    }
+}
+
+impl GpuForm for Cliff {
+    fn code(&self) -> WgslCode {
         // The NaN is written as bits: WGSL arithmetic need not produce one.
-        Some(mppi::WgslCode::new(
+        mppi::WgslCode::new(
             "cliff",
             "fn cliff_step(base: u32, x: State, u: Control, dt: f32) -> State {\n\
              \x20   var next = x;\n    next[0] = x[0] + u[0] * dt;\n    next[1] = x[1] + u[1] * dt;\n\
              \x20   if next[0] > 1.0f {\n        next[1] = bitcast<f32>(0x7fc00000u);\n    }\n\
              \x20   return next;\n}\n",
-        ))
+        )
     }
 }
 
@@ -591,8 +598,14 @@ impl mppi::Cost for PointTable {
         }
     }
 
-    fn wgsl(&self) -> Option<mppi::WgslCode> {
-        Some(mppi::WgslCode::new(
+    fn gpu(&self) -> Option<&dyn GpuForm> {
+        Some(self)
+    }
+}
+
+impl GpuForm for PointTable {
+    fn code(&self) -> WgslCode {
+        mppi::WgslCode::new(
             "point_table",
             "
 fn point_table_initial(base: u32) -> f32 { return 0.0f; }
@@ -603,14 +616,14 @@ fn point_table_running(base: u32, point: u32, x: State, u: Control, acc: f32) ->
 fn point_table_terminal(base: u32, x: State, acc: f32) -> f32 { return acc; }
 fn point_table_finish(base: u32, acc: f32) -> f32 { return acc; }
 ",
-        ))
+        )
     }
 
-    fn write_wgsl_data(&self, data: &mut mppi::WgslData) {
+    fn write_data(&self, data: &mut WgslData) {
         data.push(self.scale);
     }
 
-    fn wgsl_device_data(&self) -> Option<&mppi::DeviceData> {
+    fn device_data(&self) -> Option<&DeviceData> {
         Some(&self.table)
     }
 }

@@ -5,6 +5,7 @@ use std::fmt;
 use std::path::PathBuf;
 use std::sync::Arc;
 
+use mppi::gpu::GpuForm;
 use mppi::{Batch, ConfigError, Cost, CostSpec, DeviceData, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
@@ -141,11 +142,17 @@ impl Cost for Costmap {
         acc.iter_mut().for_each(|a| *a *= self.weight);
     }
 
-    fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode::new("costmap", include_str!("costmap.wgsl")).with_record::<CostmapData>())
+    fn gpu(&self) -> Option<&dyn GpuForm> {
+        Some(self)
+    }
+}
+
+impl GpuForm for Costmap {
+    fn code(&self) -> WgslCode {
+        WgslCode::new("costmap", include_str!("costmap.wgsl")).with_record::<CostmapData>()
     }
 
-    fn write_wgsl_data(&self, data: &mut WgslData) {
+    fn write_data(&self, data: &mut WgslData) {
         let f = &self.frame;
         data.push(CostmapData {
             origin: f.origin,
@@ -158,7 +165,7 @@ impl Cost for Costmap {
         });
     }
 
-    fn wgsl_device_data(&self) -> Option<&DeviceData> {
+    fn device_data(&self) -> Option<&DeviceData> {
         Some(&self.costed)
     }
 }
@@ -259,18 +266,18 @@ mod tests {
         assert_eq!(costmap.value_at(1.5, 1.5), (-1.0f32).exp());
         assert_eq!(costmap.grid(), &grid());
         let clone = costmap.clone();
-        let before = costmap.wgsl_device_data().unwrap().clone();
+        let before = costmap.device_data().unwrap().clone();
         assert!(
-            clone.wgsl_device_data().unwrap().is(&before),
+            clone.device_data().unwrap().is(&before),
             "a clone shares the device data"
         );
         costmap.weight = 2.0;
-        assert!(costmap.wgsl_device_data().unwrap().is(&before), "a new weight keeps it");
+        assert!(costmap.device_data().unwrap().is(&before), "a new weight keeps it");
         let empty = OccupancyGrid::new(3, 2, 1.0, [-1.0, 0.0, 0.0], vec![0.0; 6]).unwrap();
         costmap.set_grid(empty);
         assert_eq!(costmap.value_at(1.5, 0.5), 0.0);
         assert!(
-            !costmap.wgsl_device_data().unwrap().is(&before),
+            !costmap.device_data().unwrap().is(&before),
             "a new map is new device data"
         );
         assert_eq!(costmap.costed_cells(), [0.0; 6]);

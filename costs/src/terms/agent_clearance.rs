@@ -2,6 +2,7 @@
 //! and the retired kind `static_obstacles`.
 
 use mppi::error::{ConfigError, ensure_positive};
+use mppi::gpu::GpuForm;
 use mppi::{Batch, Cost, CostSpec, SolveContext, SolveError, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
@@ -94,14 +95,17 @@ impl Cost for AgentClearance {
         acc.iter_mut().for_each(|a| *a *= self.config.weight);
     }
 
-    fn wgsl(&self) -> Option<WgslCode> {
-        Some(
-            WgslCode::new("agent_clearance", include_str!("agent_clearance.wgsl"))
-                .with_record::<AgentClearanceHeader>(),
-        )
+    fn gpu(&self) -> Option<&dyn GpuForm> {
+        Some(self)
+    }
+}
+
+impl GpuForm for AgentClearance {
+    fn code(&self) -> WgslCode {
+        WgslCode::new("agent_clearance", include_str!("agent_clearance.wgsl")).with_record::<AgentClearanceHeader>()
     }
 
-    fn write_wgsl_data(&self, data: &mut WgslData) {
+    fn write_data(&self, data: &mut WgslData) {
         let r = self.config.radius;
         data.push(AgentClearanceHeader {
             count: self.obstacles.len() as u32,

@@ -1,5 +1,6 @@
 //! Quadratic control effort.
 
+use mppi::gpu::GpuForm;
 use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
@@ -32,11 +33,17 @@ impl Cost for ControlEffort {
         }
     }
 
-    fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode::new("control_effort", include_str!("control_effort.wgsl")))
+    fn gpu(&self) -> Option<&dyn GpuForm> {
+        Some(self)
+    }
+}
+
+impl GpuForm for ControlEffort {
+    fn code(&self) -> WgslCode {
+        WgslCode::new("control_effort", include_str!("control_effort.wgsl"))
     }
 
-    fn write_wgsl_data(&self, data: &mut WgslData) {
+    fn write_data(&self, data: &mut WgslData) {
         data.extend(&self.weights);
     }
 }

@@ -1,6 +1,7 @@
 //! Quadratic control rate (smoothness), diagonal weights.
 
 use mppi::error::ensure;
+use mppi::gpu::GpuForm;
 use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
@@ -65,11 +66,17 @@ impl Cost for ControlRate {
         }
     }
 
-    fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode::new("control_rate", include_str!("control_rate.wgsl")))
+    fn gpu(&self) -> Option<&dyn GpuForm> {
+        Some(self)
+    }
+}
+
+impl GpuForm for ControlRate {
+    fn code(&self) -> WgslCode {
+        WgslCode::new("control_rate", include_str!("control_rate.wgsl"))
     }
 
-    fn write_wgsl_data(&self, data: &mut WgslData) {
+    fn write_data(&self, data: &mut WgslData) {
         data.extend(&self.weights);
     }
 }

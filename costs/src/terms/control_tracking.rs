@@ -1,6 +1,7 @@
 //! Quadratic tracking of a target control, diagonal weights.
 
 use mppi::error::{ensure, ensure_dim};
+use mppi::gpu::GpuForm;
 use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
@@ -59,11 +60,17 @@ impl Cost for ControlTracking {
         }
     }
 
-    fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode::new("control_tracking", include_str!("control_tracking.wgsl")))
+    fn gpu(&self) -> Option<&dyn GpuForm> {
+        Some(self)
+    }
+}
+
+impl GpuForm for ControlTracking {
+    fn code(&self) -> WgslCode {
+        WgslCode::new("control_tracking", include_str!("control_tracking.wgsl"))
     }
 
-    fn write_wgsl_data(&self, data: &mut WgslData) {
+    fn write_data(&self, data: &mut WgslData) {
         data.extend(&self.weights);
         data.extend(&self.target);
     }

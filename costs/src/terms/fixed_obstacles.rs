@@ -1,6 +1,7 @@
 //! Obstacles of the problem's own fixed geometry: discs, segments (walls) and convex polygons.
 
 use mppi::error::{ensure, ensure_non_negative};
+use mppi::gpu::GpuForm;
 use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
@@ -135,14 +136,17 @@ impl Cost for FixedObstacles {
         acc.iter_mut().for_each(|a| *a *= self.weight);
     }
 
-    fn wgsl(&self) -> Option<WgslCode> {
-        Some(
-            WgslCode::new("fixed_obstacles", include_str!("fixed_obstacles.wgsl"))
-                .with_record::<FixedObstaclesHeader>(),
-        )
+    fn gpu(&self) -> Option<&dyn GpuForm> {
+        Some(self)
+    }
+}
+
+impl GpuForm for FixedObstacles {
+    fn code(&self) -> WgslCode {
+        WgslCode::new("fixed_obstacles", include_str!("fixed_obstacles.wgsl")).with_record::<FixedObstaclesHeader>()
     }
 
-    fn write_wgsl_data(&self, data: &mut WgslData) {
+    fn write_data(&self, data: &mut WgslData) {
         data.push(FixedObstaclesHeader {
             weight: self.weight,
             margin: self.margin,

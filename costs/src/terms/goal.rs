@@ -1,16 +1,20 @@
 //! Goal proximity as the reference codes it: the closest approach over the horizon.
 
+use mppi::gpu::GpuForm;
 use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
-/// `weight * min_t |p_t - goal|`: rewards rollouts that pass near the goal at any point.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct GoalDistance {
-    /// Goal position (m).
-    pub goal: [f32; 2],
-    /// Weight of the term (reference: 1000).
-    pub weight: f32,
+mppi::wgsl_record! {
+    /// `weight * min_t |p_t - goal|`: rewards rollouts that pass near the goal at any point.
+    /// Its parameters are also the record its WGSL form reads (declared once, for both).
+    #[derive(Serialize, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct GoalDistance {
+        /// Goal position (m).
+        pub goal: [f32; 2],
+        /// Weight of the term (reference: 1000).
+        pub weight: f32,
+    }
 }
 
 impl Cost for GoalDistance {
@@ -49,16 +53,21 @@ impl Cost for GoalDistance {
         acc.iter_mut().for_each(|a| *a *= self.weight);
     }
 
-    fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode::new("goal_distance", include_str!("goal.wgsl")).with_record::<GoalDistanceData>())
+    fn gpu(&self) -> Option<&dyn GpuForm> {
+        Some(self)
+    }
+}
+
+impl GpuForm for GoalDistance {
+    fn code(&self) -> WgslCode {
+        WgslCode::new("goal_distance", include_str!("goal.wgsl")).with_record::<GoalDistance>()
     }
 
-    fn write_wgsl_data(&self, data: &mut WgslData) {
-        data.push(GoalDistanceData {
-            goal: self.goal,
-            weight: self.weight,
-            initial: self.initial(),
-        });
+    /// The parameters, then the accumulator's start (+inf, which WGSL cannot write as a
+    /// literal).
+    fn write_data(&self, data: &mut WgslData) {
+        data.push(*self);
+        data.push(self.initial());
     }
 }
 
@@ -66,15 +75,6 @@ impl Cost for GoalDistance {
 impl CostSpec for GoalDistance {
     fn build(&self) -> Result<Box<dyn Cost>, ConfigError> {
         crate::validated(self)
-    }
-}
-
-mppi::wgsl_record! {
-    /// What the WGSL form reads; `initial` is the accumulator's start (+inf).
-    struct GoalDistanceData {
-        goal: [f32; 2],
-        weight: f32,
-        initial: f32,
     }
 }
 

@@ -1,6 +1,7 @@
 //! Deviation from a reference polyline.
 
 use mppi::error::ensure;
+use mppi::gpu::GpuForm;
 use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
@@ -167,15 +168,19 @@ impl Cost for PathDeviation {
         }
     }
 
-    fn wgsl(&self) -> Option<WgslCode> {
-        Some(
-            WgslCode::new("path_deviation", include_str!("path.wgsl"))
-                .with_record::<PathHeader>()
-                .with_record::<Segment>(),
-        )
+    fn gpu(&self) -> Option<&dyn GpuForm> {
+        Some(self)
+    }
+}
+
+impl GpuForm for PathDeviation {
+    fn code(&self) -> WgslCode {
+        WgslCode::new("path_deviation", include_str!("path.wgsl"))
+            .with_record::<PathHeader>()
+            .with_record::<Segment>()
     }
 
-    fn write_wgsl_data(&self, data: &mut WgslData) {
+    fn write_data(&self, data: &mut WgslData) {
         let segments = self.path.len() - 1;
         data.push(PathHeader {
             segments: segments as u32,

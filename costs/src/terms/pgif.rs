@@ -1,6 +1,7 @@
 //! Predictive Gaussian Interaction Fields: the paper's anisotropic human cost.
 
 use mppi::error::{ConfigError, ensure_positive};
+use mppi::gpu::GpuForm;
 use mppi::{Batch, Cost, CostSpec, SolveContext, SolveError, WgslCode, WgslData, math};
 use serde::{Deserialize, Serialize};
 
@@ -346,15 +347,19 @@ impl Cost for Pgif {
         acc.iter_mut().for_each(|a| *a *= self.config.weight);
     }
 
-    fn wgsl(&self) -> Option<WgslCode> {
-        Some(
-            WgslCode::new("pgif", include_str!("pgif.wgsl"))
-                .with_record::<PgifHeader>()
-                .with_record::<Field>(),
-        )
+    fn gpu(&self) -> Option<&dyn GpuForm> {
+        Some(self)
+    }
+}
+
+impl GpuForm for Pgif {
+    fn code(&self) -> WgslCode {
+        WgslCode::new("pgif", include_str!("pgif.wgsl"))
+            .with_record::<PgifHeader>()
+            .with_record::<Field>()
     }
 
-    fn write_wgsl_data(&self, data: &mut WgslData) {
+    fn write_data(&self, data: &mut WgslData) {
         data.push(PgifHeader {
             weight: self.config.weight,
             agents: self.agents as u32,

@@ -1,6 +1,7 @@
 //! Soft box limits on state components (e.g. a speed limit).
 
 use mppi::error::{ensure, ensure_dim};
+use mppi::gpu::GpuForm;
 use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
@@ -72,11 +73,17 @@ impl Cost for StateLimits {
         acc.iter_mut().for_each(|a| *a *= self.weight);
     }
 
-    fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode::new("state_limits", include_str!("state_limits.wgsl")).with_record::<StateLimitsHeader>())
+    fn gpu(&self) -> Option<&dyn GpuForm> {
+        Some(self)
+    }
+}
+
+impl GpuForm for StateLimits {
+    fn code(&self) -> WgslCode {
+        WgslCode::new("state_limits", include_str!("state_limits.wgsl")).with_record::<StateLimitsHeader>()
     }
 
-    fn write_wgsl_data(&self, data: &mut WgslData) {
+    fn write_data(&self, data: &mut WgslData) {
         data.push(StateLimitsHeader { weight: self.weight });
         data.extend(&self.min);
         data.extend(&self.max);

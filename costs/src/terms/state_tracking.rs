@@ -1,6 +1,7 @@
 //! Quadratic tracking of a target state or a reference trajectory, diagonal weights.
 
 use mppi::error::{ensure, ensure_dim};
+use mppi::gpu::GpuForm;
 use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
@@ -157,11 +158,17 @@ impl Cost for StateTracking {
         }
     }
 
-    fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode::new("state_tracking", include_str!("state_tracking.wgsl")).with_record::<StateTrackingHeader>())
+    fn gpu(&self) -> Option<&dyn GpuForm> {
+        Some(self)
+    }
+}
+
+impl GpuForm for StateTracking {
+    fn code(&self) -> WgslCode {
+        WgslCode::new("state_tracking", include_str!("state_tracking.wgsl")).with_record::<StateTrackingHeader>()
     }
 
-    fn write_wgsl_data(&self, data: &mut WgslData) {
+    fn write_data(&self, data: &mut WgslData) {
         data.push(StateTrackingHeader {
             rows: self.reference.len() as u32,
         });

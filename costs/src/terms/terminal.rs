@@ -1,16 +1,20 @@
 //! Squared distance of the final rollout state to the goal.
 
+use mppi::gpu::GpuForm;
 use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
-/// `weight * |p_final - goal|^2`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TerminalGoal {
-    /// Goal position (m).
-    pub goal: [f32; 2],
-    /// Weight of the term (reference: 1000).
-    pub weight: f32,
+mppi::wgsl_record! {
+    /// `weight * |p_final - goal|^2`. Its parameters are also the record its WGSL form reads
+    /// (declared once, for both).
+    #[derive(Serialize, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct TerminalGoal {
+        /// Goal position (m).
+        pub goal: [f32; 2],
+        /// Weight of the term (reference: 1000).
+        pub weight: f32,
+    }
 }
 
 impl Cost for TerminalGoal {
@@ -36,15 +40,18 @@ impl Cost for TerminalGoal {
         }
     }
 
-    fn wgsl(&self) -> Option<WgslCode> {
-        Some(WgslCode::new("terminal_goal", include_str!("terminal.wgsl")).with_record::<TerminalGoalData>())
+    fn gpu(&self) -> Option<&dyn GpuForm> {
+        Some(self)
+    }
+}
+
+impl GpuForm for TerminalGoal {
+    fn code(&self) -> WgslCode {
+        WgslCode::new("terminal_goal", include_str!("terminal.wgsl")).with_record::<TerminalGoal>()
     }
 
-    fn write_wgsl_data(&self, data: &mut WgslData) {
-        data.push(TerminalGoalData {
-            goal: self.goal,
-            weight: self.weight,
-        });
+    fn write_data(&self, data: &mut WgslData) {
+        data.push(*self);
     }
 }
 
@@ -52,14 +59,6 @@ impl Cost for TerminalGoal {
 impl CostSpec for TerminalGoal {
     fn build(&self) -> Result<Box<dyn Cost>, ConfigError> {
         crate::validated(self)
-    }
-}
-
-mppi::wgsl_record! {
-    /// What the WGSL form reads.
-    struct TerminalGoalData {
-        goal: [f32; 2],
-        weight: f32,
     }
 }
 

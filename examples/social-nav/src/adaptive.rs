@@ -16,7 +16,7 @@
 use std::any::Any;
 
 use mppi::error::{ConfigError, ensure, ensure_non_negative, ensure_positive};
-use mppi::gpu::WgslRecord;
+use mppi::gpu::{GpuForm, WgslRecord};
 use mppi::{
     Backend, Batch, Controller, Cost, DeviceData, Handle, Problem, SolveContext, SolveError, WgslCode, WgslData,
 };
@@ -215,10 +215,21 @@ impl<C: Cost> Cost for ScaledCost<C> {
         acc.iter_mut().for_each(|a| *a *= self.scale);
     }
 
+    /// The wrapped term's GPU form, wrapped; none where it has none.
+    fn gpu(&self) -> Option<&dyn GpuForm> {
+        self.inner.gpu().map(|_| self as &dyn GpuForm)
+    }
+}
+
+impl<C: Cost> GpuForm for ScaledCost<C> {
     /// The wrapped term's WGSL behind a generated wrapper that multiplies its finished value
     /// by the scale, a `CostScale` record before the wrapped term's data.
-    fn wgsl(&self) -> Option<WgslCode> {
-        let inner = self.inner.wgsl()?;
+    fn code(&self) -> WgslCode {
+        let inner = self
+            .inner
+            .gpu()
+            .expect("gpu() is Some only where the wrapped term has a form")
+            .code();
         let p = inner.prefix.clone();
         let prefix = format!("scaled_{p}");
         let source = format!(
@@ -231,21 +242,23 @@ impl<C: Cost> Cost for ScaledCost<C> {
              fn {prefix}_finish(base: u32, acc: f32) -> f32 {{\n    \
              return {p}_finish(base + CostScale_WORDS, acc) * CostScale_load(base).scale;\n}}\n"
         );
-        Some(WgslCode {
+        WgslCode {
             prefix: prefix.into(),
             source: source.into(),
             requires: vec![inner],
             records: vec![<CostScale as WgslRecord>::LAYOUT],
-        })
+        }
     }
 
-    fn write_wgsl_data(&self, data: &mut WgslData) {
+    fn write_data(&self, data: &mut WgslData) {
         data.push(CostScale { scale: self.scale });
-        self.inner.write_wgsl_data(data);
+        if let Some(inner) = self.inner.gpu() {
+            inner.write_data(data);
+        }
     }
 
-    fn wgsl_device_data(&self) -> Option<&DeviceData> {
-        self.inner.wgsl_device_data()
+    fn device_data(&self) -> Option<&DeviceData> {
+        self.inner.gpu().and_then(|g| g.device_data())
     }
 }
 

@@ -16,7 +16,7 @@
 //!   `<Name>_load(at)`; `mppi_f32(at)` reads one `f32` (for arrays of scalars);
 //! - `var<storage, read> device_data: array<f32>;` and `var<private> mppi_device_base: u32;`:
 //!   a part with [`DeviceData`] (large data such as a map, from
-//!   [`crate::Cost::wgsl_device_data`]) reads it at `device_data[mppi_device_base + i]`; the
+//!   [`GpuForm::device_data`]) reads it at `device_data[mppi_device_base + i]`; the
 //!   kernel sets `mppi_device_base` before it calls the part's functions;
 //! - the math twin ([`MATH`]: `mppi_exp`, `mppi_ln`, `mppi_sincos` returning `(sin, cos)`,
 //!   `mppi_sincos_turns`, `mppi_clip`) and the noise twin ([`NOISE`]) with the solve's
@@ -48,7 +48,7 @@
 //!     /// What the WGSL form of the cost below reads.
 //!     pub struct SquaredX { weight: f32 }
 //! }
-//! // A cost that sums x^2 over the rollout, times its weight; its `write_wgsl_data` would
+//! // A cost that sums x^2 over the rollout, times its weight; its `GpuForm::write_data` would
 //! // `data.push(SquaredX { weight })`.
 //! let squared_x = WgslCode::new(
 //!     "squared_x",
@@ -82,8 +82,10 @@
 //! layout and Rust's `repr(C)` layout agree member for member (the wgpu backend's tests check
 //! this with naga's layouter against `offset_of!`).
 
+mod form;
 mod record;
 
+pub use form::GpuForm;
 pub use record::{Member, RecordLayout, Scalar, WgslData, WgslMember, WgslRecord, WgslWords};
 
 use std::borrow::Cow;

@@ -210,8 +210,9 @@ macro_rules! wgsl_record {
     };
 }
 
-/// The 32-bit words of the parts' data for one solve, written by [`crate::Cost::write_wgsl_data`]
-/// and [`crate::Dynamics::write_wgsl_data`] as records and scalars.
+/// The 32-bit words of the parts' data for one solve, written by
+/// [`GpuForm::write_data`](crate::gpu::GpuForm::write_data)
+/// as records and scalars.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct WgslData {
     words: Vec<u32>,

@@ -3,7 +3,7 @@
 use std::any::Any;
 
 use crate::error::{ConfigError, SolveError};
-use crate::gpu::{DeviceData, WgslCode, WgslData};
+use crate::gpu::GpuForm;
 use crate::problem::Batch;
 use crate::problem::MAX_SAMPLE_DIM;
 use crate::problem::SolveContext;
@@ -55,19 +55,10 @@ pub trait Cost: Any + Send + Sync {
     /// Turns the accumulators into the term's cost (e.g. multiply by the weight).
     fn finish(&self, _acc: &mut [f32]) {}
 
-    /// The term's WGSL form for GPU backends (see [`crate::gpu`]); `None` when it has none,
-    /// which a GPU backend reports as an error when it is built.
-    fn wgsl(&self) -> Option<WgslCode> {
-        None
-    }
-
-    /// Appends the records the WGSL form reads to `data`; called after [`Cost::prepare`] in
-    /// every solve, so per-solve data goes here too.
-    fn write_wgsl_data(&self, _data: &mut WgslData) {}
-
-    /// Large data the WGSL form reads that stays on the device between solves (e.g. a map),
-    /// uploaded again only when a new [`DeviceData`] replaces it (see [`crate::gpu`]).
-    fn wgsl_device_data(&self) -> Option<&DeviceData> {
+    /// The term's GPU form (see [`GpuForm`]): `Some(self)` for a part that implements
+    /// it; `None` (the default) for a CPU-only part, which a GPU backend reports as an error
+    /// when it is built.
+    fn gpu(&self) -> Option<&dyn GpuForm> {
         None
     }
 }

@@ -3,7 +3,7 @@
 use std::any::Any;
 
 use crate::error::{ConfigError, ensure};
-use crate::gpu::{DeviceData, WgslCode, WgslData};
+use crate::gpu::GpuForm;
 use crate::problem::{Batch, BatchMut};
 
 /// A discrete-time model advancing a whole chunk of rollouts in place.
@@ -27,18 +27,10 @@ pub trait Dynamics: Any + Send + Sync {
     /// Advances every rollout of `state` by `dt` under `control` (both structure of arrays).
     fn step(&self, state: &mut BatchMut<'_>, control: &Batch<'_>, dt: f32);
 
-    /// The model's WGSL form for GPU backends (see [`crate::gpu`]); `None` when it has none,
-    /// which a GPU backend reports as an error when it is built.
-    fn wgsl(&self) -> Option<WgslCode> {
-        None
-    }
-
-    /// Appends the records the WGSL form reads (its parameters) to `data`.
-    fn write_wgsl_data(&self, _data: &mut WgslData) {}
-
-    /// Large data the WGSL form reads that stays on the device between solves (e.g. a terrain
-    /// map), uploaded again only when a new [`DeviceData`] replaces it (see [`crate::gpu`]).
-    fn wgsl_device_data(&self) -> Option<&DeviceData> {
+    /// The model's GPU form (see [`GpuForm`]): `Some(self)` for a part that implements
+    /// it; `None` (the default) for a CPU-only part, which a GPU backend reports as an error
+    /// when it is built.
+    fn gpu(&self) -> Option<&dyn GpuForm> {
         None
     }
 }
