@@ -78,10 +78,13 @@ impl<'de> Deserialize<'de> for MppiConfig {
         let start = match table.remove("base") {
             Some(v) => ConfigBase::deserialize(v.into_deserializer()).map_err(|e| field_error("base", e))?,
             None => {
-                if let Some(name) = REQUIRED.iter().find(|name| !table.contains_key(**name)) {
-                    return Err(de::Error::missing_field(name));
-                }
-                return read_over(MppiConfig::field_defaults(), table);
+                // Read first, so a misspelt field is named as such rather than as missing.
+                let missing = REQUIRED.iter().find(|name| !table.contains_key(**name));
+                let config = read_over(MppiConfig::field_defaults(), table)?;
+                return match missing {
+                    Some(name) => Err(de::Error::missing_field(name)),
+                    None => Ok(config),
+                };
             }
         }
         .start(&table)?;
