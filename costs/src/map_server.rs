@@ -19,13 +19,25 @@
 //!
 //! The YAML is read with `yaml-rust2`: maintained, safe Rust, and with its `encoding` feature
 //! off only two small crates of its own. Every error is a [`ConfigError::Parse`] naming the
-//! file and the field (the YAML file) or the byte (the image).
+//! file, the line (where the field is present) and the field as written (the YAML file), or
+//! the byte (the image).
+//!
+//! What the reader guarantees on any input: the YAML file is at most [`MAX_MAP_YAML_BYTES`]
+//! and the image at most [`MAX_IMAGE_BYTES`] (both read with a bound); a UTF-8 byte order
+//! mark before the YAML is skipped (YAML allows one); **aliases (`*name`) are refused**, with
+//! the line of the first (a `map_server` file needs none, and each alias may copy a whole
+//! subtree, so a few hundred bytes of nested aliases could otherwise expand to gigabytes);
+//! lists and mappings nest at most [`MAX_MAP_YAML_DEPTH`] deep (checked on the parser's
+//! events before any document is built, so deep nesting cannot exhaust the stack); and every
+//! number must fit `f32` as written (`origin: [1e39, 0, 0]` is an error quoting `1e39`).
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use mppi::ConfigError;
-use mppi::files::{MAX_CONFIG_BYTES, read_bounded, read_config};
-use yaml_rust2::{Yaml, YamlLoader};
+use mppi::files::{MAX_CONFIG_BYTES, read_bounded, read_text};
+use yaml_rust2::parser::Parser;
+use yaml_rust2::{Event, Yaml, YamlLoader};
 
 use crate::occupancy::{MAX_CELLS, OccupancyGrid, check_fill};
 use crate::pgm::{self, Pgm};
@@ -56,36 +68,129 @@ pub struct MapYaml {
     pub negate: bool,
     /// How cells between the thresholds are valued.
     pub mode: MapMode,
+    /// The line of the `image` field (for errors reading the image).
+    pub image_line: Option<usize>,
 }
 
 /// Loads the map of the YAML file at `path`, its unknown cells valued `unknown` (in [0, 1];
 /// 1, treating them as occupied, is the safe choice).
 pub fn load_map(path: &Path, unknown: f32) -> Result<OccupancyGrid, ConfigError> {
     let yaml = MapYaml::read(path)?;
-    let name = yaml.image.display().to_string();
-    // A binary image holds at most two bytes per cell beyond its header.
-    let bytes = read_bounded(&yaml.image, 2 * MAX_CELLS as u64 + MAX_CONFIG_BYTES)
-        .map_err(|e| field_error(path, "image", &format!("cannot read {name}: {e}")))?;
-    yaml.grid(&pgm::parse(&bytes, &name)?, unknown)
+    let bytes = read_bounded(&yaml.image, MAX_IMAGE_BYTES)
+        .map_err(|e| field_error(path, yaml.image_line, "image", &format!("cannot read the image: {e}")))?;
+    yaml.grid(&pgm::parse(&bytes, &yaml.image.display().to_string())?, unknown)
 }
 
-/// A [`ConfigError::Parse`] naming `file` and `field`.
-fn field_error(file: &Path, field: &str, message: &str) -> ConfigError {
+/// Largest map YAML file read: 1 MiB (a `map_server` file is a few hundred bytes).
+pub const MAX_MAP_YAML_BYTES: u64 = 1 << 20;
+
+/// Largest map image read: two bytes per cell of the largest grid ([`MAX_CELLS`], a binary
+/// image of maxval above 255) and 16 MiB of header and comments.
+pub const MAX_IMAGE_BYTES: u64 = 2 * MAX_CELLS as u64 + MAX_CONFIG_BYTES;
+
+/// Deepest nesting of lists and mappings in a map YAML file (a `map_server` file has 2).
+pub const MAX_MAP_YAML_DEPTH: usize = 16;
+
+/// A [`ConfigError::Parse`] naming `file`, `field` and its line, where known.
+fn field_error(file: &Path, line: Option<usize>, field: &str, message: &str) -> ConfigError {
+    let message = format!("field `{field}`: {message}");
+    match line {
+        Some(line) => line_error(file, line, &message),
+        None => ConfigError::Parse {
+            source_name: file.display().to_string(),
+            message,
+        },
+    }
+}
+
+/// A [`ConfigError::Parse`] naming `file` and `line`.
+fn line_error(file: &Path, line: usize, message: &str) -> ConfigError {
     ConfigError::Parse {
         source_name: file.display().to_string(),
-        message: format!("field `{field}`: {message}"),
+        message: format!("line {line}: {message}"),
+    }
+}
+
+/// Checks the parser's events of `text` (the YAML file at `path`) before any document is
+/// built: no alias, nesting at most [`MAX_MAP_YAML_DEPTH`]. Returns the line of each key of
+/// the first document's top-level mapping (the first, where a key is given twice).
+fn scan(text: &str, path: &Path) -> Result<HashMap<String, usize>, ConfigError> {
+    let mut parser = Parser::new_from_str(text);
+    let (mut depth, mut documents, mut top_nodes) = (0usize, 0usize, 0usize);
+    let mut root_is_mapping = false;
+    let mut lines = HashMap::new();
+    loop {
+        let (event, mark) = parser.next_token().map_err(|e| ConfigError::Parse {
+            source_name: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        let line = mark.line();
+        let key = match &event {
+            Event::StreamEnd => return Ok(lines),
+            Event::DocumentStart => {
+                documents += 1;
+                None
+            }
+            Event::Alias(_) => {
+                return Err(line_error(
+                    path,
+                    line,
+                    "aliases (`*name`) are not accepted in map files: write the value out",
+                ));
+            }
+            Event::SequenceEnd | Event::MappingEnd => {
+                depth -= 1;
+                None
+            }
+            Event::MappingStart(..) if depth == 0 => {
+                root_is_mapping = documents == 1;
+                None
+            }
+            Event::Scalar(value, ..) => Some(value.as_str()),
+            _ => None,
+        };
+        // A node directly in the first document's top-level mapping: keys and values alternate.
+        let is_node = matches!(
+            event,
+            Event::Scalar(..) | Event::SequenceStart(..) | Event::MappingStart(..)
+        );
+        if is_node && depth == 1 && root_is_mapping {
+            if top_nodes % 2 == 0
+                && let Some(key) = key
+            {
+                lines.entry(key.to_string()).or_insert(line);
+            }
+            top_nodes += 1;
+        }
+        if matches!(event, Event::SequenceStart(..) | Event::MappingStart(..)) {
+            depth += 1;
+            if depth > MAX_MAP_YAML_DEPTH {
+                return Err(line_error(
+                    path,
+                    line,
+                    &format!("lists and mappings nest deeper than {MAX_MAP_YAML_DEPTH}"),
+                ));
+            }
+        }
     }
 }
 
 impl MapYaml {
     /// Reads and checks the YAML file at `path`.
     pub fn read(path: &Path) -> Result<Self, ConfigError> {
-        Self::parse(&read_config(path)?, path)
+        let text = read_text(path, MAX_MAP_YAML_BYTES).map_err(|e| ConfigError::Parse {
+            source_name: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Self::parse(&text, path)
     }
 
     /// Parses and checks `text`, the YAML file at `path` (which names errors and resolves
-    /// the image).
+    /// the image); a leading byte order mark is skipped, aliases and nesting deeper than
+    /// [`MAX_MAP_YAML_DEPTH`] are errors.
     pub fn parse(text: &str, path: &Path) -> Result<Self, ConfigError> {
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        let lines = scan(text, path)?;
         let docs = YamlLoader::load_from_str(text).map_err(|e| ConfigError::Parse {
             source_name: path.display().to_string(),
             message: e.to_string(),
@@ -93,6 +198,7 @@ impl MapYaml {
         let fields = Fields {
             doc: docs.first().unwrap_or(&Yaml::BadValue),
             path,
+            lines,
         };
         let image = fields
             .get("image")?
@@ -102,25 +208,30 @@ impl MapYaml {
         let origin = origin.ok_or_else(|| fields.wrong("origin", "a list [x, y, yaw]"))?;
         let mut pose = [0.0; 3];
         for (p, v) in pose.iter_mut().zip(origin) {
-            *p = number(v)
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| fields.wrong("origin", "three finite numbers"))? as f32;
+            let finite = number(v).filter(|v| v.is_finite());
+            *p = fields.single(
+                "origin",
+                v,
+                finite.ok_or_else(|| fields.wrong("origin", "three finite numbers"))?,
+            )?;
         }
+        let resolution = fields.number("resolution")?;
         let yaml = Self {
             image: path.parent().unwrap_or(Path::new("")).join(image),
-            resolution: fields.number("resolution")? as f32,
+            resolution: fields.single("resolution", fields.get("resolution")?, resolution)?,
             origin: pose,
             occupied_thresh: fields.number("occupied_thresh")?,
             free_thresh: fields.number("free_thresh")?,
             negate: fields.flag("negate")?,
             mode: fields.mode()?,
+            image_line: fields.lines.get("image").copied(),
         };
-        yaml.check(path)?;
+        yaml.check(&fields)?;
         Ok(yaml)
     }
 
-    fn check(&self, path: &Path) -> Result<(), ConfigError> {
-        let bad = |field, value: f64, message| Err(field_error(path, field, &format!("{value}: {message}")));
+    fn check(&self, fields: &Fields<'_>) -> Result<(), ConfigError> {
+        let bad = |field, value: f64, message| Err(fields.error(field, &format!("{value}: {message}")));
         if !(self.resolution.is_finite() && self.resolution > 0.0) {
             return bad("resolution", self.resolution.into(), "must be finite and > 0");
         }
@@ -174,9 +285,33 @@ impl MapYaml {
 struct Fields<'a> {
     doc: &'a Yaml,
     path: &'a Path,
+    /// The line of each top-level key.
+    lines: HashMap<String, usize>,
 }
 
 impl Fields<'_> {
+    /// An error naming the file, the field's line (where it is present) and the field.
+    fn error(&self, field: &str, message: &str) -> ConfigError {
+        field_error(self.path, self.lines.get(field).copied(), field, message)
+    }
+
+    /// `value` (the number `v` of `field`) as `f32`; an error quoting `v` as written when it is
+    /// beyond `f32`'s range.
+    fn single(&self, field: &str, v: &Yaml, value: f64) -> Result<f32, ConfigError> {
+        let single = value as f32;
+        if value.is_finite() && !single.is_finite() {
+            let written = match v {
+                Yaml::Real(text) => text.clone(),
+                _ => value.to_string(),
+            };
+            return Err(self.error(
+                field,
+                &format!("{written} is beyond the range of a 32-bit float (about ±3.4e38)"),
+            ));
+        }
+        Ok(single)
+    }
+
     fn wrong(&self, field: &str, expected: &str) -> ConfigError {
         let found = match &self.doc[field] {
             Yaml::Real(_) | Yaml::Integer(_) => "a number",
@@ -186,15 +321,20 @@ impl Fields<'_> {
             Yaml::Hash(_) => "a mapping",
             _ => "null",
         };
-        field_error(self.path, field, &format!("expected {expected}, found {found}"))
+        self.error(field, &format!("expected {expected}, found {found}"))
     }
 
     fn get(&self, field: &str) -> Result<&Yaml, ConfigError> {
         if !self.doc.is_hash() {
-            return Err(field_error(self.path, field, "missing: the file is not a YAML mapping"));
+            return Err(field_error(
+                self.path,
+                None,
+                field,
+                "missing: the file is not a YAML mapping",
+            ));
         }
         match &self.doc[field] {
-            Yaml::BadValue => Err(field_error(self.path, field, "missing")),
+            Yaml::BadValue => Err(field_error(self.path, None, field, "missing")),
             v => Ok(v),
         }
     }
@@ -217,8 +357,7 @@ impl Fields<'_> {
             Yaml::BadValue => Ok(MapMode::Trinary),
             Yaml::String(s) if s == "trinary" => Ok(MapMode::Trinary),
             Yaml::String(s) if s == "scale" => Ok(MapMode::Scale),
-            Yaml::String(s) if s == "raw" => Err(field_error(
-                self.path,
+            Yaml::String(s) if s == "raw" => Err(self.error(
                 "mode",
                 "raw is not supported (its values are not occupancies): use trinary or scale",
             )),
@@ -343,6 +482,62 @@ mod tests {
         assert!(load_map(&missing, 1.0).unwrap_err().to_string().contains("none.yaml"));
         let m = load_map(&write_map(&dir, GOOD), 1.5).unwrap_err().to_string();
         assert!(m.contains("map_server.unknown"), "{m}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn field_errors_name_the_line_and_quote_an_out_of_range_number_as_written() {
+        let dir = folder("lines");
+        let huge = GOOD.replace("origin: [1.0, -2, 0.0]", "origin: [1e39, 0.0, 0.0]");
+        let m = load_map(&write_map(&dir, &huge), 1.0).unwrap_err().to_string();
+        assert!(
+            m.contains("room.yaml: line 3: field `origin`: 1e39 is beyond the range"),
+            "{m}"
+        );
+        let tiny = GOOD.replace("resolution: 0.5", "resolution: -1e300");
+        let m = load_map(&write_map(&dir, &tiny), 1.0).unwrap_err().to_string();
+        assert!(m.contains("line 2: field `resolution`: -1e300 is beyond"), "{m}");
+        let m = load_map(&write_map(&dir, &GOOD.replace("negate: 0", "negate: 7")), 1.0)
+            .unwrap_err()
+            .to_string();
+        assert!(m.contains("line 6: field `negate`"), "{m}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_byte_order_mark_before_the_yaml_is_skipped() {
+        let dir = folder("bom");
+        let grid = load_map(&write_map(&dir, &format!("\u{feff}{GOOD}")), 0.7).unwrap();
+        assert_eq!(grid.cells(), [0.0, 1.0, 0.7, 1.0, 0.7, 0.0]);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn aliases_and_deep_nesting_are_refused_before_any_document_is_built() {
+        // Nested aliases: each level doubles the one before (2^40 copies of `a` if expanded).
+        let mut bomb = String::from("a0: &a0 [x, x]\n");
+        for i in 1..=40 {
+            bomb += &format!("a{i}: &a{i} [*a{}, *a{}]\n", i - 1, i - 1);
+        }
+        let dir = folder("bomb");
+        let path = write_map(&dir, &format!("{GOOD}{bomb}"));
+        let m = load_map(&path, 1.0).unwrap_err().to_string();
+        assert!(
+            m.contains("room.yaml: line 8: aliases (`*name`) are not accepted"),
+            "{m}"
+        );
+        let deep = format!("{GOOD}deep: {}{}\n", "[".repeat(17), "]".repeat(17));
+        let m = load_map(&write_map(&dir, &deep), 1.0).unwrap_err().to_string();
+        assert!(m.contains("line 7: lists and mappings nest deeper than 16"), "{m}");
+        // Block nesting on one line, as deep as the file allows.
+        let block = format!("{GOOD}deep:\n  {}x\n", "- ".repeat(100_000));
+        let m = load_map(&write_map(&dir, &block), 1.0).unwrap_err().to_string();
+        assert!(m.contains("nest deeper than 16"), "{m}");
+        let at_the_limit = format!("{GOOD}deep: {}{}\n", "[".repeat(15), "]".repeat(15));
+        load_map(&write_map(&dir, &at_the_limit), 1.0).unwrap();
+        std::fs::write(&path, vec![b' '; MAX_MAP_YAML_BYTES as usize + 1]).unwrap();
+        let m = load_map(&path, 1.0).unwrap_err().to_string();
+        assert!(m.contains("room.yaml") && m.contains("larger than"), "{m}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

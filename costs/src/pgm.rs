@@ -1,7 +1,11 @@
 //! A reader of greyscale PGM images (Netpbm `P5` binary and `P2` plain), the image format of
 //! ROS `map_server` maps: a header of magic, width, height and maxval (whitespace-separated,
-//! `#` comments to the end of a line), then the samples, top row first; binary samples take
-//! one byte up to maxval 255 and two (big-endian) up to 65535.
+//! `#` comments to the end of a line anywhere in it, after maxval too), then the samples, top
+//! row first; binary samples take one byte up to maxval 255 and two (big-endian) up to 65535.
+//!
+//! A binary image's samples are its last `width * height * (1 or 2)` bytes: the header may
+//! carry comments after maxval (as Netpbm allows), and the samples' first byte may be `#`
+//! without the two being confused, since the file's size says where the samples start.
 
 use mppi::ConfigError;
 
@@ -47,8 +51,7 @@ pub fn parse(bytes: &[u8], source: &str) -> Result<Pgm, ConfigError> {
             .map(|_| r.number("sample").map(|v| v as u32))
             .collect::<Result<Vec<_>, _>>()?
     } else {
-        // Exactly one whitespace byte separates maxval from the binary samples.
-        r.at += 1;
+        r.raster_start(n, maxval > 255);
         r.binary(n, maxval > 255)?
     };
     r.end(width, height)?;
@@ -120,6 +123,31 @@ impl Reader<'_> {
         Ok(value)
     }
 
+    /// Moves past the end of a binary header, just after maxval: to where the last `n` samples
+    /// start when only whitespace and comments lead there, ending in a whitespace byte (the
+    /// comments Netpbm allows after maxval); otherwise past the one whitespace byte that
+    /// separates maxval from the samples, for [`Reader::binary`] and [`Reader::end`] to report
+    /// the size mismatch.
+    fn raster_start(&mut self, n: usize, wide: bool) {
+        let delimiter = self.at + 1;
+        let Some(start) = self.bytes.len().checked_sub(n * if wide { 2 } else { 1 }) else {
+            self.at = delimiter;
+            return;
+        };
+        let mut header = Reader {
+            bytes: &self.bytes[..start],
+            at: self.at,
+            source: self.source,
+        };
+        header.skip_space();
+        let ends_in_space = start > self.at && self.bytes[start - 1].is_ascii_whitespace();
+        self.at = if header.at == start && ends_in_space {
+            start
+        } else {
+            delimiter
+        };
+    }
+
     /// `n` binary samples of one or two bytes each.
     fn binary(&mut self, n: usize, wide: bool) -> Result<Vec<u32>, ConfigError> {
         let size = if wide { 2 } else { 1 };
@@ -171,6 +199,17 @@ mod tests {
         let plain = parse(b"P2 2 2\n#c\n15\n0 15\n7\t8\n", "b.pgm").unwrap();
         assert_eq!((plain.width, plain.height, plain.maxval), (2, 2, 15));
         assert_eq!(plain.pixels, [0, 15, 7, 8]);
+        // Comments after maxval, as Netpbm allows, and samples that begin with `#`.
+        for header in [
+            &b"P5 2 1 255 # after maxval\n"[..],
+            b"P5 2 1 255\n# own line\n",
+            b"P5 2 1 255#\r",
+        ] {
+            let mut bytes = header.to_vec();
+            bytes.extend(b"#\n");
+            let image = parse(&bytes, "d.pgm").unwrap();
+            assert_eq!(image.pixels, [u16::from(b'#'), u16::from(b'\n')], "{header:?}");
+        }
         let mut wide = b"P5 2 1 65535\n".to_vec();
         wide.extend([0x12, 0x34, 0xff, 0xff]);
         assert_eq!(parse(&wide, "c.pgm").unwrap().pixels, [0x1234, 0xffff]);

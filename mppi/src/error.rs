@@ -46,6 +46,15 @@ pub enum ConfigError {
         /// The limit.
         limit: u64,
     },
+    /// The config's buffers fit the memory limit, but the machine could not give them (a
+    /// limit raised above the machine's memory).
+    #[error("{what} needs {bytes} bytes, which could not be allocated: lower it, or mppi.memory_limit_bytes")]
+    AllocationFailed {
+        /// What is too large, naming the sizes.
+        what: String,
+        /// Bytes needed (estimated; `u64::MAX` when that overflows).
+        bytes: u64,
+    },
     /// A backend cannot run this problem (a part without the backend's form, no device).
     #[error("backend {backend}: {message}")]
     Backend {

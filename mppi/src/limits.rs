@@ -1,8 +1,11 @@
 //! Memory ceilings: a config whose buffers would not fit is a typed error before anything is
 //! allocated, instead of an aborted process.
 
+use std::path::Path;
+
 use crate::config::MppiConfig;
 use crate::error::ConfigError;
+use crate::files::MAX_SYSTEM_FILE_BYTES;
 use crate::problem::Problem;
 
 /// The ceiling where the machine's memory is unknown, and the most the default allows: 8 GiB.
@@ -16,7 +19,7 @@ pub fn default_ceiling() -> u64 {
 
 /// `MemTotal` of `/proc/meminfo` in bytes.
 fn machine_memory() -> Option<u64> {
-    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let info = crate::files::read_text(Path::new("/proc/meminfo"), MAX_SYSTEM_FILE_BYTES).ok()?;
     let line = info.lines().find(|l| l.starts_with("MemTotal:"))?;
     let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
     kib.checked_mul(1024)
@@ -44,18 +47,26 @@ pub fn solve_bytes(samples: usize, horizon: usize, state_dim: usize, control_dim
 }
 
 /// Fails with [`ConfigError::TooLarge`] when a controller for `config` over `problem` would
-/// allocate more than `config.memory_limit_bytes` (default [`default_ceiling`]).
+/// allocate more than `config.memory_limit_bytes` (default [`default_ceiling`]), and with
+/// [`ConfigError::AllocationFailed`] when the machine cannot give that much memory at all (a
+/// limit raised above it): the whole amount is reserved once and released untouched, so a
+/// failing allocation is this error instead of an abort while the buffers are made.
 pub fn check(config: &MppiConfig, problem: &Problem) -> Result<(), ConfigError> {
     let d = problem.dynamics();
     let (k, t) = (config.samples, config.horizon);
     let bytes = solve_bytes(k, t, d.state_dim(), d.control_dim(), problem.costs().len()).unwrap_or(u64::MAX);
     let limit = config.memory_limit_bytes.unwrap_or_else(default_ceiling);
+    let what = || format!("samples = {k}, horizon = {t}");
     if bytes > limit {
         return Err(ConfigError::TooLarge {
-            what: format!("samples = {k}, horizon = {t}"),
+            what: what(),
             bytes,
             limit,
         });
+    }
+    let mut trial: Vec<u8> = Vec::new();
+    if usize::try_from(bytes).map_or(true, |n| trial.try_reserve_exact(n).is_err()) {
+        return Err(ConfigError::AllocationFailed { what: what(), bytes });
     }
     Ok(())
 }

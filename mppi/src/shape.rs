@@ -190,12 +190,14 @@ impl NoiseShape {
 
 /// The lower Cholesky factor and the inverse of a channel covariance, as f32 row-major.
 fn factorise(cov: &[Vec<f32>], nu: usize) -> Result<(Vec<f32>, Vec<f32>), ConfigError> {
-    if cov.len() != nu || cov.iter().any(|r| r.len() != nu) {
-        return Err(ConfigError::Dimension {
-            what: "noise_covariance (channels x channels)".into(),
-            expected: nu,
-            got: cov.len(),
-        });
+    // The rows, then each row's length: a ragged matrix names the row that is off.
+    crate::error::ensure_dim("noise_covariance rows (control channels)", nu, cov.len())?;
+    for (i, row) in cov.iter().enumerate() {
+        crate::error::ensure_dim(
+            &format!("noise_covariance[{i}] entries (control channels)"),
+            nu,
+            row.len(),
+        )?;
     }
     let symmetric = (0..nu).all(|i| (0..nu).all(|j| cov[i][j].is_finite() && cov[i][j] == cov[j][i]));
     ensure(symmetric, "noise_covariance", cov, "must be finite and symmetric")?;
@@ -214,6 +216,22 @@ mod tests {
 
     fn shape_with(cov: Option<Vec<Vec<f32>>>, rho: f32) -> Result<NoiseShape, ConfigError> {
         NoiseShape::new(&[1.0, 1.0], cov.as_deref(), rho)
+    }
+
+    #[test]
+    fn a_ragged_covariance_names_the_row_that_is_off() {
+        let m = shape_with(Some(vec![vec![1.0, 0.0], vec![0.0]]), 0.0)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            m,
+            "dimension mismatch in noise_covariance[1] entries (control channels): expected 2, got 1"
+        );
+        let m = shape_with(Some(vec![vec![1.0, 0.0]]), 0.0).unwrap_err().to_string();
+        assert!(
+            m.contains("noise_covariance rows (control channels): expected 2, got 1"),
+            "{m}"
+        );
     }
 
     #[test]

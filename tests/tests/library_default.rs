@@ -106,14 +106,16 @@ fn more_iterations_improve_the_plan_and_a_budget_stops_them() {
     };
     let (one, five) = (cost_after(1), cost_after(5));
     assert!(five < one, "five iterations {five} vs one {one}");
+    // The smallest budget rounds to a deadline at the solve's start, which every clock has
+    // passed after the first iteration, however fast the machine: exactly one iteration.
     let mut hurried = controller(MppiConfig {
         iterations: 1000,
-        time_budget_ms: Some(1e-3),
+        time_budget_ms: Some(f32::MIN_POSITIVE),
         ..default_config()
     });
     let report = hurried.solve(&SolveContext::new(0.0, &[0.0, 0.0])).unwrap();
     assert!(
-        report.deadline_hit && report.iterations < 1000,
+        report.deadline_hit && report.iterations == 1,
         "{} iterations",
         report.iterations
     );

@@ -49,3 +49,39 @@ fn the_limit_is_raisable_and_lowerable_in_the_config() {
     let parsed: MppiConfig = toml::from_str(&text).unwrap();
     assert_eq!(parsed.memory_limit_bytes, Some(1024));
 }
+
+#[test]
+fn a_limit_above_the_machines_memory_gives_an_allocation_error_not_an_abort() {
+    let base = MppiConfig::for_bounds(&[-1.0], &[1.0]);
+    // About 2^52 bytes of buffers: more than any address space gives, whatever the machine.
+    let huge = MppiConfig {
+        samples: 1 << 40,
+        horizon: 1000,
+        memory_limit_bytes: Some(u64::MAX),
+        ..base.clone()
+    };
+    match Controller::new(huge, problem(), SerialBackend::default()) {
+        Err(e @ ConfigError::AllocationFailed { .. }) => {
+            let m = e.to_string();
+            assert!(
+                m.contains("samples = 1099511627776, horizon = 1000") && m.contains("could not be allocated"),
+                "{m}"
+            );
+        }
+        Err(other) => panic!("not an allocation error: {other}"),
+        Ok(_) => panic!("the config was accepted"),
+    }
+    // A size that overflows the estimate is refused the same way.
+    let overflowing = MppiConfig {
+        samples: usize::MAX / 2,
+        memory_limit_bytes: Some(u64::MAX),
+        ..base
+    };
+    let e = Controller::new(overflowing, problem(), SerialBackend::default())
+        .err()
+        .unwrap();
+    assert!(
+        matches!(e, ConfigError::AllocationFailed { bytes: u64::MAX, .. }),
+        "{e}"
+    );
+}

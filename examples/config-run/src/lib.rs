@@ -263,6 +263,12 @@ pub fn build(spec: &RunSpec) -> Result<Controller<Box<dyn Backend>>, ConfigError
         "a goal or obstacles need the position as state components 0 and 1",
     )?;
     if let Some(c) = &spec.check {
+        mppi::error::ensure(
+            c.goal.iter().all(|v| v.is_finite()),
+            "check.goal",
+            c.goal,
+            "must be finite",
+        )?;
         mppi::error::ensure_positive("check.goal_tolerance", c.goal_tolerance)?;
         if let Some(d) = c.contact_distance {
             mppi::error::ensure_positive("check.contact_distance", d)?;

@@ -23,10 +23,18 @@ fn run_all() -> Result<bool, Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     while let Some(arg) = args.next() {
         match arg.as_str() {
-            "--every" => every = args.next().ok_or("--every needs a value")?.parse()?,
+            "--every" => {
+                let value = args.next().ok_or("--every needs a value")?;
+                every = value
+                    .parse()
+                    .map_err(|e| format!("--every {value}: expected a whole number of steps (0: print none): {e}"))?;
+            }
             "-h" | "--help" => {
                 println!("config-run [--every N] [FILE.toml ...]");
                 return Ok(true);
+            }
+            option if option.starts_with('-') => {
+                return Err(format!("unknown option {option}: config-run [--every N] [FILE.toml ...]").into());
             }
             _ => files.push(PathBuf::from(arg)),
         }

@@ -201,3 +201,32 @@ fn every_library_kind_is_linked() {
         assert_eq!(result.cost_names.len(), 10 + usize::from(wrapped));
     }
 }
+
+#[test]
+fn a_bad_option_value_names_the_option() {
+    let run = |args: &[&str]| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_config-run"))
+            .args(args)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    let err = run(&["--every", "x"]);
+    assert!(err.contains("--every x: expected a whole number of steps"), "{err}");
+    let err = run(&["--evry", "3"]);
+    assert!(err.contains("unknown option --evry"), "{err}");
+}
+
+#[test]
+fn a_non_finite_check_goal_is_named() {
+    let text = shipped_text("unicycle_obstacles.toml");
+    let from = "check = { goal = [10.0, 0.0],";
+    assert!(text.contains(from));
+    let spec = parse(&text.replacen(from, "check = { goal = [nan, 0.0],", 1), "nan-goal.toml").unwrap();
+    let e = config_run::build(&spec)
+        .err()
+        .expect("a NaN goal is refused")
+        .to_string();
+    assert!(e.contains("invalid check.goal = [NaN, 0.0]: must be finite"), "{e}");
+}

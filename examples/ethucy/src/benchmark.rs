@@ -151,16 +151,18 @@ pub struct ReplaySummary {
     /// Mean path length ratio over successes.
     pub path_ratio_success_mean: Option<f64>,
     /// Mean over episodes of the smallest clearance (m), episodes that never had a
-    /// pedestrian present left out (NaN if none had).
-    pub min_clearance_mean: f64,
+    /// pedestrian present left out; `None` (`null` in JSON, "none" in the table) when no
+    /// episode had one.
+    pub min_clearance_mean: Option<f64>,
     /// Episodes that never had a pedestrian present.
     pub episodes_without_pedestrians: usize,
     /// Mean over episodes of the share of steps with clearance under 0.2 m.
     pub share_under_0_2_mean: f64,
     /// Mean over episodes of the share of steps with clearance under 0.5 m.
     pub share_under_0_5_mean: f64,
-    /// Mean over episodes of the mean jerk (m/s^3).
-    pub mean_jerk_mean: f64,
+    /// Mean over the episodes long enough to have one (four positions) of the mean jerk
+    /// (m/s^3); `None` (`null` in JSON, "-" in the table) when no episode is.
+    pub mean_jerk_mean: Option<f64>,
     /// Collisions in which the robot moved slower than [`SLOW_ROBOT`] (the pedestrian walked
     /// into it).
     pub collisions_robot_slow: usize,
@@ -229,11 +231,11 @@ fn summary_of(file: &str, kind: ScenarioKind, method: &str, group: &[&ReplayResu
         timeout_rate_ci95: interval(Outcome::Timeout),
         time_to_goal_mean: mean_of(&successes.iter().filter_map(|r| r.time_to_goal).collect::<Vec<_>>()),
         path_ratio_success_mean: mean_of(&successes.iter().map(|r| r.path_ratio).collect::<Vec<_>>()),
-        min_clearance_mean: mean_of(&finite_clearances).unwrap_or(f64::NAN),
+        min_clearance_mean: mean_of(&finite_clearances),
         episodes_without_pedestrians: n - finite_clearances.len(),
         share_under_0_2_mean: all(|r| r.share_under_0_2),
         share_under_0_5_mean: all(|r| r.share_under_0_5),
-        mean_jerk_mean: mean_of(&jerks).unwrap_or(f64::NAN),
+        mean_jerk_mean: mean_of(&jerks),
         collisions_robot_slow: collisions.iter().filter(|c| c.robot_speed < SLOW_ROBOT).count(),
         collisions_just_seen: collisions.iter().filter(|c| c.seen_for < JUST_SEEN).count(),
         straight_distance_mean: all(|r| r.straight_distance),

@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 /// (1-based).
 #[derive(Debug, thiserror::Error)]
 pub enum LoadError {
-    /// The file could not be read.
-    #[error("{file}: {source}")]
+    /// The file could not be read (the I/O error names it).
+    #[error("{source}")]
     Io {
         /// The file.
         file: PathBuf,

@@ -65,9 +65,11 @@ enum Command {
     },
 }
 
-/// Options of the replay benchmark.
+/// Options of the replay benchmark: each is an error without `--replay`, where it would do
+/// nothing.
 #[derive(Debug, clap::Args)]
 #[command(next_help_heading = "Replay (with --replay)")]
+#[group(multiple = true, requires = "replay")]
 struct ReplayArgs {
     /// Start times (windows) per scene and scenario kind.
     #[arg(long, default_value_t = 100)]
@@ -118,9 +120,9 @@ struct ReplayArgs {
     /// `tuning` the first, `report` the second; windows across the midpoint are in neither).
     #[arg(long, value_enum)]
     split: Option<Split>,
-    /// Stride of the rollouts kept in --record's files.
-    #[arg(long, default_value_t = 16)]
-    record_stride: usize,
+    /// Stride of the rollouts kept in --record's files (at least 1: every rollout).
+    #[arg(long, default_value = "16")]
+    record_stride: std::num::NonZeroUsize,
     /// Run only part INDEX (from 0) of COUNT contiguous parts of the windows, e.g. `0/4`, of
     /// every scene and kind, and write its episodes to `shard-INDEX-of-COUNT.toml` in --out
     /// for `ethucy merge` (no other files or recordings).
@@ -141,11 +143,9 @@ fn main() {
     }
 }
 
-/// Writes `contents` into `out/name`, naming the file on error.
-fn write(out: &Path, name: &str, contents: &str) -> Result<(), String> {
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
-    let path = out.join(name);
-    std::fs::write(&path, contents).map_err(|e| format!("{}: {e}", path.display()))
+/// Writes `contents` into `out/name` (creating `out`), naming the file on error.
+fn write(out: &Path, name: &str, contents: &str) -> std::io::Result<()> {
+    mppi::files::write_file(&out.join(name), contents)
 }
 
 fn evaluate(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
@@ -318,7 +318,7 @@ fn record(args: &Args, target: &str, setup: &ReplaySetup) -> Result<(), Box<dyn 
             scene.data,
             scenario,
             setup.perception(),
-            args.replay_args.record_stride,
+            args.replay_args.record_stride.get(),
         )?;
         write(&args.out, &format!("record_{stem}.json"), &recording.to_json())?;
         eprintln!("wrote {}", path.display());

@@ -34,7 +34,7 @@ pub fn replay_table(summaries: &[ReplaySummary]) -> String {
         let st = &x.stats;
         writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} ({} / {}) | {} | {} | {} | {:.2} | {:.1} | {:.1} | {:.1} | {:.2} / {:.2} | {} |",
+            "| {} | {} | {} | {} | {} | {} ({} / {}) | {} | {} | {} | {} | {:.1} | {:.1} | {} | {:.2} / {:.2} | {} |",
             x.file,
             x.kind.as_str(),
             x.method,
@@ -46,10 +46,10 @@ pub fn replay_table(summaries: &[ReplaySummary]) -> String {
             rate(st.timeout_rate, x.timeout_rate_ci95),
             opt(x.time_to_goal_mean, 1),
             opt(x.path_ratio_success_mean, 2),
-            x.min_clearance_mean,
+            x.min_clearance_mean.map_or("none".into(), |v| format!("{v:.2}")),
             100.0 * x.share_under_0_2_mean,
             100.0 * x.share_under_0_5_mean,
-            x.mean_jerk_mean,
+            opt(x.mean_jerk_mean, 1),
             st.ms_per_step_mean,
             st.ms_per_step_p95,
             st.fair.cells(),

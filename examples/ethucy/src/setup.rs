@@ -89,6 +89,14 @@ pub enum SetupError {
     Scene(String),
 }
 
+/// Fails, naming `field` and the value, when `values` holds a value twice.
+fn distinct<T: PartialEq + std::fmt::Debug>(field: &str, values: &[T]) -> Result<(), ConfigError> {
+    match social_nav::cli::first_duplicate(values) {
+        Some(v) => Err(ConfigError::invalid(field, v, "given twice")),
+        None => Ok(()),
+    }
+}
+
 /// The safety filter config of `path` (TOML), or the built-in parameters, validated.
 pub fn filter_config(path: Option<&Path>) -> Result<SafetyFilterConfig, ConfigError> {
     let config = match path {
@@ -133,15 +141,33 @@ impl ReplaySetup {
         if !(o.steps_per_metre.is_finite() && o.steps_per_metre > 0.0) {
             return Err(ConfigError::invalid("steps_per_metre", o.steps_per_metre, "must be finite and > 0").into());
         }
+        distinct("methods", &o.methods)?;
+        distinct("kinds", &o.kinds.iter().map(|k| k.as_str()).collect::<Vec<_>>())?;
+        let paths = |p: &[PathBuf]| p.iter().map(|p| p.display().to_string()).collect::<Vec<_>>();
+        distinct("configs", &paths(&o.configs))?;
+        distinct("data", &paths(&o.data))?;
         let mut configs = NamedConfig::presets();
         for path in &o.configs {
             let name = path
                 .file_stem()
                 .map_or("config".into(), |s| s.to_string_lossy().into_owned());
-            configs.push(NamedConfig {
-                name,
-                config: BenchmarkConfig::load(path)?,
-            });
+            let config = BenchmarkConfig::load(path)?;
+            match configs.iter().find(|c| c.name == name) {
+                // The same contents under the same name: one config, nothing shadowed.
+                Some(known) if known.config.to_toml() == config.to_toml() => {}
+                Some(_) => {
+                    return Err(ConfigError::invalid(
+                        "configs",
+                        path.display(),
+                        format!(
+                            "its file stem `{name}` names a built-in preset or an earlier config whose \
+                             contents differ, which `METHOD@{name}` would mean; rename the file"
+                        ),
+                    )
+                    .into());
+                }
+                None => configs.push(NamedConfig { name, config }),
+            }
         }
         if let Some(mode) = o.pedestrians {
             configs.iter_mut().for_each(|c| c.config.crowd.mode = mode);

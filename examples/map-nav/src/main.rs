@@ -64,7 +64,6 @@ fn main() -> ExitCode {
 
 fn run(args: Args) -> Result<bool, Box<dyn std::error::Error>> {
     if let Some(dir) = args.write_map {
-        std::fs::create_dir_all(&dir)?;
         println!("wrote {}", office::write(&dir)?.display());
         return Ok(true);
     }

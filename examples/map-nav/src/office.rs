@@ -97,9 +97,9 @@ pub fn yaml() -> String {
 
 /// Writes `office.yaml` and `office.pgm` into `dir`, returning the YAML file's path.
 pub fn write(dir: &Path) -> std::io::Result<PathBuf> {
-    std::fs::write(dir.join("office.pgm"), pgm())?;
+    mppi::files::write_file(&dir.join("office.pgm"), pgm())?;
     let path = dir.join("office.yaml");
-    std::fs::write(&path, yaml())?;
+    mppi::files::write_file(&path, yaml())?;
     Ok(path)
 }
 

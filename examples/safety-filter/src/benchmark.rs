@@ -499,7 +499,7 @@ pub fn collisions_markdown(records: &[Record]) -> String {
 
 fn write(dir: &Path, name: &str, contents: &str) -> io::Result<PathBuf> {
     let path = dir.join(name);
-    std::fs::write(&path, contents).map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))?;
+    mppi::files::write_file(&path, contents)?;
     Ok(path)
 }
 
@@ -510,7 +510,7 @@ pub fn write_all(
     records: &[Record],
     summaries: &[Summary],
 ) -> io::Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir).map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", dir.display())))?;
+    mppi::files::create_dir(dir)?;
     let json = serde_json::to_string_pretty(summaries).expect("summaries serialise");
     Ok(vec![
         write(dir, "summary.json", &json)?,

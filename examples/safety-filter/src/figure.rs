@@ -45,7 +45,11 @@ pub fn plot_pair(top: &EpisodeTrace, bottom: &EpisodeTrace, stem: &Path) -> Resu
         2 * h
     );
     for (k, files) in parts.iter().enumerate() {
-        let part = std::fs::read_to_string(&files[1]).map_err(io(&files[1]))?;
+        // The part's own path is in the read error; the figure being drawn is `svg`.
+        let part = mppi::files::read_text(&files[1], mppi::files::MAX_PAGE_BYTES).map_err(|e| FigureError::Draw {
+            path: svg.clone(),
+            message: e.to_string(),
+        })?;
         let body = part.trim_start_matches(|c| c != '<');
         let body = body.strip_prefix("<?xml").map_or(body, |rest| {
             rest.split_once("?>").map_or(rest, |(_, after)| after.trim_start())

@@ -14,7 +14,7 @@ use safety_filter::figure::plot_pair;
 use safety_filter::shard::{FilterShardOutput, merge};
 use social_nav::backend::Backends;
 use social_nav::benchmark::noise_seed;
-use social_nav::cli::{RecordTarget, RunArgs};
+use social_nav::cli::{RecordTarget, RunArgs, reject_duplicates};
 use social_nav::config::BenchmarkConfig;
 use social_nav::episode::{Outcome, Recording};
 use social_nav::scenario::{Level, generate};
@@ -68,9 +68,9 @@ struct Args {
     /// in --out; format: docs/episode-metrics.md), e.g. `--record medium:3:0`.
     #[arg(long, value_name = "LEVEL:SEED:REPEAT")]
     record: Option<RecordTarget>,
-    /// Stride of the rollouts kept in --record's files.
-    #[arg(long, default_value_t = 16)]
-    record_stride: usize,
+    /// Stride of the rollouts kept in --record's files (at least 1: every rollout).
+    #[arg(long, default_value = "16")]
+    record_stride: std::num::NonZeroUsize,
     /// Print the filter config as TOML and exit.
     #[arg(long)]
     print_filter_config: bool,
@@ -153,6 +153,15 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         return Ok(());
     }
     let whole = args.run.plan()?;
+    reject_duplicates("--methods", &args.methods)?;
+    reject_duplicates(
+        "--modes",
+        &args
+            .modes
+            .iter()
+            .map(|m| format!("{m:?}").to_lowercase())
+            .collect::<Vec<_>>(),
+    )?;
     let plan = args.shard.map_or_else(|| whole.clone(), |s| s.plan(&whole));
     let filtered: Vec<bool> = args.modes.iter().map(|m| *m == Mode::Filtered).collect();
     let variants = Variant::grid(&args.methods, &filtered);
@@ -268,7 +277,7 @@ fn record(
     backends: &Backends,
 ) -> Result<Vec<PathBuf>, Box<dyn std::error::Error>> {
     let scene = generate(target.level, target.seed);
-    let recording = Recording::every_step(args.record_stride);
+    let recording = Recording::every_step(args.record_stride.get());
     let mut files = Vec::new();
     for v in variants {
         let method = config
@@ -279,7 +288,7 @@ fn record(
         let (episode, _) = run_one(config, method, &scene, seed, f, backends.make(), recording)?;
         let path = args.out.join(target.file_name(&v.label()));
         let json = episode.recording.expect("recorded").to_json();
-        std::fs::write(&path, json).map_err(|e| format!("{}: {e}", path.display()))?;
+        mppi::files::write_file(&path, json)?;
         files.push(path);
     }
     Ok(files)

@@ -67,3 +67,34 @@ fn a_bad_factor_file_is_named() {
     assert!(err.contains("noise_sigmaa"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn zero_counts_and_a_page_without_its_block_are_errors_before_the_study() {
+    for (option, message) in [
+        ("--runs", "--runs <N>"),
+        ("--seeds", "--seeds <N>"),
+        ("--threads", "--threads <N>"),
+    ] {
+        let run = study(&[option, "0"]);
+        assert!(!run.status.success());
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert!(err.contains(message) && err.contains("zero"), "{err}");
+    }
+    // A full-size study (the defaults) would take minutes: failing at once shows the page is
+    // checked before any work.
+    let (dir, page) = scratch("no-block", "page.md", "no generated block here\n");
+    let out = dir.join("out");
+    let run = study(&["--out", out.to_str().unwrap(), "--write", page.to_str().unwrap()]);
+    assert!(!run.status.success());
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(err.contains(&format!("--write {}: no `", page.display())), "{err}");
+    assert!(!out.join("results.json").exists());
+    let missing = dir.join("missing.md");
+    let run = study(&["--out", out.to_str().unwrap(), "--write", missing.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        !run.status.success() && err.contains(&missing.display().to_string()),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -182,6 +182,20 @@ pub struct Episode {
     pub recording: Option<EpisodeRecording>,
 }
 
+impl Episode {
+    /// The planning snapshot asked for by `--figure-step STEP` (`Recording::snapshot_step`);
+    /// an error naming the option when the episode (`label`) ended before that step, instead
+    /// of a figure silently missing.
+    pub fn figure_snapshot(&mut self, step: usize, label: &str) -> Result<PlanningSnapshot, String> {
+        self.snapshot.take().ok_or_else(|| {
+            format!(
+                "--figure-step {step}: the {label} episode ended after {} steps; give a step below that",
+                self.result.steps
+            )
+        })
+    }
+}
+
 /// The scene's pedestrians as the oracle's exact motion models.
 pub fn motion_models(scene: &Scene) -> Vec<MotionModel> {
     scene

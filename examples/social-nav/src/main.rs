@@ -43,9 +43,9 @@ struct Args {
     /// in --out; format: docs/episode-metrics.md), e.g. `--record medium:3:0`.
     #[arg(long, value_name = "LEVEL:SEED:REPEAT")]
     record: Option<RecordTarget>,
-    /// Stride of the rollouts kept in --record's files.
-    #[arg(long, default_value_t = 16)]
-    record_stride: usize,
+    /// Stride of the rollouts kept in --record's files (at least 1: every rollout).
+    #[arg(long, default_value = "16")]
+    record_stride: std::num::NonZeroUsize,
     /// Also write each --record file as a viewer page (`.html` beside it; docs/viewer.md).
     #[arg(long, requires = "record")]
     viewer: bool,
@@ -178,15 +178,14 @@ fn figures(
             rollout_stride: 4,
             ..Recording::default()
         };
-        let episode = run_episode(config, method, &scene, noise_seed(seed, 0), backends.make(), recording)?;
-        let trace = episode.trace.expect("recorded");
+        let mut episode = run_episode(config, method, &scene, noise_seed(seed, 0), backends.make(), recording)?;
+        let trace = episode.trace.take().expect("recorded");
         files.extend(plot_episode(
             &trace,
             &args.out.join(format!("fig{}_{}_trace", index + 2, method.name)),
         )?);
-        if method.name == "pgif"
-            && let Some(snap) = episode.snapshot
-        {
+        if method.name == "pgif" {
+            let snap = episode.figure_snapshot(args.figure_step, "pgif")?;
             files.extend(plot_planning_snapshot(
                 &snap,
                 &args.out.join("fig1_pgif_planning_step"),
@@ -204,7 +203,7 @@ fn record(
     backends: &Backends,
 ) -> Result<Vec<PathBuf>, Box<dyn std::error::Error>> {
     let scene = generate(target.level, target.seed);
-    let recording = Recording::every_step(args.record_stride);
+    let recording = Recording::every_step(args.record_stride.get());
     let mut files = Vec::new();
     for method in &config.methods {
         let seed = noise_seed(target.seed, target.repeat);
@@ -216,7 +215,7 @@ fn record(
             written.push((path.with_extension("html"), social_nav::viewer::page(&recording)));
         }
         for (path, text) in written {
-            std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+            mppi::files::write_file(&path, text)?;
             files.push(path);
         }
     }

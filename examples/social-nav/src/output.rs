@@ -12,7 +12,7 @@ use crate::scenario::Scene;
 /// Writes `contents` to `dir/name`, naming the file on error.
 fn write(dir: &Path, name: &str, contents: &str) -> io::Result<PathBuf> {
     let path = dir.join(name);
-    std::fs::write(&path, contents).map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))?;
+    mppi::files::write_file(&path, contents)?;
     Ok(path)
 }
 
@@ -117,7 +117,7 @@ pub fn write_all(
     records: &[EpisodeRecord],
     summaries: &[Summary],
 ) -> io::Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir).map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", dir.display())))?;
+    mppi::files::create_dir(dir)?;
     Ok(vec![
         write(dir, "config.toml", &config.to_toml())?,
         write(dir, "summary.json", &to_json(summaries))?,

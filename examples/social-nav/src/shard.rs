@@ -131,19 +131,22 @@ pub trait ShardFile: Serialize + DeserializeOwned {
 
     /// Writes the shard file into `dir`, created if needed.
     fn write(&self, dir: &Path) -> std::io::Result<PathBuf> {
-        let named = |e: std::io::Error, p: &Path| std::io::Error::new(e.kind(), format!("{}: {e}", p.display()));
-        std::fs::create_dir_all(dir).map_err(|e| named(e, dir))?;
+        mppi::files::create_dir(dir)?;
         let path = dir.join(self.shard().file_name());
-        std::fs::write(&path, self.to_toml()).map_err(|e| named(e, &path))?;
+        mppi::files::write_file(&path, self.to_toml())?;
         Ok(path)
     }
 
-    /// Reads a shard file.
+    /// Reads a shard file (at most [`MAX_SHARD_BYTES`]); an error names it.
     fn load(path: &Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let text = mppi::files::read_text(path, MAX_SHARD_BYTES).map_err(|e| e.to_string())?;
         Self::from_toml(&text, &path.display().to_string())
     }
 }
+
+/// Largest shard file read: 256 MiB (a shard of the 16,500-episode conservatism study is
+/// tens of MB).
+pub const MAX_SHARD_BYTES: u64 = 256 << 20;
 
 /// Checks that `parts`, each a shard with what identifies its run (config, plan and the
 /// like), are every shard of one run once: the same run and shard count throughout, no shard

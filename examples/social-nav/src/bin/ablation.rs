@@ -157,7 +157,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
 /// Each mode's table (printed too) and episodes, then ablation.json, into `out`; `parts` in
 /// (mode, preset) order.
 fn write_tables(out: &Path, plan: &RunPlan, parts: &[StudyPart]) -> Result<Vec<PathBuf>, Box<dyn std::error::Error>> {
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    mppi::files::create_dir(out)?;
     let mut files = Vec::new();
     let mut all_rows = Vec::new();
     for mode_parts in parts.chunk_by(|a, b| a.mode == b.mode) {
@@ -178,9 +178,9 @@ fn write_tables(out: &Path, plan: &RunPlan, parts: &[StudyPart]) -> Result<Vec<P
     Ok(files)
 }
 
-fn write(dir: &Path, name: &str, contents: &str) -> Result<PathBuf, String> {
+fn write(dir: &Path, name: &str, contents: &str) -> std::io::Result<PathBuf> {
     let path = dir.join(name);
-    std::fs::write(&path, contents).map_err(|e| format!("{}: {e}", path.display()))?;
+    mppi::files::write_file(&path, contents)?;
     Ok(path)
 }
 
@@ -214,7 +214,7 @@ fn figures(
             rollout_stride: 4,
             ..Recording::default()
         };
-        let episode = run_episode(
+        let mut episode = run_episode(
             &config,
             &config.methods[0],
             &scene,
@@ -223,14 +223,13 @@ fn figures(
             recording,
         )?;
         let stem = name.replace('+', "_");
-        let trace = episode.trace.expect("recorded");
+        let trace = episode.trace.take().expect("recorded");
         files.extend(plot_episode(&trace, &args.out.join(format!("ablation_{stem}_trace")))?);
-        if let Some(snap) = episode.snapshot {
-            files.extend(plot_planning_snapshot(
-                &snap,
-                &args.out.join(format!("ablation_{stem}_step")),
-            )?);
-        }
+        let snap = episode.figure_snapshot(args.figure_step, name)?;
+        files.extend(plot_planning_snapshot(
+            &snap,
+            &args.out.join(format!("ablation_{stem}_step")),
+        )?);
     }
     Ok(files)
 }

@@ -20,11 +20,11 @@ struct Args {
     /// Also write an animated PNG of the episode here (needs `chromium` on PATH).
     #[arg(long)]
     animation: Option<PathBuf>,
-    /// The animation shows every N-th frame.
-    #[arg(long, default_value_t = 4)]
-    every: usize,
+    /// The animation shows every N-th frame (at least 1).
+    #[arg(long, default_value = "4", requires = "animation")]
+    every: std::num::NonZeroUsize,
     /// Page options of every animation frame, as in the page's URL fragment.
-    #[arg(long, default_value = "field=1")]
+    #[arg(long, default_value = "field=1", requires = "animation")]
     fragment: String,
 }
 
@@ -36,22 +36,20 @@ fn main() {
 }
 
 fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
-    let read = |e: &dyn std::fmt::Display| format!("{}: {e}", args.recording.display());
-    let text = std::fs::read_to_string(&args.recording).map_err(|e| read(&e))?;
-    let recording = EpisodeRecording::from_json(&text).map_err(|e| read(&e))?;
-    std::fs::write(&args.out, page(&recording)).map_err(|e| format!("{}: {e}", args.out.display()))?;
+    let recording = EpisodeRecording::load(&args.recording)?;
+    mppi::files::write_file(&args.out, page(&recording))?;
     println!("wrote {}", args.out.display());
     if let Some(out) = &args.animation {
         let chromium = browser::chromium().ok_or("--animation needs `chromium` on PATH")?;
         let scratch = std::env::temp_dir().join(format!("mppi-viewer-{}", std::process::id()));
-        std::fs::create_dir_all(&scratch)?;
+        mppi::files::create_dir(&scratch)?;
         let animation = Animation {
-            every: args.every,
+            every: args.every.get(),
             fragment: &args.fragment,
-            delay_ms: (recording.dt * 1000.0 * args.every as f64).round() as u16,
+            delay_ms: (recording.dt * 1000.0 * args.every.get() as f64).round() as u16,
         };
         let made = animation.record(&chromium, &args.out, &Layout::of(&recording), &scratch, out);
-        std::fs::remove_dir_all(&scratch)?;
+        std::fs::remove_dir_all(&scratch).map_err(|e| format!("{}: {e}", scratch.display()))?;
         made?;
         println!("wrote {}", out.display());
     }

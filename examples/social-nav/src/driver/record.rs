@@ -119,7 +119,18 @@ impl EpisodeRecording {
     pub fn from_json(text: &str) -> serde_json::Result<Self> {
         serde_json::from_str(text)
     }
+
+    /// Reads the recording file `path` (at most [`MAX_RECORDING_BYTES`]); an error names the
+    /// file (and the line and column of a parse error).
+    pub fn load(path: &std::path::Path) -> Result<Self, String> {
+        let text = mppi::files::read_text(path, MAX_RECORDING_BYTES).map_err(|e| e.to_string())?;
+        Self::from_json(&text).map_err(|e| format!("{}: not a step recording: {e}", path.display()))
+    }
 }
+
+/// Largest step recording read: 512 MiB (one of a 200-step episode keeping every rollout is
+/// about 200 MB).
+pub const MAX_RECORDING_BYTES: u64 = 512 << 20;
 
 /// A [`StepSink`] writing an [`EpisodeRecording`].
 #[derive(Debug, Clone)]

@@ -38,9 +38,13 @@ impl Animation<'_> {
     }
 }
 
-/// The RGB pixels of a PNG file, and its size.
+/// Largest PNG frame read back from the browser: 64 MiB.
+pub const MAX_FRAME_BYTES: u64 = 64 << 20;
+
+/// The RGB pixels of a PNG file (at most [`MAX_FRAME_BYTES`]), and its size.
 pub fn rgb(path: &Path) -> io::Result<(Vec<u8>, [u32; 2])> {
-    let mut decoder = png::Decoder::new(File::open(path)?);
+    let bytes = mppi::files::read_bounded(path, MAX_FRAME_BYTES)?;
+    let mut decoder = png::Decoder::new(io::Cursor::new(bytes));
     decoder.set_transformations(png::Transformations::normalize_to_color8());
     let mut reader = decoder.read_info().map_err(io::Error::other)?;
     let mut buf = vec![0; reader.output_buffer_size()];
@@ -55,7 +59,8 @@ pub fn rgb(path: &Path) -> io::Result<(Vec<u8>, [u32; 2])> {
 
 /// Writes `frames` (RGB, each `size` px) as an endlessly looping APNG.
 fn write_apng(frames: &[(Vec<u8>, [u32; 2])], size: [u32; 2], delay_ms: u16, out: &Path) -> io::Result<()> {
-    let mut encoder = png::Encoder::new(BufWriter::new(File::create(out)?), size[0], size[1]);
+    let file = File::create(out).map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", out.display())))?;
+    let mut encoder = png::Encoder::new(BufWriter::new(file), size[0], size[1]);
     encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(png::BitDepth::Eight);
     encoder.set_compression(png::Compression::Best);

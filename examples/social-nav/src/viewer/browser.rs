@@ -21,7 +21,7 @@ pub fn screenshot(chromium: &Path, page: &Path, fragment: &str, size: [u32; 2], 
     let profile = out.with_extension("profile");
     // A stale screenshot must not pass for this run's.
     if out.exists() {
-        std::fs::remove_file(out)?;
+        std::fs::remove_file(out).map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", out.display())))?;
     }
     let run = Command::new(chromium)
         // No sandbox: CI containers run as root, where Chromium's sandbox refuses to start.
