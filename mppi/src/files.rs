@@ -15,7 +15,7 @@
 //! | shard files of a split run (`--shard`, read by every `merge`) | 256 MiB | `social_nav::shard::MAX_SHARD_BYTES` |
 //! | step recordings (`--record`'s JSON, read by the viewer) | 512 MiB | `social_nav::driver::record::MAX_RECORDING_BYTES` |
 //! | PNG frames the viewer's animation reads back from the browser | 64 MiB | `social_nav::viewer::animation::MAX_FRAME_BYTES` |
-//! | pages: Markdown rewritten in place (`sampling-study --write`), figures' SVG parts, benchmark estimates (criterion's JSON) | 16 MiB | [`MAX_PAGE_BYTES`] |
+//! | pages: Markdown rewritten in place (`sampling-study --write`), figures' SVG and PNG parts, benchmark estimates (criterion's JSON) | 16 MiB | [`MAX_PAGE_BYTES`] |
 //! | system files (`/proc/meminfo`, `/proc/cpuinfo`) | 1 MiB | [`MAX_SYSTEM_FILE_BYTES`] |
 
 use std::io::{Error, ErrorKind, Read};
@@ -26,8 +26,8 @@ use crate::error::ConfigError;
 /// Largest config file read (TOML problem, benchmark and filter configs): 16 MiB.
 pub const MAX_CONFIG_BYTES: u64 = 16 << 20;
 
-/// Largest page read (a Markdown page rewritten in place, a figure's SVG part, benchmark
-/// estimates): 16 MiB.
+/// Largest page read (a Markdown page rewritten in place, a figure's SVG or PNG part,
+/// benchmark estimates): 16 MiB.
 pub const MAX_PAGE_BYTES: u64 = 16 << 20;
 
 /// Largest system file read (`/proc/meminfo`, `/proc/cpuinfo`): 1 MiB.

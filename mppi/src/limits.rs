@@ -25,6 +25,13 @@ fn machine_memory() -> Option<u64> {
     kib.checked_mul(1024)
 }
 
+/// Whether `bytes` can be allocated at once: reserved and released untouched, so nothing of
+/// it is ever backed by memory.
+pub fn can_reserve(bytes: u64) -> bool {
+    let mut trial: Vec<u8> = Vec::new();
+    usize::try_from(bytes).is_ok_and(|n| trial.try_reserve_exact(n).is_ok())
+}
+
 /// Bytes a controller of `samples` rollouts and `horizon` steps allocates for a model with
 /// `state_dim` states, `control_dim` controls and `terms` cost terms, with a CPU backend
 /// (which keeps every rollout's controls for the update); `None` when it overflows `u64`.
@@ -64,8 +71,7 @@ pub fn check(config: &MppiConfig, problem: &Problem) -> Result<(), ConfigError> 
             limit,
         });
     }
-    let mut trial: Vec<u8> = Vec::new();
-    if usize::try_from(bytes).map_or(true, |n| trial.try_reserve_exact(n).is_err()) {
+    if !can_reserve(bytes) {
         return Err(ConfigError::AllocationFailed { what: what(), bytes });
     }
     Ok(())
@@ -74,6 +80,14 @@ pub fn check(config: &MppiConfig, problem: &Problem) -> Result<(), ConfigError> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn what_no_address_space_holds_cannot_be_reserved() {
+        assert!(can_reserve(1 << 20));
+        // Past isize::MAX, and past the 2^47 bytes of a 64-bit process's address space.
+        assert!(!can_reserve(u64::MAX));
+        assert!(!can_reserve(1 << 50));
+    }
 
     #[test]
     fn the_paper_solve_is_small_and_overflow_is_none() {

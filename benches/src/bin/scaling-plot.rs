@@ -54,8 +54,8 @@ impl Figure for Scaling {
 
 fn median_ms(dir: &Path, group: &str, samples: u32) -> Result<f64, String> {
     let path = dir.join(group).join(samples.to_string()).join("new/estimates.json");
-    let text =
-        std::fs::read_to_string(&path).map_err(|e| format!("{}: {e} (run the benchmark first)", path.display()))?;
+    let text = mppi::files::read_text(&path, mppi::files::MAX_PAGE_BYTES)
+        .map_err(|e| format!("{e} (run the benchmark first)"))?;
     let json: serde_json::Value = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
     json["median"]["point_estimate"]
         .as_f64()

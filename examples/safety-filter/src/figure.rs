@@ -34,7 +34,12 @@ pub fn plot_pair(top: &EpisodeTrace, bottom: &EpisodeTrace, stem: &Path) -> Resu
     let (w, h) = EPISODE_SIZE;
     let mut canvas = image::RgbImage::new(w, 2 * h);
     for (k, files) in parts.iter().enumerate() {
-        let part = image::open(&files[0]).map_err(draw(&files[0]))?.to_rgb8();
+        let bytes =
+            mppi::files::read_bounded(&files[0], mppi::files::MAX_PAGE_BYTES).map_err(|e| FigureError::Draw {
+                path: png.clone(),
+                message: e.to_string(),
+            })?;
+        let part = image::load_from_memory(&bytes).map_err(draw(&files[0]))?.to_rgb8();
         image::imageops::replace(&mut canvas, &part, 0, (k as u32 * h).into());
     }
     canvas.save(&png).map_err(draw(&png))?;
