@@ -224,9 +224,9 @@ fn a_non_finite_check_goal_is_named() {
     let from = "check = { goal = [10.0, 0.0],";
     assert!(text.contains(from));
     let spec = parse(&text.replacen(from, "check = { goal = [nan, 0.0],", 1), "nan-goal.toml").unwrap();
-    let e = config_run::build(&spec)
-        .err()
-        .expect("a NaN goal is refused")
-        .to_string();
+    let Err(e) = config_run::build(&spec) else {
+        panic!("a NaN goal was accepted");
+    };
+    let e = e.to_string();
     assert!(e.contains("invalid check.goal = [NaN, 0.0]: must be finite"), "{e}");
 }

@@ -77,9 +77,9 @@ fn a_config_named_like_a_preset_must_be_that_preset() {
         "/../social-nav/configs/library-default.toml"
     );
     std::fs::copy(library_default, &path).unwrap();
-    let e = ReplaySetup::new(one_window(vec![path.clone()], "vanilla@paper"), &mut |_| {})
-        .err()
-        .expect("a differing config named `paper` is refused");
+    let Err(e) = ReplaySetup::new(one_window(vec![path.clone()], "vanilla@paper"), &mut |_| {}) else {
+        panic!("a differing config named `paper` was accepted");
+    };
     assert!(
         e.to_string().contains("its file stem `paper` names a built-in preset"),
         "{e}"
