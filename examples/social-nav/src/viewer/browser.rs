@@ -17,11 +17,15 @@ pub fn chromium() -> Option<PathBuf> {
 /// Loads `page` at `#fragment` in a `size` (px) window and writes its screenshot to `out`
 /// (PNG); Chromium's profile goes into a folder beside `out`, so runs never share one.
 pub fn screenshot(chromium: &Path, page: &Path, fragment: &str, size: [u32; 2], out: &Path) -> io::Result<()> {
-    let page = std::path::absolute(page)?;
+    let named = |path: &Path| {
+        let path = path.display().to_string();
+        move |e: io::Error| io::Error::new(e.kind(), format!("{path}: {e}"))
+    };
+    let page = std::path::absolute(page).map_err(named(page))?;
     let profile = out.with_extension("profile");
     // A stale screenshot must not pass for this run's.
     if out.exists() {
-        std::fs::remove_file(out).map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", out.display())))?;
+        std::fs::remove_file(out).map_err(named(out))?;
     }
     let run = Command::new(chromium)
         // No sandbox: CI containers run as root, where Chromium's sandbox refuses to start.
@@ -35,12 +39,16 @@ pub fn screenshot(chromium: &Path, page: &Path, fragment: &str, size: [u32; 2], 
         .args(["--force-device-scale-factor=1", "--virtual-time-budget=2000"])
         .arg(format!("--window-size={},{}", size[0], size[1]))
         .arg(format!("--user-data-dir={}", profile.display()))
-        .arg(format!("--screenshot={}", std::path::absolute(out)?.display()))
+        .arg(format!(
+            "--screenshot={}",
+            std::path::absolute(out).map_err(named(out))?.display()
+        ))
         .arg(format!(
             "file://{}#{fragment}",
             page.display().to_string().replace(' ', "%20")
         ))
-        .output()?;
+        .output()
+        .map_err(named(chromium))?;
     // The profile is only scratch space; a leftover one is harmless.
     let _ = std::fs::remove_dir_all(&profile);
     if !run.status.success() || !out.is_file() {
