@@ -105,7 +105,7 @@ struct ReplayArgs {
     filter: bool,
     /// Safety filter config (TOML) for --filter; default: the safety-filter crate's built-in
     /// parameters.
-    #[arg(long)]
+    #[arg(long, requires = "filter")]
     filter_config: Option<PathBuf>,
     /// Record every step of one scenario per method as JSON (`record_METHOD_FILE_KIND_WINDOW.json`
     /// in --out; format: docs/episode-metrics.md), e.g. `--record crowds_zara01.txt:crossing:3`.
@@ -121,7 +121,7 @@ struct ReplayArgs {
     #[arg(long, value_enum)]
     split: Option<Split>,
     /// Stride of the rollouts kept in --record's files (at least 1: every rollout).
-    #[arg(long, default_value = "16")]
+    #[arg(long, default_value = "16", requires = "record")]
     record_stride: std::num::NonZeroUsize,
     /// Run only part INDEX (from 0) of COUNT contiguous parts of the windows, e.g. `0/4`, of
     /// every scene and kind, and write its episodes to `shard-INDEX-of-COUNT.toml` in --out

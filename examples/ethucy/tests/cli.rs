@@ -35,6 +35,14 @@ fn replay_options_without_replay_are_errors() {
 }
 
 #[test]
+fn replay_options_without_the_option_they_refine_are_errors() {
+    let err = fails(&["--replay", "--data", HOTEL, "--record-stride", "4"]);
+    assert!(err.contains("--record-stride") && err.contains("--record"), "{err}");
+    let err = fails(&["--replay", "--data", HOTEL, "--filter-config", "f.toml"]);
+    assert!(err.contains("--filter-config") && err.contains("--filter"), "{err}");
+}
+
+#[test]
 fn duplicated_list_items_and_zero_strides_are_errors() {
     let replay = ["--replay", "--data", HOTEL, "--windows", "1"];
     let err = fails(&[&replay[..], &["--methods", "vanilla@paper,vanilla@paper"]].concat());

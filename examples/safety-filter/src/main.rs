@@ -55,11 +55,11 @@ struct Args {
     #[arg(long, value_delimiter = ',', default_value = "unfiltered,filtered")]
     modes: Vec<Mode>,
     /// Level of the figure's scene.
-    #[arg(long, default_value = "medium")]
+    #[arg(long, default_value = "medium", conflicts_with_all = ["no_figures", "shard"])]
     figure_level: Level,
     /// Seed of the figure's scene; default: the first seed of the run where unfiltered vanilla
     /// collides and filtered vanilla succeeds.
-    #[arg(long)]
+    #[arg(long, conflicts_with_all = ["no_figures", "shard"])]
     figure_seed: Option<u32>,
     /// Skip the figure.
     #[arg(long)]
@@ -69,7 +69,7 @@ struct Args {
     #[arg(long, value_name = "LEVEL:SEED:REPEAT")]
     record: Option<RecordTarget>,
     /// Stride of the rollouts kept in --record's files (at least 1: every rollout).
-    #[arg(long, default_value = "16")]
+    #[arg(long, default_value = "16", requires = "record")]
     record_stride: std::num::NonZeroUsize,
     /// Print the filter config as TOML and exit.
     #[arg(long)]

@@ -23,6 +23,10 @@ fn duplicated_list_items_and_zero_strides_are_errors() {
     assert!(err.contains("--modes: `filtered` is given twice"), "{err}");
     let err = fails(&["--record", "easy:0:0", "--record-stride", "0"]);
     assert!(err.contains("--record-stride") && err.contains("zero"), "{err}");
+    let err = fails(&["--record-stride", "4"]);
+    assert!(err.contains("--record-stride") && err.contains("--record"), "{err}");
+    let err = fails(&["--no-figures", "--figure-seed", "3"]);
+    assert!(err.contains("--figure-seed") && err.contains("--no-figures"), "{err}");
 }
 
 #[test]

@@ -27,14 +27,14 @@ struct Args {
     #[arg(long, default_value = "results/paper")]
     out: PathBuf,
     /// Level of the figures' scene.
-    #[arg(long, default_value = "medium")]
+    #[arg(long, default_value = "medium", conflicts_with_all = ["no_figures", "shard"])]
     figure_level: Level,
     /// Seed of the figures' scene; default: the first seed of the run where vanilla collides
     /// and PGIF succeeds (or the first seed).
-    #[arg(long)]
+    #[arg(long, conflicts_with_all = ["no_figures", "shard"])]
     figure_seed: Option<u32>,
     /// Planning step shown in Fig. 1.
-    #[arg(long, default_value_t = 20)]
+    #[arg(long, default_value_t = 20, conflicts_with_all = ["no_figures", "shard"])]
     figure_step: usize,
     /// Skip the figures.
     #[arg(long)]
@@ -44,7 +44,7 @@ struct Args {
     #[arg(long, value_name = "LEVEL:SEED:REPEAT")]
     record: Option<RecordTarget>,
     /// Stride of the rollouts kept in --record's files (at least 1: every rollout).
-    #[arg(long, default_value = "16")]
+    #[arg(long, default_value = "16", requires = "record")]
     record_stride: std::num::NonZeroUsize,
     /// Also write each --record file as a viewer page (`.html` beside it; docs/viewer.md).
     #[arg(long, requires = "record")]

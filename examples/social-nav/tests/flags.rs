@@ -31,6 +31,18 @@ fn a_record_stride_of_zero_is_an_error() {
 }
 
 #[test]
+fn options_that_would_do_nothing_are_errors() {
+    let err = fails(SOCIAL_NAV, &["--no-figures", "--figure-step", "5"]);
+    assert!(err.contains("--figure-step") && err.contains("--no-figures"), "{err}");
+    let err = fails(SOCIAL_NAV, &["--shard", "0/2", "--figure-seed", "3"]);
+    assert!(err.contains("--figure-seed") && err.contains("--shard"), "{err}");
+    let err = fails(SOCIAL_NAV, &["--record-stride", "4"]);
+    assert!(err.contains("--record-stride") && err.contains("--record"), "{err}");
+    let err = fails(ABLATION, &["--no-figures", "--compare", "pgif,vanilla-fair"]);
+    assert!(err.contains("--compare") && err.contains("--no-figures"), "{err}");
+}
+
+#[test]
 fn a_figure_step_past_the_episode_is_an_error_not_a_missing_figure() {
     let dir = scratch("figure-step");
     let out = dir.to_str().unwrap();

@@ -42,17 +42,17 @@ struct Args {
     #[arg(long, default_value = "results/ablation")]
     out: PathBuf,
     /// The two rows (method names) the figures compare: the published one, then the variant.
-    #[arg(long, value_delimiter = ',', default_value = "pgif,pgif+adaptive+uncertainty+core")]
+    #[arg(long, value_delimiter = ',', default_value = "pgif,pgif+adaptive+uncertainty+core", conflicts_with_all = ["no_figures", "shard"])]
     compare: Vec<String>,
     /// Level of the figures' scene.
-    #[arg(long, default_value = "hard")]
+    #[arg(long, default_value = "hard", conflicts_with_all = ["no_figures", "shard"])]
     figure_level: Level,
     /// Seed of the figures' scene; default: the first seed of the run where the first compared
     /// row times out and the second succeeds under the first mode (or the first seed).
-    #[arg(long)]
+    #[arg(long, conflicts_with_all = ["no_figures", "shard"])]
     figure_seed: Option<u32>,
     /// Planning step of the planning-snapshot figures.
-    #[arg(long, default_value_t = 40)]
+    #[arg(long, default_value_t = 40, conflicts_with_all = ["no_figures", "shard"])]
     figure_step: usize,
     /// Skip the figures.
     #[arg(long)]
