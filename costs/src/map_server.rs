@@ -129,6 +129,7 @@ fn scan(text: &str, path: &Path) -> Result<HashMap<String, usize>, ConfigError> 
             Event::StreamEnd => return Ok(lines),
             Event::DocumentStart => {
                 documents += 1;
+                root_is_mapping = false;
                 None
             }
             Event::Alias(_) => {
