@@ -49,3 +49,45 @@ fn the_limit_is_raisable_and_lowerable_in_the_config() {
     let parsed: MppiConfig = toml::from_str(&text).unwrap();
     assert_eq!(parsed.memory_limit_bytes, Some(1024));
 }
+
+/// Bytes of memory and swap, and whether the kernel refuses allocations beyond them (Linux's
+/// overcommit modes 0 and 2); `None` where that cannot be read.
+fn memory_and_swap() -> Option<(u64, bool)> {
+    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let kib = |key: &str| -> Option<u64> {
+        let line = info.lines().find(|l| l.starts_with(key))?;
+        line.split_whitespace().nth(1)?.parse().ok()
+    };
+    let mode = std::fs::read_to_string("/proc/sys/vm/overcommit_memory").ok()?;
+    Some(((kib("MemTotal:")? + kib("SwapTotal:")?) * 1024, mode.trim() != "1"))
+}
+
+#[test]
+fn a_limit_above_the_machines_memory_gives_an_allocation_error_not_an_abort() {
+    // The most rollouts the noise counters allow, one step each: about 190 GB of buffers.
+    let huge = MppiConfig {
+        samples: u32::MAX as usize,
+        horizon: 1,
+        memory_limit_bytes: Some(u64::MAX),
+        ..MppiConfig::for_bounds(&[-1.0], &[1.0])
+    };
+    let bytes = mppi::controller::solve_bytes(huge.samples, 1, 1, 1, 1).unwrap();
+    match memory_and_swap() {
+        Some((memory, true)) if memory < bytes => {}
+        _ => {
+            eprintln!("note: skipped, this machine could give {bytes} bytes (or does not say)");
+            return;
+        }
+    }
+    match Controller::new(huge, problem(), SerialBackend::default()) {
+        Err(e @ ConfigError::AllocationFailed { .. }) => {
+            let m = e.to_string();
+            assert!(
+                m.contains("samples = 4294967295, horizon = 1") && m.contains("could not be allocated"),
+                "{m}"
+            );
+        }
+        Err(other) => panic!("not an allocation error: {other}"),
+        Ok(_) => panic!("the config was accepted"),
+    }
+}

@@ -23,7 +23,17 @@
 //!
 //! The YAML is read with `yaml-rust2`: maintained, safe Rust, and with its `encoding` feature
 //! off only two small crates of its own. Every error is a [`ConfigError::Parse`](mppi::ConfigError::Parse) naming the
-//! file and the field (the YAML file) or the byte (the image).
+//! file, the line (where the field is present) and the field as written (the YAML file), or
+//! the byte (the image).
+//!
+//! What the reader guarantees on any input: the YAML file is at most [`MAX_MAP_YAML_BYTES`]
+//! and the image at most [`MAX_IMAGE_BYTES`] (both read with a bound); a UTF-8 byte order
+//! mark before the YAML is skipped (YAML allows one); **aliases (`*name`) are refused**, with
+//! the line of the first (a `map_server` file needs none, and each alias may copy a whole
+//! subtree, so a few hundred bytes of nested aliases could otherwise expand to gigabytes);
+//! lists and mappings nest at most [`MAX_MAP_YAML_DEPTH`] deep (checked on the parser's
+//! events before any document is built, so deep nesting cannot exhaust the stack); and every
+//! number must fit `f32` as written (`origin: [1e39, 0, 0]` is an error quoting `1e39`).
 
 mod costmap;
 mod distance;
@@ -33,7 +43,7 @@ mod pgm;
 
 pub use costmap::{Costmap, CostmapSpec};
 pub use distance::{Inflation, distance_transform};
-pub use map_server::{MapMode, MapYaml, load_map};
+pub use map_server::{MAX_IMAGE_BYTES, MAX_MAP_YAML_BYTES, MAX_MAP_YAML_DEPTH, MapMode, MapYaml, load_map};
 pub(crate) use occupancy::check_fill;
 pub use occupancy::{GridFrame, MAX_CELLS, OccupancyGrid, cell_count};
 pub use pgm::{Pgm, parse as parse_pgm};

@@ -34,7 +34,12 @@ pub fn plot_pair(top: &EpisodeTrace, bottom: &EpisodeTrace, stem: &Path) -> Resu
     let (w, h) = EPISODE_SIZE;
     let mut canvas = image::RgbImage::new(w, 2 * h);
     for (k, files) in parts.iter().enumerate() {
-        let part = image::open(&files[0]).map_err(draw(&files[0]))?.to_rgb8();
+        let bytes =
+            mppi::files::read_bounded(&files[0], mppi::files::MAX_PAGE_BYTES).map_err(|e| FigureError::Draw {
+                path: png.clone(),
+                message: e.to_string(),
+            })?;
+        let part = image::load_from_memory(&bytes).map_err(draw(&files[0]))?.to_rgb8();
         image::imageops::replace(&mut canvas, &part, 0, (k as u32 * h).into());
     }
     canvas.save(&png).map_err(draw(&png))?;
@@ -45,7 +50,11 @@ pub fn plot_pair(top: &EpisodeTrace, bottom: &EpisodeTrace, stem: &Path) -> Resu
         2 * h
     );
     for (k, files) in parts.iter().enumerate() {
-        let part = std::fs::read_to_string(&files[1]).map_err(io(&files[1]))?;
+        // The part's own path is in the read error; the figure being drawn is `svg`.
+        let part = mppi::files::read_text(&files[1], mppi::files::MAX_PAGE_BYTES).map_err(|e| FigureError::Draw {
+            path: svg.clone(),
+            message: e.to_string(),
+        })?;
         let body = part.trim_start_matches(|c| c != '<');
         let body = body.strip_prefix("<?xml").map_or(body, |rest| {
             rest.split_once("?>").map_or(rest, |(_, after)| after.trim_start())

@@ -27,14 +27,14 @@ struct Args {
     #[arg(long, default_value = "results/paper")]
     out: PathBuf,
     /// Level of the figures' scene.
-    #[arg(long, default_value = "medium")]
+    #[arg(long, default_value = "medium", conflicts_with_all = ["no_figures", "shard"])]
     figure_level: Level,
     /// Seed of the figures' scene; default: the first seed of the run where vanilla collides
     /// and PGIF succeeds (or the first seed).
-    #[arg(long)]
+    #[arg(long, conflicts_with_all = ["no_figures", "shard"])]
     figure_seed: Option<u32>,
     /// Planning step shown in Fig. 1.
-    #[arg(long, default_value_t = 20)]
+    #[arg(long, default_value_t = 20, conflicts_with_all = ["no_figures", "shard"])]
     figure_step: usize,
     /// Skip the figures.
     #[arg(long)]
@@ -43,9 +43,9 @@ struct Args {
     /// in --out; format: docs/episode-metrics.md), e.g. `--record medium:3:0`.
     #[arg(long, value_name = "LEVEL:SEED:REPEAT")]
     record: Option<RecordTarget>,
-    /// Stride of the rollouts kept in --record's files.
-    #[arg(long, default_value_t = 16)]
-    record_stride: usize,
+    /// Stride of the rollouts kept in --record's files (at least 1: every rollout).
+    #[arg(long, default_value = "16", requires = "record")]
+    record_stride: std::num::NonZeroUsize,
     /// Also write each --record file as a viewer page (`.html` beside it; docs/viewer.md).
     #[arg(long, requires = "record")]
     viewer: bool,
@@ -188,15 +188,14 @@ fn figures(
             rollout_stride: 4,
             ..Recording::default()
         };
-        let episode = run_episode(config, method, &scene, noise_seed(seed, 0), backends.make(), recording)?;
-        let trace = episode.trace.expect("recorded");
+        let mut episode = run_episode(config, method, &scene, noise_seed(seed, 0), backends.make(), recording)?;
+        let trace = episode.trace.take().expect("recorded");
         files.extend(plot_episode(
             &trace,
             &args.out.join(format!("fig{}_{}_trace", index + 2, method.name)),
         )?);
-        if method.name == "pgif"
-            && let Some(snap) = episode.snapshot
-        {
+        if method.name == "pgif" {
+            let snap = episode.figure_snapshot(args.figure_step, "pgif")?;
             files.extend(plot_planning_snapshot(
                 &snap,
                 &args.out.join("fig1_pgif_planning_step"),
@@ -214,7 +213,7 @@ fn record(
     backends: &Backends,
 ) -> Result<Vec<PathBuf>, Box<dyn std::error::Error>> {
     let scene = generate(target.level, target.seed);
-    let recording = Recording::every_step(args.record_stride);
+    let recording = Recording::every_step(args.record_stride.get());
     let mut files = Vec::new();
     for method in &config.methods {
         let seed = noise_seed(target.seed, target.repeat);
@@ -226,7 +225,7 @@ fn record(
             written.push((path.with_extension("html"), social_nav::viewer::page(&recording)));
         }
         for (path, text) in written {
-            std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+            mppi::files::write_file(&path, text)?;
             files.push(path);
         }
     }
