@@ -36,6 +36,8 @@ pub struct AgentPredictions {
     current: Vec<AgentState>,
     /// Agent-major: `predicted[agent * steps + t]`.
     predicted: Vec<AgentState>,
+    /// Position uncertainty per time (m), empty when the predictor states none.
+    spread: Vec<f32>,
 }
 
 impl AgentPredictions {
@@ -44,6 +46,7 @@ impl AgentPredictions {
         times: Vec::new(),
         current: Vec::new(),
         predicted: Vec::new(),
+        spread: Vec::new(),
     };
 
     /// No agents.
@@ -60,6 +63,7 @@ impl AgentPredictions {
         self.current.clear();
         self.current.extend_from_slice(current);
         self.predicted.clear();
+        self.spread.clear();
         for s in current {
             self.predicted.extend(std::iter::repeat_n(*s, times.len()));
         }
@@ -149,5 +153,22 @@ impl AgentPredictions {
     /// Agent `i` at step `t`.
     pub fn at(&self, i: usize, t: usize) -> AgentState {
         self.predicted[i * self.steps() + t]
+    }
+
+    /// Sets the standard deviation of every agent's predicted position at each time (m; one
+    /// per time, shared by the agents), e.g. a calibrated predictor's; cleared by
+    /// [`AgentPredictions::reset`]. Costs that model prediction uncertainty read it.
+    ///
+    /// # Panics
+    /// When `spread` does not have one value per time.
+    pub fn set_spread(&mut self, spread: &[f32]) {
+        assert_eq!(spread.len(), self.times.len(), "one spread per prediction time");
+        self.spread.clear();
+        self.spread.extend_from_slice(spread);
+    }
+
+    /// The position uncertainty per time set by [`AgentPredictions::set_spread`], if any.
+    pub fn spread(&self) -> Option<&[f32]> {
+        (!self.spread.is_empty()).then_some(&self.spread[..])
     }
 }

@@ -8,6 +8,8 @@
 //! - [`CircularOrbit`]: a circle fitted to the track, followed at the fitted angular rate.
 //! - [`Oracle`]: handed each agent's true [`MotionModel`], it ignores the observations (the
 //!   paper's setting, where predictions are exact).
+//! - [`conformal`]: split-conformal radii per horizon step from a predictor's residuals, and
+//!   [`Calibrated`], a predictor whose predictions carry the calibrated spread.
 //! - [`metrics`]: average and final displacement errors (ADE, FDE).
 //!
 //! ```
@@ -20,6 +22,7 @@
 //! ```
 
 pub mod circular;
+pub mod conformal;
 pub mod constant_turn_rate;
 pub mod constant_velocity;
 pub mod metrics;
@@ -27,6 +30,7 @@ pub mod oracle;
 mod predictor;
 
 pub use circular::CircularOrbit;
+pub use conformal::{Calibrated, Calibration, CalibrationError, ResidualLog};
 pub use constant_turn_rate::ConstantTurnRate;
 pub use constant_velocity::ConstantVelocity;
 pub use oracle::{MotionModel, Oracle};

@@ -27,7 +27,9 @@ pub enum StandingAgents {
 /// spread with prediction uncertainty").
 ///
 /// At rollout point `t`, predicted `tau = times[t] - now` seconds ahead, the position
-/// uncertainty is `sigma_u = growth * tau` and every spread widens as the kernel convolved
+/// uncertainty is `sigma_u = growth * tau` (or, when the predictions carry a spread per time,
+/// e.g. a calibrated predictor's ([`mppi::AgentPredictions::spread`]), that spread: the
+/// growth is then unused) and every spread widens as the kernel convolved
 /// with an isotropic Gaussian of that spread would: `s' = sqrt(s^2 + sigma_u^2)` for the
 /// forward, backward and lateral spreads. With `normalize` the field keeps its mass (a split
 /// normal along the motion times a normal across it): it is multiplied by
@@ -207,6 +209,13 @@ impl Pgif {
     /// The field of one pedestrian with velocity `velocity` at position `at`, predicted for
     /// rollout point `point`, `lookahead` seconds after the solve's time.
     pub fn field_ahead(&self, at: [f32; 2], velocity: [f32; 2], point: usize, lookahead: f32) -> Field {
+        let sigma_u = self.config.uncertainty.map(|u| u.growth * lookahead.max(0.0));
+        self.field_spread(at, velocity, point, sigma_u)
+    }
+
+    /// [`Pgif::field_ahead`] with the position uncertainty `sigma_u` (m) given (used only with
+    /// [`PgifConfig::uncertainty`]; `None`: no widening).
+    pub fn field_spread(&self, at: [f32; 2], velocity: [f32; 2], point: usize, sigma_u: Option<f32>) -> Field {
         let c = &self.config;
         let speed = velocity[0].hypot(velocity[1]);
         let s = speed + c.speed_epsilon;
@@ -226,8 +235,7 @@ impl Pgif {
         } else {
             1.0
         };
-        if let Some(u) = c.uncertainty {
-            let sigma_u = u.growth * lookahead.max(0.0);
+        if let (Some(u), Some(sigma_u)) = (c.uncertainty, sigma_u) {
             let ([f, b, p], a) = u.widen(sigma_front, sigma_back, sigma_perp, sigma_u);
             (sigma_front, sigma_back, sigma_perp) = (f, b, p);
             iso_sigma = (iso_sigma * iso_sigma + sigma_u * sigma_u).sqrt();
@@ -313,9 +321,13 @@ impl Cost for Pgif {
         self.fields.clear();
         for t in 0..points {
             let lookahead = agents.times().get(t).map_or(0.0, |&at| at - ctx.time);
+            let sigma_u = self.config.uncertainty.map(|u| match agents.spread() {
+                Some(spread) => spread[t],
+                None => u.growth * lookahead.max(0.0),
+            });
             for i in 0..agents.len() {
                 let s = agents.at(i, t);
-                let f = self.field_ahead(s.position, s.velocity, t, lookahead);
+                let f = self.field_spread(s.position, s.velocity, t, sigma_u);
                 self.fields.push(f);
             }
         }
@@ -591,6 +603,40 @@ mod tests {
         assert_eq!(plain, ([1.7, 0.5, 0.6], 1.0));
         let peak_only = PredictionUncertainty { normalize: false, ..u };
         assert_eq!(peak_only.widen(1.7, 0.5, 0.6, 0.8).1, 1.0);
+    }
+
+    #[test]
+    fn a_spread_carried_by_the_predictions_replaces_the_growth() {
+        let with = |growth: f32, spread: Option<&[f32]>, uncertain: bool| {
+            let mut cost = PgifConfig {
+                weight: 1.0,
+                uncertainty: uncertain.then_some(PredictionUncertainty {
+                    growth,
+                    normalize: true,
+                }),
+                ..PgifConfig::paper()
+            }
+            .build()
+            .unwrap();
+            let current = [AgentState::new(0.0, 0.0, 1.0, 0.0)];
+            let times: Vec<f32> = (1..=4).map(|t| 0.1 * t as f32).collect();
+            let mut agents = AgentPredictions::from_fn(&times, &current, |_, _| current[0]);
+            if let Some(s) = spread {
+                agents.set_spread(s);
+            }
+            cost.prepare(&SolveContext::new(0.0, &[0.0; 3]).with_agents(&agents), 4)
+                .unwrap();
+            running_at(&cost, 3, &[[1.0, 0.0], [0.0, 1.0]])
+        };
+        // Growth 2 m/s at 0.4 s ahead is sigma_u = 0.8: the same as a carried spread of 0.8.
+        let grown = with(2.0, None, true);
+        let carried = with(0.0, Some(&[0.1, 0.2, 0.3, 0.8]), true);
+        for (g, c) in grown.iter().zip(&carried) {
+            assert!((g - c).abs() < 1e-6, "{grown:?} vs {carried:?}");
+        }
+        assert_ne!(with(0.0, Some(&[0.1, 0.2, 0.3, 0.5]), true), grown);
+        // Without the uncertainty option the published field ignores the spread.
+        assert_eq!(with(0.0, Some(&[0.1, 0.2, 0.3, 0.8]), false), with(0.0, None, false));
     }
 
     #[test]
