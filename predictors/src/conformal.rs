@@ -235,8 +235,9 @@ impl ResidualLog {
                 out.push(f64::from(p[0] - position[0]).hypot(f64::from(p[1] - position[1])));
             }
         }
+        // Predictions made `horizon` steps ago may still meet other agents' observations now.
         let horizon = self.residuals.len();
-        self.pending.retain(|&(made, _), _| made + horizon > step);
+        self.pending.retain(|&(made, _), _| made + horizon >= step);
     }
 
     /// The residuals per step (index 0: one step ahead).
@@ -459,12 +460,14 @@ mod tests {
         log.observed(1, 7, [1.0, 1.0]); // 1 ahead of step 0: 1
         log.observed(2, 7, [2.0, 3.0]); // 2 ahead of 0: 3; 1 ahead of 1: hypot(0.5, 3)
         log.observed(3, 7, [3.5, 0.0]); // 2 ahead of 1: 0; step 0's 3rd point is past the horizon
+        log.observed(3, 8, [0.0, 1.0]); // 2 ahead of 1, another agent at the same step: 1
+        log.observed(4, 7, [9.0, 9.0]); // nothing made 1 or 2 steps before
         assert_eq!(log.residuals()[0], [1.0, 0.5f64.hypot(3.0)]);
-        assert_eq!(log.residuals()[1], [3.0, 0.0]);
+        assert_eq!(log.residuals()[1], [3.0, 0.0, 1.0]);
         let mut all = ResidualLog::new(2);
         all.extend(&log);
         all.extend(&log);
-        assert_eq!(all.residuals()[1].len(), 4);
+        assert_eq!(all.residuals()[1].len(), 6);
     }
 
     #[test]

@@ -67,6 +67,28 @@ pub trait Predictor: Send + Sync {
     }
 }
 
+/// Forwards every call to the predictor behind a pointer (a box or a reference), so that
+/// wrappers such as [`crate::Calibrated`] take either.
+macro_rules! forward_predictor {
+    ($($ty:ty),*) => {$(
+        impl<P: Predictor + ?Sized> Predictor for $ty {
+            fn name(&self) -> &str {
+                (**self).name()
+            }
+
+            fn predict(&self, track: &Track<'_>, times: &[f32], out: &mut [AgentState]) -> Result<(), PredictError> {
+                (**self).predict(track, times, out)
+            }
+
+            fn predict_all(&self, tracks: &[Track<'_>], agents: &mut AgentPredictions) -> Result<(), PredictError> {
+                (**self).predict_all(tracks, agents)
+            }
+        }
+    )*};
+}
+
+forward_predictor!(Box<P>, &P);
+
 /// Config of a predictor, tagged by `kind`.
 #[typetag::serde(tag = "kind")]
 pub trait PredictorSpec: Debug + Send + Sync {

@@ -31,6 +31,7 @@
 
 pub mod benchmark;
 pub mod bounds;
+pub mod calibration;
 pub mod data;
 pub mod eval;
 pub mod ground_truth;

@@ -51,6 +51,16 @@ struct Args {
     /// and over all, as JSON, on the --split half of each timeline.
     #[arg(long, conflicts_with = "replay")]
     pedestrian_bounds: bool,
+    /// Instead, calibrate the replay's predictor (--cv-window, --history) on the recorded
+    /// pedestrians of the --split half of each timeline at miscoverage ALPHA (split conformal,
+    /// per annotated frame up to the planner's look-ahead) and print the
+    /// `[perception.calibration.replay]` table.
+    #[arg(long, value_name = "ALPHA", conflicts_with_all = ["replay", "pedestrian_bounds"])]
+    calibrate: Option<f64>,
+    /// Instead, print as JSON how often the `[perception.calibration.replay]` discs of this
+    /// config hold the later annotation on the --split half, per file and over all.
+    #[arg(long, value_name = "CONFIG", conflicts_with_all = ["replay", "pedestrian_bounds", "calibrate"])]
+    coverage: Option<PathBuf>,
     #[command(flatten)]
     replay_args: ReplayArgs,
 }
@@ -139,6 +149,7 @@ fn main() {
     let run = match (&args.command, args.replay) {
         (Some(Command::Merge { files, out }), _) => merge_shards(files, out),
         (None, _) if args.pedestrian_bounds => pedestrian_bounds(&args),
+        (None, _) if args.calibrate.is_some() || args.coverage.is_some() => calibration(&args),
         (None, true) => replay(&args),
         (None, false) => evaluate(&args),
     };
@@ -212,12 +223,7 @@ fn pedestrian_bounds(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     let mut all = social_nav::bounds::PedestrianBounds::default();
     for path in &args.data {
         let data = ethucy::load(path, args.frame_step)?;
-        let mid = ethucy::split::midpoint(&data);
-        let span = match r.split {
-            Some(Split::Tuning) => [f64::NEG_INFINITY, mid],
-            Some(Split::Report) => [mid, f64::INFINITY],
-            None => [f64::NEG_INFINITY, f64::INFINITY],
-        };
+        let span = split_span(&data, r.split);
         let recorded = ethucy::bounds::recording_bounds(&data, &predictor, r.history, span)?;
         let crowd = social_nav::crowd::CrowdConfig::reactive();
         let dt = f64::from(mppi::MppiConfig::paper().dt);
@@ -229,6 +235,53 @@ fn pedestrian_bounds(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     }
     let json = serde_json::json!({ "split": r.split, "files": files, "all": all });
     println!("{}", serde_json::to_string_pretty(&json)?);
+    Ok(())
+}
+
+/// The times (s) of the --split half of `data`'s timeline.
+fn split_span(data: &ethucy::Dataset, split: Option<Split>) -> [f64; 2] {
+    let mid = ethucy::split::midpoint(data);
+    match split {
+        Some(Split::Tuning) => [f64::NEG_INFINITY, mid],
+        Some(Split::Report) => [mid, f64::INFINITY],
+        None => [f64::NEG_INFINITY, f64::INFINITY],
+    }
+}
+
+/// `ethucy --calibrate ALPHA` and `--coverage CONFIG`: the replay's table, or its coverage.
+fn calibration(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    let r = &args.replay_args;
+    let predictor = mppi_predictors::ConstantVelocity { window: r.cv_window };
+    let stored = match &args.coverage {
+        Some(path) => {
+            let config = social_nav::config::BenchmarkConfig::load(path)?;
+            let table = config.perception.calibration.replay;
+            Some(table.ok_or_else(|| format!("{} has no [perception.calibration.replay] table", path.display()))?)
+        }
+        None => None,
+    };
+    let paper = mppi::MppiConfig::paper();
+    let steps = ethucy::calibration::steps_within(f64::from(paper.dt) * paper.horizon as f64, args.frame_step);
+    let mut all = mppi_predictors::ResidualLog::new(steps);
+    let mut files = serde_json::Map::new();
+    for path in &args.data {
+        let data = ethucy::load(path, args.frame_step)?;
+        let span = split_span(&data, r.split);
+        let log = ethucy::calibration::recording_residuals(&data, &predictor, r.history, steps, span)?;
+        if let Some(table) = &stored {
+            files.insert(data.file_name(), serde_json::json!(table.coverage(log.residuals())));
+        }
+        all.extend(&log);
+    }
+    if let Some(table) = stored {
+        let samples: Vec<usize> = all.residuals().iter().map(Vec::len).collect();
+        let json = serde_json::json!({ "split": r.split, "alpha": table.alpha, "radii": table.radii,
+            "files": files, "all": table.coverage(all.residuals()), "samples": samples });
+        println!("{}", serde_json::to_string_pretty(&json)?);
+    } else if let Some(alpha) = args.calibrate {
+        let table = mppi_predictors::Calibration::split(all.residuals(), alpha, args.frame_step)?;
+        print!("{}", social_nav::calibration::toml_table("replay", &table));
+    }
     Ok(())
 }
 

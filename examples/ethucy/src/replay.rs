@@ -14,12 +14,13 @@
 //! the scenario's.
 
 use mppi::{AgentPredictions, AgentState, Backend};
-use mppi_predictors::{PredictError, Predictor};
+use mppi_predictors::{Calibrated, PredictError, Predictor};
 use serde::Serialize;
 use social_nav::crowd::CrowdConfig;
 use social_nav::driver::{
     CommandFilter, EpisodeError, PedestrianState, RobotMotion, Setup, Sighting, StepSink, World, drive,
 };
+use social_nav::perception::CalibrationWorld;
 
 use crate::Dataset;
 use crate::ground_truth::GroundTruth;
@@ -187,6 +188,20 @@ pub fn run_replay<B: Backend>(
     sinks: &mut [&mut dyn StepSink],
 ) -> Result<ReplayEpisode, EpisodeError> {
     let config = method.config;
+    // With calibration on, the predictions carry the replay table's spread.
+    let calibrated = (config.perception.calibration)
+        .for_world(CalibrationWorld::Replay)?
+        .map(|c| Calibrated {
+            predictor: perception.predictor,
+            calibration: c.clone(),
+        });
+    let perception = match &calibrated {
+        Some(c) => Perception {
+            predictor: c,
+            ..perception
+        },
+        None => perception,
+    };
     let retargeted = retarget(method.method, scenario.start, scenario.goal)?;
     let setup = Setup {
         config,

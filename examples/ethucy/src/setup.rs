@@ -10,6 +10,7 @@ use mppi_predictors::ConstantVelocity;
 use safety_filter::SafetyFilterConfig;
 use social_nav::config::BenchmarkConfig;
 use social_nav::crowd::PedestrianMode;
+use social_nav::perception::CalibrationWorld;
 use social_nav::shard::Shard;
 
 use crate::benchmark::{ReplayError, ReplayRecord, ReplayScene, run_replays};
@@ -147,6 +148,9 @@ impl ReplaySetup {
             configs.iter_mut().for_each(|c| c.config.crowd.mode = mode);
         }
         // Scenarios follow the first method's robot step (0.1 s in both presets).
+        for m in select(&configs, &o.methods)? {
+            m.config.perception.calibration.for_world(CalibrationWorld::Replay)?;
+        }
         let dt = f64::from(select(&configs, &o.methods)?[0].config.mppi.dt);
         let plan = ScenarioPlan {
             windows: o.windows,

@@ -58,6 +58,55 @@ impl PedestrianBounds {
     }
 }
 
+/// What the stand-in walk shows at one step: the planner's view after observing and the truth.
+pub struct WalkStep<'a> {
+    /// The step (from 0).
+    pub step: usize,
+    /// The predictions made at this step, at the `ahead` steps after it.
+    pub agents: &'a AgentPredictions,
+    /// The latest observation of every observed pedestrian.
+    pub sightings: &'a [Sighting],
+    /// The true pedestrians now.
+    pub pedestrians: &'a [PedestrianState],
+}
+
+/// Walks `scene` under `config` with observation noise seed `noise_seed` around the stand-in
+/// robot, every step of the step limit, predicting `ahead` steps (at least 1) and showing
+/// each step to `visit`.
+pub fn stand_in_walk(
+    config: &BenchmarkConfig,
+    scene: &Scene,
+    noise_seed: u64,
+    ahead: usize,
+    mut visit: impl FnMut(WalkStep<'_>),
+) -> Result<(), EpisodeError> {
+    let mut world = SceneWorld::new(config, scene, noise_seed)?;
+    let dt = f64::from(config.mppi.dt);
+    let mut robot = RobotMotion {
+        position: [scene.robot_start[0], scene.robot_start[1]],
+        velocity: [0.0; 2],
+    };
+    let (mut agents, mut sightings, mut pedestrians) = (AgentPredictions::new(), Vec::new(), Vec::new());
+    for step in 0..world.max_steps() {
+        let time = step as f64 * dt;
+        let times: Vec<f32> = (1..=ahead.max(1)).map(|k| (time + k as f64 * dt) as f32).collect();
+        world
+            .observe(step, time, &times, &mut agents)
+            .map_err(|source| EpisodeError::Predict { step, source })?;
+        world.sightings(&mut sightings);
+        world.pedestrians(time, &mut pedestrians);
+        visit(WalkStep {
+            step,
+            agents: &agents,
+            sightings: &sightings,
+            pedestrians: &pedestrians,
+        });
+        robot = stand_in_step(robot, scene.goal, dt);
+        world.advance(time + dt, &robot);
+    }
+    Ok(())
+}
+
 /// The bounds of `scene`'s pedestrians under `config` with observation noise seed
 /// `noise_seed`, every step of the step limit, around the stand-in robot.
 pub fn scene_bounds(
@@ -65,30 +114,17 @@ pub fn scene_bounds(
     scene: &Scene,
     noise_seed: u64,
 ) -> Result<PedestrianBounds, EpisodeError> {
-    let mut world = SceneWorld::new(config, scene, noise_seed)?;
     let dt = f64::from(config.mppi.dt);
-    let mut robot = RobotMotion {
-        position: [scene.robot_start[0], scene.robot_start[1]],
-        velocity: [0.0; 2],
-    };
-    let (mut agents, mut sightings) = (AgentPredictions::new(), Vec::new());
-    let (mut now, mut earlier) = (Vec::new(), Vec::<PedestrianState>::new());
+    let mut earlier = Vec::<PedestrianState>::new();
     let mut bounds = PedestrianBounds::default();
-    for step in 0..world.max_steps() {
-        let time = step as f64 * dt;
-        world
-            .observe(step, time, &[(time + dt) as f32], &mut agents)
-            .map_err(|source| EpisodeError::Predict { step, source })?;
-        world.sightings(&mut sightings);
-        world.pedestrians(time, &mut now);
-        for p in &now {
+    stand_in_walk(config, scene, noise_seed, 1, |w| {
+        for p in w.pedestrians {
             let before = earlier.iter().find(|e| e.id == p.id).map(|e| (e.velocity, dt));
-            bounds.add(p.velocity, before, estimate(&sightings, p.id));
+            bounds.add(p.velocity, before, estimate(w.sightings, p.id));
         }
-        std::mem::swap(&mut now, &mut earlier);
-        robot = stand_in_step(robot, scene.goal, dt);
-        world.advance(time + dt, &robot);
-    }
+        earlier.clear();
+        earlier.extend_from_slice(w.pedestrians);
+    })?;
     Ok(bounds)
 }
 

@@ -275,6 +275,34 @@ mod tests {
         }
     }
 
+    #[test]
+    fn calibrated_configs_are_the_study_s_with_calibration_on_and_both_tables() {
+        for sigma in ["0.05", "0.1"] {
+            let mut calibrated = shipped_config(&format!("crowds/calibrated-cv-{sigma}.toml"));
+            let tables = std::mem::take(&mut calibrated.perception.calibration);
+            assert!(tables.enabled, "{sigma}");
+            let (paper, replay) = (tables.paper.unwrap(), tables.replay.unwrap());
+            assert_eq!((paper.alpha, paper.radii.len()), (0.1, calibrated.mppi.horizon));
+            assert_eq!((replay.alpha, replay.dt), (0.1, 0.4));
+            let study = shipped_config(&format!("crowds/study-cv-{sigma}.toml"));
+            assert_eq!(as_json(&calibrated), as_json(&study), "{sigma}");
+        }
+        // Off and empty, the section is left out of a written config.
+        assert!(!BenchmarkConfig::paper().to_toml().contains("calibration"));
+        let mut noisy = shipped_config("crowds/study-cv-0.1.toml");
+        assert!(!noisy.to_toml().contains("calibration"));
+        noisy.perception.calibration.enabled = true;
+        let loaded = BenchmarkConfig::from_toml(&noisy.to_toml(), "n.toml");
+        assert!(loaded.is_ok(), "loading checks the tables, each binary its own world's");
+        assert!(
+            noisy
+                .perception
+                .calibration
+                .for_world(crate::perception::CalibrationWorld::Paper)
+                .is_err()
+        );
+    }
+
     fn shipped_config(file: &str) -> BenchmarkConfig {
         let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/configs");
         BenchmarkConfig::load(&Path::new(dir).join(file)).unwrap()

@@ -37,6 +37,7 @@ pub mod adaptive;
 pub mod backend;
 pub mod benchmark;
 pub mod bounds;
+pub mod calibration;
 pub mod cli;
 pub mod config;
 pub mod crowd;

@@ -5,12 +5,14 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand};
 use social_nav::backend::Backends;
-use social_nav::benchmark::{noise_seed, run_benchmark, scenes, summarize};
+use social_nav::benchmark::{RunPlan, noise_seed, run_benchmark, scenes, summarize};
 use social_nav::cli::{RecordTarget, RunArgs, progress_bar};
 use social_nav::config::BenchmarkConfig;
+use social_nav::crowd::PedestrianMode;
 use social_nav::episode::{Outcome, Recording, run_episode};
 use social_nav::figures::{plot_episode, plot_planning_snapshot};
 use social_nav::output;
+use social_nav::perception::CalibrationWorld;
 use social_nav::scenario::{Level, generate};
 use social_nav::shard::{Shard, ShardFile, ShardOutput, merge};
 
@@ -57,6 +59,17 @@ struct Args {
     /// planner: a stand-in robot drives straight to the goal), print them as JSON and exit.
     #[arg(long)]
     pedestrian_bounds: bool,
+    /// Calibrate the config's predictor on the run's scenes and noise seeds at miscoverage
+    /// ALPHA (split conformal, per horizon step, against the later observations; scripted and
+    /// reactive pedestrians pooled unless --pedestrians; no planner: the stand-in robot of
+    /// --pedestrian-bounds), print the `[perception.calibration.paper]` table and exit.
+    #[arg(long, value_name = "ALPHA")]
+    calibrate: Option<f64>,
+    /// Print as JSON how often the config's `[perception.calibration.paper]` discs hold the
+    /// later observation and the true position over the run's scenes (as --calibrate collects
+    /// them), and exit.
+    #[arg(long, conflicts_with = "calibrate")]
+    coverage: bool,
     /// Run only part INDEX (from 0) of COUNT contiguous parts of the scene seeds, e.g. `0/4`,
     /// and write its episodes to `shard-INDEX-of-COUNT.toml` in --out for `social-nav merge`
     /// (no other files, figures or recordings).
@@ -77,6 +90,40 @@ enum Command {
         #[arg(long, default_value = "results/paper")]
         out: PathBuf,
     },
+}
+
+/// `--calibrate ALPHA` and `--coverage`: the paper world's table, or its coverage.
+fn calibration(args: &Args, mut config: BenchmarkConfig, plan: &RunPlan) -> Result<(), Box<dyn std::error::Error>> {
+    if config.perception.is_oracle() {
+        return Err("calibration needs a config with a predictor ([perception])".into());
+    }
+    let modes = match args.run.pedestrians {
+        Some(mode) => vec![mode],
+        None => vec![PedestrianMode::Scripted, PedestrianMode::Reactive],
+    };
+    let stored = config.perception.calibration.paper.clone();
+    let missing = "the config has no [perception.calibration.paper] table";
+    if args.coverage && stored.is_none() {
+        return Err(missing.into());
+    }
+    let residuals = social_nav::calibration::plan_residuals(&mut config, plan, &modes)?;
+    match (args.calibrate, stored) {
+        (Some(alpha), _) => {
+            let table = social_nav::calibration::calibrate(&residuals, alpha, step_seconds(config.mppi.dt))?;
+            print!("{}", social_nav::calibration::toml_table("paper", &table));
+        }
+        (None, Some(table)) => {
+            let report = social_nav::calibration::coverage(&table, &residuals);
+            println!("{}", serde_json::to_string_pretty(&report)?);
+        }
+        (None, None) => return Err(missing.into()),
+    }
+    Ok(())
+}
+
+/// The planner's step in seconds as a short decimal (0.1, not 0.10000000149).
+fn step_seconds(dt: f32) -> f64 {
+    (f64::from(dt) * 1e6).round() / 1e6
 }
 
 fn main() {
@@ -113,6 +160,10 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         println!("{}", serde_json::to_string_pretty(&bounds)?);
         return Ok(());
     }
+    if args.calibrate.is_some() || args.coverage {
+        return calibration(&args, config, &whole);
+    }
+    config.perception.calibration.for_world(CalibrationWorld::Paper)?;
     let plan = args.shard.map_or_else(|| whole.clone(), |s| s.plan(&whole));
     let total = plan.levels.len() * plan.seeds.len() * plan.noise_seeds as usize * config.methods.len();
     let bar = progress_bar(total);

@@ -10,7 +10,7 @@
 use mppi::error::{ConfigError, ensure, ensure_non_negative};
 use mppi::sampling::NoiseKey;
 use mppi::{AgentPredictions, AgentState};
-use mppi_predictors::{MotionModel, Oracle, PredictError, Predictor, PredictorSpec, Track};
+use mppi_predictors::{Calibrated, Calibration, MotionModel, Oracle, PredictError, Predictor, PredictorSpec, Track};
 use serde::{Deserialize, Serialize};
 
 use crate::driver::Sighting;
@@ -33,6 +33,94 @@ pub struct Perception {
     /// this long at t = 0; at least 1).
     #[serde(default = "default_history")]
     pub history: usize,
+    /// The predictor's calibrated uncertainty, one table per world (default: none, off).
+    #[serde(default, skip_serializing_if = "CalibrationTables::is_default")]
+    pub calibration: CalibrationTables,
+}
+
+/// The worlds a calibration table is made for: the paper's scenes (one table per noise
+/// level: the file's) and the replay of the recordings.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CalibrationWorld {
+    /// The paper's scenes (social-nav).
+    Paper,
+    /// The replay of the recordings (ethucy).
+    Replay,
+}
+
+impl CalibrationWorld {
+    /// The table's name in `[perception.calibration]`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Paper => "paper",
+            Self::Replay => "replay",
+        }
+    }
+}
+
+/// `[perception.calibration]`: split-conformal radii of the predictor's errors per horizon
+/// step ([`mppi_predictors::conformal`]), one table per world; with `enabled`, the predictions
+/// carry the table's spread (PGIF's uncertainty reads it, docs/crowds.md) and a binary refuses
+/// a file without its world's table.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CalibrationTables {
+    /// Whether the predictions carry the calibrated spread.
+    #[serde(default)]
+    pub enabled: bool,
+    /// The paper world's table, at this file's observation noise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub paper: Option<Calibration>,
+    /// The replay's table.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub replay: Option<Calibration>,
+}
+
+impl CalibrationTables {
+    /// Off and without tables (serialised configs omit it).
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+
+    /// The table of `world`.
+    pub fn table(&self, world: CalibrationWorld) -> Option<&Calibration> {
+        match world {
+            CalibrationWorld::Paper => self.paper.as_ref(),
+            CalibrationWorld::Replay => self.replay.as_ref(),
+        }
+    }
+
+    /// The table `world` uses: `None` when off; an error naming the table when on and the file
+    /// lacks it.
+    pub fn for_world(&self, world: CalibrationWorld) -> Result<Option<&Calibration>, ConfigError> {
+        if !self.enabled {
+            return Ok(None);
+        }
+        let field = format!("perception.calibration.{}", world.name());
+        self.table(world).map(Some).ok_or_else(|| {
+            ConfigError::invalid(
+                field,
+                "missing",
+                "calibration is enabled but the file has no table for this world (print one with --calibrate)",
+            )
+        })
+    }
+
+    /// Checks every table present.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        for world in [CalibrationWorld::Paper, CalibrationWorld::Replay] {
+            if let Some(t) = self.table(world) {
+                t.validate().map_err(|e| {
+                    ConfigError::invalid(
+                        format!("perception.calibration.{}", world.name()),
+                        &t.radii,
+                        e.to_string(),
+                    )
+                })?;
+            }
+        }
+        Ok(())
+    }
 }
 
 fn default_history() -> usize {
@@ -46,6 +134,7 @@ impl Default for Perception {
             predictor: None,
             observation_noise: 0.0,
             history: default_history(),
+            calibration: CalibrationTables::default(),
         }
     }
 }
@@ -68,7 +157,7 @@ impl Perception {
         if let Some(p) = &self.predictor {
             p.build()?;
         }
-        Ok(())
+        self.calibration.validate()
     }
 }
 
@@ -93,6 +182,17 @@ enum Source {
     },
 }
 
+/// `predictor`, wrapped so that its predictions carry `calibration`'s spread when given.
+pub fn calibrated(predictor: Box<dyn Predictor>, calibration: Option<&Calibration>) -> Box<dyn Predictor> {
+    match calibration {
+        Some(c) => Box::new(Calibrated {
+            predictor,
+            calibration: c.clone(),
+        }),
+        None => predictor,
+    }
+}
+
 impl Observer {
     /// An observer of `models` for an episode with planner noise seed `noise_seed` and step
     /// `dt`.
@@ -105,7 +205,10 @@ impl Observer {
         let source = match &perception.predictor {
             None => Source::Oracle(Oracle::new(models.clone())),
             Some(spec) => Source::Observed {
-                predictor: spec.build()?,
+                predictor: calibrated(
+                    spec.build()?,
+                    perception.calibration.for_world(CalibrationWorld::Paper)?,
+                ),
                 sigma: perception.observation_noise,
                 key_seed: noise_seed ^ OBSERVATION_STREAM,
                 history: perception.history,
@@ -262,6 +365,7 @@ mod tests {
             predictor: Some(Box::new(ConstantVelocity { window: 4 })),
             observation_noise: 0.0,
             history: 4,
+            ..Perception::default()
         };
         let mut obs = Observer::new(&perception, walker(), 7, 0.1).unwrap();
         let mut agents = AgentPredictions::new();
@@ -286,6 +390,7 @@ mod tests {
             predictor: Some(Box::new(ConstantVelocity { window: 1 })),
             observation_noise: sigma,
             history: 2,
+            ..Perception::default()
         };
         let mut obs = Observer::new(&perception, walker(), 42, 0.1).unwrap();
         let mut agents = AgentPredictions::new();
@@ -317,6 +422,7 @@ mod tests {
             predictor: Some(Box::new(ConstantVelocity { window: 2 })),
             observation_noise: 0.1,
             history: 3,
+            ..Perception::default()
         };
         let mut observed = Observer::new(&perception, walker(), 7, 0.1).unwrap();
         observed.fill(0, 0.0, &[0.1], &mut agents).unwrap();
@@ -330,6 +436,50 @@ mod tests {
         let v = agents.current()[0].velocity;
         assert_eq!(seen[0].velocity, [f64::from(v[0]), f64::from(v[1])]);
         assert!(seen[0].age.abs() < 1e-6, "{:?}", seen[0]);
+    }
+
+    fn table() -> Calibration {
+        Calibration {
+            alpha: 0.1,
+            dt: 0.1,
+            radii: vec![0.3, 0.5],
+            samples: vec![100, 100],
+        }
+    }
+
+    #[test]
+    fn calibration_is_refused_without_the_world_s_table_and_carried_with_it() {
+        let mut perception = Perception {
+            predictor: Some(Box::new(ConstantVelocity { window: 2 })),
+            calibration: CalibrationTables {
+                enabled: true,
+                paper: None,
+                replay: Some(table()),
+            },
+            ..Perception::default()
+        };
+        let err = Observer::new(&perception, walker(), 7, 0.1).err().unwrap();
+        assert_eq!(err.field(), Some("perception.calibration.paper"));
+        assert_eq!(
+            perception.calibration.for_world(CalibrationWorld::Replay),
+            Ok(Some(&table()))
+        );
+        perception.calibration.paper = Some(table());
+        let mut observer = Observer::new(&perception, walker(), 7, 0.1).unwrap();
+        let mut agents = AgentPredictions::new();
+        observer.fill(0, 0.0, &[0.1, 0.2], &mut agents).unwrap();
+        let f = (-2.0 * 0.1f64.ln()).sqrt();
+        assert_eq!(agents.spread(), Some(&[(0.3 / f) as f32, (0.5 / f) as f32][..]));
+        // Off, the tables are kept but unused; a bad table is named.
+        perception.calibration.enabled = false;
+        let mut observer = Observer::new(&perception, walker(), 7, 0.1).unwrap();
+        observer.fill(0, 0.0, &[0.1, 0.2], &mut agents).unwrap();
+        assert_eq!(agents.spread(), None);
+        perception.calibration.replay.as_mut().unwrap().alpha = 1.0;
+        assert_eq!(
+            perception.validate().unwrap_err().field(),
+            Some("perception.calibration.replay")
+        );
     }
 
     #[test]
