@@ -193,11 +193,18 @@ impl Calibration {
     /// The share of `residuals[k]` within radius `k`, per step (NaN for a step without
     /// residuals; steps beyond the radii are not counted).
     pub fn coverage(&self, residuals: &[Vec<f64>]) -> Vec<f64> {
-        self.radii
-            .iter()
-            .zip(residuals)
-            .map(|(r, s)| s.iter().filter(|e| *e <= r).count() as f64 / s.len() as f64)
-            .collect()
+        self.hits(residuals).map(|(hit, n)| hit as f64 / n as f64).collect()
+    }
+
+    /// The share of every step's residuals within its step's radius, pooled over the steps.
+    pub fn pooled_coverage(&self, residuals: &[Vec<f64>]) -> f64 {
+        let (hit, n) = self.hits(residuals).fold((0, 0), |(h, n), (a, b)| (h + a, n + b));
+        hit as f64 / n as f64
+    }
+
+    /// Per step: the residuals within the radius and all of them.
+    fn hits<'a>(&'a self, residuals: &'a [Vec<f64>]) -> impl Iterator<Item = (usize, usize)> + 'a {
+        (self.radii.iter().zip(residuals)).map(|(r, s)| (s.iter().filter(|e| *e <= r).count(), s.len()))
     }
 }
 
@@ -344,6 +351,7 @@ mod tests {
             let fresh = vec![rayleigh(m, 0.3, 3), abs_laplace(m, 0.2, 4)];
             let c = Calibration::split(&calibration, alpha, 0.1).unwrap();
             let coverage = c.coverage(&fresh);
+            assert!((c.pooled_coverage(&fresh) - (coverage[0] + coverage[1]) / 2.0).abs() < 1e-12);
             let tol = tolerance(1.0 - alpha, n, m);
             for (k, got) in coverage.iter().enumerate() {
                 assert!(

@@ -276,7 +276,8 @@ fn calibration(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     if let Some(table) = stored {
         let samples: Vec<usize> = all.residuals().iter().map(Vec::len).collect();
         let json = serde_json::json!({ "split": r.split, "alpha": table.alpha, "radii": table.radii,
-            "files": files, "all": table.coverage(all.residuals()), "samples": samples });
+            "files": files, "all": table.coverage(all.residuals()),
+            "pooled": table.pooled_coverage(all.residuals()), "samples": samples });
         println!("{}", serde_json::to_string_pretty(&json)?);
     } else if let Some(alpha) = args.calibrate {
         let table = mppi_predictors::Calibration::split(all.residuals(), alpha, args.frame_step)?;

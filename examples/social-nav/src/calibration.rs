@@ -114,15 +114,6 @@ pub struct StepCoverage {
 /// The coverage of `table` on `residuals`.
 pub fn coverage(table: &Calibration, residuals: &PaperResiduals) -> CoverageReport {
     let (observed, truth) = (residuals.observed.residuals(), residuals.truth.residuals());
-    let pooled = |r: &[Vec<f64>]| {
-        let hits: usize = table
-            .radii
-            .iter()
-            .zip(r)
-            .map(|(radius, s)| s.iter().filter(|e| *e <= radius).count())
-            .sum();
-        hits as f64 / r.iter().take(table.radii.len()).map(Vec::len).sum::<usize>() as f64
-    };
     let steps = (table.coverage(observed).into_iter())
         .zip(table.coverage(truth))
         .zip(&table.radii)
@@ -137,8 +128,8 @@ pub fn coverage(table: &Calibration, residuals: &PaperResiduals) -> CoverageRepo
     CoverageReport {
         alpha: table.alpha,
         steps,
-        observed: pooled(observed),
-        truth: pooled(truth),
+        observed: table.pooled_coverage(observed),
+        truth: table.pooled_coverage(truth),
         samples: observed.first().map_or(0, Vec::len),
     }
 }
