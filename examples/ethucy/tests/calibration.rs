@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use ethucy::setup::{ReplayOptions, ReplaySetup};
 
-/// `pgif` of the `calibrated-cv-0.1` preset (written to `name` in a temporary folder, its
+/// The planner of the `calibrated-cv-0.1` preset (written to `name` in a temporary folder, its
 /// replay table left out when `strip_replay`) on one window of biwi_hotel.
 fn options(name: &str, strip_replay: bool) -> ReplayOptions {
     let configs = concat!(env!("CARGO_MANIFEST_DIR"), "/../social-nav/configs/crowds");
@@ -20,7 +20,7 @@ fn options(name: &str, strip_replay: bool) -> ReplayOptions {
     let data = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/ethucy/biwi_hotel.txt");
     ReplayOptions {
         windows: 1,
-        methods: vec![format!("pgif@{name}")],
+        methods: vec![format!("pgif+adaptive+uncertainty+core@{name}")],
         configs: vec![path],
         ..ReplayOptions::new(vec![data.into()])
     }
