@@ -111,6 +111,15 @@ fn check_alpha(alpha: f64) -> Result<(), CalibrationError> {
     }
 }
 
+fn check_steps(steps: usize, dt: f64) -> Result<(), CalibrationError> {
+    let positive = dt.is_finite() && dt > 0.0;
+    if steps > 0 && positive {
+        Ok(())
+    } else {
+        Err(CalibrationError::NoSteps { dt })
+    }
+}
+
 /// Per-step radii of a split-conformal calibration, as stored in a config.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -131,9 +140,7 @@ impl Calibration {
     /// miscoverage `alpha`.
     pub fn split(residuals: &[Vec<f64>], alpha: f64, dt: f64) -> Result<Self, CalibrationError> {
         check_alpha(alpha)?;
-        if residuals.is_empty() || !(dt > 0.0) {
-            return Err(CalibrationError::NoSteps { dt });
-        }
+        check_steps(residuals.len(), dt)?;
         let radii = residuals
             .iter()
             .enumerate()
@@ -150,9 +157,7 @@ impl Calibration {
     /// Checks a stored calibration: the level, the step and finite, non-negative radii.
     pub fn validate(&self) -> Result<(), CalibrationError> {
         check_alpha(self.alpha)?;
-        if self.radii.is_empty() || !(self.dt > 0.0) {
-            return Err(CalibrationError::NoSteps { dt: self.dt });
-        }
+        check_steps(self.radii.len(), self.dt)?;
         match self.radii.iter().position(|r| !(r.is_finite() && *r >= 0.0)) {
             Some(k) => Err(CalibrationError::BadResidual {
                 step: k + 1,
