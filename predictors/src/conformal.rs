@@ -14,6 +14,10 @@
 //! `1 / alpha - 1` samples the index passes `n` and no finite radius has the guarantee
 //! ([`CalibrationError::TooFewSamples`]).
 //!
+//! [`AdaptiveConformal`] is the online form (adaptive conformal inference, Gibbs & Candes
+//! 2021): one step's radius, re-levelled after every residual, for residuals whose
+//! distribution shifts.
+//!
 //! [`Calibration::isotropic_sigma`] turns a radius into the standard deviation of the 2-D
 //! isotropic Gaussian whose error disc of that radius holds `1 - alpha`:
 //! `sigma = r / sqrt(-2 ln alpha)` (the error's norm is Rayleigh distributed). [`Calibrated`]
@@ -50,6 +54,16 @@ pub enum CalibrationError {
     Alpha {
         /// The level given.
         alpha: f64,
+    },
+    /// An adaptive calibration's step size is not positive or its window is empty.
+    #[error(
+        "adaptive conformal inference needs gamma > 0 and a window of at least 1 (gamma = {gamma}, window = {window})"
+    )]
+    Adaptive {
+        /// The step size given.
+        gamma: f64,
+        /// The window given.
+        window: usize,
     },
     /// No horizon steps were given, or the step's duration is not positive.
     #[error("a calibration needs at least one horizon step of positive duration (dt = {dt})")]
@@ -210,6 +224,68 @@ impl Calibration {
     /// Per step: the residuals within the radius and all of them.
     fn hits<'a>(&'a self, residuals: &'a [Vec<f64>]) -> impl Iterator<Item = (usize, usize)> + 'a {
         (self.radii.iter().zip(residuals)).map(|(r, s)| (s.iter().filter(|e| *e <= r).count(), s.len()))
+    }
+}
+
+/// Adaptive conformal inference (Gibbs & Candes, *Adaptive Conformal Inference Under
+/// Distribution Shift*, NeurIPS 2021) for one horizon step, online: the radius is the
+/// finite-sample quantile at level `alpha_t` of the last `window` residuals, and after each
+/// new residual `alpha_t += gamma (alpha - err_t)` (`err_t` = 1 when the residual was outside
+/// the radius). Whatever the residuals, the long-run miscoverage over `T` updates is within
+/// `(max(alpha_1, 1 - alpha_1) + gamma) / (gamma T)` of `alpha` (their Proposition 4.1): the
+/// radius follows a shift that a split-conformal table cannot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AdaptiveConformal {
+    alpha: f64,
+    gamma: f64,
+    level: f64,
+    window: usize,
+    recent: std::collections::VecDeque<f64>,
+}
+
+impl AdaptiveConformal {
+    /// Targets miscoverage `alpha` with step size `gamma` (> 0) over the last `window`
+    /// residuals (at least 1), starting at level `alpha`.
+    pub fn new(alpha: f64, gamma: f64, window: usize) -> Result<Self, CalibrationError> {
+        check_alpha(alpha)?;
+        if !(gamma.is_finite() && gamma > 0.0) || window == 0 {
+            return Err(CalibrationError::Adaptive { gamma, window });
+        }
+        Ok(Self {
+            alpha,
+            gamma,
+            level: alpha,
+            window,
+            recent: std::collections::VecDeque::with_capacity(window),
+        })
+    }
+
+    /// The current level `alpha_t`.
+    pub fn level(&self) -> f64 {
+        self.level
+    }
+
+    /// The current radius: infinite at a level of 0 or less or with too few residuals, 0 at a
+    /// level of 1 or more.
+    pub fn radius(&self) -> f64 {
+        if self.level >= 1.0 {
+            return 0.0;
+        }
+        let scores: Vec<f64> = self.recent.iter().copied().collect();
+        let level = self.level.max(f64::MIN_POSITIVE);
+        conformal_quantile(&scores, level, 1).unwrap_or(f64::INFINITY)
+    }
+
+    /// Scores the radius against a new `residual`, updates the level and keeps the residual;
+    /// returns whether it was covered.
+    pub fn update(&mut self, residual: f64) -> bool {
+        let covered = residual <= self.radius();
+        self.level += self.gamma * (self.alpha - if covered { 0.0 } else { 1.0 });
+        if self.recent.len() == self.window {
+            self.recent.pop_front();
+        }
+        self.recent.push_back(residual);
+        covered
     }
 }
 
@@ -398,6 +474,32 @@ mod tests {
         let p = 14.0 / 15.0;
         let tol = 4.0 * (p * (1.0 - p) / repeats as f64).sqrt();
         assert!((share - p).abs() < tol, "{share} vs {p} (tol {tol})");
+    }
+
+    #[test]
+    fn adaptive_inference_keeps_its_level_through_a_shift_that_breaks_a_fixed_table() {
+        // The error's spread triples halfway.
+        let (alpha, gamma, half) = (0.1, 0.02, 3000);
+        let mut stream = rayleigh(half, 0.2, 7);
+        stream.extend(rayleigh(half, 0.6, 8));
+        let fixed = Calibration::split(&[rayleigh(1000, 0.2, 9)], alpha, 0.1).unwrap();
+        let late = fixed.coverage(&[stream[half..].to_vec()])[0];
+        assert!(late < 0.5, "a table of the first regime covers {late} of the second");
+        let mut aci = AdaptiveConformal::new(alpha, gamma, 200).unwrap();
+        let missed = stream.iter().filter(|&&r| !aci.update(r)).count();
+        let t = stream.len() as f64;
+        let bound = (0.9f64.max(0.1) + gamma) / (gamma * t);
+        let rate = missed as f64 / t;
+        assert!((rate - alpha).abs() <= bound, "miscoverage {rate}, bound {bound}");
+        // The second regime's own miscoverage is near the target too (not part of the bound).
+        let mut again = AdaptiveConformal::new(alpha, gamma, 200).unwrap();
+        let late_missed = (stream.iter().enumerate())
+            .filter(|(i, r)| !again.update(**r) && *i >= 2 * half - 2000)
+            .count();
+        assert!((late_missed as f64 / 2000.0 - alpha).abs() < 0.04, "{late_missed}");
+        let bad = CalibrationError::Adaptive { gamma: 0.0, window: 10 };
+        assert_eq!(AdaptiveConformal::new(alpha, 0.0, 10), Err(bad));
+        assert!(AdaptiveConformal::new(alpha, 0.1, 0).is_err() && AdaptiveConformal::new(1.0, 0.1, 10).is_err());
     }
 
     #[test]

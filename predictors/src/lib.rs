@@ -9,7 +9,8 @@
 //! - [`Oracle`]: handed each agent's true [`MotionModel`], it ignores the observations (the
 //!   paper's setting, where predictions are exact).
 //! - [`conformal`]: split-conformal radii per horizon step from a predictor's residuals, and
-//!   [`Calibrated`], a predictor whose predictions carry the calibrated spread.
+//!   [`Calibrated`], a predictor whose predictions carry the calibrated spread;
+//!   [`AdaptiveConformal`], the online form.
 //! - [`metrics`]: average and final displacement errors (ADE, FDE).
 //!
 //! ```
@@ -30,7 +31,7 @@ pub mod oracle;
 mod predictor;
 
 pub use circular::CircularOrbit;
-pub use conformal::{Calibrated, Calibration, CalibrationError, ResidualLog};
+pub use conformal::{AdaptiveConformal, Calibrated, Calibration, CalibrationError, ResidualLog};
 pub use constant_turn_rate::ConstantTurnRate;
 pub use constant_velocity::ConstantVelocity;
 pub use oracle::{MotionModel, Oracle};
