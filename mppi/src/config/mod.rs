@@ -169,24 +169,11 @@ impl MppiConfig {
             control_min: vec![1e-6, -1.5],
             control_max: vec![2.0, 1.5],
             initial_control: Some(vec![0.0, 0.0]),
-            seed: 0,
             shift_nominal: false,
             rollout_points: RolloutPoints::FromCurrent,
             prediction_lead_steps: 1,
             update_divisor: 1.0001,
-            noise_covariance: None,
-            noise_time_correlation: 0.0,
-            noise_log_normal_sigma: 0.0,
-            noise_colour_exponent: 0.0,
-            noise_knots: None,
-            noise_generator: NoiseGenerator::Standard,
-            control_cost_weight: 0.0,
-            smoothing: None,
-            adaptive_temperature: None,
-            update_rule: UpdateRuleSpec::Mppi,
-            iterations: 1,
-            time_budget_ms: None,
-            memory_limit_bytes: None,
+            ..Self::field_defaults()
         }
     }
 
@@ -246,25 +233,10 @@ impl MppiConfig {
                 .collect(),
             control_min: control_min.to_vec(),
             control_max: control_max.to_vec(),
-            initial_control: None,
-            seed: 0,
-            shift_nominal: true,
-            rollout_points: RolloutPoints::AfterEachControl,
-            prediction_lead_steps: 0,
-            update_divisor: 1.0,
-            noise_covariance: None,
             noise_time_correlation: 0.5,
-            noise_log_normal_sigma: 0.0,
-            noise_colour_exponent: 0.0,
-            noise_knots: None,
-            noise_generator: NoiseGenerator::Standard,
             control_cost_weight: 0.1,
             smoothing: Some(SavitzkyGolay { window: 9, order: 3 }),
-            adaptive_temperature: None,
-            update_rule: UpdateRuleSpec::Mppi,
-            iterations: 1,
-            time_budget_ms: None,
-            memory_limit_bytes: None,
+            ..Self::field_defaults()
         }
     }
 
