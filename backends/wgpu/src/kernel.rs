@@ -30,7 +30,7 @@ pub struct Kernel {
 
 impl Kernel {
     /// The kernel for `horizon` steps of `problem` with the standard noise generator; fails,
-    /// naming the part, when the dynamics or a cost term has no WGSL form or an unusable
+    /// naming the part, when the dynamics or a cost term has no GPU form or an unusable
     /// prefix or record.
     pub fn assemble(problem: &Problem, horizon: usize) -> Result<Self, ConfigError> {
         Self::assemble_for(problem, horizon, NoiseGenerator::Standard)

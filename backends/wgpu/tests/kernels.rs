@@ -145,13 +145,13 @@ fn backend_message(e: ConfigError) -> String {
 }
 
 #[test]
-fn parts_without_wgsl_are_named() {
+fn parts_without_a_gpu_form_are_named() {
     let closure = FnDynamics::new("my model", 3, 2, |_x: &mut [f32], _u: &[f32], _dt| {}).unwrap();
     let message = backend_message(Kernel::assemble(&Problem::new(closure), 10).unwrap_err());
-    assert!(message.contains("dynamics \"my model\" has no WGSL form"), "{message}");
+    assert!(message.contains("dynamics \"my model\" has no GPU form"), "{message}");
     let problem = Problem::new(Unicycle).with_cost(FnCost::new("my cost", |_x: &[f32], _u: &[f32], _t| 0.0));
     let message = backend_message(Kernel::assemble(&problem, 10).unwrap_err());
-    assert!(message.contains("cost \"my cost\" has no WGSL form"), "{message}");
+    assert!(message.contains("cost \"my cost\" has no GPU form"), "{message}");
 }
 
 /// Every record of `code` and of what it requires.
