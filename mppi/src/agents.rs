@@ -163,8 +163,15 @@ impl AgentPredictions {
     /// When `spread` does not have one value per time.
     pub fn set_spread(&mut self, spread: &[f32]) {
         assert_eq!(spread.len(), self.times.len(), "one spread per prediction time");
+        self.set_spread_with(|i, _| spread[i]);
+    }
+
+    /// [`AgentPredictions::set_spread`] from `spread(i, time)` for each prediction time, in
+    /// place (allocation-free once the storage is large enough).
+    pub fn set_spread_with(&mut self, mut spread: impl FnMut(usize, f32) -> f32) {
         self.spread.clear();
-        self.spread.extend_from_slice(spread);
+        self.spread
+            .extend(self.times.iter().enumerate().map(|(i, &t)| spread(i, t)));
     }
 
     /// The position uncertainty per time set by [`AgentPredictions::set_spread`], if any.

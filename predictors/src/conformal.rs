@@ -377,12 +377,7 @@ impl<P: Predictor> Predictor for Calibrated<P> {
             .filter_map(|t| t.times.last())
             .fold(f32::NEG_INFINITY, |a, &b| a.max(b));
         if latest.is_finite() {
-            let spread: Vec<f32> = agents
-                .times()
-                .iter()
-                .map(|&t| self.spread_at(f64::from(t - latest)) as f32)
-                .collect();
-            agents.set_spread(&spread);
+            agents.set_spread_with(|_, t| self.spread_at(f64::from(t - latest)) as f32);
         }
         Ok(())
     }
