@@ -153,22 +153,15 @@ fn library_default_solve(c: &mut Criterion) {
         min: 1e-3,
         max: 1e9,
     };
+    let default = MppiConfig::for_bounds(&[1e-6, -1.5], &[2.0, 1.5]);
+    let mut white = default.clone();
+    white.noise.time_correlation = 0.0;
+    let mut adaptive_config = default.clone();
+    adaptive_config.update.adaptive_temperature = Some(adaptive);
     let variants = [
-        (
-            "white_fixed_temperature",
-            MppiConfig {
-                noise_time_correlation: 0.0,
-                ..MppiConfig::for_bounds(&[1e-6, -1.5], &[2.0, 1.5])
-            },
-        ),
-        ("default", MppiConfig::for_bounds(&[1e-6, -1.5], &[2.0, 1.5])),
-        (
-            "default_adaptive",
-            MppiConfig {
-                adaptive_temperature: Some(adaptive),
-                ..MppiConfig::for_bounds(&[1e-6, -1.5], &[2.0, 1.5])
-            },
-        ),
+        ("white_fixed_temperature", white),
+        ("default", default),
+        ("default_adaptive", adaptive_config),
     ];
     for (name, config) in variants {
         let bench = social_nav::config::BenchmarkConfig::paper();

@@ -9,6 +9,7 @@
 pub mod pendulum;
 pub mod scalar;
 
+use mppi::NoiseSettings;
 use mppi::{AgentPredictions, AgentState, Backend, Controller, MppiConfig, NoiseGenerator};
 use mppi_costs::StandingAgents;
 use social_nav::config::BenchmarkConfig;
@@ -52,7 +53,10 @@ pub fn paper_controller_with<B: Backend>(
     let config = MppiConfig {
         samples,
         horizon,
-        noise_generator: generator,
+        noise: NoiseSettings {
+            generator,
+            ..bench.mppi.noise.clone()
+        },
         ..bench.mppi.clone()
     };
     let problem = bench

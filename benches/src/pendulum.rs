@@ -10,6 +10,7 @@
 //! settings: T = 15, lambda 1, noise covariance 10, control cost `lambda U' Sigma^-1 eps`,
 //! shifted nominal, one iteration per command.
 
+use mppi::{NoiseSettings, UpdateSettings};
 use std::f32::consts::{PI, TAU};
 use std::time::{Duration, Instant};
 
@@ -41,11 +42,12 @@ pub fn config(samples: usize, seed: u64) -> MppiConfig {
         horizon: 15,
         dt: DT,
         temperature: 1.0,
-        noise_sigma: vec![10f32.sqrt()],
-        noise_time_correlation: 0.0,
-        control_cost_weight: 1.0,
-        smoothing: None,
         seed,
+        noise: NoiseSettings::white(vec![10f32.sqrt()]),
+        update: UpdateSettings {
+            control_cost_weight: 1.0,
+            ..UpdateSettings::default()
+        },
         ..MppiConfig::for_bounds(&[-MAX_TORQUE], &[MAX_TORQUE])
     }
 }

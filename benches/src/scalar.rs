@@ -21,7 +21,7 @@ fn normal_pair(key: NoiseKey, counter: u32) -> (f32, f32) {
 fn control(c: &MppiConfig, key: NoiseKey, layout: NoiseLayout, nominal: &[f32], k: usize, t: usize, ch: usize) -> f32 {
     let (z0, z1) = normal_pair(key, layout.counter(k as u32, t as u32, ch as u32));
     let z = if ch % 2 == 1 { z1 } else { z0 };
-    (nominal[t * 2 + ch] + c.noise_sigma[ch] * z).clamp(c.control_min[ch], c.control_max[ch])
+    (nominal[t * 2 + ch] + c.noise.sigma[ch] * z).clamp(c.control_min[ch], c.control_max[ch])
 }
 
 /// The paper's PGIF kernel with libm.
@@ -99,6 +99,6 @@ pub fn solve(
         }
     }
     for (i, (n, u)) in nominal.iter_mut().zip(update).enumerate() {
-        *n = ((u / f64::from(c.update_divisor)) as f32).clamp(c.control_min[i % 2], c.control_max[i % 2]);
+        *n = ((u / f64::from(c.quirks.update_divisor)) as f32).clamp(c.control_min[i % 2], c.control_max[i % 2]);
     }
 }

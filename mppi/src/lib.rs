@@ -57,7 +57,10 @@ pub mod sampling;
 pub mod update;
 
 pub use agents::{AgentPredictions, AgentState};
-pub use config::{AdaptiveTemperature, MppiConfig, RolloutPoints, SavitzkyGolay};
+pub use config::{
+    AdaptiveTemperature, MppiBuilder, MppiConfig, NoiseSettings, ReferenceQuirks, RolloutPoints, SavitzkyGolay,
+    UpdateSettings,
+};
 pub use controller::{Controller, SolveLog, SolveReport};
 pub use error::{ConfigError, SolveError};
 pub use gpu::{DeviceData, WgslCode, WgslData};

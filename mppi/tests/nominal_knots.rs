@@ -5,6 +5,7 @@
 use mppi::sampling::SplineNominal;
 use mppi::sampling::{Interpolation, NoiseKnots};
 use mppi::{Controller, FnCost, FnDynamics, MppiConfig, Problem, SerialBackend, SolveContext};
+use mppi::{NoiseSettings, UpdateSettings};
 
 const SCHEMES: [Interpolation; 3] = [
     Interpolation::ZeroOrderHold,
@@ -36,12 +37,18 @@ fn knots(interpolation: Interpolation, nominal: bool) -> NoiseKnots {
 /// The library default (shift, smoothing, AR(1), control cost) on knots, smaller and with
 /// half the noise.
 fn config(knots: NoiseKnots) -> MppiConfig {
-    MppiConfig {
-        samples: 128,
-        horizon: 20,
-        noise_sigma: vec![0.5; 2],
-        noise_knots: Some(knots),
-        ..MppiConfig::for_bounds(&[-2.0; 2], &[2.0; 2])
+    {
+        let base = MppiConfig::for_bounds(&[-2.0; 2], &[2.0; 2]);
+        MppiConfig {
+            samples: 128,
+            horizon: 20,
+            noise: NoiseSettings {
+                sigma: vec![0.5; 2],
+                knots: Some(knots),
+                ..base.noise
+            },
+            ..base
+        }
     }
 }
 
@@ -51,7 +58,7 @@ fn controller(config: MppiConfig) -> Controller {
 
 /// `clip(W k)` for the knots `k` of `config`'s spline.
 fn clipped_spline(config: &MppiConfig, knots: &[f32]) -> Vec<f32> {
-    let spline = SplineNominal::new(config.noise_knots.unwrap(), config.horizon).unwrap();
+    let spline = SplineNominal::new(config.noise.knots.unwrap(), config.horizon).unwrap();
     let mut nominal = vec![0.0; config.horizon * 2];
     spline.expand(knots, &mut nominal);
     nominal.iter().map(|u| u.clamp(-2.0, 2.0)).collect()
@@ -59,7 +66,7 @@ fn clipped_spline(config: &MppiConfig, knots: &[f32]) -> Vec<f32> {
 
 /// The largest change of `nominal` by its projection onto `config`'s spline and back.
 fn off_the_spline(config: &MppiConfig, nominal: &[f32]) -> f32 {
-    let spline = SplineNominal::new(config.noise_knots.unwrap(), config.horizon).unwrap();
+    let spline = SplineNominal::new(config.noise.knots.unwrap(), config.horizon).unwrap();
     let mut knots = vec![0.0; spline.count() * 2];
     spline.project(nominal, &mut knots);
     let fitted = clipped_spline(config, &knots);
@@ -108,13 +115,22 @@ fn the_update_of_a_spline_is_the_knot_space_update() {
     // MPPI without clipping, smoothing, AR(1) or shift keeps a per-step nominal that starts
     // constant in the spline space, so projecting it changes nothing.
     for scheme in SCHEMES {
-        let linear = |k: NoiseKnots| MppiConfig {
-            smoothing: None,
-            noise_time_correlation: 0.0,
-            shift_nominal: false,
-            control_min: vec![-100.0; 2],
-            control_max: vec![100.0; 2],
-            ..config(k)
+        let linear = |k: NoiseKnots| {
+            let base = config(k);
+            MppiConfig {
+                shift_nominal: false,
+                control_min: vec![-100.0; 2],
+                control_max: vec![100.0; 2],
+                update: UpdateSettings {
+                    smoothing: None,
+                    ..base.update
+                },
+                noise: NoiseSettings {
+                    time_correlation: 0.0,
+                    ..base.noise
+                },
+                ..base
+            }
         };
         let mut on = controller(linear(knots(scheme, true)));
         let mut per_step = controller(linear(knots(scheme, false)));

@@ -1,6 +1,7 @@
 //! What may change between solves without a rebuild: the temperature, the noise sigma and the
 //! control bounds, each validated by name and equal to a controller built with the new value.
 
+use mppi::NoiseSettings;
 use mppi::{Controller, FnCost, FnDynamics, MppiConfig, Problem, SerialBackend, SolveContext};
 
 fn problem() -> Problem {
@@ -36,12 +37,18 @@ fn commands(ctrl: &mut Controller<SerialBackend>) -> Vec<Vec<f32>> {
 
 #[test]
 fn a_changed_setting_equals_a_controller_built_with_it() {
-    let changed = MppiConfig {
-        temperature: 0.2,
-        noise_sigma: vec![0.1, 0.3],
-        control_min: vec![-0.5, -0.25],
-        control_max: vec![0.5, 0.25],
-        ..config()
+    let changed = {
+        let base = config();
+        MppiConfig {
+            temperature: 0.2,
+            control_min: vec![-0.5, -0.25],
+            control_max: vec![0.5, 0.25],
+            noise: NoiseSettings {
+                sigma: vec![0.1, 0.3],
+                ..base.noise
+            },
+            ..base
+        }
     };
     let mut built = Controller::new(changed, problem(), SerialBackend::default()).unwrap();
     let mut set = Controller::new(config(), problem(), SerialBackend::default()).unwrap();
@@ -76,10 +83,16 @@ fn bad_values_are_refused_by_name_and_change_nothing() {
     ctrl.set_control_bounds(&[-0.5; 2], &[0.5; 2]).unwrap();
     assert!(ctrl.nominal().iter().all(|&u| u == 0.5), "{:?}", ctrl.nominal());
     // With a covariance, sigma is its diagonal: refused.
-    let covariance = MppiConfig {
-        noise_sigma: vec![1.0, 1.0],
-        noise_covariance: Some(vec![vec![1.0, 0.5], vec![0.5, 1.0]]),
-        ..config()
+    let covariance = {
+        let base = config();
+        MppiConfig {
+            noise: NoiseSettings {
+                sigma: vec![1.0, 1.0],
+                covariance: Some(vec![vec![1.0, 0.5], vec![0.5, 1.0]]),
+                ..base.noise
+            },
+            ..base
+        }
     };
     let mut ctrl = Controller::new(covariance, problem(), SerialBackend::default()).unwrap();
     assert_eq!(

@@ -1,6 +1,7 @@
 //! The update rules in closed form: CEM converges on a quadratic, predictive sampling never
 //! makes the nominal worse.
 
+use mppi::UpdateSettings;
 use mppi::{Controller, FnCost, FnDynamics, MppiConfig, Problem, SerialBackend, SolveContext, UpdateRuleSpec};
 
 /// Controls that track `target(t)` on two channels, whatever the state (a quadratic in the
@@ -22,14 +23,20 @@ fn target(t: usize) -> [f32; 2] {
 }
 
 fn config(rule: UpdateRuleSpec) -> MppiConfig {
-    MppiConfig {
-        samples: 256,
-        horizon: 10,
-        shift_nominal: false,
-        smoothing: None,
-        control_cost_weight: 0.0,
-        update_rule: rule,
-        ..MppiConfig::for_bounds(&[-1.0; 2], &[1.0; 2])
+    {
+        let base = MppiConfig::for_bounds(&[-1.0; 2], &[1.0; 2]);
+        MppiConfig {
+            samples: 256,
+            horizon: 10,
+            shift_nominal: false,
+            update: UpdateSettings {
+                smoothing: None,
+                control_cost_weight: 0.0,
+                rule,
+                ..base.update
+            },
+            ..base
+        }
     }
 }
 
@@ -65,9 +72,15 @@ fn cem_converges_on_a_quadratic_and_its_spread_shrinks_to_the_floor() {
 
 #[test]
 fn predictive_sampling_never_increases_the_nominal_cost() {
-    let config = MppiConfig {
-        update_rule: UpdateRuleSpec::PredictiveSampling,
-        ..config(UpdateRuleSpec::Mppi)
+    let config = {
+        let base = config(UpdateRuleSpec::Mppi);
+        MppiConfig {
+            update: UpdateSettings {
+                rule: UpdateRuleSpec::PredictiveSampling,
+                ..base.update
+            },
+            ..base
+        }
     };
     let mut ctrl = Controller::new(config, quadratic(), SerialBackend::default()).unwrap();
     let state = [0.5, -0.5];
@@ -99,12 +112,12 @@ fn predictive_sampling_never_increases_the_nominal_cost() {
 #[test]
 fn predictive_sampling_rejects_a_divisor_and_smoothing_by_name() {
     let mut ps = MppiConfig::paper();
-    ps.update_rule = UpdateRuleSpec::PredictiveSampling;
+    ps.update.rule = UpdateRuleSpec::PredictiveSampling;
     assert_eq!(ps.validate().unwrap_err().field(), Some("update_divisor"));
-    ps.update_divisor = 1.0;
+    ps.quirks.update_divisor = 1.0;
     assert!(ps.validate().is_ok());
     let mut smoothed = MppiConfig::for_bounds(&[-1.0], &[1.0]);
-    smoothed.update_rule = UpdateRuleSpec::PredictiveSampling;
+    smoothed.update.rule = UpdateRuleSpec::PredictiveSampling;
     assert_eq!(smoothed.validate().unwrap_err().field(), Some("smoothing"));
 }
 

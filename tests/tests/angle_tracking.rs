@@ -4,6 +4,7 @@
 
 use mppi::step_single;
 use mppi::{Controller, MppiConfig, Problem, SerialBackend};
+use mppi::{NoiseSettings, UpdateSettings};
 use mppi_costs::StateTracking;
 use mppi_costs::terms::wrap_angle;
 use mppi_dynamics::Pendulum;
@@ -20,17 +21,26 @@ fn upright_steps(angles: Vec<usize>) -> usize {
         damping: 0.0,
     };
     let cost = StateTracking::to_state(vec![0.0, 0.0], vec![1.0, 0.1]).with_angles(angles);
-    let config = MppiConfig {
-        samples: 512,
-        horizon: 15,
-        dt: DT,
-        temperature: 1.0,
-        noise_sigma: vec![10f32.sqrt()],
-        noise_time_correlation: 0.0,
-        control_cost_weight: 1.0,
-        smoothing: None,
-        seed: 3,
-        ..MppiConfig::for_bounds(&[-2.0], &[2.0])
+    let config = {
+        let base = MppiConfig::for_bounds(&[-2.0], &[2.0]);
+        MppiConfig {
+            samples: 512,
+            horizon: 15,
+            dt: DT,
+            temperature: 1.0,
+            seed: 3,
+            noise: NoiseSettings {
+                sigma: vec![10f32.sqrt()],
+                time_correlation: 0.0,
+                ..base.noise
+            },
+            update: UpdateSettings {
+                control_cost_weight: 1.0,
+                smoothing: None,
+                ..base.update
+            },
+            ..base
+        }
     };
     let mut ctrl = Controller::new(config, Problem::new(model).with_cost(cost), SerialBackend::default()).unwrap();
     let mut x = [std::f32::consts::PI, 0.0];

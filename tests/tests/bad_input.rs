@@ -51,9 +51,9 @@ fn each_bad_config_value_names_its_field() {
     for temperature in [0.0, -1000.0, f32::NAN] {
         assert_names(&config_error(|c| c.temperature = temperature), "temperature");
     }
-    assert_names(&config_error(|c| c.noise_sigma[0] = -1.0), "noise_sigma[0]");
-    assert_names(&config_error(|c| c.noise_sigma[1] = f32::NAN), "noise_sigma[1]");
-    assert_names(&config_error(|c| c.update_divisor = 0.0), "update_divisor");
+    assert_names(&config_error(|c| c.noise.sigma[0] = -1.0), "noise_sigma[0]");
+    assert_names(&config_error(|c| c.noise.sigma[1] = f32::NAN), "noise_sigma[1]");
+    assert_names(&config_error(|c| c.quirks.update_divisor = 0.0), "update_divisor");
     assert_names(
         &config_error(|c| c.initial_control = Some(vec![0.0, f32::NAN])),
         "initial_control",
@@ -70,7 +70,7 @@ fn dimension_mismatches_name_both_sides() {
         ConfigError::Dimension { what, expected, got } => (what, expected, got),
         other => panic!("not a dimension error: {other:?}"),
     };
-    let (what, expected, got) = dim(config_error(|c| c.noise_sigma.push(1.0)));
+    let (what, expected, got) = dim(config_error(|c| c.noise.sigma.push(1.0)));
     let model = "vs the control channels of unicycle";
     assert_eq!((what.as_str(), expected, got), (&*format!("noise_sigma {model}"), 2, 3));
     let (what, expected, got) = dim(config_error(|c| c.control_max.truncate(1)));

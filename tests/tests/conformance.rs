@@ -8,6 +8,7 @@ mod common;
 use common::paper_problem;
 use mppi::conformance::{Case, Tolerance};
 use mppi::{AgentState, MppiConfig, NoiseGenerator, Problem, SerialBackend};
+use mppi::{NoiseSettings, UpdateSettings};
 use mppi_costs::{FixedObstacles, StateTracking};
 use mppi_cpu::{RayonBackend, SpinBackend};
 use mppi_dynamics::{CartPole, DoubleIntegrator};
@@ -37,12 +38,18 @@ fn cases() -> Vec<Case> {
         let goal = StateTracking::to_state(vec![5.0, 5.0, 0.0, 0.0], vec![1.0, 1.0, 0.1, 0.1]);
         Problem::new(DoubleIntegrator).with_cost(goal).with_cost(obstacles)
     };
-    let correlated = MppiConfig {
-        samples: 200,
-        noise_covariance: Some(vec![vec![0.09, 0.03], vec![0.03, 0.16]]),
-        noise_sigma: vec![0.3, 0.4],
-        noise_time_correlation: 0.6,
-        ..MppiConfig::for_bounds(&[-1.0, -1.0], &[1.0, 1.0])
+    let correlated = {
+        let base = MppiConfig::for_bounds(&[-1.0, -1.0], &[1.0, 1.0]);
+        MppiConfig {
+            samples: 200,
+            noise: NoiseSettings {
+                covariance: Some(vec![vec![0.09, 0.03], vec![0.03, 0.16]]),
+                sigma: vec![0.3, 0.4],
+                time_correlation: 0.6,
+                ..base.noise
+            },
+            ..base
+        }
     };
     let upright =
         || Problem::new(CartPole::default()).with_cost(StateTracking::to_state(vec![0.0; 4], vec![0.5, 0.1, 5.0, 0.1]));
@@ -51,47 +58,74 @@ fn cases() -> Vec<Case> {
         ..MppiConfig::for_bounds(&[-10.0], &[10.0])
     };
     let cem = MppiConfig {
-        update_rule: mppi::UpdateRuleSpec::Cem(mppi::update::Cem {
-            elite_fraction: 0.1,
-            spread_floor: 0.05,
-        }),
+        update: UpdateSettings {
+            rule: mppi::UpdateRuleSpec::Cem(mppi::update::Cem {
+                elite_fraction: 0.1,
+                spread_floor: 0.05,
+            }),
+            ..correlated.update
+        },
         ..correlated.clone()
     };
-    let predictive = MppiConfig {
-        samples: 100,
-        update_rule: mppi::UpdateRuleSpec::PredictiveSampling,
-        smoothing: None,
-        noise_time_correlation: 0.0,
-        ..MppiConfig::for_bounds(&[-1.0, -1.0], &[1.0, 1.0])
+    let predictive = {
+        let base = MppiConfig::for_bounds(&[-1.0, -1.0], &[1.0, 1.0]);
+        MppiConfig {
+            samples: 100,
+            update: UpdateSettings {
+                rule: mppi::UpdateRuleSpec::PredictiveSampling,
+                smoothing: None,
+                ..base.update
+            },
+            noise: NoiseSettings {
+                time_correlation: 0.0,
+                ..base.noise
+            },
+            ..base
+        }
     };
     let coloured = MppiConfig {
-        noise_colour_exponent: 1.0,
-        noise_log_normal_sigma: 0.4,
-        noise_time_correlation: 0.0,
+        noise: NoiseSettings {
+            colour_exponent: 1.0,
+            log_normal_sigma: 0.4,
+            time_correlation: 0.0,
+            ..correlated.noise.clone()
+        },
         ..correlated.clone()
     };
     let knotted = MppiConfig {
-        noise_knots: Some(mppi::sampling::NoiseKnots {
-            count: 6,
-            interpolation: mppi::sampling::Interpolation::CatmullRom,
-            nominal: false,
-        }),
+        noise: NoiseSettings {
+            knots: Some(mppi::sampling::NoiseKnots {
+                count: 6,
+                interpolation: mppi::sampling::Interpolation::CatmullRom,
+                nominal: false,
+            }),
+            ..correlated.noise.clone()
+        },
         ..correlated.clone()
     };
     // The nominal on linear knots, shifted as a spline.
     let nominal_on_knots = MppiConfig {
-        noise_knots: Some(mppi::sampling::NoiseKnots {
-            count: 8,
-            interpolation: mppi::sampling::Interpolation::Linear,
-            nominal: true,
-        }),
+        noise: NoiseSettings {
+            knots: Some(mppi::sampling::NoiseKnots {
+                count: 8,
+                interpolation: mppi::sampling::Interpolation::Linear,
+                nominal: true,
+            }),
+            ..correlated.noise.clone()
+        },
         ..correlated.clone()
     };
     // The fast generator on the plain draws' path and on the non-plain one (log-normal keys,
     // FIR sums).
-    let fast = MppiConfig {
-        noise_generator: NoiseGenerator::Fast,
-        ..MppiConfig::paper()
+    let fast = {
+        let base = MppiConfig::paper();
+        MppiConfig {
+            noise: NoiseSettings {
+                generator: NoiseGenerator::Fast,
+                ..base.noise
+            },
+            ..base
+        }
     };
     let fast_paper = Case::new(
         "pgif paper, fast generator",
@@ -102,7 +136,10 @@ fn cases() -> Vec<Case> {
     .with_agents(walkers.clone())
     .with_solves(6);
     let fast_coloured = MppiConfig {
-        noise_generator: NoiseGenerator::Fast,
+        noise: NoiseSettings {
+            generator: NoiseGenerator::Fast,
+            ..coloured.noise.clone()
+        },
         ..coloured.clone()
     };
     vec![

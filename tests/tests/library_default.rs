@@ -1,6 +1,7 @@
 //! The library default's features through the controller: shift, control cost, adaptive
 //! temperature, iterations and the time budget.
 
+use mppi::UpdateSettings;
 use mppi::{AdaptiveTemperature, Controller, FnCost, FnDynamics, MppiConfig, Problem, SerialBackend, SolveContext};
 
 /// A 2-D point with velocity control and a quadratic pull to (1, -0.5).
@@ -77,9 +78,15 @@ fn adaptive_temperature_reaches_the_target_ess() {
         min: 1e-6,
         max: 1e6,
     };
-    let mut ctrl = controller(MppiConfig {
-        adaptive_temperature: Some(adaptive),
-        ..default_config()
+    let mut ctrl = controller({
+        let base = default_config();
+        MppiConfig {
+            update: UpdateSettings {
+                adaptive_temperature: Some(adaptive),
+                ..base.update
+            },
+            ..base
+        }
     });
     for _ in 0..3 {
         let report = ctrl.solve(&SolveContext::new(0.0, &[0.0, 0.0])).unwrap();

@@ -1,5 +1,6 @@
 //! A solve allocates nothing once the controller is built and warmed up (all threads counted).
 
+use mppi::NoiseSettings;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -87,14 +88,20 @@ fn solves_do_not_allocate() {
         );
     }
     // The nominal on knots: projected after each update and shifted as a spline.
-    let knotted = MppiConfig {
-        noise_knots: Some(NoiseKnots {
-            count: 8,
-            interpolation: Interpolation::CatmullRom,
-            nominal: true,
-        }),
-        shift_nominal: true,
-        ..MppiConfig::paper()
+    let knotted = {
+        let base = MppiConfig::paper();
+        MppiConfig {
+            shift_nominal: true,
+            noise: NoiseSettings {
+                knots: Some(NoiseKnots {
+                    count: 8,
+                    interpolation: Interpolation::CatmullRom,
+                    nominal: true,
+                }),
+                ..base.noise
+            },
+            ..base
+        }
     };
     assert_eq!(
         allocations_in_solves_of(knotted.clone(), SerialBackend::default()),
@@ -106,9 +113,15 @@ fn solves_do_not_allocate() {
         0,
         "rayon backend, nominal on knots"
     );
-    let fast = MppiConfig {
-        noise_generator: mppi::NoiseGenerator::Fast,
-        ..MppiConfig::paper()
+    let fast = {
+        let base = MppiConfig::paper();
+        MppiConfig {
+            noise: NoiseSettings {
+                generator: mppi::NoiseGenerator::Fast,
+                ..base.noise
+            },
+            ..base
+        }
     };
     assert_eq!(
         allocations_in_solves_of(fast, SpinBackend::new(2, 64).unwrap()),

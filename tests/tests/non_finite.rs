@@ -6,6 +6,7 @@ use mppi::{
     AgentPredictions, AgentState, Controller, FnCost, FnDynamics, MppiConfig, Problem, SerialBackend, SolveContext,
     SolveError,
 };
+use mppi::{NoiseSettings, UpdateSettings};
 use mppi_costs::GoalDistance;
 use mppi_cpu::RayonBackend;
 
@@ -28,11 +29,17 @@ fn cliff() -> Problem {
 }
 
 fn cliff_config() -> MppiConfig {
-    MppiConfig {
-        samples: 256,
-        horizon: 20,
-        noise_sigma: vec![1.5, 0.5],
-        ..MppiConfig::for_bounds(&[-2.0, -2.0], &[2.0, 2.0])
+    {
+        let base = MppiConfig::for_bounds(&[-2.0, -2.0], &[2.0, 2.0]);
+        MppiConfig {
+            samples: 256,
+            horizon: 20,
+            noise: NoiseSettings {
+                sigma: vec![1.5, 0.5],
+                ..base.noise
+            },
+            ..base
+        }
     }
 }
 
@@ -66,14 +73,23 @@ fn a_nominal_whose_own_rollout_is_not_finite_is_an_error_and_is_not_kept() {
     })
     .unwrap();
     let problem = Problem::new(model).with_cost(FnCost::new("flat", |_: &[f32], _: &[f32], _| 0.0));
-    let config = MppiConfig {
-        samples: 512,
-        horizon: 2,
-        noise_sigma: vec![1.0],
-        noise_time_correlation: 0.0,
-        control_cost_weight: 0.0,
-        smoothing: None,
-        ..MppiConfig::for_bounds(&[-1.0], &[1.0])
+    let config = {
+        let base = MppiConfig::for_bounds(&[-1.0], &[1.0]);
+        MppiConfig {
+            samples: 512,
+            horizon: 2,
+            noise: NoiseSettings {
+                sigma: vec![1.0],
+                time_correlation: 0.0,
+                ..base.noise
+            },
+            update: UpdateSettings {
+                control_cost_weight: 0.0,
+                smoothing: None,
+                ..base.update
+            },
+            ..base
+        }
     };
     let mut ctrl = Controller::new(config, problem, SerialBackend::default()).unwrap();
     let nominal = ctrl.nominal().to_vec();

@@ -6,6 +6,7 @@ mod common;
 
 use common::fingerprint;
 use mppi::{Controller, MppiConfig, Problem, RolloutPoints, SavitzkyGolay, SerialBackend, SolveContext, SolveError};
+use mppi::{NoiseSettings, ReferenceQuirks, UpdateSettings};
 use mppi_costs::{FixedObstacles, GoalDistance, TerminalGoal};
 use mppi_cpu::RayonBackend;
 use mppi_dynamics::Unicycle;
@@ -32,22 +33,34 @@ fn configs() -> impl Strategy<Value = MppiConfig> {
             let (samples, horizon, dt, temperature) = sizes;
             let (s0, s1, rho, gamma) = noise;
             let (smooth, from_current, seed) = switches;
-            MppiConfig {
-                samples,
-                horizon,
-                dt,
-                temperature,
-                noise_sigma: vec![s0, s1],
-                noise_time_correlation: rho,
-                control_cost_weight: gamma,
-                smoothing: (smooth && horizon >= 5).then_some(SavitzkyGolay { window: 5, order: 2 }),
-                rollout_points: if from_current {
-                    RolloutPoints::FromCurrent
-                } else {
-                    RolloutPoints::AfterEachControl
-                },
-                seed,
-                ..MppiConfig::for_bounds(&[0.0, -1.5], &[2.0, 1.5])
+            {
+                let base = MppiConfig::for_bounds(&[0.0, -1.5], &[2.0, 1.5]);
+                MppiConfig {
+                    samples,
+                    horizon,
+                    dt,
+                    temperature,
+                    seed,
+                    noise: NoiseSettings {
+                        sigma: vec![s0, s1],
+                        time_correlation: rho,
+                        ..base.noise
+                    },
+                    update: UpdateSettings {
+                        control_cost_weight: gamma,
+                        smoothing: (smooth && horizon >= 5).then_some(SavitzkyGolay { window: 5, order: 2 }),
+                        ..base.update
+                    },
+                    quirks: ReferenceQuirks {
+                        rollout_points: if from_current {
+                            RolloutPoints::FromCurrent
+                        } else {
+                            RolloutPoints::AfterEachControl
+                        },
+                        ..base.quirks
+                    },
+                    ..base
+                }
             }
         })
 }

@@ -147,7 +147,7 @@ fn recorded_rollouts_have_the_requested_count_and_shape() {
                 let points: Vec<&[f32]> = points.collect();
                 assert_eq!(points.len(), horizon, "rollout {index}");
                 assert!(points.iter().all(|p| p.len() == 3 && p.iter().all(|v| v.is_finite())));
-                if config.rollout_points == mppi::RolloutPoints::FromCurrent {
+                if config.quirks.rollout_points == mppi::RolloutPoints::FromCurrent {
                     assert_eq!(points[0], x, "rollout {index} starts at the current state");
                 }
             }
@@ -169,7 +169,7 @@ fn recorded_rollouts_have_the_requested_count_and_shape() {
 fn trajectory_is_the_optimal_sequence_rolled_out() {
     for config in [MppiConfig::paper(), MppiConfig::for_bounds(&[0.0, -1.5], &[2.0, 1.5])] {
         let (horizon, shift) = (config.horizon, config.shift_nominal);
-        let from_current = config.rollout_points == mppi::RolloutPoints::FromCurrent;
+        let from_current = config.quirks.rollout_points == mppi::RolloutPoints::FromCurrent;
         let mut ctrl = Controller::new(config, paper_problem(false), SerialBackend::default()).unwrap();
         let mut x = [0.0f32, 0.1, -0.2];
         for step in 0..4 {

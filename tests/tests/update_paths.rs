@@ -1,5 +1,6 @@
 //! The weighted update from stored controls equals the one that regenerates the noise.
 
+use mppi::UpdateSettings;
 use mppi::{
     Backend, ConfigError, Controller, MppiConfig, Problem, RolloutJob, SerialBackend, SolveContext, SolveError,
 };
@@ -45,9 +46,15 @@ fn stored_and_regenerated_updates_are_bit_identical() {
         min: 1e-3,
         max: 1e9,
     };
-    let library = MppiConfig {
-        adaptive_temperature: Some(adaptive),
-        ..MppiConfig::for_bounds(&[1e-6, -1.5], &[2.0, 1.5])
+    let library = {
+        let base = MppiConfig::for_bounds(&[1e-6, -1.5], &[2.0, 1.5]);
+        MppiConfig {
+            update: UpdateSettings {
+                adaptive_temperature: Some(adaptive),
+                ..base.update
+            },
+            ..base
+        }
     };
     for config in [MppiConfig::paper(), library] {
         let stored = run(config.clone(), SerialBackend::new(7));

@@ -7,6 +7,7 @@ use mppi::gpu::{DeviceData, GpuForm, WgslCode, WgslData};
 use mppi::sampling::NoiseKey;
 use mppi::sampling::{Interpolation, NoiseKnots};
 use mppi::{AgentState, Backend, Controller, MppiConfig, NoiseGenerator, Problem, SerialBackend, SolveContext};
+use mppi::{NoiseSettings, ReferenceQuirks, UpdateSettings};
 use mppi_costs::{
     AgentClearanceConfig, ControlEffort, ControlRate, ControlTracking, FixedObstacles, GoalDistance, PathDeviation,
     PathForm, PgifConfig, PredictionUncertainty, StandingAgents, StateLimits, StateTracking, TerminalGoal,
@@ -142,7 +143,16 @@ mppi::backend_conformance!(
     cases: [
         Case::new("pgif paper", MppiConfig::paper(), || navigation(PgifConfig::paper()), &[0.0, 0.0, 0.0])
             .with_agents(walkers()),
-        Case::new("pgif paper, fast generator", MppiConfig { noise_generator: NoiseGenerator::Fast, ..MppiConfig::paper() }, || navigation(PgifConfig::paper()), &[0.0, 0.0, 0.0])
+        Case::new("pgif paper, fast generator", {
+            let base = MppiConfig::paper();
+            MppiConfig {
+                noise: NoiseSettings {
+                    generator: NoiseGenerator::Fast,
+                    ..base.noise
+                },
+                ..base
+            }
+        }, || navigation(PgifConfig::paper()), &[0.0, 0.0, 0.0])
             .with_agents(walkers()),
         Case::new("double integrator", MppiConfig { samples: 256, ..MppiConfig::for_bounds(&[-1.0; 2], &[1.0; 2]) }, double_integrator, &[0.0; 4]),
     ],
@@ -192,9 +202,15 @@ fn library_default_noise_shapes_and_control_cost_agree() {
         4,
     );
     let correlated = MppiConfig {
-        noise_covariance: Some(vec![vec![0.09, 0.03], vec![0.03, 0.16]]),
-        noise_sigma: vec![0.3, 0.4],
-        rollout_points: mppi::RolloutPoints::AfterEachControl,
+        noise: NoiseSettings {
+            covariance: Some(vec![vec![0.09, 0.03], vec![0.03, 0.16]]),
+            sigma: vec![0.3, 0.4],
+            ..base.noise.clone()
+        },
+        quirks: ReferenceQuirks {
+            rollout_points: mppi::RolloutPoints::AfterEachControl,
+            ..base.quirks
+        },
         ..base.clone()
     };
     compare(&gpu, "correlated", correlated, bicycle, &[0.0, 0.0, 0.0, 0.5], 4);
@@ -205,21 +221,39 @@ fn library_default_noise_shapes_and_control_cost_agree() {
 #[test]
 fn update_rules_agree() {
     let Some(gpu) = gpu() else { return };
-    let cem = MppiConfig {
-        samples: 256,
-        noise_covariance: Some(vec![vec![0.09, 0.03], vec![0.03, 0.16]]),
-        noise_sigma: vec![0.3, 0.4],
-        update_rule: mppi::UpdateRuleSpec::Cem(mppi::update::Cem {
-            elite_fraction: 0.1,
-            spread_floor: 0.05,
-        }),
-        ..MppiConfig::for_bounds(&[0.0, -1.0], &[1.5, 1.0])
+    let cem = {
+        let base = MppiConfig::for_bounds(&[0.0, -1.0], &[1.5, 1.0]);
+        MppiConfig {
+            samples: 256,
+            noise: NoiseSettings {
+                covariance: Some(vec![vec![0.09, 0.03], vec![0.03, 0.16]]),
+                sigma: vec![0.3, 0.4],
+                ..base.noise
+            },
+            update: UpdateSettings {
+                rule: mppi::UpdateRuleSpec::Cem(mppi::update::Cem {
+                    elite_fraction: 0.1,
+                    spread_floor: 0.05,
+                }),
+                ..base.update
+            },
+            ..base
+        }
     };
     compare(&gpu, "cem", cem, bicycle, &[0.0, 0.0, 0.0, 0.5], 4);
-    let predictive = MppiConfig {
-        update_rule: mppi::UpdateRuleSpec::PredictiveSampling,
-        update_divisor: 1.0,
-        ..MppiConfig::paper()
+    let predictive = {
+        let base = MppiConfig::paper();
+        MppiConfig {
+            update: UpdateSettings {
+                rule: mppi::UpdateRuleSpec::PredictiveSampling,
+                ..base.update
+            },
+            quirks: ReferenceQuirks {
+                update_divisor: 1.0,
+                ..base.quirks
+            },
+            ..base
+        }
     };
     compare(&gpu, "predictive sampling", predictive, vanilla, &[0.0, 0.0, 0.0], 4);
 }
@@ -234,43 +268,58 @@ fn noise_draws_agree() {
         ..MppiConfig::for_bounds(&[0.0, -1.0], &[1.5, 1.0])
     };
     let log_normal = MppiConfig {
-        noise_log_normal_sigma: 0.5,
+        noise: NoiseSettings {
+            log_normal_sigma: 0.5,
+            ..base.noise.clone()
+        },
         ..base.clone()
     };
     compare(&gpu, "log-normal", log_normal, vanilla, &[0.0, 0.0, 0.0], 4);
     let pink = MppiConfig {
-        noise_colour_exponent: 1.0,
-        noise_time_correlation: 0.0,
+        noise: NoiseSettings {
+            colour_exponent: 1.0,
+            time_correlation: 0.0,
+            ..base.noise.clone()
+        },
         ..base.clone()
     };
     compare(&gpu, "pink", pink, vanilla, &[0.0, 0.0, 0.0], 4);
     let both = MppiConfig {
-        noise_covariance: Some(vec![vec![0.09, 0.03], vec![0.03, 0.16]]),
-        noise_sigma: vec![0.3, 0.4],
-        noise_colour_exponent: 1.5,
-        noise_log_normal_sigma: 0.3,
-        noise_time_correlation: 0.0,
+        noise: NoiseSettings {
+            covariance: Some(vec![vec![0.09, 0.03], vec![0.03, 0.16]]),
+            sigma: vec![0.3, 0.4],
+            colour_exponent: 1.5,
+            log_normal_sigma: 0.3,
+            time_correlation: 0.0,
+            ..base.noise.clone()
+        },
         ..base.clone()
     };
     compare(&gpu, "coloured log-normal", both, bicycle, &[0.0, 0.0, 0.0, 0.5], 4);
     for (count, interpolation) in [(4, Interpolation::ZeroOrderHold), (8, Interpolation::CatmullRom)] {
         let knotted = MppiConfig {
-            noise_knots: Some(NoiseKnots {
-                count,
-                interpolation,
-                nominal: false,
-            }),
-            noise_log_normal_sigma: 0.2,
+            noise: NoiseSettings {
+                knots: Some(NoiseKnots {
+                    count,
+                    interpolation,
+                    nominal: false,
+                }),
+                log_normal_sigma: 0.2,
+                ..base.noise.clone()
+            },
             ..base.clone()
         };
         compare(&gpu, "knots", knotted, vanilla, &[0.0, 0.0, 0.0], 4);
     }
     // The fast generator through the non-plain draws (log-normal keys, the FIR's sums).
     let fast = MppiConfig {
-        noise_generator: NoiseGenerator::Fast,
-        noise_colour_exponent: 1.0,
-        noise_log_normal_sigma: 0.3,
-        noise_time_correlation: 0.0,
+        noise: NoiseSettings {
+            generator: NoiseGenerator::Fast,
+            colour_exponent: 1.0,
+            log_normal_sigma: 0.3,
+            time_correlation: 0.0,
+            ..base.noise.clone()
+        },
         ..base.clone()
     };
     compare(&gpu, "fast coloured log-normal", fast, vanilla, &[0.0, 0.0, 0.0], 4);
@@ -435,11 +484,17 @@ fn non_finite_rollouts_are_excluded_alike() {
             weight: 1.0,
         })
     };
-    let config = MppiConfig {
-        samples: 256,
-        horizon: 20,
-        noise_sigma: vec![1.5, 0.5],
-        ..MppiConfig::for_bounds(&[-2.0, -2.0], &[2.0, 2.0])
+    let config = {
+        let base = MppiConfig::for_bounds(&[-2.0, -2.0], &[2.0, 2.0]);
+        MppiConfig {
+            samples: 256,
+            horizon: 20,
+            noise: NoiseSettings {
+                sigma: vec![1.5, 0.5],
+                ..base.noise
+            },
+            ..base
+        }
     };
     let mut cpu = Controller::new(config.clone(), problem(), SerialBackend::default()).unwrap();
     let mut wgpu = Controller::new(config, problem(), WgpuBackend::new(&gpu)).unwrap();
@@ -506,11 +561,17 @@ fn costmap() -> mppi_costs::Costmap {
 #[test]
 fn costmap_costs_agree_and_follow_a_new_map_through_its_handle() {
     let Some(gpu) = gpu() else { return };
-    let config = MppiConfig {
-        samples: 256,
-        horizon: 30,
-        noise_sigma: vec![1.0, 1.0],
-        ..MppiConfig::for_bounds(&[-2.0, -2.0], &[2.0, 2.0])
+    let config = {
+        let base = MppiConfig::for_bounds(&[-2.0, -2.0], &[2.0, 2.0]);
+        MppiConfig {
+            samples: 256,
+            horizon: 30,
+            noise: NoiseSettings {
+                sigma: vec![1.0, 1.0],
+                ..base.noise
+            },
+            ..base
+        }
     };
     let problem = || {
         let mut problem = Problem::new(DoubleIntegrator);

@@ -79,7 +79,7 @@ impl Default for LapConfig {
         mppi.horizon = 30;
         mppi.dt = 0.05;
         mppi.temperature = 1.0;
-        mppi.noise_sigma = vec![1.5, 0.2];
+        mppi.noise.sigma = vec![1.5, 0.2];
         mppi.seed = 7;
         Self {
             track,

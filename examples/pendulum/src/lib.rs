@@ -84,7 +84,7 @@ impl Default for SwingUp {
         mppi.horizon = 25;
         mppi.dt = 0.05;
         mppi.temperature = 10.0;
-        mppi.noise_sigma = vec![2.0];
+        mppi.noise.sigma = vec![2.0];
         mppi.seed = 1;
         Self {
             mppi,

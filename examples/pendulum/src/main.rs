@@ -68,7 +68,7 @@ fn run(args: Args) -> Result<bool, Box<dyn std::error::Error>> {
     mppi.horizon = args.horizon.unwrap_or(mppi.horizon);
     mppi.temperature = args.lambda.unwrap_or(mppi.temperature);
     if let Some(sigma) = args.sigma {
-        mppi.noise_sigma = vec![sigma];
+        mppi.noise.sigma = vec![sigma];
     }
     let (out, threads) = (args.out, args.threads);
     let c = &settings.mppi;

@@ -3,6 +3,7 @@
 //! file (the built-in `factors.toml`, or the user's).
 
 use mppi::{ConfigError, MppiConfig, UpdateRuleSpec};
+use mppi::{NoiseSettings, UpdateSettings};
 use serde::Deserialize;
 
 /// The built-in factors (`examples/sampling-study/factors.toml`).
@@ -48,13 +49,19 @@ pub fn parse(text: &str, source_name: &str) -> Result<Vec<Factor>, ConfigError> 
 /// horizon, temperature, noise sigma, shift, control cost, ...) is the problem's own.
 pub fn white(config: &MppiConfig) -> MppiConfig {
     MppiConfig {
-        noise_time_correlation: 0.0,
-        noise_log_normal_sigma: 0.0,
-        noise_colour_exponent: 0.0,
-        noise_knots: None,
-        smoothing: None,
-        adaptive_temperature: None,
-        update_rule: UpdateRuleSpec::Mppi,
+        noise: NoiseSettings {
+            time_correlation: 0.0,
+            log_normal_sigma: 0.0,
+            colour_exponent: 0.0,
+            knots: None,
+            ..config.noise.clone()
+        },
+        update: UpdateSettings {
+            smoothing: None,
+            adaptive_temperature: None,
+            rule: UpdateRuleSpec::Mppi,
+            ..config.update
+        },
         ..config.clone()
     }
 }
@@ -103,8 +110,8 @@ mod tests {
     fn white_resets_the_library_default_sampling() {
         let default = MppiConfig::for_bounds(&[-1.0], &[1.0]);
         let w = white(&default);
-        assert_eq!(w.noise_time_correlation, 0.0);
-        assert!(w.smoothing.is_none());
+        assert_eq!(w.noise.time_correlation, 0.0);
+        assert!(w.update.smoothing.is_none());
         assert_eq!((w.samples, w.shift_nominal), (default.samples, default.shift_nominal));
     }
 
@@ -113,13 +120,16 @@ mod tests {
         let factors = parse(BUILT_IN, "factors.toml").unwrap();
         let ar1 = factors.iter().find(|f| f.key == "ar1").unwrap();
         let config = apply(&MppiConfig::paper(), &[ar1]).unwrap();
-        assert_eq!(
-            config,
+        assert_eq!(config, {
+            let base = MppiConfig::paper();
             MppiConfig {
-                noise_time_correlation: 0.5,
-                ..MppiConfig::paper()
+                noise: NoiseSettings {
+                    time_correlation: 0.5,
+                    ..base.noise
+                },
+                ..base
             }
-        );
+        });
     }
 
     #[test]

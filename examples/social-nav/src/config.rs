@@ -316,7 +316,7 @@ mod tests {
     fn shipped_library_default_config_loads() {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/library-default.toml");
         let config = BenchmarkConfig::load(Path::new(path)).unwrap();
-        assert!(config.mppi.shift_nominal && config.mppi.adaptive_temperature.is_some());
+        assert!(config.mppi.shift_nominal && config.mppi.update.adaptive_temperature.is_some());
         assert_eq!(config.methods.len(), 2);
     }
 

@@ -8,6 +8,7 @@ use serde::de::{self, Deserialize, Deserializer, IntoDeserializer};
 use serde::{Serialize, Serializer};
 
 use crate::config::MppiConfig;
+use crate::config::flat::FlatConfig;
 use crate::config::table::Value;
 
 /// The preset a config table starts from (its `base` key).
@@ -33,14 +34,14 @@ const REQUIRED: [&str; 7] = [
 
 thread_local! {
     /// Where the table being read takes its omitted fields from.
-    static START: RefCell<Option<MppiConfig>> = const { RefCell::new(None) };
+    static START: RefCell<Option<FlatConfig>> = const { RefCell::new(None) };
 }
 
 impl ConfigBase {
     /// The preset, with the library default's bounds read from `table`.
-    fn start<E: de::Error>(self, table: &BTreeMap<String, Value>) -> Result<MppiConfig, E> {
+    fn start<E: de::Error>(self, table: &BTreeMap<String, Value>) -> Result<FlatConfig, E> {
         match self {
-            Self::Paper => Ok(MppiConfig::paper()),
+            Self::Paper => Ok(MppiConfig::paper().into()),
             Self::LibraryDefault => {
                 let bound = |name: &'static str| match table.get(name) {
                     Some(v) => {
@@ -50,7 +51,7 @@ impl ConfigBase {
                         "missing field `{name}` (base = \"library_default\" sizes the noise from the control bounds)"
                     ))),
                 };
-                Ok(MppiConfig::for_bounds(&bound("control_min")?, &bound("control_max")?))
+                Ok(MppiConfig::for_bounds(&bound("control_min")?, &bound("control_max")?).into())
             }
         }
     }
@@ -66,11 +67,11 @@ pub(crate) fn field_error<E: de::Error>(field: &str, error: E) -> E {
 }
 
 /// The omitted fields of the table being read (the derived reader's container default).
-pub(crate) fn omitted_fields() -> MppiConfig {
+pub(crate) fn omitted_fields() -> FlatConfig {
     START.with(|s| s.borrow().clone()).expect("set while a table is read")
 }
 
-impl<'de> Deserialize<'de> for MppiConfig {
+impl<'de> Deserialize<'de> for FlatConfig {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
         let Value::Map(mut table) = Value::deserialize(deserializer)? else {
             return Err(de::Error::custom("invalid type: expected a table of MPPI settings"));
@@ -80,7 +81,7 @@ impl<'de> Deserialize<'de> for MppiConfig {
             None => {
                 // Read first, so a misspelt field is named as such rather than as missing.
                 let missing = REQUIRED.iter().find(|name| !table.contains_key(**name));
-                let config = read_over(MppiConfig::field_defaults(), table)?;
+                let config = read_over(MppiConfig::field_defaults().into(), table)?;
                 return match missing {
                     Some(name) => Err(de::Error::missing_field(name)),
                     None => Ok(config),
@@ -93,17 +94,17 @@ impl<'de> Deserialize<'de> for MppiConfig {
 }
 
 /// The fields of `table` over `start`.
-fn read_over<E: de::Error>(start: MppiConfig, table: BTreeMap<String, Value>) -> Result<MppiConfig, E> {
+fn read_over<E: de::Error>(start: FlatConfig, table: BTreeMap<String, Value>) -> Result<FlatConfig, E> {
     let previous = START.replace(Some(start));
     // The derived reader (`serde(remote = "Self")` makes it an inherent function).
-    let read = MppiConfig::deserialize(Value::Map(table).into_deserializer());
+    let read = FlatConfig::deserialize(Value::Map(table).into_deserializer());
     START.set(previous);
     read
 }
 
-impl Serialize for MppiConfig {
+impl Serialize for FlatConfig {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
         // The derived writer (an inherent function, see `read_over`).
-        MppiConfig::serialize(self, serializer)
+        FlatConfig::serialize(self, serializer)
     }
 }

@@ -1,49 +1,40 @@
-//! The controller's configuration, its two presets, and its validation.
+//! The controller's configuration, its two presets, its builder and its validation.
+//!
+//! [`MppiConfig`] groups its settings by what they shape: the sampling distribution
+//! ([`NoiseSettings`]), the update ([`UpdateSettings`]) and the reference code's departures
+//! from textbook MPPI ([`ReferenceQuirks`]); each group checks itself, and
+//! [`MppiBuilder::build`] returns only a checked config. A config table (TOML, JSON, a Python
+//! dict) lists every key flat (`noise_sigma`, `update_rule`, `update_divisor`, ...), as
+//! docs/configuration.md shows, and errors name the keys as a table writes them.
 
 mod base;
+mod builder;
+mod flat;
+mod noise;
+mod quirks;
 mod table;
+mod update_settings;
 
 pub use base::ConfigBase;
+pub use builder::MppiBuilder;
+pub use noise::NoiseSettings;
+pub use quirks::{ReferenceQuirks, RolloutPoints};
+pub use update_settings::{AdaptiveTemperature, SavitzkyGolay, UpdateSettings};
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ConfigError, ensure, ensure_positive};
-use crate::sampling::Draws;
-use crate::sampling::NoiseKnots;
-use crate::sampling::NoiseShape;
-use crate::sampling::SplineNominal;
-use crate::sampling::{NoiseGenerator, NoiseLayout};
-use crate::update::UpdateRuleSpec;
+use crate::sampling::NoiseLayout;
+use crate::sampling::{NoiseShape, SplineNominal};
 
-/// Which rollout states are costed.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum RolloutPoints {
-    /// The `horizon` states reached after each control (textbook MPPI).
-    #[default]
-    AfterEachControl,
-    /// The current state and the next `horizon - 1` states: only `horizon - 1` transitions
-    /// are integrated and the last control is never applied (the paper's reference code).
-    FromCurrent,
-}
-
-impl RolloutPoints {
-    /// Time of costed point `t` relative to the solve (s).
-    pub fn offset(self, t: usize, dt: f32) -> f32 {
-        match self {
-            Self::AfterEachControl => (t + 1) as f32 * dt,
-            Self::FromCurrent => t as f32 * dt,
-        }
-    }
-}
-
-/// MPPI settings. Build with [`MppiConfig::paper`] or [`MppiConfig::for_bounds`] and adjust
-/// fields; [`MppiConfig::validate`] (called by the controller) rejects bad values by name.
+/// MPPI settings. Start from [`MppiConfig::paper`] or [`MppiConfig::for_bounds`] and adjust
+/// fields, or use [`MppiBuilder`]; [`MppiConfig::validate`] (called by the controller and by
+/// the builder) rejects bad values by the key a config table names them with.
 ///
 /// The update is the weighted average of the clipped samples,
 /// `u* = clip(sum_k w_k clip(U + eps_k) / update_divisor)`, which equals the textbook
 /// `U + sum_k w_k eps_k` with `eps_k` the clipped perturbation when `update_divisor = 1`; the
-/// weights `w_k` are the softmin's unless `update_rule` chooses CEM or predictive sampling.
+/// weights `w_k` are the softmin's unless the update rule chooses CEM or predictive sampling.
 ///
 /// ```
 /// let paper = mppi::MppiConfig::paper();
@@ -52,12 +43,12 @@ impl RolloutPoints {
 /// let mut bad = paper.clone();
 /// bad.temperature = 0.0;
 /// assert_eq!(bad.validate().unwrap_err().field(), Some("temperature"));
+/// bad = paper.clone();
+/// bad.noise.sigma[1] = -1.0;
+/// assert_eq!(bad.validate().unwrap_err().field(), Some("noise_sigma[1]"));
 /// ```
-// `remote = "Self"`: the derived reader and writer become inherent functions, which
-// `config/base.rs` wraps to read a table's `base` first; omitted fields come from the base or
-// from `MppiConfig::field_defaults`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(remote = "Self", deny_unknown_fields, default = "base::omitted_fields")]
+#[serde(from = "flat::FlatConfig", into = "flat::FlatConfig")]
 pub struct MppiConfig {
     /// Number of sampled rollouts K.
     pub samples: usize,
@@ -67,8 +58,6 @@ pub struct MppiConfig {
     pub dt: f32,
     /// Temperature lambda of the softmin weights `exp(-(S - min S) / lambda)`.
     pub temperature: f32,
-    /// Standard deviation of the Gaussian noise per control channel.
-    pub noise_sigma: Vec<f32>,
     /// Lower control bound per channel.
     pub control_min: Vec<f32>,
     /// Upper control bound per channel.
@@ -79,79 +68,21 @@ pub struct MppiConfig {
     pub seed: u64,
     /// Shift the nominal one step after each solve (warm start), repeating the last control.
     pub shift_nominal: bool,
-    /// Which rollout states are costed.
-    pub rollout_points: RolloutPoints,
-    /// Predictions for costed point `t` are taken this many steps later than the point's own
-    /// time (the paper's reference compares point t with the agent at (t + 1) dt).
-    pub prediction_lead_steps: u32,
-    /// Divisor of the weighted average (the reference divides by 1.0001).
-    pub update_divisor: f32,
-    /// Full channel covariance of the noise (overrides `noise_sigma`, which must then hold the
-    /// square roots of its diagonal); factorised with the core's own
-    /// Cholesky in f64 (`mppi/src/math/linalg.rs`; tested bit for bit against faer's). See [`crate::sampling`].
-    pub noise_covariance: Option<Vec<Vec<f32>>>,
-    /// AR(1) coefficient rho in [0, 1) of the noise along the horizon (0: white). See
-    /// [`crate::sampling`].
-    pub noise_time_correlation: f32,
-    /// Spread `s` in [0, 1] of the log-normal factor of normal-log-normal (log-MPPI) noise, which
-    /// keeps the covariance and fattens the tails (0: normal). See [`crate::sampling`].
-    pub noise_log_normal_sigma: f32,
-    /// Exponent beta in [0, 2] of coloured 1/f^beta noise along the horizon (0: white; 1: pink);
-    /// not with `noise_time_correlation`. See [`crate::sampling`].
-    pub noise_colour_exponent: f32,
-    /// Draw the noise on knots and interpolate it to the steps (zero-order hold, linear or
-    /// Catmull-Rom), and with `nominal` the nominal too; `None`: a draw per step. Not with
-    /// `noise_colour_exponent`. See [`crate::sampling`] and [`crate::sampling`].
-    pub noise_knots: Option<NoiseKnots>,
-    /// How counters become normals: `"standard"` (the default) or `"fast"`, about half the
-    /// hash rounds and a lower-degree transform (normals within 2e-5 of exact). See
-    /// [`crate::sampling`].
-    #[serde(skip_serializing_if = "NoiseGenerator::is_standard")]
-    pub noise_generator: NoiseGenerator,
-    /// Weight gamma of the information-theoretic control cost `gamma sum_t u_t' Sigma^-1 eps_t`
-    /// (Williams et al., "Information-theoretic MPC", 2018), with `u_t` the nominal and `eps_t`
-    /// the clipped perturbation. 0 disables it.
-    pub control_cost_weight: f32,
-    /// Savitzky-Golay smoothing of the updated nominal (see [`crate::update`]).
-    pub smoothing: Option<SavitzkyGolay>,
-    /// Choose the temperature each solve for a target effective sample size.
-    pub adaptive_temperature: Option<AdaptiveTemperature>,
-    /// How rollout costs become the update's weights: MPPI's softmin (the default), CEM's
-    /// elites or predictive sampling's best rollout (see [`crate::update`]).
-    pub update_rule: UpdateRuleSpec,
+    /// How the perturbations are drawn.
+    pub noise: NoiseSettings,
+    /// How rollout costs become the next nominal.
+    pub update: UpdateSettings,
+    /// The paper's reference code's departures from textbook MPPI.
+    pub quirks: ReferenceQuirks,
     /// MPPI iterations per solve (each samples around the previous iteration's update).
     pub iterations: usize,
     /// Wall-clock budget of a solve (ms): iterations stop once it is spent, and the report
     /// says so. Results then depend on timing, so leave it unset where determinism matters.
     pub time_budget_ms: Option<f32>,
-    /// Most bytes the controller may allocate (see [`crate::controller::solve_bytes`]); `None`: min(8 GiB, half
-    /// the machine's memory). A larger config is an error when the controller is built.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    /// Most bytes the controller may allocate (see [`crate::controller::solve_bytes`]); `None`:
+    /// min(8 GiB, half the machine's memory). A larger config is an error when the controller
+    /// is built.
     pub memory_limit_bytes: Option<u64>,
-}
-
-/// Savitzky-Golay smoothing: a least-squares polynomial of degree `order` over `window`
-/// consecutive controls, evaluated at the centre.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SavitzkyGolay {
-    /// Odd number of controls in the window (at least 3).
-    pub window: usize,
-    /// Polynomial degree (below `window`).
-    pub order: usize,
-}
-
-/// Temperature chosen per solve so that the effective sample size `1 / sum w^2` of the
-/// weights is `target_ess * samples`, by bisection on `ln lambda` within `[min, max]`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct AdaptiveTemperature {
-    /// Target effective sample size as a fraction of the samples, in (0, 1].
-    pub target_ess: f32,
-    /// Smallest temperature allowed.
-    pub min: f32,
-    /// Largest temperature allowed.
-    pub max: f32,
 }
 
 impl MppiConfig {
@@ -165,49 +96,36 @@ impl MppiConfig {
             horizon: 40,
             dt: 0.1,
             temperature: 1000.0,
-            noise_sigma: vec![60f32.sqrt(), 40f32.sqrt()],
+            noise: NoiseSettings::white(vec![60f32.sqrt(), 40f32.sqrt()]),
             control_min: vec![1e-6, -1.5],
             control_max: vec![2.0, 1.5],
             initial_control: Some(vec![0.0, 0.0]),
             shift_nominal: false,
-            rollout_points: RolloutPoints::FromCurrent,
-            prediction_lead_steps: 1,
-            update_divisor: 1.0001,
+            quirks: ReferenceQuirks::paper(),
             ..Self::field_defaults()
         }
     }
 
-    /// What an omitted field gets in a table without `base`: no initial control (the value
+    /// What an omitted key gets in a table without `base`: no initial control (the value
     /// nearest zero), seed 0, the warm-start shift, textbook rollout points, no prediction
     /// lead, divisor 1, white noise of the standard generator (no covariance, correlation,
     /// log-normal, colour or knots), no control cost, no smoothing, no adaptive temperature,
     /// MPPI's update rule, one iteration, no time budget, the default memory limit. The
-    /// fields without a default (K, T, dt, lambda, sigma and the bounds) are empty here.
+    /// keys without a default (K, T, dt, lambda, sigma and the bounds) are empty here.
     fn field_defaults() -> Self {
         Self {
             samples: 0,
             horizon: 0,
             dt: 0.0,
             temperature: 0.0,
-            noise_sigma: Vec::new(),
             control_min: Vec::new(),
             control_max: Vec::new(),
             initial_control: None,
             seed: 0,
             shift_nominal: true,
-            rollout_points: RolloutPoints::default(),
-            prediction_lead_steps: 0,
-            update_divisor: 1.0,
-            noise_covariance: None,
-            noise_time_correlation: 0.0,
-            noise_log_normal_sigma: 0.0,
-            noise_colour_exponent: 0.0,
-            noise_knots: None,
-            noise_generator: NoiseGenerator::Standard,
-            control_cost_weight: 0.0,
-            smoothing: None,
-            adaptive_temperature: None,
-            update_rule: UpdateRuleSpec::Mppi,
+            noise: NoiseSettings::white(Vec::new()),
+            update: UpdateSettings::default(),
+            quirks: ReferenceQuirks::default(),
             iterations: 1,
             time_budget_ms: None,
             memory_limit_bytes: None,
@@ -217,27 +135,38 @@ impl MppiConfig {
     /// The library default for controls bounded by `control_min` and `control_max`: K = 512,
     /// T = 40, dt = 0.1, lambda = 1, noise sigma a quarter of each control range, shifted warm
     /// start, textbook rollout points, control cost weight gamma = 0.1 (fixed, not scaled with
-    /// lambda), mildly time-correlated
-    /// noise (rho = 0.5) and Savitzky-Golay smoothing (window 9, order 3). Adaptive
-    /// temperature, covariance and iterations are off: turn them on per problem.
+    /// lambda), mildly time-correlated noise (rho = 0.5) and Savitzky-Golay smoothing (window
+    /// 9, order 3). Adaptive temperature, covariance and iterations are off: turn them on per
+    /// problem.
     pub fn for_bounds(control_min: &[f32], control_max: &[f32]) -> Self {
+        let sigma = control_min
+            .iter()
+            .zip(control_max)
+            .map(|(lo, hi)| 0.25 * (hi - lo))
+            .collect();
         Self {
             samples: 512,
             horizon: 40,
             dt: 0.1,
             temperature: 1.0,
-            noise_sigma: control_min
-                .iter()
-                .zip(control_max)
-                .map(|(lo, hi)| 0.25 * (hi - lo))
-                .collect(),
             control_min: control_min.to_vec(),
             control_max: control_max.to_vec(),
-            noise_time_correlation: 0.5,
-            control_cost_weight: 0.1,
-            smoothing: Some(SavitzkyGolay { window: 9, order: 3 }),
+            noise: NoiseSettings {
+                time_correlation: 0.5,
+                ..NoiseSettings::white(sigma)
+            },
+            update: UpdateSettings {
+                control_cost_weight: 0.1,
+                smoothing: Some(SavitzkyGolay { window: 9, order: 3 }),
+                ..UpdateSettings::default()
+            },
             ..Self::field_defaults()
         }
+    }
+
+    /// This config as a builder's start.
+    pub fn into_builder(self) -> MppiBuilder {
+        MppiBuilder::from(self)
     }
 
     /// The sampling settings in one line, for run summaries.
@@ -283,7 +212,7 @@ impl MppiConfig {
         let fields = [
             ("control_min", Some(&self.control_min)),
             ("control_max", Some(&self.control_max)),
-            ("noise_sigma", Some(&self.noise_sigma)),
+            ("noise_sigma", Some(&self.noise.sigma)),
             ("initial_control", self.initial_control.as_ref()),
         ];
         for (field, v) in fields {
@@ -304,32 +233,13 @@ impl MppiConfig {
     /// controller samples with: the noise counters' layout, the noise shape (the
     /// covariance's factor and inverse) and, on knots, the nominal's spline.
     pub fn sampling_plan(&self) -> Result<SamplingPlan, ConfigError> {
-        self.check_fields()?;
-        let nu = self.control_dim();
-        ensure(
-            self.noise_colour_exponent == 0.0 || self.noise_time_correlation == 0.0,
-            "noise_colour_exponent",
-            self.noise_colour_exponent,
-            "cannot be combined with noise_time_correlation",
-        )?;
-        let draws = Draws::new(
-            self.noise_log_normal_sigma,
-            self.noise_colour_exponent,
-            self.noise_knots,
-            self.horizon,
-        )?;
-        let spline = self
-            .noise_knots
-            .filter(|k| k.nominal)
-            .map(|k| SplineNominal::new(k, self.horizon))
-            .transpose()?;
-        let shape = NoiseShape::new(
-            &self.noise_sigma,
-            self.noise_covariance.as_deref(),
-            self.noise_time_correlation,
-        )?
-        .with_draws(draws);
-        let layout = NoiseLayout::new(self.samples, self.horizon, nu).ok_or_else(|| {
+        self.check_solve()?;
+        self.check_bounds()?;
+        self.quirks.check(self.horizon)?;
+        let (shape, spline) = self.noise.shape(self.control_dim(), self.horizon)?;
+        self.update.check(self.noise.on_every_channel())?;
+        self.update.rule.build().check(self)?;
+        let layout = NoiseLayout::new(self.samples, self.horizon, self.control_dim()).ok_or_else(|| {
             ConfigError::invalid(
                 "samples",
                 (self.samples, self.horizon),
@@ -339,36 +249,28 @@ impl MppiConfig {
         Ok(SamplingPlan { layout, shape, spline })
     }
 
-    fn check_fields(&self) -> Result<(), ConfigError> {
+    /// The sizes, the step, the temperature and the iterations.
+    fn check_solve(&self) -> Result<(), ConfigError> {
         ensure(self.samples > 0, "samples", self.samples, "must be at least 1")?;
         ensure(self.horizon > 0, "horizon", self.horizon, "must be at least 1")?;
-        ensure(
-            self.rollout_points != RolloutPoints::FromCurrent || self.horizon >= 2,
-            "horizon",
-            self.horizon,
-            "must be at least 2 with rollout_points = from_current",
-        )?;
         ensure_positive("dt", self.dt)?;
         ensure_positive("temperature", self.temperature)?;
-        ensure_positive("update_divisor", self.update_divisor)?;
+        ensure(
+            self.iterations >= 1,
+            "iterations",
+            self.iterations,
+            "must be at least 1",
+        )?;
+        self.time_budget_ms
+            .map_or(Ok(()), |b| ensure_positive("time_budget_ms", b))
+    }
+
+    /// The control bounds and the initial control, against each other.
+    fn check_bounds(&self) -> Result<(), ConfigError> {
         let nu = self.control_dim();
         ensure(nu > 0, "control_min", &self.control_min, "needs at least one channel")?;
-        for (field, v) in [("control_max", &self.control_max), ("noise_sigma", &self.noise_sigma)] {
-            if v.len() != nu {
-                return Err(ConfigError::Dimension {
-                    what: format!("{field} (control channels)"),
-                    expected: nu,
-                    got: v.len(),
-                });
-            }
-        }
-        for (j, ((lo, hi), s)) in self
-            .control_min
-            .iter()
-            .zip(&self.control_max)
-            .zip(&self.noise_sigma)
-            .enumerate()
-        {
+        crate::error::ensure_dim("control_max (control channels)", nu, self.control_max.len())?;
+        for (j, (lo, hi)) in self.control_min.iter().zip(&self.control_max).enumerate() {
             ensure(lo.is_finite(), &format!("control_min[{j}]"), lo, "must be finite")?;
             ensure(hi.is_finite(), &format!("control_max[{j}]"), hi, "must be finite")?;
             ensure(
@@ -377,68 +279,10 @@ impl MppiConfig {
                 (lo, hi),
                 "must not exceed control_max",
             )?;
-            ensure(
-                s.is_finite() && *s >= 0.0,
-                &format!("noise_sigma[{j}]"),
-                s,
-                "must be finite and >= 0",
-            )?;
         }
         if let Some(u) = &self.initial_control {
-            if u.len() != nu {
-                return Err(ConfigError::Dimension {
-                    what: "initial_control (control channels)".into(),
-                    expected: nu,
-                    got: u.len(),
-                });
-            }
+            crate::error::ensure_dim("initial_control (control channels)", nu, u.len())?;
             ensure(u.iter().all(|v| v.is_finite()), "initial_control", u, "must be finite")?;
-        }
-        crate::error::ensure_non_negative("control_cost_weight", self.control_cost_weight)?;
-        ensure(
-            self.control_cost_weight == 0.0 || self.noise_sigma.iter().all(|s| *s > 0.0),
-            "control_cost_weight",
-            self.control_cost_weight,
-            "needs noise on every channel (sigma > 0) for Sigma^-1",
-        )?;
-        if let Some(sg) = self.smoothing {
-            ensure(
-                sg.window >= 3 && sg.window % 2 == 1,
-                "smoothing.window",
-                sg.window,
-                "must be odd and at least 3",
-            )?;
-            ensure(
-                sg.order < sg.window,
-                "smoothing.order",
-                sg.order,
-                "must be below the window",
-            )?;
-        }
-        if let Some(a) = self.adaptive_temperature {
-            ensure(
-                a.target_ess > 0.0 && a.target_ess <= 1.0,
-                "adaptive_temperature.target_ess",
-                a.target_ess,
-                "must be in (0, 1]",
-            )?;
-            ensure_positive("adaptive_temperature.min", a.min)?;
-            ensure(
-                a.max.is_finite() && a.max > a.min,
-                "adaptive_temperature.max",
-                a.max,
-                "must be finite and above min",
-            )?;
-        }
-        self.update_rule.build().check(self)?;
-        ensure(
-            self.iterations >= 1,
-            "iterations",
-            self.iterations,
-            "must be at least 1",
-        )?;
-        if let Some(b) = self.time_budget_ms {
-            ensure_positive("time_budget_ms", b)?;
         }
         Ok(())
     }
@@ -458,6 +302,8 @@ pub struct SamplingPlan {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sampling::{NoiseGenerator, NoiseKnots};
+    use crate::update::UpdateRuleSpec;
 
     fn field_of(mutate: impl FnOnce(&mut MppiConfig)) -> String {
         let mut c = MppiConfig::paper();
@@ -477,23 +323,23 @@ mod tests {
         assert_eq!(field_of(|c| c.dt = -0.1), "dt");
         assert_eq!(field_of(|c| c.temperature = -1.0), "temperature");
         assert_eq!(field_of(|c| c.temperature = f32::NAN), "temperature");
-        assert_eq!(field_of(|c| c.noise_sigma[1] = -1.0), "noise_sigma[1]");
+        assert_eq!(field_of(|c| c.noise.sigma[1] = -1.0), "noise_sigma[1]");
         assert_eq!(field_of(|c| c.control_min[0] = 3.0), "control_min[0]");
         assert_eq!(field_of(|c| c.control_max[1] = f32::INFINITY), "control_max[1]");
-        assert_eq!(field_of(|c| c.noise_sigma.push(1.0)), "noise_sigma (control channels)");
+        assert_eq!(field_of(|c| c.noise.sigma.push(1.0)), "noise_sigma (control channels)");
         assert_eq!(
             field_of(|c| c.initial_control = Some(vec![0.0])),
             "initial_control (control channels)"
         );
         assert_eq!(field_of(|c| c.samples = usize::MAX / 4), "samples");
         assert_eq!(
-            field_of(|c| c.update_rule = UpdateRuleSpec::PredictiveSampling),
+            field_of(|c| c.update.rule = UpdateRuleSpec::PredictiveSampling),
             "update_divisor"
         );
-        assert_eq!(field_of(|c| c.noise_log_normal_sigma = 2.0), "noise_log_normal_sigma");
-        assert_eq!(field_of(|c| c.noise_colour_exponent = -1.0), "noise_colour_exponent");
+        assert_eq!(field_of(|c| c.noise.log_normal_sigma = 2.0), "noise_log_normal_sigma");
+        assert_eq!(field_of(|c| c.noise.colour_exponent = -1.0), "noise_colour_exponent");
         assert_eq!(
-            field_of(|c| (c.noise_colour_exponent, c.noise_time_correlation) = (1.0, 0.5)),
+            field_of(|c| (c.noise.colour_exponent, c.noise.time_correlation) = (1.0, 0.5)),
             "noise_colour_exponent"
         );
     }
@@ -506,7 +352,7 @@ mod tests {
         assert!(err.contains("control_min vs the control channels of unicycle"), "{err}");
         assert!(err.contains("expected 2, got 3"), "{err}");
         c.control_min.pop();
-        c.noise_sigma.pop();
+        c.noise.sigma.pop();
         let err = c.check_channels(2, "unicycle").unwrap_err().to_string();
         assert!(err.contains("noise_sigma"), "{err}");
         assert!(MppiConfig::paper().check_channels(2, "unicycle").is_ok());
@@ -514,18 +360,27 @@ mod tests {
 
     #[test]
     fn presets_are_valid_and_round_trip() {
-        let sampling = MppiConfig {
-            update_rule: UpdateRuleSpec::Cem(crate::update::Cem {
-                elite_fraction: 0.2,
-                spread_floor: 0.1,
-            }),
-            noise_log_normal_sigma: 0.3,
-            noise_knots: Some(NoiseKnots {
-                count: 5,
-                interpolation: crate::sampling::Interpolation::CatmullRom,
-                nominal: false,
-            }),
-            ..MppiConfig::for_bounds(&[-1.0], &[1.0])
+        let sampling = {
+            let base = MppiConfig::for_bounds(&[-1.0], &[1.0]);
+            MppiConfig {
+                update: UpdateSettings {
+                    rule: UpdateRuleSpec::Cem(crate::update::Cem {
+                        elite_fraction: 0.2,
+                        spread_floor: 0.1,
+                    }),
+                    ..base.update
+                },
+                noise: NoiseSettings {
+                    log_normal_sigma: 0.3,
+                    knots: Some(NoiseKnots {
+                        count: 5,
+                        interpolation: crate::sampling::Interpolation::CatmullRom,
+                        nominal: false,
+                    }),
+                    ..base.noise
+                },
+                ..base
+            }
         };
         for c in [MppiConfig::paper(), MppiConfig::for_bounds(&[-1.0], &[1.0]), sampling] {
             c.validate().unwrap();
@@ -562,7 +417,11 @@ mod tests {
         let plain = "samples = 8\nhorizon = 4\ndt = 0.1\ntemperature = 1.0\nnoise_sigma = [0.5]\ncontrol_min = [-1.0]\ncontrol_max = [1.0]";
         let fields = read(plain).unwrap();
         assert_eq!(
-            (fields.smoothing, fields.control_cost_weight, fields.shift_nominal),
+            (
+                fields.update.smoothing,
+                fields.update.control_cost_weight,
+                fields.shift_nominal
+            ),
             (None, 0.0, true)
         );
         assert!(read("horizon = 4").unwrap_err().contains("missing field `samples`"));
@@ -580,6 +439,105 @@ mod tests {
         let text = toml::to_string(&paper).unwrap();
         assert!(!text.contains("base"), "{text}");
         assert_eq!(read(&text).unwrap(), paper);
+    }
+
+    #[test]
+    fn a_flat_table_reads_into_the_groups_and_writes_back_flat() {
+        let text = "samples = 64\nhorizon = 8\ndt = 0.05\ntemperature = 0.5\ncontrol_min = [-1.0]\ncontrol_max = [1.0]\n\
+            noise_sigma = [0.3]\nnoise_time_correlation = 0.4\nnoise_generator = \"fast\"\n\
+            control_cost_weight = 0.2\nsmoothing = { window = 5, order = 2 }\nupdate_rule = \"predictive_sampling\"\n\
+            rollout_points = \"from_current\"\nprediction_lead_steps = 1";
+        let read: MppiConfig = toml::from_str(text).unwrap();
+        let grouped = MppiConfig {
+            samples: 64,
+            horizon: 8,
+            dt: 0.05,
+            temperature: 0.5,
+            control_min: vec![-1.0],
+            control_max: vec![1.0],
+            initial_control: None,
+            seed: 0,
+            shift_nominal: true,
+            noise: NoiseSettings {
+                time_correlation: 0.4,
+                generator: NoiseGenerator::Fast,
+                ..NoiseSettings::white(vec![0.3])
+            },
+            update: UpdateSettings {
+                rule: UpdateRuleSpec::PredictiveSampling,
+                control_cost_weight: 0.2,
+                smoothing: Some(SavitzkyGolay { window: 5, order: 2 }),
+                adaptive_temperature: None,
+            },
+            quirks: ReferenceQuirks {
+                rollout_points: RolloutPoints::FromCurrent,
+                prediction_lead_steps: 1,
+                update_divisor: 1.0,
+            },
+            iterations: 1,
+            time_budget_ms: None,
+            memory_limit_bytes: None,
+        };
+        assert_eq!(read, grouped);
+        // Reading checks types only; the builder checks values (predictive sampling refuses
+        // smoothing).
+        assert_eq!(grouped.into_builder().build().unwrap_err().field(), Some("smoothing"));
+        // Written back, the keys are the table's flat ones, in the historical order.
+        let written = toml::to_string(&read).unwrap();
+        let keys: Vec<&str> = written
+            .lines()
+            .filter_map(|l| l.split_once(" = ").map(|(k, _)| k))
+            .collect();
+        assert_eq!(
+            keys[..6],
+            ["samples", "horizon", "dt", "temperature", "noise_sigma", "control_min"]
+        );
+        assert!(
+            written.contains("noise_time_correlation = 0.4")
+                && written.contains("update_rule = \"predictive_sampling\"")
+        );
+        assert_eq!(toml::from_str::<MppiConfig>(&written).unwrap(), read);
+    }
+
+    #[test]
+    fn each_group_checks_itself_and_names_the_table_key() {
+        let field = |e: ConfigError| e.field().map(str::to_string);
+        let noise = NoiseSettings::white(vec![0.5, f32::NAN]);
+        assert_eq!(
+            field(noise.check(2, 10).unwrap_err()).as_deref(),
+            Some("noise_sigma[1]")
+        );
+        let err = NoiseSettings::white(vec![0.5]).check(2, 10).unwrap_err().to_string();
+        assert!(err.contains("noise_sigma (control channels)"), "{err}");
+        let costly = UpdateSettings {
+            control_cost_weight: 1.0,
+            ..UpdateSettings::default()
+        };
+        assert!(costly.check(true).is_ok());
+        assert_eq!(
+            field(costly.check(false).unwrap_err()).as_deref(),
+            Some("control_cost_weight")
+        );
+        let adaptive = AdaptiveTemperature {
+            target_ess: 0.1,
+            min: 2.0,
+            max: 1.0,
+        };
+        assert_eq!(
+            field(adaptive.check().unwrap_err()).as_deref(),
+            Some("adaptive_temperature.max")
+        );
+        let quirks = ReferenceQuirks {
+            update_divisor: 0.0,
+            ..ReferenceQuirks::default()
+        };
+        assert_eq!(field(quirks.check(10).unwrap_err()).as_deref(), Some("update_divisor"));
+        // The config's own check is its groups' checks.
+        let config = MppiConfig {
+            quirks,
+            ..MppiConfig::paper()
+        };
+        assert_eq!(config.validate().unwrap_err().field(), Some("update_divisor"));
     }
 
     #[test]
@@ -625,9 +583,15 @@ mod tests {
         assert!(!off.nominal);
         // Written only when on, so noise-only configs read as before.
         assert!(!toml::to_string(&off).unwrap().contains("nominal"));
-        let config = MppiConfig {
-            noise_knots: Some(on),
-            ..MppiConfig::for_bounds(&[-1.0], &[1.0])
+        let config = {
+            let base = MppiConfig::for_bounds(&[-1.0], &[1.0]);
+            MppiConfig {
+                noise: NoiseSettings {
+                    knots: Some(on),
+                    ..base.noise
+                },
+                ..base
+            }
         };
         let text = toml::to_string(&config).unwrap();
         assert_eq!(toml::from_str::<MppiConfig>(&text).unwrap(), config, "{text}");
@@ -639,7 +603,10 @@ mod tests {
         let paper = MppiConfig::paper();
         assert!(!toml::to_string(&paper).unwrap().contains("noise_generator"));
         let fast = MppiConfig {
-            noise_generator: NoiseGenerator::Fast,
+            noise: NoiseSettings {
+                generator: NoiseGenerator::Fast,
+                ..paper.noise
+            },
             ..paper
         };
         let text = toml::to_string(&fast).unwrap();

@@ -115,11 +115,12 @@ impl Plan {
                 spread: &self.spread,
                 nominal_first: self.rule.samples_nominal(),
             }),
-            control_cost: (c.control_cost_weight > 0.0 && key.is_some()).then_some(&self.control_cost_gradient[..]),
+            control_cost: (c.update.control_cost_weight > 0.0 && key.is_some())
+                .then_some(&self.control_cost_gradient[..]),
             control_min: &c.control_min,
             control_max: &c.control_max,
             horizon: c.horizon,
-            points: c.rollout_points,
+            points: c.quirks.rollout_points,
             dt: c.dt,
         }
     }
@@ -166,7 +167,7 @@ impl Plan {
     }
 
     fn refresh_control_cost_gradient(&mut self) {
-        let (nu, gamma) = (self.config.control_dim(), self.config.control_cost_weight);
+        let (nu, gamma) = (self.config.control_dim(), self.config.update.control_cost_weight);
         if gamma == 0.0 {
             return;
         }
@@ -195,7 +196,7 @@ impl<B: Backend> Controller<B> {
         let nx = problem.dynamics().state_dim();
         backend.prepare(&problem, k, t)?;
         let initial = config.initial_control();
-        let smoother = config.smoothing.map(|sg| Smoother::new(sg, &initial, t));
+        let smoother = config.update.smoothing.map(|sg| Smoother::new(sg, &initial, t));
         let nominal = initial.repeat(t);
         let knots = spline.map(|spline| {
             let values = initial.repeat(spline.count());
@@ -223,7 +224,7 @@ impl<B: Backend> Controller<B> {
             trajectory: Vec::with_capacity(t * nx),
             rollout_stride: 0,
             plan: Plan {
-                rule: config.update_rule.build(),
+                rule: config.update.rule.build(),
                 layout,
                 shape,
                 spread: vec![1.0; nu],
@@ -259,14 +260,14 @@ impl<B: Backend> Controller<B> {
     /// covariance configured it is refused (sigma is the covariance's diagonal then).
     pub fn set_noise_sigma(&mut self, sigma: &[f32]) -> Result<(), ConfigError> {
         crate::error::ensure_dim("noise_sigma length", self.plan.config.control_dim(), sigma.len())?;
-        let covariance = self.plan.config.noise_covariance.is_some();
+        let covariance = self.plan.config.noise.covariance.is_some();
         crate::error::ensure(
             !covariance,
             "noise_sigma",
             sigma,
             "follows noise_covariance, which is set",
         )?;
-        self.reconfigure(|c| c.noise_sigma = sigma.to_vec())
+        self.reconfigure(|c| c.noise.sigma = sigma.to_vec())
     }
 
     /// Sets the control bounds of the next solves; the nominal (on knots, its spline) is
@@ -460,7 +461,8 @@ impl<B: Backend> Controller<B> {
     /// costed point, including [`MppiConfig::prediction_lead_steps`].
     pub fn prediction_offsets(&self) -> impl Iterator<Item = f32> + '_ {
         let c = &self.plan.config;
-        (0..c.horizon).map(move |t| c.rollout_points.offset(t, c.dt) + c.prediction_lead_steps as f32 * c.dt)
+        (0..c.horizon)
+            .map(move |t| c.quirks.rollout_points.offset(t, c.dt) + c.quirks.prediction_lead_steps as f32 * c.dt)
     }
 
     /// Absolute prediction times for a solve at time `now` (see [`Controller::prediction_offsets`]).
@@ -513,7 +515,7 @@ impl<B: Backend> Controller<B> {
         }
         ctx.agents.check_finite()?;
         let c = &self.plan.config;
-        let (iterations, adaptive, temperature) = (c.iterations, c.adaptive_temperature, c.temperature);
+        let (iterations, adaptive, temperature) = (c.iterations, c.update.adaptive_temperature, c.temperature);
         let deadline = c
             .time_budget_ms
             .map(|ms| started + Duration::from_secs_f64(f64::from(ms) / 1e3));
@@ -527,7 +529,7 @@ impl<B: Backend> Controller<B> {
         let mut done = 0;
         let stats = loop {
             let key =
-                NoiseKey::new(self.plan.config.seed, self.draw_index).with_generator(self.plan.config.noise_generator);
+                NoiseKey::new(self.plan.config.seed, self.draw_index).with_generator(self.plan.config.noise.generator);
             self.draw_index += 1;
             self.plan.refresh_control_cost_gradient();
             let evaluated = self.backend.evaluate(
@@ -615,7 +617,7 @@ impl<B: Backend> Controller<B> {
         let mut fit = SpreadFit {
             weights: &self.weights,
             mean: &self.update,
-            sigma: &self.plan.config.noise_sigma,
+            sigma: &self.plan.config.noise.sigma,
             controls: &mut controls,
             sample: &mut self.sample,
         };
@@ -626,7 +628,7 @@ impl<B: Backend> Controller<B> {
     /// `nominal = clip(update / divisor)`, then smoothed and clipped if configured, then on
     /// knots projected onto them and re-expanded.
     fn apply_update(&mut self) {
-        let divisor = f64::from(self.plan.config.update_divisor);
+        let divisor = f64::from(self.plan.config.quirks.update_divisor);
         for (n, u) in self.plan.nominal.iter_mut().zip(&self.update) {
             *n = (u / divisor) as f32;
         }

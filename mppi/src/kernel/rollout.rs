@@ -459,6 +459,7 @@ mod tests {
     use std::sync::{Arc, Mutex};
 
     use super::*;
+    use crate::NoiseSettings;
     use crate::config::MppiConfig;
     use crate::sampling::NoiseGenerator;
     use crate::sampling::{Interpolation, NoiseKnots};
@@ -489,55 +490,79 @@ mod tests {
         let covariance = vec![vec![0.2, 0.05, 0.0], vec![0.05, 0.3, 0.1], vec![0.0, 0.1, 0.25]];
         let configs = [
             MppiConfig {
-                noise_time_correlation: 0.0,
+                noise: NoiseSettings {
+                    time_correlation: 0.0,
+                    ..base.noise.clone()
+                },
                 ..base.clone()
             },
             base.clone(),
             MppiConfig {
-                noise_covariance: Some(covariance.clone()),
-                noise_sigma: vec![0.2f32.sqrt(), 0.3f32.sqrt(), 0.5],
+                noise: NoiseSettings {
+                    covariance: Some(covariance.clone()),
+                    sigma: vec![0.2f32.sqrt(), 0.3f32.sqrt(), 0.5],
+                    ..base.noise.clone()
+                },
                 ..base.clone()
             },
             MppiConfig {
-                noise_log_normal_sigma: 0.4,
-                noise_time_correlation: 0.0,
+                noise: NoiseSettings {
+                    log_normal_sigma: 0.4,
+                    time_correlation: 0.0,
+                    ..base.noise.clone()
+                },
                 ..base.clone()
             },
             MppiConfig {
-                noise_log_normal_sigma: 0.4,
+                noise: NoiseSettings {
+                    log_normal_sigma: 0.4,
+                    ..base.noise.clone()
+                },
                 ..base.clone()
             },
             MppiConfig {
-                noise_colour_exponent: 1.0,
-                noise_time_correlation: 0.0,
+                noise: NoiseSettings {
+                    colour_exponent: 1.0,
+                    time_correlation: 0.0,
+                    ..base.noise.clone()
+                },
                 ..base.clone()
             },
             MppiConfig {
-                noise_knots: Some(NoiseKnots {
-                    count: 3,
-                    interpolation: Interpolation::ZeroOrderHold,
-                    nominal: false,
-                }),
-                noise_time_correlation: 0.0,
+                noise: NoiseSettings {
+                    knots: Some(NoiseKnots {
+                        count: 3,
+                        interpolation: Interpolation::ZeroOrderHold,
+                        nominal: false,
+                    }),
+                    time_correlation: 0.0,
+                    ..base.noise.clone()
+                },
                 ..base.clone()
             },
             MppiConfig {
-                noise_knots: Some(NoiseKnots {
-                    count: 4,
-                    interpolation: Interpolation::CatmullRom,
-                    nominal: false,
-                }),
-                noise_log_normal_sigma: 0.3,
-                noise_covariance: Some(covariance.clone()),
-                noise_sigma: vec![0.2f32.sqrt(), 0.3f32.sqrt(), 0.5],
+                noise: NoiseSettings {
+                    knots: Some(NoiseKnots {
+                        count: 4,
+                        interpolation: Interpolation::CatmullRom,
+                        nominal: false,
+                    }),
+                    log_normal_sigma: 0.3,
+                    covariance: Some(covariance.clone()),
+                    sigma: vec![0.2f32.sqrt(), 0.3f32.sqrt(), 0.5],
+                    ..base.noise.clone()
+                },
                 ..base.clone()
             },
             MppiConfig {
-                noise_colour_exponent: 1.5,
-                noise_log_normal_sigma: 0.3,
-                noise_time_correlation: 0.0,
-                noise_covariance: Some(covariance),
-                noise_sigma: vec![0.2f32.sqrt(), 0.3f32.sqrt(), 0.5],
+                noise: NoiseSettings {
+                    colour_exponent: 1.5,
+                    log_normal_sigma: 0.3,
+                    time_correlation: 0.0,
+                    covariance: Some(covariance),
+                    sigma: vec![0.2f32.sqrt(), 0.3f32.sqrt(), 0.5],
+                    ..base.noise.clone()
+                },
                 ..base.clone()
             },
         ];
@@ -561,7 +586,7 @@ mod tests {
                     control_min: &config.control_min,
                     control_max: &config.control_max,
                     horizon: 6,
-                    points: config.rollout_points,
+                    points: config.quirks.rollout_points,
                     dt: 0.1,
                 };
                 let mut ws = Workspace::new(&problem, 4);
@@ -583,16 +608,22 @@ mod tests {
     fn knotted_noise_interpolates_the_knot_draws_and_is_clipped_after() {
         let model = FnDynamics::new("one", 1, 1, |x: &mut [f32], u: &[f32], dt| x[0] += u[0] * dt).unwrap();
         let problem = Problem::new(model);
-        let config = MppiConfig {
-            horizon: 7,
-            noise_sigma: vec![2.0],
-            noise_time_correlation: 0.0,
-            noise_knots: Some(NoiseKnots {
-                count: 3,
-                interpolation: Interpolation::Linear,
-                nominal: false,
-            }),
-            ..MppiConfig::for_bounds(&[-1.0], &[1.0])
+        let config = {
+            let base = MppiConfig::for_bounds(&[-1.0], &[1.0]);
+            MppiConfig {
+                horizon: 7,
+                noise: NoiseSettings {
+                    sigma: vec![2.0],
+                    time_correlation: 0.0,
+                    knots: Some(NoiseKnots {
+                        count: 3,
+                        interpolation: Interpolation::Linear,
+                        nominal: false,
+                    }),
+                    ..base.noise
+                },
+                ..base
+            }
         };
         let shape = config.sampling_plan().unwrap().shape;
         let (key, layout) = (NoiseKey::new(2, 3), NoiseLayout::new(8, 7, 1).unwrap());
@@ -611,7 +642,7 @@ mod tests {
             control_min: &config.control_min,
             control_max: &config.control_max,
             horizon: 7,
-            points: config.rollout_points,
+            points: config.quirks.rollout_points,
             dt: 0.1,
         };
         let mut clipped = 0;
@@ -641,10 +672,16 @@ mod tests {
     fn the_spread_scales_each_channel_of_the_noise() {
         let model = FnDynamics::new("two", 1, 2, |x: &mut [f32], u: &[f32], dt| x[0] += (u[0] + u[1]) * dt).unwrap();
         let problem = Problem::new(model);
-        let config = MppiConfig {
-            horizon: 3,
-            noise_sigma: vec![1.0, 1.0],
-            ..MppiConfig::for_bounds(&[-100.0; 2], &[100.0; 2])
+        let config = {
+            let base = MppiConfig::for_bounds(&[-100.0; 2], &[100.0; 2]);
+            MppiConfig {
+                horizon: 3,
+                noise: NoiseSettings {
+                    sigma: vec![1.0, 1.0],
+                    ..base.noise
+                },
+                ..base
+            }
         };
         let shape = config.sampling_plan().unwrap().shape;
         let controls = |spread: &[f32]| {
@@ -663,7 +700,7 @@ mod tests {
                 control_min: &config.control_min,
                 control_max: &config.control_max,
                 horizon: 3,
-                points: config.rollout_points,
+                points: config.quirks.rollout_points,
                 dt: 0.1,
             };
             let mut out = [0.0; 6];
@@ -715,7 +752,7 @@ mod tests {
             control_min: &config.control_min,
             control_max: &config.control_max,
             horizon: 3,
-            points: config.rollout_points,
+            points: config.quirks.rollout_points,
             dt: 0.1,
         };
         let mut ws = Workspace::new(&problem, 5);

@@ -13,7 +13,7 @@ pub struct PredictiveSampling;
 
 impl UpdateRule for PredictiveSampling {
     fn check(&self, config: &MppiConfig) -> Result<(), ConfigError> {
-        let divisor = config.update_divisor;
+        let divisor = config.quirks.update_divisor;
         ensure(
             divisor == 1.0,
             "update_divisor",
@@ -21,7 +21,7 @@ impl UpdateRule for PredictiveSampling {
             "must be 1 with update_rule = predictive_sampling",
         )?;
         ensure(
-            config.smoothing.is_none(),
+            config.update.smoothing.is_none(),
             "smoothing",
             "set",
             "must be off with update_rule = predictive_sampling",

@@ -40,9 +40,9 @@ mod tests {
     fn bad_parameters_name_their_field() {
         let field = |rule: UpdateRuleSpec, divisor: f32, smoothing: bool| {
             let mut config = MppiConfig::for_bounds(&[-1.0], &[1.0]);
-            config.update_divisor = divisor;
-            config.smoothing = config.smoothing.filter(|_| smoothing);
-            config.update_rule = rule;
+            config.quirks.update_divisor = divisor;
+            config.update.smoothing = config.update.smoothing.filter(|_| smoothing);
+            config.update.rule = rule;
             config.validate().err().and_then(|e| e.field().map(str::to_string))
         };
         let cem = |elite_fraction, spread_floor| {
