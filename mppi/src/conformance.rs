@@ -3,7 +3,7 @@
 //! `conformance` feature, which a backend enables for its tests only
 //! (`mppi = { version = "0.1", features = ["conformance"] }` in `[dev-dependencies]`).
 //!
-//! A [`Case`] is a config, a problem, a start state and optional walking pedestrians. The
+//! A [`Case`] is a config, a problem, a start state and optional walking agents. The
 //! checks: [`agrees_with_serial`] (every rollout cost, the winning rollout and the nominal, solve
 //! after solve, against [`SerialBackend`] within a [`Tolerance`]), [`weights_are_a_distribution`]
 //! (non-negative, summing to one, the effective sample size in `[1, K]`, a finite command within
@@ -53,7 +53,7 @@ use crate::problem::SolveContext;
 use crate::problem::step_single;
 
 /// One problem the checks run: `solves` closed-loop solves from `start`, the state moved by the
-/// serial controller's command, with `walkers` (constant velocity) as the solve's agents.
+/// serial controller's command, with `agents` (constant velocity) as the solve's agents.
 #[derive(Clone)]
 pub struct Case {
     /// Named in every failure.
@@ -66,12 +66,12 @@ pub struct Case {
     pub start: Vec<f32>,
     /// Closed-loop solves per check.
     pub solves: usize,
-    /// Pedestrians at time 0, walking at their constant velocity; none by default.
-    pub walkers: Vec<AgentState>,
+    /// Agents at time 0, walking at their constant velocity; none by default.
+    pub agents: Vec<AgentState>,
 }
 
 impl Case {
-    /// A case of 4 solves without pedestrians.
+    /// A case of 4 solves without agents.
     pub fn new(
         name: &str,
         config: MppiConfig,
@@ -84,7 +84,7 @@ impl Case {
             problem: Arc::new(problem),
             start: start.to_vec(),
             solves: 4,
-            walkers: Vec::new(),
+            agents: Vec::new(),
         }
     }
 
@@ -94,9 +94,9 @@ impl Case {
         self
     }
 
-    /// The same case among `walkers`.
-    pub fn with_agents(mut self, walkers: Vec<AgentState>) -> Self {
-        self.walkers = walkers;
+    /// The same case among `agents`.
+    pub fn with_agents(mut self, agents: Vec<AgentState>) -> Self {
+        self.agents = agents;
         self
     }
 
@@ -105,21 +105,21 @@ impl Case {
             .unwrap_or_else(|e| panic!("{}: the controller cannot be built: {e}", self.name))
     }
 
-    /// The walkers' current states at `now` and their predictions at the controller's times.
-    fn agents<B: Backend>(&self, controller: &Controller<B>, now: f32) -> AgentPredictions {
+    /// The agents' current states at `now` and their predictions at the controller's times.
+    fn predictions<B: Backend>(&self, controller: &Controller<B>, now: f32) -> AgentPredictions {
         let at = |s: &AgentState, t: f32| {
             let [vx, vy] = s.velocity;
             AgentState::new(s.position[0] + vx * t, s.position[1] + vy * t, vx, vy)
         };
         let times: Vec<f32> = controller.prediction_times(now).collect();
-        let current: Vec<AgentState> = self.walkers.iter().map(|s| at(s, now)).collect();
-        AgentPredictions::from_fn(&times, &current, |i, t| at(&self.walkers[i], times[t]))
+        let current: Vec<AgentState> = self.agents.iter().map(|s| at(s, now)).collect();
+        AgentPredictions::from_fn(&times, &current, |i, t| at(&self.agents[i], times[t]))
     }
 
     /// Solves from `state` at step `step`.
     fn solve<B: Backend>(&self, controller: &mut Controller<B>, step: usize, state: &[f32]) -> Vec<f32> {
         let now = step as f32 * self.config.dt;
-        let agents = self.agents(controller, now);
+        let agents = self.predictions(controller, now);
         match controller.solve(&SolveContext::new(now, state).with_agents(&agents)) {
             Ok(report) => report.command().to_vec(),
             Err(e) => panic!("{} solve {step}: {e}", self.name),
