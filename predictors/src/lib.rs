@@ -6,6 +6,8 @@
 //!   (`kind = "constant_velocity"`, ...); [`PredictError`] says why a prediction failed.
 //! - [`ConstantVelocity`]: velocity estimated from the last observations of a track.
 //! - [`CircularOrbit`]: a circle fitted to the track, followed at the fitted angular rate.
+//! - [`Hypotheses`]: three modes per agent (constant velocity, constant turn rate, stopping),
+//!   each a weighted prediction ([`mppi::AgentPredictions::modes`]).
 //! - [`Oracle`]: handed each agent's true [`MotionModel`], it ignores the observations (the
 //!   paper's setting, where predictions are exact).
 //! - [`conformal`]: split-conformal radii per horizon step from a predictor's residuals, and
@@ -26,6 +28,7 @@ pub mod circular;
 pub mod conformal;
 pub mod constant_turn_rate;
 pub mod constant_velocity;
+pub mod hypotheses;
 pub mod metrics;
 pub mod oracle;
 mod predictor;
@@ -34,6 +37,7 @@ pub use circular::CircularOrbit;
 pub use conformal::{AdaptiveConformal, Calibrated, Calibration, CalibrationError, ResidualLog};
 pub use constant_turn_rate::ConstantTurnRate;
 pub use constant_velocity::ConstantVelocity;
+pub use hypotheses::{Hypotheses, Mode, ModeLikelihood, ModeWeights};
 pub use oracle::{MotionModel, Oracle};
 pub use predictor::{PredictError, Predictor, PredictorSpec, Track};
 

@@ -52,19 +52,25 @@ pub trait Predictor: Send + Sync {
 
     /// Fills every agent's predictions in `agents` (at its times) from its track, in order.
     fn predict_all(&self, tracks: &[Track<'_>], agents: &mut AgentPredictions) -> Result<(), PredictError> {
-        if tracks.len() != agents.len() {
-            let id = tracks.get(agents.len()).map_or(tracks.len(), |t| t.id);
-            return Err(PredictError::Length {
-                id,
-                what: format!("{} tracks for {} agents", tracks.len(), agents.len()),
-            });
-        }
+        check_tracks(tracks, agents)?;
         for (i, track) in tracks.iter().enumerate() {
             let (times, out) = agents.times_and_agent_mut(i);
             self.predict(track, times, out)?;
         }
         Ok(())
     }
+}
+
+/// Checks that there is one track per agent.
+pub(crate) fn check_tracks(tracks: &[Track<'_>], agents: &AgentPredictions) -> Result<(), PredictError> {
+    if tracks.len() == agents.len() {
+        return Ok(());
+    }
+    let id = tracks.get(agents.len()).map_or(tracks.len(), |t| t.id);
+    Err(PredictError::Length {
+        id,
+        what: format!("{} tracks for {} agents", tracks.len(), agents.len()),
+    })
 }
 
 /// Forwards every call to the predictor behind a pointer (a box or a reference), so that

@@ -181,17 +181,26 @@ pub struct Field {
     /// Share of the anisotropic field (1 above the blend speed).
     blend: f32,
     iso: f32,
-    /// Peak value: `discount^t` times the uncertainty's mass factor (1 when published).
+    /// Peak value: `discount^t` times the uncertainty's mass factor times the mode's weight
+    /// (1 when published).
     amplitude: f32,
 }
 }
 
 /// The PGIF cost (see [`PgifConfig`]).
+///
+/// With more than one mode per pedestrian ([`mppi::AgentPredictions::modes`]) the cost is the
+/// weighted sum of the modes' fields, `sum_m w_m g_m`: the expected field under the mixture
+/// of the modes, each field's amplitude times its mode's weight (the worst mode, a maximum,
+/// would make the cost jump wherever the leading mode changes and count an unlikely mode as
+/// much as a likely one). With a single mode the weight is 1 and not applied, the published
+/// field bit for bit.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Pgif {
     config: PgifConfig,
-    /// Point-major: `fields[t * agents + i]`.
+    /// Point-, then pedestrian-, then mode-major: `fields[(t * pedestrians + i) * modes + m]`.
     fields: Vec<Field>,
+    /// Fields per point: pedestrians times modes.
     agents: usize,
 }
 
@@ -318,7 +327,8 @@ impl Cost for Pgif {
     fn prepare(&mut self, ctx: &SolveContext<'_>, points: usize) -> Result<(), SolveError> {
         crate::check_predictions("pgif", ctx.agents, points)?;
         let agents = ctx.agents;
-        self.agents = agents.len();
+        let modes = agents.modes();
+        self.agents = agents.len() * modes;
         self.fields.clear();
         for t in 0..points {
             let lookahead = agents.times().get(t).map_or(0.0, |&at| at - ctx.time);
@@ -327,9 +337,14 @@ impl Cost for Pgif {
                 None => u.growth * lookahead.max(0.0),
             });
             for i in 0..agents.len() {
-                let s = agents.at(i, t);
-                let f = self.field_spread(s.position, s.velocity, t, sigma_u);
-                self.fields.push(f);
+                for m in 0..modes {
+                    let s = agents.at_mode(i, m, t);
+                    let mut f = self.field_spread(s.position, s.velocity, t, sigma_u);
+                    if modes > 1 {
+                        f.amplitude *= agents.weight(i, m);
+                    }
+                    self.fields.push(f);
+                }
             }
         }
         Ok(())
@@ -384,6 +399,7 @@ mppi::wgsl_record! {
     /// What the WGSL form reads before the fields.
     struct PgifHeader {
         weight: f32,
+        /// Fields per point (pedestrians times modes).
         agents: u32,
     }
 }
@@ -541,6 +557,43 @@ mod tests {
             acc[0],
             10.0 * hand
         );
+    }
+
+    #[test]
+    fn modes_add_their_fields_times_their_weights() {
+        let mut cost = PgifConfig {
+            weight: 2.0,
+            ..PgifConfig::paper()
+        }
+        .build()
+        .unwrap();
+        // One pedestrian, two modes: walking +x from the origin (weight 0.75) or walking -y
+        // from (0, 1) (weight 0.25); a second pedestrian far away (two modes too, no field).
+        let current = [
+            AgentState::new(0.0, 0.0, 1.0, 0.0),
+            AgentState::new(50.0, 50.0, 0.0, 1.0),
+        ];
+        let mut agents = AgentPredictions::new();
+        agents.reset(&[0.1], &current);
+        agents.set_modes(2);
+        let (states, w) = agents.mode_mut(0, 1);
+        states[0] = AgentState::new(0.0, 1.0, 0.0, -1.0);
+        *w = 0.25;
+        *agents.mode_mut(0, 0).1 = 0.75;
+        cost.prepare(&SolveContext::new(0.0, &[0.0; 3]).with_agents(&agents), 1)
+            .unwrap();
+        let probe = [0.5, 0.2];
+        let got = running_at(&cost, 0, &[probe])[0] as f64;
+        // Ahead of mode 0: d_par 0.5, d_perp 0.2, s_par 1.7; mode 1 (heading -y): d_par 0.8,
+        // d_perp 0.5 (its normal is +x), s_par 1.7.
+        let g0 = (-0.5f64 * ((0.5f64 / 1.7).powi(2) + (0.2f64 / 0.6).powi(2))).exp();
+        let g1 = (-0.5f64 * ((0.8f64 / 1.7).powi(2) + (0.5f64 / 0.6).powi(2))).exp();
+        // The cost's weight (2) multiplies the weighted sum.
+        let hand = 2.0 * (0.75 * g0 + 0.25 * g1);
+        assert!((got - hand).abs() < 1e-5, "{got} vs {hand}");
+        let p = [0.5f64, 0.2];
+        let by_formula = 0.75 * reference(p, [0.0, 0.0], [1.0, 0.0]) + 0.25 * reference(p, [0.0, 1.0], [0.0, -1.0]);
+        assert!((got - 2.0 * by_formula).abs() < 1e-5);
     }
 
     /// One walker at the origin heading +x at 1 m/s, predicted (standing in place) for

@@ -1,6 +1,7 @@
-// WGSL twin of Pgif: data = a PgifHeader, then per point and pedestrian the precomputed Field,
-// point-major as on the CPU. An amplitude of 1 (the published field) leaves the kernel's
-// value unchanged, bit for bit.
+// WGSL twin of Pgif: data = a PgifHeader, then per point, pedestrian and mode the precomputed
+// Field, point-major as on the CPU (`agents`: fields per point, pedestrians times modes; a
+// mode's weight is in its amplitude). An amplitude of 1 (the published field) leaves the
+// kernel's value unchanged, bit for bit.
 fn pgif_initial(base: u32) -> f32 {
     return 0.0f;
 }
