@@ -105,6 +105,10 @@ pub struct Hypotheses {
     pub constant_velocity: ConstantVelocity,
     /// The constant-turn-rate mode.
     pub constant_turn_rate: ConstantTurnRate,
+    /// The constant-turn-rate mode reads every `turn_stride`-th observation counted back from
+    /// the last (at least 1; default 1, all): with noisy observations at a high rate, short
+    /// chords make the headings, and so the turn rate, mostly noise.
+    pub turn_stride: usize,
     /// The stopping mode's deceleration (m/s^2, positive; default 1, a pedestrian walking at
     /// 1.3 m/s stops in 1.3 s over 0.85 m).
     pub deceleration: f32,
@@ -119,6 +123,7 @@ impl Default for Hypotheses {
         Self {
             constant_velocity: ConstantVelocity::default(),
             constant_turn_rate: ConstantTurnRate::default(),
+            turn_stride: 1,
             deceleration: 1.0,
             weights: ModeWeights::default(),
             likelihood: None,
@@ -137,6 +142,18 @@ impl Hypotheses {
     ) -> Result<(), PredictError> {
         match mode {
             Mode::ConstantVelocity => self.constant_velocity.predict(track, times, out),
+            Mode::ConstantTurnRate if self.turn_stride > 1 => {
+                let n = track.validate()?;
+                let kept: Vec<usize> = (0..n).rev().step_by(self.turn_stride).collect();
+                let thinned_times: Vec<f32> = kept.iter().rev().map(|&k| track.times[k]).collect();
+                let thinned: Vec<[f32; 2]> = kept.iter().rev().map(|&k| track.positions[k]).collect();
+                let thinned_track = Track {
+                    times: &thinned_times,
+                    positions: &thinned,
+                    ..*track
+                };
+                self.constant_turn_rate.predict(&thinned_track, times, out)
+            }
             Mode::ConstantTurnRate => self.constant_turn_rate.predict(track, times, out),
             Mode::Stopping => {
                 crate::check_output(track.id, times, out)?;
@@ -241,6 +258,12 @@ impl PredictorSpec for Hypotheses {
     fn build(&self) -> Result<Box<dyn Predictor>, ConfigError> {
         self.constant_velocity.build()?;
         self.constant_turn_rate.build()?;
+        ensure(
+            self.turn_stride >= 1,
+            "hypotheses.turn_stride",
+            self.turn_stride,
+            "must be at least 1",
+        )?;
         ensure_positive("hypotheses.deceleration", self.deceleration)?;
         let w = self.weights.to_array();
         for (name, v) in ["constant_velocity", "constant_turn_rate", "stopping"].iter().zip(w) {
@@ -339,6 +362,37 @@ mod tests {
             ..track
         };
         assert_eq!(h.mode_weights(&short).unwrap(), [0.6, 0.2, 0.2]);
+    }
+
+    #[test]
+    fn the_turn_mode_reads_every_stride_th_observation() {
+        // On a circle of radius 2 at 0.5 rad/s, sampled every 0.2 s, with the observations
+        // between every second one pushed off the circle: with stride 2 the turn mode sees the
+        // circle only (observations 0.0, 0.4, 0.8, 1.2 s, counted back from the last).
+        let on = |t: f32| [2.0 * (0.5 * t).cos(), 2.0 * (0.5 * t).sin()];
+        let times: Vec<f32> = (0..7).map(|k| 0.2 * k as f32).collect();
+        let positions: Vec<[f32; 2]> = times
+            .iter()
+            .enumerate()
+            .map(|(k, &t)| if k % 2 == 1 { [on(t)[0] + 0.3, on(t)[1]] } else { on(t) })
+            .collect();
+        let track = Track {
+            id: 0,
+            times: &times,
+            positions: &positions,
+        };
+        let h = Hypotheses {
+            turn_stride: 2,
+            ..Hypotheses::default()
+        };
+        let mut out = [AgentState::default(); 1];
+        h.predict_mode(Mode::ConstantTurnRate, &track, &[2.0], &mut out).unwrap();
+        let hand = on(2.0);
+        let err = (out[0].position[0] - hand[0]).hypot(out[0].position[1] - hand[1]);
+        assert!(err < 1e-4, "{out:?} vs {hand:?}");
+        let every = Hypotheses::default();
+        every.predict_mode(Mode::ConstantTurnRate, &track, &[2.0], &mut out).unwrap();
+        assert!((out[0].position[0] - hand[0]).hypot(out[0].position[1] - hand[1]) > 0.05);
     }
 
     #[test]

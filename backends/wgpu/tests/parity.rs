@@ -381,6 +381,56 @@ fn kernels_are_cached_by_source() {
     assert!(report.min_cost.is_finite());
 }
 
+/// The walkers with three weighted modes each (walking on, turning, slowing to a stop): PGIF's
+/// weighted sum over modes on both backends, closed loop over 4 solves.
+#[test]
+fn pgif_over_modes_agrees() {
+    let Some(gpu) = gpu() else { return };
+    let pgif = PgifConfig {
+        uncertainty: Some(PredictionUncertainty {
+            growth: 0.5,
+            normalize: true,
+        }),
+        ..PgifConfig::paper()
+    };
+    let config = MppiConfig::paper();
+    let mut cpu = Controller::new(config.clone(), navigation(pgif), SerialBackend::default()).unwrap();
+    let mut wgpu = Controller::new(config.clone(), navigation(pgif), WgpuBackend::new(&gpu)).unwrap();
+    let mut state = vec![0.0f32; 3];
+    let mut agents = mppi::AgentPredictions::new();
+    for step in 0..4 {
+        let now = step as f32 * config.dt;
+        let times: Vec<f32> = cpu.prediction_times(now).collect();
+        agents.reset(&times, &walkers());
+        agents.set_modes(3);
+        for (i, w) in walkers().iter().enumerate() {
+            let [vx, vy] = w.velocity;
+            for (m, weight) in [0.5, 0.3, 0.2].into_iter().enumerate() {
+                let (states, share) = agents.mode_mut(i, m);
+                *share = weight;
+                for (s, &t) in states.iter_mut().zip(&times) {
+                    // On, turned by 0.5 rad/s (velocity rotated), or slowed by a factor.
+                    let (c, sn) = (0.5 * t * m as f32).sin_cos();
+                    let (ux, uy) = if m == 1 { (vx * sn - vy * c, vx * c + vy * sn) } else { (vx, vy) };
+                    let k = if m == 2 { 1.0 / (1.0 + t) } else { 1.0 };
+                    *s = AgentState::new(w.position[0] + ux * k * t, w.position[1] + uy * k * t, ux * k, uy * k);
+                }
+            }
+        }
+        let ctx = SolveContext::new(now, &state).with_agents(&agents);
+        let command = cpu.solve(&ctx).unwrap().command().to_vec();
+        wgpu.solve(&ctx).unwrap();
+        for (k, (a, b)) in cpu.rollout_costs().iter().zip(wgpu.rollout_costs()).enumerate() {
+            let rel = f64::from((a - b).abs()) / f64::from(a.abs()).max(1.0);
+            assert!(rel <= Tolerance::GPU.cost, "solve {step} rollout {k}: cpu {a} wgpu {b}");
+        }
+        for (a, b) in cpu.nominal().iter().zip(wgpu.nominal()) {
+            assert!((a - b).abs() <= Tolerance::GPU.nominal, "solve {step} nominal: cpu {a} wgpu {b}");
+        }
+        mppi::problem::step_single(cpu.problem().dynamics(), &mut state, &command, config.dt);
+    }
+}
+
 /// A point in the plane driven by its velocity whose position turns NaN past `x = 1`.
 struct Cliff;
 

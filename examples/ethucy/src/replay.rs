@@ -20,7 +20,7 @@ use social_nav::crowd::CrowdConfig;
 use social_nav::driver::{
     CommandFilter, EpisodeError, PedestrianState, RobotMotion, Setup, Sighting, StepSink, World, drive,
 };
-use social_nav::perception::CalibrationWorld;
+use social_nav::perception::{CalibrationWorld, mode_sightings, states_now};
 
 use crate::Dataset;
 use crate::ground_truth::GroundTruth;
@@ -46,6 +46,8 @@ pub struct ReplayWorld<'a> {
     scenario: &'a Scenario,
     perception: Perception<'a>,
     current: Vec<AgentState>,
+    /// Every mode's state of each observed pedestrian now.
+    now: AgentPredictions,
     sightings: Vec<Sighting>,
     reactive: Option<ReactiveReplay<'a>>,
 }
@@ -67,6 +69,7 @@ impl<'a> ReplayWorld<'a> {
             scenario,
             perception,
             current: Vec::new(),
+            now: AgentPredictions::new(),
             sightings: Vec::new(),
             reactive: crowd
                 .is_reactive()
@@ -115,13 +118,15 @@ impl World for ReplayWorld<'_> {
                 .collect(),
         };
         let predictor = self.perception.predictor;
-        self.current.clear();
+        states_now(predictor, &tracks, now, &mut self.now, &mut self.current)?;
         self.sightings.clear();
-        for track in &tracks {
-            let mut state = [AgentState::default()];
-            predictor.predict(track, &[now as f32], &mut state)?;
-            self.current.push(state[0]);
-            self.sightings.extend(sighting(track, &state[0], now));
+        for (i, track) in tracks.iter().enumerate() {
+            if let (Some(&t), Some(&p)) = (track.times.last(), track.positions.last()) {
+                let position = [f64::from(p[0]), f64::from(p[1])];
+                let age = (now - f64::from(t)).max(0.0);
+                self.sightings
+                    .extend(mode_sightings(&self.now, i, track.id, position, age));
+            }
         }
         agents.reset(times, &self.current);
         predictor.predict_all(&tracks, agents)
@@ -151,18 +156,6 @@ impl World for ReplayWorld<'_> {
     fn sightings(&self, out: &mut Vec<Sighting>) {
         out.clone_from(&self.sightings);
     }
-}
-
-/// The last annotation (or sample) of `track` seen at `now`, with the predictor's velocity
-/// `state`; `None` for an empty track.
-fn sighting(track: &mppi_predictors::Track<'_>, state: &AgentState, now: f64) -> Option<Sighting> {
-    let (&t, &p) = (track.times.last()?, track.positions.last()?);
-    Some(Sighting {
-        id: track.id,
-        position: [f64::from(p[0]), f64::from(p[1])],
-        velocity: [f64::from(state.velocity[0]), f64::from(state.velocity[1])],
-        age: (now - f64::from(t)).max(0.0),
-    })
 }
 
 /// An episode's measurements and the robot's positions (start first, one per step).

@@ -76,7 +76,11 @@ impl EpisodeFilter {
 /// Pedestrians of a step: current positions and the chord velocity to the first prediction,
 /// `(q(t_0) - q(now)) / (t_0 - now)` (the exact displacement over the step for the paper's
 /// oracle, whose first prediction is one step ahead), or the current velocity when the first
-/// prediction is not later than now.
+/// prediction is not later than now. With more than one mode per pedestrian
+/// ([`mppi::AgentPredictions::modes`]) each mode is a pedestrian of its own, with its own
+/// chord velocity (pedestrian-major, modes in order), so the filter keeps clear of every
+/// mode; `max_pedestrians` then counts modes. Without a first prediction ahead the modes
+/// share the current velocity and the pedestrian is one.
 pub fn pedestrians_of(input: &FilterInput<'_>, out: &mut Vec<Pedestrian>) {
     let agents = input.agents;
     out.clear();
@@ -85,19 +89,22 @@ pub fn pedestrians_of(input: &FilterInput<'_>, out: &mut Vec<Pedestrian>) {
         .first()
         .map(|&t| f64::from(t) - input.time)
         .filter(|h| *h > 1e-6);
+    let modes = if ahead.is_some() { agents.modes() } else { 1 };
     for (i, a) in agents.current().iter().enumerate() {
         let position = [f64::from(a.position[0]), f64::from(a.position[1])];
-        let velocity = match ahead {
-            Some(h) => {
-                let next = agents.at(i, 0).position;
-                [
-                    (f64::from(next[0]) - position[0]) / h,
-                    (f64::from(next[1]) - position[1]) / h,
-                ]
-            }
-            None => [f64::from(a.velocity[0]), f64::from(a.velocity[1])],
-        };
-        out.push(Pedestrian { position, velocity });
+        out.extend((0..modes).map(|m| {
+            let velocity = match ahead {
+                Some(h) => {
+                    let next = agents.at_mode(i, m, 0).position;
+                    [
+                        (f64::from(next[0]) - position[0]) / h,
+                        (f64::from(next[1]) - position[1]) / h,
+                    ]
+                }
+                None => [f64::from(a.velocity[0]), f64::from(a.velocity[1])],
+            };
+            Pedestrian { position, velocity }
+        }));
     }
 }
 

@@ -85,3 +85,44 @@ fn a_returned_command_is_what_the_robot_executes() {
     assert!((end[0] - pose[0]).abs() < 1e-12 && (end[1] - pose[1]).abs() < 1e-12);
     assert_eq!(episode.result.steps, 4);
 }
+
+/// Each mode of a pedestrian is a pedestrian of the filter, with its own chord velocity to
+/// its first prediction; one mode is one pedestrian, as before modes existed.
+#[test]
+fn every_mode_is_a_pedestrian_of_the_filter() {
+    use mppi::{AgentPredictions, AgentState};
+    use safety_filter::benchmark::pedestrians_of;
+    let current = [AgentState::new(1.0, 2.0, 1.0, 0.0), AgentState::new(-3.0, 0.0, 0.0, 0.0)];
+    let mut agents = AgentPredictions::new();
+    agents.reset(&[0.5], &current);
+    let input = |agents| FilterInput {
+        step: 0,
+        time: 0.0,
+        dt: 0.1,
+        pose: [0.0; 3],
+        command: [0.0; 2],
+        optimal: &[],
+        agents,
+    };
+    let mut out = Vec::new();
+    pedestrians_of(&input(&agents), &mut out);
+    assert_eq!(out.len(), 2);
+    agents.set_modes(2);
+    for i in 0..2 {
+        // Mode 0 walks +x at 1 m/s, mode 1 -y at 2 m/s, over the 0.5 s to the prediction.
+        let c = current[i].position;
+        agents.mode_mut(i, 0).0[0].position = [c[0] + 0.5, c[1]];
+        agents.mode_mut(i, 1).0[0].position = [c[0], c[1] - 1.0];
+    }
+    pedestrians_of(&input(&agents), &mut out);
+    let got: Vec<([f64; 2], [f64; 2])> = out.iter().map(|p| (p.position, p.velocity)).collect();
+    assert_eq!(
+        got,
+        [
+            ([1.0, 2.0], [1.0, 0.0]),
+            ([1.0, 2.0], [0.0, -2.0]),
+            ([-3.0, 0.0], [1.0, 0.0]),
+            ([-3.0, 0.0], [0.0, -2.0]),
+        ]
+    );
+}

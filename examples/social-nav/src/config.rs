@@ -303,6 +303,21 @@ mod tests {
         );
     }
 
+    #[test]
+    fn the_modes_config_is_the_study_s_with_the_hypotheses_predictor() {
+        let mut modes = shipped_config("crowds/modes-cv-0.1.toml");
+        let study = shipped_config("crowds/study-cv-0.1.toml");
+        let predictor = modes.perception.predictor.take().unwrap();
+        let predictor = serde_json::to_value(&predictor).unwrap();
+        assert_eq!(predictor["kind"], "hypotheses");
+        assert_eq!(predictor["constant_velocity"]["window"], 10);
+        let mut expected = as_json(&study);
+        expected["perception"]["predictor"] = serde_json::Value::Null;
+        assert_eq!(as_json(&modes), expected);
+        // The default predictor writes no mode field.
+        assert!(!study.to_toml().contains("hypotheses") && !study.to_toml().contains("turn_stride"));
+    }
+
     fn shipped_config(file: &str) -> BenchmarkConfig {
         let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/configs");
         BenchmarkConfig::load(&Path::new(dir).join(file)).unwrap()

@@ -315,7 +315,7 @@ impl World for SceneWorld<'_> {
             .as_ref()
             .map(|(c, _)| c.pedestrians().iter().map(|p| p.position).collect());
         self.observer.fill_from(step, now, times, agents, current.as_deref())?;
-        self.observer.sightings(now, agents, &mut self.sightings);
+        self.observer.sightings(now, &mut self.sightings);
         Ok(())
     }
 

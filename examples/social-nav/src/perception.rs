@@ -179,7 +179,49 @@ enum Source {
         times: Vec<f32>,
         /// Observed positions, one list per pedestrian.
         positions: Vec<Vec<[f32; 2]>>,
+        /// Every mode's state of each pedestrian at the latest fill's time ([`states_now`]).
+        now: AgentPredictions,
     },
+}
+
+/// Each track's state at `now` under every mode of `predictor` (its predictions at the one
+/// time `now`, written into `view`); `current` gets mode 0's, the planner's current view (for
+/// a single-mode predictor, `predictor.predict(track, &[now], ..)` of each track).
+pub fn states_now(
+    predictor: &dyn Predictor,
+    tracks: &[Track<'_>],
+    now: f64,
+    view: &mut AgentPredictions,
+    current: &mut Vec<AgentState>,
+) -> Result<(), PredictError> {
+    current.clear();
+    current.resize(tracks.len(), AgentState::default());
+    view.reset(&[now as f32], current);
+    predictor.predict_all(tracks, view)?;
+    current.clear();
+    current.extend((0..tracks.len()).map(|i| view.at(i, 0)));
+    Ok(())
+}
+
+/// The sightings of agent `i` of `view` (a [`states_now`]) observed at `position` `age` seconds
+/// before now: one per mode, each with its mode's velocity now, in mode order (one sighting
+/// with a single-mode predictor).
+pub fn mode_sightings(
+    view: &AgentPredictions,
+    i: usize,
+    id: usize,
+    position: [f64; 2],
+    age: f64,
+) -> impl Iterator<Item = Sighting> + '_ {
+    (0..view.modes()).map(move |m| {
+        let v = view.at_mode(i, m, 0).velocity;
+        Sighting {
+            id,
+            position,
+            velocity: [f64::from(v[0]), f64::from(v[1])],
+            age,
+        }
+    })
 }
 
 /// `predictor`, wrapped so that its predictions carry `calibration`'s spread when given.
@@ -215,6 +257,7 @@ impl Observer {
                 dt,
                 times: Vec::new(),
                 positions: vec![Vec::new(); models.len()],
+                now: AgentPredictions::new(),
             },
         };
         Ok(Self { models, source })
@@ -236,10 +279,11 @@ impl Observer {
         self.fill_from(step, now, times, agents, None)
     }
 
-    /// The last observation of every pedestrian after a fill at `now` that gave `agents`:
-    /// the oracle's is the true state now; an observed one's is the latest noisy position,
-    /// the predictor's velocity now and the time since that observation.
-    pub fn sightings(&self, now: f64, agents: &AgentPredictions, out: &mut Vec<Sighting>) {
+    /// The last observation of every pedestrian after a fill at `now`: the oracle's is the
+    /// true state now; an observed one's is the latest noisy position, the predictor's
+    /// velocity now and the time since that observation, one sighting per mode of the
+    /// predictor ([`mode_sightings`]).
+    pub fn sightings(&self, now: f64, out: &mut Vec<Sighting>) {
         out.clear();
         let f64s = |v: [f32; 2]| [f64::from(v[0]), f64::from(v[1])];
         match &self.source {
@@ -252,22 +296,18 @@ impl Observer {
                     age: 0.0,
                 }
             })),
-            Source::Observed { times, positions, .. } => {
+            Source::Observed {
+                times,
+                positions,
+                now: view,
+                ..
+            } => {
                 let age = times.last().map_or(0.0, |&t| (now - f64::from(t)).max(0.0));
-                out.extend(
-                    positions
-                        .iter()
-                        .zip(agents.current())
-                        .enumerate()
-                        .filter_map(|(id, (obs, a))| {
-                            Some(Sighting {
-                                id,
-                                position: f64s(*obs.last()?),
-                                velocity: f64s(a.velocity),
-                                age,
-                            })
-                        }),
-                );
+                for (id, obs) in positions.iter().enumerate().filter(|(id, _)| *id < view.len()) {
+                    if let Some(last) = obs.last() {
+                        out.extend(mode_sightings(view, id, id, f64s(*last), age));
+                    }
+                }
             }
         }
     }
@@ -305,6 +345,7 @@ impl Observer {
                 dt,
                 times: seen,
                 positions,
+                now: view,
             } => {
                 // Observations from `history` steps before t = 0 up to now, one per step.
                 let first = if seen.is_empty() { 0 } else { step + *history };
@@ -336,10 +377,8 @@ impl Observer {
                     .collect();
                 // The planner's current view: the predictor's state at `now` (for constant
                 // velocity, the last observation and the estimated velocity).
-                let mut current = vec![AgentState::default(); tracks.len()];
-                for (c, track) in current.iter_mut().zip(&tracks) {
-                    predictor.predict(track, &[now as f32], std::slice::from_mut(c))?;
-                }
+                let mut current = Vec::new();
+                states_now(predictor.as_ref(), &tracks, now, view, &mut current)?;
                 agents.reset(times, &current);
                 predictor.predict_all(&tracks, agents)
             }
@@ -413,7 +452,7 @@ mod tests {
         // The oracle: the true state now.
         let mut oracle = Observer::new(&Perception::default(), walker(), 7, 0.1).unwrap();
         oracle.fill(2, 0.2, &[0.3], &mut agents).unwrap();
-        oracle.sightings(0.2, &agents, &mut seen);
+        oracle.sightings(0.2, &mut seen);
         assert_eq!(seen.len(), 1);
         assert_eq!((seen[0].id, seen[0].age, seen[0].velocity), (0, 0.0, [0.5, -1.0]));
         assert!((seen[0].position[0] - 1.1).abs() < 1e-12 && (seen[0].position[1] - 1.8).abs() < 1e-12);
@@ -427,7 +466,7 @@ mod tests {
         let mut observed = Observer::new(&perception, walker(), 7, 0.1).unwrap();
         observed.fill(0, 0.0, &[0.1], &mut agents).unwrap();
         observed.fill(1, 0.1, &[0.2], &mut agents).unwrap();
-        observed.sightings(0.1, &agents, &mut seen);
+        observed.sightings(0.1, &mut seen);
         let Source::Observed { positions, .. } = &observed.source else {
             unreachable!("a predictor observes")
         };
@@ -436,6 +475,36 @@ mod tests {
         let v = agents.current()[0].velocity;
         assert_eq!(seen[0].velocity, [f64::from(v[0]), f64::from(v[1])]);
         assert!(seen[0].age.abs() < 1e-6, "{:?}", seen[0]);
+    }
+
+    #[test]
+    fn every_mode_is_predicted_and_sighted() {
+        use mppi_predictors::{Hypotheses, Mode};
+        let perception = Perception {
+            predictor: Some(Box::new(Hypotheses::default())),
+            history: 4,
+            ..Perception::default()
+        };
+        let mut observer = Observer::new(&perception, walker(), 7, 0.1).unwrap();
+        let mut agents = AgentPredictions::new();
+        observer.fill(2, 0.2, &[0.3, 0.4], &mut agents).unwrap();
+        assert_eq!(agents.modes(), 3);
+        let mut seen = Vec::new();
+        observer.sightings(0.2, &mut seen);
+        assert_eq!(seen.len(), 3);
+        // Observed now, so every mode's velocity now is the estimate's: the walker's.
+        for s in &seen {
+            assert!((s.velocity[0] - 0.5).abs() < 1e-4 && (s.velocity[1] + 1.0).abs() < 1e-4, "{s:?}");
+            assert_eq!((s.id, s.position), (seen[0].id, seen[0].position));
+        }
+        // The current state and mode 0 are the constant-velocity prediction; the stopping
+        // mode lags behind it.
+        let c = agents.current()[0];
+        assert!((c.position[0] - 1.1).abs() < 1e-5 && (c.position[1] - 1.8).abs() < 1e-5, "{c:?}");
+        let stop = Mode::ALL.iter().position(|m| *m == Mode::Stopping).unwrap();
+        let (cv, slow) = (agents.at_mode(0, 0, 1), agents.at_mode(0, stop, 1));
+        assert!((cv.position[1] - 1.6).abs() < 1e-5, "{cv:?}");
+        assert!(slow.position[1] > cv.position[1] + 0.01, "{slow:?}");
     }
 
     fn table() -> Calibration {

@@ -12,6 +12,12 @@
 //! stayed inside its computed set; a contact while moving is with a pedestrian the stage did
 //! not see at the step's start or one outside its set ([`SetVerdict`]). Disabled (the
 //! default), the stage does nothing and the config leaves the section out.
+//!
+//! Every mode of a multi-hypothesis predictor is a sighting of its own (the observed
+//! position with that mode's velocity now, [`crate::perception::mode_sightings`]), so the
+//! acceleration-bounded reach is the union of the sets grown around each mode's extrapolation;
+//! the speed-bounded reach is the same for every mode (it reads the position only) and covers
+//! them all already. A pedestrian is inside when inside any of its sets.
 
 use mppi::error::{ConfigError, ensure, ensure_non_negative, ensure_positive};
 use serde::{Deserialize, Serialize};
@@ -204,12 +210,15 @@ impl PassiveSafety {
     }
 
     /// Where pedestrian `id`, at `position` at the end of the latest step, stood against the
-    /// set the stage computed for it.
+    /// sets the stage computed for it (inside: inside any, one per sighting, i.e. per mode).
     pub fn verdict(&self, id: usize, position: [f64; 2]) -> SetVerdict {
-        match self.ids.iter().position(|&i| i == id) {
-            None => SetVerdict::Unobserved,
-            Some(k) if self.sets[k].contains(self.duration, position) => SetVerdict::Inside,
-            Some(_) => SetVerdict::Outside,
+        let mut sets = self.ids.iter().zip(&self.sets).filter(|(i, _)| **i == id).peekable();
+        if sets.peek().is_none() {
+            SetVerdict::Unobserved
+        } else if sets.any(|(_, set)| set.contains(self.duration, position)) {
+            SetVerdict::Inside
+        } else {
+            SetVerdict::Outside
         }
     }
 
@@ -277,6 +286,28 @@ mod tests {
         assert_eq!(stage.verdict(4, [1.35, 0.0]), SetVerdict::Inside);
         assert_eq!(stage.verdict(4, [1.25, 0.0]), SetVerdict::Outside);
         assert_eq!(stage.verdict(5, [1.35, 0.0]), SetVerdict::Unobserved);
+    }
+
+    #[test]
+    fn every_mode_s_set_is_checked_and_inside_any_is_inside() {
+        // Two modes of one pedestrian 2 m ahead: standing, or walking at the robot at 5 m/s.
+        // Acceleration reach with no bound beyond the noise margin (0.3 m): the walking mode's
+        // disc is at x = 1.5 after 0.1 s, so the robot keeps x <= 1.5 - 0.85 at the step's
+        // end: 6.5 m/s; the standing mode alone would allow 11.5 m/s.
+        let config = PassiveSafetyConfig {
+            max_acceleration: 0.0,
+            velocity_error: 0.0,
+            ..enabled(ReachModel::Acceleration)
+        };
+        let mut stage = PassiveSafety::new(&config, 0.1, 0.55).unwrap();
+        let standing = seen(2, [2.0, 0.0], [0.0; 2], 0.0);
+        let walking = seen(2, [2.0, 0.0], [-5.0, 0.0], 0.0);
+        assert_eq!(stage.secure([0.0; 3], 11.0, 0.0, 0.1, &[standing]), None);
+        let v = stage.secure([0.0; 3], 11.0, 0.0, 0.1, &[standing, walking]).unwrap();
+        assert!(v <= 6.5 && v > 6.499, "{v}");
+        assert_eq!(stage.verdict(2, [1.4, 0.0]), SetVerdict::Inside);
+        assert_eq!(stage.verdict(2, [2.2, 0.0]), SetVerdict::Inside);
+        assert_eq!(stage.verdict(2, [1.75, 0.5]), SetVerdict::Outside);
     }
 
     #[test]
