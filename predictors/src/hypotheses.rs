@@ -386,12 +386,15 @@ mod tests {
             ..Hypotheses::default()
         };
         let mut out = [AgentState::default(); 1];
-        h.predict_mode(Mode::ConstantTurnRate, &track, &[2.0], &mut out).unwrap();
+        h.predict_mode(Mode::ConstantTurnRate, &track, &[2.0], &mut out)
+            .unwrap();
         let hand = on(2.0);
         let err = (out[0].position[0] - hand[0]).hypot(out[0].position[1] - hand[1]);
         assert!(err < 1e-4, "{out:?} vs {hand:?}");
         let every = Hypotheses::default();
-        every.predict_mode(Mode::ConstantTurnRate, &track, &[2.0], &mut out).unwrap();
+        every
+            .predict_mode(Mode::ConstantTurnRate, &track, &[2.0], &mut out)
+            .unwrap();
         assert!((out[0].position[0] - hand[0]).hypot(out[0].position[1] - hand[1]) > 0.05);
     }
 

@@ -411,7 +411,11 @@ fn pgif_over_modes_agrees() {
                 for (s, &t) in states.iter_mut().zip(&times) {
                     // On, turned by 0.5 rad/s (velocity rotated), or slowed by a factor.
                     let (c, sn) = (0.5 * t * m as f32).sin_cos();
-                    let (ux, uy) = if m == 1 { (vx * sn - vy * c, vx * c + vy * sn) } else { (vx, vy) };
+                    let (ux, uy) = if m == 1 {
+                        (vx * sn - vy * c, vx * c + vy * sn)
+                    } else {
+                        (vx, vy)
+                    };
                     let k = if m == 2 { 1.0 / (1.0 + t) } else { 1.0 };
                     *s = AgentState::new(w.position[0] + ux * k * t, w.position[1] + uy * k * t, ux * k, uy * k);
                 }
@@ -425,7 +429,10 @@ fn pgif_over_modes_agrees() {
             assert!(rel <= Tolerance::GPU.cost, "solve {step} rollout {k}: cpu {a} wgpu {b}");
         }
         for (a, b) in cpu.nominal().iter().zip(wgpu.nominal()) {
-            assert!((a - b).abs() <= Tolerance::GPU.nominal, "solve {step} nominal: cpu {a} wgpu {b}");
+            assert!(
+                (a - b).abs() <= Tolerance::GPU.nominal,
+                "solve {step} nominal: cpu {a} wgpu {b}"
+            );
         }
         mppi::problem::step_single(cpu.problem().dynamics(), &mut state, &command, config.dt);
     }

@@ -92,18 +92,23 @@ fn a_returned_command_is_what_the_robot_executes() {
 fn every_mode_is_a_pedestrian_of_the_filter() {
     use mppi::{AgentPredictions, AgentState};
     use safety_filter::benchmark::pedestrians_of;
-    let current = [AgentState::new(1.0, 2.0, 1.0, 0.0), AgentState::new(-3.0, 0.0, 0.0, 0.0)];
+    let current = [
+        AgentState::new(1.0, 2.0, 1.0, 0.0),
+        AgentState::new(-3.0, 0.0, 0.0, 0.0),
+    ];
     let mut agents = AgentPredictions::new();
     agents.reset(&[0.5], &current);
-    let input = |agents| FilterInput {
-        step: 0,
-        time: 0.0,
-        dt: 0.1,
-        pose: [0.0; 3],
-        command: [0.0; 2],
-        optimal: &[],
-        agents,
-    };
+    fn input(agents: &AgentPredictions) -> FilterInput<'_> {
+        FilterInput {
+            step: 0,
+            time: 0.0,
+            dt: 0.1,
+            pose: [0.0; 3],
+            command: [0.0; 2],
+            optimal: &[],
+            agents,
+        }
+    }
     let mut out = Vec::new();
     pedestrians_of(&input(&agents), &mut out);
     assert_eq!(out.len(), 2);

@@ -307,13 +307,12 @@ mod tests {
     fn the_modes_config_is_the_study_s_with_the_hypotheses_predictor() {
         let mut modes = shipped_config("crowds/modes-cv-0.1.toml");
         let study = shipped_config("crowds/study-cv-0.1.toml");
-        let predictor = modes.perception.predictor.take().unwrap();
+        let cv = shipped_config("crowds/study-cv-0.1.toml").perception.predictor;
+        let predictor = std::mem::replace(&mut modes.perception.predictor, cv).unwrap();
         let predictor = serde_json::to_value(&predictor).unwrap();
         assert_eq!(predictor["kind"], "hypotheses");
         assert_eq!(predictor["constant_velocity"]["window"], 10);
-        let mut expected = as_json(&study);
-        expected["perception"]["predictor"] = serde_json::Value::Null;
-        assert_eq!(as_json(&modes), expected);
+        assert_eq!(as_json(&modes), as_json(&study));
         // The default predictor writes no mode field.
         assert!(!study.to_toml().contains("hypotheses") && !study.to_toml().contains("turn_stride"));
     }

@@ -494,13 +494,19 @@ mod tests {
         assert_eq!(seen.len(), 3);
         // Observed now, so every mode's velocity now is the estimate's: the walker's.
         for s in &seen {
-            assert!((s.velocity[0] - 0.5).abs() < 1e-4 && (s.velocity[1] + 1.0).abs() < 1e-4, "{s:?}");
+            assert!(
+                (s.velocity[0] - 0.5).abs() < 1e-4 && (s.velocity[1] + 1.0).abs() < 1e-4,
+                "{s:?}"
+            );
             assert_eq!((s.id, s.position), (seen[0].id, seen[0].position));
         }
         // The current state and mode 0 are the constant-velocity prediction; the stopping
         // mode lags behind it.
         let c = agents.current()[0];
-        assert!((c.position[0] - 1.1).abs() < 1e-5 && (c.position[1] - 1.8).abs() < 1e-5, "{c:?}");
+        assert!(
+            (c.position[0] - 1.1).abs() < 1e-5 && (c.position[1] - 1.8).abs() < 1e-5,
+            "{c:?}"
+        );
         let stop = Mode::ALL.iter().position(|m| *m == Mode::Stopping).unwrap();
         let (cv, slow) = (agents.at_mode(0, 0, 1), agents.at_mode(0, stop, 1));
         assert!((cv.position[1] - 1.6).abs() < 1e-5, "{cv:?}");
