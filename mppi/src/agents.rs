@@ -290,10 +290,10 @@ mod tests {
         assert_eq!((p.modes(), p.weight(1, 0)), (1, 1.0));
         p.set_modes(3);
         assert_eq!(p.modes(), 3);
-        for i in 0..2 {
+        for (i, c) in current.iter().enumerate() {
             let sum: f32 = (0..3).map(|m| p.weight(i, m)).sum();
             assert!((sum - 1.0).abs() < 1e-6, "{sum}");
-            assert_eq!(p.mode(i, 2).0, &[current[i]; 2]);
+            assert_eq!(p.mode(i, 2).0, &[*c; 2]);
         }
         let (states, weight) = p.mode_mut(1, 2);
         states[1] = AgentState::new(9.0, 9.0, 0.0, 0.0);

@@ -113,9 +113,9 @@ fn every_mode_is_a_pedestrian_of_the_filter() {
     pedestrians_of(&input(&agents), &mut out);
     assert_eq!(out.len(), 2);
     agents.set_modes(2);
-    for i in 0..2 {
+    for (i, a) in current.iter().enumerate() {
         // Mode 0 walks +x at 1 m/s, mode 1 -y at 2 m/s, over the 0.5 s to the prediction.
-        let c = current[i].position;
+        let c = a.position;
         agents.mode_mut(i, 0).0[0].position = [c[0] + 0.5, c[1]];
         agents.mode_mut(i, 1).0[0].position = [c[0], c[1] - 1.0];
     }
