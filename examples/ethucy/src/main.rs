@@ -110,6 +110,12 @@ struct ReplayArgs {
     /// Observation intervals the constant-velocity prediction averages over.
     #[arg(long, default_value_t = 1)]
     cv_window: usize,
+    /// Predict every pedestrian with three weighted modes (constant velocity over
+    /// --cv-window, constant turn rate, stopping: the hypotheses predictor at its defaults)
+    /// instead of constant velocity alone; PGIF, the filter and the passive-safety stage read
+    /// every mode.
+    #[arg(long)]
+    hypotheses: bool,
     /// Annotations kept per observed pedestrian.
     #[arg(long, default_value_t = 8)]
     history: usize,
@@ -297,6 +303,7 @@ fn replay_options(args: &Args) -> Result<ReplayOptions, mppi::ConfigError> {
         configs: r.config.clone(),
         steps_per_metre: r.steps_per_metre,
         cv_window: r.cv_window,
+        hypotheses: r.hypotheses,
         history: r.history,
         filter: r
             .filter

@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use mppi::ConfigError;
-use mppi_predictors::ConstantVelocity;
+use mppi_predictors::{ConstantVelocity, Hypotheses};
 use safety_filter::SafetyFilterConfig;
 use social_nav::config::BenchmarkConfig;
 use social_nav::crowd::PedestrianMode;
@@ -46,6 +46,10 @@ pub struct ReplayOptions {
     pub steps_per_metre: f64,
     /// Observation intervals the constant-velocity prediction averages over.
     pub cv_window: usize,
+    /// Predict every pedestrian with three modes ([`mppi_predictors::Hypotheses`]: its
+    /// constant-velocity mode over `cv_window`, the other fields at their defaults) instead
+    /// of constant velocity alone (default off).
+    pub hypotheses: bool,
     /// Annotations kept per observed pedestrian.
     pub history: usize,
     /// Also run every method through this safety filter (rows `LABEL+cbf`).
@@ -68,6 +72,7 @@ impl ReplayOptions {
             configs: Vec::new(),
             steps_per_metre: DEFAULT_STEPS_PER_METRE,
             cv_window: 1,
+            hypotheses: false,
             history: 8,
             filter: None,
             pedestrians: None,
@@ -123,7 +128,14 @@ pub struct ReplaySetup {
     scenarios: Vec<Vec<Scenario>>,
     plan: ScenarioPlan,
     scene_info: Vec<serde_json::Value>,
-    predictor: ConstantVelocity,
+    predictor: ReplayPredictor,
+}
+
+/// The replay's predictor.
+#[derive(Debug)]
+enum ReplayPredictor {
+    ConstantVelocity(ConstantVelocity),
+    Hypotheses(Hypotheses),
 }
 
 impl ReplaySetup {
@@ -196,7 +208,15 @@ impl ReplaySetup {
             scenarios.push(all);
             scene_info.push(info);
         }
-        let predictor = ConstantVelocity { window: o.cv_window };
+        let constant_velocity = ConstantVelocity { window: o.cv_window };
+        let predictor = if o.hypotheses {
+            ReplayPredictor::Hypotheses(Hypotheses {
+                constant_velocity,
+                ..Hypotheses::default()
+            })
+        } else {
+            ReplayPredictor::ConstantVelocity(constant_velocity)
+        };
         Ok(Self {
             options,
             configs,
@@ -236,10 +256,14 @@ impl ReplaySetup {
         scenes
     }
 
-    /// What the planner is given: constant-velocity predictions over the history.
+    /// What the planner is given: constant-velocity predictions over the history (with
+    /// `hypotheses`, three modes).
     pub fn perception(&self) -> Perception<'_> {
         Perception {
-            predictor: &self.predictor,
+            predictor: match &self.predictor {
+                ReplayPredictor::ConstantVelocity(p) => p,
+                ReplayPredictor::Hypotheses(p) => p,
+            },
             history: self.options.history,
         }
     }
@@ -256,7 +280,7 @@ impl ReplaySetup {
             .iter()
             .map(|c| (c.name.clone(), c.config.to_toml()))
             .collect();
-        serde_json::json!({
+        let mut run = serde_json::json!({
             "frame_step": o.frame_step,
             "plan": self.plan,
             "cv_window": o.cv_window,
@@ -267,7 +291,12 @@ impl ReplaySetup {
             "configs": configs,
             "filter": o.filter,
             "scenes": self.scene_info,
-        })
+        });
+        if o.hypotheses {
+            // Named only when on, so that a run without it writes what it wrote before.
+            run["hypotheses"] = true.into();
+        }
+        run
     }
 
     /// Runs every method on the scenarios of the run, or of `shard`'s windows, on `threads`

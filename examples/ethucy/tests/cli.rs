@@ -116,3 +116,26 @@ fn a_summary_without_any_pedestrian_says_none_instead_of_nan() {
     let json = serde_json::to_value(&summaries[0]).unwrap();
     assert!(json["min_clearance_mean"].is_null(), "{json}");
 }
+
+/// `hypotheses` predicts three modes per pedestrian: the run says so, runs, and differs from
+/// constant velocity alone; off, the run's description has no such key.
+#[test]
+fn the_hypotheses_predictor_is_named_only_when_on() {
+    let plain = ReplaySetup::new(one_window(Vec::new(), "pgif@paper"), &mut |_| {}).unwrap();
+    assert!(plain.run_info().get("hypotheses").is_none());
+    let modes = ReplaySetup::new(
+        ReplayOptions {
+            hypotheses: true,
+            ..one_window(Vec::new(), "pgif@paper")
+        },
+        &mut |_| {},
+    )
+    .unwrap();
+    assert_eq!(modes.run_info()["hypotheses"], true);
+    let (a, b) = (plain.run(None, 1, &|| {}).unwrap(), modes.run(None, 1, &|| {}).unwrap());
+    assert_eq!(a.len(), b.len());
+    assert!(
+        a.iter().zip(&b).any(|(a, b)| a.result != b.result),
+        "three modes change the plan"
+    );
+}
