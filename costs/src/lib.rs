@@ -61,6 +61,19 @@ fn check_weights(field: &str, weights: &[f32]) -> Result<(), ConfigError> {
     Ok(())
 }
 
+/// Each per-component field, as `(name, length)`, against the model's `dim` `unit`s (e.g.
+/// "state components"): the error names the field that is off. Checked in `check_dims`, not in
+/// `validate`, where two fields that disagree could not say which of them is wrong.
+fn check_lengths<F: AsRef<str>>(
+    unit: &str,
+    dim: usize,
+    fields: impl IntoIterator<Item = (F, usize)>,
+) -> Result<(), ConfigError> {
+    fields
+        .into_iter()
+        .try_for_each(|(field, len)| mppi::error::ensure_dim(&format!("{} ({unit})", field.as_ref()), dim, len))
+}
+
 /// Weights must be finite and non-negative.
 fn check_weight(name: &str, weight: f32) -> Result<(), ConfigError> {
     ensure_non_negative(&format!("{name}.weight"), weight)
@@ -88,7 +101,21 @@ fn check_predictions(name: &str, agents: &AgentPredictions, points: usize) -> Re
 
 #[cfg(test)]
 pub(crate) mod test_util {
-    use mppi::{Batch, Cost};
+    use mppi::{Batch, ConfigError, Cost};
+
+    /// The field (or the dimension) the error of `cost`'s `validate` or, against a model of
+    /// `state_dim` and `control_dim`, of its `check_dims` names.
+    pub fn named(cost: &dyn Cost, state_dim: usize, control_dim: usize) -> String {
+        match cost
+            .validate()
+            .and_then(|()| cost.check_dims(state_dim, control_dim))
+            .unwrap_err()
+        {
+            ConfigError::Invalid { field, .. } => field,
+            ConfigError::Dimension { what, .. } => what,
+            e => panic!("{e}"),
+        }
+    }
 
     /// Running cost of `cost` at `point` for single positions, finished.
     pub fn running_at(cost: &dyn Cost, point: usize, positions: &[[f32; 2]]) -> Vec<f32> {

@@ -206,6 +206,8 @@ fn occupied() -> f32 {
 #[typetag::serde(name = "costmap")]
 impl CostSpec for CostmapSpec {
     fn build(&self) -> Result<Box<dyn Cost>, ConfigError> {
+        // Named as the spec's field here: `load_map` would name its own parameter.
+        check_fill("costmap.unknown", self.unknown)?;
         let mut costmap = Costmap::new(load_map(&self.map, self.unknown)?, self.inflation, self.weight)?;
         costmap.outside = self.outside;
         crate::validated(&costmap)
@@ -331,6 +333,9 @@ mod tests {
         assert!(e.to_string().contains("none.yaml"), "{e}");
         let typo: Result<Box<dyn CostSpec>, _> = toml::from_str(&format!("{toml}wieght = 1.0\n"));
         assert!(typo.unwrap_err().to_string().contains("wieght"));
+        // A bad value for the map's unknown cells names the spec's field.
+        let spec: Box<dyn CostSpec> = toml::from_str(&format!("{toml}unknown = 1.5\n")).unwrap();
+        assert_eq!(spec.build().err().unwrap().field(), Some("costmap.unknown"));
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -1,6 +1,6 @@
 //! Quadratic tracking of a target control, diagonal weights.
 
-use mppi::error::{ensure, ensure_dim};
+use mppi::error::ensure;
 use mppi::gpu::GpuForm;
 use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
@@ -29,7 +29,6 @@ impl Cost for ControlTracking {
     }
 
     fn validate(&self) -> Result<(), ConfigError> {
-        ensure_dim("control_tracking.target", self.weights.len(), self.target.len())?;
         ensure(
             self.target.iter().all(|v| v.is_finite()),
             "control_tracking.target",
@@ -39,11 +38,16 @@ impl Cost for ControlTracking {
         crate::check_weights("control_tracking.weights", &self.weights)
     }
 
+    /// The target and the weights each against the model's control channels, so the error
+    /// names the one that is off.
     fn check_dims(&self, _state_dim: usize, control_dim: usize) -> Result<(), ConfigError> {
-        ensure_dim(
-            "control_tracking.weights (control channels)",
+        crate::check_lengths(
+            "control channels",
             control_dim,
-            self.weights.len(),
+            [
+                ("control_tracking.target", self.target.len()),
+                ("control_tracking.weights", self.weights.len()),
+            ],
         )
     }
 
@@ -106,11 +110,7 @@ mod tests {
 
     #[test]
     fn each_bad_parameter_is_named() {
-        let field = |c: ControlTracking| match c.validate().unwrap_err() {
-            ConfigError::Invalid { field, .. } => field,
-            ConfigError::Dimension { what, .. } => what,
-            e => panic!("{e}"),
-        };
+        let field = |c: ControlTracking| crate::test_util::named(&c, 3, 2);
         let good = ControlTracking {
             target: vec![0.0, 1.0],
             weights: vec![1.0, 1.0],
@@ -120,7 +120,14 @@ mod tests {
                 target: vec![0.0],
                 ..good.clone()
             }),
-            "control_tracking.target"
+            "control_tracking.target (control channels)"
+        );
+        assert_eq!(
+            field(ControlTracking {
+                weights: vec![1.0],
+                ..good.clone()
+            }),
+            "control_tracking.weights (control channels)"
         );
         assert_eq!(
             field(ControlTracking {

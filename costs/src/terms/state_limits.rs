@@ -1,6 +1,6 @@
 //! Soft box limits on state components (e.g. a speed limit).
 
-use mppi::error::{ensure, ensure_dim};
+use mppi::error::ensure;
 use mppi::gpu::GpuForm;
 use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
@@ -33,7 +33,6 @@ impl Cost for StateLimits {
 
     fn validate(&self) -> Result<(), ConfigError> {
         crate::check_weight("state_limits", self.weight)?;
-        ensure_dim("state_limits.max", self.min.len(), self.max.len())?;
         for (i, (lo, hi)) in self.min.iter().zip(&self.max).enumerate() {
             ensure(
                 !lo.is_nan() && *lo < f32::INFINITY,
@@ -51,8 +50,16 @@ impl Cost for StateLimits {
         Ok(())
     }
 
+    /// Each bound's list against the model's state, so the error names the one that is off.
     fn check_dims(&self, state_dim: usize, _control_dim: usize) -> Result<(), ConfigError> {
-        ensure_dim("state_limits.min (state components)", state_dim, self.min.len())
+        crate::check_lengths(
+            "state components",
+            state_dim,
+            [
+                ("state_limits.min", self.min.len()),
+                ("state_limits.max", self.max.len()),
+            ],
+        )
     }
 
     fn running(&self, _point: usize, state: &Batch<'_>, _control: &Batch<'_>, acc: &mut [f32]) {
@@ -126,11 +133,7 @@ mod tests {
 
     #[test]
     fn each_bad_parameter_is_named() {
-        let field = |c: StateLimits| match c.validate().unwrap_err() {
-            ConfigError::Invalid { field, .. } => field,
-            ConfigError::Dimension { what, .. } => what,
-            e => panic!("{e}"),
-        };
+        let field = |c: StateLimits| crate::test_util::named(&c, 2, 1);
         let good = StateLimits {
             min: vec![0.0, 0.0],
             max: vec![1.0, 1.0],
@@ -148,7 +151,14 @@ mod tests {
                 max: vec![1.0],
                 ..good.clone()
             }),
-            "state_limits.max"
+            "state_limits.max (state components)"
+        );
+        assert_eq!(
+            field(StateLimits {
+                min: vec![0.0],
+                ..good.clone()
+            }),
+            "state_limits.min (state components)"
         );
         assert_eq!(
             field(StateLimits {

@@ -1,6 +1,6 @@
 //! Quadratic tracking of a target state or a reference trajectory, diagonal weights.
 
-use mppi::error::{ensure, ensure_dim};
+use mppi::error::ensure;
 use mppi::gpu::GpuForm;
 use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
@@ -120,32 +120,41 @@ impl Cost for StateTracking {
         )?;
         for (t, row) in self.reference.iter().enumerate() {
             let field = format!("state_tracking.reference[{t}]");
-            ensure_dim(&field, self.weights.len(), row.len())?;
             ensure(row.iter().all(|v| v.is_finite()), &field, row, "must be finite")?;
         }
         crate::check_weights("state_tracking.weights", &self.weights)?;
         crate::check_weights("state_tracking.terminal_weights", &self.terminal_weights)?;
-        if !self.terminal_weights.is_empty() {
-            ensure_dim(
-                "state_tracking.terminal_weights",
-                self.weights.len(),
-                self.terminal_weights.len(),
-            )?;
-        }
         for (n, &i) in self.angles.iter().enumerate() {
             let field = format!("state_tracking.angles[{n}]");
-            ensure(i < self.weights.len(), &field, i, "must name a state component")?;
             ensure(!self.angles[..n].contains(&i), &field, i, "is listed twice")?;
         }
         Ok(())
     }
 
+    /// Each per-component field against the model's state, so the error names the one that
+    /// is off.
     fn check_dims(&self, state_dim: usize, _control_dim: usize) -> Result<(), ConfigError> {
-        ensure_dim(
-            "state_tracking.weights (state components)",
+        let terminal = (!self.terminal_weights.is_empty()).then_some((
+            "state_tracking.terminal_weights".to_owned(),
+            self.terminal_weights.len(),
+        ));
+        let rows = self
+            .reference
+            .iter()
+            .enumerate()
+            .map(|(t, row)| (format!("state_tracking.reference[{t}]"), row.len()));
+        crate::check_lengths(
+            "state components",
             state_dim,
-            self.weights.len(),
-        )
+            std::iter::once(("state_tracking.weights".to_owned(), self.weights.len()))
+                .chain(terminal)
+                .chain(rows),
+        )?;
+        for (n, &i) in self.angles.iter().enumerate() {
+            let field = format!("state_tracking.angles[{n}]");
+            ensure(i < state_dim, &field, i, "must name a state component")?;
+        }
+        Ok(())
     }
 
     fn running(&self, point: usize, state: &Batch<'_>, _control: &Batch<'_>, acc: &mut [f32]) {
@@ -254,15 +263,16 @@ mod tests {
         assert!((-PI..PI).contains(&wrap_angle(-PI)), "-pi stays in [-pi, pi)");
     }
 
+    fn named(c: &StateTracking, state_dim: usize) -> String {
+        crate::test_util::named(c, state_dim, 1)
+    }
+
     #[test]
     fn each_bad_parameter_is_named() {
-        let field = |c: StateTracking| match c.validate().unwrap_err() {
-            ConfigError::Invalid { field, .. } => field,
-            ConfigError::Dimension { what, .. } => what,
-            e => panic!("{e}"),
-        };
+        let field = |c: StateTracking| named(&c, 2);
         let good = StateTracking::to_state(vec![1.0, 2.0], vec![1.0, 1.0]).with_terminal(2.0);
         good.validate().unwrap();
+        good.check_dims(2, 1).unwrap();
         assert_eq!(
             field(StateTracking {
                 reference: vec![],
@@ -274,7 +284,7 @@ mod tests {
             reference: vec![vec![1.0, 2.0], vec![1.0]],
             ..good.clone()
         };
-        assert_eq!(field(short), "state_tracking.reference[1]");
+        assert_eq!(field(short), "state_tracking.reference[1] (state components)");
         let nan = StateTracking {
             reference: vec![vec![f32::NAN, 2.0]],
             ..good.clone()
@@ -291,12 +301,28 @@ mod tests {
             terminal_weights: vec![1.0],
             ..good.clone()
         };
-        assert_eq!(field(terminal), "state_tracking.terminal_weights");
+        assert_eq!(field(terminal), "state_tracking.terminal_weights (state components)");
         assert_eq!(field(good.clone().with_angles(vec![2])), "state_tracking.angles[0]");
         assert_eq!(
             field(good.clone().with_angles(vec![1, 0, 1])),
             "state_tracking.angles[2]"
         );
         assert!(good.check_dims(3, 1).is_err());
+    }
+
+    /// Too few weights for a right reference blame the weights, a short reference row with the
+    /// right weights blames the row: the model's state decides which one is off.
+    #[test]
+    fn a_length_mismatch_names_the_field_that_is_off() {
+        let target = vec![0.0; 4];
+        let few_weights = StateTracking::to_state(target.clone(), vec![1.0, 1.0]);
+        assert_eq!(named(&few_weights, 4), "state_tracking.weights (state components)");
+        let short_row = StateTracking::to_state(vec![0.0; 2], vec![1.0; 4]);
+        assert_eq!(named(&short_row, 4), "state_tracking.reference[0] (state components)");
+        let later_row = StateTracking {
+            reference: vec![target.clone(), vec![0.0; 3]],
+            ..StateTracking::to_state(target, vec![1.0; 4])
+        };
+        assert_eq!(named(&later_row, 4), "state_tracking.reference[1] (state components)");
     }
 }
