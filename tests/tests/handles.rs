@@ -249,3 +249,75 @@ fn a_boxed_backend_is_told_of_every_change() {
     assert!(controller.replace_dynamics(Box::new(DoubleIntegrator)).is_err());
     assert_eq!(told.load(std::sync::atomic::Ordering::Relaxed), 3);
 }
+
+/// A lane-form integrator `x += gain u dt`; a gain that is not finite and > 0 is refused.
+#[derive(Clone)]
+struct Gained {
+    gain: f32,
+}
+
+impl mppi::RealDynamics for Gained {
+    fn name(&self) -> &str {
+        "gained integrator"
+    }
+    fn state_dim(&self) -> usize {
+        1
+    }
+    fn control_dim(&self) -> usize {
+        1
+    }
+    fn validate(&self) -> Result<(), mppi::ConfigError> {
+        mppi::error::ensure_positive("gained.gain", self.gain)
+    }
+    #[inline(always)]
+    fn step<R: mppi::Real>(&self, x: &mut [R], u: &[R], dt: R) {
+        x[0] += u[0] * dt * self.gain;
+    }
+}
+
+/// A lane-form squared distance of the first state component to `goal`, which must be finite.
+#[derive(Clone)]
+struct ToGoal {
+    goal: f32,
+}
+
+impl mppi::RealCost for ToGoal {
+    fn name(&self) -> &str {
+        "to goal"
+    }
+    fn validate(&self) -> Result<(), mppi::ConfigError> {
+        mppi::error::ensure_finite("to_goal.goal", self.goal)
+    }
+    #[inline(always)]
+    fn running<R: mppi::Real>(&self, x: &[R], _u: &[R], _point: usize) -> R {
+        (x[0] - self.goal) * (x[0] - self.goal)
+    }
+}
+
+/// Lane-form parts change through their handles as built-in ones do: a new goal reverses the
+/// command; a bad goal or gain is refused and the part keeps its value.
+#[test]
+fn lane_form_parts_change_through_handles_and_refuse_bad_values() {
+    use mppi::{LaneCost, LaneDynamics};
+    let mut problem = Problem::new(LaneDynamics::new(Gained { gain: 1.0 }).unwrap());
+    let goal = problem.add_cost(LaneCost::new(ToGoal { goal: 1.0 }));
+    let model = problem.dynamics_handle::<LaneDynamics<Gained>>().unwrap();
+    let config = MppiConfig {
+        temperature: 0.1,
+        ..MppiConfig::for_bounds(&[-1.0], &[1.0])
+    };
+    let mut controller = Controller::new(config, problem, SerialBackend::default()).unwrap();
+    assert!(controller.command(&[0.0]).unwrap()[0] > 0.0);
+    controller.update_part(goal, |c| c.model_mut().goal = -1.0).unwrap();
+    let reversed = (0..10).map(|_| controller.command(&[0.0]).unwrap()[0]).last().unwrap();
+    assert!(reversed < 0.0, "{reversed}");
+
+    let refused = controller.update_part(goal, |c| c.model_mut().goal = f32::NAN);
+    assert_eq!(refused.unwrap_err().field(), Some("to_goal.goal"));
+    assert_eq!(controller.part(goal).unwrap().model().goal, -1.0);
+    let refused = controller.update_part(model, |m| m.model_mut().gain = -2.0);
+    assert_eq!(refused.unwrap_err().field(), Some("gained.gain"));
+    assert_eq!(controller.part(model).unwrap().model().gain, 1.0);
+    controller.update_part(model, |m| m.model_mut().gain = 2.0).unwrap();
+    assert_eq!(controller.part(model).unwrap().model().gain, 2.0);
+}

@@ -14,6 +14,11 @@ pub trait RealDynamics: Send + Sync + 'static {
     fn state_dim(&self) -> usize;
     /// Number of control components (1 to [`MAX_SAMPLE_DIM`]).
     fn control_dim(&self) -> usize;
+    /// Checks the model's own parameters, as [`Dynamics::validate`] does: when the controller
+    /// is built and when the model is changed through its [`Handle`](crate::Handle).
+    fn validate(&self) -> Result<(), ConfigError> {
+        Ok(())
+    }
     /// Advances `x` by `dt` under `u`, for one rollout (`f32`) or several ([`Lanes`]).
     fn step<R: Real>(&self, x: &mut [R], u: &[R], dt: R);
 }
@@ -23,6 +28,11 @@ pub trait RealDynamics: Send + Sync + 'static {
 pub trait RealCost: Send + Sync + 'static {
     /// A short name for reports.
     fn name(&self) -> &str;
+    /// Checks the term's own parameters, as [`Cost::validate`] does: when the controller is
+    /// built and when the term is changed through its [`Handle`](crate::Handle).
+    fn validate(&self) -> Result<(), ConfigError> {
+        Ok(())
+    }
     /// Checks the term against the model's dimensions when the controller is built.
     fn check_dims(&self, _state_dim: usize, _control_dim: usize) -> Result<(), ConfigError> {
         Ok(())
@@ -158,6 +168,12 @@ fn accumulate<M: RealCost>(model: &M, part: Part, state: &[f32], control: &[f32]
 }
 
 /// A [`RealDynamics`] model as a batched [`Dynamics`].
+///
+/// It is `Clone` when the model is, so a [`Handle`](crate::Handle) to it changes the model
+/// between solves with [`Controller::update_part`](crate::Controller::update_part) and
+/// [`LaneDynamics::model_mut`], validated ([`RealDynamics::validate`], the dimensions kept) and
+/// refused, the model unchanged, as a built-in model is (see [`crate::problem`]).
+#[derive(Clone)]
 pub struct LaneDynamics<M> {
     model: M,
 }
@@ -165,12 +181,7 @@ pub struct LaneDynamics<M> {
 impl<M: RealDynamics> LaneDynamics<M> {
     /// Wraps `model`; its dimensions must be in `1..=MAX_SAMPLE_DIM`.
     pub fn new(model: M) -> Result<Self, ConfigError> {
-        for (field, dim) in [
-            ("dynamics.state_dim", model.state_dim()),
-            ("dynamics.control_dim", model.control_dim()),
-        ] {
-            ensure(dim > 0 && dim <= MAX_SAMPLE_DIM, field, dim, "must be in 1..=32")?;
-        }
+        check_lane_dims(&model)?;
         Ok(Self { model })
     }
 
@@ -178,6 +189,22 @@ impl<M: RealDynamics> LaneDynamics<M> {
     pub fn model(&self) -> &M {
         &self.model
     }
+
+    /// The wrapped model, to change (on a copy, through a handle: see [`LaneDynamics`]).
+    pub fn model_mut(&mut self) -> &mut M {
+        &mut self.model
+    }
+}
+
+/// A lane-form model's dimensions must fit the buffers of [`MAX_SAMPLE_DIM`] components.
+fn check_lane_dims(model: &impl RealDynamics) -> Result<(), ConfigError> {
+    for (field, dim) in [
+        ("dynamics.state_dim", model.state_dim()),
+        ("dynamics.control_dim", model.control_dim()),
+    ] {
+        ensure(dim > 0 && dim <= MAX_SAMPLE_DIM, field, dim, "must be in 1..=32")?;
+    }
+    Ok(())
 }
 
 impl<M: RealDynamics> Dynamics for LaneDynamics<M> {
@@ -193,6 +220,11 @@ impl<M: RealDynamics> Dynamics for LaneDynamics<M> {
         self.model.control_dim()
     }
 
+    fn validate(&self) -> Result<(), ConfigError> {
+        check_lane_dims(&self.model)?;
+        self.model.validate()
+    }
+
     fn step(&self, state: &mut BatchMut<'_>, control: &Batch<'_>, dt: f32) {
         let n = state.len();
         let (state, control) = (state.as_mut_slice(), control.as_slice());
@@ -201,6 +233,44 @@ impl<M: RealDynamics> Dynamics for LaneDynamics<M> {
 }
 
 /// A [`RealCost`] term as a batched [`Cost`].
+///
+/// It is `Clone` when the term is, so the [`Handle`](crate::Handle) that
+/// [`Problem::add_cost`](crate::Problem::add_cost) returns changes the term between solves with
+/// [`Controller::update_part`](crate::Controller::update_part) and [`LaneCost::model_mut`],
+/// validated ([`RealCost::validate`], [`RealCost::check_dims`]) and refused, the term
+/// unchanged, as a built-in term is.
+///
+/// ```
+/// use mppi::math::Real;
+/// use mppi::problem::{LaneCost, RealCost};
+/// use mppi::{ConfigError, Controller, FnDynamics, MppiConfig, Problem, SerialBackend};
+/// /// Squared distance of the first state component to `goal`.
+/// #[derive(Clone)]
+/// struct ToGoal {
+///     goal: f32,
+/// }
+/// impl RealCost for ToGoal {
+///     fn name(&self) -> &str {
+///         "to goal"
+///     }
+///     fn validate(&self) -> Result<(), ConfigError> {
+///         mppi::error::ensure_finite("to_goal.goal", self.goal)
+///     }
+///     #[inline(always)]
+///     fn running<R: Real>(&self, x: &[R], _u: &[R], _point: usize) -> R {
+///         (x[0] - self.goal) * (x[0] - self.goal)
+///     }
+/// }
+/// let model = FnDynamics::new("integrator", 1, 1, |x: &mut [f32], u: &[f32], dt| x[0] += u[0] * dt).unwrap();
+/// let mut problem = Problem::new(model);
+/// let goal = problem.add_cost(LaneCost::new(ToGoal { goal: 1.0 }));
+/// let config = MppiConfig { temperature: 0.1, ..MppiConfig::for_bounds(&[-1.0], &[1.0]) };
+/// let mut ctrl = Controller::new(config, problem, SerialBackend::default()).unwrap();
+/// ctrl.update_part(goal, |c| c.model_mut().goal = -1.0).unwrap();
+/// assert!(ctrl.update_part(goal, |c| c.model_mut().goal = f32::NAN).is_err());
+/// assert_eq!(ctrl.part(goal).unwrap().model().goal, -1.0);
+/// ```
+#[derive(Clone)]
 pub struct LaneCost<M> {
     model: M,
 }
@@ -215,11 +285,20 @@ impl<M: RealCost> LaneCost<M> {
     pub fn model(&self) -> &M {
         &self.model
     }
+
+    /// The wrapped term, to change (on a copy, through a handle: see [`LaneCost`]).
+    pub fn model_mut(&mut self) -> &mut M {
+        &mut self.model
+    }
 }
 
 impl<M: RealCost> Cost for LaneCost<M> {
     fn name(&self) -> &str {
         self.model.name()
+    }
+
+    fn validate(&self) -> Result<(), ConfigError> {
+        self.model.validate()
     }
 
     fn check_dims(&self, state_dim: usize, control_dim: usize) -> Result<(), ConfigError> {
