@@ -33,6 +33,27 @@ pub use terms::{
     TerminalGoal,
 };
 
+/// Makes sure this crate is linked into the program, so that a config file can name its
+/// kinds (the spec `kind`s above, listed in [`mppi::problem::BUILT_IN_COST_KINDS`]).
+///
+/// Config kinds are registered by typetag at link time, from the crates the program links, and
+/// the linker leaves out a crate that nothing names: a loader that reads a
+/// [`mppi::ProblemSpec`] but never mentions `mppi_costs` gets "unknown cost kind
+/// `state_tracking`". Calling `link()` names the crate. It does nothing when it runs: what
+/// counts is that the call is compiled in, so where it is placed (before or after the read, in
+/// `main` or in a library the program uses) does not matter. Any other reference to the crate
+/// (`use mppi_costs as _;`) links it as well; the call is one line that says what it is for,
+/// and it is the line the unknown-kind error asks for. A loading function in this crate would
+/// cover only the specs read through it, not a `ProblemSpec` inside one's own config struct.
+///
+/// ```
+/// mppi_costs::link();
+/// let text = "kind = \"state_tracking\"\nreference = [[1.0, 0.0]]\nweights = [1.0, 1.0]";
+/// let spec: Box<dyn mppi::CostSpec> = toml::from_str(text).unwrap();
+/// assert_eq!(spec.build().unwrap().name(), "state_tracking");
+/// ```
+pub fn link() {}
+
 use mppi::error::{ConfigError, ensure, ensure_non_negative};
 use mppi::{AgentPredictions, Cost, SolveError};
 

@@ -37,6 +37,18 @@ pub use double_integrator::DoubleIntegrator;
 pub use pendulum::Pendulum;
 pub use unicycle::Unicycle;
 
+/// Makes sure this crate is linked into the program, so that a config file can name its
+/// models' kinds (listed in [`mppi::problem::BUILT_IN_DYNAMICS_KINDS`]); the line the
+/// unknown-kind error of a [`mppi::ProblemSpec`] asks for. Why a call, and why its place does
+/// not matter: see `mppi_costs::link`, its twin for the cost kinds.
+///
+/// ```
+/// mppi_dynamics::link();
+/// let spec: Box<dyn mppi::DynamicsSpec> = serde_json::from_str(r#"{"kind": "cart_pole"}"#).unwrap();
+/// assert_eq!(spec.build().unwrap().state_dim(), 4);
+/// ```
+pub fn link() {}
+
 use mppi::{ConfigError, Dynamics};
 
 /// Boxes a copy of `model` once its [`Dynamics::validate`] passes: every spec builds through

@@ -54,11 +54,6 @@ use mppi::{
 use mppi_cpu::{RayonBackend, SpinBackend};
 use serde::Deserialize;
 
-// Typetag registrations live in these crates; a binary that never names them would not link
-// them, and every `kind` they define would be an "unknown variant".
-use mppi_costs as _;
-use mppi_dynamics as _;
-
 /// A whole run, as written in its TOML file.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -155,6 +150,9 @@ impl BackendSpec {
 
 /// Parses a run from TOML text; `source_name` (a file name) goes into errors.
 pub fn parse(text: &str, source_name: &str) -> Result<RunSpec, ConfigError> {
+    // The built-in kinds are registered by these crates, which must be linked to be found.
+    mppi_costs::link();
+    mppi_dynamics::link();
     toml::from_str(text).map_err(|e| ConfigError::Parse {
         source_name: source_name.into(),
         message: e.to_string().trim_end().to_string(),

@@ -128,7 +128,7 @@ pub use dynamics::{Dynamics, FnDynamics, MAX_SAMPLE_DIM, step_single};
 pub use handle::Handle;
 pub(crate) use handle::Slot;
 pub use lanewise::{LaneCost, LaneDynamics, RealCost, RealDynamics};
-pub use spec::{CostSpec, DynamicsSpec, ProblemSpec};
+pub use spec::{BUILT_IN_COST_KINDS, BUILT_IN_DYNAMICS_KINDS, CostSpec, DynamicsSpec, ProblemSpec};
 
 use std::any::Any;
 use std::sync::atomic::{AtomicU64, Ordering};
