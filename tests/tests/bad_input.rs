@@ -87,6 +87,17 @@ fn dimension_mismatches_name_both_sides() {
     let (what, expected, got) = dim(build(MppiConfig::paper(), effort).err().unwrap());
     assert_eq!((what.as_str(), expected, got), ("control_effort.weights", 2, 3));
 
+    // Too few tracking weights for a cart-pole, with the right reference: the weights are
+    // named, not the reference row they disagree with.
+    let target = mppi_costs::StateTracking::to_state(vec![0.0; 4], vec![1.0, 1.0]);
+    let config = MppiConfig::for_bounds(&[-10.0], &[10.0]);
+    let cart_pole = Problem::new(mppi_dynamics::CartPole::default()).with_cost(target);
+    let (what, expected, got) = dim(build(config, cart_pole).err().unwrap());
+    assert_eq!(
+        (what.as_str(), expected, got),
+        ("state_tracking.weights (state components)", 4, 2)
+    );
+
     // A model with 3 controls against a config for 2 channels.
     let model = FnDynamics::new("three-input model", 3, 3, |_x: &mut [f32], _u: &[f32], _dt| {}).unwrap();
     let err = build(MppiConfig::paper(), Problem::new(model)).err().unwrap();
