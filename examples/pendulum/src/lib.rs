@@ -8,7 +8,9 @@
 //!   plus 1000 per point with the cart off its rail.
 //! - [`run_swing_up`]: from hanging at rest, swing the pole up and hold it: the task is
 //!   achieved once `|theta| < 0.3 rad` (17 degrees) for 2 s without a break, the cart never
-//!   having left its rail (`|x| <= 2 m`).
+//!   having left its rail (`|x| <= 2 m`). From another start ([`SwingUp::start`], e.g. tilted
+//!   0.3 rad from upright) the same settings hold the pole: it stays within `+-0.3 rad`,
+//!   never turning over (`tests/swing_up.rs`, 5 seeds each).
 //! - [`figures`]: angle, cart position and force over time (PNG and SVG).
 //!
 //! ```
@@ -74,10 +76,19 @@ pub struct SwingUp {
     pub duration: f32,
     /// Stop as soon as the task is achieved.
     pub stop_when_achieved: bool,
+    /// The state at t = 0, `(x, x', theta, theta')`; hanging at rest by default.
+    pub start: [f32; 4],
+    /// Solves on the start state before the first step, as a controller switched on before
+    /// the pole is let go. A pole tilted 0.3 rad falls further unless the first force is above
+    /// about `(M + m) g tan(0.3)` = 3.4 N; one solve from the zero plan gives 1.8 to 3.8 N
+    /// (seeds 1 to 5), so the first steps tipped it up to 0.008 rad past the band, five solves
+    /// give 6 to 8 N.
+    pub settle_solves: usize,
 }
 
 impl Default for SwingUp {
-    /// K = 512, T = 25 (1.25 s at 20 Hz), lambda 10, noise sigma 2 N, seed 1, 8 s.
+    /// K = 512, T = 25 (1.25 s at 20 Hz), lambda 10, noise sigma 2 N, seed 1, 8 s from
+    /// hanging at rest, 5 settling solves.
     fn default() -> Self {
         let mut mppi = MppiConfig::for_bounds(&[-MAX_FORCE], &[MAX_FORCE]);
         mppi.samples = 512;
@@ -90,6 +101,8 @@ impl Default for SwingUp {
             mppi,
             duration: 8.0,
             stop_when_achieved: false,
+            start: [0.0, 0.0, std::f32::consts::PI, 0.0],
+            settle_solves: 5,
         }
     }
 }
@@ -118,12 +131,16 @@ pub fn wrap(theta: f32) -> f32 {
     s.atan2(c)
 }
 
-/// Swings the pole up from hanging at rest and checks the task.
+/// Runs the closed loop from [`SwingUp::start`] (hanging at rest: the swing-up) and checks the
+/// task.
 pub fn run_swing_up<B: Backend>(settings: &SwingUp, backend: B) -> Result<SwingUpRun, Box<dyn std::error::Error>> {
     let problem = Problem::new(CartPole::default()).with_cost(LaneCost::new(SwingUpCost));
     let mut controller = Controller::new(settings.mppi.clone(), problem, backend)?;
     let dt = settings.mppi.dt;
-    let mut s = [0.0, 0.0, std::f32::consts::PI, 0.0];
+    let mut s = settings.start;
+    for _ in 0..settings.settle_solves {
+        controller.solve(&SolveContext::new(0.0, &s))?;
+    }
     let mut run = SwingUpRun {
         achieved_at: None,
         left_rail: false,

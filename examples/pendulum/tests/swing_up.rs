@@ -24,7 +24,7 @@ fn default_run_swings_up_and_holds_the_pole() {
 
 #[test]
 fn other_seeds_also_succeed_and_threads_do_not_change_the_run() {
-    for seed in [2, 3] {
+    for seed in [2, 3, 4, 5] {
         let mut settings = SwingUp::default();
         settings.mppi.seed = seed;
         settings.stop_when_achieved = true;
@@ -34,6 +34,36 @@ fn other_seeds_also_succeed_and_threads_do_not_change_the_run() {
             let parallel = run_swing_up(&settings, RayonBackend::new(2, 64).unwrap()).unwrap();
             assert_eq!(serial.states, parallel.states);
         }
+    }
+}
+
+/// The angles of `states` (wrapped to `(-pi, pi]`) unwrapped: a step of more than pi is a
+/// wrap, exact while the pole turns less than half a turn per control step.
+fn unwrapped(states: &[[f32; 4]]) -> Vec<f32> {
+    let mut turns = 0.0;
+    let mut angles = vec![states[0][2]];
+    for w in states.windows(2) {
+        let step = w[1][2] - w[0][2];
+        turns -= std::f32::consts::TAU * (step / std::f32::consts::TAU).round();
+        angles.push(w[1][2] + turns);
+    }
+    angles
+}
+
+/// From a 0.3 rad tilt at rest, the example's settings hold the pole within the upright band
+/// for the whole 8 s on 5 seeds, never turning over (a turn would count as upright wrapped).
+#[test]
+fn a_tilted_pole_stays_within_the_band_on_five_seeds() {
+    for seed in 1..=5 {
+        let mut settings = SwingUp {
+            start: [0.0, 0.0, UPRIGHT_TOLERANCE, 0.0],
+            ..SwingUp::default()
+        };
+        settings.mppi.seed = seed;
+        let run = run_swing_up(&settings, SerialBackend::default()).unwrap();
+        let worst = unwrapped(&run.states).iter().fold(0.0f32, |m, a| m.max(a.abs()));
+        assert!(worst <= UPRIGHT_TOLERANCE, "seed {seed}: |theta| reached {worst}");
+        assert!(!run.left_rail, "seed {seed}");
     }
 }
 

@@ -37,6 +37,8 @@ impl Task for CartPole {
                 seed: index as u64,
                 ..config.clone()
             },
+            // The study's runs start from the zero plan, as its recorded results did.
+            settle_solves: 0,
             ..SwingUp::default()
         };
         let run = run_swing_up(&settings, SerialBackend::default()).map_err(|e| e.to_string())?;
