@@ -27,31 +27,29 @@ fn read_error(text: &str) -> String {
 
 const TRACKING: &str = "[{ kind = \"state_tracking\", reference = [[0, 0, 0, 0]], weights = [1, 1, 1, 1] }]";
 
-#[test]
-fn a_built_in_cost_kind_names_its_crate_and_the_line_to_add() {
-    let err = read_error(&format!("dynamics = {{ kind = \"test_line\" }}\ncosts = {TRACKING}"));
+/// Asserts that `err` names `kind` as a built-in `part` kind of `krate` and the line to add.
+fn assert_names_the_crate(err: &str, part: &str, kind: &str, krate: &str) {
+    let cause = format!("unknown {part} kind `{kind}`: it is built into {krate}");
     assert!(
-        err.contains("unknown cost kind `state_tracking`: it is built into mppi_costs")
-            && err.contains("add `mppi_costs::link();`"),
-        "{err}"
-    );
-    // The same from JSON, and for a term after a good one.
-    let json = r#"{"dynamics": {"kind": "test_line"}, "costs": [{"kind": "pgif"}]}"#;
-    let err = serde_json::from_str::<ProblemSpec>(json).unwrap_err().to_string();
-    assert!(
-        err.contains("unknown cost kind `pgif`") && err.contains("mppi_costs::link();"),
+        err.contains(&cause) && err.contains(&format!("add `{krate}::link();`")),
         "{err}"
     );
 }
 
 #[test]
+fn a_built_in_cost_kind_names_its_crate_and_the_line_to_add() {
+    let err = read_error(&format!("dynamics = {{ kind = \"test_line\" }}\ncosts = {TRACKING}"));
+    assert_names_the_crate(&err, "cost", "state_tracking", "mppi_costs");
+    // The same from JSON.
+    let json = r#"{"dynamics": {"kind": "test_line"}, "costs": [{"kind": "pgif"}]}"#;
+    let err = serde_json::from_str::<ProblemSpec>(json).unwrap_err().to_string();
+    assert_names_the_crate(&err, "cost", "pgif", "mppi_costs");
+}
+
+#[test]
 fn a_built_in_dynamics_kind_names_its_crate_and_the_line_to_add() {
     let err = read_error("dynamics = { kind = \"cart_pole\" }\ncosts = []");
-    assert!(
-        err.contains("unknown dynamics kind `cart_pole`: it is built into mppi_dynamics")
-            && err.contains("add `mppi_dynamics::link();`"),
-        "{err}"
-    );
+    assert_names_the_crate(&err, "dynamics", "cart_pole", "mppi_dynamics");
 }
 
 /// No cost kind at all is registered here: an unknown one names the built-in crate and one's own.
