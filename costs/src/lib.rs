@@ -33,6 +33,27 @@ pub use terms::{
     TerminalGoal,
 };
 
+/// Makes sure this crate is linked into the program, so that a config file can name its
+/// kinds (the spec `kind`s above, listed in [`mppi::problem::BUILT_IN_COST_KINDS`]).
+///
+/// Config kinds are registered by typetag at link time, from the crates the program links, and
+/// the linker leaves out a crate that nothing names: a loader that reads a
+/// [`mppi::ProblemSpec`] but never mentions `mppi_costs` gets "unknown cost kind
+/// `state_tracking`". Calling `link()` names the crate. It does nothing when it runs: what
+/// counts is that the call is compiled in, so where it is placed (before or after the read, in
+/// `main` or in a library the program uses) does not matter. Any other reference to the crate
+/// (`use mppi_costs as _;`) links it as well; the call is one line that says what it is for,
+/// and it is the line the unknown-kind error asks for. A loading function in this crate would
+/// cover only the specs read through it, not a `ProblemSpec` inside one's own config struct.
+///
+/// ```
+/// mppi_costs::link();
+/// let text = "kind = \"state_tracking\"\nreference = [[1.0, 0.0]]\nweights = [1.0, 1.0]";
+/// let spec: Box<dyn mppi::CostSpec> = toml::from_str(text).unwrap();
+/// assert_eq!(spec.build().unwrap().name(), "state_tracking");
+/// ```
+pub fn link() {}
+
 use mppi::error::{ConfigError, ensure, ensure_non_negative};
 use mppi::{AgentPredictions, Cost, SolveError};
 
@@ -59,6 +80,19 @@ fn check_weights(field: &str, weights: &[f32]) -> Result<(), ConfigError> {
         ensure_non_negative(&format!("{field}[{j}]"), w)?;
     }
     Ok(())
+}
+
+/// Each per-component field, as `(name, length)`, against the model's `dim` `unit`s (e.g.
+/// "state components"): the error names the field that is off. Checked in `check_dims`, not in
+/// `validate`, where two fields that disagree could not say which of them is wrong.
+fn check_lengths<F: AsRef<str>>(
+    unit: &str,
+    dim: usize,
+    fields: impl IntoIterator<Item = (F, usize)>,
+) -> Result<(), ConfigError> {
+    fields
+        .into_iter()
+        .try_for_each(|(field, len)| mppi::error::ensure_dim(&format!("{} ({unit})", field.as_ref()), dim, len))
 }
 
 /// Weights must be finite and non-negative.
@@ -88,7 +122,21 @@ fn check_predictions(name: &str, agents: &AgentPredictions, points: usize) -> Re
 
 #[cfg(test)]
 pub(crate) mod test_util {
-    use mppi::{Batch, Cost};
+    use mppi::{Batch, ConfigError, Cost};
+
+    /// The field (or the dimension) the error of `cost`'s `validate` or, against a model of
+    /// `state_dim` and `control_dim`, of its `check_dims` names.
+    pub fn named(cost: &dyn Cost, state_dim: usize, control_dim: usize) -> String {
+        match cost
+            .validate()
+            .and_then(|()| cost.check_dims(state_dim, control_dim))
+            .unwrap_err()
+        {
+            ConfigError::Invalid { field, .. } => field,
+            ConfigError::Dimension { what, .. } => what,
+            e => panic!("{e}"),
+        }
+    }
 
     /// Running cost of `cost` at `point` for single positions, finished.
     pub fn running_at(cost: &dyn Cost, point: usize, positions: &[[f32; 2]]) -> Vec<f32> {
