@@ -37,18 +37,16 @@ fn knots(interpolation: Interpolation, nominal: bool) -> NoiseKnots {
 /// The library default (shift, smoothing, AR(1), control cost) on knots, smaller and with
 /// half the noise.
 fn config(knots: NoiseKnots) -> MppiConfig {
-    {
-        let base = MppiConfig::for_bounds(&[-2.0; 2], &[2.0; 2]);
-        MppiConfig {
-            samples: 128,
-            horizon: 20,
-            noise: NoiseSettings {
-                sigma: vec![0.5; 2],
-                knots: Some(knots),
-                ..base.noise
-            },
-            ..base
-        }
+    let base = MppiConfig::for_bounds(&[-2.0; 2], &[2.0; 2]);
+    MppiConfig {
+        samples: 128,
+        horizon: 20,
+        noise: NoiseSettings {
+            sigma: vec![0.5; 2],
+            knots: Some(knots),
+            ..base.noise
+        },
+        ..base
     }
 }
 

@@ -23,20 +23,18 @@ fn target(t: usize) -> [f32; 2] {
 }
 
 fn config(rule: UpdateRuleSpec) -> MppiConfig {
-    {
-        let base = MppiConfig::for_bounds(&[-1.0; 2], &[1.0; 2]);
-        MppiConfig {
-            samples: 256,
-            horizon: 10,
-            shift_nominal: false,
-            update: UpdateSettings {
-                smoothing: None,
-                control_cost_weight: 0.0,
-                rule,
-                ..base.update
-            },
-            ..base
-        }
+    let base = MppiConfig::for_bounds(&[-1.0; 2], &[1.0; 2]);
+    MppiConfig {
+        samples: 256,
+        horizon: 10,
+        shift_nominal: false,
+        update: UpdateSettings {
+            smoothing: None,
+            control_cost_weight: 0.0,
+            rule,
+            ..base.update
+        },
+        ..base
     }
 }
 

@@ -29,17 +29,15 @@ fn cliff() -> Problem {
 }
 
 fn cliff_config() -> MppiConfig {
-    {
-        let base = MppiConfig::for_bounds(&[-2.0, -2.0], &[2.0, 2.0]);
-        MppiConfig {
-            samples: 256,
-            horizon: 20,
-            noise: NoiseSettings {
-                sigma: vec![1.5, 0.5],
-                ..base.noise
-            },
-            ..base
-        }
+    let base = MppiConfig::for_bounds(&[-2.0, -2.0], &[2.0, 2.0]);
+    MppiConfig {
+        samples: 256,
+        horizon: 20,
+        noise: NoiseSettings {
+            sigma: vec![1.5, 0.5],
+            ..base.noise
+        },
+        ..base
     }
 }
 
