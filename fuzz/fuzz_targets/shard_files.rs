@@ -6,7 +6,7 @@
 use ethucy::shard::ReplayShardOutput;
 use libfuzzer_sys::fuzz_target;
 use social_nav::ablation::AblationShardOutput;
-use social_nav::shard::{ShardFile, ShardOutput};
+use social_nav::shard::{ShardFile, ShardOutput, Sourced};
 
 fuzz_target!(|data: &[u8]| {
     let Some((&kind, rest)) = data.split_first() else { return };
@@ -14,17 +14,17 @@ fuzz_target!(|data: &[u8]| {
     match kind % 3 {
         0 => {
             if let Ok(output) = ShardOutput::from_toml(text, "fuzz") {
-                let _ = social_nav::shard::merge(&[output]);
+                let _ = social_nav::shard::merge(&[Sourced::new("fuzz", output)]);
             }
         }
         1 => {
             if let Ok(output) = AblationShardOutput::from_toml(text, "fuzz") {
-                let _ = social_nav::ablation::merge(&[output]);
+                let _ = social_nav::ablation::merge(&[Sourced::new("fuzz", output)]);
             }
         }
         _ => {
             if let Ok(output) = ReplayShardOutput::from_toml(text, "fuzz") {
-                let _ = ethucy::shard::merge(&[output]);
+                let _ = ethucy::shard::merge(&[Sourced::new("fuzz", output)]);
             }
         }
     }

@@ -337,7 +337,7 @@ fn merge_shards(files: &[PathBuf], out: &Path) -> Result<(), Box<dyn std::error:
         .map(|f| ReplayShardOutput::load(f))
         .collect::<Result<Vec<_>, _>>()?;
     let records = merge(&outputs)?;
-    let run = serde_json::from_str(&outputs[0].run).map_err(|e| format!("merge: the shards' run: {e}"))?;
+    let run = serde_json::from_str(&outputs[0].output.run).map_err(|e| format!("merge: the shards' run: {e}"))?;
     write_replay(out, run, &records, f64::NAN)?;
     eprintln!("{} episodes from {} shards", records.len(), outputs.len());
     Ok(())

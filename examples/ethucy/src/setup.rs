@@ -288,6 +288,7 @@ impl ReplaySetup {
             files: self.datasets.iter().map(Dataset::file_name).collect(),
             kinds: self.options.kinds.clone(),
             windows: self.options.windows,
+            methods: self.methods().iter().map(ReplayMethod::label).collect(),
             shard,
             records,
         }

@@ -1,11 +1,15 @@
 //! Replay runs split across machines: each [`Shard`] (social-nav's) runs a contiguous range
 //! of the replay windows of every scene and kind and writes a [`ReplayShardOutput`];
 //! [`merge`] puts the outputs of every shard of one run together into the records one run
-//! over all the windows gives, in the same order and bit for bit except the timings. The
+//! over all the windows gives, in the same order and bit for bit except the timings, after
+//! checking every record (social-nav's [`social_nav::shard::check_shards`]). The
 //! shard files are TOML, written and read by social-nav's [`social_nav::shard`] helpers ([`social_nav::shard::ShardFile`]).
 
 use serde::{Deserialize, Serialize};
-use social_nav::shard::{Shard, ShardFile, check_parts};
+use social_nav::shard::{
+    Shard, ShardFile, ShardRecord, Sourced, all_finite, check_result, check_shards, finite, finite_or_infinite,
+    finite_or_none,
+};
 
 use crate::benchmark::{ReplayRecord, ReplayScene};
 use crate::scenarios::ScenarioKind;
@@ -31,6 +35,8 @@ pub struct ReplayShardOutput {
     pub kinds: Vec<ScenarioKind>,
     /// Windows per scene and kind of the whole run.
     pub windows: usize,
+    /// Method labels (`method@config`), in the run's order.
+    pub methods: Vec<String>,
     /// Which part this is.
     pub shard: Shard,
     /// This part's records, in the order of [`crate::benchmark::run_replays`].
@@ -43,37 +49,80 @@ impl ShardFile for ReplayShardOutput {
     }
 }
 
-/// The records of every shard of one run, in the order one run over all the windows gives
-/// them (scene, kind, window, method). Fails, saying why, when the outputs come from
-/// different runs, when a shard is missing or given twice, or when a record is of a scene,
-/// kind or window outside its shard.
-pub fn merge(outputs: &[ReplayShardOutput]) -> Result<Vec<ReplayRecord>, String> {
-    let parts: Vec<_> = outputs
-        .iter()
-        .map(|o| (o.shard, (&o.run, &o.files, &o.kinds, o.windows)))
-        .collect();
-    check_parts(&parts)?;
-    let mut keyed = Vec::new();
-    for o in outputs {
-        let range = o.shard.range(o.windows);
-        for r in &o.records {
-            let file = o.files.iter().position(|f| *f == r.file);
-            let kind = o.kinds.iter().position(|&k| k == r.scenario.kind);
-            let (Some(file), Some(kind), true) = (file, kind, range.contains(&r.scenario.window)) else {
-                return Err(format!(
-                    "merge: shard {}: episode {} {} {}:{} is outside the shard",
-                    o.shard,
-                    r.method,
-                    r.file,
-                    r.scenario.kind.as_str(),
-                    r.scenario.window
-                ));
-            };
-            keyed.push(((file, kind, o.shard.index), r));
-        }
+impl ShardRecord for ReplayRecord {
+    type Episode = (String, ScenarioKind, usize, String);
+
+    fn episode(&self) -> Self::Episode {
+        (
+            self.file.clone(),
+            self.scenario.kind,
+            self.scenario.window,
+            self.method.clone(),
+        )
     }
+
+    fn describe(&self) -> String {
+        let s = &self.scenario;
+        format!("{} {} {}:{}", self.method, self.file, s.kind.as_str(), s.window)
+    }
+
+    /// social-nav's result ([`check_result`]), the scenario and the replay's measurements:
+    /// every value finite, except `path_ratio` (NaN: the robot ended where it started),
+    /// `min_clearance` (+infinity: no pedestrian ever present), `time_to_goal` (absent: no
+    /// success) and `mean_jerk` (absent: fewer than four positions).
+    fn check_values(&self) -> Result<(), String> {
+        let (s, r) = (&self.scenario, &self.result);
+        finite("scenario.start_time", s.start_time)?;
+        all_finite("scenario.start", s.start)?;
+        all_finite("scenario.goal", s.goal)?;
+        check_result("result", &r.episode)?;
+        finite("result.straight_distance", r.straight_distance)?;
+        if !r.path_ratio.is_nan() {
+            finite("result.path_ratio", r.path_ratio)?;
+        }
+        finite_or_none("result.time_to_goal", r.time_to_goal)?;
+        finite_or_infinite("result.min_clearance", r.min_clearance)?;
+        finite("result.share_under_0_2", r.share_under_0_2)?;
+        finite("result.share_under_0_5", r.share_under_0_5)?;
+        finite_or_none("result.mean_jerk", r.mean_jerk)?;
+        if let Some(c) = &r.collision {
+            finite("result.collision.seen_for", c.seen_for)?;
+            finite("result.collision.robot_speed", c.robot_speed)?;
+        }
+        Ok(())
+    }
+}
+
+/// The records of every shard of one run, in the order one run over all the windows gives
+/// them (scene, kind, window, method). Fails, naming the shard's file and the record, when
+/// the outputs come from different runs, when a shard is missing or given twice, or when a
+/// record is not finite where its type says so, of a scene, kind, window or method outside
+/// its shard, or repeated (social-nav's [`check_shards`]).
+pub fn merge(outputs: &[Sourced<ReplayShardOutput>]) -> Result<Vec<ReplayRecord>, String> {
+    // Where a record's scene and kind are in the run's order.
+    let at = |o: &ReplayShardOutput, r: &ReplayRecord| {
+        let file = o.files.iter().position(|f| *f == r.file)?;
+        Some((file, o.kinds.iter().position(|&k| k == r.scenario.kind)?))
+    };
+    check_shards(
+        outputs,
+        |o| (&o.run, &o.files, &o.kinds, o.windows, &o.methods),
+        |o| &o.records,
+        |o, r| {
+            at(o, r).is_some() && o.shard.range(o.windows).contains(&r.scenario.window) && o.methods.contains(&r.method)
+        },
+    )?;
     // Within a (scene, kind) the windows run in order, so shard by shard; the sort is stable
     // and keeps each shard's own (window, method) order.
+    let mut keyed: Vec<_> = outputs
+        .iter()
+        .flat_map(|o| {
+            o.output
+                .records
+                .iter()
+                .map(|r| ((at(&o.output, r), o.output.shard.index), r))
+        })
+        .collect();
     keyed.sort_by_key(|(key, _)| *key);
     Ok(keyed.into_iter().map(|(_, r)| r.clone()).collect())
 }

@@ -1,11 +1,16 @@
 //! Replay shards: two shards of a run's windows, written and read back as shard files and
 //! merged, give the records of one full run bit for bit except the timings.
 
+// Plain results and the check of a refused value, from social-nav's tests.
+#[path = "../../social-nav/tests/shard_records/mod.rs"]
+mod shard_records;
+
 use ethucy::benchmark::{ReplayRecord, ReplaySummary, summarize};
-use ethucy::scenarios::ScenarioKind;
+use ethucy::metrics::ReplayResult;
+use ethucy::scenarios::{Scenario, ScenarioKind};
 use ethucy::setup::{ReplayOptions, ReplaySetup, SetupError};
 use ethucy::shard::{ReplayShardOutput, merge};
-use social_nav::shard::{Shard, ShardFile};
+use social_nav::shard::{Shard, ShardFile, Sourced};
 
 const WINDOWS: usize = 3;
 const KINDS: [ScenarioKind; 2] = [ScenarioKind::Crossing, ScenarioKind::Along];
@@ -78,18 +83,19 @@ fn two_shards_merged_equal_one_full_run() {
     let run = |shard| setup.run(shard, 2, &|| {}).unwrap();
     let full = run(None);
     assert_eq!(full.len(), KINDS.len() * WINDOWS, "no window skipped on hotel");
-    let outputs: Vec<ReplayShardOutput> = (0..2)
+    let outputs: Vec<Sourced<ReplayShardOutput>> = (0..2)
         .map(|i| {
             let shard = Shard::new(i, 2).unwrap();
             let output = setup.shard_output(shard, run(Some(shard)));
             // The shard file reads back exactly, timings included.
             let text = output.to_toml();
             assert_eq!(ReplayShardOutput::from_toml(&text, "shard").unwrap(), output);
-            output
+            Sourced::by_file_name(output)
         })
         .collect();
     // Windows 0, 1 and then 2 of each kind.
-    let windows = |o: &ReplayShardOutput| o.records.iter().map(|r| r.scenario.window).collect::<Vec<_>>();
+    let windows =
+        |o: &Sourced<ReplayShardOutput>| o.output.records.iter().map(|r| r.scenario.window).collect::<Vec<_>>();
     assert_eq!(
         (windows(&outputs[0]), windows(&outputs[1])),
         (vec![0, 1, 0, 1], vec![2, 2])
@@ -97,7 +103,7 @@ fn two_shards_merged_equal_one_full_run() {
     let merged = merge(&[outputs[1].clone(), outputs[0].clone()]).unwrap();
     assert_eq!(
         merged[..2],
-        outputs[0].records[..2],
+        outputs[0].output.records[..2],
         "each shard's records come back exactly"
     );
     assert_eq!(summaries(&merged), summaries(&full));
@@ -106,15 +112,122 @@ fn two_shards_merged_equal_one_full_run() {
     // A missing shard, a shard of another run, a record outside its shard: errors.
     assert!(merge(&outputs[..1]).unwrap_err().contains("shard 1/2 is missing"));
     let mut other = outputs[1].clone();
-    other.windows = 4;
+    other.output.windows = 4;
     assert!(merge(&[outputs[0].clone(), other]).unwrap_err().contains("another run"));
     let mut stray = outputs[1].clone();
-    stray.records.push(outputs[0].records[0].clone());
+    stray.output.records.push(outputs[0].output.records[0].clone());
     let err = merge(&[outputs[0].clone(), stray]).unwrap_err();
     assert!(
-        err.contains("vanilla@paper biwi_hotel.txt crossing:0 is outside the shard"),
+        err.contains(
+            "shard-1-of-2.toml (shard 1/2): episode vanilla@paper biwi_hotel.txt crossing:0: not in the part of the run"
+        ),
         "{err}"
     );
+}
+
+/// A record of `method` on window `window` of hotel's crossings, with plain values.
+fn plain_record(method: &str, window: usize) -> ReplayRecord {
+    let scenario = Scenario {
+        kind: ScenarioKind::Crossing,
+        window,
+        start_time: 10.0 * window as f64,
+        start: [0.0, 0.0],
+        goal: [3.0, 4.0],
+        max_steps: 100,
+    };
+    let positions = [[0.0, 0.0], [1.0, 1.0], [2.0, 3.0], [3.0, 4.0]];
+    ReplayRecord {
+        file: "biwi_hotel.txt".into(),
+        method: method.into(),
+        scenario,
+        noise_seed: 1000 * window as u64,
+        result: ReplayResult::new(shard_records::result(), &positions, &[2.0; 3], 0.4, 0.55, 5.0),
+    }
+}
+
+/// Two shards of a replay run of two methods over two crossing windows of hotel, with plain
+/// records, named by their file names.
+fn plain_shards() -> Vec<Sourced<ReplayShardOutput>> {
+    let methods = ["vanilla@paper", "pgif@paper"];
+    (0..2)
+        .map(|window| ReplayShardOutput {
+            run: "{}".into(),
+            files: vec!["biwi_hotel.txt".into()],
+            kinds: vec![ScenarioKind::Crossing],
+            windows: 2,
+            methods: methods.map(String::from).to_vec(),
+            shard: Shard::new(window as u32, 2).unwrap(),
+            records: methods.iter().map(|m| plain_record(m, window)).collect(),
+        })
+        .map(Sourced::by_file_name)
+        .collect()
+}
+
+#[test]
+fn a_replay_merge_refuses_a_duplicated_record_or_one_of_another_method() {
+    let outputs = plain_shards();
+    assert_eq!(merge(&outputs).unwrap().len(), 4, "the plain shards merge");
+    let mut twice = outputs.clone();
+    twice[1].output.records.push(plain_record("pgif@paper", 1));
+    let err = merge(&twice).unwrap_err();
+    assert!(
+        err.contains(
+            "merge: shard-1-of-2.toml (shard 1/2): episode pgif@paper biwi_hotel.txt crossing:1: in more than one record"
+        ),
+        "{err}"
+    );
+    let mut other = outputs.clone();
+    other[0].output.records[0].method = "orca@paper".into();
+    let err = merge(&other).unwrap_err();
+    assert!(
+        err.contains("episode orca@paper biwi_hotel.txt crossing:0: not in the part of the run"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_replay_merge_refuses_a_non_finite_value_naming_the_shard_file_and_the_record() {
+    let outputs = plain_shards();
+    let merge = |o: &[Sourced<ReplayShardOutput>]| merge(o);
+    let at = |field| {
+        (
+            "shard-0-of-2.toml (shard 0/2)",
+            "pgif@paper biwi_hotel.txt crossing:0",
+            field,
+        )
+    };
+    shard_records::refuses_non_finite(
+        &outputs,
+        |o, v| o[0].output.records[1].result.share_under_0_5 = v,
+        merge,
+        at("result.share_under_0_5"),
+    );
+    shard_records::refuses_non_finite(
+        &outputs,
+        |o, v| o[0].output.records[1].result.episode.path_length = v,
+        merge,
+        at("result.path_length"),
+    );
+    shard_records::refuses_non_finite(
+        &outputs,
+        |o, v| o[0].output.records[1].result.time_to_goal = Some(v),
+        merge,
+        at("result.time_to_goal"),
+    );
+    shard_records::refuses_non_finite(
+        &outputs,
+        |o, v| o[0].output.records[1].scenario.goal[1] = v,
+        merge,
+        at("scenario.goal[1]"),
+    );
+    // Stated exceptions: no pedestrian ever present, a robot that ended where it started.
+    let mut stated = outputs.clone();
+    let r = &mut stated[0].output.records[1].result;
+    (r.min_clearance, r.path_ratio, r.time_to_goal, r.mean_jerk) = (f64::INFINITY, f64::NAN, None, None);
+    assert!(merge(&stated).is_ok());
+    stated[0].output.records[1].result.min_clearance = f64::NAN;
+    let err = merge(&stated).unwrap_err();
+    assert!(err.contains("result.min_clearance = NaN: must be finite"), "{err}");
 }
 
 /// `value` without its wall-clock fields: each episode's `step_ms`, the summaries' planning

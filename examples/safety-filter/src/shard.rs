@@ -7,7 +7,10 @@
 use serde::{Deserialize, Serialize};
 use social_nav::benchmark::RunPlan;
 use social_nav::config::BenchmarkConfig;
-use social_nav::shard::{Shard, ShardFile, check_parts, in_plan_order};
+use social_nav::shard::{
+    PlanEpisode, Shard, ShardFile, ShardRecord, Sourced, all_finite, check_result, check_shards, finite, in_plan_order,
+    in_plan_part,
+};
 
 use crate::benchmark::{Record, Variant};
 use crate::filter::SafetyFilterConfig;
@@ -70,21 +73,45 @@ impl ShardFile for FilterShardOutput {
     }
 }
 
-/// The outputs of every shard of one run as that run. Fails, saying why, when the outputs
-/// come from different runs, when a shard is missing or given twice, or when an episode is
-/// missing, repeated or outside the plan.
-pub fn merge(outputs: &[FilterShardOutput]) -> Result<MergedRun, String> {
-    let parts: Vec<_> = outputs
-        .iter()
-        .map(|o| (o.shard, (&o.config, &o.filter, &o.plan, &o.variants)))
-        .collect();
-    check_parts(&parts)?;
-    let first = &outputs[0];
-    let labels: Vec<String> = first.variants.iter().map(Variant::label).collect();
-    let all = outputs.iter().flat_map(|o| &o.records);
-    let records = in_plan_order(&first.plan, &labels, all, |r: &Record| {
-        (r.level, r.seed, r.repeat, r.variant.as_str())
-    })?;
+impl ShardRecord for Record {
+    type Episode = PlanEpisode;
+
+    fn episode(&self) -> PlanEpisode {
+        (self.level, self.seed, self.repeat, self.variant.clone())
+    }
+
+    fn describe(&self) -> String {
+        format!("{} {}:{}:{}", self.variant, self.level, self.seed, self.repeat)
+    }
+
+    /// social-nav's result ([`check_result`]), and what the filter did: every value finite.
+    fn check_values(&self) -> Result<(), String> {
+        check_result("result", &self.result)?;
+        if let Some(f) = &self.filter {
+            finite("filter.slack_max", f.slack_max)?;
+            all_finite("filter.qp_us", f.qp_us.iter().copied())?;
+            all_finite("filter.slack_at", f.slack_at.iter().map(|&(_, slack)| slack))?;
+        }
+        Ok(())
+    }
+}
+
+/// The outputs of every shard of one run as that run. Fails, naming the shard's file and the
+/// record, when the outputs come from different runs, when a shard is missing or given twice,
+/// or when a record is not finite where its type says so, outside its shard's part of the
+/// plan, repeated or missing (social-nav's [`check_shards`]).
+pub fn merge(outputs: &[Sourced<FilterShardOutput>]) -> Result<MergedRun, String> {
+    let labels: Vec<String> = outputs
+        .first()
+        .map_or_else(Vec::new, |o| o.output.variants.iter().map(Variant::label).collect());
+    check_shards(
+        outputs,
+        |o| (&o.config, &o.filter, &o.plan, &o.variants),
+        |o| &o.records,
+        |o, r| in_plan_part(&o.plan, o.shard, &labels, &r.episode()),
+    )?;
+    let first = &outputs[0].output;
+    let records = in_plan_order(&first.plan, &labels, outputs.iter().flat_map(|o| &o.output.records))?;
     Ok(MergedRun {
         filter: first.filter.clone(),
         plan: first.plan.clone(),

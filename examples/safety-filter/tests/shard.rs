@@ -4,17 +4,20 @@
 // The runners' shared CLI check, from social-nav's tests.
 #[path = "../../social-nav/tests/sharded_cli/mod.rs"]
 mod sharded_cli;
+// Plain results and the check of a refused value, from social-nav's tests.
+#[path = "../../social-nav/tests/shard_records/mod.rs"]
+mod shard_records;
 
 use std::path::PathBuf;
 
 use safety_filter::SafetyFilterConfig;
-use safety_filter::benchmark::{Record, Summary, Variant, run_benchmark, summarize};
+use safety_filter::benchmark::{FilterStats, Record, Summary, Variant, run_benchmark, summarize};
 use safety_filter::shard::{FilterShardOutput, merge};
 use social_nav::backend::Backends;
 use social_nav::benchmark::RunPlan;
 use social_nav::config::BenchmarkConfig;
 use social_nav::scenario::Level;
-use social_nav::shard::{Shard, ShardFile};
+use social_nav::shard::{Shard, ShardFile, Sourced};
 
 /// Records without their planning and QP times.
 fn untimed(records: &[Record]) -> Vec<Record> {
@@ -53,22 +56,22 @@ fn two_shards_merged_equal_one_full_run() {
     };
     let run = |plan: &RunPlan| run_benchmark(&config, &filter, plan, &variants, &Backends::Cpu, 2, &|| {}).unwrap();
     let full = run(&whole);
-    let outputs: Vec<FilterShardOutput> = (0..2)
+    let outputs: Vec<Sourced<FilterShardOutput>> = (0..2)
         .map(|i| {
             let shard = Shard::new(i, 2).unwrap();
             let output = FilterShardOutput::new(&config, &filter, &whole, &variants, shard, run(&shard.plan(&whole)));
             let back = FilterShardOutput::from_toml(&output.to_toml(), "shard").unwrap();
             assert_eq!(back, output, "the shard file reads back exactly, timings included");
-            back
+            Sourced::by_file_name(back)
         })
         .collect();
-    assert_eq!(outputs[0].records.len(), 4, "seeds 0, 1 and then 2");
+    assert_eq!(outputs[0].output.records.len(), 4, "seeds 0, 1 and then 2");
     let merged = merge(&[outputs[1].clone(), outputs[0].clone()]).unwrap();
     assert_eq!(
         (&merged.plan, &merged.variants, &merged.filter),
         (&whole, &variants, &filter)
     );
-    assert_eq!(merged.records[..4], outputs[0].records[..]);
+    assert_eq!(merged.records[..4], outputs[0].output.records[..]);
     assert!(
         merged
             .records
@@ -84,11 +87,65 @@ fn two_shards_merged_equal_one_full_run() {
     let err = merge(&outputs[1..]).unwrap_err();
     assert!(err.contains("shard 0/2 is missing"), "{err}");
     let mut stray = outputs[1].clone();
-    stray.records.push(outputs[0].records[0].clone());
+    stray.output.records.push(outputs[0].output.records[0].clone());
     let err = merge(&[outputs[0].clone(), stray]).unwrap_err();
     assert!(
-        err.contains("episode vanilla medium:0:0 is in more than one record"),
+        err.contains("shard-1-of-2.toml (shard 1/2): episode vanilla medium:0:0: not in the part of the run"),
         "{err}"
+    );
+}
+
+#[test]
+fn a_merge_refuses_a_non_finite_value_naming_the_shard_file_and_the_record() {
+    let variants = Variant::grid(&["vanilla".into()], &[false, true]);
+    let whole = RunPlan {
+        levels: vec![Level::Medium],
+        seeds: vec![0, 1],
+        noise_seeds: 1,
+    };
+    let outputs: Vec<Sourced<FilterShardOutput>> = (0..2)
+        .map(|seed| {
+            let records = variants
+                .iter()
+                .map(|v| {
+                    let social_nav = shard_records::record(&v.method, Level::Medium, seed, 0);
+                    Record {
+                        variant: v.label(),
+                        method: v.method.clone(),
+                        filtered: v.filtered,
+                        level: social_nav.level,
+                        seed,
+                        repeat: 0,
+                        noise_seed: social_nav.noise_seed,
+                        result: social_nav.result,
+                        filter: v.filtered.then(|| FilterStats {
+                            qp_us: vec![5.0, 6.0],
+                            ..FilterStats::default()
+                        }),
+                    }
+                })
+                .collect();
+            let (config, filter) = (BenchmarkConfig::paper(), SafetyFilterConfig::paper());
+            let shard = Shard::new(seed, 2).unwrap();
+            Sourced::by_file_name(FilterShardOutput::new(
+                &config, &filter, &whole, &variants, shard, records,
+            ))
+        })
+        .collect();
+    let merge = |o: &[Sourced<FilterShardOutput>]| merge(o);
+    assert_eq!(merge(&outputs).unwrap().records.len(), 4, "the plain shards merge");
+    let at = |field| ("shard-1-of-2.toml (shard 1/2)", "vanilla+cbf medium:1:0", field);
+    shard_records::refuses_non_finite(
+        &outputs,
+        |o, v| o[1].output.records[1].result.path_length = v,
+        merge,
+        at("result.path_length"),
+    );
+    shard_records::refuses_non_finite(
+        &outputs,
+        |o, v| o[1].output.records[1].filter.as_mut().unwrap().qp_us[1] = v,
+        merge,
+        at("filter.qp_us[1]"),
     );
 }
 

@@ -20,7 +20,7 @@ use crate::crowd::PedestrianMode;
 use crate::driver::EpisodeError;
 use crate::driver::metrics::FairStats;
 use crate::output::{pct, pct_interval};
-use crate::shard::{Shard, ShardFile, ShardOutput, check_parts};
+use crate::shard::{Shard, ShardFile, ShardOutput, Sourced, check_parts};
 
 /// How the planner sees the pedestrians in one table.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -306,20 +306,17 @@ impl ShardFile for AblationShardOutput {
 }
 
 /// The outputs of every shard of one study as that study's plan and parts, each part's
-/// episodes in the order one run gives them. Fails, saying why, when the outputs come from
-/// different studies or runs, when a shard is missing or given twice, or when an episode is
-/// missing, repeated or outside the plan.
-pub fn merge(outputs: &[AblationShardOutput]) -> Result<(RunPlan, Vec<StudyPart>), String> {
-    let ids: Vec<_> = outputs
-        .iter()
-        .map(|o| (o.shard, (&o.modes, &o.presets, o.parts.len())))
-        .collect();
-    check_parts(&ids)?;
-    let first = &outputs[0];
+/// episodes in the order one run gives them. Fails, naming the shard's file (and the part and
+/// record), when the outputs come from different studies or runs, when a shard is missing or
+/// given twice, or when a part's records fail [`crate::shard::merge`]'s checks (a value not
+/// finite where its type says so, an episode outside the plan, repeated or missing).
+pub fn merge(outputs: &[Sourced<AblationShardOutput>]) -> Result<(RunPlan, Vec<StudyPart>), String> {
+    check_parts(outputs, |o| (&o.modes, &o.presets, o.parts.len()))?;
+    let first = &outputs[0].output;
     if first.parts.len() != first.modes.len() * first.presets.len() {
         return Err(format!(
-            "merge: shard {} has {} parts for its modes and presets",
-            first.shard,
+            "merge: {} has {} parts for its modes and presets",
+            outputs[0],
             first.parts.len()
         ));
     }
@@ -331,7 +328,15 @@ pub fn merge(outputs: &[AblationShardOutput]) -> Result<(RunPlan, Vec<StudyPart>
         .flat_map(|m| first.presets.iter().map(move |p| (m, p)))
         .enumerate()
     {
-        let mine: Vec<ShardOutput> = outputs.iter().map(|o| o.parts[i].clone()).collect();
+        let mine: Vec<Sourced<ShardOutput>> = outputs
+            .iter()
+            .map(|o| {
+                Sourced::new(
+                    format!("{}: part {label} {}", o.source, preset.display()),
+                    o.output.parts[i].clone(),
+                )
+            })
+            .collect();
         let (config, whole, records) = crate::shard::merge(&mine)?;
         plan = Some(whole);
         parts.push(StudyPart {

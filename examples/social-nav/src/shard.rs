@@ -5,9 +5,15 @@
 //!
 //! Shard files are TOML: unlike JSON it keeps infinite distances, and its floats read back
 //! exactly.
+//!
+//! A merge trusts no shard: every merge checks its shards with [`check_shards`] (they are
+//! every shard of one run once, and each record is finite where its type says so, in the
+//! part of the run its shard ran, and the only record of its episode), and an error names
+//! the shard's file and the record.
 
 use std::collections::HashMap;
 use std::fmt;
+use std::hash::Hash;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
@@ -16,6 +22,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::benchmark::{EpisodeRecord, RunPlan};
 use crate::config::BenchmarkConfig;
+use crate::episode::EpisodeResult;
 use crate::scenario::Level;
 
 /// Part `index` (0-based) of `count` parts of a run's scene seeds (`--shard INDEX/COUNT`).
@@ -137,10 +144,12 @@ pub trait ShardFile: Serialize + DeserializeOwned {
         Ok(path)
     }
 
-    /// Reads a shard file (at most [`MAX_SHARD_BYTES`]); an error names it.
-    fn load(path: &Path) -> Result<Self, String> {
+    /// Reads a shard file (at most [`MAX_SHARD_BYTES`]) as its output with its path; an error
+    /// names it.
+    fn load(path: &Path) -> Result<Sourced<Self>, String> {
         let text = mppi::files::read_text(path, MAX_SHARD_BYTES).map_err(|e| e.to_string())?;
-        Self::from_toml(&text, &path.display().to_string())
+        let source = path.display().to_string();
+        Ok(Sourced::new(&source, Self::from_toml(&text, &source)?))
     }
 }
 
@@ -148,87 +157,252 @@ pub trait ShardFile: Serialize + DeserializeOwned {
 /// tens of MB).
 pub const MAX_SHARD_BYTES: u64 = 256 << 20;
 
-/// Checks that `parts`, each a shard with what identifies its run (config, plan and the
-/// like), are every shard of one run once: the same run and shard count throughout, no shard
-/// missing or given twice.
-pub fn check_parts<R: PartialEq>(parts: &[(Shard, R)]) -> Result<(), String> {
-    let (first, run) = parts.first().ok_or("merge: no shard outputs")?;
-    let count = first.count;
-    let mut seen = vec![false; count as usize];
-    for (shard, r) in parts {
-        if r != run || shard.count != count {
+/// A shard output and where it came from (its file's path, or `shards[2]` for a text): what
+/// every merge error names.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sourced<T> {
+    /// The file, or what stands for it.
+    pub source: String,
+    /// Its contents.
+    pub output: T,
+}
+
+impl<T> Sourced<T> {
+    /// `output`, read from `source`.
+    pub fn new(source: impl Into<String>, output: T) -> Self {
+        Self {
+            source: source.into(),
+            output,
+        }
+    }
+}
+
+impl<T: ShardFile> Sourced<T> {
+    /// `output`, named by its shard's file name ([`Shard::file_name`], as
+    /// [`ShardFile::write`] writes it).
+    pub fn by_file_name(output: T) -> Self {
+        Self::new(output.shard().file_name(), output)
+    }
+}
+
+impl<T: ShardFile> fmt::Display for Sourced<T> {
+    /// `SOURCE (shard INDEX/COUNT)`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} (shard {})", self.source, self.output.shard())
+    }
+}
+
+/// A record of a shard file as a merge checks it: which episode of the run it is, and its
+/// values.
+pub trait ShardRecord {
+    /// What makes the record one episode of its run: no two records of a run share it.
+    type Episode: Eq + Hash;
+
+    /// Its episode.
+    fn episode(&self) -> Self::Episode;
+
+    /// Its episode as errors name it, e.g. `vanilla easy:3:0`.
+    fn describe(&self) -> String;
+
+    /// Every value is finite, except where the field states what a non-finite value or an
+    /// absent one means; the error names the first field that is not (`result.path_length =
+    /// NaN: must be finite`).
+    fn check_values(&self) -> Result<(), String>;
+}
+
+/// Checks that `outputs` are every shard of one run once (see [`check_parts`]; `run` gives
+/// what identifies a shard's run), and every record of each (`records`): its values
+/// ([`ShardRecord::check_values`]), that it is in the part of the run its shard ran
+/// (`in_part`), and that no other record of any shard is of its episode. An error names the
+/// shard's source and the record.
+pub fn check_shards<'a, T: ShardFile, I: PartialEq, R: ShardRecord + 'a>(
+    outputs: &'a [Sourced<T>],
+    run: impl Fn(&'a T) -> I,
+    records: impl Fn(&'a T) -> &'a [R],
+    in_part: impl Fn(&T, &R) -> bool,
+) -> Result<(), String> {
+    check_parts(outputs, run)?;
+    let mut seen: HashMap<R::Episode, &str> = HashMap::new();
+    for o in outputs {
+        for r in records(&o.output) {
+            let bad = |why: String| format!("merge: {o}: episode {}: {why}", r.describe());
+            r.check_values().map_err(bad)?;
+            if !in_part(&o.output, r) {
+                return Err(bad("not in the part of the run this shard ran".into()));
+            }
+            if let Some(first) = seen.insert(r.episode(), &o.source) {
+                return Err(bad(format!("in more than one record (also in {first})")));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Checks that `outputs`, each a shard with what identifies its run (`run`: config, plan and
+/// the like), are every shard of one run once: the same run and shard count throughout, no
+/// shard missing or given twice. An error names the shard's source.
+pub fn check_parts<'a, T: ShardFile, I: PartialEq>(
+    outputs: &'a [Sourced<T>],
+    run: impl Fn(&'a T) -> I,
+) -> Result<(), String> {
+    let first = outputs.first().ok_or("merge: no shard outputs")?;
+    let (id, count) = (run(&first.output), first.output.shard().count);
+    let mut seen: Vec<Option<&str>> = vec![None; count as usize];
+    for o in outputs {
+        let shard = o.output.shard();
+        if run(&o.output) != id || shard.count != count {
             return Err(format!(
-                "merge: shard {shard} is of another run than shard {first} (its options or shard count differ)"
+                "merge: {o} is of another run than {first} (its options or shard count differ)"
             ));
         }
         let slot = seen
             .get_mut(shard.index as usize)
-            .ok_or_else(|| format!("merge: shard {shard} is outside 0..{count}"))?;
-        if std::mem::replace(slot, true) {
-            return Err(format!("merge: shard {shard} is given twice"));
+            .ok_or_else(|| format!("merge: {o}: shard {shard} is outside 0..{count}"))?;
+        if let Some(other) = slot.replace(&o.source) {
+            return Err(format!("merge: {o}: shard {shard} is given twice (also {other})"));
         }
     }
-    if let Some(missing) = seen.iter().position(|s| !s) {
+    if let Some(missing) = seen.iter().position(Option::is_none) {
         return Err(format!("merge: shard {missing}/{count} is missing"));
     }
     Ok(())
 }
 
-/// The outputs of every shard of one run as that run's config, plan and records, in the order
-/// one run over the whole plan gives them (level, seed, repeat, method). Fails, saying why,
-/// when the outputs come from different runs (config, plan or shard count), when a shard is
-/// missing or given twice, or when an episode is missing, repeated or outside the plan.
-pub fn merge(outputs: &[ShardOutput]) -> Result<(BenchmarkConfig, RunPlan, Vec<EpisodeRecord>), String> {
-    let parts: Vec<_> = outputs.iter().map(|o| (o.shard, (&o.config, &o.plan))).collect();
-    check_parts(&parts)?;
-    let first = &outputs[0];
-    let config = BenchmarkConfig::from_toml(&first.config, "the shards' config").map_err(|e| e.to_string())?;
-    let plan = first.plan.clone();
-    let names: Vec<String> = config.methods.iter().map(|m| m.name.clone()).collect();
-    let all = outputs.iter().flat_map(|o| &o.records);
-    let records = in_plan_order(&plan, &names, all, |r| (r.level, r.seed, r.repeat, r.method.as_str()))?;
-    Ok((config, plan, records))
+/// `value` of `field` is finite; else an error naming both.
+pub fn finite(field: &str, value: f64) -> Result<(), String> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(format!("{field} = {value}: must be finite"))
+    }
 }
 
-/// `records` (each keyed by `key` as (level, seed, repeat, name)) in the order a run over
-/// `plan` gives them: level, seed, repeat, then `names` (methods or variants) in order. Fails,
-/// saying why, when an episode is missing, in more than one record or outside the plan.
-pub fn in_plan_order<'a, R: Clone + 'a>(
+/// Every value of `values` is finite; `field[i]` names the first that is not.
+pub fn all_finite(field: &str, values: impl IntoIterator<Item = f64>) -> Result<(), String> {
+    values
+        .into_iter()
+        .enumerate()
+        .try_for_each(|(i, v)| finite(&format!("{field}[{i}]"), v))
+}
+
+/// `value` of `field` is finite or absent (what `None` means is the field's to state).
+pub fn finite_or_none(field: &str, value: Option<f64>) -> Result<(), String> {
+    value.map_or(Ok(()), |v| finite(field, v))
+}
+
+/// `value` of `field` is finite, or +infinity: none at all (a distance to pedestrians when
+/// none was ever present).
+pub fn finite_or_infinite(field: &str, value: f64) -> Result<(), String> {
+    if value == f64::INFINITY {
+        Ok(())
+    } else {
+        finite(field, value)
+    }
+}
+
+/// The values of a social-nav episode's result (`at`: its field, e.g. `result`): every one
+/// finite, except `min_distance` (+infinity: no pedestrian ever present) and the fair metrics'
+/// `min_clearance` (absent: the same).
+pub fn check_result(at: &str, r: &EpisodeResult) -> Result<(), String> {
+    let field = |name: &str| format!("{at}.{name}");
+    finite(&field("path_length"), r.path_length)?;
+    finite_or_infinite(&field("min_distance"), r.min_distance)?;
+    all_finite(&field("step_ms"), r.step_ms.iter().copied())?;
+    finite(&field("yaw_rate_change"), r.yaw_rate_change)?;
+    finite(&field("weight_scale_mean"), r.weight_scale_mean)?;
+    let m = &r.metrics;
+    finite_or_none(&field("metrics.min_clearance"), m.min_clearance)?;
+    finite(&field("metrics.clearance_under_0_2"), m.clearance_under_0_2)?;
+    finite(&field("metrics.clearance_under_0_65"), m.clearance_under_0_65)?;
+    finite(&field("metrics.freezing"), m.freezing)?;
+    if let Some(c) = &m.contact {
+        let contact = |name: &str| field(&format!("metrics.contact.{name}"));
+        finite(&contact("time"), c.time)?;
+        finite(&contact("seen_for"), c.seen_for)?;
+        finite(&contact("robot_speed"), c.robot_speed)?;
+        all_finite(&contact("robot_velocity"), c.robot_velocity)?;
+        all_finite(&contact("pedestrian_velocity"), c.pedestrian_velocity)?;
+        all_finite(&contact("offset"), c.offset)?;
+    }
+    Ok(())
+}
+
+/// The episode of a run over a [`RunPlan`]: level, seed, repeat, and the method's (or
+/// variant's) name.
+pub type PlanEpisode = (Level, u32, u32, String);
+
+/// Whether `episode` is in `shard`'s part of `plan`, its name one of `names`.
+pub fn in_plan_part(plan: &RunPlan, shard: Shard, names: &[String], episode: &PlanEpisode) -> bool {
+    let (level, seed, repeat, name) = episode;
+    plan.levels.contains(level)
+        && shard.seeds(&plan.seeds).contains(seed)
+        && *repeat < plan.noise_seeds
+        && names.contains(name)
+}
+
+/// `records`, checked by [`check_shards`] with [`in_plan_part`] (none outside `plan`, none
+/// twice), in the order a run over `plan` gives them: level, seed, repeat, then `names`
+/// (methods or variants) in order. Fails, saying which, when an episode is missing.
+pub fn in_plan_order<'a, R: ShardRecord<Episode = PlanEpisode> + Clone + 'a>(
     plan: &RunPlan,
     names: &[String],
     records: impl IntoIterator<Item = &'a R>,
-    key: impl Fn(&R) -> (Level, u32, u32, &str),
 ) -> Result<Vec<R>, String> {
-    type Key = (Level, u32, u32, String);
-    let mut by_key: HashMap<Key, R> = HashMap::new();
-    for r in records {
-        let (level, seed, repeat, name) = key(r);
-        if by_key
-            .insert((level, seed, repeat, name.to_string()), r.clone())
-            .is_some()
-        {
-            return Err(format!(
-                "merge: episode {name} {level}:{seed}:{repeat} is in more than one record"
-            ));
-        }
-    }
-    let mut out = Vec::with_capacity(by_key.len());
+    let mut by_episode: HashMap<PlanEpisode, &R> = records.into_iter().map(|r| (r.episode(), r)).collect();
+    let mut out = Vec::with_capacity(by_episode.len());
     for &level in &plan.levels {
         for &seed in &plan.seeds {
             for repeat in 0..plan.noise_seeds {
                 for name in names {
-                    let r = by_key
+                    let r = by_episode
                         .remove(&(level, seed, repeat, name.clone()))
                         .ok_or_else(|| format!("merge: episode {name} {level}:{seed}:{repeat} is missing"))?;
-                    out.push(r);
+                    out.push(r.clone());
                 }
             }
         }
     }
-    if let Some((level, seed, repeat, name)) = by_key.into_keys().next() {
-        return Err(format!(
-            "merge: episode {name} {level}:{seed}:{repeat} is not in the run's plan"
-        ));
-    }
     Ok(out)
+}
+
+impl ShardRecord for EpisodeRecord {
+    type Episode = PlanEpisode;
+
+    fn episode(&self) -> PlanEpisode {
+        (self.level, self.seed, self.repeat, self.method.clone())
+    }
+
+    fn describe(&self) -> String {
+        format!("{} {}:{}:{}", self.method, self.level, self.seed, self.repeat)
+    }
+
+    fn check_values(&self) -> Result<(), String> {
+        check_result("result", &self.result)
+    }
+}
+
+/// The outputs of every shard of one run as that run's config, plan and records, in the order
+/// one run over the whole plan gives them (level, seed, repeat, method). Fails, naming the
+/// shard's file and the record, when the outputs come from different runs (config, plan or
+/// shard count), when a shard is missing or given twice, or when a record is not finite
+/// where its type says so ([`ShardRecord::check_values`]), outside its shard's part of the
+/// plan, repeated or missing.
+pub fn merge(outputs: &[Sourced<ShardOutput>]) -> Result<(BenchmarkConfig, RunPlan, Vec<EpisodeRecord>), String> {
+    let config = outputs
+        .first()
+        .map(|o| BenchmarkConfig::from_toml(&o.output.config, "the shards' config").map_err(|e| e.to_string()))
+        .transpose()?;
+    let names: Vec<String> = config.iter().flat_map(|c| &c.methods).map(|m| m.name.clone()).collect();
+    check_shards(
+        outputs,
+        |o| (&o.config, &o.plan),
+        |o| &o.records,
+        |o, r| in_plan_part(&o.plan, o.shard, &names, &r.episode()),
+    )?;
+    let (config, plan) = (
+        config.expect("check_shards refuses no shards"),
+        outputs[0].output.plan.clone(),
+    );
+    let records = in_plan_order(&plan, &names, outputs.iter().flat_map(|o| &o.output.records))?;
+    Ok((config, plan, records))
 }

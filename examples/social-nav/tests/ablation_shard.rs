@@ -1,15 +1,18 @@
 //! A study split into shards of its seeds and merged back gives the episodes and table rows
 //! of one run over all the seeds, bit for bit except the timings.
 
+mod shard_records;
 mod sharded_cli;
 
 use std::path::PathBuf;
 
-use social_nav::ablation::{AblationRow, AblationShardOutput, PerceptionMode, StudyPart, merge, run_study};
+use social_nav::ablation::{
+    AblationRow, AblationShardOutput, PerceptionMode, StudyPart, merge, run_study, study_config,
+};
 use social_nav::backend::Backends;
 use social_nav::benchmark::{EpisodeRecord, RunPlan};
 use social_nav::scenario::Level;
-use social_nav::shard::{Shard, ShardFile};
+use social_nav::shard::{Shard, ShardFile, Sourced};
 
 /// Each part's episodes without their planning times.
 fn untimed(parts: &[StudyPart]) -> Vec<Vec<EpisodeRecord>> {
@@ -63,20 +66,20 @@ fn two_shards_of_a_study_merged_equal_one_full_run() {
         ]
         .map(|(m, n)| (m.to_string(), n.to_string()))
     );
-    let outputs: Vec<AblationShardOutput> = (0..2)
+    let outputs: Vec<Sourced<AblationShardOutput>> = (0..2)
         .map(|i| {
             let shard = Shard::new(i, 2).unwrap();
             let output = AblationShardOutput::new(&whole, shard, study(&shard.plan(&whole)));
-            AblationShardOutput::from_toml(&output.to_toml(), "shard").unwrap()
+            Sourced::by_file_name(AblationShardOutput::from_toml(&output.to_toml(), "shard").unwrap())
         })
         .collect();
-    assert_eq!(outputs[0].modes, ["oracle", "cv-0.05"]);
-    assert_eq!(outputs[1].parts[0].records.len(), 1, "seeds 3, 4 and then 5");
+    assert_eq!(outputs[0].output.modes, ["oracle", "cv-0.05"]);
+    assert_eq!(outputs[1].output.parts[0].records.len(), 1, "seeds 3, 4 and then 5");
     let (plan, merged) = merge(&[outputs[1].clone(), outputs[0].clone()]).unwrap();
     assert_eq!(plan, whole);
     assert_eq!(
         merged[0].records[..2],
-        outputs[0].parts[0].records[..],
+        outputs[0].output.parts[0].records[..],
         "records come back exactly"
     );
     assert_eq!(untimed(&merged), untimed(&full));
@@ -87,9 +90,40 @@ fn two_shards_of_a_study_merged_equal_one_full_run() {
     let err = merge(&outputs[..1]).unwrap_err();
     assert!(err.contains("shard 1/2 is missing"), "{err}");
     let mut other = outputs[1].clone();
-    other.modes.pop();
+    other.output.modes.pop();
     let err = merge(&[outputs[0].clone(), other]).unwrap_err();
     assert!(err.contains("another run"), "{err}");
+}
+
+#[test]
+fn a_study_merge_refuses_a_non_finite_value_naming_the_shard_file_the_part_and_the_record() {
+    let preset = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("configs/ablation/04-pgif.toml");
+    let whole = RunPlan {
+        levels: vec![Level::Easy],
+        seeds: vec![3, 4],
+        noise_seeds: 1,
+    };
+    let outputs: Vec<Sourced<AblationShardOutput>> = (0..2)
+        .map(|i| {
+            let shard = Shard::new(i, 2).unwrap();
+            let part = StudyPart {
+                mode: PerceptionMode::Oracle,
+                preset: preset.clone(),
+                config: study_config(&preset, PerceptionMode::Oracle, None).unwrap(),
+                records: vec![shard_records::record("pgif", Level::Easy, 3 + i, 0)],
+            };
+            Sourced::by_file_name(AblationShardOutput::new(&whole, shard, vec![part]))
+        })
+        .collect();
+    let merge = |o: &[Sourced<AblationShardOutput>]| merge(o);
+    assert_eq!(merge(&outputs).unwrap().1[0].records.len(), 2, "the plain shards merge");
+    let source = format!("shard-1-of-2.toml: part oracle {} (shard 1/2)", preset.display());
+    shard_records::refuses_non_finite(
+        &outputs,
+        |o, v| o[1].output.parts[0].records[0].result.yaw_rate_change = v,
+        merge,
+        (&source, "pgif easy:4:0", "result.yaw_rate_change"),
+    );
 }
 
 /// `ablation --shard` twice, then `ablation merge`: the episodes of one full run, except their

@@ -1,6 +1,7 @@
 //! A run split into shards of its seeds and merged back gives the records, summaries and
 //! files of one run over all the seeds, bit for bit except the timings.
 
+mod shard_records;
 mod sharded_cli;
 
 use std::path::PathBuf;
@@ -10,7 +11,7 @@ use social_nav::benchmark::{EpisodeRecord, RunPlan, Summary, run_benchmark, summ
 use social_nav::config::BenchmarkConfig;
 use social_nav::output::episodes_csv;
 use social_nav::scenario::Level;
-use social_nav::shard::{Shard, ShardFile, ShardOutput, merge};
+use social_nav::shard::{Shard, ShardFile, ShardOutput, Sourced, merge};
 
 /// Records with their planning times (wall-clock measurements) dropped.
 fn without_timing(records: &[EpisodeRecord]) -> Vec<EpisodeRecord> {
@@ -61,7 +62,7 @@ fn two_shards_merged_equal_one_full_run() {
         noise_seeds: 2,
     };
     let full = run_benchmark(&config, &plan, &Backends::Cpu, 2, &|| {}).unwrap();
-    let outputs: Vec<ShardOutput> = (0..2)
+    let outputs: Vec<Sourced<ShardOutput>> = (0..2)
         .map(|i| {
             let shard = Shard::new(i, 2).unwrap();
             let records = run_benchmark(&config, &shard.plan(&plan), &Backends::Cpu, 2, &|| {}).unwrap();
@@ -69,10 +70,10 @@ fn two_shards_merged_equal_one_full_run() {
             // Through the file's text: every value comes back exactly, timings included.
             let read = ShardOutput::from_toml(&output.to_toml(), "test").unwrap();
             assert_eq!(read.records, output.records);
-            read
+            Sourced::by_file_name(read)
         })
         .collect();
-    assert_eq!(outputs[0].records.len(), 2 * 2 * 2 * 2, "seeds 4 and 5");
+    assert_eq!(outputs[0].output.records.len(), 2 * 2 * 2 * 2, "seeds 4 and 5");
     // Any order of the shards.
     let (merged_config, merged_plan, merged) = merge(&[outputs[1].clone(), outputs[0].clone()]).unwrap();
     assert_eq!(merged_config.to_toml(), config.to_toml());
@@ -96,12 +97,112 @@ fn two_shards_merged_equal_one_full_run() {
     let twice = [outputs[0].clone(), outputs[0].clone(), outputs[1].clone()];
     assert!(merge(&twice).unwrap_err().contains("given twice"));
     let mut other = outputs[1].clone();
-    other.plan.noise_seeds = 1;
+    other.output.plan.noise_seeds = 1;
     assert!(merge(&[outputs[0].clone(), other]).unwrap_err().contains("another run"));
     let mut short = outputs[1].clone();
-    short.records.pop();
+    short.output.records.pop();
     assert!(merge(&[outputs[0].clone(), short]).unwrap_err().contains("is missing"));
     assert!(merge(&[]).is_err());
+}
+
+/// Two shards of a run of the paper's methods over easy seeds 0, 1 and 2, with plain records
+/// (no episode run), named by their file names.
+fn plain_shards() -> Vec<Sourced<ShardOutput>> {
+    let config = BenchmarkConfig::paper();
+    let plan = RunPlan {
+        levels: vec![Level::Easy],
+        seeds: vec![0, 1, 2],
+        noise_seeds: 1,
+    };
+    (0..2)
+        .map(|i| {
+            let shard = Shard::new(i, 2).unwrap();
+            let records = shard
+                .seeds(&plan.seeds)
+                .iter()
+                .flat_map(|&seed| {
+                    config
+                        .methods
+                        .iter()
+                        .map(move |m| shard_records::record(&m.name, Level::Easy, seed, 0))
+                })
+                .collect();
+            Sourced::by_file_name(ShardOutput::new(&config, &plan, shard, records))
+        })
+        .collect()
+}
+
+#[test]
+fn a_merge_refuses_a_non_finite_value_naming_the_shard_file_and_the_record() {
+    let outputs = plain_shards();
+    let (_, _, merged) = merge(&outputs).unwrap();
+    assert_eq!(merged.len(), 6, "the plain shards merge");
+    fn record(o: &mut [Sourced<ShardOutput>]) -> &mut social_nav::episode::EpisodeResult {
+        &mut o[1].output.records[1].result
+    }
+    let at = |field| ("shard-1-of-2.toml (shard 1/2)", "pgif easy:2:0", field);
+    let merge = |o: &[Sourced<ShardOutput>]| merge(o);
+    shard_records::refuses_non_finite(
+        &outputs,
+        |o, v| record(o).path_length = v,
+        merge,
+        at("result.path_length"),
+    );
+    shard_records::refuses_non_finite(
+        &outputs,
+        |o, v| record(o).step_ms[2] = v,
+        merge,
+        at("result.step_ms[2]"),
+    );
+    let clearance = |o: &mut [Sourced<ShardOutput>], v| record(o).metrics.min_clearance = Some(v);
+    shard_records::refuses_non_finite(&outputs, clearance, merge, at("result.metrics.min_clearance"));
+    // An infinite distance to pedestrians means none was present; NaN means nothing.
+    let mut no_pedestrians = outputs.clone();
+    record(&mut no_pedestrians).min_distance = f64::INFINITY;
+    assert!(merge(&no_pedestrians).is_ok());
+    record(&mut no_pedestrians).min_distance = f64::NAN;
+    let err = merge(&no_pedestrians).unwrap_err();
+    assert!(err.contains("result.min_distance = NaN: must be finite"), "{err}");
+}
+
+#[test]
+fn a_merge_refuses_a_record_outside_the_plan_or_its_shard_or_given_twice() {
+    let outputs = plain_shards();
+    let refused = |change: &dyn Fn(&mut Vec<Sourced<ShardOutput>>), expected: &str| {
+        let mut bad = outputs.clone();
+        change(&mut bad);
+        let err = merge(&bad).unwrap_err();
+        assert!(err.contains(expected), "{err}\nexpected: {expected}");
+    };
+    let outside = "not in the part of the run this shard ran";
+    refused(
+        &|o| o[1].output.records[0].seed = 7,
+        &format!("merge: shard-1-of-2.toml (shard 1/2): episode vanilla easy:7:0: {outside}"),
+    );
+    refused(
+        &|o| o[0].output.records[0].level = Level::Hard,
+        &format!("shard-0-of-2.toml (shard 0/2): episode vanilla hard:0:0: {outside}"),
+    );
+    refused(
+        &|o| o[0].output.records[0].repeat = 1,
+        &format!("episode vanilla easy:0:1: {outside}"),
+    );
+    refused(
+        &|o| o[0].output.records[0].method = "orca".into(),
+        &format!("episode orca easy:0:0: {outside}"),
+    );
+    // Seed 0 is shard 0's: in shard 1 it is outside its part, even once.
+    refused(
+        &|o| o[1].output.records[0].seed = 0,
+        &format!("shard-1-of-2.toml (shard 1/2): episode vanilla easy:0:0: {outside}"),
+    );
+    refused(
+        &|o| {
+            let r = o[0].output.records[1].clone();
+            o[0].output.records.push(r);
+        },
+        "shard-0-of-2.toml (shard 0/2): episode pgif easy:0:0: in more than one record (also in shard-0-of-2.toml)",
+    );
 }
 
 /// `social-nav --shard` twice, then `social-nav merge`: the files of one full run (its config
