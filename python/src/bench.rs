@@ -14,8 +14,9 @@ use social_nav::cli::RunArgs;
 use social_nav::config::BenchmarkConfig;
 use social_nav::crowd::PedestrianMode;
 use social_nav::scenario::Level;
-use social_nav::shard::{self, Shard, ShardFile, ShardOutput};
+use social_nav::shard::{self, Shard, ShardFile, ShardOutput, Sourced};
 
+use crate::interrupt::interruptible;
 use crate::spec::to_py;
 
 /// `{"records": [...], "summaries": [...]}` of `records`, as `summary.json` and
@@ -81,14 +82,21 @@ pub fn shard(shard: Option<&str>) -> PyResult<Option<Shard>> {
     shard.map(str::parse).transpose().map_err(PyValueError::new_err)
 }
 
-/// Shard files, each given as its text (a `str`) or its path (`os.PathLike`), parsed.
-pub fn shard_files<T: ShardFile>(shards: &[Bound<'_, PyAny>]) -> PyResult<Vec<T>> {
+/// Shard files, each given as its text or its path, parsed, each with its source (its path,
+/// or `shards[i]` for a text). The rule, the same for every merge: a `str` holding a line
+/// break is a shard file's text (every shard file has several lines); any other `str`, or an
+/// `os.PathLike`, is a path (as everywhere else in the package).
+pub fn shard_files<T: ShardFile>(shards: &[Bound<'_, PyAny>]) -> PyResult<Vec<Sourced<T>>> {
     let one = |(i, s): (usize, &Bound<'_, PyAny>)| {
-        if s.is_instance_of::<PyString>() {
-            T::from_toml(&s.extract::<String>()?, &format!("shards[{i}]")).map_err(PyValueError::new_err)
-        } else {
-            T::load(&s.extract::<PathBuf>()?).map_err(PyValueError::new_err)
+        let text: Option<String> = s.is_instance_of::<PyString>().then(|| s.extract()).transpose()?;
+        match text.filter(|t| t.contains('\n')) {
+            Some(text) => {
+                let source = format!("shards[{i}]");
+                T::from_toml(&text, &source).map(|output| Sourced::new(source, output))
+            }
+            None => T::load(&s.extract::<PathBuf>()?),
         }
+        .map_err(PyValueError::new_err)
     };
     shards.iter().enumerate().map(one).collect()
 }
@@ -106,11 +114,11 @@ pub fn shard_files<T: ShardFile>(shards: &[Bound<'_, PyAny>]) -> PyResult<Vec<T>
 pub fn run_benchmark<'py>(
     py: Python<'py>,
     config: Option<PathBuf>,
-    seeds: u32,
-    first_seed: u32,
+    #[pyo3(from_py_with = crate::args::seeds)] seeds: u32,
+    #[pyo3(from_py_with = crate::args::first_seed)] first_seed: u32,
     levels: Option<Vec<String>>,
-    noise_seeds: u32,
-    threads: usize,
+    #[pyo3(from_py_with = crate::args::noise_seeds)] noise_seeds: u32,
+    #[pyo3(from_py_with = crate::args::threads)] threads: usize,
     shard: Option<&str>,
     pedestrians: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
@@ -119,9 +127,10 @@ pub fn run_benchmark<'py>(
     let whole = args.plan().map_err(PyValueError::new_err)?;
     let shard = self::shard(shard)?;
     let plan = shard.map_or_else(|| whole.clone(), |s| s.plan(&whole));
-    let records = py
-        .detach(|| benchmark::run_benchmark(&config, &plan, &Backends::Cpu, threads, &|| {}))
-        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let records = interruptible(py, "run_benchmark", |hooks| {
+        benchmark::run_benchmark(&config, &plan, &Backends::Cpu, threads, hooks)
+    })?
+    .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     let out = results(py, &config, &plan, &records)?;
     if let Some(shard) = shard {
         out.set_item(
@@ -139,7 +148,7 @@ pub fn run_benchmark<'py>(
 /// missing or given twice, raise `ValueError`.
 #[pyfunction]
 pub fn merge_benchmark<'py>(py: Python<'py>, shards: Vec<Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyDict>> {
-    let outputs: Vec<ShardOutput> = shard_files(&shards)?;
+    let outputs: Vec<Sourced<ShardOutput>> = shard_files(&shards)?;
     let (config, plan, records) = shard::merge(&outputs).map_err(PyValueError::new_err)?;
     results(py, &config, &plan, &records)
 }

@@ -286,7 +286,7 @@ impl PyController {
     }
 
     /// Sets the noise seed and resets.
-    fn reseed(&mut self, seed: u64) {
+    fn reseed(&mut self, #[pyo3(from_py_with = crate::args::seed)] seed: u64) {
         self.core.reseed(seed);
     }
 

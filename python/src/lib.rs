@@ -6,10 +6,12 @@
 
 use pyo3::prelude::*;
 
+mod args;
 mod arrays;
 mod bench;
 mod controller;
 mod errors;
+mod interrupt;
 mod parts;
 mod recordings;
 mod spec;

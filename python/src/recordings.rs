@@ -125,14 +125,14 @@ pub fn run_replay<'py>(
     py: Python<'py>,
     data: Vec<PathBuf>,
     frame_step: f64,
-    windows: usize,
+    #[pyo3(from_py_with = crate::args::windows)] windows: usize,
     kinds: Option<Vec<String>>,
     methods: Option<Vec<String>>,
     configs: Option<Vec<PathBuf>>,
     steps_per_metre: f64,
-    cv_window: usize,
-    history: usize,
-    threads: usize,
+    #[pyo3(from_py_with = crate::args::cv_window)] cv_window: usize,
+    #[pyo3(from_py_with = crate::args::history)] history: usize,
+    #[pyo3(from_py_with = crate::args::threads)] threads: usize,
     filter: bool,
     filter_config: Option<PathBuf>,
     pedestrians: Option<&str>,
@@ -170,13 +170,9 @@ pub fn run_replay<'py>(
         ..defaults
     };
     let shard = crate::bench::shard(shard)?;
-    let (setup, records) = py.detach(|| {
-        let setup = ReplaySetup::new(options, &mut |_| {}).map_err(setup_error)?;
-        let records = setup
-            .run(shard, threads, &|| {})
-            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-        Ok::<_, PyErr>((setup, records))
-    })?;
+    let setup = py.detach(|| ReplaySetup::new(options, &mut |_| {}).map_err(setup_error))?;
+    let records = crate::interrupt::interruptible(py, "run_replay", |hooks| setup.run(shard, threads, hooks))?
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     let out = replay_results(py, &setup.run_info(), &records)?;
     if let Some(shard) = shard {
         out.set_item("shard_file", setup.shard_output(shard, records).to_toml())?;
@@ -190,9 +186,9 @@ pub fn run_replay<'py>(
 /// `ValueError`.
 #[pyfunction]
 pub fn merge_replay<'py>(py: Python<'py>, shards: Vec<Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyDict>> {
-    let outputs: Vec<ReplayShardOutput> = crate::bench::shard_files(&shards)?;
+    let outputs: Vec<social_nav::shard::Sourced<ReplayShardOutput>> = crate::bench::shard_files(&shards)?;
     let records = ethucy::shard::merge(&outputs).map_err(PyValueError::new_err)?;
-    let run = serde_json::from_str(&outputs[0].run)
+    let run = serde_json::from_str(&outputs[0].output.run)
         .map_err(|e| PyValueError::new_err(format!("merge: the shards' run: {e}")))?;
     replay_results(py, &run, &records)
 }

@@ -2,7 +2,7 @@
 //! schema of the TOML configs: `kind` names a registered part).
 
 use mppi::{ConfigError, CostSpec, DynamicsSpec, MppiConfig, ProblemSpec};
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyOverflowError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use serde::Deserialize;
@@ -15,16 +15,36 @@ use mppi_costs as _;
 use mppi_dynamics as _;
 
 /// A Python value (dicts, lists, tuples, numbers, strings, None, NumPy arrays and scalars) as
-/// JSON, so serde reads it with the same schema as a TOML file.
+/// JSON, so serde reads it with the same schema as a TOML file. A float that is not finite is a
+/// `ValueError` and an integer beyond i64 and u64 an `OverflowError`, each naming its field
+/// (`at`, a dotted path: `mppi.seed`, `costs[1].weight`); JSON cannot carry either to the
+/// field's own check (a NaN would arrive as `null`, an absent optional value).
 pub fn to_json(obj: &Bound<'_, PyAny>, at: &str) -> PyResult<Value> {
     if obj.is_none() {
         Ok(Value::Null)
     } else if obj.is_instance_of::<PyBool>() {
         Ok(Value::Bool(obj.extract()?))
     } else if obj.is_instance_of::<PyInt>() {
-        Ok(Value::from(obj.extract::<i64>()?))
+        // Any integer of a field: i64, or u64 (a seed takes all 64 bits).
+        let range = || {
+            PyOverflowError::new_err(format!(
+                "{at} = {obj}: out of range, an integer field takes {}..={} (a seed 0..={})",
+                i64::MIN,
+                u64::MAX,
+                u64::MAX
+            ))
+        };
+        let i: i128 = obj.extract().map_err(|_| range())?;
+        match (i64::try_from(i), u64::try_from(i)) {
+            (Ok(i), _) => Ok(Value::from(i)),
+            (_, Ok(u)) => Ok(Value::from(u)),
+            _ => Err(range()),
+        }
     } else if obj.is_instance_of::<PyFloat>() {
-        Ok(Value::from(obj.extract::<f64>()?))
+        match obj.extract::<f64>()? {
+            x if x.is_finite() => Ok(Value::from(x)),
+            _ => Err(PyValueError::new_err(format!("{at} = {obj}: must be finite"))),
+        }
     } else if obj.is_instance_of::<PyString>() {
         Ok(Value::String(obj.extract()?))
     } else if let Ok(dict) = obj.cast::<PyDict>() {

@@ -17,6 +17,7 @@ use social_nav::cli::reject_duplicates;
 use social_nav::shard::ShardFile;
 
 use crate::bench::{plain, run_args, shard, shard_files};
+use crate::interrupt::interruptible;
 use crate::spec::{from_json, to_json};
 
 /// `{"rows": [...], "episodes": {mode: [...]}}` of a study's parts, as `ablation.json` and
@@ -47,11 +48,11 @@ pub fn run_ablation<'py>(
     presets: PathBuf,
     modes: Option<Vec<String>>,
     rows: Option<Vec<String>>,
-    seeds: u32,
-    first_seed: u32,
+    #[pyo3(from_py_with = crate::args::seeds)] seeds: u32,
+    #[pyo3(from_py_with = crate::args::first_seed)] first_seed: u32,
     levels: Option<Vec<String>>,
-    noise_seeds: u32,
-    threads: usize,
+    #[pyo3(from_py_with = crate::args::noise_seeds)] noise_seeds: u32,
+    #[pyo3(from_py_with = crate::args::threads)] threads: usize,
     shard: Option<&str>,
     pedestrians: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
@@ -74,9 +75,10 @@ pub fn run_ablation<'py>(
     let whole = args.plan().map_err(PyValueError::new_err)?;
     let shard = self::shard(shard)?;
     let plan = shard.map_or_else(|| whole.clone(), |s| s.plan(&whole));
-    let parts = py
-        .detach(|| ablation::run_study(&paths, &modes, args.pedestrians, &plan, &Backends::Cpu, threads, &|| {}))
-        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let parts = interruptible(py, "run_ablation", |hooks| {
+        ablation::run_study(&paths, &modes, args.pedestrians, &plan, &Backends::Cpu, threads, hooks)
+    })?
+    .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     let out = study(py, &plan, &parts)?;
     if let Some(shard) = shard {
         out.set_item("shard_file", AblationShardOutput::new(&whole, shard, parts).to_toml())?;
@@ -89,7 +91,7 @@ pub fn run_ablation<'py>(
 /// Shards of different studies, or a shard missing or given twice, raise `ValueError`.
 #[pyfunction]
 pub fn merge_ablation<'py>(py: Python<'py>, shards: Vec<Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyDict>> {
-    let outputs: Vec<AblationShardOutput> = shard_files(&shards)?;
+    let outputs: Vec<social_nav::shard::Sourced<AblationShardOutput>> = shard_files(&shards)?;
     let (plan, parts) = ablation::merge(&outputs).map_err(PyValueError::new_err)?;
     study(py, &plan, &parts)
 }
@@ -137,11 +139,11 @@ pub fn run_safety_filter<'py>(
     filter: Option<Bound<'py, PyAny>>,
     methods: Option<Vec<String>>,
     modes: Option<Vec<String>>,
-    seeds: u32,
-    first_seed: u32,
+    #[pyo3(from_py_with = crate::args::seeds)] seeds: u32,
+    #[pyo3(from_py_with = crate::args::first_seed)] first_seed: u32,
     levels: Option<Vec<String>>,
-    noise_seeds: u32,
-    threads: usize,
+    #[pyo3(from_py_with = crate::args::noise_seeds)] noise_seeds: u32,
+    #[pyo3(from_py_with = crate::args::threads)] threads: usize,
     shard: Option<&str>,
     pedestrians: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
@@ -161,12 +163,13 @@ pub fn run_safety_filter<'py>(
     let whole = args.plan().map_err(PyValueError::new_err)?;
     let shard = self::shard(shard)?;
     let plan = shard.map_or_else(|| whole.clone(), |s| s.plan(&whole));
-    let records = py
-        .detach(|| filtered::run_benchmark(&config, &filter, &plan, &variants, &Backends::Cpu, threads, &|| {}))
-        .map_err(|e| match e {
-            safety_filter::SafetyFilterError::Config(e) => crate::errors::config(e),
-            e => PyRuntimeError::new_err(e.to_string()),
-        })?;
+    let records = interruptible(py, "run_safety_filter", |hooks| {
+        filtered::run_benchmark(&config, &filter, &plan, &variants, &Backends::Cpu, threads, hooks)
+    })?
+    .map_err(|e| match e {
+        safety_filter::SafetyFilterError::Config(e) => crate::errors::config(e),
+        e => PyRuntimeError::new_err(e.to_string()),
+    })?;
     let out = filtered_results(py, &plan, &variants, &records)?;
     if let Some(shard) = shard {
         let file = FilterShardOutput::new(&config, &filter, &whole, &variants, shard, records);
@@ -181,7 +184,7 @@ pub fn run_safety_filter<'py>(
 /// `ValueError`.
 #[pyfunction]
 pub fn merge_safety_filter<'py>(py: Python<'py>, shards: Vec<Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyDict>> {
-    let outputs: Vec<FilterShardOutput> = shard_files(&shards)?;
+    let outputs: Vec<social_nav::shard::Sourced<FilterShardOutput>> = shard_files(&shards)?;
     let run = safety_filter::shard::merge(&outputs).map_err(PyValueError::new_err)?;
     filtered_results(py, &run.plan, &run.variants, &run.records)
 }

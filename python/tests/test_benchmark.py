@@ -85,4 +85,4 @@ def test_bad_options_and_shards_raise_value_error():
     with pytest.raises(ValueError, match="shard 0/2 is missing"):
         mppi.merge_benchmark([one["shard_file"]])
     with pytest.raises(ValueError, match="not a shard file"):
-        mppi.merge_benchmark(["records = 3"])
+        mppi.merge_benchmark(["records = 3\n"])

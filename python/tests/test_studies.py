@@ -103,4 +103,4 @@ def test_bad_study_and_filter_options_raise_value_error(tmp_path):
     with pytest.raises(ValueError, match="no such method"):
         mppi.run_safety_filter(methods=["pgiff"], seeds=1)
     with pytest.raises(ValueError, match="not a shard file"):
-        mppi.merge_safety_filter(["records = 3"])
+        mppi.merge_safety_filter(["records = 3\n"])

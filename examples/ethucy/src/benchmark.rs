@@ -6,7 +6,7 @@ use rayon::prelude::*;
 use safety_filter::SafetyFilterError;
 use safety_filter::benchmark::EpisodeFilter;
 use serde::{Deserialize, Serialize};
-use social_nav::benchmark::{OutcomeStats, noise_seed};
+use social_nav::benchmark::{Hooks, OutcomeStats, noise_seed};
 use social_nav::driver::{CommandFilter, EpisodeError, NoFilter, StepSink};
 use social_nav::episode::{EpisodeResult, Outcome};
 use social_nav::stats::{mean, wilson_interval};
@@ -89,14 +89,14 @@ pub fn run_one(
 
 /// Runs every method on every scenario of every scene on `threads` threads (0: one per
 /// core), one single-threaded controller (and filter, for filtered methods) per episode,
-/// calling `done` after each. Records come back in a fixed order (scene, scenario, method)
+/// with `hooks` between episodes. Records come back in a fixed order (scene, scenario, method)
 /// whatever the scheduling; all methods share a scenario's noise seed.
 pub fn run_replays(
     scenes: &[ReplayScene<'_>],
     methods: &[ReplayMethod<'_>],
     perception: Perception<'_>,
     threads: usize,
-    done: &(dyn Fn() + Sync),
+    hooks: Hooks<'_>,
 ) -> Result<Vec<ReplayRecord>, ReplayError> {
     let jobs: Vec<(&ReplayScene<'_>, &Scenario, &ReplayMethod<'_>)> = scenes
         .iter()
@@ -114,8 +114,7 @@ pub fn run_replays(
         jobs.par_iter()
             .map(|&(scene, scenario, method)| {
                 let seed = noise_seed(scenario.window as u32, 0);
-                let episode = run_one(method, scene.data, scenario, perception, seed, &mut [])?;
-                done();
+                let episode = hooks.episode(|| run_one(method, scene.data, scenario, perception, seed, &mut []))?;
                 Ok(ReplayRecord {
                     file: scene.name.clone(),
                     method: method.label(),

@@ -14,7 +14,7 @@ use ethucy::scenarios::{Scenario, ScenarioKind};
 use ethucy::setup::{DEFAULT_STEPS_PER_METRE, ReplayOptions, ReplaySetup, filter_config};
 use ethucy::shard::{ReplayShardOutput, merge};
 use ethucy::split::Split;
-use social_nav::benchmark::noise_seed;
+use social_nav::benchmark::{Hooks, noise_seed};
 use social_nav::crowd::PedestrianMode;
 use social_nav::driver::record::{EpisodeRecording, Recorder};
 use social_nav::shard::{Shard, ShardFile};
@@ -315,7 +315,7 @@ fn replay(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         record(args, target, &setup)?;
     }
     let started = std::time::Instant::now();
-    let records = setup.run(r.shard, r.threads, &|| {})?;
+    let records = setup.run(r.shard, r.threads, Hooks::NONE)?;
     let wall_s = started.elapsed().as_secs_f64();
     if let Some(shard) = r.shard {
         let output = setup.shard_output(shard, records);

@@ -20,6 +20,7 @@ use crate::scenarios::{Scenario, ScenarioKind, ScenarioPlan, SceneGeometry, scen
 use crate::shard::{ReplayShardOutput, restrict};
 use crate::split::{Split, split_of};
 use crate::{Dataset, LoadError};
+use social_nav::benchmark::Hooks;
 
 /// The default `--methods`: `method@config` labels.
 pub const DEFAULT_METHODS: [&str; 3] = ["vanilla@paper", "pgif@paper", "pgif@library-default"];
@@ -271,14 +272,14 @@ impl ReplaySetup {
     }
 
     /// Runs every method on the scenarios of the run, or of `shard`'s windows, on `threads`
-    /// threads (0: one per core), calling `done` after each episode.
+    /// threads (0: one per core), with `hooks` between episodes.
     pub fn run(
         &self,
         shard: Option<Shard>,
         threads: usize,
-        done: &(dyn Fn() + Sync),
+        hooks: Hooks<'_>,
     ) -> Result<Vec<ReplayRecord>, ReplayError> {
-        run_replays(&self.scenes(shard), &self.methods(), self.perception(), threads, done)
+        run_replays(&self.scenes(shard), &self.methods(), self.perception(), threads, hooks)
     }
 
     /// The shard file of `shard`'s `records` ([`ReplaySetup::run`] with that shard).

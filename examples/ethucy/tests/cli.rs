@@ -9,6 +9,7 @@ use ethucy::benchmark::summarize;
 use ethucy::report::replay_table;
 use ethucy::scenarios::ScenarioKind;
 use ethucy::setup::{ReplayOptions, ReplaySetup};
+use social_nav::benchmark::Hooks;
 use social_nav::config::BenchmarkConfig;
 
 const HOTEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/ethucy/biwi_hotel.txt");
@@ -101,7 +102,7 @@ fn a_config_named_like_a_preset_must_be_that_preset() {
 #[test]
 fn a_summary_without_any_pedestrian_says_none_instead_of_nan() {
     let setup = ReplaySetup::new(one_window(Vec::new(), "vanilla@paper"), &mut |_| {}).unwrap();
-    let mut records = setup.run(None, 1, &|| {}).unwrap();
+    let mut records = setup.run(None, 1, Hooks::NONE).unwrap();
     // As if no pedestrian had been present at any step of any episode.
     for r in &mut records {
         r.result.min_clearance = f64::INFINITY;

@@ -15,6 +15,7 @@ use mppi::{AgentPredictions, SerialBackend};
 use mppi_predictors::ConstantVelocity;
 use safety_filter::SafetyFilterConfig;
 use safety_filter::benchmark::{EpisodeFilter, TracedFilter};
+use social_nav::benchmark::Hooks;
 use social_nav::config::BenchmarkConfig;
 use social_nav::crowd::{CrowdConfig, PedestrianMode};
 use social_nav::driver::passive::SetVerdict;
@@ -84,7 +85,7 @@ fn the_safety_filter_runs_in_a_replay_episode() {
         data: &data,
         scenarios: vec![CROSSING],
     }];
-    let records = run_replays(&scenes, &methods, perception(), 1, &|| {}).unwrap();
+    let records = run_replays(&scenes, &methods, perception(), 1, Hooks::NONE).unwrap();
     assert_eq!(records[1].method, "vanilla@paper+cbf");
     assert_eq!(records[0].result.episode.outcome, plain.result.episode.outcome);
     assert_eq!(records[1].result.episode.steps, filtered.result.episode.steps);

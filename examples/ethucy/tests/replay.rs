@@ -13,6 +13,7 @@ use ethucy::scenarios::{ScenarioKind, ScenarioPlan, SceneGeometry, scenarios};
 use ethucy::{load, parse};
 use mppi::SerialBackend;
 use mppi_predictors::ConstantVelocity;
+use social_nav::benchmark::Hooks;
 use social_nav::driver::NoFilter;
 use social_nav::episode::Outcome;
 
@@ -81,8 +82,8 @@ fn replay_on_a_shared_scene_is_deterministic() {
         data: &data,
         scenarios: set.scenarios.clone(),
     }];
-    let one = untimed(run_replays(&scenes, &methods, perception(), 1, &|| {}).unwrap());
-    let two = untimed(run_replays(&scenes, &methods, perception(), 2, &|| {}).unwrap());
+    let one = untimed(run_replays(&scenes, &methods, perception(), 1, Hooks::NONE).unwrap());
+    let two = untimed(run_replays(&scenes, &methods, perception(), 2, Hooks::NONE).unwrap());
     assert_eq!(one, two);
     assert_eq!(one.len(), 2 * set.scenarios.len());
     let summaries = summarize(&one);

@@ -10,6 +10,7 @@ use ethucy::metrics::ReplayResult;
 use ethucy::scenarios::{Scenario, ScenarioKind};
 use ethucy::setup::{ReplayOptions, ReplaySetup, SetupError};
 use ethucy::shard::{ReplayShardOutput, merge};
+use social_nav::benchmark::Hooks;
 use social_nav::shard::{Shard, ShardFile, Sourced};
 
 const WINDOWS: usize = 3;
@@ -80,7 +81,7 @@ fn a_setup_refuses_bad_options_and_names_them() {
 #[test]
 fn two_shards_merged_equal_one_full_run() {
     let setup = ReplaySetup::new(hotel(WINDOWS), &mut |_| {}).unwrap();
-    let run = |shard| setup.run(shard, 2, &|| {}).unwrap();
+    let run = |shard| setup.run(shard, 2, Hooks::NONE).unwrap();
     let full = run(None);
     assert_eq!(full.len(), KINDS.len() * WINDOWS, "no window skipped on hotel");
     let outputs: Vec<Sourced<ReplayShardOutput>> = (0..2)

@@ -9,7 +9,7 @@ use mppi::Backend;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use social_nav::backend::Backends;
-use social_nav::benchmark::{OutcomeStats, RunPlan, noise_seed, scenes};
+use social_nav::benchmark::{Hooks, OutcomeStats, RunPlan, noise_seed, scenes};
 use social_nav::config::{BenchmarkConfig, MethodConfig};
 use social_nav::driver::metrics::{EpisodeMetrics, FairStats};
 use social_nav::driver::{CommandFilter, FilterInput};
@@ -225,8 +225,8 @@ pub struct Record {
 }
 
 /// Runs every (scene, repeat, variant) of `plan` on `threads` threads (0: one per core), one
-/// single-threaded controller and one filter per episode; records in (level, seed, repeat,
-/// variant) order whatever the scheduling.
+/// single-threaded controller and one filter per episode, with `hooks` between episodes;
+/// records in (level, seed, repeat, variant) order whatever the scheduling.
 pub fn run_benchmark(
     config: &BenchmarkConfig,
     filter: &SafetyFilterConfig,
@@ -234,7 +234,7 @@ pub fn run_benchmark(
     variants: &[Variant],
     backends: &Backends,
     threads: usize,
-    done: &(dyn Fn() + Sync),
+    hooks: Hooks<'_>,
 ) -> Result<Vec<Record>, SafetyFilterError> {
     config.validate()?;
     filter.validate()?;
@@ -263,8 +263,8 @@ pub fn run_benchmark(
             .map(|&(scene, repeat, variant, method)| {
                 let seed = noise_seed(scene.seed, repeat);
                 let f = variant.filtered.then_some(filter);
-                let (episode, stats) = run_one(config, method, scene, seed, f, backends.make(), Recording::default())?;
-                done();
+                let (episode, stats) =
+                    hooks.episode(|| run_one(config, method, scene, seed, f, backends.make(), Recording::default()))?;
                 Ok(Record {
                     variant: variant.label(),
                     method: variant.method.clone(),

@@ -13,7 +13,7 @@ use safety_filter::benchmark::{
 use safety_filter::figure::plot_pair;
 use safety_filter::shard::{FilterShardOutput, merge};
 use social_nav::backend::Backends;
-use social_nav::benchmark::noise_seed;
+use social_nav::benchmark::{Hooks, noise_seed};
 use social_nav::cli::{RecordTarget, RunArgs, reject_duplicates};
 use social_nav::config::BenchmarkConfig;
 use social_nav::episode::{Outcome, Recording};
@@ -173,9 +173,15 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     );
     let backends = Backends::open(args.run.backend)?;
     let started = Instant::now();
-    let records = run_benchmark(&config, &filter, &plan, &variants, &backends, args.run.threads, &|| {
-        bar.inc(1)
-    })?;
+    let records = run_benchmark(
+        &config,
+        &filter,
+        &plan,
+        &variants,
+        &backends,
+        args.run.threads,
+        Hooks::done(&|| bar.inc(1)),
+    )?;
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     let summaries = summarize(&plan, &variants, &records);

@@ -14,7 +14,7 @@ use safety_filter::SafetyFilterConfig;
 use safety_filter::benchmark::{FilterStats, Record, Summary, Variant, run_benchmark, summarize};
 use safety_filter::shard::{FilterShardOutput, merge};
 use social_nav::backend::Backends;
-use social_nav::benchmark::RunPlan;
+use social_nav::benchmark::{Hooks, RunPlan};
 use social_nav::config::BenchmarkConfig;
 use social_nav::scenario::Level;
 use social_nav::shard::{Shard, ShardFile, Sourced};
@@ -54,7 +54,8 @@ fn two_shards_merged_equal_one_full_run() {
         seeds: vec![0, 1, 2],
         noise_seeds: 1,
     };
-    let run = |plan: &RunPlan| run_benchmark(&config, &filter, plan, &variants, &Backends::Cpu, 2, &|| {}).unwrap();
+    let run =
+        |plan: &RunPlan| run_benchmark(&config, &filter, plan, &variants, &Backends::Cpu, 2, Hooks::NONE).unwrap();
     let full = run(&whole);
     let outputs: Vec<Sourced<FilterShardOutput>> = (0..2)
         .map(|i| {

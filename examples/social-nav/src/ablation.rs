@@ -14,7 +14,7 @@ use mppi_predictors::ConstantVelocity;
 use serde::{Deserialize, Serialize};
 
 use crate::backend::Backends;
-use crate::benchmark::{EpisodeRecord, RunPlan, Summary, run_benchmark, summarize};
+use crate::benchmark::{EpisodeRecord, Hooks, RunPlan, Summary, run_benchmark, summarize};
 use crate::config::BenchmarkConfig;
 use crate::crowd::PedestrianMode;
 use crate::driver::EpisodeError;
@@ -238,7 +238,7 @@ pub fn study_config(
 }
 
 /// Runs every preset (by path) under every mode on `plan`, on `threads` threads (0: one per
-/// core), calling `done` after each episode; the parts in (mode, preset) order.
+/// core), with `hooks` between episodes; the parts in (mode, preset) order.
 pub fn run_study(
     presets: &[PathBuf],
     modes: &[PerceptionMode],
@@ -246,13 +246,13 @@ pub fn run_study(
     plan: &RunPlan,
     backends: &Backends,
     threads: usize,
-    done: &(dyn Fn() + Sync),
+    hooks: Hooks<'_>,
 ) -> Result<Vec<StudyPart>, EpisodeError> {
     let mut parts = Vec::new();
     for &mode in modes {
         for preset in presets {
             let config = study_config(preset, mode, pedestrians)?;
-            let records = run_benchmark(&config, plan, backends, threads, done)?;
+            let records = run_benchmark(&config, plan, backends, threads, hooks)?;
             parts.push(StudyPart {
                 mode,
                 preset: preset.clone(),

@@ -67,15 +67,58 @@ pub fn scenes(plan: &RunPlan) -> Vec<Scene> {
         .collect()
 }
 
+/// What a multi-episode runner calls between its episodes (every runner of the examples takes
+/// one): `done` after each episode (a progress bar), `stop` before each. Once `stop` says
+/// true, the episodes not yet begun are not run and the run fails with
+/// [`EpisodeError::Stopped`]; those under way finish first (e.g. Ctrl-C from Python).
+#[derive(Clone, Copy)]
+pub struct Hooks<'a> {
+    /// Called after each episode.
+    pub done: &'a (dyn Fn() + Sync),
+    /// Asked before each episode whether the run should stop.
+    pub stop: &'a (dyn Fn() -> bool + Sync),
+}
+
+fn nothing() {}
+
+fn never() -> bool {
+    false
+}
+
+impl Hooks<'static> {
+    /// No progress, no stop.
+    pub const NONE: Self = Self {
+        done: &nothing,
+        stop: &never,
+    };
+}
+
+impl<'a> Hooks<'a> {
+    /// `done` after each episode, no stop.
+    pub fn done(done: &'a (dyn Fn() + Sync)) -> Self {
+        Self { done, stop: &never }
+    }
+
+    /// Runs one episode (`run`) unless the run should stop, then calls `done`.
+    pub fn episode<T, E: From<EpisodeError>>(&self, run: impl FnOnce() -> Result<T, E>) -> Result<T, E> {
+        if (self.stop)() {
+            return Err(EpisodeError::Stopped.into());
+        }
+        let out = run()?;
+        (self.done)();
+        Ok(out)
+    }
+}
+
 /// Runs every episode of `plan` on `threads` threads (0: one per core), one single-threaded
-/// controller per episode, calling `done` after each. Records come back in a fixed order
+/// controller per episode, with `hooks` between episodes. Records come back in a fixed order
 /// (level, seed, repeat, method) whatever the scheduling.
 pub fn run_benchmark(
     config: &BenchmarkConfig,
     plan: &RunPlan,
     backends: &Backends,
     threads: usize,
-    done: &(dyn Fn() + Sync),
+    hooks: Hooks<'_>,
 ) -> Result<Vec<EpisodeRecord>, EpisodeError> {
     config.validate()?;
     let scenes = scenes(plan);
@@ -95,8 +138,8 @@ pub fn run_benchmark(
         jobs.par_iter()
             .map(|&(scene, repeat, method)| {
                 let seed = noise_seed(scene.seed, repeat);
-                let episode = run_episode(config, method, scene, seed, backends.make(), Recording::default())?;
-                done();
+                let episode = hooks
+                    .episode(|| run_episode(config, method, scene, seed, backends.make(), Recording::default()))?;
                 Ok(EpisodeRecord {
                     method: method.name.clone(),
                     level: scene.level,

@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand};
 use social_nav::backend::Backends;
-use social_nav::benchmark::{RunPlan, noise_seed, run_benchmark, scenes, summarize};
+use social_nav::benchmark::{Hooks, RunPlan, noise_seed, run_benchmark, scenes, summarize};
 use social_nav::cli::{RecordTarget, RunArgs, progress_bar};
 use social_nav::config::BenchmarkConfig;
 use social_nav::crowd::PedestrianMode;
@@ -169,7 +169,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     let bar = progress_bar(total);
     let backends = Backends::open(args.run.backend)?;
     let started = Instant::now();
-    let records = run_benchmark(&config, &plan, &backends, args.run.threads, &|| bar.inc(1))?;
+    let records = run_benchmark(&config, &plan, &backends, args.run.threads, Hooks::done(&|| bar.inc(1)))?;
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     let summaries = summarize(&config, &plan, &records);

@@ -10,7 +10,7 @@ use social_nav::ablation::{
     AblationRow, AblationShardOutput, PerceptionMode, StudyPart, merge, run_study, study_config,
 };
 use social_nav::backend::Backends;
-use social_nav::benchmark::{EpisodeRecord, RunPlan};
+use social_nav::benchmark::{EpisodeRecord, Hooks, RunPlan};
 use social_nav::scenario::Level;
 use social_nav::shard::{Shard, ShardFile, Sourced};
 
@@ -50,7 +50,7 @@ fn two_shards_of_a_study_merged_equal_one_full_run() {
         seeds: vec![3, 4, 5],
         noise_seeds: 1,
     };
-    let study = |plan: &RunPlan| run_study(&presets, &modes, None, plan, &Backends::Cpu, 2, &|| {}).unwrap();
+    let study = |plan: &RunPlan| run_study(&presets, &modes, None, plan, &Backends::Cpu, 2, Hooks::NONE).unwrap();
     let full = study(&whole);
     let labels: Vec<_> = full
         .iter()

@@ -1,7 +1,7 @@
 //! Closed-loop behaviour of the paper benchmark on fixed seeds.
 
 use social_nav::backend::Backends;
-use social_nav::benchmark::{RunPlan, noise_seed, run_benchmark, summarize};
+use social_nav::benchmark::{Hooks, RunPlan, noise_seed, run_benchmark, summarize};
 use social_nav::config::BenchmarkConfig;
 use social_nav::episode::{Outcome, Recording, run_episode};
 use social_nav::output::episodes_csv;
@@ -47,8 +47,8 @@ fn summaries_are_consistent_and_runs_repeat_exactly() {
         seeds: vec![3, 4],
         noise_seeds: 2,
     };
-    let first = run_benchmark(&config, &plan, &Backends::Cpu, 2, &|| {}).unwrap();
-    let second = run_benchmark(&config, &plan, &Backends::Cpu, 1, &|| {}).unwrap();
+    let first = run_benchmark(&config, &plan, &Backends::Cpu, 2, Hooks::NONE).unwrap();
+    let second = run_benchmark(&config, &plan, &Backends::Cpu, 1, Hooks::NONE).unwrap();
     assert_eq!(first.len(), 2 * 2 * 2 * 2);
     assert_eq!(
         without_timing(&episodes_csv(&first)),
@@ -69,4 +69,29 @@ fn summaries_are_consistent_and_runs_repeat_exactly() {
     }
     // The same scene with another noise seed is a different run of the same scene.
     assert!(first.iter().all(|r| r.noise_seed == noise_seed(r.seed, r.repeat)));
+}
+
+#[test]
+fn a_run_asked_to_stop_runs_no_further_episode_and_fails() {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let config = BenchmarkConfig::paper();
+    let plan = RunPlan {
+        levels: vec![Level::Easy],
+        seeds: vec![0, 1, 2],
+        noise_seeds: 1,
+    };
+    let done = AtomicUsize::new(0);
+    let hooks = Hooks {
+        done: &|| {
+            done.fetch_add(1, Ordering::Relaxed);
+        },
+        stop: &|| done.load(Ordering::Relaxed) >= 2,
+    };
+    let err = run_benchmark(&config, &plan, &Backends::Cpu, 1, hooks).unwrap_err();
+    assert_eq!(err, social_nav::driver::EpisodeError::Stopped);
+    assert_eq!(
+        done.load(Ordering::Relaxed),
+        2,
+        "one thread: two episodes of six, then the stop"
+    );
 }

@@ -1,6 +1,9 @@
 //! The binaries' flags and inputs are checked before any work, or the run fails naming them:
 //! zero counts, options that need another, a figure step past the episode, and files read
-//! with a bound (the viewer's recording, every merge's shard files).
+//! with a bound (the viewer's recording, every merge's shard files), and a merge of a shard
+//! with a non-finite value fails naming the file and the record.
+
+mod shard_records;
 
 use std::path::PathBuf;
 use std::process::{Command, Output};
@@ -88,4 +91,41 @@ fn merges_read_shard_files_with_a_bound() {
         let err = fails(binary, &["merge", "no/such/shard.toml"]);
         assert!(err.contains("no/such/shard.toml: "), "{binary}: {err}");
     }
+}
+
+#[test]
+fn a_merge_of_a_shard_with_a_nan_fails_naming_the_file_and_the_record() {
+    use social_nav::benchmark::RunPlan;
+    use social_nav::config::BenchmarkConfig;
+    use social_nav::scenario::Level;
+    use social_nav::shard::{Shard, ShardFile, ShardOutput};
+
+    let dir = scratch("merge-nan");
+    let config = BenchmarkConfig::paper();
+    let plan = RunPlan {
+        levels: vec![Level::Easy],
+        seeds: vec![0],
+        noise_seeds: 1,
+    };
+    let mut records: Vec<_> = config
+        .methods
+        .iter()
+        .map(|m| shard_records::record(&m.name, Level::Easy, 0, 0))
+        .collect();
+    records[1].result.path_length = f64::NAN;
+    let file = ShardOutput::new(&config, &plan, Shard::new(0, 1).unwrap(), records)
+        .write(&dir)
+        .unwrap();
+    let out = dir.join("merged");
+    let err = fails(
+        SOCIAL_NAV,
+        &["merge", file.to_str().unwrap(), "--out", out.to_str().unwrap()],
+    );
+    let expected = format!(
+        "error: merge: {} (shard 0/1): episode pgif easy:0:0: result.path_length = NaN: must be finite",
+        file.display()
+    );
+    assert!(err.contains(&expected), "{err}");
+    assert!(!out.exists(), "nothing written");
+    std::fs::remove_dir_all(&dir).unwrap();
 }

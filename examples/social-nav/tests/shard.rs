@@ -7,7 +7,7 @@ mod sharded_cli;
 use std::path::PathBuf;
 
 use social_nav::backend::Backends;
-use social_nav::benchmark::{EpisodeRecord, RunPlan, Summary, run_benchmark, summarize};
+use social_nav::benchmark::{EpisodeRecord, Hooks, RunPlan, Summary, run_benchmark, summarize};
 use social_nav::config::BenchmarkConfig;
 use social_nav::output::episodes_csv;
 use social_nav::scenario::Level;
@@ -61,11 +61,11 @@ fn two_shards_merged_equal_one_full_run() {
         seeds: vec![4, 5, 6],
         noise_seeds: 2,
     };
-    let full = run_benchmark(&config, &plan, &Backends::Cpu, 2, &|| {}).unwrap();
+    let full = run_benchmark(&config, &plan, &Backends::Cpu, 2, Hooks::NONE).unwrap();
     let outputs: Vec<Sourced<ShardOutput>> = (0..2)
         .map(|i| {
             let shard = Shard::new(i, 2).unwrap();
-            let records = run_benchmark(&config, &shard.plan(&plan), &Backends::Cpu, 2, &|| {}).unwrap();
+            let records = run_benchmark(&config, &shard.plan(&plan), &Backends::Cpu, 2, Hooks::NONE).unwrap();
             let output = ShardOutput::new(&config, &plan, shard, records);
             // Through the file's text: every value comes back exactly, timings included.
             let read = ShardOutput::from_toml(&output.to_toml(), "test").unwrap();

@@ -11,7 +11,7 @@ use social_nav::ablation::{
     select_rows, study_config,
 };
 use social_nav::backend::Backends;
-use social_nav::benchmark::{EpisodeRecord, RunPlan, noise_seed};
+use social_nav::benchmark::{EpisodeRecord, Hooks, RunPlan, noise_seed};
 use social_nav::cli::{RunArgs, progress_bar, reject_duplicates};
 use social_nav::config::BenchmarkConfig;
 use social_nav::episode::{Outcome, Recording, run_episode};
@@ -126,7 +126,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         &plan,
         &backends,
         args.run.threads,
-        &|| bar.inc(1),
+        Hooks::done(&|| bar.inc(1)),
     )?;
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();

@@ -27,4 +27,7 @@ pub enum EpisodeError {
         /// What the controller said.
         source: SolveError,
     },
+    /// Not run: the run was asked to stop before it ([`crate::benchmark::Hooks::stop`]).
+    #[error("the run was stopped before this episode")]
+    Stopped,
 }
