@@ -175,11 +175,17 @@ def run_benchmark(
 ) -> dict[str, Any]:
     """Runs the paper benchmark (Table 1) with the options of `social-nav`; returns
     `{"records": [...], "summaries": [...]}` as plain dicts, and with `shard="INDEX/COUNT"`
-    only that part of the seeds, plus `"shard_file"`, the text of its shard file."""
+    only that part of the seeds, plus `"shard_file"`, the text of its shard file. Ctrl-C
+    stops it before its next episode with `KeyboardInterrupt`; the finished episodes are
+    discarded (as in every `run_*`)."""
 
 def merge_benchmark(shards: Sequence[Union[str, os.PathLike[str]]]) -> dict[str, Any]:
-    """Merges every shard of one run (shard file texts or paths) into the records and
-    summaries of one run over all its seeds, the same except the timings."""
+    """Merges every shard of one run into the records and summaries of one run over all its
+    seeds, the same except the timings. Each shard is a path (an `os.PathLike`, or a `str`
+    without a line break) or a shard file's text (a `str` with one), in any order (as in every
+    `merge_*`). Every record is checked: a shard of another run, missing or given twice, or a
+    record not finite where its type says so, outside its shard's part or repeated, raises
+    `ValueError` naming the shard (`shards[i]` for a text) and the record."""
 
 def run_ablation(
     presets: Union[str, os.PathLike[str]],
