@@ -7,8 +7,7 @@
 
 use serde::{Deserialize, Serialize};
 use social_nav::shard::{
-    Shard, ShardFile, ShardRecord, Sourced, all_finite, check_result, check_shards, finite, finite_or_infinite,
-    finite_or_none,
+    Shard, ShardFile, ShardRecord, Sourced, all_finite, check_result, check_shards, finite_or_infinite, finite_or_none,
 };
 
 use crate::benchmark::{ReplayRecord, ReplayScene};
@@ -49,21 +48,42 @@ impl ShardFile for ReplayShardOutput {
     }
 }
 
-impl ShardRecord for ReplayRecord {
-    type Episode = (String, ScenarioKind, usize, String);
+/// An episode of a replay run, printed `METHOD FILE KIND:WINDOW`.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct ReplayEpisode {
+    /// Method label.
+    pub method: String,
+    /// Scene name.
+    pub file: String,
+    /// Scenario kind.
+    pub kind: ScenarioKind,
+    /// Window index.
+    pub window: usize,
+}
 
-    fn episode(&self) -> Self::Episode {
-        (
-            self.file.clone(),
-            self.scenario.kind,
-            self.scenario.window,
-            self.method.clone(),
+impl std::fmt::Display for ReplayEpisode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} {} {}:{}",
+            self.method,
+            self.file,
+            self.kind.as_str(),
+            self.window
         )
     }
+}
 
-    fn describe(&self) -> String {
-        let s = &self.scenario;
-        format!("{} {} {}:{}", self.method, self.file, s.kind.as_str(), s.window)
+impl ShardRecord for ReplayRecord {
+    type Episode = ReplayEpisode;
+
+    fn episode(&self) -> ReplayEpisode {
+        ReplayEpisode {
+            method: self.method.clone(),
+            file: self.file.clone(),
+            kind: self.scenario.kind,
+            window: self.scenario.window,
+        }
     }
 
     /// social-nav's result ([`check_result`]), the scenario and the replay's measurements:
@@ -72,24 +92,26 @@ impl ShardRecord for ReplayRecord {
     /// success) and `mean_jerk` (absent: fewer than four positions).
     fn check_values(&self) -> Result<(), String> {
         let (s, r) = (&self.scenario, &self.result);
-        finite("scenario.start_time", s.start_time)?;
+        check_result("result", &r.episode)?;
         all_finite("scenario.start", s.start)?;
         all_finite("scenario.goal", s.goal)?;
-        check_result("result", &r.episode)?;
-        finite("result.straight_distance", r.straight_distance)?;
-        if !r.path_ratio.is_nan() {
-            finite("result.path_ratio", r.path_ratio)?;
+        let collision = r.collision.as_ref();
+        // Each finite where present; `None` where the field states what absent means.
+        let fields = [
+            ("scenario.start_time", Some(s.start_time)),
+            ("result.straight_distance", Some(r.straight_distance)),
+            ("result.path_ratio", Some(r.path_ratio).filter(|x| !x.is_nan())),
+            ("result.time_to_goal", r.time_to_goal),
+            ("result.share_under_0_2", Some(r.share_under_0_2)),
+            ("result.share_under_0_5", Some(r.share_under_0_5)),
+            ("result.mean_jerk", r.mean_jerk),
+            ("result.collision.seen_for", collision.map(|c| c.seen_for)),
+            ("result.collision.robot_speed", collision.map(|c| c.robot_speed)),
+        ];
+        for (field, value) in fields {
+            finite_or_none(field, value)?;
         }
-        finite_or_none("result.time_to_goal", r.time_to_goal)?;
-        finite_or_infinite("result.min_clearance", r.min_clearance)?;
-        finite("result.share_under_0_2", r.share_under_0_2)?;
-        finite("result.share_under_0_5", r.share_under_0_5)?;
-        finite_or_none("result.mean_jerk", r.mean_jerk)?;
-        if let Some(c) = &r.collision {
-            finite("result.collision.seen_for", c.seen_for)?;
-            finite("result.collision.robot_speed", c.robot_speed)?;
-        }
-        Ok(())
+        finite_or_infinite("result.min_clearance", r.min_clearance)
     }
 }
 

@@ -77,11 +77,7 @@ impl ShardRecord for Record {
     type Episode = PlanEpisode;
 
     fn episode(&self) -> PlanEpisode {
-        (self.level, self.seed, self.repeat, self.variant.clone())
-    }
-
-    fn describe(&self) -> String {
-        format!("{} {}:{}:{}", self.variant, self.level, self.seed, self.repeat)
+        PlanEpisode::new(&self.variant, self.level, self.seed, self.repeat)
     }
 
     /// social-nav's result ([`check_result`]), and what the filter did: every value finite.

@@ -99,11 +99,7 @@ fn two_shards_merged_equal_one_full_run() {
 #[test]
 fn a_merge_refuses_a_non_finite_value_naming_the_shard_file_and_the_record() {
     let variants = Variant::grid(&["vanilla".into()], &[false, true]);
-    let whole = RunPlan {
-        levels: vec![Level::Medium],
-        seeds: vec![0, 1],
-        noise_seeds: 1,
-    };
+    let whole = shard_records::plan(Level::Medium, &[0, 1]);
     let outputs: Vec<Sourced<FilterShardOutput>> = (0..2)
         .map(|seed| {
             let records = variants

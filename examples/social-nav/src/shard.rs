@@ -195,14 +195,12 @@ impl<T: ShardFile> fmt::Display for Sourced<T> {
 /// A record of a shard file as a merge checks it: which episode of the run it is, and its
 /// values.
 pub trait ShardRecord {
-    /// What makes the record one episode of its run: no two records of a run share it.
-    type Episode: Eq + Hash;
+    /// What makes the record one episode of its run (no two records of a run share it),
+    /// printed as errors name it, e.g. `vanilla easy:3:0`.
+    type Episode: Eq + Hash + fmt::Display;
 
     /// Its episode.
     fn episode(&self) -> Self::Episode;
-
-    /// Its episode as errors name it, e.g. `vanilla easy:3:0`.
-    fn describe(&self) -> String;
 
     /// Every value is finite, except where the field states what a non-finite value or an
     /// absent one means; the error names the first field that is not (`result.path_length =
@@ -225,14 +223,16 @@ pub fn check_shards<'a, T: ShardFile, I: PartialEq, R: ShardRecord + 'a>(
     let mut seen: HashMap<R::Episode, &str> = HashMap::new();
     for o in outputs {
         for r in records(&o.output) {
-            let bad = |why: String| format!("merge: {o}: episode {}: {why}", r.describe());
+            let episode = r.episode();
+            let bad = |why: String| format!("merge: {o}: episode {episode}: {why}");
             r.check_values().map_err(bad)?;
             if !in_part(&o.output, r) {
                 return Err(bad("not in the part of the run this shard ran".into()));
             }
-            if let Some(first) = seen.insert(r.episode(), &o.source) {
+            if let Some(first) = seen.get(&episode) {
                 return Err(bad(format!("in more than one record (also in {first})")));
             }
+            seen.insert(episode, &o.source);
         }
     }
     Ok(())
@@ -327,17 +327,43 @@ pub fn check_result(at: &str, r: &EpisodeResult) -> Result<(), String> {
     Ok(())
 }
 
-/// The episode of a run over a [`RunPlan`]: level, seed, repeat, and the method's (or
-/// variant's) name.
-pub type PlanEpisode = (Level, u32, u32, String);
+/// An episode of a run over a [`RunPlan`], printed `NAME LEVEL:SEED:REPEAT`.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct PlanEpisode {
+    /// The method's (or variant's) name.
+    pub name: String,
+    /// Scene level.
+    pub level: Level,
+    /// Scene seed.
+    pub seed: u32,
+    /// Repeat index.
+    pub repeat: u32,
+}
+
+impl PlanEpisode {
+    /// `name`'s episode on `level:seed:repeat`.
+    pub fn new(name: &str, level: Level, seed: u32, repeat: u32) -> Self {
+        Self {
+            name: name.into(),
+            level,
+            seed,
+            repeat,
+        }
+    }
+}
+
+impl fmt::Display for PlanEpisode {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} {}:{}:{}", self.name, self.level, self.seed, self.repeat)
+    }
+}
 
 /// Whether `episode` is in `shard`'s part of `plan`, its name one of `names`.
 pub fn in_plan_part(plan: &RunPlan, shard: Shard, names: &[String], episode: &PlanEpisode) -> bool {
-    let (level, seed, repeat, name) = episode;
-    plan.levels.contains(level)
-        && shard.seeds(&plan.seeds).contains(seed)
-        && *repeat < plan.noise_seeds
-        && names.contains(name)
+    plan.levels.contains(&episode.level)
+        && shard.seeds(&plan.seeds).contains(&episode.seed)
+        && episode.repeat < plan.noise_seeds
+        && names.contains(&episode.name)
 }
 
 /// `records`, checked by [`check_shards`] with [`in_plan_part`] (none outside `plan`, none
@@ -354,9 +380,10 @@ pub fn in_plan_order<'a, R: ShardRecord<Episode = PlanEpisode> + Clone + 'a>(
         for &seed in &plan.seeds {
             for repeat in 0..plan.noise_seeds {
                 for name in names {
+                    let episode = PlanEpisode::new(name, level, seed, repeat);
                     let r = by_episode
-                        .remove(&(level, seed, repeat, name.clone()))
-                        .ok_or_else(|| format!("merge: episode {name} {level}:{seed}:{repeat} is missing"))?;
+                        .remove(&episode)
+                        .ok_or_else(|| format!("merge: episode {episode} is missing"))?;
                     out.push(r.clone());
                 }
             }
@@ -369,11 +396,7 @@ impl ShardRecord for EpisodeRecord {
     type Episode = PlanEpisode;
 
     fn episode(&self) -> PlanEpisode {
-        (self.level, self.seed, self.repeat, self.method.clone())
-    }
-
-    fn describe(&self) -> String {
-        format!("{} {}:{}:{}", self.method, self.level, self.seed, self.repeat)
+        PlanEpisode::new(&self.method, self.level, self.seed, self.repeat)
     }
 
     fn check_values(&self) -> Result<(), String> {

@@ -98,11 +98,7 @@ fn two_shards_of_a_study_merged_equal_one_full_run() {
 #[test]
 fn a_study_merge_refuses_a_non_finite_value_naming_the_shard_file_the_part_and_the_record() {
     let preset = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("configs/ablation/04-pgif.toml");
-    let whole = RunPlan {
-        levels: vec![Level::Easy],
-        seeds: vec![3, 4],
-        noise_seeds: 1,
-    };
+    let whole = shard_records::plan(Level::Easy, &[3, 4]);
     let outputs: Vec<Sourced<AblationShardOutput>> = (0..2)
         .map(|i| {
             let shard = Shard::new(i, 2).unwrap();

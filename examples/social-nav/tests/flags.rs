@@ -95,18 +95,13 @@ fn merges_read_shard_files_with_a_bound() {
 
 #[test]
 fn a_merge_of_a_shard_with_a_nan_fails_naming_the_file_and_the_record() {
-    use social_nav::benchmark::RunPlan;
     use social_nav::config::BenchmarkConfig;
     use social_nav::scenario::Level;
     use social_nav::shard::{Shard, ShardFile, ShardOutput};
 
     let dir = scratch("merge-nan");
     let config = BenchmarkConfig::paper();
-    let plan = RunPlan {
-        levels: vec![Level::Easy],
-        seeds: vec![0],
-        noise_seeds: 1,
-    };
+    let plan = shard_records::plan(Level::Easy, &[0]);
     let mut records: Vec<_> = config
         .methods
         .iter()

@@ -109,11 +109,7 @@ fn two_shards_merged_equal_one_full_run() {
 /// (no episode run), named by their file names.
 fn plain_shards() -> Vec<Sourced<ShardOutput>> {
     let config = BenchmarkConfig::paper();
-    let plan = RunPlan {
-        levels: vec![Level::Easy],
-        seeds: vec![0, 1, 2],
-        noise_seeds: 1,
-    };
+    let plan = shard_records::plan(Level::Easy, &[0, 1, 2]);
     (0..2)
         .map(|i| {
             let shard = Shard::new(i, 2).unwrap();

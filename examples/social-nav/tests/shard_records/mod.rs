@@ -4,9 +4,18 @@
 
 #![allow(dead_code, reason = "each test crate uses its part")]
 
-use social_nav::benchmark::{EpisodeRecord, noise_seed};
+use social_nav::benchmark::{EpisodeRecord, RunPlan, noise_seed};
 use social_nav::episode::{EpisodeResult, Outcome};
 use social_nav::scenario::Level;
+
+/// A run over `seeds` of `level`, one repeat each.
+pub fn plan(level: Level, seeds: &[u32]) -> RunPlan {
+    RunPlan {
+        levels: vec![level],
+        seeds: seeds.to_vec(),
+        noise_seeds: 1,
+    }
+}
 
 /// A successful episode's result with plain values: finite everywhere, no pedestrian seen
 /// (an infinite `min_distance`, no `min_clearance`).
