@@ -122,16 +122,20 @@ impl ShardRecord for ReplayRecord {
 /// its shard, or repeated (social-nav's [`check_shards`]).
 pub fn merge(outputs: &[Sourced<ReplayShardOutput>]) -> Result<Vec<ReplayRecord>, String> {
     // Where a record's scene and kind are in the run's order.
-    let at = |o: &ReplayShardOutput, r: &ReplayRecord| {
-        let file = o.files.iter().position(|f| *f == r.file)?;
-        Some((file, o.kinds.iter().position(|&k| k == r.scenario.kind)?))
+    let at = |o: &ReplayShardOutput, file: &str, kind: ScenarioKind| {
+        Some((
+            o.files.iter().position(|f| f == file)?,
+            o.kinds.iter().position(|&k| k == kind)?,
+        ))
     };
     check_shards(
         outputs,
         |o| (&o.run, &o.files, &o.kinds, o.windows, &o.methods),
         |o| &o.records,
-        |o, r| {
-            at(o, r).is_some() && o.shard.range(o.windows).contains(&r.scenario.window) && o.methods.contains(&r.method)
+        |o, e| {
+            at(o, &e.file, e.kind).is_some()
+                && o.shard.range(o.windows).contains(&e.window)
+                && o.methods.contains(&e.method)
         },
     )?;
     // Within a (scene, kind) the windows run in order, so shard by shard; the sort is stable
@@ -142,7 +146,7 @@ pub fn merge(outputs: &[Sourced<ReplayShardOutput>]) -> Result<Vec<ReplayRecord>
             o.output
                 .records
                 .iter()
-                .map(|r| ((at(&o.output, r), o.output.shard.index), r))
+                .map(|r| ((at(&o.output, &r.file, r.scenario.kind), o.output.shard.index), r))
         })
         .collect();
     keyed.sort_by_key(|(key, _)| *key);

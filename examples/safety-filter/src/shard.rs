@@ -104,7 +104,7 @@ pub fn merge(outputs: &[Sourced<FilterShardOutput>]) -> Result<MergedRun, String
         outputs,
         |o| (&o.config, &o.filter, &o.plan, &o.variants),
         |o| &o.records,
-        |o, r| in_plan_part(&o.plan, o.shard, &labels, &r.episode()),
+        |o, episode| in_plan_part(&o.plan, o.shard, &labels, episode),
     )?;
     let first = &outputs[0].output;
     let records = in_plan_order(&first.plan, &labels, outputs.iter().flat_map(|o| &o.output.records))?;

@@ -210,14 +210,14 @@ pub trait ShardRecord {
 
 /// Checks that `outputs` are every shard of one run once (see [`check_parts`]; `run` gives
 /// what identifies a shard's run), and every record of each (`records`): its values
-/// ([`ShardRecord::check_values`]), that it is in the part of the run its shard ran
+/// ([`ShardRecord::check_values`]), that its episode is in the part of the run its shard ran
 /// (`in_part`), and that no other record of any shard is of its episode. An error names the
 /// shard's source and the record.
 pub fn check_shards<'a, T: ShardFile, I: PartialEq, R: ShardRecord + 'a>(
     outputs: &'a [Sourced<T>],
     run: impl Fn(&'a T) -> I,
     records: impl Fn(&'a T) -> &'a [R],
-    in_part: impl Fn(&T, &R) -> bool,
+    in_part: impl Fn(&T, &R::Episode) -> bool,
 ) -> Result<(), String> {
     check_parts(outputs, run)?;
     let mut seen: HashMap<R::Episode, &str> = HashMap::new();
@@ -226,7 +226,7 @@ pub fn check_shards<'a, T: ShardFile, I: PartialEq, R: ShardRecord + 'a>(
             let episode = r.episode();
             let bad = |why: String| format!("merge: {o}: episode {episode}: {why}");
             r.check_values().map_err(bad)?;
-            if !in_part(&o.output, r) {
+            if !in_part(&o.output, &episode) {
                 return Err(bad("not in the part of the run this shard ran".into()));
             }
             if let Some(first) = seen.get(&episode) {
@@ -420,7 +420,7 @@ pub fn merge(outputs: &[Sourced<ShardOutput>]) -> Result<(BenchmarkConfig, RunPl
         outputs,
         |o| (&o.config, &o.plan),
         |o| &o.records,
-        |o, r| in_plan_part(&o.plan, o.shard, &names, &r.episode()),
+        |o, episode| in_plan_part(&o.plan, o.shard, &names, episode),
     )?;
     let (config, plan) = (
         config.expect("check_shards refuses no shards"),
