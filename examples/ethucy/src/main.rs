@@ -14,7 +14,7 @@ use ethucy::scenarios::{Scenario, ScenarioKind};
 use ethucy::setup::{DEFAULT_STEPS_PER_METRE, ReplayOptions, ReplaySetup, filter_config};
 use ethucy::shard::{ReplayShardOutput, merge};
 use ethucy::split::Split;
-use social_nav::benchmark::noise_seed;
+use social_nav::benchmark::{Hooks, noise_seed};
 use social_nav::crowd::PedestrianMode;
 use social_nav::driver::record::{EpisodeRecording, Recorder};
 use social_nav::shard::{Shard, ShardFile};
@@ -322,7 +322,7 @@ fn replay(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         record(args, target, &setup)?;
     }
     let started = std::time::Instant::now();
-    let records = setup.run(r.shard, r.threads, &|| {})?;
+    let records = setup.run(r.shard, r.threads, Hooks::NONE)?;
     let wall_s = started.elapsed().as_secs_f64();
     if let Some(shard) = r.shard {
         let output = setup.shard_output(shard, records);
@@ -344,7 +344,7 @@ fn merge_shards(files: &[PathBuf], out: &Path) -> Result<(), Box<dyn std::error:
         .map(|f| ReplayShardOutput::load(f))
         .collect::<Result<Vec<_>, _>>()?;
     let records = merge(&outputs)?;
-    let run = serde_json::from_str(&outputs[0].run).map_err(|e| format!("merge: the shards' run: {e}"))?;
+    let run = serde_json::from_str(&outputs[0].output.run).map_err(|e| format!("merge: the shards' run: {e}"))?;
     write_replay(out, run, &records, f64::NAN)?;
     eprintln!("{} episodes from {} shards", records.len(), outputs.len());
     Ok(())
