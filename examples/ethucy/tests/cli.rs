@@ -133,7 +133,10 @@ fn the_hypotheses_predictor_is_named_only_when_on() {
     )
     .unwrap();
     assert_eq!(modes.run_info()["hypotheses"], true);
-    let (a, b) = (plain.run(None, 1, &|| {}).unwrap(), modes.run(None, 1, &|| {}).unwrap());
+    let (a, b) = (
+        plain.run(None, 1, Hooks::NONE).unwrap(),
+        modes.run(None, 1, Hooks::NONE).unwrap(),
+    );
     assert_eq!(a.len(), b.len());
     assert!(
         a.iter().zip(&b).any(|(a, b)| a.result != b.result),
