@@ -458,7 +458,7 @@ impl<B: Backend> Controller<B> {
     }
 
     /// Offsets from the solve's time (s) at which the costs expect agent predictions: one per
-    /// costed point, including [`MppiConfig::prediction_lead_steps`].
+    /// costed point, including [`ReferenceQuirks::prediction_lead_steps`](crate::ReferenceQuirks::prediction_lead_steps).
     pub fn prediction_offsets(&self) -> impl Iterator<Item = f32> + '_ {
         let c = &self.plan.config;
         (0..c.horizon)

@@ -19,7 +19,7 @@
 //!
 //! A counter addresses one pair of standard normals (a Box-Muller pair), so channels `2j` and
 //! `2j + 1` of a step share one counter. Two generators map a key and a counter to the pair
-//! ([`NoiseGenerator`], chosen by [`crate::MppiConfig::noise_generator`]; the key carries it,
+//! ([`NoiseGenerator`], chosen by [`crate::NoiseSettings::generator`]; the key carries it,
 //! [`NoiseKey::with_generator`], so every path draws the same numbers):
 //!
 //! - [`Standard`] (the default): each word is two keyed rounds of Wellons' `lowbias32`
