@@ -2,10 +2,10 @@
 //! spline through its knots, the per-step update of a spline is the knot-space update, and a
 //! closed loop with the shift converges.
 
+use mppi::NoiseSettings;
 use mppi::sampling::SplineNominal;
 use mppi::sampling::{Interpolation, NoiseKnots};
 use mppi::{Controller, FnCost, FnDynamics, MppiConfig, Problem, SerialBackend, SolveContext};
-use mppi::{NoiseSettings, UpdateSettings};
 
 const SCHEMES: [Interpolation; 3] = [
     Interpolation::ZeroOrderHold,
@@ -114,21 +114,10 @@ fn the_update_of_a_spline_is_the_knot_space_update() {
     // constant in the spline space, so projecting it changes nothing.
     for scheme in SCHEMES {
         let linear = |k: NoiseKnots| {
-            let base = config(k);
-            MppiConfig {
-                shift_nominal: false,
-                control_min: vec![-100.0; 2],
-                control_max: vec![100.0; 2],
-                update: UpdateSettings {
-                    smoothing: None,
-                    ..base.update
-                },
-                noise: NoiseSettings {
-                    time_correlation: 0.0,
-                    ..base.noise
-                },
-                ..base
-            }
+            let mut c = config(k);
+            (c.shift_nominal, c.control_min, c.control_max) = (false, vec![-100.0; 2], vec![100.0; 2]);
+            (c.update.smoothing, c.noise.time_correlation) = (None, 0.0);
+            c
         };
         let mut on = controller(linear(knots(scheme, true)));
         let mut per_step = controller(linear(knots(scheme, false)));

@@ -67,22 +67,10 @@ fn cases() -> Vec<Case> {
         },
         ..correlated.clone()
     };
-    let predictive = {
-        let base = MppiConfig::for_bounds(&[-1.0, -1.0], &[1.0, 1.0]);
-        MppiConfig {
-            samples: 100,
-            update: UpdateSettings {
-                rule: mppi::UpdateRuleSpec::PredictiveSampling,
-                smoothing: None,
-                ..base.update
-            },
-            noise: NoiseSettings {
-                time_correlation: 0.0,
-                ..base.noise
-            },
-            ..base
-        }
-    };
+    let mut predictive = MppiConfig::for_bounds(&[-1.0, -1.0], &[1.0, 1.0]);
+    predictive.samples = 100;
+    (predictive.update.rule, predictive.update.smoothing) = (mppi::UpdateRuleSpec::PredictiveSampling, None);
+    predictive.noise.time_correlation = 0.0;
     let coloured = MppiConfig {
         noise: NoiseSettings {
             colour_exponent: 1.0,
@@ -117,16 +105,8 @@ fn cases() -> Vec<Case> {
     };
     // The fast generator on the plain draws' path and on the non-plain one (log-normal keys,
     // FIR sums).
-    let fast = {
-        let base = MppiConfig::paper();
-        MppiConfig {
-            noise: NoiseSettings {
-                generator: NoiseGenerator::Fast,
-                ..base.noise
-            },
-            ..base
-        }
-    };
+    let mut fast = MppiConfig::paper();
+    fast.noise.generator = NoiseGenerator::Fast;
     let fast_paper = Case::new(
         "pgif paper, fast generator",
         fast,

@@ -3,7 +3,6 @@
 //! the same seed.
 
 use mppi::step_single;
-use mppi::{NoiseSettings, UpdateSettings};
 use mppi_costs::{ControlRate, StateTracking};
 use mppi_dynamics::{DoubleIntegrator, WithControlChange};
 
@@ -26,22 +25,10 @@ fn run(rate_weight: f32) -> (f32, f32, usize) {
         .with_cost(ControlRate {
             weights: vec![rate_weight; 2],
         });
-    let config = {
-        let base = mppi::MppiConfig::for_bounds(&[-1.0, -1.0], &[1.0, 1.0]);
-        mppi::MppiConfig {
-            temperature: TEMPERATURE,
-            // No smoothing and white noise: the rate term is the only smoother.
-            update: UpdateSettings {
-                smoothing: None,
-                ..base.update
-            },
-            noise: NoiseSettings {
-                time_correlation: 0.0,
-                ..base.noise
-            },
-            ..base
-        }
-    };
+    let mut config = mppi::MppiConfig::for_bounds(&[-1.0, -1.0], &[1.0, 1.0]);
+    config.temperature = TEMPERATURE;
+    // No smoothing and white noise: the rate term is the only smoother.
+    (config.update.smoothing, config.noise.time_correlation) = (None, 0.0);
     let mut ctrl = mppi::Controller::new(config, problem, mppi::SerialBackend::default()).unwrap();
     // Position, velocity, the command applied last and its change (none yet).
     let mut x = [0.0f32; 8];

@@ -193,7 +193,7 @@ pub struct Field {
 /// weighted sum of the modes' fields, `sum_m w_m g_m`: the expected field under the mixture
 /// of the modes, each field's amplitude times its mode's weight (the worst mode, a maximum,
 /// would make the cost jump wherever the leading mode changes and count an unlikely mode as
-/// much as a likely one). With a single mode the weight is 1 and not applied, the published
+/// much as a likely one). With a single mode the weight is 1, and times 1 the field is the published
 /// field bit for bit.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Pgif {
@@ -340,9 +340,8 @@ impl Cost for Pgif {
                 for m in 0..modes {
                     let s = agents.at_mode(i, m, t);
                     let mut f = self.field_spread(s.position, s.velocity, t, sigma_u);
-                    if modes > 1 {
-                        f.amplitude *= agents.weight(i, m);
-                    }
+                    // A single mode's weight is exactly 1, so its field is the published one.
+                    f.amplitude *= agents.weight(i, m);
                     self.fields.push(f);
                 }
             }
