@@ -144,9 +144,10 @@ impl Hypotheses {
             Mode::ConstantVelocity => self.constant_velocity.predict(track, times, out),
             Mode::ConstantTurnRate if self.turn_stride > 1 => {
                 let n = track.validate()?;
-                let kept: Vec<usize> = (0..n).rev().step_by(self.turn_stride).collect();
-                let thinned_times: Vec<f32> = kept.iter().rev().map(|&k| track.times[k]).collect();
-                let thinned: Vec<[f32; 2]> = kept.iter().rev().map(|&k| track.positions[k]).collect();
+                // Every stride-th observation counted back from the latest, in time order.
+                let kept = || (0..n).rev().step_by(self.turn_stride).rev();
+                let thinned_times: Vec<f32> = kept().map(|k| track.times[k]).collect();
+                let thinned: Vec<[f32; 2]> = kept().map(|k| track.positions[k]).collect();
                 let thinned_track = Track {
                     times: &thinned_times,
                     positions: &thinned,
@@ -200,11 +201,7 @@ impl Hypotheses {
         // Normalised in f64 from the largest log-likelihood, so no weight underflows to a
         // zero sum.
         let top = log_w.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let raw: Vec<f64> = log_w
-            .iter()
-            .zip(prior)
-            .map(|(lw, p)| f64::from(p) * (lw - top).exp())
-            .collect();
+        let raw: [f64; 3] = std::array::from_fn(|m| f64::from(prior[m]) * (log_w[m] - top).exp());
         let sum: f64 = raw.iter().sum();
         if sum > 0.0 {
             Ok([0, 1, 2].map(|m| (raw[m] / sum) as f32))
