@@ -29,16 +29,9 @@ fn cliff() -> Problem {
 }
 
 fn cliff_config() -> MppiConfig {
-    let base = MppiConfig::for_bounds(&[-2.0, -2.0], &[2.0, 2.0]);
-    MppiConfig {
-        samples: 256,
-        horizon: 20,
-        noise: NoiseSettings {
-            sigma: vec![1.5, 0.5],
-            ..base.noise
-        },
-        ..base
-    }
+    let mut config = MppiConfig::for_bounds(&[-2.0, -2.0], &[2.0, 2.0]);
+    (config.samples, config.horizon, config.noise.sigma) = (256, 20, vec![1.5, 0.5]);
+    config
 }
 
 #[test]

@@ -541,18 +541,8 @@ fn non_finite_rollouts_are_excluded_alike() {
             weight: 1.0,
         })
     };
-    let config = {
-        let base = MppiConfig::for_bounds(&[-2.0, -2.0], &[2.0, 2.0]);
-        MppiConfig {
-            samples: 256,
-            horizon: 20,
-            noise: NoiseSettings {
-                sigma: vec![1.5, 0.5],
-                ..base.noise
-            },
-            ..base
-        }
-    };
+    let mut config = MppiConfig::for_bounds(&[-2.0, -2.0], &[2.0, 2.0]);
+    (config.samples, config.horizon, config.noise.sigma) = (256, 20, vec![1.5, 0.5]);
     let mut cpu = Controller::new(config.clone(), problem(), SerialBackend::default()).unwrap();
     let mut wgpu = Controller::new(config, problem(), WgpuBackend::new(&gpu)).unwrap();
     let ctx = SolveContext::new(0.0, &[0.0, 0.0]);
