@@ -82,5 +82,87 @@ class CrowdsTables(unittest.TestCase):
             crowds.render("# No block\n", self.root)
 
 
+def mech_fair(passive=None):
+    out = fair(stopped=0.0, moving=0.0)
+    if passive is not None:
+        out["passive"] = passive
+    return out
+
+
+def write_variant(folder, variant, success, collisions):
+    """One variant's four worlds: 100 episodes each, `success` and `collisions` of them."""
+    def group(name, **extra):
+        return {"episodes": 100, "success_rate": success / 100, "collision_rate": collisions / 100,
+                "timeout_rate": (100 - success - collisions) / 100,
+                "fair": mech_fair({"moving_unobserved": 1, "moving_outside_set": 0, "moving_inside_set": 0}), **extra}
+    for peds in crowds.PEDESTRIANS:
+        paper = folder / f"paper-{variant}-{peds}"
+        write(paper / "summary.json", [group("m", variant="m", level="hard"), group("m", variant="m+cbf", level="hard")])
+        rows = ["variant,outcome,steps"] + [f"m,success,{120 + 20 * k}" for k in range(2)] + ["m+cbf,timeout,200"]
+        (paper / "episodes.csv").write_text("\n".join(rows) + "\n")
+        write(folder / f"replay-{variant}-{peds}" / "replay_summary.json",
+              {"methods": [f"m@{variant}", f"m@{variant}+cbf"],
+               "summaries": [group(None, method=f"m@{variant}", time_to_goal_mean=8.0),
+                             group(None, method=f"m@{variant}+cbf", time_to_goal_mean=9.0)]})
+
+
+class Mechanisms(unittest.TestCase):
+    BLOCKS = "".join(f"<!-- generated: {b} -->\nSTALE\n<!-- end -->\n" for b in ("crowds-tuning", "crowds-mechanisms", "crowds-best"))
+
+    def setUp(self):
+        self.dir = tempfile.TemporaryDirectory()
+        self.root = Path(self.dir.name)
+        # Today's best: 90 successes and 5 collisions per world. P: fewer collisions, success
+        # 1.5 points lower (fails the rule); R: fewer collisions, 0.5 points lower (passes);
+        # PCMR: the fewest collisions but 10 points lower.
+        outcomes = {"best": (90, 5), "P": (88, 1), "R": (90, 3), "PCMR": (80, 0)}
+        for where in ("tune", "report"):
+            for v in crowds.VARIANTS:
+                write_variant(self.root / where, v, *outcomes.get(v, (90, 6)))
+        write_variant(self.root / "full-R", "x", 90, 3)
+        for mode, peds in crowds.PAPER_RUNS:
+            src = self.root / "full-R" / f"paper-x-{peds}"
+            dst = self.root / "full-R" / f"paper-{mode}-{peds}"
+            dst.mkdir(parents=True, exist_ok=True)
+            (dst / "summary.json").write_text((src / "summary.json").read_text())
+        for peds in crowds.PEDESTRIANS:
+            (self.root / "full-R" / f"replay-x-{peds}").rename(self.root / "full-R" / f"replay-{peds}")
+
+    def tearDown(self):
+        self.dir.cleanup()
+
+    def test_the_pooled_rule_picks_the_fewest_collisions_within_a_point_of_success(self):
+        rows = crowds.study(self.root / "tune")
+        self.assertEqual(crowds.choose(rows), "R")
+        page, svg = crowds.render_mechanisms(self.BLOCKS, self.root)
+        self.assertNotIn("STALE", page)
+        self.assertIn("By the pooled rule: **R**.", page)
+        # Pooled over 4 worlds of 100: 360 successes, 12 collisions; P's 352 and 4.
+        self.assertIn("| R | 90 / 3 | 90 / 3 | 90 / 3 | 90 / 3 | 90.0 | 12 |", page)
+        self.assertIn("| P | 88 / 1 | 88 / 1 | 88 / 1 | 88 / 1 | 88.0 | 4 |", page)
+        # Seconds to the goal: the paper's two successes, 120 and 140 steps of 0.1 s.
+        self.assertIn("| R | paper, scripted | 100 | 90.0 | 3.0 | 0 | 0 / 0 | 10.0 | 13.0 | 1 / 0 / 0 |", page)
+        self.assertIn("| R+cbf | replay, reactive | 100 | 90.0 | 3.0 | 0 | 0 / 0 | 10.0 | 9.0 | 1 / 0 / 0 |", page)
+        self.assertEqual(svg.count("<circle") - len(crowds.WORLDS), 4 * len(crowds.VARIANTS))
+        self.assertEqual(crowds.render_mechanisms(page, self.root)[0], page)
+
+    def test_the_issue_s_aims_on_the_full_protocol(self):
+        page, _ = crowds.render_mechanisms(self.BLOCKS, self.root)
+        self.assertIn("- paper, oracle, scripted, R, hard: missed: collisions 3.0 % (3; aim at most 0.0 %), "
+                      "success 90.0 % (aim at least 100 %)", page)
+        self.assertIn("- paper, cv-0.1, reactive, R+cbf, hard: missed: collisions 3.0 % (3; aim at most 0.2 %), "
+                      "success 90.0 % (aim at least 95 %)", page)
+        # Recorded pedestrians: at most 58 collisions is met, 90 % success is over 80 %.
+        self.assertIn("- replay report halves, scripted, R: met", page)
+        self.assertIn("- replay report halves, reactive, R: missed: collisions 3.0 % (3; aim at most 2.0 %)", page)
+        self.assertNotIn("cv-0.05", page)
+
+    def test_a_missing_variant_is_named(self):
+        (self.root / "report" / "replay-CMR-reactive" / "replay_summary.json").unlink()
+        with self.assertRaises(crowds.Missing) as caught:
+            crowds.render_mechanisms(self.BLOCKS, self.root)
+        self.assertIn("replay-CMR-reactive", str(caught.exception))
+
+
 if __name__ == "__main__":
     unittest.main()

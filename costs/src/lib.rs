@@ -5,6 +5,7 @@
 //! |---|---|---|
 //! | [`Pgif`] | `w sum_t sum_i exp(-((d_par / s_par)^2 + (d_perp / s_perp)^2) / 2)` around predicted pedestrians | `pgif` |
 //! | [`AgentClearance`] | `w sum_t sum_i max(0, r^2 - |p_t - h_i|^2)`, `h_i` other agents' current positions | `agent_clearance` |
+//! | [`PredictedClearance`] | `w sum_{t < n} sum_i sum_m w_im max(0, r^2 - |p_t - h_im(t)|^2)`, `h_im(t)` each pedestrian's mode-`m` prediction at point `t` | `predicted_clearance` |
 //! | [`FixedObstacles`] | `w sum_t sum_i max(0, m - d_i(p_t))^2`, `d_i` signed distance to a disc, segment or convex polygon | `fixed_obstacles` |
 //! | [`GoalDistance`] | `w min_t |p_t - g|` | `goal_distance` |
 //! | [`TerminalGoal`] | `w |p_T - g|^2` | `terminal_goal` |
@@ -29,8 +30,8 @@ pub mod terms;
 pub use map::{Costmap, CostmapSpec, Inflation, OccupancyGrid, load_map};
 pub use terms::{
     AgentClearance, AgentClearanceConfig, ControlEffort, ControlRate, ControlTracking, FixedObstacles, GoalDistance,
-    PathDeviation, PathForm, Pgif, PgifConfig, PredictionUncertainty, StandingAgents, StateLimits, StateTracking,
-    TerminalGoal,
+    PathDeviation, PathForm, Pgif, PgifConfig, PredictedClearance, PredictedClearanceConfig, PredictionUncertainty,
+    StandingAgents, StateLimits, StateTracking, TerminalGoal,
 };
 
 /// Makes sure this crate is linked into the program, so that a config file can name its

@@ -10,7 +10,8 @@ use mppi::{AgentState, Backend, Controller, MppiConfig, NoiseGenerator, Problem,
 use mppi::{NoiseSettings, ReferenceQuirks, UpdateSettings};
 use mppi_costs::{
     AgentClearanceConfig, ControlEffort, ControlRate, ControlTracking, FixedObstacles, GoalDistance, PathDeviation,
-    PathForm, PgifConfig, PredictionUncertainty, StandingAgents, StateLimits, StateTracking, TerminalGoal,
+    PathForm, PgifConfig, PredictedClearanceConfig, PredictionUncertainty, StandingAgents, StateLimits, StateTracking,
+    TerminalGoal,
 };
 use mppi_dynamics::{CartPole, DoubleIntegrator, KinematicBicycle, Pendulum, Unicycle, WithControlChange};
 use mppi_wgpu::{Gpu, WgpuBackend};
@@ -434,7 +435,6 @@ fn kernels_are_cached_by_source() {
 /// weighted sum over modes on both backends, closed loop over 4 solves.
 #[test]
 fn pgif_over_modes_agrees() {
-    let Some(gpu) = gpu() else { return };
     let pgif = PgifConfig {
         uncertainty: Some(PredictionUncertainty {
             growth: 0.5,
@@ -442,9 +442,28 @@ fn pgif_over_modes_agrees() {
         }),
         ..PgifConfig::paper()
     };
+    modes_agree(|| navigation(pgif));
+}
+
+/// The clearance from every mode's prediction (the planner's side of passive safety), over
+/// the first 10 points, with the paper's PGIF beside it.
+#[test]
+fn predicted_clearance_over_modes_agrees() {
+    let clearance = PredictedClearanceConfig {
+        weight: 1e6,
+        radius: 1.29,
+        points: 10,
+    };
+    modes_agree(|| navigation(PgifConfig::paper()).with_cost(clearance.build().unwrap()));
+}
+
+/// Closed loop over 4 solves among the walkers, each with three weighted modes: per-rollout
+/// costs and nominals of `problem` on both backends.
+fn modes_agree(problem: impl Fn() -> Problem) {
+    let Some(gpu) = gpu() else { return };
     let config = MppiConfig::paper();
-    let mut cpu = Controller::new(config.clone(), navigation(pgif), SerialBackend::default()).unwrap();
-    let mut wgpu = Controller::new(config.clone(), navigation(pgif), WgpuBackend::new(&gpu)).unwrap();
+    let mut cpu = Controller::new(config.clone(), problem(), SerialBackend::default()).unwrap();
+    let mut wgpu = Controller::new(config.clone(), problem(), WgpuBackend::new(&gpu)).unwrap();
     let mut state = vec![0.0f32; 3];
     let mut agents = mppi::AgentPredictions::new();
     for step in 0..4 {

@@ -36,6 +36,7 @@ pub const BUILT_IN_COST_KINDS: &[&str] = &[
     "goal_distance",
     "path_deviation",
     "pgif",
+    "predicted_clearance",
     "state_limits",
     "state_tracking",
     "static_obstacles",
