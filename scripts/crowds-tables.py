@@ -141,6 +141,8 @@ def render(page, root):
 
 # The mechanisms' study (docs/crowds.md, "The mechanisms' study, stated before its runs").
 VARIANTS = ["best", "P", "C", "M", "R", "PCMR", "CMR", "PMR", "PCR", "PCM"]
+# On the report sets: today's best, each mechanism alone, all, and the tuning rule's variant.
+REPORTED = ["best", "P", "C", "M", "R", "PCMR"]
 WORLDS = [("paper", "scripted"), ("paper", "reactive"), ("replay", "scripted"), ("replay", "reactive")]
 WORLD_LABEL = {("paper", "scripted"): "paper, scripted", ("paper", "reactive"): "paper, reactive",
                ("replay", "scripted"): "replay, recorded", ("replay", "reactive"): "replay, reactive"}
@@ -179,6 +181,8 @@ def world_runs(folder, variant, world, peds):
     out = {}
     for method in summary["methods"]:
         groups = [g for g in summary["summaries"] if g["method"] == method]
+        if not groups:
+            raise Missing(f"{folder / f'replay-{variant}-{peds}'} has no episodes of {method}: too few windows?")
         c = counts(groups)
         done = [g for g in groups if g["success_rate"] > 0]
         goal = sum(g["time_to_goal_mean"] * g["episodes"] * g["success_rate"] for g in done) / max(c["success"], 1)
@@ -200,10 +204,10 @@ def success_steps(path):
     return {k: DT * total / n for k, (total, n) in sums.items()}
 
 
-def study(folder):
-    """[(variant label, {world: (counts, seconds to goal)})] for every variant with and without the filter."""
-    runs = {(v, w): world_runs(folder, v, *w) for v in VARIANTS for w in WORLDS}
-    return [(v + ("+cbf" if cbf else ""), {w: runs[(v, w)][cbf] for w in WORLDS}) for v in VARIANTS for cbf in (False, True)]
+def study(folder, variants=VARIANTS):
+    """[(variant label, {world: (counts, seconds to goal)})] for each variant with and without the filter."""
+    runs = {(v, w): world_runs(folder, v, *w) for v in variants for w in WORLDS}
+    return [(v + ("+cbf" if cbf else ""), {w: runs[(v, w)][cbf] for w in WORLDS}) for v in variants for cbf in (False, True)]
 
 
 def pooled_of(worlds):
@@ -328,9 +332,10 @@ def render_mechanisms(page, folder):
     tuned = study(folder / "tune")
     chosen = choose(tuned)
     page = replace_block(page, "crowds-tuning", f"{tuning_table(tuned)}\n\nBy the pooled rule: **{chosen}**.\n{note}")
-    reported = study(folder / "report")
+    base = chosen.removesuffix("+cbf")
+    reported = study(folder / "report", REPORTED + ([base] if base not in REPORTED else []))
     page = replace_block(page, "crowds-mechanisms", f"{report_table(reported)}\n{note}")
-    aims = full_aims(folder / f"full-{chosen.removesuffix('+cbf')}", chosen.removesuffix("+cbf"))
+    aims = full_aims(folder / f"full-{base}", base)
     page = replace_block(page, "crowds-best", "The aims:\n\n" + "\n".join(f"- {a}" for a in aims) + "\n" + note)
     return page, figure(reported, "Report sets (cv-0.1, one noise seed; replay report halves)")
 
@@ -338,8 +343,14 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("results", type=Path, nargs="?", help="the earlier study's report folder")
     parser.add_argument("--mechanisms", type=Path, help="the mechanisms' study folder (tune/, report/, full-*/)")
+    parser.add_argument("--choice", action="store_true", help="with --mechanisms: print the tuning rule's variant only")
     parser.add_argument("--page", type=Path, default=PAGE)
     args = parser.parse_args(argv)
+    if args.choice:
+        if args.mechanisms is None:
+            parser.error("--choice needs --mechanisms FOLDER")
+        print(choose(study(args.mechanisms / "tune")).removesuffix("+cbf"))
+        return
     if args.results is None and args.mechanisms is None:
         parser.error("name a report folder, --mechanisms FOLDER, or both")
     page = args.page.read_text()

@@ -143,7 +143,10 @@ class Mechanisms(unittest.TestCase):
         # Seconds to the goal: the paper's two successes, 120 and 140 steps of 0.1 s.
         self.assertIn("| R | paper, scripted | 100 | 90.0 | 3.0 | 0 | 0 / 0 | 10.0 | 13.0 | 1 / 0 / 0 |", page)
         self.assertIn("| R+cbf | replay, reactive | 100 | 90.0 | 3.0 | 0 | 0 / 0 | 10.0 | 9.0 | 1 / 0 / 0 |", page)
-        self.assertEqual(svg.count("<circle") - len(crowds.WORLDS), 4 * len(crowds.VARIANTS))
+        # Reported: the six, R among them; with and without the filter, four worlds each.
+        self.assertEqual(svg.count("<circle") - len(crowds.WORLDS), 4 * len(crowds.REPORTED))
+        self.assertEqual(svg.count("<rect ") - 1, 4 * len(crowds.REPORTED))
+        self.assertNotIn("| CMR | paper", page)
         self.assertEqual(crowds.render_mechanisms(page, self.root)[0], page)
 
     def test_the_issue_s_aims_on_the_full_protocol(self):
@@ -158,10 +161,10 @@ class Mechanisms(unittest.TestCase):
         self.assertNotIn("cv-0.05", page)
 
     def test_a_missing_variant_is_named(self):
-        (self.root / "report" / "replay-CMR-reactive" / "replay_summary.json").unlink()
+        (self.root / "report" / "replay-PCMR-reactive" / "replay_summary.json").unlink()
         with self.assertRaises(crowds.Missing) as caught:
             crowds.render_mechanisms(self.BLOCKS, self.root)
-        self.assertIn("replay-CMR-reactive", str(caught.exception))
+        self.assertIn("replay-PCMR-reactive", str(caught.exception))
 
 
 if __name__ == "__main__":
