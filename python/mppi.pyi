@@ -1,8 +1,11 @@
 """MPPI control with a Rust core: built-in parts given as dicts (the schema of the TOML
-configs) or Python-written dynamics and costs as batched callables; NumPy arrays in and out."""
+configs), dynamics and costs of one's own as compiled functions (numba, SciPy, ctypes) or as
+batched Python callables; NumPy arrays in and out."""
 
+import _ctypes
+import ctypes
 import os
-from typing import Any, Callable, Mapping, Optional, Sequence, Union
+from typing import Any, Callable, Mapping, Optional, Protocol, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -30,22 +33,46 @@ _F32 = npt.NDArray[np.float32]
 _ArrayLike = npt.ArrayLike
 _Spec = Mapping[str, Any]
 
+class _LowLevelCallable(Protocol):
+    """`scipy.LowLevelCallable`: a capsule and its C signature string."""
+
+    @property
+    def function(self) -> object: ...
+    @property
+    def signature(self) -> str: ...
+
+class _CFunc(Protocol):
+    """A `numba.cfunc` result: its address and its ctypes prototype."""
+
+    @property
+    def address(self) -> Optional[int]: ...
+    @property
+    def ctypes(self) -> object: ...
+
+# A compiled function: a signature it declares is checked; a bare `c_void_p` is trusted.
+_Compiled = Union[_LowLevelCallable, _CFunc, _ctypes.CFuncPtr, ctypes.c_void_p]
+
 class SolveError(RuntimeError):
     """A solve could not produce an update; the nominal is kept."""
 
 @final
 class Dynamics:
-    """Dynamics written in Python: `step(x, u, dt)` gets a chunk's states `(K, state_dim)` and
-    controls `(K, control_dim)` and returns the next states `(K, state_dim)`. The arguments are
-    read-only float32 views of the controller's rollout workspace, not copies: one kept after
-    the call shows the values of later steps (copy it to keep these)."""
+    """Dynamics of one's own. A compiled `step` (`scipy.LowLevelCallable`, `numba.cfunc`
+    result, ctypes function pointer) of C signature `void step(const float *x, const float
+    *u, float *x_next, int64_t n, float dt, const float *params)` over a chunk of `n`
+    component-major rollouts runs on any CPU backend without the GIL; `params` (float32) is
+    passed to it and can be changed between solves. A Python `step(x, u, dt)` gets a chunk's
+    states `(K, state_dim)` and controls `(K, control_dim)` and returns the next states
+    `(K, state_dim)`; its arguments are read-only float32 views of the controller's rollout
+    workspace, not copies: one kept after the call shows the values of later steps."""
 
     def __new__(
         cls,
-        step: Callable[[_F32, _F32, float], _ArrayLike],
+        step: Union[Callable[[_F32, _F32, float], _ArrayLike], _Compiled],
         *,
         state_dim: int,
         control_dim: int,
+        params: Optional[_ArrayLike] = None,
         name: str = "python dynamics",
     ) -> Self: ...
     @property
@@ -54,22 +81,38 @@ class Dynamics:
     def control_dim(self) -> int: ...
     @property
     def name(self) -> str: ...
+    @property
+    def compiled(self) -> Optional[str]: ...
+    @property
+    def params(self) -> _F32: ...
+    @params.setter
+    def params(self, values: _ArrayLike) -> None: ...
 
 @final
 class Cost:
-    """A cost term written in Python: `running(x, u, point)` and `terminal(x)` return each
-    rollout's cost `(K,)`; the term is the sum of both. Their arguments are read-only views,
-    as for `Dynamics`."""
+    """A cost term of one's own: compiled `running` and `terminal` (C signatures `void
+    running(int64_t point, const float *x, const float *u, float *acc, int64_t n, const float
+    *params)` and `void terminal(const float *x, float *acc, int64_t n, const float
+    *params)`, each adding its weighted costs to `acc`), or Python callables `running(x, u,
+    point)` and `terminal(x)` returning each rollout's cost `(K,)`; the term is the sum of
+    both."""
 
     def __new__(
         cls,
-        running: Optional[Callable[[_F32, _F32, int], _ArrayLike]] = None,
-        terminal: Optional[Callable[[_F32], _ArrayLike]] = None,
+        running: Optional[Union[Callable[[_F32, _F32, int], _ArrayLike], _Compiled]] = None,
+        terminal: Optional[Union[Callable[[_F32], _ArrayLike], _Compiled]] = None,
         *,
+        params: Optional[_ArrayLike] = None,
         name: str = "python cost",
     ) -> Self: ...
     @property
     def name(self) -> str: ...
+    @property
+    def compiled(self) -> Optional[str]: ...
+    @property
+    def params(self) -> _F32: ...
+    @params.setter
+    def params(self, values: _ArrayLike) -> None: ...
 
 @final
 class SolveReport:
@@ -116,7 +159,7 @@ class SolveReport:
 
 @final
 class Controller:
-    """An MPPI controller over built-in parts (dicts) and/or Python parts."""
+    """An MPPI controller over built-in parts (dicts), compiled parts and/or Python parts."""
 
     def __new__(
         cls,

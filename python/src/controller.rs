@@ -4,73 +4,109 @@ use mppi::{AgentPredictions, AgentState, Backend, Controller, MppiConfig, Proble
 use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::{PyIndexError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyList;
 
 use crate::arrays::{from_f32, to_f32, to_f32_shaped};
+use crate::compiled::{Link, Sizing};
 use crate::errors;
-use crate::parts::{PyCost, PyDynamics, PythonBackend, Shared};
+use crate::parts::{Context, PyCost, PyDynamics, PythonBackend, Shared};
 use crate::spec::{self, BackendSpec};
 
 type Core = Controller<Box<dyn Backend + Sync>>;
 
-/// An MPPI controller over a problem of built-in parts (dicts, as in the TOML configs) and/or
-/// Python parts ([`PyDynamics`], [`PyCost`]).
+/// An MPPI controller over a problem of built-in parts (dicts, as in the TOML configs),
+/// compiled parts and/or Python parts ([`PyDynamics`], [`PyCost`]).
 #[pyclass(module = "mppi", name = "Controller")]
 pub struct PyController {
     core: Core,
-    /// Where the Python parts store their exceptions; `None` when every part is built-in, and
-    /// the solve then runs without the GIL.
+    /// Where the Python parts store their exceptions; `None` when no part calls Python (every
+    /// part built-in or compiled), and the solve then runs without the GIL.
     python: Option<Shared>,
+    /// The params links of the compiled parts: the model's and each cost term's.
+    links: Links,
+    /// What a compiled step's buffers are sized for.
+    sizing: Sizing,
 }
 
-/// Builds the problem from the Python arguments, giving Python parts `shared`; returns it and
-/// whether any part is written in Python.
+/// The params links of a problem's compiled parts, by slot.
+#[derive(Default)]
+struct Links {
+    dynamics: Option<Link>,
+    costs: Vec<Option<Link>>,
+}
+
+impl Links {
+    /// Refreshes every compiled part's snapshot of its params (before a solve).
+    fn sync(&self) {
+        self.dynamics
+            .iter()
+            .chain(self.costs.iter().flatten())
+            .for_each(Link::sync);
+    }
+}
+
+/// Builds the problem from the Python arguments, giving Python parts `cx.shared`; returns it,
+/// the compiled parts' links and whether any part calls Python.
 fn problem(
     py: Python<'_>,
     dynamics: &Bound<'_, PyAny>,
-    costs: &Bound<'_, PyAny>,
-    shared: &Shared,
-) -> PyResult<(Problem, bool)> {
+    costs: &[Bound<'_, PyAny>],
+    cx: &Context<'_>,
+) -> PyResult<(Problem, Links, bool)> {
+    let mut links = Links::default();
     let mut python = false;
     let model: Box<dyn mppi::Dynamics> = match dynamics.cast::<PyDynamics>() {
         Ok(d) => {
-            python = true;
-            Box::new(d.get().part(py, shared))
+            let built = d.get().part(py, cx);
+            python |= built.python;
+            links.dynamics = built.link;
+            built.part
         }
         Err(_) => spec::dynamics(dynamics)?,
     };
     let mut terms: Vec<Box<dyn mppi::Cost>> = Vec::new();
-    for (i, c) in costs.try_iter()?.enumerate() {
-        let c = c?;
+    for (i, c) in costs.iter().enumerate() {
         terms.push(match c.cast::<PyCost>() {
             Ok(c) => {
-                python = true;
-                Box::new(c.get().part(py, shared))
+                let built = c.get().part(py, cx);
+                python |= built.python;
+                links.costs.push(built.link);
+                built.part
             }
-            Err(_) => spec::cost(&c, &format!("costs[{i}]"))?,
+            Err(_) => {
+                links.costs.push(None);
+                spec::cost(c, &format!("costs[{i}]"))?
+            }
         });
     }
-    Ok((Problem::from_boxed(model, terms), python))
+    Ok((Problem::from_boxed(model, terms), links, python))
 }
 
 impl PyController {
     fn build(
         config: MppiConfig,
-        problem: Problem,
+        (problem, links): (Problem, Links),
         backend: Box<dyn Backend + Sync>,
         python: Option<Shared>,
+        sizing: Sizing,
     ) -> PyResult<Self> {
         let core = Controller::new(config, problem, backend).map_err(errors::config)?;
-        Ok(Self { core, python })
+        Ok(Self {
+            core,
+            python,
+            links,
+            sizing,
+        })
     }
 
-    /// Runs `solve` on the core: without the GIL when every part is built-in; otherwise on
+    /// Runs `solve` on the core, the compiled parts' params refreshed first: without the GIL
+    /// when no part calls Python; otherwise on
     /// this thread, re-raising a Python part's exception with the nominal as it was before.
     fn run(
         &mut self,
         py: Python<'_>,
         solve: impl FnOnce(&mut Core) -> Result<(), mppi::SolveError> + Send,
     ) -> PyResult<()> {
+        self.links.sync();
         let Some(slot) = &self.python else {
             let core = &mut self.core;
             return py.detach(|| solve(core)).map_err(errors::solve);
@@ -164,15 +200,25 @@ impl PyController {
         })
     }
 
-    /// What a new Python `part` (named in the error) shares with this controller's backend;
-    /// an error when every part is built-in, since that backend may run rollouts on worker
-    /// threads, which must not call Python.
-    fn shared(&self, part: &str) -> PyResult<&Shared> {
-        self.python.as_ref().ok_or_else(|| {
-            PyValueError::new_err(format!(
-                "a Python {part} needs a controller built with a Python part (its solves run on the calling thread)"
-            ))
-        })
+    /// What a new part needs; an error when `part` calls Python and the controller was built
+    /// without a Python part, since its backend may run rollouts on worker threads, which
+    /// must not call Python.
+    fn context<'a>(&self, shared: &'a Shared) -> Context<'a> {
+        Context {
+            shared,
+            sizing: self.sizing,
+        }
+    }
+
+    /// Refuses a Python part (`what`, named in the error) for a controller without one.
+    fn check_python(&self, python: bool, what: &str) -> PyResult<()> {
+        if python && self.python.is_none() {
+            return Err(PyValueError::new_err(format!(
+                "a Python {what} needs a controller built with a Python part (its solves run on the calling thread); \
+                 a compiled one fits any controller"
+            )));
+        }
+        Ok(())
     }
 
     /// The index of cost term `which`: an index, or the name of the first term so named.
@@ -207,28 +253,52 @@ impl PyController {
         backend: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let config: MppiConfig = spec::from_py(mppi, "mppi")?;
-        let empty = PyList::empty(py);
+        let costs: Vec<Bound<'_, PyAny>> = match costs {
+            Some(c) => c.try_iter()?.collect::<PyResult<_>>()?,
+            None => Vec::new(),
+        };
         let shared = Shared::default();
-        let (problem, python) = problem(py, dynamics, costs.unwrap_or(empty.as_any()), &shared)?;
         let backend: Option<BackendSpec> = backend.map(|b| spec::from_py(b, "backend")).transpose()?;
+        let spec = backend.unwrap_or_default();
+        let calls_python = dynamics.cast::<PyDynamics>().is_ok_and(|d| d.get().calls_python())
+            || costs
+                .iter()
+                .any(|c| c.cast::<PyCost>().is_ok_and(|c| c.get().calls_python()));
+        let sizing = match calls_python {
+            // The Python backend: all K rollouts as one chunk, on the calling thread.
+            true => Sizing {
+                threads: 1,
+                chunk: config.samples.max(1),
+            },
+            false => spec.sizing(config.samples),
+        };
+        let cx = Context {
+            shared: &shared,
+            sizing,
+        };
+        let (problem, links, python) = problem(py, dynamics, &costs, &cx)?;
+        debug_assert_eq!(python, calls_python);
         if !python {
             return Self::build(
                 config,
-                problem,
-                backend.unwrap_or_default().build().map_err(errors::config)?,
+                (problem, links),
+                spec.build().map_err(errors::config)?,
                 None,
+                sizing,
             );
         }
-        if matches!(backend, Some(BackendSpec::Rayon { .. })) {
+        if matches!(backend, Some(BackendSpec::Rayon { .. } | BackendSpec::Spin { .. })) {
             return Err(PyValueError::new_err(
-                "backend: Python parts run on the calling thread; give {\"kind\": \"serial\"} or no backend",
+                "backend: Python callables run on the calling thread; give {\"kind\": \"serial\"} or no backend \
+                 (compiled parts run on any backend)",
             ));
         }
         Self::build(
             config,
-            problem,
+            (problem, links),
             Box::new(PythonBackend::new(shared.clone())),
             Some(shared),
+            sizing,
         )
     }
 
@@ -244,7 +314,18 @@ impl PyController {
             None => file.backend.unwrap_or_default(),
         };
         let problem = file.problem.build().map_err(errors::config)?;
-        Self::build(file.mppi, problem, backend.build().map_err(errors::config)?, None)
+        let links = Links {
+            dynamics: None,
+            costs: (0..problem.costs().len()).map(|_| None).collect(),
+        };
+        let sizing = backend.sizing(file.mppi.samples);
+        Self::build(
+            file.mppi,
+            (problem, links),
+            backend.build().map_err(errors::config)?,
+            None,
+            sizing,
+        )
     }
 
     /// Solves from `state` at the controller's own clock (0 after construction or `reset`,
@@ -311,28 +392,43 @@ impl PyController {
     }
 
     /// Replaces cost term `which` (its index or name) for the next solves with the built-in
-    /// term `spec` describes (a dict as in the TOML configs) or, in a controller built with a
-    /// Python part, a `Cost`; a bad spec raises `ValueError` and leaves the term as it was.
+    /// term `spec` describes (a dict as in the TOML configs), a compiled `Cost` or, in a
+    /// controller built with a Python part, any `Cost`; a bad spec raises `ValueError` and
+    /// leaves the term as it was.
     fn set_cost(&mut self, py: Python<'_>, which: &Bound<'_, PyAny>, spec: &Bound<'_, PyAny>) -> PyResult<()> {
         let index = self.cost_index(which)?;
-        let cost: Box<dyn mppi::Cost> = match spec.cast::<PyCost>() {
-            Ok(c) => Box::new(c.get().part(py, self.shared("cost")?)),
-            Err(_) => spec::cost(spec, &format!("costs[{index}]"))?,
+        let shared = self.python.clone().unwrap_or_default();
+        let (cost, link): (Box<dyn mppi::Cost>, _) = match spec.cast::<PyCost>() {
+            Ok(c) => {
+                let built = c.get().part(py, &self.context(&shared));
+                self.check_python(built.python, "cost")?;
+                (built.part, built.link)
+            }
+            Err(_) => (spec::cost(spec, &format!("costs[{index}]"))?, None),
         };
-        self.core.replace_cost(index, cost).map(drop).map_err(errors::config)
+        self.core.replace_cost(index, cost).map_err(errors::config)?;
+        self.links.costs[index] = link;
+        Ok(())
     }
 
     /// Replaces the dynamics for the next solves with the built-in model `spec` describes (a
-    /// dict as in the TOML configs) or, in a controller built with a Python part, a
-    /// `Dynamics`. The new model must keep `state_dim` and `control_dim`; a bad spec or other
-    /// dimensions raise `ValueError` naming the field, and leave the model and the nominal as
-    /// they were.
+    /// dict as in the TOML configs), a compiled `Dynamics` or, in a controller built with a
+    /// Python part, any `Dynamics`. The new model must keep `state_dim` and `control_dim`; a
+    /// bad spec or other dimensions raise `ValueError` naming the field, and leave the model
+    /// and the nominal as they were.
     fn set_dynamics(&mut self, py: Python<'_>, spec: &Bound<'_, PyAny>) -> PyResult<()> {
-        let model: Box<dyn mppi::Dynamics> = match spec.cast::<PyDynamics>() {
-            Ok(d) => Box::new(d.get().part(py, self.shared("dynamics")?)),
-            Err(_) => spec::dynamics(spec)?,
+        let shared = self.python.clone().unwrap_or_default();
+        let (model, link): (Box<dyn mppi::Dynamics>, _) = match spec.cast::<PyDynamics>() {
+            Ok(d) => {
+                let built = d.get().part(py, &self.context(&shared));
+                self.check_python(built.python, "dynamics")?;
+                (built.part, built.link)
+            }
+            Err(_) => (spec::dynamics(spec)?, None),
         };
-        self.core.replace_dynamics(model).map(drop).map_err(errors::config)
+        self.core.replace_dynamics(model).map_err(errors::config)?;
+        self.links.dynamics = link;
+        Ok(())
     }
 
     /// Names of the cost terms, in the order of `SolveReport.best_terms`.
@@ -376,7 +472,7 @@ impl PyController {
         self.core.config().dt
     }
 
-    /// The backend's name (`serial`, `rayon`, or `python` when a part is written in Python).
+    /// The backend's name (`serial`, `rayon`, `spin`, or `python` when a part calls Python).
     #[getter]
     fn backend(&self) -> &str {
         self.core.backend().name()

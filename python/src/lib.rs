@@ -9,6 +9,7 @@ use pyo3::prelude::*;
 mod args;
 mod arrays;
 mod bench;
+mod compiled;
 mod controller;
 mod errors;
 mod interrupt;

@@ -1,4 +1,6 @@
-//! Python-written dynamics and costs as batched callables, and the backend that runs them.
+//! Dynamics and costs of one's own: the Python classes, which take a batched Python callable
+//! or a compiled function (the parts of [`crate::compiled`]), and the backend that runs the
+//! Python callables.
 //!
 //! Every callable gets a whole chunk of rollouts per call as `(K, dim)` arrays. The core's
 //! batches are structure-of-arrays (component-major), so each argument is a Fortran-ordered
@@ -28,15 +30,15 @@ use std::ops::Range;
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use mppi::{Backend, Batch, BatchMut, ConfigError, Problem, RolloutJob, SolveError, Workspace};
-use numpy::PyArray2;
 use numpy::ndarray::{ArrayView2, ShapeBuilder};
-use pyo3::exceptions::PyValueError;
+use numpy::{PyArray1, PyArray2};
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
-use crate::arrays;
+use crate::{arrays, compiled};
 
 /// A lock that a panic elsewhere must not make unusable: the value inside stays valid.
-fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+pub(crate) fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     m.lock().unwrap_or_else(|e| e.into_inner())
 }
 
@@ -129,23 +131,96 @@ fn result(out: &Bound<'_, PyAny>, what: &str, expected: &[usize]) -> PyResult<nu
     numpy::ndarray::ArrayD::from_shape_vec(shape, data).map_err(|e| PyValueError::new_err(e.to_string()))
 }
 
-/// Dynamics written in Python: `step(x, u, dt)` gets the states `(K, state_dim)` and controls
-/// `(K, control_dim)` of a chunk of rollouts and returns the next states `(K, state_dim)`. The
-/// arguments are read-only float32 views of the controller's rollout workspace, not copies:
-/// one kept after the call shows the values of later steps (copy it to keep these).
+/// Dynamics of one's own: `step` is a batched Python callable (`step(x, u, dt)` gets the
+/// states `(K, state_dim)` and controls `(K, control_dim)` of a chunk of rollouts and returns
+/// the next states `(K, state_dim)`, as read-only float32 views of the controller's rollout
+/// workspace, not copies: one kept after the call shows the values of later steps) or a
+/// compiled function (`scipy.LowLevelCallable`, `numba.cfunc` result, ctypes function
+/// pointer) of C signature `void step(const float *x, const float *u, float *x_next, int64_t
+/// n, float dt, const float *params)`, which runs on any CPU backend without the GIL.
 #[pyclass(module = "mppi", name = "Dynamics", frozen)]
 pub struct PyDynamics {
-    step: Py<PyAny>,
+    step: Part,
     state_dim: usize,
     control_dim: usize,
     name: String,
+    params: compiled::Source,
+}
+
+/// A part's function: a Python callable or a compiled function.
+enum Part {
+    Python(Py<PyAny>),
+    Compiled(compiled::Function),
+}
+
+impl Part {
+    /// `obj` as a compiled function of `role` or a Python callable; `what` names it in errors.
+    fn new(obj: &Bound<'_, PyAny>, role: compiled::Role, what: &str) -> PyResult<Self> {
+        if let Some(f) = compiled::resolve(obj, role, what)? {
+            return Ok(Self::Compiled(f));
+        }
+        if !obj.is_callable() {
+            return Err(PyTypeError::new_err(format!(
+                "{what}: expected a Python callable or a compiled function (scipy.LowLevelCallable, \
+                 numba.cfunc, ctypes function pointer), got a {}",
+                obj.get_type().name()?
+            )));
+        }
+        Ok(Self::Python(obj.clone().unbind()))
+    }
+
+    fn compiled(&self) -> Option<&compiled::Function> {
+        match self {
+            Self::Compiled(f) => Some(f),
+            Self::Python(_) => None,
+        }
+    }
+}
+
+/// A part's `params` from Python: a 1-D float32 copy, empty when `None`; refused for a
+/// Python part (its callables keep their own state).
+fn params(obj: Option<&Bound<'_, PyAny>>, compiled: bool, what: &str) -> PyResult<compiled::Source> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(compiled::Source::default());
+    };
+    if !compiled {
+        return Err(PyValueError::new_err(format!(
+            "{what}: params are passed to compiled functions only; a Python callable keeps its own values"
+        )));
+    }
+    Ok(Arc::new(Mutex::new(params_values(obj, what, None)?)))
+}
+
+/// `obj` as 1-D params (of `len` values when given).
+fn params_values(obj: &Bound<'_, PyAny>, what: &str, len: Option<usize>) -> PyResult<Vec<f32>> {
+    let (data, shape) = arrays::to_f32(obj, &format!("{what}.params"))?;
+    if shape.len() > 1 {
+        return Err(PyValueError::new_err(format!(
+            "{what}.params: shape {shape:?}, expected a 1-D array"
+        )));
+    }
+    if let Some(len) = len
+        && data.len() != len
+    {
+        return Err(PyValueError::new_err(format!(
+            "{what}.params: {} values, expected {len} (the length is fixed when the part is made)",
+            data.len()
+        )));
+    }
+    Ok(data)
 }
 
 #[pymethods]
 impl PyDynamics {
     #[new]
-    #[pyo3(signature = (step, *, state_dim, control_dim, name = "python dynamics"))]
-    fn new(step: Py<PyAny>, state_dim: usize, control_dim: usize, name: &str) -> PyResult<Self> {
+    #[pyo3(signature = (step, *, state_dim, control_dim, params = None, name = "python dynamics"))]
+    fn new(
+        step: &Bound<'_, PyAny>,
+        state_dim: usize,
+        control_dim: usize,
+        params: Option<&Bound<'_, PyAny>>,
+        name: &str,
+    ) -> PyResult<Self> {
         for (field, dim) in [("state_dim", state_dim), ("control_dim", control_dim)] {
             if dim == 0 {
                 return Err(crate::errors::config(ConfigError::invalid(
@@ -155,11 +230,14 @@ impl PyDynamics {
                 )));
             }
         }
+        let step = Part::new(step, compiled::Role::Step, "Dynamics step")?;
+        let params = self::params(params, step.compiled().is_some(), "Dynamics")?;
         Ok(Self {
             step,
             state_dim,
             control_dim,
             name: name.into(),
+            params,
         })
     }
 
@@ -180,17 +258,81 @@ impl PyDynamics {
     fn name(&self) -> &str {
         &self.name
     }
+
+    /// What the step is compiled from (`numba.cfunc`, `LowLevelCallable`, `ctypes`,
+    /// `ctypes.c_void_p`), or None for a Python callable.
+    #[getter]
+    fn compiled(&self) -> Option<&'static str> {
+        self.step.compiled().map(|f| f.kind)
+    }
+
+    /// A copy of the float32 values passed to a compiled step as `params` (empty for a
+    /// Python part).
+    #[getter]
+    fn get_params<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
+        PyArray1::from_slice(py, &lock(&self.params))
+    }
+
+    /// Sets the params (as many values as before) for the solves that start after this call,
+    /// in every controller built with this part.
+    #[setter]
+    fn set_params(&self, values: &Bound<'_, PyAny>) -> PyResult<()> {
+        let len = lock(&self.params).len();
+        let values = params_values(values, "Dynamics", Some(len))?;
+        *lock(&self.params) = values;
+        Ok(())
+    }
+}
+
+/// What a part's core form needs besides the part: the Python parts' shared state, and the
+/// sizing of a compiled step's buffers.
+pub struct Context<'a> {
+    /// What the Python parts share with the [`PythonBackend`].
+    pub shared: &'a Shared,
+    /// Threads and largest chunk of the backend.
+    pub sizing: compiled::Sizing,
+}
+
+/// A part in the core's form: the part, the link of its compiled params (None for a Python
+/// part), and whether it calls Python (and so needs the [`PythonBackend`]).
+pub struct Built<T: ?Sized> {
+    /// The core's part.
+    pub part: Box<T>,
+    /// What the controller refreshes before each solve.
+    pub link: Option<compiled::Link>,
+    /// True for a Python part.
+    pub python: bool,
 }
 
 impl PyDynamics {
-    /// The core part calling this model, sharing `shared` with the backend.
-    pub fn part(&self, py: Python<'_>, shared: &Shared) -> DynamicsPart {
-        DynamicsPart {
-            step: self.step.clone_ref(py),
-            state_dim: self.state_dim,
-            control_dim: self.control_dim,
-            name: self.name.clone(),
-            shared: shared.clone(),
+    /// Whether the step is a Python callable.
+    pub fn calls_python(&self) -> bool {
+        self.step.compiled().is_none()
+    }
+
+    /// The core part running this model.
+    pub fn part(&self, py: Python<'_>, cx: &Context<'_>) -> Built<dyn mppi::Dynamics> {
+        match &self.step {
+            Part::Python(step) => Built {
+                part: Box::new(DynamicsPart {
+                    step: step.clone_ref(py),
+                    state_dim: self.state_dim,
+                    control_dim: self.control_dim,
+                    name: self.name.clone(),
+                    shared: cx.shared.clone(),
+                }),
+                link: None,
+                python: true,
+            },
+            Part::Compiled(f) => {
+                let dims = (self.state_dim, self.control_dim);
+                let (part, link) = compiled::CompiledDynamics::new(py, f, dims, &self.name, &self.params, cx.sizing);
+                Built {
+                    part: Box::new(part),
+                    link: Some(link),
+                    python: false,
+                }
+            }
         }
     }
 }
@@ -238,33 +380,60 @@ impl mppi::Dynamics for DynamicsPart {
     }
 }
 
-/// A cost term written in Python: `running(x, u, point)` gets a chunk's states `(K, state_dim)`
+/// A cost term of one's own: `running(x, u, point)` gets a chunk's states `(K, state_dim)`
 /// and controls `(K, control_dim)` at a costed point and returns each rollout's cost `(K,)`;
 /// `terminal(x)` gets the final states and returns `(K,)`. The term is the sum of both. Their
-/// arguments are read-only views, as for `Dynamics`.
+/// arguments are read-only views, as for `Dynamics`. Or both compiled functions, of C
+/// signatures `void running(int64_t point, const float *x, const float *u, float *acc, int64_t
+/// n, const float *params)` and `void terminal(const float *x, float *acc, int64_t n, const
+/// float *params)`, each adding its rollouts' weighted costs to `acc`.
 #[pyclass(module = "mppi", name = "Cost", frozen)]
 pub struct PyCost {
-    running: Option<Py<PyAny>>,
-    terminal: Option<Py<PyAny>>,
+    running: Option<Part>,
+    terminal: Option<Part>,
     name: String,
+    params: compiled::Source,
 }
 
 #[pymethods]
 impl PyCost {
     #[new]
-    #[pyo3(signature = (running = None, terminal = None, *, name = "python cost"))]
-    fn new(running: Option<Py<PyAny>>, terminal: Option<Py<PyAny>>, name: &str) -> PyResult<Self> {
-        if running.is_none() && terminal.is_none() {
-            return Err(crate::errors::config(ConfigError::invalid(
-                "running",
-                "None",
-                "a cost needs a running or a terminal callable",
-            )));
-        }
+    #[pyo3(signature = (running = None, terminal = None, *, params = None, name = "python cost"))]
+    fn new(
+        running: Option<&Bound<'_, PyAny>>,
+        terminal: Option<&Bound<'_, PyAny>>,
+        params: Option<&Bound<'_, PyAny>>,
+        name: &str,
+    ) -> PyResult<Self> {
+        let running = running
+            .filter(|f| !f.is_none())
+            .map(|f| Part::new(f, compiled::Role::Running, "Cost running"))
+            .transpose()?;
+        let terminal = terminal
+            .filter(|f| !f.is_none())
+            .map(|f| Part::new(f, compiled::Role::Terminal, "Cost terminal"))
+            .transpose()?;
+        let compiled = match (&running, &terminal) {
+            (None, None) => {
+                return Err(crate::errors::config(ConfigError::invalid(
+                    "running",
+                    "None",
+                    "a cost needs a running or a terminal callable",
+                )));
+            }
+            (Some(a), Some(b)) if a.compiled().is_some() != b.compiled().is_some() => {
+                return Err(PyTypeError::new_err(
+                    "Cost: running and terminal must both be compiled functions or both Python callables",
+                ));
+            }
+            (Some(f), _) | (None, Some(f)) => f.compiled().is_some(),
+        };
+        let params = self::params(params, compiled, "Cost")?;
         Ok(Self {
             running,
             terminal,
             name: name.into(),
+            params,
         })
     }
 
@@ -273,16 +442,66 @@ impl PyCost {
     fn name(&self) -> &str {
         &self.name
     }
+
+    /// What the functions are compiled from (`numba.cfunc`, `LowLevelCallable`, `ctypes`,
+    /// `ctypes.c_void_p`), or None for Python callables.
+    #[getter]
+    fn compiled(&self) -> Option<&'static str> {
+        self.running
+            .iter()
+            .chain(self.terminal.iter())
+            .find_map(|f| f.compiled().map(|f| f.kind))
+    }
+
+    /// A copy of the float32 values passed to compiled functions as `params` (empty for a
+    /// Python part).
+    #[getter]
+    fn get_params<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
+        PyArray1::from_slice(py, &lock(&self.params))
+    }
+
+    /// Sets the params (as many values as before) for the solves that start after this call,
+    /// in every controller built with this part.
+    #[setter]
+    fn set_params(&self, values: &Bound<'_, PyAny>) -> PyResult<()> {
+        let len = lock(&self.params).len();
+        let values = params_values(values, "Cost", Some(len))?;
+        *lock(&self.params) = values;
+        Ok(())
+    }
 }
 
 impl PyCost {
-    /// The core part calling this term, sharing `shared` with the backend.
-    pub fn part(&self, py: Python<'_>, shared: &Shared) -> CostPart {
-        CostPart {
-            running: self.running.as_ref().map(|f| f.clone_ref(py)),
-            terminal: self.terminal.as_ref().map(|f| f.clone_ref(py)),
-            name: self.name.clone(),
-            shared: shared.clone(),
+    /// Whether the term's functions are Python callables.
+    pub fn calls_python(&self) -> bool {
+        self.compiled().is_none()
+    }
+
+    /// The core part running this term.
+    pub fn part(&self, py: Python<'_>, cx: &Context<'_>) -> Built<dyn mppi::Cost> {
+        let python = |f: &Option<Part>| match f {
+            Some(Part::Python(f)) => Some(f.clone_ref(py)),
+            _ => None,
+        };
+        if self.compiled().is_some() {
+            let running = self.running.as_ref().and_then(Part::compiled);
+            let terminal = self.terminal.as_ref().and_then(Part::compiled);
+            let (part, link) = compiled::CompiledCost::new(py, running, terminal, &self.name, &self.params);
+            return Built {
+                part: Box::new(part),
+                link: Some(link),
+                python: false,
+            };
+        }
+        Built {
+            part: Box::new(CostPart {
+                running: python(&self.running),
+                terminal: python(&self.terminal),
+                name: self.name.clone(),
+                shared: cx.shared.clone(),
+            }),
+            link: None,
+            python: true,
         }
     }
 }

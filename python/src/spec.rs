@@ -142,6 +142,15 @@ pub enum BackendSpec {
         #[serde(default = "default_chunk")]
         chunk: usize,
     },
+    /// [`mppi_cpu::SpinBackend`]: chunks of rollouts on the caller and persistent workers.
+    Spin {
+        /// Threads, the caller included (0: one per core).
+        #[serde(default)]
+        threads: usize,
+        /// Rollouts per chunk.
+        #[serde(default = "default_chunk")]
+        chunk: usize,
+    },
 }
 
 fn default_chunk() -> usize {
@@ -166,6 +175,21 @@ impl BackendSpec {
                 Ok(Box::new(mppi::SerialBackend::new(chunk)))
             }
             Self::Rayon { threads, chunk } => Ok(Box::new(mppi_cpu::RayonBackend::new(threads, chunk)?)),
+            Self::Spin { threads, chunk } => Ok(Box::new(mppi_cpu::SpinBackend::new(threads, chunk)?)),
+        }
+    }
+
+    /// How many threads may call a part at once (at least; the caller included) and the
+    /// largest chunk, for `samples` rollouts: what a compiled step's buffers are sized for.
+    pub fn sizing(self, samples: usize) -> crate::compiled::Sizing {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let (threads, chunk) = match self {
+            Self::Serial { chunk } => (1, chunk),
+            Self::Rayon { threads, chunk } | Self::Spin { threads, chunk } => (threads.max(cores), chunk),
+        };
+        crate::compiled::Sizing {
+            threads: threads + 1,
+            chunk: chunk.clamp(1, samples.max(1)),
         }
     }
 }

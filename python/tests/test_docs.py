@@ -10,7 +10,7 @@ PAGE = pathlib.Path(__file__).resolve().parents[2] / "docs" / "python.md"
 
 def test_the_python_page_runs():
     blocks = re.findall(r"^```python\n(.*?)^```", PAGE.read_text(), flags=re.M | re.S)
-    assert len(blocks) == 9
+    assert len(blocks) == 10
     namespace: dict = {}
     for block in blocks:
         exec(compile(block, str(PAGE), "exec"), namespace)
