@@ -8,13 +8,15 @@ wrap(theta)^2 + 0.1 theta-dot^2 + 0.001 u^2 per step. A step counts as upright w
 |wrap(theta)| < 0.3 rad at its start.
 
 For each K and thread count it runs pytorch_mppi (float32 and float64, the README's dtype),
-our Python package (`import mppi`) with built-in parts and with Python callables, then
+our Python package (`import mppi`) with built-in parts, with the model and cost compiled by
+numba (`numba.cfunc`, as a user would write them: `math.sin`, no fastmath; and a row with
+`fastmath=True`) and with Python callables, then
 `pendulum-side-by-side` (benches/src/bin), which runs our closures, lane form and
 hand-written batched impl on the same problem, and prints one table: mean ms per command over
-the seeds, total cost and steps upright (min-max over seeds), and the faster pytorch_mppi
-dtype's time over each row's. A last table times the paper's PGIF solve from Python.
+the seeds, total cost and steps upright (min-max over seeds), the faster pytorch_mppi
+dtype's time over each row's and the Python callables' time over each row's. A last table times the paper's PGIF solve from Python.
 
-Run from the repository root, in a venv with `pip install torch pytorch-mppi ./python`:
+Run from the repository root, in a venv with `pip install torch pytorch-mppi numba ./python`:
 
     cargo build --release -p mppi-benches --bin pendulum-side-by-side
     python benches/pytorch-side-by-side/side_by_side.py [--seeds 3] [--no-rust-bin] [--write docs/python.md]
@@ -36,8 +38,10 @@ import time
 import tomllib
 from pathlib import Path
 
+import numba
 import numpy as np
 import torch
+from numba import types
 from pytorch_mppi import MPPI
 
 import mppi
@@ -136,13 +140,46 @@ def numpy_cost(x, u, point):
     return angle_normalize(x[:, 0]) ** 2 + 0.1 * x[:, 1] ** 2
 
 
+def numba_parts(fastmath):
+    """pytorch_mppi's pendulum model and cost as numba cfuncs over a chunk of n rollouts
+    (component-major: theta of rollout k at x[k], theta-dot at x[n + k])."""
+    f32p = types.CPointer(types.float32)
+
+    @numba.cfunc(types.void(f32p, f32p, f32p, types.int64, types.float32, f32p), fastmath=fastmath)
+    def step(x, u, x_next, n, dt, params):
+        for k in range(n):
+            torque = min(max(u[k], -2.0), 2.0)
+            speed = x[n + k] + (-15.0 * math.sin(x[k] + math.pi) + 3.0 * torque) * dt
+            x_next[k] = x[k] + speed * dt
+            x_next[n + k] = min(max(speed, -8.0), 8.0)
+
+    @numba.cfunc(types.void(types.int64, f32p, f32p, f32p, types.int64, f32p), fastmath=fastmath)
+    def cost(point, x, u, acc, n, params):
+        for k in range(n):
+            angle = (x[k] + math.pi) % (2 * math.pi) - math.pi
+            acc[k] += angle**2 + 0.1 * x[n + k] ** 2
+
+    return step, cost
+
+
+NUMBA = {fastmath: numba_parts(fastmath) for fastmath in (False, True)}
+
+
+def numba_form(fastmath):
+    step, cost = NUMBA[fastmath]
+    return mppi.Dynamics(step, state_dim=2, control_dim=1), [mppi.Cost(cost, name="pendulum")]
+
+
 # Our Python package: the built-in pendulum (g / l = 15, 1 / (m l^2) = 3; no speed clamp) and
 # state tracking to upright (wrap(theta)^2 + 0.1 theta-dot^2, theta an angle), or the model and
-# cost above as Python callables (always one thread: the GIL is held).
+# cost above as numba cfuncs (on the backend asked for, without the GIL) or as Python callables
+# (always one thread: the GIL is held).
 PYTHON_FORMS = {
     "ours from Python, built-in parts": lambda: (
         {"kind": "pendulum", "mass": 1.0 / 3.0, "length": 1.0, "gravity": 15.0},
         [{"kind": "state_tracking", "reference": [[0.0, 0.0]], "weights": [1.0, 0.1], "angles": [0]}]),
+    "ours from Python, numba cfuncs": lambda: numba_form(False),
+    "ours from Python, numba cfuncs, fastmath": lambda: numba_form(True),
     "ours from Python, Python callables": lambda: (
         mppi.Dynamics(numpy_step, state_dim=2, control_dim=1), [mppi.Cost(numpy_cost, name="pendulum")]),
 }
@@ -150,8 +187,8 @@ PYTHON_FORMS = {
 
 def python_episode(form, samples, threads, seed, steps=STEPS):
     dynamics, costs = PYTHON_FORMS[form]()
-    # With Python parts the solve runs on the calling thread whatever the thread count.
-    callables = isinstance(dynamics, mppi.Dynamics)
+    # With Python callables the solve runs on the calling thread whatever the thread count.
+    callables = isinstance(dynamics, mppi.Dynamics) and dynamics.compiled is None
     backend = None if callables or threads == 1 else {"kind": "rayon", "threads": threads}
     ctrl = mppi.Controller(mppi_settings(samples, seed), dynamics, costs, backend=backend or {"kind": "serial"})
     return plant_episode(lambda state: float(ctrl.command(np.array(state, dtype=np.float32))[0]), steps)
@@ -244,8 +281,9 @@ def main():
     emit(f"torch {torch.__version__}, pytorch_mppi {importlib.metadata.version('pytorch-mppi')}, "
          f"python {platform.python_version()}, {args.seeds} seeds x {STEPS} steps.")
     emit("")
-    emit("| K | threads | implementation | ms per command | total cost | steps upright | fastest pytorch_mppi / this |")
-    emit("|---|---|---|---|---|---|---|")
+    emit("| K | threads | implementation | ms per command | total cost | steps upright | fastest pytorch_mppi / this "
+         "| Python callables / this |")
+    emit("|---|---|---|---|---|---|---|---|")
     for samples in args.samples:
         for threads in args.threads:
             rows = torch_rows(samples, threads, args.seeds)
@@ -254,11 +292,13 @@ def main():
                 rows.update(rust_rows(samples, threads, args.seeds, args.rust_bin))
             mean_ms = {name: sum(r["ms_per_command"] for r in runs) / len(runs) for name, runs in rows.items()}
             reference = min(mean_ms[name] for name in mean_ms if name.startswith("pytorch_mppi"))
+            callables = mean_ms["ours from Python, Python callables"]
             for name, runs in rows.items():
                 ms = mean_ms[name]
                 cost = span([r["total_cost"] for r in runs], "{:.1f}")
                 upright = span([r["upright"] for r in runs], "{}")
-                emit(f"| {samples} | {threads} | {name} | {ms:.3f} | {cost} | {upright} | {reference / ms:.1f}x |")
+                emit(f"| {samples} | {threads} | {name} | {ms:.3f} | {cost} | {upright} | {reference / ms:.1f}x "
+                     f"| {callables / ms:.1f}x |")
     pgif_table()
     if args.write:
         command = " ".join(["python benches/pytorch-side-by-side/side_by_side.py"] + sys.argv[1:])
