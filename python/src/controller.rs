@@ -99,8 +99,8 @@ impl PyController {
     }
 
     /// Runs `solve` on the core, the compiled parts' params refreshed first: without the GIL
-    /// when no part calls Python; otherwise on
-    /// this thread, re-raising a Python part's exception with the nominal as it was before.
+    /// when no part calls Python; otherwise on this thread, re-raising a Python part's
+    /// exception with the nominal as it was before.
     fn run(
         &mut self,
         py: Python<'_>,
@@ -200,9 +200,8 @@ impl PyController {
         })
     }
 
-    /// What a new part needs; an error when `part` calls Python and the controller was built
-    /// without a Python part, since its backend may run rollouts on worker threads, which
-    /// must not call Python.
+    /// What a new part of this controller needs: `shared` for a Python part, and the sizing
+    /// of a compiled step's buffers.
     fn context<'a>(&self, shared: &'a Shared) -> Context<'a> {
         Context {
             shared,
@@ -210,7 +209,8 @@ impl PyController {
         }
     }
 
-    /// Refuses a Python part (`what`, named in the error) for a controller without one.
+    /// Refuses a Python part (`what`, named in the error) for a controller built without one:
+    /// its backend may run rollouts on worker threads, which must not call Python.
     fn check_python(&self, python: bool, what: &str) -> PyResult<()> {
         if python && self.python.is_none() {
             return Err(PyValueError::new_err(format!(

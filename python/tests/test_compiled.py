@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import mppi
-from conftest import settings
+from conftest import assert_gil_released, settings
 
 numba = pytest.importorskip("numba", reason="numba has no wheel for this interpreter: compiled parts untested")
 from numba import cfunc, types  # noqa: E402
@@ -273,3 +273,12 @@ def test_scipy_low_level_callables():
     assert mppi.Cost(terminal=written).compiled == "LowLevelCallable"
     with pytest.raises(TypeError, match=r"the LowLevelCallable declares `void \(double \*, int\)`"):
         mppi.Cost(terminal=scipy.LowLevelCallable(terminal.function, signature="void (double *, int)"))
+
+
+@pytest.mark.parametrize("backend", [{"kind": "serial"}, {"kind": "rayon", "threads": 2}], ids=["serial", "rayon"])
+def test_the_gil_is_released_while_compiled_parts_solve(backend):
+    def integrator(iterations: int) -> mppi.Controller:
+        config = settings(**{**INTEGRATOR, "samples": 4000}, horizon=60, iterations=iterations)
+        return mppi.Controller(config, compiled_integrator(), [goal_cost()], backend=backend)
+
+    assert_gil_released(integrator, np.zeros(4))

@@ -2,17 +2,13 @@
 
 from __future__ import annotations
 
-import math
 import pathlib
-import sys
-import threading
-import time
 
 import numpy as np
 import pytest
 
 import mppi
-from conftest import settings, unicycle_step
+from conftest import assert_gil_released, settings, unicycle_step
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 
@@ -207,56 +203,14 @@ def test_from_toml_loads_a_config_run_file():
         mppi.Controller.from_toml(REPO / "missing.toml")
 
 
-def _timed_solve(goal: list[float], iterations: int, stamps: list[float] | None = None) -> tuple[float, float]:
-    """Start and end (perf_counter) of one serial solve of `iterations` iterations; while it
-    runs, a second thread appends the time to `stamps` as fast as it can, if given."""
-    ctrl = mppi.Controller(
-        settings(samples=4000, horizon=60, iterations=iterations), {"kind": "unicycle"},
-        [{"kind": "terminal_goal", "goal": goal, "weight": 5.0}], backend={"kind": "serial"},
-    )
-    stop = threading.Event()
-    sink: list[float] = stamps if stamps is not None else []
-
-    def spin() -> None:
-        while not stop.is_set():
-            sink.append(time.perf_counter())
-
-    thread = threading.Thread(target=spin) if stamps is not None else None
-    if thread is not None:
-        thread.start()
-    try:
-        start = time.perf_counter()
-        ctrl.command(np.zeros(3))
-        end = time.perf_counter()
-    finally:
-        stop.set()
-        if thread is not None:
-            thread.join()
-    return start, end
-
-
 def test_the_gil_is_released_while_rust_solves(goal):
-    # Holding the GIL, the solve would let the other thread run only at its very ends (Python
-    # code cannot run while a thread in C holds it, and it never yields it); released, the
-    # other thread runs throughout, the middle half included. The workload is sized from a
-    # calibration solve, so that the middle half spans many switch intervals (the longest the
-    # other thread could wait for the GIL at either end) on a fast machine and a slow one.
-    interval = sys.getswitchinterval()
-    start, end = _timed_solve(goal, 1)
-    per_iteration = max(end - start, 1e-6)
-    iterations = min(10_000, max(1, math.ceil(40 * interval / per_iteration)))
-    stamps: list[float] = []
-    for _ in range(6):
-        stamps.clear()
-        start, end = _timed_solve(goal, iterations, stamps)
-        if end - start >= 20 * interval or iterations == 10_000:
-            break
-        # Faster than the calibration said (a quieter machine): grow the workload.
-        iterations = min(10_000, 2 * iterations)
-    quarter = (end - start) / 4
-    assert quarter > interval, f"the solve ({end - start:.4f} s) spans too few switch intervals to tell"
-    middle = [t for t in stamps if start + quarter < t < end - quarter]
-    assert middle, f"the other thread never ran in the middle half of a {end - start:.3f} s solve"
+    def unicycle(iterations: int) -> mppi.Controller:
+        return mppi.Controller(
+            settings(samples=4000, horizon=60, iterations=iterations), {"kind": "unicycle"},
+            [{"kind": "terminal_goal", "goal": goal, "weight": 5.0}], backend={"kind": "serial"},
+        )
+
+    assert_gil_released(unicycle, np.zeros(3))
 
 
 def test_a_base_gives_the_omitted_settings():
