@@ -16,7 +16,8 @@ hand-written batched impl on the same problem, and prints one table: mean ms per
 the seeds, total cost and steps upright (min-max over seeds), the faster pytorch_mppi
 dtype's time over each row's and the Python callables' time over each row's. A last table times the paper's PGIF solve from Python.
 
-Run from the repository root, in a venv with `pip install torch pytorch-mppi numba ./python`:
+Run from the repository root, in a venv with `pip install torch pytorch-mppi numba ./python`
+(without numba its rows are left out, and the output says so):
 
     cargo build --release -p mppi-benches --bin pendulum-side-by-side
     python benches/pytorch-side-by-side/side_by_side.py [--seeds 3] [--no-rust-bin] [--write docs/python.md]
@@ -38,11 +39,15 @@ import time
 import tomllib
 from pathlib import Path
 
-import numba
 import numpy as np
 import torch
-from numba import types
 from pytorch_mppi import MPPI
+
+try:
+    import numba
+    from numba import types
+except ImportError:  # the numba rows are left out (said in the output)
+    numba = None
 
 import mppi
 
@@ -162,7 +167,7 @@ def numba_parts(fastmath):
     return step, cost
 
 
-NUMBA = {fastmath: numba_parts(fastmath) for fastmath in (False, True)}
+NUMBA = {fastmath: numba_parts(fastmath) for fastmath in (False, True)} if numba else {}
 
 
 def numba_form(fastmath):
@@ -178,8 +183,8 @@ PYTHON_FORMS = {
     "ours from Python, built-in parts": lambda: (
         {"kind": "pendulum", "mass": 1.0 / 3.0, "length": 1.0, "gravity": 15.0},
         [{"kind": "state_tracking", "reference": [[0.0, 0.0]], "weights": [1.0, 0.1], "angles": [0]}]),
-    "ours from Python, numba cfuncs": lambda: numba_form(False),
-    "ours from Python, numba cfuncs, fastmath": lambda: numba_form(True),
+    **({"ours from Python, numba cfuncs": lambda: numba_form(False),
+        "ours from Python, numba cfuncs, fastmath": lambda: numba_form(True)} if numba else {}),
     "ours from Python, Python callables": lambda: (
         mppi.Dynamics(numpy_step, state_dim=2, control_dim=1), [mppi.Cost(numpy_cost, name="pendulum")]),
 }
@@ -278,7 +283,8 @@ def main():
     parser.add_argument("--no-rust-bin", action="store_true", help="leave out the Rust binary's rows")
     parser.add_argument("--write", type=Path, metavar="PAGE", help="also write the tables into PAGE's generated block")
     args = parser.parse_args()
-    emit(f"torch {torch.__version__}, pytorch_mppi {importlib.metadata.version('pytorch-mppi')}, "
+    numba_version = f"numba {numba.__version__}" if numba else "numba not installed (its rows left out)"
+    emit(f"torch {torch.__version__}, pytorch_mppi {importlib.metadata.version('pytorch-mppi')}, {numba_version}, "
          f"python {platform.python_version()}, {args.seeds} seeds x {STEPS} steps.")
     emit("")
     emit("| K | threads | implementation | ms per command | total cost | steps upright | fastest pytorch_mppi / this "
