@@ -14,7 +14,7 @@ set -euo pipefail
 BIN=${BIN:-target/release} SEEDS=${SEEDS:-100} LEVELS=${LEVELS:-easy,medium,hard} WINDOWS=${WINDOWS:-100}
 DATA=${DATA:-data/ethucy/biwi_eth.txt data/ethucy/biwi_hotel.txt data/ethucy/crowds_zara01.txt data/ethucy/crowds_zara02.txt}
 C=examples/social-nav/configs/crowds M='pgif+adaptive+uncertainty+core'
-VARIANTS="best P C M R PCMR CMR PMR PCR PCM"
+VARIANTS="best P C M R PCMR CMR PMR PCR PCM"  # configs for all ten; PMR and PCR were not run
 # R: fixed before the tuning runs from the passive stage's geometry (docs/crowds.md).
 REACH='
 # R: the planner keeps out of the passive-safety stage'"'"'s sets (docs/crowds.md): clearance from

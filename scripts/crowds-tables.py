@@ -140,7 +140,7 @@ def render(page, root):
 
 
 # The mechanisms' study (docs/crowds.md, "The mechanisms' study, stated before its runs").
-VARIANTS = ["best", "P", "C", "M", "R", "PCMR", "CMR", "PMR", "PCR", "PCM"]
+VARIANTS = ["best", "P", "C", "M", "R", "PCMR", "CMR", "PCM"]  # PMR and PCR: dropped (docs/crowds.md)
 # On the report sets: today's best, each mechanism alone, all, and the tuning rule's variant.
 REPORTED = ["best", "P", "C", "M", "R", "PCMR"]
 WORLDS = [("paper", "scripted"), ("paper", "reactive"), ("replay", "scripted"), ("replay", "reactive")]

@@ -113,7 +113,8 @@ struct ReplayArgs {
     /// Predict every pedestrian with three weighted modes (constant velocity over
     /// --cv-window, constant turn rate, stopping: the hypotheses predictor at its defaults)
     /// instead of constant velocity alone; PGIF, the filter and the passive-safety stage read
-    /// every mode.
+    /// every mode. A config whose `[perception]` predictor is `hypotheses` does the same for
+    /// its methods (every selected method's config must then name it).
     #[arg(long)]
     hypotheses: bool,
     /// Annotations kept per observed pedestrian.

@@ -120,6 +120,29 @@ pub fn filter_config(path: Option<&Path>) -> Result<SafetyFilterConfig, ConfigEr
     Ok(config)
 }
 
+/// Whether the selected methods' configs name the hypotheses predictor: the replay predicts
+/// with its own settings (the history, `--cv-window`), so a config's predictor only says
+/// whether to use the hypotheses predictor's modes, as `--hypotheses` does. Configs that
+/// disagree are an error (the replay has one predictor per run).
+fn configs_name_hypotheses(methods: &[ReplayMethod<'_>]) -> Result<bool, ConfigError> {
+    let kind = |m: &ReplayMethod<'_>| {
+        let spec = m.config.perception.predictor.as_ref();
+        spec.and_then(|p| serde_json::to_value(p).ok())
+            .is_some_and(|v| v["kind"] == "hypotheses")
+    };
+    let named = methods.iter().filter(|m| kind(m)).count();
+    if named != 0 && named != methods.len() {
+        let labels: Vec<String> = methods.iter().filter(|m| kind(m)).map(ReplayMethod::label).collect();
+        return Err(ConfigError::invalid(
+            "methods",
+            labels.join(", "),
+            "only these methods' configs name the hypotheses predictor, and the replay has one \
+             predictor per run: run them apart, or pass --hypotheses for every method",
+        ));
+    }
+    Ok(named != 0)
+}
+
 /// A checked replay run: its configs, recordings and every scene's scenarios.
 #[derive(Debug)]
 pub struct ReplaySetup {
@@ -210,7 +233,7 @@ impl ReplaySetup {
             scene_info.push(info);
         }
         let constant_velocity = ConstantVelocity { window: o.cv_window };
-        let predictor = if o.hypotheses {
+        let predictor = if o.hypotheses || configs_name_hypotheses(&select(&configs, &o.methods)?)? {
             ReplayPredictor::Hypotheses(Hypotheses {
                 constant_velocity,
                 ..Hypotheses::default()
@@ -293,7 +316,7 @@ impl ReplaySetup {
             "filter": o.filter,
             "scenes": self.scene_info,
         });
-        if o.hypotheses {
+        if matches!(self.predictor, ReplayPredictor::Hypotheses(_)) {
             // Named only when on, so that a run without it writes what it wrote before.
             run["hypotheses"] = true.into();
         }

@@ -143,3 +143,32 @@ fn the_hypotheses_predictor_is_named_only_when_on() {
         "three modes change the plan"
     );
 }
+
+/// A config whose predictor is `hypotheses` switches the replay to the three modes as
+/// `--hypotheses` does; selected beside a config that does not, the run is refused by name.
+#[test]
+fn a_config_naming_the_hypotheses_predictor_switches_it_on() {
+    let crowds = concat!(env!("CARGO_MANIFEST_DIR"), "/../social-nav/configs/crowds");
+    let modes = PathBuf::from(format!("{crowds}/modes-cv-0.1.toml"));
+    let study = PathBuf::from(format!("{crowds}/study-cv-0.1.toml"));
+    let method = "pgif+adaptive+uncertainty+core";
+    let setup = ReplaySetup::new(
+        one_window(vec![modes.clone()], &format!("{method}@modes-cv-0.1")),
+        &mut |_| {},
+    );
+    assert_eq!(setup.unwrap().run_info()["hypotheses"], true);
+    let both = ReplayOptions {
+        methods: vec![format!("{method}@modes-cv-0.1"), format!("{method}@study-cv-0.1")],
+        ..one_window(vec![modes, study], method)
+    };
+    let err = ReplaySetup::new(both.clone(), &mut |_| {}).unwrap_err().to_string();
+    assert!(err.contains("@modes-cv-0.1") && err.contains("hypotheses"), "{err}");
+    let all = ReplayOptions {
+        hypotheses: true,
+        ..both
+    };
+    assert_eq!(
+        ReplaySetup::new(all, &mut |_| {}).unwrap().run_info()["hypotheses"],
+        true
+    );
+}
