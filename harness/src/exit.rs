@@ -3,9 +3,9 @@
 //! | code | [`Exit`] | meaning |
 //! |---|---|---|
 //! | 0 | [`Exit::Ok`] | the run succeeded; also `--help` and `--version` |
-//! | 1 | [`Exit::RunError`] | a run error: a file missing or malformed, a config refused, a failed solve |
-//! | 2 | [`Exit::Usage`] | a bad command line: clap's errors and the checks after parsing ([`UsageError`]) |
-//! | 3 | [`Exit::NotAchieved`] | the run finished but its goal was not achieved (`car-lap`, `pendulum`, `map-nav`, `config-run`) |
+//! | 1 | [`Exit::RunError`] | a run error: a file missing or malformed, a config refused, a solve failed |
+//! | 2 | [`Exit::Usage`] | a bad command line: clap's errors, checks after parsing ([`UsageError`]) |
+//! | 3 | [`Exit::NotAchieved`] | ran, goal not achieved (`car-lap`, `pendulum`, `map-nav`, `config-run`) |
 //!
 //! A binary parses with [`parse`] and ends with [`finish`]:
 //!

@@ -3,6 +3,7 @@
 //! Options: `--out DIR` (default `results/car-lap`), `--threads N` (default 2),
 //! `--seed S`, `--samples K`, `--no-figure`.
 
+use std::num::NonZeroUsize;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -10,50 +11,40 @@ use car_lap::figures::plot_lap;
 use car_lap::lap::{LapConfig, run_lap};
 use clap::Parser;
 use mppi_cpu::RayonBackend;
+use mppi_harness::exit::{self, Exit};
 
 /// Drives one lap of the track with MPPI, prints whether the task was achieved (exit code 0,
-/// or 2 when not; 1 on an error) and saves the figure as lap.png and lap.svg into --out.
+/// or 3 when not; 1 on a run error, 2 on a bad command line) and saves the figure as lap.png
+/// and lap.svg into --out.
 #[derive(Debug, Parser)]
 #[command(override_usage = "car-lap [--out DIR] [--threads N] [--seed S] [--samples K] [--no-figure]")]
 struct Args {
     /// Output folder.
     #[arg(long, value_name = "DIR", default_value = "results/car-lap")]
     out: PathBuf,
-    /// Rayon worker threads.
-    #[arg(long, value_name = "N", default_value_t = 2)]
-    threads: usize,
+    /// Rayon worker threads (at least 1).
+    #[arg(long, value_name = "N", default_value = "2")]
+    threads: NonZeroUsize,
     /// MPPI noise seed (default: the lap config's).
     #[arg(long, value_name = "S")]
     seed: Option<u64>,
     /// MPPI samples per solve (default: the lap config's).
     #[arg(long, value_name = "K")]
-    samples: Option<usize>,
+    samples: Option<NonZeroUsize>,
     /// Skip the figure.
     #[arg(long)]
     no_figure: bool,
 }
 
 fn main() -> ExitCode {
-    // Not `Args::parse()`: clap exits with 2 on a bad command line, which here means "not
-    // achieved"; a bad command line is an error (1), and --help succeeds (0).
-    let args = Args::try_parse().unwrap_or_else(|e| {
-        let _ = e.print();
-        std::process::exit(i32::from(e.use_stderr()))
-    });
-    match run(args) {
-        Ok(achieved) => ExitCode::from(if achieved { 0 } else { 2 }),
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    exit::finish(run(exit::parse()).map(Exit::achieved))
 }
 
 fn run(args: Args) -> Result<bool, Box<dyn std::error::Error>> {
     let mut config = LapConfig::default();
     config.mppi.seed = args.seed.unwrap_or(config.mppi.seed);
-    config.mppi.samples = args.samples.unwrap_or(config.mppi.samples);
-    let (out, threads) = (args.out, args.threads);
+    config.mppi.samples = args.samples.map_or(config.mppi.samples, NonZeroUsize::get);
+    let (out, threads) = (args.out, args.threads.get());
     let c = &config.mppi;
     println!(
         "task: one lap of a {:.1} m track ({:.0} m wide, bends of {:.1} m radius) among {} obstacles \
@@ -65,6 +56,10 @@ fn run(args: Args) -> Result<bool, Box<dyn std::error::Error>> {
         config.robot_radius,
     );
     println!("MPPI: {}, rayon on {threads} threads", c.summary());
+    // The output folder first: an unwritable one fails before the run.
+    if !args.no_figure {
+        mppi_plot::create_output_dir(&out)?;
+    }
     let backend = RayonBackend::new(threads, mppi::kernel::DEFAULT_CHUNK)?;
     let result = run_lap(&config, backend)?;
     println!("achieved: {}", if result.achieved { "yes" } else { "no" });
@@ -84,7 +79,6 @@ fn run(args: Args) -> Result<bool, Box<dyn std::error::Error>> {
         result.solves.mean_ms()
     );
     if !args.no_figure {
-        mppi_plot::create_output_dir(&out)?;
         for path in plot_lap(&config, &result, &out.join("lap"))? {
             println!("wrote {}", path.display());
         }

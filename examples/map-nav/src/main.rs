@@ -4,6 +4,7 @@
 //! `--samples K`, `--close-door` (door B closes as the robot passes x = 0), `--no-figure`,
 //! `--write-map DIR` (write the shipped map again and exit).
 
+use std::num::NonZeroUsize;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -12,11 +13,12 @@ use map_nav::figures::plot_nav;
 use map_nav::nav::{DoorClosing, NavConfig, run_nav};
 use map_nav::office;
 use mppi_cpu::RayonBackend;
+use mppi_harness::exit::{self, Exit};
 
 /// Drives a unicycle from the lower-left room of the office map to the upper-right one with
-/// MPPI and the costmap cost, prints whether it reached the goal (exit code 0, or 2 when not;
-/// 1 on an error) and saves the figure as map-nav.png and map-nav.svg (map-nav-door.* with
-/// --close-door) into --out.
+/// MPPI and the costmap cost, prints whether it reached the goal (exit code 0, or 3 when not;
+/// 1 on a run error, 2 on a bad command line) and saves the figure as map-nav.png and
+/// map-nav.svg (map-nav-door.* with --close-door) into --out.
 #[derive(Debug, Parser)]
 #[command(
     override_usage = "map-nav [--out DIR] [--threads N] [--seed S] [--samples K] [--close-door] [--no-figure] [--write-map DIR]"
@@ -25,15 +27,15 @@ struct Args {
     /// Output folder.
     #[arg(long, value_name = "DIR", default_value = "results/map-nav")]
     out: PathBuf,
-    /// Rayon worker threads.
-    #[arg(long, value_name = "N", default_value_t = 2)]
-    threads: usize,
+    /// Rayon worker threads (at least 1).
+    #[arg(long, value_name = "N", default_value = "2")]
+    threads: NonZeroUsize,
     /// MPPI noise seed (default: the task's).
     #[arg(long, value_name = "S")]
     seed: Option<u64>,
     /// MPPI samples per solve (default: the task's).
     #[arg(long, value_name = "K")]
-    samples: Option<usize>,
+    samples: Option<NonZeroUsize>,
     /// Close door B (corridor to the goal's room) as the robot passes x = 0: the map changes
     /// through the costmaps' handles and the robot has to take doors C and D.
     #[arg(long)]
@@ -47,19 +49,7 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    // Not `Args::parse()`: clap exits with 2 on a bad command line, which here means "not
-    // reached"; a bad command line is an error (1), and --help succeeds (0).
-    let args = Args::try_parse().unwrap_or_else(|e| {
-        let _ = e.print();
-        std::process::exit(i32::from(e.use_stderr()))
-    });
-    match run(args) {
-        Ok(reached) => ExitCode::from(if reached { 0 } else { 2 }),
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    exit::finish(run(exit::parse()).map(Exit::achieved))
 }
 
 fn run(args: Args) -> Result<bool, Box<dyn std::error::Error>> {
@@ -69,7 +59,7 @@ fn run(args: Args) -> Result<bool, Box<dyn std::error::Error>> {
     }
     let mut config = NavConfig::default();
     config.mppi.seed = args.seed.unwrap_or(config.mppi.seed);
-    config.mppi.samples = args.samples.unwrap_or(config.mppi.samples);
+    config.mppi.samples = args.samples.map_or(config.mppi.samples, NonZeroUsize::get);
     config.door_closing = args.close_door.then_some(DoorClosing {
         door: office::DOOR_B,
         when_x: 0.0,
@@ -87,7 +77,11 @@ fn run(args: Args) -> Result<bool, Box<dyn std::error::Error>> {
         i.radius
     );
     println!("MPPI: {}, rayon on {} threads", config.mppi.summary(), args.threads);
-    let backend = RayonBackend::new(args.threads, mppi::kernel::DEFAULT_CHUNK)?;
+    // The output folder first: an unwritable one fails before the run.
+    if !args.no_figure {
+        mppi_plot::create_output_dir(&args.out)?;
+    }
+    let backend = RayonBackend::new(args.threads.get(), mppi::kernel::DEFAULT_CHUNK)?;
     let result = run_nav(&config, backend)?;
     let time = result.steps as f32 * config.mppi.dt;
     if result.reached {
@@ -106,7 +100,6 @@ fn run(args: Args) -> Result<bool, Box<dyn std::error::Error>> {
         result.solves.mean_ms()
     );
     if !args.no_figure {
-        mppi_plot::create_output_dir(&args.out)?;
         let unknown = config.unknown_cells()?;
         let stem = if args.close_door { "map-nav-door" } else { "map-nav" };
         for path in plot_nav(&config, &result, &unknown, &args.out.join(stem))? {

@@ -3,16 +3,19 @@
 //! Options: `--out DIR` (default `results/pendulum`), `--threads N` (default 2),
 //! `--seed S`, `--samples K`, `--horizon T`, `--lambda L`, `--sigma NEWTONS`, `--no-figure`.
 
+use std::num::NonZeroUsize;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
 use mppi_cpu::RayonBackend;
+use mppi_harness::exit::{self, Exit};
 use pendulum::figures::plot_swing_up;
 use pendulum::{HOLD_TIME, RAIL, SwingUp, UPRIGHT_TOLERANCE, run_swing_up};
 
-/// Swings a cart-pole up with MPPI, prints whether it was held upright (exit code 0, or 2 when
-/// not; 1 on an error) and saves the figure as swing_up.png and swing_up.svg into --out.
+/// Swings a cart-pole up with MPPI, prints whether it was held upright (exit code 0, or 3 when
+/// not; 1 on a run error, 2 on a bad command line) and saves the figure as swing_up.png and
+/// swing_up.svg into --out.
 #[derive(Debug, Parser)]
 #[command(
     override_usage = "pendulum [--out DIR] [--threads N] [--seed S] [--samples K] [--horizon T] [--lambda L] [--sigma N] [--no-figure]"
@@ -21,18 +24,18 @@ struct Args {
     /// Output folder.
     #[arg(long, value_name = "DIR", default_value = "results/pendulum")]
     out: PathBuf,
-    /// Rayon worker threads.
-    #[arg(long, value_name = "N", default_value_t = 2)]
-    threads: usize,
+    /// Rayon worker threads (at least 1).
+    #[arg(long, value_name = "N", default_value = "2")]
+    threads: NonZeroUsize,
     /// MPPI noise seed (default: the swing-up settings').
     #[arg(long, value_name = "S")]
     seed: Option<u64>,
     /// MPPI samples per solve (default: the swing-up settings').
     #[arg(long, value_name = "K")]
-    samples: Option<usize>,
+    samples: Option<NonZeroUsize>,
     /// MPPI horizon in steps (default: the swing-up settings').
     #[arg(long, value_name = "T")]
-    horizon: Option<usize>,
+    horizon: Option<NonZeroUsize>,
     /// MPPI temperature lambda (default: the swing-up settings').
     #[arg(long, value_name = "L")]
     lambda: Option<f32>,
@@ -45,38 +48,30 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    // Not `Args::parse()`: clap exits with 2 on a bad command line, which here means "not
-    // achieved"; a bad command line is an error (1), and --help succeeds (0).
-    let args = Args::try_parse().unwrap_or_else(|e| {
-        let _ = e.print();
-        std::process::exit(i32::from(e.use_stderr()))
-    });
-    match run(args) {
-        Ok(achieved) => ExitCode::from(if achieved { 0 } else { 2 }),
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    exit::finish(run(exit::parse()).map(Exit::achieved))
 }
 
 fn run(args: Args) -> Result<bool, Box<dyn std::error::Error>> {
     let mut settings = SwingUp::default();
     let mppi = &mut settings.mppi;
     mppi.seed = args.seed.unwrap_or(mppi.seed);
-    mppi.samples = args.samples.unwrap_or(mppi.samples);
-    mppi.horizon = args.horizon.unwrap_or(mppi.horizon);
+    mppi.samples = args.samples.map_or(mppi.samples, NonZeroUsize::get);
+    mppi.horizon = args.horizon.map_or(mppi.horizon, NonZeroUsize::get);
     mppi.temperature = args.lambda.unwrap_or(mppi.temperature);
     if let Some(sigma) = args.sigma {
         mppi.noise.sigma = vec![sigma];
     }
-    let (out, threads) = (args.out, args.threads);
+    let (out, threads) = (args.out, args.threads.get());
     let c = &settings.mppi;
     println!(
         "task: swing the pole up from hanging and hold |theta| < {UPRIGHT_TOLERANCE} rad for {HOLD_TIME} s, \
          cart within +-{RAIL} m"
     );
     println!("MPPI: {}, rayon on {threads} threads", c.summary());
+    // The output folder first: an unwritable one fails before the run.
+    if !args.no_figure {
+        mppi_plot::create_output_dir(&out)?;
+    }
     let run = run_swing_up(&settings, RayonBackend::new(threads, mppi::kernel::DEFAULT_CHUNK)?)?;
     match run.achieved_at {
         Some(t) => println!("achieved: yes (upright for {HOLD_TIME} s by t = {t:.2} s)"),
@@ -97,7 +92,6 @@ fn run(args: Args) -> Result<bool, Box<dyn std::error::Error>> {
         run.solves.mean_ms()
     );
     if !args.no_figure {
-        mppi_plot::create_output_dir(&out)?;
         for path in plot_swing_up(&run, &out.join("swing_up"))? {
             println!("wrote {}", path.display());
         }

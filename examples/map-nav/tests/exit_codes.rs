@@ -1,0 +1,39 @@
+//! The exit-code convention (docs/contributing.md, "Exit codes"): 0 for `--help`, 2 for a bad
+//! command line, 1 for a run error, 3 for a run that did not achieve its goal.
+
+use std::process::{Command, Output};
+
+/// Runs the binary with `args`: its exit code, stdout and stderr.
+fn run(args: &[&str]) -> (Option<i32>, String, String) {
+    let Output { status, stdout, stderr } = Command::new(env!("CARGO_BIN_EXE_map-nav")).args(args).output().unwrap();
+    let text = |b: Vec<u8>| String::from_utf8_lossy(&b).into_owned();
+    (status.code(), text(stdout), text(stderr))
+}
+
+#[test]
+fn help_exits_0_and_a_bad_command_line_exits_2() {
+    assert_eq!(run(&["--help"]).0, Some(0));
+    let (code, _, err) = run(&["--threads", "0"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.starts_with("error: ") && err.contains("--threads"), "{err}");
+    let (code, _, err) = run(&["--samples", "many"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("--samples"), "{err}");
+}
+
+#[test]
+fn a_run_error_exits_1() {
+    // A folder inside a regular file cannot be created.
+    let out = concat!(env!("CARGO_MANIFEST_DIR"), "/Cargo.toml/out");
+    let (code, _, err) = run(&["--write-map", out]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.starts_with("error: ") && err.contains(out), "{err}");
+}
+
+#[test]
+fn a_run_that_misses_its_goal_exits_3() {
+    // One sample per solve cannot find the way through the doors.
+    let (code, out, err) = run(&["--samples", "1", "--no-figure"]);
+    assert_eq!(code, Some(3), "{err}");
+    assert!(out.contains("reached: no"), "{out}");
+}
