@@ -1,44 +1,34 @@
 //! `config-run [--every N] [FILE.toml ...]`: runs each file (default: the shipped
 //! `configs/unicycle_obstacles.toml`), printing every N-th step (default 10; 0: none) and a
-//! summary. Exits with 2 when a run's check fails, 1 on an error.
+//! summary. Exits with 3 when a run's check fails, 1 on a run error, 2 on a bad command line.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use clap::Parser;
 use config_run::{StepInfo, load, run};
+use mppi_harness::exit::{self, Exit};
 
-fn main() -> ExitCode {
-    match run_all() {
-        Ok(true) => ExitCode::SUCCESS,
-        Ok(false) => ExitCode::from(2),
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+/// Runs each problem file (default: the shipped configs/unicycle_obstacles.toml) and prints a
+/// summary and whether its check passed (exit code 0, or 3 when a check fails; 1 on a run
+/// error, 2 on a bad command line).
+#[derive(Debug, Parser)]
+#[command(override_usage = "config-run [--every N] [FILE.toml ...]")]
+struct Args {
+    /// Print every N-th step (0: print none).
+    #[arg(long, value_name = "N", default_value_t = 10)]
+    every: usize,
+    /// The problem files (TOML).
+    #[arg(value_name = "FILE.toml")]
+    files: Vec<PathBuf>,
 }
 
-fn run_all() -> Result<bool, Box<dyn std::error::Error>> {
-    let (mut files, mut every) = (Vec::new(), 10usize);
-    let mut args = std::env::args().skip(1);
-    while let Some(arg) = args.next() {
-        match arg.as_str() {
-            "--every" => {
-                let value = args.next().ok_or("--every needs a value")?;
-                every = value
-                    .parse()
-                    .map_err(|e| format!("--every {value}: expected a whole number of steps (0: print none): {e}"))?;
-            }
-            "-h" | "--help" => {
-                println!("config-run [--every N] [FILE.toml ...]");
-                return Ok(true);
-            }
-            option if option.starts_with('-') => {
-                return Err(format!("unknown option {option}: config-run [--every N] [FILE.toml ...]").into());
-            }
-            _ => files.push(PathBuf::from(arg)),
-        }
-    }
+fn main() -> ExitCode {
+    exit::finish(run_all(exit::parse()).map(Exit::achieved))
+}
+
+fn run_all(args: Args) -> Result<bool, Box<dyn std::error::Error>> {
+    let (mut files, every) = (args.files, args.every);
     if files.is_empty() {
         files.push(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("configs/unicycle_obstacles.toml"));
     }

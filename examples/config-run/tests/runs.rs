@@ -209,13 +209,13 @@ fn a_bad_option_value_names_the_option() {
             .args(args)
             .output()
             .unwrap();
-        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
         String::from_utf8_lossy(&out.stderr).into_owned()
     };
     let err = run(&["--every", "x"]);
-    assert!(err.contains("--every x: expected a whole number of steps"), "{err}");
+    assert!(err.contains("invalid value 'x' for '--every <N>'"), "{err}");
     let err = run(&["--evry", "3"]);
-    assert!(err.contains("unknown option --evry"), "{err}");
+    assert!(err.contains("unexpected argument '--evry'"), "{err}");
 }
 
 #[test]
