@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Parser;
+use mppi_harness::exit::{self, Exit};
 use sampling_study::factors::{self, Factor};
 use sampling_study::protocol::run_study;
 use sampling_study::report::{replace_block, tables};
@@ -43,13 +44,8 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    match run(Args::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("sampling-study: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    let result: Result<(), Box<dyn std::error::Error>> = run(exit::parse()).map_err(|e| e as _);
+    exit::finish(result.map(|()| Exit::Ok))
 }
 
 fn run(args: Args) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
