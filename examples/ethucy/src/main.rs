@@ -4,6 +4,7 @@
 //! replay_table.md, replay_summary.json and replay_episodes.json.
 
 use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 
 use clap::Parser;
 use ethucy::benchmark::{ReplayRecord, run_one, summarize};
@@ -14,6 +15,7 @@ use ethucy::scenarios::{Scenario, ScenarioKind};
 use ethucy::setup::{DEFAULT_STEPS_PER_METRE, ReplayOptions, ReplaySetup, filter_config};
 use ethucy::shard::{ReplayShardOutput, merge};
 use ethucy::split::Split;
+use mppi_harness::exit::{self, Exit};
 use social_nav::benchmark::{Hooks, noise_seed};
 use social_nav::crowd::PedestrianMode;
 use social_nav::driver::record::{EpisodeRecording, Recorder};
@@ -152,8 +154,8 @@ struct ReplayArgs {
     shard: Option<Shard>,
 }
 
-fn main() {
-    let args = Args::parse();
+fn main() -> ExitCode {
+    let args: Args = exit::parse();
     let run = match (&args.command, args.replay) {
         (Some(Command::Merge { files, out }), _) => merge_shards(files, out),
         (None, _) if args.pedestrian_bounds => pedestrian_bounds(&args),
@@ -161,10 +163,7 @@ fn main() {
         (None, true) => replay(&args),
         (None, false) => evaluate(&args),
     };
-    if let Err(e) = run {
-        eprintln!("error: {e}");
-        std::process::exit(1);
-    }
+    exit::finish(run.map(|()| Exit::Ok))
 }
 
 /// Writes `contents` into `out/name` (creating `out`), naming the file on error.

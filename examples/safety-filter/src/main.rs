@@ -2,10 +2,12 @@
 //! CBF-QP safety filter.
 
 use std::path::PathBuf;
+use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
+use mppi_harness::exit::{self, Exit, UsageError};
 use safety_filter::SafetyFilterConfig;
 use safety_filter::benchmark::{
     Record, Variant, collisions_markdown, markdown_table, run_benchmark, run_one, summarize, write_all,
@@ -96,11 +98,8 @@ enum Command {
     },
 }
 
-fn main() {
-    if let Err(e) = run(Args::parse()) {
-        eprintln!("error: {e}");
-        std::process::exit(1);
-    }
+fn main() -> ExitCode {
+    exit::finish(run(exit::parse()).map(|()| Exit::Ok))
 }
 
 /// The filter config: file or built-in, then `--set` overrides, validated.
@@ -113,9 +112,9 @@ fn filter_config(args: &Args) -> Result<SafetyFilterConfig, Box<dyn std::error::
     for o in &args.overrides {
         let (key, value) = o
             .split_once('=')
-            .ok_or_else(|| format!("--set {o}: expected FIELD=VALUE"))?;
+            .ok_or_else(|| UsageError::new(format!("--set {o}: expected FIELD=VALUE")))?;
         let value: toml::Value = toml::from_str::<toml::Table>(&format!("v = {value}"))
-            .map_err(|e| format!("--set {o}: {e}"))?
+            .map_err(|e| UsageError::new(format!("--set {o}: {e}")))?
             .remove("v")
             .expect("parsed");
         table.insert(key.trim().to_string(), value);
@@ -152,8 +151,8 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         print!("{}", toml::to_string(&filter)?);
         return Ok(());
     }
-    let whole = args.run.plan()?;
-    reject_duplicates("--methods", &args.methods)?;
+    let whole = args.run.plan().map_err(UsageError::new)?;
+    reject_duplicates("--methods", &args.methods).map_err(UsageError::new)?;
     reject_duplicates(
         "--modes",
         &args
@@ -161,7 +160,8 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
             .iter()
             .map(|m| format!("{m:?}").to_lowercase())
             .collect::<Vec<_>>(),
-    )?;
+    )
+    .map_err(UsageError::new)?;
     let plan = args.shard.map_or_else(|| whole.clone(), |s| s.plan(&whole));
     let filtered: Vec<bool> = args.modes.iter().map(|m| *m == Mode::Filtered).collect();
     let variants = Variant::grid(&args.methods, &filtered);
@@ -238,7 +238,7 @@ fn figure(
             .find(|r| r.variant == variant && r.level == args.figure_level && r.seed == seed && r.repeat == 0)
             .map(|r| r.result.outcome)
     };
-    let mut seeds = args.run.seed_range()?;
+    let mut seeds = args.run.seed_range().map_err(UsageError::new)?;
     let seed = args.figure_seed.unwrap_or_else(|| {
         seeds
             .find(|&s| {

@@ -1,9 +1,11 @@
 //! `social-nav`: reproduce the paper's Table 1 and Figures 1-3.
 
 use std::path::PathBuf;
+use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::{Parser, Subcommand};
+use mppi_harness::exit::{self, Exit, UsageError};
 use social_nav::backend::Backends;
 use social_nav::benchmark::{Hooks, RunPlan, noise_seed, run_benchmark, scenes, summarize};
 use social_nav::cli::{RecordTarget, RunArgs, progress_bar};
@@ -126,11 +128,8 @@ fn step_seconds(dt: f32) -> f64 {
     (f64::from(dt) * 1e6).round() / 1e6
 }
 
-fn main() {
-    if let Err(e) = run(Args::parse()) {
-        eprintln!("error: {e}");
-        std::process::exit(1);
-    }
+fn main() -> ExitCode {
+    exit::finish(run(exit::parse()).map(|()| Exit::Ok))
 }
 
 fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
@@ -154,7 +153,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         print!("{}", config.to_toml());
         return Ok(());
     }
-    let whole = args.run.plan()?;
+    let whole = args.run.plan().map_err(UsageError::new)?;
     if args.pedestrian_bounds {
         let bounds = social_nav::bounds::plan_bounds(&config, &whole)?;
         println!("{}", serde_json::to_string_pretty(&bounds)?);
@@ -222,7 +221,7 @@ fn figures(
             .find(|r| r.method == method && r.level == args.figure_level && r.seed == seed && r.repeat == 0)
             .map(|r| r.result.outcome)
     };
-    let mut seeds = args.run.seed_range()?;
+    let mut seeds = args.run.seed_range().map_err(UsageError::new)?;
     let seed = args.figure_seed.unwrap_or_else(|| {
         seeds
             .find(|&s| {

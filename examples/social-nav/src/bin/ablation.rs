@@ -3,9 +3,11 @@
 //! `ablation.json`, `episodes_<mode>.csv`, and the figures comparing two rows on one scene.
 
 use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::{Parser, Subcommand};
+use mppi_harness::exit::{self, Exit, UsageError};
 use social_nav::ablation::{
     AblationShardOutput, PerceptionMode, StudyPart, compared_presets, load_presets, markdown, merge, run_study,
     select_rows, study_config,
@@ -79,11 +81,8 @@ enum Command {
     },
 }
 
-fn main() {
-    if let Err(e) = run(Args::parse()) {
-        eprintln!("error: {e}");
-        std::process::exit(1);
-    }
+fn main() -> ExitCode {
+    exit::finish(run(exit::parse()).map(|()| Exit::Ok))
 }
 
 fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
@@ -100,18 +99,18 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         return Ok(());
     }
     if args.run.config.is_some() {
-        return Err("ablation takes its configs from --presets, not --config".into());
+        return Err(UsageError::new("ablation takes its configs from --presets, not --config").into());
     }
     if args.modes.is_empty() {
-        return Err("--modes needs at least one mode".into());
+        return Err(UsageError::new("--modes needs at least one mode").into());
     }
-    let whole = args.run.plan()?;
+    let whole = args.run.plan().map_err(UsageError::new)?;
     let plan = args.shard.map_or_else(|| whole.clone(), |s| s.plan(&whole));
     let mut presets = load_presets(&args.presets)?;
-    select_rows(&mut presets, &args.rows, &args.presets)?;
-    reject_duplicates("--modes", &args.modes.iter().map(|m| m.label()).collect::<Vec<_>>())?;
+    select_rows(&mut presets, &args.rows, &args.presets).map_err(UsageError::new)?;
+    reject_duplicates("--modes", &args.modes.iter().map(|m| m.label()).collect::<Vec<_>>()).map_err(UsageError::new)?;
     if !args.no_figures && args.shard.is_none() {
-        compared_presets(&args.compare, &presets)?;
+        compared_presets(&args.compare, &presets).map_err(UsageError::new)?;
     }
     let per_preset = plan.levels.len() * plan.seeds.len() * plan.noise_seeds as usize;
     let total = per_preset * presets.len() * args.modes.len();
@@ -191,14 +190,15 @@ fn figures(
     records: &[&EpisodeRecord],
     backends: &Backends,
 ) -> Result<Vec<PathBuf>, Box<dyn std::error::Error>> {
-    let [(published, published_path), (variant, variant_path)] = compared_presets(&args.compare, presets)?;
+    let [(published, published_path), (variant, variant_path)] =
+        compared_presets(&args.compare, presets).map_err(UsageError::new)?;
     let outcome = |method: &str, seed: u32| {
         records
             .iter()
             .find(|r| r.method == method && r.level == args.figure_level && r.seed == seed && r.repeat == 0)
             .map(|r| r.result.outcome)
     };
-    let mut seeds = args.run.seed_range()?;
+    let mut seeds = args.run.seed_range().map_err(UsageError::new)?;
     let seed = args.figure_seed.unwrap_or_else(|| {
         seeds
             .find(|&s| outcome(published, s) == Some(Outcome::Timeout) && outcome(variant, s) == Some(Outcome::Success))

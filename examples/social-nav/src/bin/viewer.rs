@@ -2,8 +2,10 @@
 //! HTML page, and optionally an animated PNG of it rendered by headless Chromium.
 
 use std::path::PathBuf;
+use std::process::ExitCode;
 
 use clap::Parser;
+use mppi_harness::exit::{self, Exit};
 use social_nav::driver::record::EpisodeRecording;
 use social_nav::viewer::animation::Animation;
 use social_nav::viewer::{Layout, browser, page};
@@ -28,11 +30,8 @@ struct Args {
     fragment: String,
 }
 
-fn main() {
-    if let Err(e) = run(Args::parse()) {
-        eprintln!("error: {e}");
-        std::process::exit(1);
-    }
+fn main() -> ExitCode {
+    exit::finish(run(exit::parse()).map(|()| Exit::Ok))
 }
 
 fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {

@@ -1,0 +1,32 @@
+//! The exit-code convention (docs/contributing.md, "Exit codes"): 0 for `--help`, 2 for a bad
+//! command line, 1 for a run error; every case fails before any window or episode.
+
+use std::process::{Command, Output};
+
+/// Runs the binary with `args`: its exit code and stderr.
+fn run(args: &[&str]) -> (Option<i32>, String) {
+    let Output { status, stderr, .. } = Command::new(env!("CARGO_BIN_EXE_ethucy")).args(args).output().unwrap();
+    (status.code(), String::from_utf8_lossy(&stderr).into_owned())
+}
+
+/// The binary with `args` exits with `code`, printing `error: ...` that contains `message`.
+fn exits(code: i32, args: &[&str], message: &str) {
+    let (got, err) = run(args);
+    assert_eq!(got, Some(code), "{args:?}: {err}");
+    assert!(err.starts_with("error: ") && err.contains(message), "{args:?}: {err}");
+}
+
+#[test]
+fn help_exits_0_and_a_bad_command_line_exits_2() {
+    assert_eq!(run(&["--help"]).0, Some(0));
+    exits(2, &[], "--data");
+    let data = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/ethucy/biwi_eth.txt");
+    exits(2, &["--data", data, "--windows", "1"], "--replay");
+}
+
+#[test]
+fn a_run_error_exits_1() {
+    let missing = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/no-such-data.txt");
+    let out = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/no-such-out");
+    exits(1, &["--data", missing, "--out", out], missing);
+}
