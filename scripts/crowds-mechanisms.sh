@@ -9,7 +9,8 @@
 # Run from the repository root after `cargo build --release -p safety-filter -p ethucy`. A
 # variant names its mechanisms: P passive safety, C calibrated uncertainty, M hypotheses, R the
 # planner's predicted clearance; `best` is none of them. The environment reduces a run (CI):
-# BIN (the binaries' folder), SEEDS, LEVELS, DATA (recordings), WINDOWS.
+# BIN (the binaries' folder), SEEDS, LEVELS, DATA (recordings), WINDOWS; FULL (the parts of
+# `full` to run: oracle, cv-0.05, cv-0.1, replay).
 set -euo pipefail
 BIN=${BIN:-target/release} SEEDS=${SEEDS:-100} LEVELS=${LEVELS:-easy,medium,hard} WINDOWS=${WINDOWS:-100}
 DATA=${DATA:-data/ethucy/biwi_eth.txt data/ethucy/biwi_hotel.txt data/ethucy/crowds_zara01.txt data/ethucy/crowds_zara02.txt}
@@ -80,10 +81,16 @@ tune | report)
     done
     ;;
 full)
-    v=${1:?full needs a variant}; f="$out/full-$v"
-    paper "$out" "$v" oracle scripted 0 5 "$f/paper-oracle-scripted"
-    for s in 0.05 0.1; do for p in scripted reactive; do paper "$out" "$v" "$s" "$p" 0 5 "$f/paper-cv-$s-$p"; done; done
-    for p in scripted reactive; do replay "$out" "$v" "$p" report "$f/replay-$p"; done
+    # FULL: the parts to run (all by default); a part whose folder is complete is kept.
+    v=${1:?full needs a variant}; f="$out/full-$v"; parts=${FULL:-oracle cv-0.05 cv-0.1 replay}
+    has() { [[ " $parts " == *" $1 "* ]] && [ ! -e "$2" ]; }
+    if has oracle "$f/paper-oracle-scripted/summary.json"; then paper "$out" "$v" oracle scripted 0 5 "$f/paper-oracle-scripted"; fi
+    for s in 0.05 0.1; do for p in scripted reactive; do
+        if has "cv-$s" "$f/paper-cv-$s-$p/summary.json"; then paper "$out" "$v" "$s" "$p" 0 5 "$f/paper-cv-$s-$p"; fi
+    done; done
+    for p in scripted reactive; do
+        if has replay "$f/replay-$p/replay_summary.json"; then replay "$out" "$v" "$p" report "$f/replay-$p"; fi
+    done
     echo "$v full done $(date +%T)"
     ;;
 *) echo "unknown command $cmd: configs, tune, report or full" >&2; exit 2 ;;
