@@ -2,7 +2,8 @@
 
 use mppi::error::ensure_positive;
 use mppi::gpu::GpuForm;
-use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, WgslCode, WgslData, math};
+use mppi::problem::{RealDynamics, step_lanes};
+use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, Real, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
 /// Kinematic bicycle: state (x, y, psi, v), controls (acceleration a, steering angle delta).
@@ -24,6 +25,37 @@ impl KinematicBicycle {
     }
 }
 
+/// [`KinematicBicycle`]'s equations over [`Real`], stepped [`mppi::math::LANES`] rollouts at a
+/// time by [`step_lanes`] (the model's `Dynamics::step`).
+struct Equations {
+    /// One over the wheelbase (1/m).
+    inv_wheelbase: f32,
+}
+
+impl RealDynamics for Equations {
+    fn name(&self) -> &str {
+        "kinematic_bicycle"
+    }
+
+    fn state_dim(&self) -> usize {
+        4
+    }
+
+    fn control_dim(&self) -> usize {
+        2
+    }
+
+    #[inline(always)]
+    fn step<R: Real>(&self, s: &mut [R], u: &[R], dt: R) {
+        s[3] += u[0] * dt;
+        let (sd, cd) = u[1].sin_cos();
+        s[2] += s[3] * (sd / cd) * self.inv_wheelbase * dt;
+        let (sin, cos) = s[2].sin_cos();
+        s[0] += s[3] * cos * dt;
+        s[1] += s[3] * sin * dt;
+    }
+}
+
 impl Dynamics for KinematicBicycle {
     fn name(&self) -> &str {
         "kinematic_bicycle"
@@ -42,22 +74,8 @@ impl Dynamics for KinematicBicycle {
     }
 
     fn step(&self, state: &mut BatchMut<'_>, control: &Batch<'_>, dt: f32) {
-        let [x, y, psi, v] = state.columns_mut();
-        let [accel, steer] = control.columns();
-        let inv_l = 1.0 / self.wheelbase;
-        mppi::math::vectorized(
-            #[inline(always)]
-            || {
-                for (k, ((a, d), v)) in accel.iter().zip(steer).zip(v.iter_mut()).enumerate() {
-                    *v += a * dt;
-                    let (sd, cd) = math::sincos(*d);
-                    psi[k] += *v * (sd / cd) * inv_l * dt;
-                    let (s, c) = math::sincos(psi[k]);
-                    x[k] += *v * c * dt;
-                    y[k] += *v * s * dt;
-                }
-            },
-        );
+        let inv_wheelbase = 1.0 / self.wheelbase;
+        step_lanes(&Equations { inv_wheelbase }, state, control, dt);
     }
 
     fn gpu(&self) -> Option<&dyn GpuForm> {

@@ -2,7 +2,8 @@
 
 use mppi::error::{ensure, ensure_non_negative, ensure_positive};
 use mppi::gpu::GpuForm;
-use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, WgslCode, WgslData, math};
+use mppi::problem::{RealDynamics, step_lanes};
+use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, Real, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
 /// Cart-pole: state `(x, x', theta, theta')` with `theta = 0` upright, control the force on
@@ -48,14 +49,45 @@ impl Default for CartPole {
     }
 }
 
-impl CartPole {
-    /// `(theta'', x'')` at angle `(sin, cos)`, angular rate `w` and force `f`.
+/// [`CartPole`]'s equations over [`Real`], stepped [`mppi::math::LANES`] rollouts at a time by
+/// [`step_lanes`] (the model's `Dynamics::step`).
+struct Equations(CartPole);
+
+impl RealDynamics for Equations {
+    fn name(&self) -> &str {
+        "cart_pole"
+    }
+
+    fn state_dim(&self) -> usize {
+        4
+    }
+
+    fn control_dim(&self) -> usize {
+        1
+    }
+
     #[inline(always)]
-    fn accelerations(&self, sin: f32, cos: f32, w: f32, f: f32) -> (f32, f32) {
-        let (m, l, total) = (self.pole_mass, self.half_length, self.cart_mass + self.pole_mass);
-        let push = (f + m * l * w * w * sin) / total;
-        let alpha = (self.gravity * sin - cos * push) / (l * (4.0 / 3.0 - m * cos * cos / total));
-        (alpha, push - m * l * alpha * cos / total)
+    fn step<R: Real>(&self, s: &mut [R], u: &[R], dt: R) {
+        // The parameters copied out, so that they stay in registers across the substeps.
+        let CartPole {
+            cart_mass,
+            pole_mass: m,
+            half_length: l,
+            gravity,
+            substeps,
+        } = self.0;
+        let (ml, total) = (m * l, cart_mass + m);
+        let h = dt / substeps as f32;
+        for _ in 0..substeps {
+            let (sin, cos) = s[2].sin_cos();
+            let push = (u[0] + s[3] * ml * s[3] * sin) / total;
+            let alpha = (sin * gravity - cos * push) / ((R::from(4.0 / 3.0) - cos * m * cos / total) * l);
+            let accel = push - alpha * ml * cos / total;
+            s[1] += accel * h;
+            s[0] += s[1] * h;
+            s[3] += alpha * h;
+            s[2] += s[3] * h;
+        }
     }
 }
 
@@ -86,24 +118,7 @@ impl Dynamics for CartPole {
     }
 
     fn step(&self, state: &mut BatchMut<'_>, control: &Batch<'_>, dt: f32) {
-        let [x, v, theta, w] = state.columns_mut();
-        let [force] = control.columns();
-        let h = dt / self.substeps as f32;
-        mppi::math::vectorized(
-            #[inline(always)]
-            || {
-                for (k, &f) in force.iter().enumerate() {
-                    for _ in 0..self.substeps {
-                        let (sin, cos) = math::sincos(theta[k]);
-                        let (alpha, accel) = self.accelerations(sin, cos, w[k], f);
-                        v[k] += accel * h;
-                        x[k] += v[k] * h;
-                        w[k] += alpha * h;
-                        theta[k] += w[k] * h;
-                    }
-                }
-            },
-        );
+        step_lanes(&Equations(*self), state, control, dt);
     }
 
     fn gpu(&self) -> Option<&dyn GpuForm> {

@@ -1,7 +1,8 @@
 //! A planar point mass driven by its acceleration.
 
 use mppi::gpu::GpuForm;
-use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, WgslCode};
+use mppi::problem::{RealDynamics, step_lanes};
+use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, Real, WgslCode};
 use serde::{Deserialize, Serialize};
 
 /// Double integrator in the plane: state (x, y, vx, vy), controls (ax, ay). Semi-implicit
@@ -18,6 +19,32 @@ use serde::{Deserialize, Serialize};
 #[serde(deny_unknown_fields)]
 pub struct DoubleIntegrator;
 
+/// [`DoubleIntegrator`]'s equations over [`Real`], stepped [`mppi::math::LANES`] rollouts at a
+/// time by [`step_lanes`] (the model's `Dynamics::step`).
+struct Equations;
+
+impl RealDynamics for Equations {
+    fn name(&self) -> &str {
+        "double_integrator"
+    }
+
+    fn state_dim(&self) -> usize {
+        4
+    }
+
+    fn control_dim(&self) -> usize {
+        2
+    }
+
+    #[inline(always)]
+    fn step<R: Real>(&self, s: &mut [R], u: &[R], dt: R) {
+        s[2] += u[0] * dt;
+        s[0] += s[2] * dt;
+        s[3] += u[1] * dt;
+        s[1] += s[3] * dt;
+    }
+}
+
 impl Dynamics for DoubleIntegrator {
     fn name(&self) -> &str {
         "double_integrator"
@@ -32,21 +59,7 @@ impl Dynamics for DoubleIntegrator {
     }
 
     fn step(&self, state: &mut BatchMut<'_>, control: &Batch<'_>, dt: f32) {
-        let [x, y, vx, vy] = state.columns_mut();
-        let [ax, ay] = control.columns();
-        mppi::math::vectorized(
-            #[inline(always)]
-            || {
-                for ((p, v), a) in x.iter_mut().zip(vx.iter_mut()).zip(ax) {
-                    *v += a * dt;
-                    *p += *v * dt;
-                }
-                for ((p, v), a) in y.iter_mut().zip(vy.iter_mut()).zip(ay) {
-                    *v += a * dt;
-                    *p += *v * dt;
-                }
-            },
-        );
+        step_lanes(&Equations, state, control, dt);
     }
 
     fn gpu(&self) -> Option<&dyn GpuForm> {

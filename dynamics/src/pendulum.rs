@@ -2,7 +2,8 @@
 
 use mppi::error::{ensure_non_negative, ensure_positive};
 use mppi::gpu::GpuForm;
-use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, WgslCode, WgslData, math};
+use mppi::problem::{RealDynamics, step_lanes};
+use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, Real, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
 /// Pendulum: state (theta, omega) with `theta = 0` upright, control the torque u (N m) at the
@@ -42,6 +43,49 @@ impl Default for Pendulum {
     }
 }
 
+impl Pendulum {
+    /// The parameters folded as the equations (and the WGSL twin) read them.
+    fn equations(&self) -> Equations {
+        Equations {
+            gravity_over_length: self.gravity / self.length,
+            inv_inertia: 1.0 / (self.mass * self.length * self.length),
+            damping: self.damping,
+        }
+    }
+}
+
+/// [`Pendulum`]'s equations over [`Real`], stepped [`mppi::math::LANES`] rollouts at a time by
+/// [`step_lanes`] (the model's `Dynamics::step`).
+struct Equations {
+    /// `g / l`.
+    gravity_over_length: f32,
+    /// `1 / (m l^2)`.
+    inv_inertia: f32,
+    /// Viscous friction b.
+    damping: f32,
+}
+
+impl RealDynamics for Equations {
+    fn name(&self) -> &str {
+        "pendulum"
+    }
+
+    fn state_dim(&self) -> usize {
+        2
+    }
+
+    fn control_dim(&self) -> usize {
+        1
+    }
+
+    #[inline(always)]
+    fn step<R: Real>(&self, s: &mut [R], u: &[R], dt: R) {
+        let sin = s[0].sin();
+        s[1] += (sin * self.gravity_over_length + (u[0] - s[1] * self.damping) * self.inv_inertia) * dt;
+        s[0] += s[1] * dt;
+    }
+}
+
 impl Dynamics for Pendulum {
     fn name(&self) -> &str {
         "pendulum"
@@ -63,23 +107,7 @@ impl Dynamics for Pendulum {
     }
 
     fn step(&self, state: &mut BatchMut<'_>, control: &Batch<'_>, dt: f32) {
-        let [theta, omega] = state.columns_mut();
-        let [torque] = control.columns();
-        let (g_over_l, inv_inertia) = (
-            self.gravity / self.length,
-            1.0 / (self.mass * self.length * self.length),
-        );
-        let b = self.damping;
-        mppi::math::vectorized(
-            #[inline(always)]
-            || {
-                for ((th, w), u) in theta.iter_mut().zip(omega.iter_mut()).zip(torque) {
-                    let (s, _) = math::sincos(*th);
-                    *w += (g_over_l * s + (u - b * *w) * inv_inertia) * dt;
-                    *th += *w * dt;
-                }
-            },
-        );
+        step_lanes(&self.equations(), state, control, dt);
     }
 
     fn gpu(&self) -> Option<&dyn GpuForm> {
@@ -93,10 +121,15 @@ impl GpuForm for Pendulum {
     }
 
     fn write_data(&self, data: &mut WgslData) {
+        let Equations {
+            gravity_over_length,
+            inv_inertia,
+            damping,
+        } = self.equations();
         data.push(PendulumData {
-            gravity_over_length: self.gravity / self.length,
-            inv_inertia: 1.0 / (self.mass * self.length * self.length),
-            damping: self.damping,
+            gravity_over_length,
+            inv_inertia,
+            damping,
         });
     }
 }

@@ -226,10 +226,45 @@ impl<M: RealDynamics> Dynamics for LaneDynamics<M> {
     }
 
     fn step(&self, state: &mut BatchMut<'_>, control: &Batch<'_>, dt: f32) {
-        let n = state.len();
-        let (state, control) = (state.as_mut_slice(), control.as_slice());
-        crate::vectorize!(step_chunk(&self.model, state, control, n, dt));
+        step_lanes(&self.model, state, control, dt);
     }
+}
+
+/// Steps every rollout of a chunk with `model`, [`LANES`] rollouts at a time: what
+/// [`LaneDynamics`] does, for a type that implements [`Dynamics`] itself and keeps its
+/// equations in a [`RealDynamics`] (the built-in models of `mppi-dynamics` do).
+///
+/// ```
+/// use mppi::math::Real;
+/// use mppi::problem::{RealDynamics, step_lanes};
+/// use mppi::{Batch, BatchMut, Dynamics, step_single};
+/// /// x' = x + u dt, written once.
+/// struct Equations;
+/// impl RealDynamics for Equations {
+///     fn name(&self) -> &str { "integrator" }
+///     fn state_dim(&self) -> usize { 1 }
+///     fn control_dim(&self) -> usize { 1 }
+///     #[inline(always)]
+///     fn step<R: Real>(&self, x: &mut [R], u: &[R], dt: R) { x[0] += u[0] * dt; }
+/// }
+/// /// The model users see, with its own `Dynamics` impl (a GPU form, say).
+/// struct Integrator;
+/// impl Dynamics for Integrator {
+///     fn name(&self) -> &str { "integrator" }
+///     fn state_dim(&self) -> usize { 1 }
+///     fn control_dim(&self) -> usize { 1 }
+///     fn step(&self, state: &mut BatchMut<'_>, control: &Batch<'_>, dt: f32) {
+///         step_lanes(&Equations, state, control, dt);
+///     }
+/// }
+/// let mut x = [1.0];
+/// step_single(&Integrator, &mut x, &[2.0], 0.5);
+/// assert_eq!(x, [2.0]);
+/// ```
+pub fn step_lanes<M: RealDynamics>(model: &M, state: &mut BatchMut<'_>, control: &Batch<'_>, dt: f32) {
+    let n = state.len();
+    let (state, control) = (state.as_mut_slice(), control.as_slice());
+    crate::vectorize!(step_chunk(model, state, control, n, dt));
 }
 
 /// A [`RealCost`] term as a batched [`Cost`].

@@ -127,7 +127,7 @@ pub use cost::{Cost, FnCost};
 pub use dynamics::{Dynamics, FnDynamics, MAX_SAMPLE_DIM, step_single};
 pub use handle::Handle;
 pub(crate) use handle::Slot;
-pub use lanewise::{LaneCost, LaneDynamics, RealCost, RealDynamics};
+pub use lanewise::{LaneCost, LaneDynamics, RealCost, RealDynamics, step_lanes};
 pub use spec::{BUILT_IN_COST_KINDS, BUILT_IN_DYNAMICS_KINDS, CostSpec, DynamicsSpec, ProblemSpec};
 
 use std::any::Any;
