@@ -603,10 +603,16 @@ fn costmap() -> mppi_costs::Costmap {
     costmap
 }
 
-/// The costmap's lookup alone on the double integrator, whose linear steps round alike on
-/// both sides, so the rollout costs can be compared exactly.
-#[test]
-fn costmap_costs_agree_and_follow_a_new_map_through_its_handle() {
+/// A term read from device data (`part`) alone on the double integrator, whose linear steps
+/// round alike on both sides, so that the rollout costs can be compared exactly: first as
+/// built, then after each change through its handle, the CPU and wgpu controllers changed
+/// alike. A third controller keeps the part as built, and each change named in `must_change`
+/// must move its costs away from that one's, for the check to mean anything.
+fn device_part_follows_its_handle<T: mppi::Cost + Clone>(
+    part: T,
+    changes: &[(&str, &dyn Fn(&mut T))],
+    must_change: &[&str],
+) {
     let Some(gpu) = gpu() else { return };
     let config = {
         let base = MppiConfig::for_bounds(&[-2.0, -2.0], &[2.0, 2.0]);
@@ -622,18 +628,20 @@ fn costmap_costs_agree_and_follow_a_new_map_through_its_handle() {
     };
     let problem = || {
         let mut problem = Problem::new(DoubleIntegrator);
-        let handle = problem.add_cost(costmap());
+        let handle = problem.add_cost(part.clone());
         (problem, handle)
     };
-    let (cpu_problem, cpu_map) = problem();
-    let (gpu_problem, gpu_map) = problem();
-    let (stale_problem, stale_map) = problem();
+    let (cpu_problem, cpu_part) = problem();
+    let (gpu_problem, gpu_part) = problem();
+    let (stale_problem, _) = problem();
     let mut cpu = Controller::new(config.clone(), cpu_problem, SerialBackend::default()).unwrap();
-    // Keeps the open door: the closed door must change the costs for the check to mean anything.
     let mut stale = Controller::new(config.clone(), stale_problem, SerialBackend::default()).unwrap();
     let mut wgpu = Controller::new(config, gpu_problem, WgpuBackend::new(&gpu)).unwrap();
     let ctx = SolveContext::new(0.0, &[0.2, 0.3, 0.5, 0.2]);
-    let compare = |cpu: &Controller<SerialBackend>, wgpu: &Controller<WgpuBackend>, what: &str| {
+    let mut solve_and_compare = |cpu: &mut Controller, wgpu: &mut Controller<WgpuBackend>, what: &str| {
+        cpu.solve(&ctx).unwrap();
+        stale.solve(&ctx).unwrap();
+        wgpu.solve(&ctx).unwrap();
         let (a, b) = (cpu.rollout_costs(), wgpu.rollout_costs());
         let differ = a.iter().zip(b).filter(|(a, b)| a != b).count();
         let worst = a
@@ -646,29 +654,50 @@ fn costmap_costs_agree_and_follow_a_new_map_through_its_handle() {
             a.len()
         );
         assert!(worst <= 1e-5, "{what}: relative difference {worst}");
+        if must_change.contains(&what) {
+            assert_ne!(stale.rollout_costs(), a, "{what} changes the costs");
+        }
     };
-    let solve = |cpu: &mut Controller, stale: &mut Controller, wgpu: &mut Controller<WgpuBackend>| {
-        cpu.solve(&ctx).unwrap();
-        stale.solve(&ctx).unwrap();
-        wgpu.solve(&ctx).unwrap();
-    };
-    solve(&mut cpu, &mut stale, &mut wgpu);
-    compare(&cpu, &wgpu, "door open");
-    // A weight change keeps the cells on the device; a new map replaces them.
-    cpu.update_part(cpu_map, |m| m.weight = 80.0).unwrap();
-    stale.update_part(stale_map, |m| m.weight = 80.0).unwrap();
-    wgpu.update_part(gpu_map, |m| m.weight = 80.0).unwrap();
-    solve(&mut cpu, &mut stale, &mut wgpu);
-    compare(&cpu, &wgpu, "new weight");
-    cpu.update_part(cpu_map, |m| m.set_grid(costmap_grid(false))).unwrap();
-    wgpu.update_part(gpu_map, |m| m.set_grid(costmap_grid(false))).unwrap();
-    solve(&mut cpu, &mut stale, &mut wgpu);
-    assert_ne!(
-        stale.rollout_costs(),
-        cpu.rollout_costs(),
-        "the closed door changes the costs"
+    solve_and_compare(&mut cpu, &mut wgpu, "as built");
+    for (what, change) in changes {
+        cpu.update_part(cpu_part, |p| change(p)).unwrap();
+        wgpu.update_part(gpu_part, |p| change(p)).unwrap();
+        solve_and_compare(&mut cpu, &mut wgpu, what);
+    }
+}
+
+/// A weight change keeps the cells on the device; a new map replaces them.
+#[test]
+fn costmap_costs_agree_and_follow_a_new_map_through_its_handle() {
+    device_part_follows_its_handle(
+        costmap(),
+        &[
+            ("new weight", &|m: &mut mppi_costs::Costmap| m.weight = 80.0),
+            ("door closed", &|m: &mut mppi_costs::Costmap| {
+                m.set_grid(costmap_grid(false))
+            }),
+        ],
+        &["door closed"],
     );
-    compare(&cpu, &wgpu, "door closed");
+}
+
+/// The navigation function's route is the costmap's lookup of new cells: a new weight, a goal
+/// moved and a door closed through its handle.
+#[test]
+fn navigation_costs_agree_and_follow_a_new_goal_through_its_handle() {
+    use mppi_costs::NavigationFunction;
+    let nav = NavigationFunction::new(costmap_grid(true), [3.0, 0.5], 0.15, 20.0).unwrap();
+    device_part_follows_its_handle(
+        nav,
+        &[
+            ("new weight", &|n: &mut NavigationFunction| n.weight = 35.0),
+            ("goal moved", &|n: &mut NavigationFunction| n.set_goal([0.5, 1.0])),
+            ("door closed", &|n: &mut NavigationFunction| {
+                n.set_grid(costmap_grid(false))
+            }),
+        ],
+        &["goal moved", "door closed"],
+    );
 }
 
 #[test]

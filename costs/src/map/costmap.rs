@@ -16,6 +16,10 @@ use crate::map::{GridFrame, OccupancyGrid, check_fill};
 /// `weight * sum_t c(p_t)`, with `c` the bilinear interpolation of the costed grid between
 /// cell centres ([`OccupancyGrid::lookup`]) and [`Costmap::outside`] beyond the grid.
 ///
+/// A costmap with a goal term alone stalls at a wall between the robot and the goal (the
+/// straight-line pull has a minimum there): add the [`NavigationFunction`](crate::NavigationFunction),
+/// the cost-to-go over the same map, to get through doors (docs/costmap.md has the recipe).
+///
 /// The costed cells are the map's own, or the map's with [`Inflation`] applied. The map and
 /// the costed cells are shared ([`Arc`], [`DeviceData`]), so a clone is cheap; the map changes
 /// only through [`Costmap::set_grid`], which makes new device data (a GPU backend uploads the
@@ -108,6 +112,23 @@ impl Costmap {
     }
 }
 
+impl Costmap {
+    /// What the WGSL form reads, with `weight` in place of the costmap's own (for a term that
+    /// keeps its weight outside, as [`NavigationFunction`](crate::map::NavigationFunction) does).
+    pub(crate) fn write_data_weighted(&self, weight: f32, data: &mut WgslData) {
+        let f = &self.frame;
+        data.push(CostmapData {
+            origin: f.origin,
+            cos: f.cos,
+            sin: f.sin,
+            inv_resolution: f.inv_resolution,
+            size: f.size,
+            outside: self.outside,
+            weight,
+        });
+    }
+}
+
 /// The cells a costmap reads: `grid`'s, inflated if `inflation` is given.
 fn costed(inflation: Option<Inflation>, grid: &OccupancyGrid) -> DeviceData {
     DeviceData::new(match inflation {
@@ -153,16 +174,7 @@ impl GpuForm for Costmap {
     }
 
     fn write_data(&self, data: &mut WgslData) {
-        let f = &self.frame;
-        data.push(CostmapData {
-            origin: f.origin,
-            cos: f.cos,
-            sin: f.sin,
-            inv_resolution: f.inv_resolution,
-            size: f.size,
-            outside: self.outside,
-            weight: self.weight,
-        });
+        self.write_data_weighted(self.weight, data);
     }
 
     fn device_data(&self) -> Option<&DeviceData> {

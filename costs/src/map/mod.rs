@@ -1,6 +1,7 @@
 //! Maps: occupancy grids placed in the world as ROS places them, their PGM images and
-//! `map_server` YAML files, the exact distance transform and inflation, and the [`Costmap`]
-//! term that reads a grid under each rollout.
+//! `map_server` YAML files, the exact distance transform and inflation, the [`Costmap`]
+//! term that reads a grid under each rollout, and the [`NavigationFunction`] that reads the
+//! cost-to-go to a goal over one.
 //!
 //! # The ROS `map_server` format
 //!
@@ -38,12 +39,14 @@
 mod costmap;
 mod distance;
 mod map_server;
+mod navigation;
 mod occupancy;
 mod pgm;
 
 pub use costmap::{Costmap, CostmapSpec};
 pub use distance::{Inflation, distance_transform};
 pub use map_server::{MAX_IMAGE_BYTES, MAX_MAP_YAML_BYTES, MAX_MAP_YAML_DEPTH, MapMode, MapYaml, load_map};
+pub use navigation::{NavigationFunction, NavigationSpec, cost_to_go};
 pub(crate) use occupancy::check_fill;
 pub use occupancy::{GridFrame, MAX_CELLS, OccupancyGrid, cell_count};
 pub use pgm::{Pgm, parse as parse_pgm};

@@ -1,8 +1,9 @@
 //! `map-nav`: drive through the office map, print the outcome, save the figure.
 //!
 //! Options: `--out DIR` (default `results/map-nav`), `--threads N` (default 2), `--seed S`,
-//! `--samples K`, `--close-door` (door B closes as the robot passes x = 0), `--no-figure`,
-//! `--write-map DIR` (write the shipped map again and exit).
+//! `--samples K`, `--close-door` (door B closes as the robot passes x = 0),
+//! `--without-navigation` (the costmaps and the terminal pull alone, which stall at a wall),
+//! `--no-figure`, `--write-map DIR` (write the shipped map again and exit).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -19,7 +20,7 @@ use mppi_cpu::RayonBackend;
 /// --close-door) into --out.
 #[derive(Debug, Parser)]
 #[command(
-    override_usage = "map-nav [--out DIR] [--threads N] [--seed S] [--samples K] [--close-door] [--no-figure] [--write-map DIR]"
+    override_usage = "map-nav [--out DIR] [--threads N] [--seed S] [--samples K] [--close-door] [--without-navigation] [--no-figure] [--write-map DIR]"
 )]
 struct Args {
     /// Output folder.
@@ -35,9 +36,13 @@ struct Args {
     #[arg(long, value_name = "K")]
     samples: Option<usize>,
     /// Close door B (corridor to the goal's room) as the robot passes x = 0: the map changes
-    /// through the costmaps' handles and the robot has to take doors C and D.
+    /// through the parts' handles and the robot has to take doors C and D.
     #[arg(long)]
     close_door: bool,
+    /// Weight 0 for the navigation function: the costmaps and the terminal pull alone, the
+    /// setup that stalls at a wall.
+    #[arg(long)]
+    without_navigation: bool,
     /// Skip the figure.
     #[arg(long)]
     no_figure: bool,
@@ -70,6 +75,9 @@ fn run(args: Args) -> Result<bool, Box<dyn std::error::Error>> {
     let mut config = NavConfig::default();
     config.mppi.seed = args.seed.unwrap_or(config.mppi.seed);
     config.mppi.samples = args.samples.unwrap_or(config.mppi.samples);
+    if args.without_navigation {
+        config.weights.route = 0.0;
+    }
     config.door_closing = args.close_door.then_some(DoorClosing {
         door: office::DOOR_B,
         when_x: 0.0,
@@ -93,7 +101,12 @@ fn run(args: Args) -> Result<bool, Box<dyn std::error::Error>> {
     if result.reached {
         println!("reached: yes, in {} steps ({time:.1} s)", result.steps);
     } else {
-        println!("reached: no, {} steps ({time:.1} s)", result.steps);
+        let [x, y, _] = *result.states.last().expect("the start state is recorded");
+        let left = (x - config.goal[0]).hypot(y - config.goal[1]);
+        println!(
+            "reached: no, {} steps ({time:.1} s), ended at ({x:.2}, {y:.2}), {left:.2} m from the goal",
+            result.steps
+        );
     }
     if let Some(step) = result.door_closed_at {
         println!("door B closed after step {step}");

@@ -5,11 +5,10 @@ use std::path::PathBuf;
 
 use mppi::step_single;
 use mppi::{Backend, ConfigError, Controller, Handle, MppiConfig, Problem, SolveContext, SolveError, SolveLog};
-use mppi_costs::{Costmap, Inflation, OccupancyGrid, TerminalGoal, load_map};
+use mppi_costs::{Costmap, Inflation, NavigationFunction, OccupancyGrid, TerminalGoal, load_map};
 use mppi_dynamics::Unicycle;
 
 use crate::office;
-use crate::route::cost_to_go;
 
 /// Weights of the cost terms.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -20,13 +19,14 @@ pub struct Weights {
     /// an occupied cell, 0 elsewhere): a barrier no route gain outweighs, so that rollouts do
     /// not cut through a thin wall towards a lower cost-to-go.
     pub lethal: f32,
-    /// The cost-to-go grid (per point, values in [0, 1]).
+    /// The navigation function, the cost-to-go to the goal (per point, values in [0, 1]); 0
+    /// leaves the costmaps and the terminal pull alone, which stall at a wall.
     pub route: f32,
     /// Squared distance of the rollout's end to the goal.
     pub terminal: f32,
 }
 
-/// A door that closes during the drive: the map changes through the costmaps' handles.
+/// A door that closes during the drive: the map changes through the parts' handles.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DoorClosing {
     /// The door, `[x0, y0, x1, y1]` in metres from the map's corner (as [`office::close`]).
@@ -59,15 +59,15 @@ pub struct NavConfig {
     pub door_closing: Option<DoorClosing>,
 }
 
-/// Handles to the two costmaps of [`NavConfig::problem`].
+/// Handles to the two costmaps and the navigation function of [`NavConfig::problem`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MapParts {
     /// The inflated map.
     pub obstacles: Handle<Costmap>,
     /// The lethal band.
     pub lethal: Handle<Costmap>,
-    /// The cost-to-go grid.
-    pub route: Handle<Costmap>,
+    /// The navigation function (the cost-to-go to the goal).
+    pub route: Handle<NavigationFunction>,
 }
 
 impl Default for NavConfig {
@@ -113,8 +113,8 @@ impl NavConfig {
         Ok(load_map(&self.map, 0.5)?.cells().iter().map(|&v| v == 0.5).collect())
     }
 
-    /// The problem on `map`: the inflated map, its lethal band, the route to the goal and a
-    /// terminal pull, with handles to the three costmaps.
+    /// The problem on `map`: the inflated map, its lethal band, the navigation function to
+    /// the goal and a terminal pull, with handles to the first three.
     pub fn problem(&self, map: &OccupancyGrid) -> Result<(Problem, MapParts), ConfigError> {
         let w = &self.weights;
         let band = Inflation {
@@ -125,18 +125,18 @@ impl NavConfig {
         let parts = MapParts {
             obstacles: problem.add_cost(Costmap::new(map.clone(), Some(self.inflation), w.obstacles)?),
             lethal: problem.add_cost(Costmap::new(map.clone(), Some(band), w.lethal)?),
-            route: problem.add_cost(Costmap::new(self.route(map)?, None, w.route)?),
+            route: problem.add_cost(NavigationFunction::new(
+                map.clone(),
+                self.goal,
+                self.inflation.inscribed_radius,
+                w.route,
+            )?),
         };
         problem.add_cost(TerminalGoal {
             goal: self.goal,
             weight: self.weights.terminal,
         });
         Ok((problem, parts))
-    }
-
-    /// The cost-to-go grid of `map`, keeping the inscribed radius from occupied cells.
-    pub fn route(&self, map: &OccupancyGrid) -> Result<OccupancyGrid, ConfigError> {
-        cost_to_go(map, self.goal, self.inflation.inscribed_radius)
     }
 }
 
@@ -202,11 +202,10 @@ pub fn run_nav<B: Backend>(config: &NavConfig, backend: B) -> Result<NavResult, 
             .filter(|c| door_closed_at.is_none() && x[0] > c.when_x)
         {
             map = office::close(&map, closing.door)?;
-            let route = config.route(&map)?;
-            // Weights and inflations stay; the cells change.
+            // Weights and inflations stay; the cells change, and the route is computed again.
             controller.update_part(parts.obstacles, |c| c.set_grid(map.clone()))?;
             controller.update_part(parts.lethal, |c| c.set_grid(map.clone()))?;
-            controller.update_part(parts.route, |c| c.set_grid(route))?;
+            controller.update_part(parts.route, |n| n.set_grid(map.clone()))?;
             door_closed_at = Some(step);
         }
         let started = std::time::Instant::now();

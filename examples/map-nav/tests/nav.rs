@@ -50,6 +50,23 @@ fn the_goal_is_reached_without_entering_an_occupied_cell_on_three_seeds() {
     }
 }
 
+/// What the navigation function is for: the costmaps and the terminal pull alone (its weight
+/// 0) keep the robot in the start room, against the wall between it and the goal.
+#[test]
+fn without_the_navigation_function_the_robot_stalls_at_a_wall() {
+    let mut config = NavConfig::default();
+    config.weights.route = 0.0;
+    config.time_limit = 20.0;
+    for seed in [1, 2] {
+        config.mppi.seed = seed;
+        let result = run_nav(&config, RayonBackend::new(2, 64).unwrap()).unwrap();
+        let [x, y, _] = *result.states.last().unwrap();
+        assert!(!result.reached, "seed {seed}");
+        let left = (x - config.goal[0]).hypot(y - config.goal[1]);
+        assert!(left > 5.0, "seed {seed}: ended {left} m from the goal at ({x}, {y})");
+    }
+}
+
 #[test]
 fn when_a_door_closes_on_the_way_the_robot_turns_back_and_takes_another() {
     let config = NavConfig {

@@ -34,6 +34,7 @@ pub const BUILT_IN_COST_KINDS: &[&str] = &[
     "costmap",
     "fixed_obstacles",
     "goal_distance",
+    "navigation",
     "path_deviation",
     "pgif",
     "state_limits",
