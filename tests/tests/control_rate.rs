@@ -55,3 +55,65 @@ fn the_rate_term_smooths_the_commands() {
     assert!(smooth_degenerate <= 3, "{smooth_degenerate} degenerate solves");
     assert!(rough_miss < 0.2 && smooth_miss < 0.2, "{rough_miss} {smooth_miss}");
 }
+
+/// The cart-pole held upright from a 0.3 rad tilt by tracking costs (as a user of issue 37
+/// wrote it: `StateTracking` with two zero weights for the carried control and its change),
+/// K = 512, T = 25 at 0.05 s, lambda 10, sigma 2 N, 8 s: the mean |du| of the executed
+/// commands (N per step) over noise seeds 1 to 5, with or without the library default's
+/// Savitzky-Golay smoothing, for a rate weight (0: without the term). Panics if the pole
+/// leaves +-0.31 rad.
+fn cart_pole_mean_change(rate_weight: f32, savitzky_golay: bool) -> f32 {
+    use mppi_dynamics::CartPole;
+    let runs = (1..=5).map(|seed| {
+        let tracking = StateTracking {
+            angles: vec![2],
+            ..StateTracking::to_state(vec![0.0; 6], vec![1.0, 0.1, 20.0, 0.5, 0.0, 0.0])
+        };
+        let problem = mppi::Problem::new(WithControlChange::new(CartPole::default()))
+            .with_cost(tracking)
+            .with_cost(ControlRate {
+                weights: vec![rate_weight],
+            });
+        let mut config = mppi::MppiConfig::for_bounds(&[-10.0], &[10.0]);
+        (
+            config.samples,
+            config.horizon,
+            config.dt,
+            config.temperature,
+            config.seed,
+        ) = (512, 25, 0.05, 10.0, seed);
+        config.noise.sigma = vec![2.0];
+        if !savitzky_golay {
+            config.update.smoothing = None;
+        }
+        let mut ctrl = mppi::Controller::new(config, problem, mppi::SerialBackend::default()).unwrap();
+        let mut x = [0.0, 0.0, 0.3, 0.0, 0.0, 0.0];
+        let mut change = 0.0;
+        for step in 0..160 {
+            let u = ctrl.command(&x).unwrap().to_vec();
+            change += (u[0] - x[4]).abs();
+            step_single(ctrl.problem().dynamics(), &mut x, &u, 0.05);
+            assert!(x[2].abs() < 0.31, "seed {seed} step {step}: theta {}", x[2]);
+        }
+        change / 160.0
+    });
+    runs.sum::<f32>() / 5.0
+}
+
+/// The numbers of `ControlRate`'s docs: the term smooths the executed commands where nothing
+/// else does, and adds little to the Savitzky-Golay smoothing of the library default.
+#[test]
+fn on_the_cart_pole_the_rate_term_smooths_without_savitzky_golay_and_adds_little_to_it() {
+    let (raw, rate) = (cart_pole_mean_change(0.0, false), cart_pole_mean_change(0.2, false));
+    let (sg, sg_rate) = (cart_pole_mean_change(0.0, true), cart_pole_mean_change(0.2, true));
+    eprintln!(
+        "mean |du| (N per step, seeds 1-5): {raw:.3} plain, {rate:.3} with ControlRate 0.2, \
+         {sg:.3} with Savitzky-Golay, {sg_rate:.3} with both"
+    );
+    assert!(rate < 0.5 * raw, "{rate} vs {raw}");
+    assert!(sg < rate, "Savitzky-Golay alone {sg} vs the rate term alone {rate}");
+    assert!(
+        sg_rate > 0.9 * sg && sg_rate < sg,
+        "both {sg_rate} vs Savitzky-Golay {sg}"
+    );
+}

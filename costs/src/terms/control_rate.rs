@@ -17,6 +17,15 @@ use serde::{Deserialize, Serialize};
 /// (`SolveReport::degenerate`) and the commands rougher: keep `weights[j] * 2 sigma_j^2 *
 /// horizon` within a few temperatures, or raise the temperature.
 ///
+/// **With the library default's Savitzky-Golay smoothing on, this term adds little.** On the
+/// cart-pole held upright from a 0.3 rad tilt by `StateTracking` (K = 512, T = 25 at 0.05 s,
+/// lambda 10, sigma 2 N, 8 s, noise seeds 1 to 5; `cargo test -p mppi-tests --test
+/// control_rate -- --nocapture`), the mean |du| of the executed commands is 1.55 N per step
+/// with neither, 0.63 N with this term at weight 0.2, 0.25 N with Savitzky-Golay alone and
+/// 0.24 N with both (-4 %); at weight 0.5 it is 0.28 N with Savitzky-Golay, 48 of 800 solves
+/// degenerate. Use it where the smoothing is off (a noise that must stay white, an update
+/// rule without it), or for changes inside the plan that the filter does not see.
+///
 /// ```
 /// use mppi_costs::ControlRate;
 /// let smooth = ControlRate { weights: vec![0.5, 2.0] };
