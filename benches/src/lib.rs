@@ -4,8 +4,9 @@
 //! math, no chunking, no SIMD): the reference point for the optimised path's speed and, in
 //! the tests, for its numbers. [`pendulum`] is pytorch_mppi's README problem in three forms
 //! (closures, lane form, hand-written batched), for the pendulum bench and the side-by-side
-//! with pytorch_mppi. [`models`] holds the built-in models written again in the lane form.
+//! with pytorch_mppi. [`models`] and [`costs`] hold built-in models and cost terms written again in the lane form.
 
+pub mod costs;
 pub mod models;
 pub mod pendulum;
 pub mod scalar;

@@ -603,16 +603,15 @@ fn costmap() -> mppi_costs::Costmap {
     costmap
 }
 
+/// A named change of a part through its handle.
+type Change<'a, T> = (&'a str, &'a dyn Fn(&mut T));
+
 /// A term read from device data (`part`) alone on the double integrator, whose linear steps
 /// round alike on both sides, so that the rollout costs can be compared exactly: first as
 /// built, then after each change through its handle, the CPU and wgpu controllers changed
 /// alike. A third controller keeps the part as built, and each change named in `must_change`
 /// must move its costs away from that one's, for the check to mean anything.
-fn device_part_follows_its_handle<T: mppi::Cost + Clone>(
-    part: T,
-    changes: &[(&str, &dyn Fn(&mut T))],
-    must_change: &[&str],
-) {
+fn device_part_follows_its_handle<T: mppi::Cost + Clone>(part: T, changes: &[Change<'_, T>], must_change: &[&str]) {
     let Some(gpu) = gpu() else { return };
     let config = {
         let base = MppiConfig::for_bounds(&[-2.0, -2.0], &[2.0, 2.0]);

@@ -80,27 +80,27 @@ pub fn wrap_angle(e: f32) -> f32 {
     e - TURN * (e * PER_TURN + 0.5).floor()
 }
 
-/// Adds `sum_i weights[i] e_i^2` per rollout to `acc`, `e_i = x_i - r_i` (wrapped for `angles`).
+/// Adds `sum_i weights[i] e_i^2` per rollout to `acc`, `e_i = x_i - r_i` (wrapped for `angles`),
+/// one component after the other. The loops over the rollouts are written out, with no closure
+/// for the error: passed as one, it kept them scalar (4.2 times the lane form's time in
+/// `cargo bench -p mppi-benches --bench costs`).
 fn add_weighted_squares(state: &Batch<'_>, reference: &[f32], weights: &[f32], angles: &[usize], acc: &mut [f32]) {
-    for (i, (&r, &w)) in reference.iter().zip(weights).enumerate() {
-        let column = state.column(i);
-        if angles.contains(&i) {
-            add_squares(column, w, acc, |x| wrap_angle(x - r));
-        } else {
-            add_squares(column, w, acc, |x| x - r);
-        }
-    }
-}
-
-/// Adds `w error(x)^2` per rollout to `acc`; one vectorised loop per error form.
-#[inline(always)]
-fn add_squares(column: &[f32], w: f32, acc: &mut [f32], error: impl Fn(f32) -> f32) {
     mppi::math::vectorized(
         #[inline(always)]
         || {
-            for (a, &x) in acc.iter_mut().zip(column) {
-                let e = error(x);
-                *a += w * e * e;
+            for (i, (&r, &w)) in reference.iter().zip(weights).enumerate() {
+                let column = state.column(i);
+                if angles.contains(&i) {
+                    for (a, &x) in acc.iter_mut().zip(column) {
+                        let e = wrap_angle(x - r);
+                        *a += w * e * e;
+                    }
+                } else {
+                    for (a, &x) in acc.iter_mut().zip(column) {
+                        let e = x - r;
+                        *a += w * e * e;
+                    }
+                }
             }
         },
     );
@@ -213,6 +213,40 @@ mppi::wgsl_record! {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The batched loops add each component's share to the accumulator in turn, rollout by
+    /// rollout as the formula reads: the same bits as the formula one rollout at a time, on
+    /// a chunk of 37 rollouts (vector groups and a remainder) with angles far from zero.
+    #[test]
+    fn batched_sums_have_the_formulas_bits() {
+        let (nx, n) = (4, 37);
+        let value = |i: usize| ((i as f32 * 0.618_034).fract() - 0.5) * 20.0;
+        let state: Vec<f32> = (0..nx * n).map(value).collect();
+        let start: Vec<f32> = (0..n).map(|k| value(k + 1000)).collect();
+        let cost = StateTracking {
+            terminal_weights: vec![0.5, 0.0, 3.0, 1.5],
+            angles: vec![1, 2],
+            ..StateTracking::to_state(vec![1.0, -2.0, 0.3, 4.0], vec![1.0, 0.25, 7.0, 0.1])
+        };
+        let mut acc = start.clone();
+        let xs = Batch::new(&state, n);
+        cost.running(0, &xs, &Batch::new(&[0.0; 37], n), &mut acc);
+        cost.terminal(&xs, &mut acc);
+        for (k, (&got, &a0)) in acc.iter().zip(&start).enumerate() {
+            let mut a = a0;
+            for weights in [&cost.weights, &cost.terminal_weights] {
+                for (i, (&w, &r)) in weights.iter().zip(&cost.reference[0]).enumerate() {
+                    let e = if cost.angles.contains(&i) {
+                        wrap_angle(state[i * n + k] - r)
+                    } else {
+                        state[i * n + k] - r
+                    };
+                    a += w * e * e;
+                }
+            }
+            assert_eq!(got.to_bits(), a.to_bits(), "rollout {k}: {got} vs {a}");
+        }
+    }
 
     #[test]
     fn weighted_squares_along_the_reference() {

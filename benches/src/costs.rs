@@ -1,0 +1,137 @@
+//! Built-in cost terms of `mppi-costs` written again in the lane form, as a user would write
+//! them from the docs ([`RealCost`] run by [`LaneCost`]): the reference the `costs` bench sets
+//! each built-in beside.
+//!
+//! A lane-form cost returns each point's sum and its wrapper adds it to the accumulator, where
+//! the built-ins add each component's share in turn, so the two round differently (the
+//! built-ins' own unit tests check their formulas); the bench compares their speed.
+
+use mppi::{Cost, LaneCost, Real, RealCost};
+use mppi_costs::{ControlEffort, ControlTracking, StateLimits, StateTracking};
+
+/// The state the bench's rollouts have: (x, y, heading, speed).
+pub const STATE_DIM: usize = 4;
+/// Their controls.
+pub const CONTROL_DIM: usize = 2;
+
+const TARGET: [f32; 4] = [1.0, 2.0, 0.0, 0.5];
+const WEIGHTS: [f32; 4] = [1.0, 1.0, 0.1, 0.1];
+const CONTROL_WEIGHTS: [f32; 2] = [0.5, 2.0];
+const CONTROL_TARGET: [f32; 2] = [0.2, -0.1];
+const MIN: [f32; 4] = [-1.0, -1.0, f32::NEG_INFINITY, 0.0];
+const MAX: [f32; 4] = [1.0, 1.0, f32::INFINITY, 0.8];
+
+/// [`StateTracking`] to [`TARGET`], the heading an angle.
+#[derive(Debug, Clone, Copy)]
+pub struct LaneTracking;
+
+impl RealCost for LaneTracking {
+    fn name(&self) -> &str {
+        "state tracking (lane form)"
+    }
+    #[inline(always)]
+    fn running<R: Real>(&self, x: &[R], _u: &[R], _point: usize) -> R {
+        let mut sum = R::from(0.0);
+        for (i, (&r, &w)) in TARGET.iter().zip(&WEIGHTS).enumerate() {
+            let mut e = x[i] - r;
+            if i == 2 {
+                e = e - ((e * 0.159_154_94 + 0.5).floor() * 6.283_185_5);
+            }
+            sum += e * e * w;
+        }
+        sum
+    }
+}
+
+/// [`ControlEffort`].
+#[derive(Debug, Clone, Copy)]
+pub struct LaneEffort;
+
+impl RealCost for LaneEffort {
+    fn name(&self) -> &str {
+        "control effort (lane form)"
+    }
+    #[inline(always)]
+    fn running<R: Real>(&self, _x: &[R], u: &[R], _point: usize) -> R {
+        u[0] * u[0] * CONTROL_WEIGHTS[0] + u[1] * u[1] * CONTROL_WEIGHTS[1]
+    }
+}
+
+/// [`ControlTracking`] to [`CONTROL_TARGET`].
+#[derive(Debug, Clone, Copy)]
+pub struct LaneControlTracking;
+
+impl RealCost for LaneControlTracking {
+    fn name(&self) -> &str {
+        "control tracking (lane form)"
+    }
+    #[inline(always)]
+    fn running<R: Real>(&self, _x: &[R], u: &[R], _point: usize) -> R {
+        let (a, b) = (u[0] - CONTROL_TARGET[0], u[1] - CONTROL_TARGET[1]);
+        a * a * CONTROL_WEIGHTS[0] + b * b * CONTROL_WEIGHTS[1]
+    }
+}
+
+/// [`StateLimits`] within [`MIN`] and [`MAX`], weight 10.
+#[derive(Debug, Clone, Copy)]
+pub struct LaneLimits;
+
+impl RealCost for LaneLimits {
+    fn name(&self) -> &str {
+        "state limits (lane form)"
+    }
+    #[inline(always)]
+    fn running<R: Real>(&self, x: &[R], _u: &[R], _point: usize) -> R {
+        let mut sum = R::from(0.0);
+        for (i, (&lo, &hi)) in MIN.iter().zip(&MAX).enumerate() {
+            let (over, under) = ((x[i] - hi).max(R::from(0.0)), (R::from(lo) - x[i]).max(R::from(0.0)));
+            sum += over * over + under * under;
+        }
+        sum * 10.0
+    }
+}
+
+/// A built-in cost term and its lane-form copy, by name.
+pub struct CostPair {
+    /// The term's `kind`.
+    pub name: &'static str,
+    /// The built-in.
+    pub built_in: Box<dyn Cost>,
+    /// The lane-form copy.
+    pub lane: Box<dyn Cost>,
+}
+
+/// The state- and control-generic built-in terms beside their lane-form copies.
+pub fn cost_pairs() -> Vec<CostPair> {
+    vec![
+        CostPair {
+            name: "state_tracking",
+            built_in: Box::new(StateTracking::to_state(TARGET.to_vec(), WEIGHTS.to_vec()).with_angles(vec![2])),
+            lane: Box::new(LaneCost::new(LaneTracking)),
+        },
+        CostPair {
+            name: "control_effort",
+            built_in: Box::new(ControlEffort {
+                weights: CONTROL_WEIGHTS.to_vec(),
+            }),
+            lane: Box::new(LaneCost::new(LaneEffort)),
+        },
+        CostPair {
+            name: "control_tracking",
+            built_in: Box::new(ControlTracking {
+                target: CONTROL_TARGET.to_vec(),
+                weights: CONTROL_WEIGHTS.to_vec(),
+            }),
+            lane: Box::new(LaneCost::new(LaneControlTracking)),
+        },
+        CostPair {
+            name: "state_limits",
+            built_in: Box::new(StateLimits {
+                min: MIN.to_vec(),
+                max: MAX.to_vec(),
+                weight: 10.0,
+            }),
+            lane: Box::new(LaneCost::new(LaneLimits)),
+        },
+    ]
+}
