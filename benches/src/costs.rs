@@ -21,7 +21,7 @@ const CONTROL_TARGET: [f32; 2] = [0.2, -0.1];
 const MIN: [f32; 4] = [-1.0, -1.0, f32::NEG_INFINITY, 0.0];
 const MAX: [f32; 4] = [1.0, 1.0, f32::INFINITY, 0.8];
 
-/// [`StateTracking`] to [`TARGET`], the heading an angle.
+/// [`StateTracking`] to (1, 2, 0, 0.5), weights (1, 1, 0.1, 0.1), the heading an angle.
 #[derive(Debug, Clone, Copy)]
 pub struct LaneTracking;
 
@@ -57,7 +57,7 @@ impl RealCost for LaneEffort {
     }
 }
 
-/// [`ControlTracking`] to [`CONTROL_TARGET`].
+/// [`ControlTracking`] to (0.2, -0.1), weights (0.5, 2).
 #[derive(Debug, Clone, Copy)]
 pub struct LaneControlTracking;
 
@@ -72,7 +72,7 @@ impl RealCost for LaneControlTracking {
     }
 }
 
-/// [`StateLimits`] within [`MIN`] and [`MAX`], weight 10.
+/// [`StateLimits`]: x and y within +-1, the speed within [0, 0.8], weight 10.
 #[derive(Debug, Clone, Copy)]
 pub struct LaneLimits;
 
