@@ -1,4 +1,5 @@
-//! The state- and control-generic cost terms of `mppi-costs` beside the same terms written in
+//! Cost terms of `mppi-costs` (the state- and control-generic ones, fixed discs, a terminal
+//! goal) beside the same terms written in
 //! the lane form (`mppi_benches::costs`): one chunk of `DEFAULT_CHUNK` rollouts costed at 40
 //! points, as the rollout kernel costs it. Run: `cargo bench -p mppi-benches --bench costs`.
 

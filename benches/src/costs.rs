@@ -1,4 +1,5 @@
-//! Built-in cost terms of `mppi-costs` written again in the lane form, as a user would write
+//! Built-in cost terms of `mppi-costs` (the state- and control-generic ones, the discs of
+//! `FixedObstacles` and `TerminalGoal`) written again in the lane form, as a user would write
 //! them from the docs ([`RealCost`] run by [`LaneCost`]): the reference the `costs` bench sets
 //! each built-in beside.
 //!
@@ -7,7 +8,7 @@
 //! built-ins' own unit tests check their formulas); the bench compares their speed.
 
 use mppi::{Cost, LaneCost, Real, RealCost};
-use mppi_costs::{ControlEffort, ControlTracking, StateLimits, StateTracking};
+use mppi_costs::{ControlEffort, ControlTracking, FixedObstacles, StateLimits, StateTracking, TerminalGoal};
 
 /// The state the bench's rollouts have: (x, y, heading, speed).
 pub const STATE_DIM: usize = 4;
@@ -91,6 +92,48 @@ impl RealCost for LaneLimits {
     }
 }
 
+/// Discs `[x, y, r]` of the [`FixedObstacles`] row, margin 0.2, weight 100.
+const DISCS: [[f32; 3]; 3] = [[0.5, 0.5, 0.3], [-1.0, 1.0, 0.5], [1.5, -0.5, 0.4]];
+
+/// [`FixedObstacles`] with three discs: `100 sum_i max(0, 0.2 - d_i)^2`.
+#[derive(Debug, Clone, Copy)]
+pub struct LaneDiscs;
+
+impl RealCost for LaneDiscs {
+    fn name(&self) -> &str {
+        "fixed obstacles (lane form)"
+    }
+    #[inline(always)]
+    fn running<R: Real>(&self, x: &[R], _u: &[R], _point: usize) -> R {
+        let mut sum = R::from(0.0);
+        for [cx, cy, r] in DISCS {
+            let (dx, dy) = (x[0] - cx, x[1] - cy);
+            let h = (R::from(0.2) - ((dx * dx + dy * dy).sqrt() - r)).max(R::from(0.0));
+            sum += h * h;
+        }
+        sum * 100.0
+    }
+}
+
+/// [`TerminalGoal`] at (1, 2), weight 10.
+#[derive(Debug, Clone, Copy)]
+pub struct LaneTerminal;
+
+impl RealCost for LaneTerminal {
+    fn name(&self) -> &str {
+        "terminal goal (lane form)"
+    }
+    #[inline(always)]
+    fn running<R: Real>(&self, _x: &[R], _u: &[R], _point: usize) -> R {
+        R::from(0.0)
+    }
+    #[inline(always)]
+    fn terminal<R: Real>(&self, x: &[R]) -> R {
+        let (dx, dy) = (x[0] - 1.0, x[1] - 2.0);
+        (dx * dx + dy * dy) * 10.0
+    }
+}
+
 /// A built-in cost term and its lane-form copy, by name.
 pub struct CostPair {
     /// The term's `kind`.
@@ -101,7 +144,7 @@ pub struct CostPair {
     pub lane: Box<dyn Cost>,
 }
 
-/// The state- and control-generic built-in terms beside their lane-form copies.
+/// The built-in terms of the bench beside their lane-form copies.
 pub fn cost_pairs() -> Vec<CostPair> {
     vec![
         CostPair {
@@ -132,6 +175,23 @@ pub fn cost_pairs() -> Vec<CostPair> {
                 weight: 10.0,
             }),
             lane: Box::new(LaneCost::new(LaneLimits)),
+        },
+        CostPair {
+            name: "fixed_obstacles",
+            built_in: Box::new({
+                let mut discs = FixedObstacles::new(100.0, 0.2);
+                discs.discs = DISCS.to_vec();
+                discs
+            }),
+            lane: Box::new(LaneCost::new(LaneDiscs)),
+        },
+        CostPair {
+            name: "terminal_goal",
+            built_in: Box::new(TerminalGoal {
+                goal: [1.0, 2.0],
+                weight: 10.0,
+            }),
+            lane: Box::new(LaneCost::new(LaneTerminal)),
         },
     ]
 }
