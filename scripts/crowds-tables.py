@@ -141,8 +141,9 @@ def render(page, root):
 
 # The mechanisms' study (docs/crowds.md, "The mechanisms' study, stated before its runs").
 VARIANTS = ["best", "P", "C", "M", "R", "PCMR", "CMR", "PCM"]  # PMR and PCR: dropped (docs/crowds.md)
-# On the report sets: today's best, each mechanism alone, all, and the tuning rule's variant.
-REPORTED = ["best", "P", "C", "M", "R", "PCMR"]
+# On the report sets: today's best and each mechanism alone (all, PCMR, was dropped for compute),
+# and the tuning rule's variant.
+REPORTED = ["best", "P", "C", "M", "R"]
 WORLDS = [("paper", "scripted"), ("paper", "reactive"), ("replay", "scripted"), ("replay", "reactive")]
 WORLD_LABEL = {("paper", "scripted"): "paper, scripted", ("paper", "reactive"): "paper, reactive",
                ("replay", "scripted"): "replay, recorded", ("replay", "reactive"): "replay, reactive"}

@@ -143,7 +143,7 @@ class Mechanisms(unittest.TestCase):
         # Seconds to the goal: the paper's two successes, 120 and 140 steps of 0.1 s.
         self.assertIn("| R | paper, scripted | 100 | 90.0 | 3.0 | 0 | 0 / 0 | 10.0 | 13.0 | 1 / 0 / 0 |", page)
         self.assertIn("| R+cbf | replay, reactive | 100 | 90.0 | 3.0 | 0 | 0 / 0 | 10.0 | 9.0 | 1 / 0 / 0 |", page)
-        # Reported: the six, R among them; with and without the filter, four worlds each.
+        # Reported: the five, R among them; with and without the filter, four worlds each.
         self.assertEqual(svg.count("<circle") - len(crowds.WORLDS), 4 * len(crowds.REPORTED))
         self.assertEqual(svg.count("<rect ") - 1, 4 * len(crowds.REPORTED))
         self.assertNotIn("| CMR | paper", page)
@@ -161,10 +161,10 @@ class Mechanisms(unittest.TestCase):
         self.assertNotIn("cv-0.05", page)
 
     def test_a_missing_variant_is_named(self):
-        (self.root / "report" / "replay-PCMR-reactive" / "replay_summary.json").unlink()
+        (self.root / "report" / "replay-C-reactive" / "replay_summary.json").unlink()
         with self.assertRaises(crowds.Missing) as caught:
             crowds.render_mechanisms(self.BLOCKS, self.root)
-        self.assertIn("replay-PCMR-reactive", str(caught.exception))
+        self.assertIn("replay-C-reactive", str(caught.exception))
 
 
 if __name__ == "__main__":

@@ -246,13 +246,31 @@ mod tests {
         assert_eq!(as_json(&file), as_json(&BenchmarkConfig::paper()));
     }
 
+    /// The real-crowds planner (the mechanisms' study's variant M): one planner in three
+    /// perception modes, and under cv-0.1 exactly the reported `modes-cv-0.1` variant.
     #[test]
-    fn shipped_crowds_config_is_the_best_preset_seen_through_cv_0_1() {
-        let crowds = shipped_config("crowds/best-cv-0.1.toml");
-        let mut best = shipped_config("ablation/11-pgif-best.toml");
-        crate::ablation::PerceptionMode::Observed { sigma: 0.1 }.apply(&mut best);
-        assert_eq!(as_json(&crowds), as_json(&best));
-        assert!(!crowds.crowd.is_reactive());
+    fn the_best_crowds_configs_differ_only_in_perception() {
+        let without_perception = |file: &str| {
+            let mut config = shipped_config(file);
+            config.perception = Default::default();
+            as_json(&config)
+        };
+        let oracle = without_perception("crowds/best-oracle.toml");
+        for sigma in ["0.05", "0.1"] {
+            assert_eq!(
+                without_perception(&format!("crowds/best-cv-{sigma}.toml")),
+                oracle,
+                "{sigma}"
+            );
+            let best = shipped_config(&format!("crowds/best-cv-{sigma}.toml"));
+            assert_eq!(best.perception.observation_noise, sigma.parse::<f64>().unwrap());
+        }
+        assert_eq!(
+            as_json(&shipped_config("crowds/best-cv-0.1.toml")),
+            as_json(&shipped_config("crowds/modes-cv-0.1.toml"))
+        );
+        assert_eq!(oracle, without_perception("crowds/study-oracle.toml"));
+        assert!(!shipped_config("crowds/best-oracle.toml").crowd.is_reactive());
     }
 
     #[test]
