@@ -138,6 +138,36 @@ pub fn finish<E: Into<Box<dyn Error>>>(result: Result<Exit, E>) -> ExitCode {
     }
 }
 
+/// What a binary run by [`run_binary`] left: its exit code (`None` if a signal ended it),
+/// stdout and stderr, for the tests that check the convention from outside.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Ran {
+    /// The exit code.
+    pub code: Option<i32>,
+    /// What it printed to stdout.
+    pub stdout: String,
+    /// What it printed to stderr.
+    pub stderr: String,
+}
+
+/// Runs the binary at `path` (a test's `env!("CARGO_BIN_EXE_...")`) with `args` and waits.
+///
+/// # Panics
+///
+/// When the binary cannot be started.
+pub fn run_binary(path: &str, args: &[&str]) -> Ran {
+    let out = std::process::Command::new(path)
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {path}: {e}"));
+    let text = |b: Vec<u8>| String::from_utf8_lossy(&b).into_owned();
+    Ran {
+        code: out.status.code(),
+        stdout: text(out.stdout),
+        stderr: text(out.stderr),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -82,10 +82,7 @@ impl Cost for AgentClearance {
             #[inline(always)]
             || {
                 for &[hx, hy] in &self.obstacles {
-                    for ((a, &x), &y) in acc.iter_mut().zip(x).zip(y) {
-                        let (dx, dy) = (x - hx, y - hy);
-                        *a += (r2 - (dx * dx + dy * dy)).max(0.0);
-                    }
+                    add_clearance(acc, x, y, r2, [hx, hy], 1.0);
                 }
             },
         );
@@ -113,6 +110,16 @@ impl GpuForm for AgentClearance {
             weight: self.config.weight,
         });
         data.extend(&self.obstacles);
+    }
+}
+
+/// Adds `weight max(0, r2 - |p - centre|^2)` to each rollout's `acc` (the clearance terms'
+/// hinge; a weight of 1 leaves the hinge's bits as they are).
+#[inline(always)]
+pub(super) fn add_clearance(acc: &mut [f32], x: &[f32], y: &[f32], r2: f32, [hx, hy]: [f32; 2], weight: f32) {
+    for ((a, &x), &y) in acc.iter_mut().zip(x).zip(y) {
+        let (dx, dy) = (x - hx, y - hy);
+        *a += weight * (r2 - (dx * dx + dy * dy)).max(0.0);
     }
 }
 

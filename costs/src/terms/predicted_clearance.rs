@@ -120,10 +120,7 @@ impl Cost for PredictedClearance {
             #[inline(always)]
             || {
                 for &[hx, hy, w] in centres {
-                    for ((a, &x), &y) in acc.iter_mut().zip(x).zip(y) {
-                        let (dx, dy) = (x - hx, y - hy);
-                        *a += w * (r2 - (dx * dx + dy * dy)).max(0.0);
-                    }
+                    super::agent_clearance::add_clearance(acc, x, y, r2, [hx, hy], w);
                 }
             },
         );

@@ -1,13 +1,12 @@
 //! The exit-code convention (docs/contributing.md, "Exit codes"): 0 for `--help`, 2 for a bad
 //! command line, 1 for a run error, 3 for a run that did not achieve its goal.
 
-use std::process::{Command, Output};
+use mppi_harness::exit::{Ran, run_binary};
 
 /// Runs the binary with `args`: its exit code, stdout and stderr.
 fn run(args: &[&str]) -> (Option<i32>, String, String) {
-    let Output { status, stdout, stderr } = Command::new(env!("CARGO_BIN_EXE_car-lap")).args(args).output().unwrap();
-    let text = |b: Vec<u8>| String::from_utf8_lossy(&b).into_owned();
-    (status.code(), text(stdout), text(stderr))
+    let Ran { code, stdout, stderr } = run_binary(env!("CARGO_BIN_EXE_car-lap"), args);
+    (code, stdout, stderr)
 }
 
 #[test]

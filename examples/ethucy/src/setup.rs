@@ -210,10 +210,12 @@ impl ReplaySetup {
             configs.iter_mut().for_each(|c| c.config.crowd.mode = mode);
         }
         // Scenarios follow the first method's robot step (0.1 s in both presets).
-        for m in select(&configs, &o.methods)? {
+        let selected = select(&configs, &o.methods)?;
+        for m in &selected {
             m.config.perception.calibration.for_world(CalibrationWorld::Replay)?;
         }
-        let dt = f64::from(select(&configs, &o.methods)?[0].config.mppi.dt);
+        let dt = f64::from(selected[0].config.mppi.dt);
+        let hypotheses = o.hypotheses || configs_name_hypotheses(&selected)?;
         let plan = ScenarioPlan {
             windows: o.windows,
             steps_per_metre: o.steps_per_metre,
@@ -233,7 +235,7 @@ impl ReplaySetup {
             scene_info.push(info);
         }
         let constant_velocity = ConstantVelocity { window: o.cv_window };
-        let predictor = if o.hypotheses || configs_name_hypotheses(&select(&configs, &o.methods)?)? {
+        let predictor = if hypotheses {
             ReplayPredictor::Hypotheses(Hypotheses {
                 constant_velocity,
                 ..Hypotheses::default()

@@ -1,12 +1,12 @@
 //! The exit-code convention (docs/contributing.md, "Exit codes"): 0 for `--help`, 2 for a bad
 //! command line, 1 for a run error; every case fails before any window or episode.
 
-use std::process::{Command, Output};
+use mppi_harness::exit::run_binary;
 
 /// Runs the binary with `args`: its exit code and stderr.
 fn run(args: &[&str]) -> (Option<i32>, String) {
-    let Output { status, stderr, .. } = Command::new(env!("CARGO_BIN_EXE_ethucy")).args(args).output().unwrap();
-    (status.code(), String::from_utf8_lossy(&stderr).into_owned())
+    let ran = run_binary(env!("CARGO_BIN_EXE_ethucy"), args);
+    (ran.code, ran.stderr)
 }
 
 /// The binary with `args` exits with `code`, printing `error: ...` that contains `message`.

@@ -2,7 +2,7 @@
 //! and `viewer`: 0 for `--help`, 2 for a bad command line (clap's or found after parsing), 1
 //! for a run error; every case fails before any episode.
 
-use std::process::{Command, Output};
+use mppi_harness::exit::run_binary;
 
 const SOCIAL_NAV: &str = env!("CARGO_BIN_EXE_social-nav");
 const ABLATION: &str = env!("CARGO_BIN_EXE_ablation");
@@ -10,8 +10,8 @@ const VIEWER: &str = env!("CARGO_BIN_EXE_viewer");
 
 /// Runs `binary` with `args`: its exit code and stderr.
 fn run(binary: &str, args: &[&str]) -> (Option<i32>, String) {
-    let Output { status, stderr, .. } = Command::new(binary).args(args).output().unwrap();
-    (status.code(), String::from_utf8_lossy(&stderr).into_owned())
+    let ran = run_binary(binary, args);
+    (ran.code, ran.stderr)
 }
 
 /// `binary` with `args` exits with `code`, printing `error: ...` that contains `message`.
