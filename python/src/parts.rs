@@ -191,6 +191,19 @@ fn params(obj: Option<&Bound<'_, PyAny>>, compiled: bool, what: &str) -> PyResul
     Ok(Arc::new(Mutex::new(params_values(obj, what, None)?)))
 }
 
+/// A copy of a part's params as a NumPy array.
+fn params_array<'py>(py: Python<'py>, params: &compiled::Source) -> Bound<'py, PyArray1<f32>> {
+    PyArray1::from_slice(py, &lock(params))
+}
+
+/// Replaces a part's params by `values`, as many as before (`what` names the part's type).
+fn replace_params(params: &compiled::Source, values: &Bound<'_, PyAny>, what: &str) -> PyResult<()> {
+    let len = lock(params).len();
+    let values = params_values(values, what, Some(len))?;
+    *lock(params) = values;
+    Ok(())
+}
+
 /// `obj` as 1-D params (of `len` values when given).
 fn params_values(obj: &Bound<'_, PyAny>, what: &str, len: Option<usize>) -> PyResult<Vec<f32>> {
     let (data, shape) = arrays::to_f32(obj, &format!("{what}.params"))?;
@@ -270,17 +283,14 @@ impl PyDynamics {
     /// Python part).
     #[getter]
     fn get_params<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
-        PyArray1::from_slice(py, &lock(&self.params))
+        params_array(py, &self.params)
     }
 
     /// Sets the params (as many values as before) for the solves that start after this call,
     /// in every controller built with this part.
     #[setter]
     fn set_params(&self, values: &Bound<'_, PyAny>) -> PyResult<()> {
-        let len = lock(&self.params).len();
-        let values = params_values(values, "Dynamics", Some(len))?;
-        *lock(&self.params) = values;
-        Ok(())
+        replace_params(&self.params, values, "Dynamics")
     }
 }
 
@@ -457,17 +467,14 @@ impl PyCost {
     /// Python part).
     #[getter]
     fn get_params<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
-        PyArray1::from_slice(py, &lock(&self.params))
+        params_array(py, &self.params)
     }
 
     /// Sets the params (as many values as before) for the solves that start after this call,
     /// in every controller built with this part.
     #[setter]
     fn set_params(&self, values: &Bound<'_, PyAny>) -> PyResult<()> {
-        let len = lock(&self.params).len();
-        let values = params_values(values, "Cost", Some(len))?;
-        *lock(&self.params) = values;
-        Ok(())
+        replace_params(&self.params, values, "Cost")
     }
 }
 
