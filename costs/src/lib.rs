@@ -13,7 +13,7 @@
 //! | [`ControlEffort`] | `sum_t sum_j w_j u_j^2` | `control_effort` |
 //! | [`StateTracking`] | `sum_t sum_i w_i (x_i - r_{t,i})^2` plus a terminal term (any state components; angles wrapped) | `state_tracking` |
 //! | [`ControlTracking`] | `sum_t sum_j w_j (u_j - r_j)^2` | `control_tracking` |
-//! | [`ControlRate`] | `sum_t sum_j w_j (u_{t,j} - u_{t-1,j})^2`, the model wrapped in `WithControlChange` | `control_rate` |
+//! | [`ControlRate`] | `sum_t sum_j w_j (u_{t,j} - u_{t-1,j})^2`, the first change against the command applied last (any model) | `control_rate` |
 //! | [`Costmap`] | `w sum_t c(p_t)`, `c` the bilinear value of an occupancy grid (optionally inflated) loaded from a ROS `map_server` map | `costmap` |
 //! | [`NavigationFunction`] | `w sum_t n(p_t)`, `n` the bilinear value of the cost-to-go to a goal over an occupancy grid (shortest paths through the cells a robot of a given clearance fits in) | `navigation` |
 //! | [`StateLimits`] | `w sum_t sum_i (max(0, x_i - hi_i)^2 + max(0, lo_i - x_i)^2)` | `state_limits` |

@@ -1,5 +1,5 @@
-//! A model whose state also carries the control applied last and its change, for
-//! control-rate costs.
+//! A model whose state also carries the control applied last and its change, for parts that
+//! read them from the state.
 
 use mppi::gpu::GpuForm;
 use mppi::{Batch, BatchMut, ConfigError, Dynamics, DynamicsSpec, WgslCode, WgslData};
@@ -8,8 +8,10 @@ use serde::{Deserialize, Serialize};
 /// Wraps a model so that its state ends with the control applied last and its change from
 /// the one before: state `(x, u_last, du)` of `nx + 2 nu` components, the same controls. A
 /// step under `u` advances `x` with the wrapped model, sets `du = u - u_last` and then
-/// `u_last = u`; `mppi_costs::ControlRate` penalises `du`. A solve starts from the state,
-/// the command applied last, and zeros (or the last change).
+/// `u_last = u`. A solve starts from the state, the command applied last, and zeros (or the
+/// last change). A cost of the change needs no wrapper: `mppi_costs::ControlRate` reads it
+/// from the rollout (`mppi::Batch::previous`); this one is for parts (or a log) that want the
+/// control as state.
 ///
 /// The WGSL twin calls the wrapped model's step on the whole state, so that step must leave
 /// the components beyond its own untouched (every built-in model's does: it starts from a

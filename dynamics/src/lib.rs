@@ -8,7 +8,8 @@
 //! - [`Pendulum`]: state (theta, omega) from upright, control the torque.
 //! - [`CartPole`]: state (x, x', theta, theta') from upright, control the force on the cart.
 //! - [`WithControlChange`]: any of them with the control applied last and its change
-//!   appended to the state, for control-rate (smoothness) costs.
+//!   appended to the state, for parts that read them from the state (`ControlRate` reads the
+//!   change from the rollout and needs no wrapper).
 //!
 //! Each model has a WGSL twin and a serialisable spec, its `kind` the model's name
 //! (`unicycle`, `kinematic_bicycle`, `double_integrator`, `pendulum`, `cart_pole`,

@@ -48,7 +48,7 @@ pub(crate) fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
 pub struct Lent {
     workspace: Mutex<Workspace>,
     /// Addresses of the workspace's batch buffers, fixed for its life.
-    buffers: [Range<usize>; 2],
+    buffers: [Range<usize>; 3],
 }
 
 impl Lent {

@@ -9,6 +9,9 @@
 // gradient, noise spread, log-normal factor, FIR taps and their scales, knot terms.
 @group(0) @binding(1) var<storage, read> solve: array<f32>;
 @group(0) @binding(3) var<storage, read_write> costs: array<f32>;
+// The clipped controls of the step before the one being costed (at the first step, the command
+// applied last): the parts' functions may read it, as Batch::previous on the CPU.
+var<private> mppi_previous_control: Control;
 
 // The (normal-log-normal) pair at one counter with the solve's generator (chosen when the
 // kernel is assembled): Draws::at in mppi's draws.rs.
@@ -158,6 +161,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         x[i] = solve[STATE_AT + i];
     }
     var finite = finite_state(x);
+    for (var ch = 0u; ch < NU; ch++) {
+        mppi_previous_control[ch] = mppi_clip(solve[PREVIOUS_AT + ch], solve[MIN_AT + ch], solve[MAX_AT + ch]);
+    }
     var previous: Control;
     var control_cost = 0.0f;
     let after = (job.flags & AFTER_EACH_CONTROL) != 0u;
@@ -177,6 +183,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             x = mppi_model_step(x, u);
             finite = finite && finite_state(x);
         }
+        mppi_previous_control = u;
     }
     var total = mppi_costs_total(x);
     if (job.flags & CONTROL_COST) != 0u {

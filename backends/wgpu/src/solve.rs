@@ -1,5 +1,5 @@
 //! The solve buffer of the rollout kernel: state, nominal, bounds, noise factor, control-cost
-//! gradient, noise spread and draw parameters, at offsets that the kernel header receives from
+//! gradient, noise spread, draw parameters and the command applied last, at offsets that the kernel header receives from
 //! here.
 
 use std::fmt::Write;
@@ -22,7 +22,7 @@ impl SolveLayout {
     }
 
     /// Each section's WGSL offset name and length in floats, in buffer order.
-    fn sections(&self) -> [(&'static str, usize); 11] {
+    fn sections(&self) -> [(&'static str, usize); 12] {
         let Self { nx, nu, horizon } = *self;
         [
             ("STATE_AT", nx),
@@ -43,6 +43,8 @@ impl SolveLayout {
             ("TAP_SCALE_AT", horizon),
             // Per step, four knot indices (as floats) then their four weights.
             ("KNOTS_AT", horizon * 8),
+            // The command applied last, the controls before the first step's.
+            ("PREVIOUS_AT", nu),
         ]
     }
 
@@ -87,6 +89,7 @@ impl SolveLayout {
             fir.map(|f| f.0),
             fir.map(|f| f.1),
             knots,
+            Some(job.previous_command),
         ];
         out.clear();
         out.resize(self.len(), 0.0);
@@ -111,13 +114,14 @@ mod tests {
     #[test]
     fn sections_follow_each_other() {
         let l = SolveLayout::new(3, 2, 4);
-        assert_eq!(l.len(), 3 + 8 + 2 + 2 + 4 + 8 + 2 + 2 + 4 + 4 + 32);
+        assert_eq!(l.len(), 3 + 8 + 2 + 2 + 4 + 8 + 2 + 2 + 4 + 4 + 32 + 2);
         assert_eq!(
             l.wgsl(),
             "const STATE_AT: u32 = 0u;\nconst NOMINAL_AT: u32 = 3u;\nconst MIN_AT: u32 = 11u;\n\
              const MAX_AT: u32 = 13u;\nconst FACTOR_AT: u32 = 15u;\nconst GRADIENT_AT: u32 = 19u;\n\
              const SPREAD_AT: u32 = 27u;\nconst LOG_NORMAL_AT: u32 = 29u;\nconst TAPS_AT: u32 = 31u;\n\
-             const TAP_SCALE_AT: u32 = 35u;\nconst KNOTS_AT: u32 = 39u;\n"
+             const TAP_SCALE_AT: u32 = 35u;\nconst KNOTS_AT: u32 = 39u;\n\
+             const PREVIOUS_AT: u32 = 71u;\n"
         );
     }
 }

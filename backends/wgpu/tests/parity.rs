@@ -13,7 +13,7 @@ use mppi_costs::{
     PathForm, PgifConfig, PredictedClearanceConfig, PredictionUncertainty, StandingAgents, StateLimits, StateTracking,
     TerminalGoal,
 };
-use mppi_dynamics::{CartPole, DoubleIntegrator, KinematicBicycle, Pendulum, Unicycle, WithControlChange};
+use mppi_dynamics::{CartPole, DoubleIntegrator, KinematicBicycle, Pendulum, Unicycle};
 use mppi_wgpu::{Gpu, WgpuBackend};
 
 /// The device, or `None` when there is none and the run says to skip (`MPPI_SKIP_GPU=1`).
@@ -373,12 +373,11 @@ fn cart_pole() -> Problem {
     tracking(Problem::new(CartPole::default()), vec![vec![0.0; 4]], vec![2], 1, 6.0)
 }
 
-/// The double integrator carrying its last control and its change, with a control-rate term.
+/// The double integrator with a control-rate term, which reads the step before's controls.
 fn smooth_double_integrator() -> Problem {
-    let reference = vec![vec![2.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]];
     tracking(
-        Problem::new(WithControlChange::new(DoubleIntegrator)),
-        reference,
+        Problem::new(DoubleIntegrator),
+        vec![vec![2.0, 1.0, 0.0, 0.0]],
         vec![],
         2,
         1.5,
@@ -406,13 +405,12 @@ fn new_models_and_costs_agree() {
     );
     compare(&gpu, "pendulum", config(3.0, 1), pendulum, &[pi, 0.0], 4);
     compare(&gpu, "cart-pole", config(10.0, 1), cart_pole, &[0.0, 0.0, pi, 0.0], 4);
-    let start = [0.0, 0.0, 0.0, 0.0, 0.5, -0.5, 0.0, 0.0];
     compare(
         &gpu,
         "control rate",
         config(1.0, 2),
         smooth_double_integrator,
-        &start,
+        &[0.0, 0.0, 0.5, -0.5],
         4,
     );
 }

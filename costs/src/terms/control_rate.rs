@@ -1,6 +1,5 @@
 //! Quadratic control rate (smoothness), diagonal weights.
 
-use mppi::error::ensure;
 use mppi::gpu::GpuForm;
 use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
@@ -8,9 +7,11 @@ use serde::{Deserialize, Serialize};
 /// `sum_t sum_j weights[j] (u_{t,j} - u_{t-1,j})^2`: penalises changes of the control from one
 /// step to the next, the first against the command applied last.
 ///
-/// The change is read from the last `nu` state components, so the model must carry it: wrap
-/// it in `mppi_dynamics::WithControlChange` (`kind = "with_control_change"`) and start each
-/// solve from the state, the command applied last and zeros.
+/// The change is read from the rollout itself ([`Batch::previous`]): any model, its state as
+/// it is. A solve's first step is priced against the command the last solve returned (the
+/// initial control before the first solve); a caller that applied another one tells the
+/// controller with `Controller::set_applied_command`. Outside a rollout (a batch without the
+/// step before's controls) the term adds nothing.
 ///
 /// Most of the term is paid by the sampling noise (about `2 sigma_j^2` per channel and point
 /// for white noise), so a weight too high for the temperature makes the solves degenerate
@@ -19,13 +20,11 @@ use serde::{Deserialize, Serialize};
 ///
 /// **With the library default's Savitzky-Golay smoothing on, this term adds little.** On the
 /// cart-pole held upright from a 0.3 rad tilt by `StateTracking` (K = 512, T = 25 at 0.05 s,
-/// lambda 10, sigma 2 N, 8 s, noise seeds 1 to 5; `cargo test -p mppi-tests --test
+/// lambda 10, sigma 2 N, 8 s, noise seeds 1 to 5; `cargo test --release -p mppi-tests --test
 /// control_rate -- --nocapture`), the mean |du| of the executed commands is 1.55 N per step
 /// with neither, 0.63 N with this term at weight 0.2, 0.25 N with Savitzky-Golay alone and
-/// 0.24 N with both (-4 %); at weight 0.5 it is 0.28 N with Savitzky-Golay, 48 of 800 solves
-/// degenerate. Use it where the smoothing is off (a noise that must stay white, an update
-/// rule without it), or for changes inside the plan that the filter does not see.
-///
+/// 0.24 N with both (-4 %). Use it where the smoothing is off (a noise that must stay white,
+/// an update rule without it), or for changes inside the plan that the filter does not see.
 /// ```
 /// use mppi_costs::ControlRate;
 /// let smooth = ControlRate { weights: vec![0.5, 2.0] };
@@ -47,27 +46,23 @@ impl Cost for ControlRate {
         crate::check_weights("control_rate.weights", &self.weights)
     }
 
-    fn check_dims(&self, state_dim: usize, control_dim: usize) -> Result<(), ConfigError> {
+    fn check_dims(&self, _state_dim: usize, control_dim: usize) -> Result<(), ConfigError> {
         mppi::error::ensure_dim(
             "control_rate.weights (control channels)",
             control_dim,
             self.weights.len(),
-        )?;
-        ensure(
-            state_dim > 2 * control_dim,
-            "control_rate.state_dim",
-            state_dim,
-            "needs the last control and its change at the end of the state (wrap the model in WithControlChange)",
         )
     }
 
-    fn running(&self, _point: usize, state: &Batch<'_>, _control: &Batch<'_>, acc: &mut [f32]) {
-        let change = state.dim() - self.weights.len();
+    fn running(&self, _point: usize, _state: &Batch<'_>, control: &Batch<'_>, acc: &mut [f32]) {
+        let Some(previous) = control.previous() else { return };
         for (j, &w) in self.weights.iter().enumerate() {
+            let (now, before) = (control.column(j), previous.column(j));
             mppi::math::vectorized(
                 #[inline(always)]
                 || {
-                    for (a, &du) in acc.iter_mut().zip(state.column(change + j)) {
+                    for ((a, &u), &v) in acc.iter_mut().zip(now).zip(before) {
+                        let du = u - v;
                         *a += w * du * du;
                     }
                 },
@@ -102,16 +97,20 @@ mod tests {
     use super::*;
 
     #[test]
-    fn weighted_squared_changes() {
+    fn weighted_squared_changes_from_the_step_before() {
         let cost = ControlRate {
             weights: vec![2.0, 0.5],
         };
-        cost.check_dims(5, 2).unwrap();
-        // Two rollouts; state (x, u_last0, u_last1, du0, du1) with changes (2, 2) and (0, -2):
-        // 2 (2)^2 + 0.5 (2)^2 = 10; 0 + 0.5 (-2)^2 = 2.
-        let state = [9.0, 9.0, 5.0, 5.0, 5.0, 5.0, 2.0, 0.0, 2.0, -2.0];
+        cost.check_dims(1, 2).unwrap();
+        // Two rollouts, controls (u0, u1) now (5, 3) and (1, -1), the step before (3, 1) and
+        // (1, 1): 2 (2)^2 + 0.5 (2)^2 = 10; 0 + 0.5 (-2)^2 = 2.
+        let (now, before) = ([5.0, 1.0, 3.0, -1.0], [3.0, 1.0, 1.0, 1.0]);
+        let control = Batch::new(&now, 2).with_previous(Batch::new(&before, 2));
         let mut acc = [0.0; 2];
-        cost.running(0, &Batch::new(&state, 2), &Batch::new(&[0.0; 4], 2), &mut acc);
+        cost.running(0, &Batch::new(&[9.0, 9.0], 2), &control, &mut acc);
+        assert_eq!(acc, [10.0, 2.0]);
+        // Without the step before (outside a rollout) the term adds nothing.
+        cost.running(0, &Batch::new(&[9.0, 9.0], 2), &Batch::new(&now, 2), &mut acc);
         assert_eq!(acc, [10.0, 2.0]);
     }
 
@@ -122,10 +121,8 @@ mod tests {
         };
         assert_eq!(bad.validate().unwrap_err().field(), Some("control_rate.weights[1]"));
         let cost = ControlRate { weights: vec![1.0] };
-        assert_eq!(
-            cost.check_dims(2, 1).unwrap_err().field(),
-            Some("control_rate.state_dim")
-        );
-        assert!(cost.check_dims(5, 2).is_err());
+        let wrong = cost.check_dims(2, 2).unwrap_err().to_string();
+        assert!(wrong.contains("control_rate.weights (control channels)"), "{wrong}");
+        cost.check_dims(1, 1).unwrap();
     }
 }

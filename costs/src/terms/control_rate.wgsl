@@ -1,14 +1,14 @@
-// WGSL twin of ControlRate: data = the weights (NU f32); the last NU state components hold the
-// change of the control (see WithControlChange).
+// WGSL twin of ControlRate: data = the weights (NU f32); the change is against the step before's
+// controls, which the rollout kernel keeps in mppi_previous_control.
 fn control_rate_initial(base: u32) -> f32 {
     return 0.0f;
 }
 
 fn control_rate_running(base: u32, point: u32, x: State, u: Control, acc: f32) -> f32 {
     var a = acc;
-    var s = x;
+    var now = u;
     for (var j = 0u; j < NU; j++) {
-        let du = s[NX - NU + j];
+        let du = now[j] - mppi_previous_control[j];
         a += mppi_f32(base + j) * du * du;
     }
     return a;

@@ -82,6 +82,8 @@ struct Plan {
     /// Per-channel scale of the noise: the rule's refit spread (CEM's), ones for the others.
     spread: Vec<f32>,
     nominal: Vec<f32>,
+    /// The command applied last (the initial control before the first solve).
+    applied: Vec<f32>,
     /// `gamma Sigma^-1 u_t` per step, refreshed before each evaluation.
     control_cost_gradient: Vec<f32>,
     /// `None`: the nominal is per step.
@@ -108,6 +110,7 @@ impl Plan {
             problem,
             state,
             nominal: &self.nominal,
+            previous_command: &self.applied,
             sampling: key.map(|key| Sampling {
                 key,
                 layout: self.layout,
@@ -229,6 +232,7 @@ impl<B: Backend> Controller<B> {
                 shape,
                 spread: vec![1.0; nu],
                 nominal,
+                applied: initial,
                 control_cost_gradient: vec![0.0; t * nu],
                 knots,
                 config,
@@ -423,6 +427,32 @@ impl<B: Backend> Controller<B> {
         Ok(())
     }
 
+    /// Tells the next solve which command was applied last, when it is not the one the last
+    /// solve returned (a safety filter changed it, or the robot stopped): the change of the
+    /// control that costs such as `ControlRate` price at the first step is taken from it (see
+    /// [`Batch::previous`]). Each solve sets it to its own command; before the first, and after
+    /// [`Controller::reset`], it is the initial control. Length `channels`, finite.
+    ///
+    /// ```
+    /// use mppi::{Controller, FnCost, FnDynamics, MppiConfig, Problem, SerialBackend};
+    /// let model = FnDynamics::new("integrator", 1, 1, |x: &mut [f32], u: &[f32], dt| x[0] += u[0] * dt).unwrap();
+    /// let problem = Problem::new(model).with_cost(FnCost::new("to one", |x: &[f32], _, _| (x[0] - 1.0).powi(2)));
+    /// let mut ctrl = Controller::new(MppiConfig::for_bounds(&[-1.0], &[1.0]), problem, SerialBackend::default()).unwrap();
+    /// ctrl.set_applied_command(&[0.25]).unwrap();
+    /// assert!(ctrl.set_applied_command(&[0.25, 0.0]).is_err(), "one channel");
+    /// ```
+    pub fn set_applied_command(&mut self, command: &[f32]) -> Result<(), ConfigError> {
+        crate::error::ensure_dim("applied command length", self.plan.applied.len(), command.len())?;
+        crate::error::ensure(
+            command.iter().all(|u| u.is_finite()),
+            "applied command",
+            command,
+            "must be finite",
+        )?;
+        self.plan.applied.copy_from_slice(command);
+        Ok(())
+    }
+
     /// Back to the initial nominal (on knots, every knot the initial control) and solve index 0
     /// (a new episode with the same seed).
     pub fn reset(&mut self) {
@@ -435,6 +465,7 @@ impl<B: Backend> Controller<B> {
         if let Some(s) = self.smoother.as_mut() {
             s.reset(&initial);
         }
+        self.plan.applied = initial;
         self.solve_index = 0;
         self.clock = 0.0;
         self.draw_index = 0;
@@ -575,6 +606,7 @@ impl<B: Backend> Controller<B> {
         if let Some(s) = self.smoother.as_mut() {
             s.push_command(self.report.command());
         }
+        self.plan.applied.copy_from_slice(self.report.command());
         if self.plan.config.shift_nominal {
             self.plan.shift_nominal();
         }

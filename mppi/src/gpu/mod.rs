@@ -18,6 +18,9 @@
 //!   a part with [`DeviceData`] (large data such as a map, from
 //!   [`GpuForm::device_data`]) reads it at `device_data[mppi_device_base + i]`; the
 //!   kernel sets `mppi_device_base` before it calls the part's functions;
+//! - `var<private> mppi_previous_control: Control;`: in a cost's `p_running`, the clipped
+//!   controls of the step before (at the first step, the command applied last), the twin of
+//!   [`crate::Batch::previous`];
 //! - the math twin ([`MATH`]: `mppi_exp`, `mppi_ln`, `mppi_sincos` returning `(sin, cos)`,
 //!   `mppi_sincos_turns`, `mppi_clip`) and the noise twin ([`NOISE`]) with the solve's
 //!   generator as `mppi_generator_pair(key, counter)` ([`noise_generator`]).

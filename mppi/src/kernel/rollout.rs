@@ -31,6 +31,9 @@ pub struct RolloutJob<'a> {
     pub state: &'a [f32],
     /// Nominal controls, time-major (`horizon * channels`).
     pub nominal: &'a [f32],
+    /// The command applied last, before the first of the horizon's controls: the controls of
+    /// "the step before" the first step (see [`Batch::previous`]), clipped to the bounds.
+    pub previous_command: &'a [f32],
     /// Noise around the nominal; `None` evaluates the nominal itself.
     pub sampling: Option<Sampling<'a>>,
     /// Control-cost gradient `gamma Sigma^-1 u_t` per step (time-major), if the term is on.
@@ -53,6 +56,8 @@ pub struct Workspace {
     capacity: usize,
     state: Vec<f32>,
     control: Vec<f32>,
+    /// The controls of the step before; swapped with `control` after each step.
+    previous: Vec<f32>,
     /// AR(1) state of the noise per channel.
     noise: Vec<f32>,
     acc: Vec<f32>,
@@ -71,6 +76,7 @@ impl Workspace {
             capacity,
             state: vec![0.0; d.state_dim() * capacity],
             control: vec![0.0; d.control_dim() * capacity],
+            previous: vec![0.0; d.control_dim() * capacity],
             noise: vec![0.0; d.control_dim() * capacity],
             acc: vec![0.0; problem.costs().len() * capacity],
             control_cost: vec![0.0; capacity],
@@ -114,12 +120,12 @@ impl Workspace {
         }
     }
 
-    /// The state and control buffers, the memory every [`Batch`] the kernel gives the parts
+    /// The state buffer and the two control buffers (a step's and the step's before), the memory every [`Batch`] the kernel gives the parts
     /// points into (a chunk of `len` rollouts uses their first `dim * len` values). They keep
     /// their addresses for the workspace's life, so a backend that lends views of the batches
     /// can tell its own memory from another's.
-    pub fn batch_buffers(&self) -> [&[f32]; 2] {
-        [&self.state, &self.control]
+    pub fn batch_buffers(&self) -> [&[f32]; 3] {
+        [&self.state, &self.control, &self.previous]
     }
 
     /// Largest chunk these buffers hold.
@@ -315,7 +321,15 @@ impl RolloutJob<'_> {
         let finite = &mut ws.finite[..n];
         finite.fill(0.0);
         flag_non_finite(state, finite);
-        let control = &mut ws.control[..nu * n];
+        // Two control buffers trade places after each step, so the step before's stay readable.
+        let (mut control, mut previous) = (&mut ws.control[..nu * n], &mut ws.previous[..nu * n]);
+        for (ch, column) in previous.chunks_exact_mut(n).enumerate() {
+            column.fill(clip(
+                self.previous_command[ch],
+                self.control_min[ch],
+                self.control_max[ch],
+            ));
+        }
         let last_noise = &mut ws.noise[..nu * n];
         let control_cost = &mut ws.control_cost[..n];
         control_cost.fill(0.0);
@@ -323,14 +337,18 @@ impl RolloutJob<'_> {
         for (column, term) in acc.chunks_exact_mut(n).zip(terms) {
             column.fill(term.initial());
         }
-        let cost_point =
-            |t: usize, state: &[f32], control: &[f32], acc: &mut [f32], observe: &mut dyn FnMut(usize, &Batch<'_>)| {
-                let (xs, us) = (Batch::new(state, n), Batch::new(control, n));
-                observe(t, &xs);
-                for (term, a) in terms.iter().zip(acc.chunks_exact_mut(n)) {
-                    term.running(t, &xs, &us, a);
-                }
-            };
+        let cost_point = |t: usize,
+                          state: &[f32],
+                          [control, previous]: [&[f32]; 2],
+                          acc: &mut [f32],
+                          observe: &mut dyn FnMut(usize, &Batch<'_>)| {
+            let xs = Batch::new(state, n);
+            let us = Batch::new(control, n).with_previous(Batch::new(previous, n));
+            observe(t, &xs);
+            for (term, a) in terms.iter().zip(acc.chunks_exact_mut(n)) {
+                term.running(t, &xs, &us, a);
+            }
+        };
         let keep = !ws.history.is_empty();
         for t in 0..self.horizon {
             self.fill_controls(first, t, control, last_noise, n);
@@ -341,7 +359,7 @@ impl RolloutJob<'_> {
             self.accumulate_control_cost(t, control, control_cost, n);
             match self.points {
                 RolloutPoints::FromCurrent => {
-                    cost_point(t, state, control, acc, &mut observe);
+                    cost_point(t, state, [control, previous], acc, &mut observe);
                     if t + 1 < self.horizon {
                         dynamics.step(&mut BatchMut::new(state, n), &Batch::new(control, n), self.dt);
                         flag_non_finite(state, finite);
@@ -350,9 +368,10 @@ impl RolloutJob<'_> {
                 RolloutPoints::AfterEachControl => {
                     dynamics.step(&mut BatchMut::new(state, n), &Batch::new(control, n), self.dt);
                     flag_non_finite(state, finite);
-                    cost_point(t, state, control, acc, &mut observe);
+                    cost_point(t, state, [control, previous], acc, &mut observe);
                 }
             }
+            std::mem::swap(&mut control, &mut previous);
         }
         let final_state = Batch::new(state, n);
         for (term, a) in terms.iter().zip(acc.chunks_exact_mut(n)) {
@@ -575,6 +594,7 @@ mod tests {
                     problem: &problem,
                     state: &[0.0],
                     nominal: &nominal,
+                    previous_command: &[0.0; 3],
                     sampling: Some(Sampling {
                         key: NoiseKey::new(3, 1).with_generator(generator),
                         layout: NoiseLayout::new(4, 6, 3).unwrap(),
@@ -631,6 +651,7 @@ mod tests {
             problem: &problem,
             state: &[0.0],
             nominal: &[0.1; 7],
+            previous_command: &[0.0; 1],
             sampling: Some(Sampling {
                 key,
                 layout,
@@ -689,6 +710,7 @@ mod tests {
                 problem: &problem,
                 state: &[0.0],
                 nominal: &[0.5; 6],
+                previous_command: &[0.0; 2],
                 sampling: Some(Sampling {
                     key: NoiseKey::new(1, 0),
                     layout: NoiseLayout::new(1, 3, 2).unwrap(),
@@ -718,10 +740,11 @@ mod tests {
     }
 
     /// Every batch the kernel gives the parts lies in [`Workspace::batch_buffers`]: states in
-    /// the first, controls in the second, whatever the chunk's length.
+    /// the first, a step's controls and the step before's in the other two, whatever the
+    /// chunk's length.
     #[test]
     fn batches_lie_in_the_batch_buffers() {
-        type Ranges = Vec<[std::ops::Range<usize>; 2]>;
+        type Ranges = Vec<[std::ops::Range<usize>; 3]>;
         fn range(b: &Batch<'_>) -> std::ops::Range<usize> {
             let s = b.as_slice().as_ptr_range();
             s.start as usize..s.end as usize
@@ -732,7 +755,11 @@ mod tests {
                 "record"
             }
             fn running(&self, _point: usize, state: &Batch<'_>, control: &Batch<'_>, _acc: &mut [f32]) {
-                self.0.lock().unwrap().push([range(state), range(control)]);
+                let previous = control.previous().expect("a step's controls know the step before's");
+                self.0
+                    .lock()
+                    .unwrap()
+                    .push([range(state), range(control), range(&previous)]);
             }
         }
         let seen = Arc::new(Mutex::new(Ranges::new()));
@@ -747,6 +774,7 @@ mod tests {
             problem: &problem,
             state: &[0.5, -0.5],
             nominal: &[0.0; 3],
+            previous_command: &[0.0; 1],
             sampling: None,
             control_cost: None,
             control_min: &config.control_min,
@@ -763,9 +791,11 @@ mod tests {
             job.evaluate(0, &mut ws, &mut vec![0.0; n]);
             let seen = seen.lock().unwrap();
             assert_eq!(seen.len(), 3, "one running call per point");
-            for [state, control] in seen.iter() {
+            // The two control buffers trade places after each step.
+            for (t, [state, control, previous]) in seen.iter().enumerate() {
                 assert_eq!((state.start, state.len()), (buffers[0].start, 2 * n * 4));
-                assert_eq!((control.start, control.len()), (buffers[1].start, n * 4));
+                assert_eq!((control.start, control.len()), (buffers[1 + t % 2].start, n * 4));
+                assert_eq!((previous.start, previous.len()), (buffers[2 - t % 2].start, n * 4));
             }
         }
     }

@@ -5,6 +5,8 @@
 pub struct Batch<'a> {
     data: &'a [f32],
     len: usize,
+    /// The same rollouts' controls of the step before, when this batch is a step's controls.
+    previous: Option<&'a [f32]>,
 }
 
 impl<'a> Batch<'a> {
@@ -18,7 +20,42 @@ impl<'a> Batch<'a> {
             "batch of {} values is not a whole number of {len}-rollout columns",
             data.len()
         );
-        Self { data, len }
+        Self {
+            data,
+            len,
+            previous: None,
+        }
+    }
+
+    /// This batch of a step's controls with the same rollouts' controls of the step before
+    /// (see [`Batch::previous`]).
+    ///
+    /// # Panics
+    /// If `previous` has another shape.
+    pub fn with_previous(self, previous: Batch<'a>) -> Self {
+        assert!(
+            previous.len == self.len && previous.data.len() == self.data.len(),
+            "the previous controls' batch has another shape"
+        );
+        Self {
+            previous: Some(previous.data),
+            ..self
+        }
+    }
+
+    /// In a rollout, the controls the step before this batch's (at the first step, the command
+    /// applied last: see `Controller::set_applied_command`), so that a cost can price the change
+    /// of the control; `None` for a batch built anywhere else.
+    ///
+    /// ```
+    /// use mppi::Batch;
+    /// let (now, before) = ([1.0, 3.0], [0.5, 3.0]);
+    /// let control = Batch::new(&now, 2).with_previous(Batch::new(&before, 2));
+    /// assert_eq!(control.previous().unwrap().column(0), &[0.5, 3.0]);
+    /// assert!(Batch::new(&now, 2).previous().is_none());
+    /// ```
+    pub fn previous(&self) -> Option<Batch<'a>> {
+        self.previous.map(|data| Batch::new(data, self.len))
     }
 
     /// Number of rollouts.
@@ -101,6 +138,7 @@ impl<'a> BatchMut<'a> {
         Batch {
             data: self.data,
             len: self.len,
+            previous: None,
         }
     }
 
