@@ -5,7 +5,7 @@ use mppi::gpu::GpuForm;
 use mppi::{Batch, ConfigError, Cost, CostSpec, WgslCode, WgslData};
 use serde::{Deserialize, Serialize};
 
-use crate::terms::{is_convex, polygon_distance, segment_distance};
+use crate::terms::{POLYGON_BLOCK, is_convex, polygon_distances, segment_distance};
 
 /// `weight * sum_t sum_i max(0, margin - d_i(p_t))^2`, with `d_i` the signed distance of the
 /// position to obstacle `i` (negative inside a disc or polygon): zero beyond `margin` of every
@@ -126,9 +126,20 @@ impl Cost for FixedObstacles {
             },
         );
         for polygon in &self.polygons {
-            for ((a, &x), &y) in acc.iter_mut().zip(x).zip(y) {
-                *a += penalty(m, polygon_distance([x, y], polygon));
-            }
+            mppi::math::vectorized(
+                #[inline(always)]
+                || {
+                    let mut distance = [0.0; POLYGON_BLOCK];
+                    let blocks = acc.chunks_mut(POLYGON_BLOCK).zip(x.chunks(POLYGON_BLOCK));
+                    for ((acc, x), y) in blocks.zip(y.chunks(POLYGON_BLOCK)) {
+                        let distance = &mut distance[..acc.len()];
+                        polygon_distances(x, y, polygon, distance);
+                        for (a, &d) in acc.iter_mut().zip(distance.iter()) {
+                            *a += penalty(m, d);
+                        }
+                    }
+                },
+            );
         }
     }
 
@@ -202,6 +213,34 @@ mod tests {
         for (v, e) in v.iter().zip(expected) {
             assert!((v - e).abs() < 1e-5, "{v} vs {e}");
         }
+    }
+
+    /// Polygons are costed in blocks of points, each with the bits of the point alone.
+    #[test]
+    fn polygon_blocks_have_the_bits_of_each_point() {
+        let cost = FixedObstacles {
+            polygons: vec![
+                vec![[0.5, 0.5], [1.0, 0.5], [1.0, 1.0], [0.5, 1.0]],
+                vec![[-1.5, -1.0], [-1.0, 0.0], [-0.5, -1.0]],
+            ],
+            ..FixedObstacles::new(100.0, 0.3)
+        };
+        // 150 rollouts: two whole blocks and a rest, around and inside both polygons.
+        let n = 150;
+        let state: Vec<f32> = (0..2 * n).map(|i| (i as f32 * 0.37).sin() * 1.6).collect();
+        let mut acc = vec![0.0; n];
+        cost.running(0, &Batch::new(&state, n), &Batch::new(&vec![0.0; n], n), &mut acc);
+        for (k, a) in acc.iter().enumerate() {
+            let p = [state[k], state[n + k]];
+            let one: f32 = cost.polygons.iter().fold(0.0, |sum, polygon| {
+                sum + penalty(0.3, crate::terms::polygon_distance(p, polygon))
+            });
+            assert_eq!(a.to_bits(), one.to_bits(), "rollout {k} at {p:?}");
+        }
+        assert!(
+            acc.iter().filter(|&&a| a > 0.0).count() > 10,
+            "points near the polygons"
+        );
     }
 
     #[test]

@@ -34,19 +34,43 @@ pub fn segment_distance(p: [f32; 2], a: [f32; 2], b: [f32; 2]) -> f32 {
 /// assert_eq!(polygon_distance([5.0, 6.0], &square), 5.0);
 /// ```
 pub fn polygon_distance(p: [f32; 2], vertices: &[[f32; 2]]) -> f32 {
-    let (mut distance, mut min_cross, mut max_cross) = (f32::INFINITY, f32::INFINITY, f32::NEG_INFINITY);
+    let mut distance = [0.0];
+    polygon_distances(&[p[0]], &[p[1]], vertices, &mut distance);
+    distance[0]
+}
+
+/// Most points [`polygon_distances`] takes at once.
+pub const POLYGON_BLOCK: usize = 64;
+
+/// [`polygon_distance`] of each point `(x[k], y[k])` into `out[k]`, edges outside and points
+/// inside (a loop the compiler vectorises), the same bits as one point at a time.
+///
+/// # Panics
+/// If the slices differ in length or hold more than [`POLYGON_BLOCK`] points.
+#[inline(always)]
+pub fn polygon_distances(x: &[f32], y: &[f32], vertices: &[[f32; 2]], out: &mut [f32]) {
+    let n = out.len();
+    assert!(
+        x.len() == n && y.len() == n && n <= POLYGON_BLOCK,
+        "a block of up to {POLYGON_BLOCK} points"
+    );
+    let (mut low, mut high) = ([f32::INFINITY; POLYGON_BLOCK], [f32::NEG_INFINITY; POLYGON_BLOCK]);
+    out.fill(f32::INFINITY);
     for (i, &a) in vertices.iter().enumerate() {
         let b = vertices[(i + 1) % vertices.len()];
-        distance = distance.min(segment_distance(p, a, b));
-        let cross = (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
-        min_cross = min_cross.min(cross);
-        max_cross = max_cross.max(cross);
+        for k in 0..n {
+            let p = [x[k], y[k]];
+            out[k] = out[k].min(segment_distance(p, a, b));
+            let cross = (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
+            low[k] = low[k].min(cross);
+            high[k] = high[k].max(cross);
+        }
     }
     // Inside a convex polygon the point is on the same side of every edge.
-    if min_cross >= 0.0 || max_cross <= 0.0 {
-        -distance
-    } else {
-        distance
+    for k in 0..n {
+        if low[k] >= 0.0 || high[k] <= 0.0 {
+            out[k] = -out[k];
+        }
     }
 }
 

@@ -20,7 +20,7 @@ pub use control_effort::ControlEffort;
 pub use control_rate::ControlRate;
 pub use control_tracking::ControlTracking;
 pub use fixed_obstacles::FixedObstacles;
-pub use geometry::{doubled_area, is_convex, polygon_distance, segment_distance};
+pub use geometry::{POLYGON_BLOCK, doubled_area, is_convex, polygon_distance, polygon_distances, segment_distance};
 pub use goal::GoalDistance;
 pub use path::{PathDeviation, PathForm};
 pub use pgif::{Field, Pgif, PgifConfig, PredictionUncertainty, StandingAgents};
