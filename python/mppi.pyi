@@ -27,6 +27,7 @@ __all__ = [
     "run_benchmark",
     "run_replay",
     "run_safety_filter",
+    "step_model",
 ]
 
 _F32 = npt.NDArray[np.float32]
@@ -267,6 +268,12 @@ def run_safety_filter(
     """Runs the safety-filter benchmark as `safety-filter` does (each method `"unfiltered"`
     and `"filtered"`, the built-in filter with the fields of `filter`): `{"records": [...],
     "summaries": [...]}`, and with `shard` `"shard_file"`."""
+
+def step_model(dynamics: _Spec, state: _ArrayLike, control: _ArrayLike, dt: float) -> _F32:
+    """The state after `dt` seconds under `control` by the built-in model of the `dynamics`
+    dict (the controller's own equations): one state `(nx,)` under one control `(nu,)`, or
+    `(K, nx)` states under `(K, nu)` controls, row by row; raises `ValueError` for a bad spec,
+    shape or `dt`."""
 
 def merge_safety_filter(shards: Sequence[Union[str, os.PathLike[str]]]) -> dict[str, Any]:
     """Merges every shard of one safety-filter run into its records and summaries, the same

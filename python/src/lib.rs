@@ -1,6 +1,6 @@
 //! The MPPI framework as a Python module (`import mppi`): a controller from built-in parts
 //! given as dicts or a TOML file, or from Python-written dynamics and costs; NumPy arrays in
-//! and out; the paper benchmark's, the ablation study's and the safety-filter benchmark's
+//! and out; built-in models stepped on their own; the paper benchmark's, the ablation study's and the safety-filter benchmark's
 //! runs, shards and merges as plain data; the ETH/UCY recordings, predictor evaluation and
 //! replay benchmark (shards and merges too). See `docs/python.md`.
 
@@ -13,6 +13,7 @@ mod compiled;
 mod controller;
 mod errors;
 mod interrupt;
+mod models;
 mod parts;
 mod recordings;
 mod spec;
@@ -26,6 +27,7 @@ fn mppi(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<parts::PyDynamics>()?;
     m.add_class::<parts::PyCost>()?;
     m.add("SolveError", m.py().get_type::<errors::SolveError>())?;
+    m.add_function(wrap_pyfunction!(models::step_model, m)?)?;
     m.add_function(wrap_pyfunction!(bench::run_benchmark, m)?)?;
     m.add_function(wrap_pyfunction!(bench::merge_benchmark, m)?)?;
     m.add_function(wrap_pyfunction!(studies::run_ablation, m)?)?;
