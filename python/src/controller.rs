@@ -391,6 +391,14 @@ impl PyController {
         self.core.set_nominal(&data).map_err(errors::config)
     }
 
+    /// Tells the next solve the command applied last, `(control_dim,)`, when it is not the
+    /// one the last solve returned (a filter changed it): a `control_rate` term prices the
+    /// first step's change against it.
+    fn set_applied_command(&mut self, command: &Bound<'_, PyAny>) -> PyResult<()> {
+        let data = to_f32_shaped(command, "command", &[self.core.config().control_dim()])?;
+        self.core.set_applied_command(&data).map_err(errors::config)
+    }
+
     /// Replaces cost term `which` (its index or name) for the next solves with the built-in
     /// term `spec` describes (a dict as in the TOML configs), a compiled `Cost` or, in a
     /// controller built with a Python part, any `Cost`; a bad spec raises `ValueError` and

@@ -149,3 +149,32 @@ def test_through_the_door_of_a_hand_made_map(tmp_path):
     assert np.min(np.hypot(states[:, 0] - 5.0, states[:, 1] - 1.0)) < 0.2, states[-1]
     in_the_wall = (states[:, 0] > 3.0) & (states[:, 0] < 3.2)
     assert np.any(in_the_wall) and np.all((states[in_the_wall, 1] > 3.0) & (states[in_the_wall, 1] < 3.8))
+
+
+def test_a_control_rate_term_needs_no_wrapper_and_takes_the_command_applied_last():
+    model = {"kind": "double_integrator"}
+
+    def rough(rate):
+        # No base: white noise and no smoothing, so the rate term is the only smoother.
+        config = {"samples": 256, "horizon": 20, "dt": 0.1, "temperature": 10.0, "noise_sigma": [0.5, 0.5],
+                  "control_min": [-1.0, -1.0], "control_max": [1.0, 1.0], "seed": 2}
+        ctrl = mppi.Controller(
+            config,
+            model,
+            [
+                {"kind": "state_tracking", "reference": [[3.0, 1.0, 0.0, 0.0]], "weights": [1.0, 1.0, 0.1, 0.1]},
+                {"kind": "control_rate", "weights": [rate, rate]},
+            ],
+        )
+        x, last, change = np.zeros(4, dtype=np.float32), np.zeros(2, dtype=np.float32), 0.0
+        for _ in range(60):
+            u = ctrl.command(x)
+            change += float(np.sum((u - last) ** 2))
+            x, last = mppi.step_model(model, x, u, 0.1), u
+        ctrl.set_applied_command([0.5, -0.5])
+        with pytest.raises(ValueError, match="command"):
+            ctrl.set_applied_command([0.0])
+        return change
+
+    smooth, plain = rough(1.0), rough(0.0)
+    assert smooth < 0.6 * plain, (smooth, plain)
