@@ -415,14 +415,7 @@ impl<B: Backend> Controller<B> {
     /// Replaces the nominal (e.g. with a safety-filtered command); length `horizon * channels`.
     /// On knots the nominal becomes the clipped spline through `nominal`'s least-squares knots.
     pub fn set_nominal(&mut self, nominal: &[f32]) -> Result<(), ConfigError> {
-        crate::error::ensure_dim("nominal length", self.plan.nominal.len(), nominal.len())?;
-        crate::error::ensure(
-            nominal.iter().all(|u| u.is_finite()),
-            "nominal",
-            nominal,
-            "must be finite",
-        )?;
-        self.plan.nominal.copy_from_slice(nominal);
+        copy_finite("nominal", nominal, &mut self.plan.nominal)?;
         self.plan.project_nominal();
         Ok(())
     }
@@ -442,15 +435,7 @@ impl<B: Backend> Controller<B> {
     /// assert!(ctrl.set_applied_command(&[0.25, 0.0]).is_err(), "one channel");
     /// ```
     pub fn set_applied_command(&mut self, command: &[f32]) -> Result<(), ConfigError> {
-        crate::error::ensure_dim("applied command length", self.plan.applied.len(), command.len())?;
-        crate::error::ensure(
-            command.iter().all(|u| u.is_finite()),
-            "applied command",
-            command,
-            "must be finite",
-        )?;
-        self.plan.applied.copy_from_slice(command);
-        Ok(())
+        copy_finite("applied command", command, &mut self.plan.applied)
     }
 
     /// Back to the initial nominal (on knots, every knot the initial control) and solve index 0
@@ -726,4 +711,15 @@ impl<B: Backend> Controller<B> {
         report.temperature = stats.temperature;
         Ok(())
     }
+}
+
+/// Copies `values` into `to` when they are as many and all finite; otherwise an error naming
+/// `what` (its length as `"<what> length"`), `to` unchanged.
+fn copy_finite(what: &str, values: &[f32], to: &mut [f32]) -> Result<(), ConfigError> {
+    if to.len() != values.len() {
+        return crate::error::ensure_dim(&format!("{what} length"), to.len(), values.len());
+    }
+    crate::error::ensure(values.iter().all(|u| u.is_finite()), what, values, "must be finite")?;
+    to.copy_from_slice(values);
+    Ok(())
 }
