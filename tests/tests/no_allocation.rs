@@ -1,7 +1,12 @@
 //! A solve allocates nothing once the controller is built and warmed up (all threads counted).
+//!
+//! Without libtest's harness (`harness = false`): its main thread does its own bookkeeping,
+//! allocating, while a test runs, which a count of every thread would take for the solve's.
 
 use mppi::NoiseSettings;
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::any::Any;
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use mppi::sampling::{Interpolation, NoiseKnots};
@@ -37,11 +42,16 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-fn allocations_in_solves<B: Backend>(backend: B) -> usize {
+fn allocations_in_solves<B: Backend + Send + 'static>(backend: B) -> usize {
     allocations_in_solves_of(MppiConfig::paper(), backend)
 }
 
-fn allocations_in_solves_of<B: Backend>(config: MppiConfig, backend: B) -> usize {
+/// The controllers of the cases counted so far, dropped only at the end: a dropped backend's
+/// pool threads exit on their own time, freeing their thread-locals (which allocates) while a
+/// later case is counted.
+static COUNTED: Mutex<Vec<Box<dyn Any + Send>>> = Mutex::new(Vec::new());
+
+fn allocations_in_solves_of<B: Backend + Send + 'static>(config: MppiConfig, backend: B) -> usize {
     let mut controller = mppi::Controller::new(config, common::paper_problem(true), backend).unwrap();
     controller.record_rollouts(16);
     let agents = common::predictions(&controller, &common::three_pedestrians(), 0.0);
@@ -58,11 +68,12 @@ fn allocations_in_solves_of<B: Backend>(config: MppiConfig, backend: B) -> usize
     run(5, &mut state);
     let before = ALLOCATIONS.load(Ordering::SeqCst);
     run(50, &mut state);
-    ALLOCATIONS.load(Ordering::SeqCst) - before
+    let allocations = ALLOCATIONS.load(Ordering::SeqCst) - before;
+    COUNTED.lock().unwrap().push(Box::new(controller));
+    allocations
 }
 
-#[test]
-fn solves_do_not_allocate() {
+fn main() {
     let before = ALLOCATIONS.load(Ordering::SeqCst);
     std::hint::black_box(vec![0u8; 16]);
     assert!(
@@ -128,4 +139,6 @@ fn solves_do_not_allocate() {
         0,
         "spin backend, fast generator"
     );
+    let cases = COUNTED.lock().unwrap().len();
+    println!("solves allocate nothing: {cases} cases of 50 solves each, every thread counted");
 }

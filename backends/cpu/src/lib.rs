@@ -88,6 +88,9 @@ impl RayonBackend {
             .thread_name(|i| format!("mppi-cpu-{i}"))
             .build()
             .map_err(|e| ConfigError::invalid("backend.threads", threads, e.to_string()))?;
+        // Every thread running before the backend is: a thread's start (its runtime
+        // allocates) never falls into the first solves, however late the system schedules it.
+        pool.broadcast(|_| ());
         Ok(Self {
             pool,
             chunk,

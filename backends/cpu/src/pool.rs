@@ -60,6 +60,8 @@ struct Shared {
     /// Workers that may hold a reference to the task (announced before they load it).
     active: AtomicUsize,
     shutdown: AtomicBool,
+    /// Workers whose thread has started (its runtime set up).
+    started: AtomicUsize,
 }
 
 /// Spins until `ready`, for at most [`SPIN`], then calls `sleep` between checks. The spin
@@ -77,6 +79,7 @@ fn wait_until(ready: impl Fn() -> bool, sleep: impl Fn()) {
 }
 
 fn worker(shared: &Shared) {
+    shared.started.fetch_add(1, SeqCst);
     let mut seen = 0;
     loop {
         wait_until(
@@ -138,6 +141,9 @@ impl Team {
                 .spawn(move || worker(&shared))?;
             team.workers.push(handle);
         }
+        // Every worker running before the team is: a thread's start (its runtime allocates)
+        // never falls into the first solves, however late the system schedules it.
+        wait_until(|| team.shared.started.load(SeqCst) == workers, || thread::sleep(NAP));
         Ok(team)
     }
 
