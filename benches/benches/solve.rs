@@ -164,7 +164,7 @@ fn library_default_solve(c: &mut Criterion) {
         ("default_adaptive", adaptive_config),
     ];
     for (name, config) in variants {
-        let bench = social_nav::config::BenchmarkConfig::paper();
+        let bench = mppi_social::config::BenchmarkConfig::paper();
         let problem = bench.method("pgif").unwrap().problem().unwrap();
         let mut ctrl = Controller::new(config, problem, SerialBackend::default()).unwrap();
         let times: Vec<f32> = ctrl.prediction_times(0.0).collect();

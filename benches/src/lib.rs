@@ -14,9 +14,9 @@ pub mod scalar;
 use mppi::NoiseSettings;
 use mppi::{AgentPredictions, AgentState, Backend, Controller, MppiConfig, NoiseGenerator};
 use mppi_costs::StandingAgents;
-use social_nav::config::BenchmarkConfig;
-use social_nav::episode::motion_models;
-use social_nav::scenario::{Level, generate};
+use mppi_social::config::BenchmarkConfig;
+use mppi_social::episode::motion_models;
+use mppi_social::scenario::{Level, generate};
 
 /// `n` pedestrians of the paper's hard scenes (seed 0 first, then further seeds).
 pub fn pedestrians(n: usize) -> Vec<mppi_predictors::MotionModel> {

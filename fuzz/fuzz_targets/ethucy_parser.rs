@@ -2,14 +2,14 @@
 //! built from it. Any input may be an error; none may panic.
 #![no_main]
 
-use ethucy::eval::{self, Protocol};
-use ethucy::scenarios::{ScenarioKind, ScenarioPlan, SceneGeometry, scenarios};
+use mppi_ethucy::eval::{self, Protocol};
+use mppi_ethucy::scenarios::{ScenarioKind, ScenarioPlan, SceneGeometry, scenarios};
 use libfuzzer_sys::fuzz_target;
 use mppi_predictors::ConstantVelocity;
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };
-    let Ok(dataset) = ethucy::parse(text, "fuzz", 0.4) else {
+    let Ok(dataset) = mppi_ethucy::parse(text, "fuzz", 0.4) else {
         return;
     };
     let protocol = Protocol::default();
@@ -29,7 +29,7 @@ fuzz_target!(|data: &[u8]| {
             assert!(
                 set.scenarios
                     .iter()
-                    .all(|s| s.distance() >= ethucy::scenarios::MIN_DISTANCE)
+                    .all(|s| s.distance() >= mppi_ethucy::scenarios::MIN_DISTANCE)
             );
         }
     }

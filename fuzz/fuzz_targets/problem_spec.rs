@@ -2,12 +2,12 @@
 //! error; none may panic or abort.
 #![no_main]
 
-use config_run::BackendSpec;
+use mppi_problems::config_run::BackendSpec;
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };
-    let Ok(mut spec) = config_run::parse(text, "fuzz") else {
+    let Ok(mut spec) = mppi_problems::config_run::parse(text, "fuzz") else {
         return;
     };
     // A few small steps per input: the fuzzer's time and memory go to variety, not size.
@@ -19,5 +19,5 @@ fuzz_target!(|data: &[u8]| {
             chunk,
         };
     }
-    let _ = config_run::run(&spec, |_| {});
+    let _ = mppi_problems::config_run::run(&spec, |_| {});
 });

@@ -3,10 +3,10 @@
 //! it alone (as shard 0 of 1). Any input may be an error; none may panic.
 #![no_main]
 
-use ethucy::shard::ReplayShardOutput;
+use mppi_ethucy::shard::ReplayShardOutput;
 use libfuzzer_sys::fuzz_target;
-use social_nav::ablation::AblationShardOutput;
-use social_nav::shard::{ShardFile, ShardOutput, Sourced};
+use mppi_social::ablation::AblationShardOutput;
+use mppi_social::shard::{ShardFile, ShardOutput, Sourced};
 
 fuzz_target!(|data: &[u8]| {
     let Some((&kind, rest)) = data.split_first() else { return };
@@ -14,17 +14,17 @@ fuzz_target!(|data: &[u8]| {
     match kind % 3 {
         0 => {
             if let Ok(output) = ShardOutput::from_toml(text, "fuzz") {
-                let _ = social_nav::shard::merge(&[Sourced::new("fuzz", output)]);
+                let _ = mppi_social::shard::merge(&[Sourced::new("fuzz", output)]);
             }
         }
         1 => {
             if let Ok(output) = AblationShardOutput::from_toml(text, "fuzz") {
-                let _ = social_nav::ablation::merge(&[Sourced::new("fuzz", output)]);
+                let _ = mppi_social::ablation::merge(&[Sourced::new("fuzz", output)]);
             }
         }
         _ => {
             if let Ok(output) = ReplayShardOutput::from_toml(text, "fuzz") {
-                let _ = ethucy::shard::merge(&[Sourced::new("fuzz", output)]);
+                let _ = mppi_ethucy::shard::merge(&[Sourced::new("fuzz", output)]);
             }
         }
     }

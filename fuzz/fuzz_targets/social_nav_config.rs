@@ -6,9 +6,9 @@ use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };
-    if let Ok(config) = social_nav::config::BenchmarkConfig::from_toml(text, "fuzz") {
+    if let Ok(config) = mppi_social::config::BenchmarkConfig::from_toml(text, "fuzz") {
         // What parses must print and parse back.
-        let again = social_nav::config::BenchmarkConfig::from_toml(&config.to_toml(), "fuzz again");
+        let again = mppi_social::config::BenchmarkConfig::from_toml(&config.to_toml(), "fuzz again");
         assert!(again.is_ok(), "{again:?}");
     }
 });

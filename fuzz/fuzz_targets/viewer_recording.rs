@@ -4,15 +4,15 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use social_nav::driver::record::EpisodeRecording;
+use mppi_social::driver::record::EpisodeRecording;
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };
     let Ok(recording) = EpisodeRecording::from_json(text) else {
         return;
     };
-    let page = social_nav::viewer::page(&recording);
-    let empty = social_nav::viewer::page(&EpisodeRecording {
+    let page = mppi_social::viewer::page(&recording);
+    let empty = mppi_social::viewer::page(&EpisodeRecording {
         title: String::new(),
         steps: Vec::new(),
         end: None,

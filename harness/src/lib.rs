@@ -4,3 +4,4 @@
 //! follows (docs/contributing.md, "Exit codes").
 
 pub mod exit;
+pub mod testing;

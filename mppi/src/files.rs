@@ -11,10 +11,10 @@
 //! | config files: TOML problem, benchmark, filter and study configs, factor files | 16 MiB | [`MAX_CONFIG_BYTES`] |
 //! | `map_server` map YAML files | 1 MiB | `mppi_costs::map_server::MAX_MAP_YAML_BYTES` |
 //! | PGM images of maps | 2 bytes per cell of the largest grid (2^26 cells) + 16 MiB of header | `mppi_costs::map_server::MAX_IMAGE_BYTES` |
-//! | ETH/UCY annotation files | 256 MiB | `ethucy::data::MAX_FILE_BYTES` |
-//! | shard files of a split run (`--shard`, read by every `merge`) | 256 MiB | `social_nav::shard::MAX_SHARD_BYTES` |
-//! | step recordings (`--record`'s JSON, read by the viewer) | 512 MiB | `social_nav::driver::record::MAX_RECORDING_BYTES` |
-//! | PNG frames the viewer's animation reads back from the browser | 64 MiB | `social_nav::viewer::animation::MAX_FRAME_BYTES` |
+//! | ETH/UCY annotation files | 256 MiB | `mppi_ethucy::data::MAX_FILE_BYTES` |
+//! | shard files of a split run (`--shard`, read by every `merge`) | 256 MiB | `mppi_social::shard::MAX_SHARD_BYTES` |
+//! | step recordings (`--record`'s JSON, read by the viewer) | 512 MiB | `mppi_social::driver::record::MAX_RECORDING_BYTES` |
+//! | PNG frames the viewer's animation reads back from the browser | 64 MiB | `mppi_social::viewer::animation::MAX_FRAME_BYTES` |
 //! | pages: Markdown rewritten in place (`sampling-study --write`), figures' SVG and PNG parts, benchmark estimates (criterion's JSON) | 16 MiB | [`MAX_PAGE_BYTES`] |
 //! | system files (`/proc/meminfo`, `/proc/cpuinfo`) | 1 MiB | [`MAX_SYSTEM_FILE_BYTES`] |
 

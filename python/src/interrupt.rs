@@ -10,7 +10,7 @@ use std::time::Duration;
 
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
-use social_nav::benchmark::Hooks;
+use mppi_social::benchmark::Hooks;
 
 /// How often the calling thread runs Python's signal handlers during a run.
 const POLL: Duration = Duration::from_millis(20);

@@ -4,16 +4,16 @@
 
 use std::path::PathBuf;
 
-use ethucy::benchmark::{ReplayRecord, summarize};
-use ethucy::eval::{self, EvalError, Protocol};
-use ethucy::setup::{DEFAULT_STEPS_PER_METRE, ReplayOptions, ReplaySetup, SetupError};
-use ethucy::shard::ReplayShardOutput;
-use ethucy::{Dataset, LoadError, Pedestrian};
+use mppi_ethucy::benchmark::{ReplayRecord, summarize};
+use mppi_ethucy::eval::{self, EvalError, Protocol};
+use mppi_ethucy::setup::{DEFAULT_STEPS_PER_METRE, ReplayOptions, ReplaySetup, SetupError};
+use mppi_ethucy::shard::ReplayShardOutput;
+use mppi_ethucy::{Dataset, LoadError, Pedestrian};
 use numpy::PyArray1;
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use social_nav::shard::ShardFile;
+use mppi_social::shard::ShardFile;
 
 use crate::arrays::from_f32;
 use crate::bench::plain;
@@ -64,7 +64,7 @@ fn dataset<'py>(py: Python<'py>, data: &Dataset) -> PyResult<Bound<'py, PyDict>>
 #[pyfunction]
 #[pyo3(signature = (path, *, frame_step = 0.4))]
 pub fn load_ethucy<'py>(py: Python<'py>, path: PathBuf, frame_step: f64) -> PyResult<Bound<'py, PyDict>> {
-    let data = py.detach(|| ethucy::load(&path, frame_step)).map_err(load_error)?;
+    let data = py.detach(|| mppi_ethucy::load(&path, frame_step)).map_err(load_error)?;
     dataset(py, &data)
 }
 
@@ -158,7 +158,7 @@ pub fn run_replay<'py>(
         cv_window,
         history,
         filter: filter
-            .then(|| ethucy::setup::filter_config(filter_config.as_deref()))
+            .then(|| mppi_ethucy::setup::filter_config(filter_config.as_deref()))
             .transpose()
             .map_err(crate::errors::config)?,
         pedestrians: pedestrians
@@ -186,8 +186,8 @@ pub fn run_replay<'py>(
 /// `ValueError`.
 #[pyfunction]
 pub fn merge_replay<'py>(py: Python<'py>, shards: Vec<Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyDict>> {
-    let outputs: Vec<social_nav::shard::Sourced<ReplayShardOutput>> = crate::bench::shard_files(&shards)?;
-    let records = ethucy::shard::merge(&outputs).map_err(PyValueError::new_err)?;
+    let outputs: Vec<mppi_social::shard::Sourced<ReplayShardOutput>> = crate::bench::shard_files(&shards)?;
+    let records = mppi_ethucy::shard::merge(&outputs).map_err(PyValueError::new_err)?;
     let run = serde_json::from_str(&outputs[0].output.run)
         .map_err(|e| PyValueError::new_err(format!("merge: the shards' run: {e}")))?;
     replay_results(py, &run, &records)

@@ -7,14 +7,14 @@ use std::path::PathBuf;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use safety_filter::SafetyFilterConfig;
-use safety_filter::benchmark::{self as filtered, Variant};
-use safety_filter::shard::FilterShardOutput;
-use social_nav::ablation::{self, AblationShardOutput, PerceptionMode, StudyPart};
-use social_nav::backend::Backends;
-use social_nav::benchmark::RunPlan;
-use social_nav::cli::reject_duplicates;
-use social_nav::shard::ShardFile;
+use mppi_safety_filter::SafetyFilterConfig;
+use mppi_safety_filter::benchmark::{self as filtered, Variant};
+use mppi_safety_filter::shard::FilterShardOutput;
+use mppi_social::ablation::{self, AblationShardOutput, PerceptionMode, StudyPart};
+use mppi_social::backend::Backends;
+use mppi_social::benchmark::RunPlan;
+use mppi_social::cli::reject_duplicates;
+use mppi_social::shard::ShardFile;
 
 use crate::bench::{plain, run_args, shard, shard_files};
 use crate::interrupt::interruptible;
@@ -91,7 +91,7 @@ pub fn run_ablation<'py>(
 /// Shards of different studies, or a shard missing or given twice, raise `ValueError`.
 #[pyfunction]
 pub fn merge_ablation<'py>(py: Python<'py>, shards: Vec<Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyDict>> {
-    let outputs: Vec<social_nav::shard::Sourced<AblationShardOutput>> = shard_files(&shards)?;
+    let outputs: Vec<mppi_social::shard::Sourced<AblationShardOutput>> = shard_files(&shards)?;
     let (plan, parts) = ablation::merge(&outputs).map_err(PyValueError::new_err)?;
     study(py, &plan, &parts)
 }
@@ -167,7 +167,7 @@ pub fn run_safety_filter<'py>(
         filtered::run_benchmark(&config, &filter, &plan, &variants, &Backends::Cpu, threads, hooks)
     })?
     .map_err(|e| match e {
-        safety_filter::SafetyFilterError::Config(e) => crate::errors::config(e),
+        mppi_safety_filter::SafetyFilterError::Config(e) => crate::errors::config(e),
         e => PyRuntimeError::new_err(e.to_string()),
     })?;
     let out = filtered_results(py, &plan, &variants, &records)?;
@@ -184,7 +184,7 @@ pub fn run_safety_filter<'py>(
 /// `ValueError`.
 #[pyfunction]
 pub fn merge_safety_filter<'py>(py: Python<'py>, shards: Vec<Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyDict>> {
-    let outputs: Vec<social_nav::shard::Sourced<FilterShardOutput>> = shard_files(&shards)?;
-    let run = safety_filter::shard::merge(&outputs).map_err(PyValueError::new_err)?;
+    let outputs: Vec<mppi_social::shard::Sourced<FilterShardOutput>> = shard_files(&shards)?;
+    let run = mppi_safety_filter::shard::merge(&outputs).map_err(PyValueError::new_err)?;
     filtered_results(py, &run.plan, &run.variants, &run.records)
 }

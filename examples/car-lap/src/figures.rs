@@ -13,7 +13,7 @@ use mppi_plot::{DrawResult, FONT, Figure, circle, draw_legend, draw_mesh, line_k
 /// Why the figure could not be written (shared by all the examples' figures).
 pub use mppi_plot::FigureError;
 
-use crate::lap::{LapConfig, LapResult};
+use mppi_problems::car_lap::lap::{LapConfig, LapResult};
 
 /// Pixel size of the PNG (and of the SVG canvas).
 pub const SIZE: (u32, u32) = (1500, 640);

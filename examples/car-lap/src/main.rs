@@ -8,10 +8,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use car_lap::figures::plot_lap;
-use car_lap::lap::{LapConfig, run_lap};
 use clap::Parser;
 use mppi_cpu::RayonBackend;
 use mppi_harness::exit::{self, Exit};
+use mppi_problems::car_lap::lap::{LapConfig, run_lap};
 
 /// Drives one lap of the track with MPPI, prints whether the task was achieved (exit code 0,
 /// or 3 when not; 1 on a run error, 2 on a bad command line) and saves the figure as lap.png

@@ -1,9 +1,9 @@
 //! The lap task on fixed seeds.
 
 use car_lap::figures::plot_lap;
-use car_lap::lap::{LapConfig, run_lap};
 use mppi::SerialBackend;
 use mppi_cpu::RayonBackend;
+use mppi_problems::car_lap::lap::{LapConfig, run_lap};
 
 #[test]
 fn default_lap_is_completed_without_contact() {

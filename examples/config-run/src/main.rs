@@ -6,8 +6,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
-use config_run::{StepInfo, load, run};
 use mppi_harness::exit::{self, Exit};
+use mppi_problems::config_run::{StepInfo, load, run};
 
 /// Runs each problem file (default: the shipped configs/unicycle_obstacles.toml) and prints a
 /// summary and whether its check passed (exit code 0, or 3 when a check fails; 1 on a run

@@ -3,8 +3,8 @@
 
 use std::path::PathBuf;
 
-use config_run::{BackendSpec, load, parse, run};
 use mppi::ConfigError;
+use mppi_problems::config_run::{BackendSpec, load, parse, run};
 
 fn shipped(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("configs").join(name)
@@ -115,7 +115,7 @@ fn bad_values_and_dimensions_name_the_field() {
     let build = |from: &str, to: &str| {
         let spec = parse(&text.replacen(from, to, 1), file).unwrap();
         match run(&spec, |_| {}) {
-            Err(config_run::RunError::Config(e)) => e,
+            Err(mppi_problems::config_run::RunError::Config(e)) => e,
             other => panic!("{to}: {other:?}"),
         }
     };
@@ -224,7 +224,7 @@ fn a_non_finite_check_goal_is_named() {
     let from = "check = { goal = [10.0, 0.0],";
     assert!(text.contains(from));
     let spec = parse(&text.replacen(from, "check = { goal = [nan, 0.0],", 1), "nan-goal.toml").unwrap();
-    let Err(e) = config_run::build(&spec) else {
+    let Err(e) = mppi_problems::config_run::build(&spec) else {
         panic!("a NaN goal was accepted");
     };
     let e = e.to_string();

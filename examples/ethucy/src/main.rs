@@ -7,19 +7,19 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Parser;
-use ethucy::benchmark::{ReplayRecord, run_one, summarize};
-use ethucy::eval::{self, Protocol};
-use ethucy::methods::ReplayMethod;
-use ethucy::replay::Perception;
-use ethucy::scenarios::{Scenario, ScenarioKind};
-use ethucy::setup::{DEFAULT_STEPS_PER_METRE, ReplayOptions, ReplaySetup, filter_config};
-use ethucy::shard::{ReplayShardOutput, merge};
-use ethucy::split::Split;
+use mppi_ethucy::benchmark::{ReplayRecord, run_one, summarize};
+use mppi_ethucy::eval::{self, Protocol};
+use mppi_ethucy::methods::ReplayMethod;
+use mppi_ethucy::replay::Perception;
+use mppi_ethucy::scenarios::{Scenario, ScenarioKind};
+use mppi_ethucy::setup::{DEFAULT_STEPS_PER_METRE, ReplayOptions, ReplaySetup, filter_config};
+use mppi_ethucy::shard::{ReplayShardOutput, merge};
+use mppi_ethucy::split::Split;
 use mppi_harness::exit::{self, Exit};
-use social_nav::benchmark::{Hooks, noise_seed};
-use social_nav::crowd::PedestrianMode;
-use social_nav::driver::record::{EpisodeRecording, Recorder};
-use social_nav::shard::{Shard, ShardFile};
+use mppi_social::benchmark::{Hooks, noise_seed};
+use mppi_social::crowd::PedestrianMode;
+use mppi_social::driver::record::{EpisodeRecording, Recorder};
+use mppi_social::shard::{Shard, ShardFile};
 
 /// Scores constant velocity (last step and observation mean), constant turn rate and circular
 /// orbit predictors on ETH/UCY files; writes table.md and results.json into --out. With
@@ -226,15 +226,15 @@ fn pedestrian_bounds(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     let r = &args.replay_args;
     let predictor = mppi_predictors::ConstantVelocity { window: r.cv_window };
     let mut files = serde_json::Map::new();
-    let mut all = social_nav::bounds::PedestrianBounds::default();
+    let mut all = mppi_social::bounds::PedestrianBounds::default();
     for path in &args.data {
-        let data = ethucy::load(path, args.frame_step)?;
+        let data = mppi_ethucy::load(path, args.frame_step)?;
         let span = split_span(&data, r.split);
-        let recorded = ethucy::bounds::recording_bounds(&data, &predictor, r.history, span)?;
-        let crowd = social_nav::crowd::CrowdConfig::reactive();
+        let recorded = mppi_ethucy::bounds::recording_bounds(&data, &predictor, r.history, span)?;
+        let crowd = mppi_social::crowd::CrowdConfig::reactive();
         let dt = f64::from(mppi::MppiConfig::paper().dt);
         let stride = (args.frame_step / dt).round().max(1.0) as usize;
-        let reactive = ethucy::bounds::reactive_bounds(&data, &crowd, span, dt, stride, &predictor, r.history)?;
+        let reactive = mppi_ethucy::bounds::reactive_bounds(&data, &crowd, span, dt, stride, &predictor, r.history)?;
         all = all.merge(recorded).merge(reactive);
         let file = serde_json::json!({ "recorded": recorded, "reactive": reactive });
         files.insert(data.file_name(), file);
@@ -245,8 +245,8 @@ fn pedestrian_bounds(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
 }
 
 /// The times (s) of the --split half of `data`'s timeline.
-fn split_span(data: &ethucy::Dataset, split: Option<Split>) -> [f64; 2] {
-    let mid = ethucy::split::midpoint(data);
+fn split_span(data: &mppi_ethucy::Dataset, split: Option<Split>) -> [f64; 2] {
+    let mid = mppi_ethucy::split::midpoint(data);
     match split {
         Some(Split::Tuning) => [f64::NEG_INFINITY, mid],
         Some(Split::Report) => [mid, f64::INFINITY],
@@ -260,20 +260,20 @@ fn calibration(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     let predictor = mppi_predictors::ConstantVelocity { window: r.cv_window };
     let stored = match &args.coverage {
         Some(path) => {
-            let config = social_nav::config::BenchmarkConfig::load(path)?;
+            let config = mppi_social::config::BenchmarkConfig::load(path)?;
             let table = config.perception.calibration.replay;
             Some(table.ok_or_else(|| format!("{} has no [perception.calibration.replay] table", path.display()))?)
         }
         None => None,
     };
     let paper = mppi::MppiConfig::paper();
-    let steps = ethucy::calibration::steps_within(f64::from(paper.dt) * paper.horizon as f64, args.frame_step);
+    let steps = mppi_ethucy::calibration::steps_within(f64::from(paper.dt) * paper.horizon as f64, args.frame_step);
     let mut all = mppi_predictors::ResidualLog::new(steps);
     let mut files = serde_json::Map::new();
     for path in &args.data {
-        let data = ethucy::load(path, args.frame_step)?;
+        let data = mppi_ethucy::load(path, args.frame_step)?;
         let span = split_span(&data, r.split);
-        let log = ethucy::calibration::recording_residuals(&data, &predictor, r.history, steps, span)?;
+        let log = mppi_ethucy::calibration::recording_residuals(&data, &predictor, r.history, steps, span)?;
         if let Some(table) = &stored {
             files.insert(data.file_name(), serde_json::json!(table.coverage(log.residuals())));
         }
@@ -287,7 +287,7 @@ fn calibration(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         println!("{}", serde_json::to_string_pretty(&json)?);
     } else if let Some(alpha) = args.calibrate {
         let table = mppi_predictors::Calibration::split(all.residuals(), alpha, args.frame_step)?;
-        print!("{}", social_nav::calibration::toml_table("replay", &table));
+        print!("{}", mppi_social::calibration::toml_table("replay", &table));
     }
     Ok(())
 }
@@ -376,7 +376,7 @@ fn write_replay(
         run["pedestrians"].as_str().unwrap_or_default(),
         records.len()
     );
-    table += &ethucy::report::replay_table(&summaries);
+    table += &mppi_ethucy::report::replay_table(&summaries);
     print!("{table}");
     write(out, "replay_table.md", &table)?;
     run["wall_s"] = serde_json::json!(wall_s.is_finite().then_some(wall_s));
@@ -425,7 +425,7 @@ fn record(args: &Args, target: &str, setup: &ReplaySetup) -> Result<(), Box<dyn 
 /// One replay episode with a step recorder.
 fn record_one(
     method: &ReplayMethod<'_>,
-    data: &ethucy::Dataset,
+    data: &mppi_ethucy::Dataset,
     scenario: &Scenario,
     perception: Perception<'_>,
     stride: usize,

@@ -5,12 +5,12 @@
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
-use ethucy::benchmark::summarize;
-use ethucy::report::replay_table;
-use ethucy::scenarios::ScenarioKind;
-use ethucy::setup::{ReplayOptions, ReplaySetup};
-use social_nav::benchmark::Hooks;
-use social_nav::config::BenchmarkConfig;
+use mppi_ethucy::benchmark::summarize;
+use mppi_ethucy::report::replay_table;
+use mppi_ethucy::scenarios::ScenarioKind;
+use mppi_ethucy::setup::{ReplayOptions, ReplaySetup};
+use mppi_social::benchmark::Hooks;
+use mppi_social::config::BenchmarkConfig;
 
 const HOTEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/ethucy/biwi_hotel.txt");
 

@@ -1,17 +1,13 @@
 //! Replay shards: two shards of a run's windows, written and read back as shard files and
 //! merged, give the records of one full run bit for bit except the timings.
 
-// Plain results and the check of a refused value, from social-nav's tests.
-#[path = "../../social-nav/tests/shard_records/mod.rs"]
-mod shard_records;
-
-use ethucy::benchmark::{ReplayRecord, ReplaySummary, summarize};
-use ethucy::metrics::ReplayResult;
-use ethucy::scenarios::{Scenario, ScenarioKind};
-use ethucy::setup::{ReplayOptions, ReplaySetup, SetupError};
-use ethucy::shard::{ReplayShardOutput, merge};
-use social_nav::benchmark::Hooks;
-use social_nav::shard::{Shard, ShardFile, Sourced};
+use mppi_ethucy::benchmark::{ReplayRecord, ReplaySummary, summarize};
+use mppi_ethucy::metrics::ReplayResult;
+use mppi_ethucy::scenarios::{Scenario, ScenarioKind};
+use mppi_ethucy::setup::{ReplayOptions, ReplaySetup, SetupError};
+use mppi_ethucy::shard::{ReplayShardOutput, merge};
+use mppi_social::benchmark::Hooks;
+use mppi_social::shard::{Shard, ShardFile, Sourced};
 
 const WINDOWS: usize = 3;
 const KINDS: [ScenarioKind; 2] = [ScenarioKind::Crossing, ScenarioKind::Along];
@@ -142,7 +138,7 @@ fn plain_record(method: &str, window: usize) -> ReplayRecord {
         method: method.into(),
         scenario,
         noise_seed: 1000 * window as u64,
-        result: ReplayResult::new(shard_records::result(), &positions, &[2.0; 3], 0.4, 0.55, 5.0),
+        result: ReplayResult::new(mppi_social::testing::result(), &positions, &[2.0; 3], 0.4, 0.55, 5.0),
     }
 }
 
@@ -197,25 +193,25 @@ fn a_replay_merge_refuses_a_non_finite_value_naming_the_shard_file_and_the_recor
             field,
         )
     };
-    shard_records::refuses_non_finite(
+    mppi_harness::testing::refuses_non_finite(
         &outputs,
         |o, v| o[0].output.records[1].result.share_under_0_5 = v,
         merge,
         at("result.share_under_0_5"),
     );
-    shard_records::refuses_non_finite(
+    mppi_harness::testing::refuses_non_finite(
         &outputs,
         |o, v| o[0].output.records[1].result.episode.path_length = v,
         merge,
         at("result.path_length"),
     );
-    shard_records::refuses_non_finite(
+    mppi_harness::testing::refuses_non_finite(
         &outputs,
         |o, v| o[0].output.records[1].result.time_to_goal = Some(v),
         merge,
         at("result.time_to_goal"),
     );
-    shard_records::refuses_non_finite(
+    mppi_harness::testing::refuses_non_finite(
         &outputs,
         |o, v| o[0].output.records[1].scenario.goal[1] = v,
         merge,

@@ -14,7 +14,7 @@ use mppi_plot::{Chart as TimeChart, DrawResult, FONT, Figure, draw_legend, draw_
 /// Why the figure could not be written (shared by all the examples' figures).
 pub use mppi_plot::FigureError;
 
-use crate::{HOLD_TIME, MAX_FORCE, RAIL, SwingUpRun, UPRIGHT_TOLERANCE};
+use mppi_problems::pendulum::{HOLD_TIME, MAX_FORCE, RAIL, SwingUpRun, UPRIGHT_TOLERANCE};
 
 /// Pixel size of the PNG (and of the SVG canvas).
 pub const SIZE: (u32, u32) = (1200, 800);

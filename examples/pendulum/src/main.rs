@@ -10,8 +10,8 @@ use std::process::ExitCode;
 use clap::Parser;
 use mppi_cpu::RayonBackend;
 use mppi_harness::exit::{self, Exit};
+use mppi_problems::pendulum::{HOLD_TIME, RAIL, SwingUp, UPRIGHT_TOLERANCE, run_swing_up};
 use pendulum::figures::plot_swing_up;
-use pendulum::{HOLD_TIME, RAIL, SwingUp, UPRIGHT_TOLERANCE, run_swing_up};
 
 /// Swings a cart-pole up with MPPI, prints whether it was held upright (exit code 0, or 3 when
 /// not; 1 on a run error, 2 on a bad command line) and saves the figure as swing_up.png and

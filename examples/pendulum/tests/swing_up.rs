@@ -2,8 +2,8 @@
 
 use mppi::SerialBackend;
 use mppi_cpu::RayonBackend;
+use mppi_problems::pendulum::{HOLD_TIME, RAIL, SwingUp, UPRIGHT_TOLERANCE, run_swing_up};
 use pendulum::figures::plot_swing_up;
-use pendulum::{HOLD_TIME, RAIL, SwingUp, UPRIGHT_TOLERANCE, run_swing_up};
 
 #[test]
 fn default_run_swings_up_and_holds_the_pole() {

@@ -3,7 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
-use social_nav::figures::{EPISODE_SIZE, EpisodeTrace, FigureError, plot_episode};
+use mppi_social::figure_data::EpisodeTrace;
+use mppi_social_figures::{EPISODE_SIZE, FigureError, plot_episode};
 
 /// Writes `stem.png` and `stem.svg` with `top` above `bottom`, each drawn by
 /// [`plot_episode`] (their separate files are written next to it as `stem_top.*` and

@@ -1,26 +1,28 @@
 //! `safety-filter`: the paper's benchmark, vanilla and PGIF MPPI, each with and without the
 //! CBF-QP safety filter.
 
+mod figure;
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::{Parser, Subcommand, ValueEnum};
+use figure::plot_pair;
 use indicatif::{ProgressBar, ProgressStyle};
 use mppi_harness::exit::{self, Exit, UsageError};
-use safety_filter::SafetyFilterConfig;
-use safety_filter::benchmark::{
+use mppi_safety_filter::SafetyFilterConfig;
+use mppi_safety_filter::benchmark::{
     Record, Variant, collisions_markdown, markdown_table, run_benchmark, run_one, summarize, write_all,
 };
-use safety_filter::figure::plot_pair;
-use safety_filter::shard::{FilterShardOutput, merge};
-use social_nav::backend::Backends;
-use social_nav::benchmark::{Hooks, noise_seed};
-use social_nav::cli::{RecordTarget, RunArgs, reject_duplicates};
-use social_nav::config::BenchmarkConfig;
-use social_nav::episode::{Outcome, Recording};
-use social_nav::scenario::{Level, generate};
-use social_nav::shard::{Shard, ShardFile};
+use mppi_safety_filter::shard::{FilterShardOutput, merge};
+use mppi_social::backend::Backends;
+use mppi_social::benchmark::{Hooks, noise_seed};
+use mppi_social::cli::{RecordTarget, RunArgs, reject_duplicates};
+use mppi_social::config::BenchmarkConfig;
+use mppi_social::episode::{Outcome, Recording};
+use mppi_social::scenario::{Level, generate};
+use mppi_social::shard::{Shard, ShardFile};
 
 /// With or without the filter.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

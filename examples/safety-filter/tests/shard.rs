@@ -1,23 +1,16 @@
 //! A safety-filter run split into shards of its seeds and merged back gives the records and
 //! summaries of one run over all the seeds, bit for bit except the timings.
 
-// The runners' shared CLI check, from social-nav's tests.
-#[path = "../../social-nav/tests/sharded_cli/mod.rs"]
-mod sharded_cli;
-// Plain results and the check of a refused value, from social-nav's tests.
-#[path = "../../social-nav/tests/shard_records/mod.rs"]
-mod shard_records;
-
 use std::path::PathBuf;
 
-use safety_filter::SafetyFilterConfig;
-use safety_filter::benchmark::{FilterStats, Record, Summary, Variant, run_benchmark, summarize};
-use safety_filter::shard::{FilterShardOutput, merge};
-use social_nav::backend::Backends;
-use social_nav::benchmark::{Hooks, RunPlan};
-use social_nav::config::BenchmarkConfig;
-use social_nav::scenario::Level;
-use social_nav::shard::{Shard, ShardFile, Sourced};
+use mppi_safety_filter::SafetyFilterConfig;
+use mppi_safety_filter::benchmark::{FilterStats, Record, Summary, Variant, run_benchmark, summarize};
+use mppi_safety_filter::shard::{FilterShardOutput, merge};
+use mppi_social::backend::Backends;
+use mppi_social::benchmark::{Hooks, RunPlan};
+use mppi_social::config::BenchmarkConfig;
+use mppi_social::scenario::Level;
+use mppi_social::shard::{Shard, ShardFile, Sourced};
 
 /// Records without their planning and QP times.
 fn untimed(records: &[Record]) -> Vec<Record> {
@@ -99,13 +92,13 @@ fn two_shards_merged_equal_one_full_run() {
 #[test]
 fn a_merge_refuses_a_non_finite_value_naming_the_shard_file_and_the_record() {
     let variants = Variant::grid(&["vanilla".into()], &[false, true]);
-    let whole = shard_records::plan(Level::Medium, &[0, 1]);
+    let whole = mppi_social::testing::plan(Level::Medium, &[0, 1]);
     let outputs: Vec<Sourced<FilterShardOutput>> = (0..2)
         .map(|seed| {
             let records = variants
                 .iter()
                 .map(|v| {
-                    let social_nav = shard_records::record(&v.method, Level::Medium, seed, 0);
+                    let social_nav = mppi_social::testing::record(&v.method, Level::Medium, seed, 0);
                     Record {
                         variant: v.label(),
                         method: v.method.clone(),
@@ -132,13 +125,13 @@ fn a_merge_refuses_a_non_finite_value_naming_the_shard_file_and_the_record() {
     let merge = |o: &[Sourced<FilterShardOutput>]| merge(o);
     assert_eq!(merge(&outputs).unwrap().records.len(), 4, "the plain shards merge");
     let at = |field| ("shard-1-of-2.toml (shard 1/2)", "vanilla+cbf medium:1:0", field);
-    shard_records::refuses_non_finite(
+    mppi_harness::testing::refuses_non_finite(
         &outputs,
         |o, v| o[1].output.records[1].result.path_length = v,
         merge,
         at("result.path_length"),
     );
-    shard_records::refuses_non_finite(
+    mppi_harness::testing::refuses_non_finite(
         &outputs,
         |o, v| o[1].output.records[1].filter.as_mut().unwrap().qp_us[1] = v,
         merge,
@@ -161,9 +154,9 @@ fn the_cli_shards_and_merges() {
         "--threads",
         "1",
     ];
-    let (full, merged) = sharded_cli::shard_and_merge(env!("CARGO_BIN_EXE_safety-filter"), &args, 6, &dir);
+    let (full, merged) = mppi_harness::testing::shard_and_merge(env!("CARGO_BIN_EXE_safety-filter"), &args, 6, &dir);
     let read = |run: &PathBuf, file: &str| std::fs::read_to_string(run.join(file)).unwrap();
-    let untimed = |run: &PathBuf| sharded_cli::untimed(&read(run, "episodes.csv"), 2);
+    let untimed = |run: &PathBuf| mppi_harness::testing::untimed(&read(run, "episodes.csv"), 2);
     assert_eq!(untimed(&merged), untimed(&full));
     for file in ["filter.toml", "collisions.md"] {
         assert_eq!(read(&merged, file), read(&full, file), "{file}");

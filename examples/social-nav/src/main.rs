@@ -6,17 +6,17 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand};
 use mppi_harness::exit::{self, Exit, UsageError};
-use social_nav::backend::Backends;
-use social_nav::benchmark::{Hooks, RunPlan, noise_seed, run_benchmark, scenes, summarize};
-use social_nav::cli::{RecordTarget, RunArgs, progress_bar};
-use social_nav::config::BenchmarkConfig;
-use social_nav::crowd::PedestrianMode;
-use social_nav::episode::{Outcome, Recording, run_episode};
-use social_nav::figures::{plot_episode, plot_planning_snapshot};
-use social_nav::output;
-use social_nav::perception::CalibrationWorld;
-use social_nav::scenario::{Level, generate};
-use social_nav::shard::{Shard, ShardFile, ShardOutput, merge};
+use mppi_social::backend::Backends;
+use mppi_social::benchmark::{Hooks, RunPlan, noise_seed, run_benchmark, scenes, summarize};
+use mppi_social::cli::{RecordTarget, RunArgs, progress_bar};
+use mppi_social::config::BenchmarkConfig;
+use mppi_social::crowd::PedestrianMode;
+use mppi_social::episode::{Outcome, Recording, run_episode};
+use mppi_social::output;
+use mppi_social::perception::CalibrationWorld;
+use mppi_social::scenario::{Level, generate};
+use mppi_social::shard::{Shard, ShardFile, ShardOutput, merge};
+use mppi_social_figures::{plot_episode, plot_planning_snapshot};
 
 /// Runs the paper's social-navigation benchmark (vanilla MPPI vs PGIF MPPI) and writes
 /// summary.json, episodes.csv, scenes.json, table.md, config.toml and figures into --out.
@@ -108,14 +108,14 @@ fn calibration(args: &Args, mut config: BenchmarkConfig, plan: &RunPlan) -> Resu
     if args.coverage && stored.is_none() {
         return Err(missing.into());
     }
-    let residuals = social_nav::calibration::plan_residuals(&mut config, plan, &modes)?;
+    let residuals = mppi_social::calibration::plan_residuals(&mut config, plan, &modes)?;
     match (args.calibrate, stored) {
         (Some(alpha), _) => {
-            let table = social_nav::calibration::calibrate(&residuals, alpha, step_seconds(config.mppi.dt))?;
-            print!("{}", social_nav::calibration::toml_table("paper", &table));
+            let table = mppi_social::calibration::calibrate(&residuals, alpha, step_seconds(config.mppi.dt))?;
+            print!("{}", mppi_social::calibration::toml_table("paper", &table));
         }
         (None, Some(table)) => {
-            let report = social_nav::calibration::coverage(&table, &residuals);
+            let report = mppi_social::calibration::coverage(&table, &residuals);
             println!("{}", serde_json::to_string_pretty(&report)?);
         }
         (None, None) => return Err(missing.into()),
@@ -155,7 +155,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     }
     let whole = args.run.plan().map_err(UsageError::new)?;
     if args.pedestrian_bounds {
-        let bounds = social_nav::bounds::plan_bounds(&config, &whole)?;
+        let bounds = mppi_social::bounds::plan_bounds(&config, &whole)?;
         println!("{}", serde_json::to_string_pretty(&bounds)?);
         return Ok(());
     }
@@ -212,7 +212,7 @@ fn rayon_threads(requested: usize) -> usize {
 fn figures(
     args: &Args,
     config: &BenchmarkConfig,
-    records: &[social_nav::benchmark::EpisodeRecord],
+    records: &[mppi_social::benchmark::EpisodeRecord],
     backends: &Backends,
 ) -> Result<Vec<std::path::PathBuf>, Box<dyn std::error::Error>> {
     let outcome = |method: &str, seed: u32| {
@@ -272,7 +272,7 @@ fn record(
         let recording = episode.recording.expect("recorded");
         let mut written = vec![(path.clone(), recording.to_json())];
         if args.viewer {
-            written.push((path.with_extension("html"), social_nav::viewer::page(&recording)));
+            written.push((path.with_extension("html"), mppi_social::viewer::page(&recording)));
         }
         for (path, text) in written {
             mppi::files::write_file(&path, text)?;

@@ -1,23 +1,20 @@
 //! A study split into shards of its seeds and merged back gives the episodes and table rows
 //! of one run over all the seeds, bit for bit except the timings.
 
-mod shard_records;
-mod sharded_cli;
-
 use std::path::PathBuf;
 
-use social_nav::ablation::{
+use mppi_social::ablation::{
     AblationRow, AblationShardOutput, PerceptionMode, StudyPart, merge, run_study, study_config,
 };
-use social_nav::backend::Backends;
-use social_nav::benchmark::{EpisodeRecord, Hooks, RunPlan};
-use social_nav::scenario::Level;
-use social_nav::shard::{Shard, ShardFile, Sourced};
+use mppi_social::backend::Backends;
+use mppi_social::benchmark::{EpisodeRecord, Hooks, RunPlan};
+use mppi_social::scenario::Level;
+use mppi_social::shard::{Shard, ShardFile, Sourced};
 
 /// Each part's episodes without their planning times.
 fn untimed(parts: &[StudyPart]) -> Vec<Vec<EpisodeRecord>> {
     let strip = |r: &EpisodeRecord| EpisodeRecord {
-        result: social_nav::episode::EpisodeResult {
+        result: mppi_social::episode::EpisodeResult {
             step_ms: Vec::new(),
             ..r.result.clone()
         },
@@ -98,7 +95,7 @@ fn two_shards_of_a_study_merged_equal_one_full_run() {
 #[test]
 fn a_study_merge_refuses_a_non_finite_value_naming_the_shard_file_the_part_and_the_record() {
     let preset = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("configs/ablation/04-pgif.toml");
-    let whole = shard_records::plan(Level::Easy, &[3, 4]);
+    let whole = mppi_social::testing::plan(Level::Easy, &[3, 4]);
     let outputs: Vec<Sourced<AblationShardOutput>> = (0..2)
         .map(|i| {
             let shard = Shard::new(i, 2).unwrap();
@@ -106,7 +103,7 @@ fn a_study_merge_refuses_a_non_finite_value_naming_the_shard_file_the_part_and_t
                 mode: PerceptionMode::Oracle,
                 preset: preset.clone(),
                 config: study_config(&preset, PerceptionMode::Oracle, None).unwrap(),
-                records: vec![shard_records::record("pgif", Level::Easy, 3 + i, 0)],
+                records: vec![mppi_social::testing::record("pgif", Level::Easy, 3 + i, 0)],
             };
             Sourced::by_file_name(AblationShardOutput::new(&whole, shard, vec![part]))
         })
@@ -114,7 +111,7 @@ fn a_study_merge_refuses_a_non_finite_value_naming_the_shard_file_the_part_and_t
     let merge = |o: &[Sourced<AblationShardOutput>]| merge(o);
     assert_eq!(merge(&outputs).unwrap().1[0].records.len(), 2, "the plain shards merge");
     let source = format!("shard-1-of-2.toml: part oracle {} (shard 1/2)", preset.display());
-    shard_records::refuses_non_finite(
+    mppi_harness::testing::refuses_non_finite(
         &outputs,
         |o, v| o[1].output.parts[0].records[0].result.yaw_rate_change = v,
         merge,
@@ -142,9 +139,10 @@ fn the_cli_shards_and_merges_a_study() {
         "--threads",
         "1",
     ];
-    let (full, merged) = sharded_cli::shard_and_merge(env!("CARGO_BIN_EXE_ablation"), &args, 6, &dir);
-    let untimed =
-        |run: &PathBuf| sharded_cli::untimed(&std::fs::read_to_string(run.join("episodes_oracle.csv")).unwrap(), 1);
+    let (full, merged) = mppi_harness::testing::shard_and_merge(env!("CARGO_BIN_EXE_ablation"), &args, 6, &dir);
+    let untimed = |run: &PathBuf| {
+        mppi_harness::testing::untimed(&std::fs::read_to_string(run.join("episodes_oracle.csv")).unwrap(), 1)
+    };
     assert_eq!(untimed(&merged), untimed(&full));
     assert!(merged.join("table_oracle.md").exists() && merged.join("ablation.json").exists());
     std::fs::remove_dir_all(&dir).unwrap();

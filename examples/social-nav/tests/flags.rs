@@ -3,8 +3,6 @@
 //! with a bound (the viewer's recording, every merge's shard files), and a merge of a shard
 //! with a non-finite value fails naming the file and the record.
 
-mod shard_records;
-
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
@@ -95,17 +93,17 @@ fn merges_read_shard_files_with_a_bound() {
 
 #[test]
 fn a_merge_of_a_shard_with_a_nan_fails_naming_the_file_and_the_record() {
-    use social_nav::config::BenchmarkConfig;
-    use social_nav::scenario::Level;
-    use social_nav::shard::{Shard, ShardFile, ShardOutput};
+    use mppi_social::config::BenchmarkConfig;
+    use mppi_social::scenario::Level;
+    use mppi_social::shard::{Shard, ShardFile, ShardOutput};
 
     let dir = scratch("merge-nan");
     let config = BenchmarkConfig::paper();
-    let plan = shard_records::plan(Level::Easy, &[0]);
+    let plan = mppi_social::testing::plan(Level::Easy, &[0]);
     let mut records: Vec<_> = config
         .methods
         .iter()
-        .map(|m| shard_records::record(&m.name, Level::Easy, 0, 0))
+        .map(|m| mppi_social::testing::record(&m.name, Level::Easy, 0, 0))
         .collect();
     records[1].result.path_length = f64::NAN;
     let file = ShardOutput::new(&config, &plan, Shard::new(0, 1).unwrap(), records)

@@ -1,17 +1,14 @@
 //! A run split into shards of its seeds and merged back gives the records, summaries and
 //! files of one run over all the seeds, bit for bit except the timings.
 
-mod shard_records;
-mod sharded_cli;
-
 use std::path::PathBuf;
 
-use social_nav::backend::Backends;
-use social_nav::benchmark::{EpisodeRecord, Hooks, RunPlan, Summary, run_benchmark, summarize};
-use social_nav::config::BenchmarkConfig;
-use social_nav::output::episodes_csv;
-use social_nav::scenario::Level;
-use social_nav::shard::{Shard, ShardFile, ShardOutput, Sourced, merge};
+use mppi_social::backend::Backends;
+use mppi_social::benchmark::{EpisodeRecord, Hooks, RunPlan, Summary, run_benchmark, summarize};
+use mppi_social::config::BenchmarkConfig;
+use mppi_social::output::episodes_csv;
+use mppi_social::scenario::Level;
+use mppi_social::shard::{Shard, ShardFile, ShardOutput, Sourced, merge};
 
 /// Records with their planning times (wall-clock measurements) dropped.
 fn without_timing(records: &[EpisodeRecord]) -> Vec<EpisodeRecord> {
@@ -109,7 +106,7 @@ fn two_shards_merged_equal_one_full_run() {
 /// (no episode run), named by their file names.
 fn plain_shards() -> Vec<Sourced<ShardOutput>> {
     let config = BenchmarkConfig::paper();
-    let plan = shard_records::plan(Level::Easy, &[0, 1, 2]);
+    let plan = mppi_social::testing::plan(Level::Easy, &[0, 1, 2]);
     (0..2)
         .map(|i| {
             let shard = Shard::new(i, 2).unwrap();
@@ -120,7 +117,7 @@ fn plain_shards() -> Vec<Sourced<ShardOutput>> {
                     config
                         .methods
                         .iter()
-                        .map(move |m| shard_records::record(&m.name, Level::Easy, seed, 0))
+                        .map(move |m| mppi_social::testing::record(&m.name, Level::Easy, seed, 0))
                 })
                 .collect();
             Sourced::by_file_name(ShardOutput::new(&config, &plan, shard, records))
@@ -133,25 +130,25 @@ fn a_merge_refuses_a_non_finite_value_naming_the_shard_file_and_the_record() {
     let outputs = plain_shards();
     let (_, _, merged) = merge(&outputs).unwrap();
     assert_eq!(merged.len(), 6, "the plain shards merge");
-    fn record(o: &mut [Sourced<ShardOutput>]) -> &mut social_nav::episode::EpisodeResult {
+    fn record(o: &mut [Sourced<ShardOutput>]) -> &mut mppi_social::episode::EpisodeResult {
         &mut o[1].output.records[1].result
     }
     let at = |field| ("shard-1-of-2.toml (shard 1/2)", "pgif easy:2:0", field);
     let merge = |o: &[Sourced<ShardOutput>]| merge(o);
-    shard_records::refuses_non_finite(
+    mppi_harness::testing::refuses_non_finite(
         &outputs,
         |o, v| record(o).path_length = v,
         merge,
         at("result.path_length"),
     );
-    shard_records::refuses_non_finite(
+    mppi_harness::testing::refuses_non_finite(
         &outputs,
         |o, v| record(o).step_ms[2] = v,
         merge,
         at("result.step_ms[2]"),
     );
     let clearance = |o: &mut [Sourced<ShardOutput>], v| record(o).metrics.min_clearance = Some(v);
-    shard_records::refuses_non_finite(&outputs, clearance, merge, at("result.metrics.min_clearance"));
+    mppi_harness::testing::refuses_non_finite(&outputs, clearance, merge, at("result.metrics.min_clearance"));
     // An infinite distance to pedestrians means none was present; NaN means nothing.
     let mut no_pedestrians = outputs.clone();
     record(&mut no_pedestrians).min_distance = f64::INFINITY;
@@ -216,7 +213,7 @@ fn the_cli_shards_and_merges() {
         "--threads",
         "1",
     ];
-    let (full, merged) = sharded_cli::shard_and_merge(env!("CARGO_BIN_EXE_social-nav"), &args, 6, &dir);
+    let (full, merged) = mppi_harness::testing::shard_and_merge(env!("CARGO_BIN_EXE_social-nav"), &args, 6, &dir);
     let read = |run: &PathBuf, file: &str| std::fs::read_to_string(run.join(file)).unwrap();
     for file in ["scenes.json", "config.toml"] {
         assert_eq!(read(&merged, file), read(&full, file), "{file}");
@@ -224,7 +221,7 @@ fn the_cli_shards_and_merges() {
     // The run's config reads back as the config it ran.
     let written = BenchmarkConfig::from_toml(&read(&full, "config.toml"), "config.toml").unwrap();
     assert_eq!(written.to_toml(), BenchmarkConfig::paper().to_toml());
-    let untimed = |run: &PathBuf| sharded_cli::untimed(&read(run, "episodes.csv"), 1);
+    let untimed = |run: &PathBuf| mppi_harness::testing::untimed(&read(run, "episodes.csv"), 1);
     assert_eq!(untimed(&merged), untimed(&full));
     std::fs::remove_dir_all(&dir).unwrap();
 }

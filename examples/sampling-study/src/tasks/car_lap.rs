@@ -1,8 +1,8 @@
 //! car-lap: a kinematic bicycle laps a curved track among obstacles (the example's defaults);
 //! success is a lap without contact, run `i` uses MPPI seed `i`.
 
-use car_lap::lap::{LapConfig, run_lap};
 use mppi::{MppiConfig, SerialBackend};
+use mppi_problems::car_lap::lap::{LapConfig, run_lap};
 
 use crate::task::{RunError, RunMeasure, Task, control_change};
 

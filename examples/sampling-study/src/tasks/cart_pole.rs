@@ -3,7 +3,7 @@
 //! seed `i`.
 
 use mppi::{MppiConfig, SerialBackend};
-use pendulum::{SwingUp, run_swing_up};
+use mppi_problems::pendulum::{SwingUp, run_swing_up};
 
 use crate::task::{RunError, RunMeasure, Task, control_change};
 

@@ -2,8 +2,8 @@
 //! three obstacles to a goal 10 m away), on the serial backend; success is the file's check
 //! (goal reached without contact), run `i` uses MPPI seed `i`.
 
-use config_run::{BackendSpec, RunSpec};
 use mppi::MppiConfig;
+use mppi_problems::config_run::{BackendSpec, RunSpec};
 
 use crate::task::{RunError, RunMeasure, Task, control_change};
 
@@ -34,7 +34,7 @@ impl ConfigRun {
     }
 
     fn spec(&self) -> Result<RunSpec, RunError> {
-        let mut spec = config_run::parse(&self.text, &self.source_name)?;
+        let mut spec = mppi_problems::config_run::parse(&self.text, &self.source_name)?;
         spec.backend = BackendSpec::Serial { chunk: 64 };
         if spec.check.is_none() {
             return Err(format!("{} has no check, so no success to compare", self.source_name).into());
@@ -67,7 +67,7 @@ impl Task for ConfigRun {
             ..config.clone()
         };
         let mut controls = Vec::new();
-        let result = config_run::run(&spec, |step| controls.extend_from_slice(step.command))?;
+        let result = mppi_problems::config_run::run(&spec, |step| controls.extend_from_slice(step.command))?;
         let success = result.succeeded(&spec) == Some(true);
         Ok(RunMeasure::from_log(
             success,

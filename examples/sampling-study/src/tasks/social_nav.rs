@@ -4,11 +4,11 @@
 //! benchmark's own: the executed yaw rate's mean absolute change per step.
 
 use mppi::{MppiConfig, SerialBackend};
-use social_nav::benchmark::noise_seed;
-use social_nav::config::BenchmarkConfig;
-use social_nav::driver::{NoFilter, Planned, Setup, StepSink, drive};
-use social_nav::episode::{Outcome, SceneWorld};
-use social_nav::scenario::{Level, generate};
+use mppi_social::benchmark::noise_seed;
+use mppi_social::config::BenchmarkConfig;
+use mppi_social::driver::{NoFilter, Planned, Setup, StepSink, drive};
+use mppi_social::episode::{Outcome, SceneWorld};
+use mppi_social::scenario::{Level, generate};
 
 use crate::task::{RunError, RunMeasure, Task, mean};
 

@@ -8,19 +8,19 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand};
 use mppi_harness::exit::{self, Exit, UsageError};
-use social_nav::ablation::{
+use mppi_social::ablation::{
     AblationShardOutput, PerceptionMode, StudyPart, compared_presets, load_presets, markdown, merge, run_study,
     select_rows, study_config,
 };
-use social_nav::backend::Backends;
-use social_nav::benchmark::{EpisodeRecord, Hooks, RunPlan, noise_seed};
-use social_nav::cli::{RunArgs, progress_bar, reject_duplicates};
-use social_nav::config::BenchmarkConfig;
-use social_nav::episode::{Outcome, Recording, run_episode};
-use social_nav::figures::{plot_episode, plot_planning_snapshot};
-use social_nav::output;
-use social_nav::scenario::{Level, generate};
-use social_nav::shard::{Shard, ShardFile};
+use mppi_social::backend::Backends;
+use mppi_social::benchmark::{EpisodeRecord, Hooks, RunPlan, noise_seed};
+use mppi_social::cli::{RunArgs, progress_bar, reject_duplicates};
+use mppi_social::config::BenchmarkConfig;
+use mppi_social::episode::{Outcome, Recording, run_episode};
+use mppi_social::output;
+use mppi_social::scenario::{Level, generate};
+use mppi_social::shard::{Shard, ShardFile};
+use mppi_social_figures::{plot_episode, plot_planning_snapshot};
 
 /// Runs each preset of --presets (one method each) for each --modes and writes the tables
 /// (markdown and JSON) and figures into --out.

@@ -6,9 +6,9 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use mppi_harness::exit::{self, Exit};
-use social_nav::driver::record::EpisodeRecording;
-use social_nav::viewer::animation::Animation;
-use social_nav::viewer::{Layout, browser, page};
+use mppi_social::driver::record::EpisodeRecording;
+use mppi_social::viewer::animation::Animation;
+use mppi_social::viewer::{Layout, browser, page};
 
 /// Write a recorded episode as an HTML viewer page (docs/viewer.md).
 #[derive(Parser, Debug)]
