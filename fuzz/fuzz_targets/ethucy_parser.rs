@@ -2,9 +2,9 @@
 //! built from it. Any input may be an error; none may panic.
 #![no_main]
 
+use libfuzzer_sys::fuzz_target;
 use mppi_ethucy::eval::{self, Protocol};
 use mppi_ethucy::scenarios::{ScenarioKind, ScenarioPlan, SceneGeometry, scenarios};
-use libfuzzer_sys::fuzz_target;
 use mppi_predictors::ConstantVelocity;
 
 fuzz_target!(|data: &[u8]| {

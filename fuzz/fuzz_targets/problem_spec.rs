@@ -2,8 +2,8 @@
 //! error; none may panic or abort.
 #![no_main]
 
-use mppi_problems::config_run::BackendSpec;
 use libfuzzer_sys::fuzz_target;
+use mppi_problems::config_run::BackendSpec;
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };

@@ -3,13 +3,15 @@
 //! it alone (as shard 0 of 1). Any input may be an error; none may panic.
 #![no_main]
 
-use mppi_ethucy::shard::ReplayShardOutput;
 use libfuzzer_sys::fuzz_target;
+use mppi_ethucy::shard::ReplayShardOutput;
 use mppi_social::ablation::AblationShardOutput;
 use mppi_social::shard::{ShardFile, ShardOutput, Sourced};
 
 fuzz_target!(|data: &[u8]| {
-    let Some((&kind, rest)) = data.split_first() else { return };
+    let Some((&kind, rest)) = data.split_first() else {
+        return;
+    };
     let Ok(text) = std::str::from_utf8(rest) else { return };
     match kind % 3 {
         0 => {

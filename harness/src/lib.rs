@@ -4,4 +4,7 @@
 //! follows (docs/contributing.md, "Exit codes").
 
 pub mod exit;
+pub mod lists;
+pub mod output;
+pub mod progress;
 pub mod testing;

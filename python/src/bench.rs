@@ -4,10 +4,6 @@
 
 use std::path::PathBuf;
 
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
-use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyString};
-use serde::Serialize;
 use mppi_social::backend::{BackendKind, Backends};
 use mppi_social::benchmark::{self, EpisodeRecord, RunPlan};
 use mppi_social::cli::RunArgs;
@@ -15,6 +11,10 @@ use mppi_social::config::BenchmarkConfig;
 use mppi_social::crowd::PedestrianMode;
 use mppi_social::scenario::Level;
 use mppi_social::shard::{self, Shard, ShardFile, ShardOutput, Sourced};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyString};
+use serde::Serialize;
 
 use crate::interrupt::interruptible;
 use crate::spec::to_py;

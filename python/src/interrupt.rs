@@ -8,9 +8,9 @@
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Duration;
 
+use mppi_social::benchmark::Hooks;
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
-use mppi_social::benchmark::Hooks;
 
 /// How often the calling thread runs Python's signal handlers during a run.
 const POLL: Duration = Duration::from_millis(20);

@@ -9,11 +9,11 @@ use mppi_ethucy::eval::{self, EvalError, Protocol};
 use mppi_ethucy::setup::{DEFAULT_STEPS_PER_METRE, ReplayOptions, ReplaySetup, SetupError};
 use mppi_ethucy::shard::ReplayShardOutput;
 use mppi_ethucy::{Dataset, LoadError, Pedestrian};
+use mppi_social::shard::ShardFile;
 use numpy::PyArray1;
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use mppi_social::shard::ShardFile;
 
 use crate::arrays::from_f32;
 use crate::bench::plain;

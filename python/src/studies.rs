@@ -4,17 +4,17 @@
 
 use std::path::PathBuf;
 
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
-use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use mppi_harness::lists::reject_duplicates;
 use mppi_safety_filter::SafetyFilterConfig;
 use mppi_safety_filter::benchmark::{self as filtered, Variant};
 use mppi_safety_filter::shard::FilterShardOutput;
 use mppi_social::ablation::{self, AblationShardOutput, PerceptionMode, StudyPart};
 use mppi_social::backend::Backends;
 use mppi_social::benchmark::RunPlan;
-use mppi_social::cli::reject_duplicates;
 use mppi_social::shard::ShardFile;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 use crate::bench::{plain, run_args, shard, shard_files};
 use crate::interrupt::interruptible;

@@ -16,10 +16,13 @@ use mppi_ethucy::setup::{DEFAULT_STEPS_PER_METRE, ReplayOptions, ReplaySetup, fi
 use mppi_ethucy::shard::{ReplayShardOutput, merge};
 use mppi_ethucy::split::Split;
 use mppi_harness::exit::{self, Exit};
+use mppi_harness::output::write;
 use mppi_social::benchmark::{Hooks, noise_seed};
+use mppi_social::cli::RecordArgs;
 use mppi_social::crowd::PedestrianMode;
 use mppi_social::driver::record::{EpisodeRecording, Recorder};
 use mppi_social::shard::{Shard, ShardFile};
+use mppi_social::viewer::write_recording;
 
 /// Scores constant velocity (last step and observation mean), constant turn rate and circular
 /// orbit predictors on ETH/UCY files; writes table.md and results.json into --out. With
@@ -65,6 +68,8 @@ struct Args {
     coverage: Option<PathBuf>,
     #[command(flatten)]
     replay_args: ReplayArgs,
+    #[command(flatten)]
+    recorded: RecordArgs,
 }
 
 /// What to do instead of an evaluation or a replay run.
@@ -145,9 +150,6 @@ struct ReplayArgs {
     /// `tuning` the first, `report` the second; windows across the midpoint are in neither).
     #[arg(long, value_enum)]
     split: Option<Split>,
-    /// Stride of the rollouts kept in --record's files (at least 1: every rollout).
-    #[arg(long, default_value = "16", requires = "record")]
-    record_stride: std::num::NonZeroUsize,
     /// Run only part INDEX (from 0) of COUNT contiguous parts of the windows, e.g. `0/4`, of
     /// every scene and kind, and write its episodes to `shard-INDEX-of-COUNT.toml` in --out
     /// for `ethucy merge` (no other files or recordings).
@@ -165,11 +167,6 @@ fn main() -> ExitCode {
         (None, false) => evaluate(&args),
     };
     exit::finish(run.map(|()| Exit::Ok))
-}
-
-/// Writes `contents` into `out/name` (creating `out`), naming the file on error.
-fn write(out: &Path, name: &str, contents: &str) -> std::io::Result<()> {
-    mppi::files::write_file(&out.join(name), contents)
 }
 
 fn evaluate(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
@@ -409,15 +406,17 @@ fn record(args: &Args, target: &str, setup: &ReplaySetup) -> Result<(), Box<dyn 
     for method in &setup.methods() {
         let stem = format!("{}_{file}_{}_{window}", method.label(), kind.as_str()).replace(['+', '@', '.'], "_");
         let path = args.out.join(format!("record_{stem}.json"));
+        let recorded = &args.recorded;
         let recording = record_one(
             method,
             scene.data,
             scenario,
             setup.perception(),
-            args.replay_args.record_stride.get(),
+            recorded.record_stride.get(),
         )?;
-        write(&args.out, &format!("record_{stem}.json"), &recording.to_json())?;
-        eprintln!("wrote {}", path.display());
+        for path in write_recording(&path, &recording, recorded.viewer)? {
+            eprintln!("wrote {}", path.display());
+        }
     }
     Ok(())
 }

@@ -24,14 +24,14 @@ fn fails(args: &[&str]) -> String {
 
 #[test]
 fn replay_options_without_replay_are_errors() {
-    for option in [
-        &["--shard", "0/2"][..],
-        &["--windows", "3"],
-        &["--filter"],
-        &["--record-stride", "4"],
-    ] {
+    for option in [&["--shard", "0/2"][..], &["--windows", "3"], &["--filter"]] {
         let err = fails(&[&["--data", HOTEL][..], option].concat());
         assert!(err.contains("--replay"), "{option:?}: {err}");
+    }
+    // The recordings' options need --record, which itself needs --replay.
+    for option in [&["--record-stride", "4"][..], &["--viewer"]] {
+        let err = fails(&[&["--data", HOTEL][..], option].concat());
+        assert!(err.contains("--record"), "{option:?}: {err}");
     }
 }
 

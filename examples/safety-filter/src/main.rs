@@ -9,8 +9,9 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use figure::plot_pair;
-use indicatif::{ProgressBar, ProgressStyle};
 use mppi_harness::exit::{self, Exit, UsageError};
+use mppi_harness::lists::reject_duplicates;
+use mppi_harness::progress::progress_bar;
 use mppi_safety_filter::SafetyFilterConfig;
 use mppi_safety_filter::benchmark::{
     Record, Variant, collisions_markdown, markdown_table, run_benchmark, run_one, summarize, write_all,
@@ -18,11 +19,12 @@ use mppi_safety_filter::benchmark::{
 use mppi_safety_filter::shard::{FilterShardOutput, merge};
 use mppi_social::backend::Backends;
 use mppi_social::benchmark::{Hooks, noise_seed};
-use mppi_social::cli::{RecordTarget, RunArgs, reject_duplicates};
+use mppi_social::cli::{RecordArgs, RecordTarget, RunArgs, figure_seed};
 use mppi_social::config::BenchmarkConfig;
 use mppi_social::episode::{Outcome, Recording};
 use mppi_social::scenario::{Level, generate};
 use mppi_social::shard::{Shard, ShardFile};
+use mppi_social::viewer::write_recording;
 
 /// With or without the filter.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -72,9 +74,8 @@ struct Args {
     /// in --out; format: docs/episode-metrics.md), e.g. `--record medium:3:0`.
     #[arg(long, value_name = "LEVEL:SEED:REPEAT")]
     record: Option<RecordTarget>,
-    /// Stride of the rollouts kept in --record's files (at least 1: every rollout).
-    #[arg(long, default_value = "16", requires = "record")]
-    record_stride: std::num::NonZeroUsize,
+    #[command(flatten)]
+    recorded: RecordArgs,
     /// Print the filter config as TOML and exit.
     #[arg(long)]
     print_filter_config: bool,
@@ -168,11 +169,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     let filtered: Vec<bool> = args.modes.iter().map(|m| *m == Mode::Filtered).collect();
     let variants = Variant::grid(&args.methods, &filtered);
     let total = plan.levels.len() * plan.seeds.len() * plan.noise_seeds as usize * variants.len();
-    let bar = ProgressBar::new(total as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} episodes ({eta} left)")?
-            .progress_chars("=> "),
-    );
+    let bar = progress_bar(total);
     let backends = Backends::open(args.run.backend)?;
     let started = Instant::now();
     let records = run_benchmark(
@@ -240,14 +237,14 @@ fn figure(
             .find(|r| r.variant == variant && r.level == args.figure_level && r.seed == seed && r.repeat == 0)
             .map(|r| r.result.outcome)
     };
-    let mut seeds = args.run.seed_range().map_err(UsageError::new)?;
-    let seed = args.figure_seed.unwrap_or_else(|| {
-        seeds
-            .find(|&s| {
-                outcome("vanilla", s) == Some(Outcome::Collision) && outcome("vanilla+cbf", s) == Some(Outcome::Success)
-            })
-            .unwrap_or(args.run.first_seed)
-    });
+    let seeds = args.run.seed_range().map_err(UsageError::new)?;
+    let seed = figure_seed(
+        args.figure_seed,
+        seeds,
+        ("vanilla", Outcome::Collision),
+        "vanilla+cbf",
+        outcome,
+    );
     let Some(method) = config.method("vanilla") else {
         return Ok(Vec::new());
     };
@@ -285,7 +282,7 @@ fn record(
     backends: &Backends,
 ) -> Result<Vec<PathBuf>, Box<dyn std::error::Error>> {
     let scene = generate(target.level, target.seed);
-    let recording = Recording::every_step(args.record_stride.get());
+    let recording = Recording::every_step(args.recorded.record_stride.get());
     let mut files = Vec::new();
     for v in variants {
         let method = config
@@ -295,9 +292,11 @@ fn record(
         let seed = noise_seed(target.seed, target.repeat);
         let (episode, _) = run_one(config, method, &scene, seed, f, backends.make(), recording)?;
         let path = args.out.join(target.file_name(&v.label()));
-        let json = episode.recording.expect("recorded").to_json();
-        mppi::files::write_file(&path, json)?;
-        files.push(path);
+        files.extend(write_recording(
+            &path,
+            &episode.recording.expect("recorded"),
+            args.recorded.viewer,
+        )?);
     }
     Ok(files)
 }

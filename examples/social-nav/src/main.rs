@@ -6,9 +6,10 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand};
 use mppi_harness::exit::{self, Exit, UsageError};
+use mppi_harness::progress::progress_bar;
 use mppi_social::backend::Backends;
 use mppi_social::benchmark::{Hooks, RunPlan, noise_seed, run_benchmark, scenes, summarize};
-use mppi_social::cli::{RecordTarget, RunArgs, progress_bar};
+use mppi_social::cli::{RecordArgs, RecordTarget, RunArgs, figure_seed};
 use mppi_social::config::BenchmarkConfig;
 use mppi_social::crowd::PedestrianMode;
 use mppi_social::episode::{Outcome, Recording, run_episode};
@@ -16,6 +17,7 @@ use mppi_social::output;
 use mppi_social::perception::CalibrationWorld;
 use mppi_social::scenario::{Level, generate};
 use mppi_social::shard::{Shard, ShardFile, ShardOutput, merge};
+use mppi_social::viewer::write_recording;
 use mppi_social_figures::{plot_episode, plot_planning_snapshot};
 
 /// Runs the paper's social-navigation benchmark (vanilla MPPI vs PGIF MPPI) and writes
@@ -47,12 +49,8 @@ struct Args {
     /// in --out; format: docs/episode-metrics.md), e.g. `--record medium:3:0`.
     #[arg(long, value_name = "LEVEL:SEED:REPEAT")]
     record: Option<RecordTarget>,
-    /// Stride of the rollouts kept in --record's files (at least 1: every rollout).
-    #[arg(long, default_value = "16", requires = "record")]
-    record_stride: std::num::NonZeroUsize,
-    /// Also write each --record file as a viewer page (`.html` beside it; docs/viewer.md).
-    #[arg(long, requires = "record")]
-    viewer: bool,
+    #[command(flatten)]
+    recorded: RecordArgs,
     /// Print the built-in config as TOML and exit.
     #[arg(long)]
     print_config: bool,
@@ -221,14 +219,14 @@ fn figures(
             .find(|r| r.method == method && r.level == args.figure_level && r.seed == seed && r.repeat == 0)
             .map(|r| r.result.outcome)
     };
-    let mut seeds = args.run.seed_range().map_err(UsageError::new)?;
-    let seed = args.figure_seed.unwrap_or_else(|| {
-        seeds
-            .find(|&s| {
-                outcome("vanilla", s) == Some(Outcome::Collision) && outcome("pgif", s) == Some(Outcome::Success)
-            })
-            .unwrap_or(args.run.first_seed)
-    });
+    let seeds = args.run.seed_range().map_err(UsageError::new)?;
+    let seed = figure_seed(
+        args.figure_seed,
+        seeds,
+        ("vanilla", Outcome::Collision),
+        "pgif",
+        outcome,
+    );
     let scene = generate(args.figure_level, seed);
     let mut files = Vec::new();
     for (index, method) in config.methods.iter().enumerate() {
@@ -263,21 +261,17 @@ fn record(
     backends: &Backends,
 ) -> Result<Vec<PathBuf>, Box<dyn std::error::Error>> {
     let scene = generate(target.level, target.seed);
-    let recording = Recording::every_step(args.record_stride.get());
+    let recording = Recording::every_step(args.recorded.record_stride.get());
     let mut files = Vec::new();
     for method in &config.methods {
         let seed = noise_seed(target.seed, target.repeat);
         let episode = run_episode(config, method, &scene, seed, backends.make(), recording)?;
         let path = args.out.join(target.file_name(&method.name));
-        let recording = episode.recording.expect("recorded");
-        let mut written = vec![(path.clone(), recording.to_json())];
-        if args.viewer {
-            written.push((path.with_extension("html"), mppi_social::viewer::page(&recording)));
-        }
-        for (path, text) in written {
-            mppi::files::write_file(&path, text)?;
-            files.push(path);
-        }
+        files.extend(write_recording(
+            &path,
+            &episode.recording.expect("recorded"),
+            args.recorded.viewer,
+        )?);
     }
     Ok(files)
 }

@@ -2,16 +2,13 @@
 
 use std::fmt::Write as _;
 
+use mppi_harness::output::{pct, pct_interval};
 use mppi_social::driver::metrics::FairStats;
 
 use crate::benchmark::ReplaySummary;
 
-fn pct(x: f64) -> String {
-    format!("{:.0}", 100.0 * x)
-}
-
 fn rate(x: f64, ci: [f64; 2]) -> String {
-    format!("{} [{}, {}]", pct(x), pct(ci[0]), pct(ci[1]))
+    format!("{} {}", pct(x), pct_interval(ci))
 }
 
 fn opt(x: Option<f64>, digits: usize) -> String {

@@ -98,7 +98,7 @@ pub enum SetupError {
 
 /// Fails, naming `field` and the value, when `values` holds a value twice.
 fn distinct<T: PartialEq + std::fmt::Debug>(field: &str, values: &[T]) -> Result<(), ConfigError> {
-    match mppi_social::cli::first_duplicate(values) {
+    match mppi_harness::lists::first_duplicate(values) {
         Some(v) => Err(ConfigError::invalid(field, v, "given twice")),
         None => Ok(()),
     }

@@ -6,6 +6,7 @@ use std::io;
 use std::path::{Path, PathBuf};
 
 use mppi::Backend;
+use mppi_harness::output::{pct, write};
 use mppi_social::backend::Backends;
 use mppi_social::benchmark::{Hooks, OutcomeStats, RunPlan, noise_seed, scenes};
 use mppi_social::config::{BenchmarkConfig, MethodConfig};
@@ -366,10 +367,6 @@ fn summary_of(variant: &str, level: Level, rs: &[&Record]) -> Summary {
     }
 }
 
-fn pct(x: f64) -> String {
-    format!("{:.0}", 100.0 * x)
-}
-
 /// The results as a markdown table.
 pub fn markdown_table(summaries: &[Summary]) -> String {
     let mut s = String::from(
@@ -502,12 +499,6 @@ pub fn collisions_markdown(records: &[Record]) -> String {
         s.push_str("- none\n");
     }
     s
-}
-
-fn write(dir: &Path, name: &str, contents: &str) -> io::Result<PathBuf> {
-    let path = dir.join(name);
-    mppi::files::write_file(&path, contents)?;
-    Ok(path)
 }
 
 /// Writes summary.json, episodes.csv, collisions.md, filter.toml and table.md into `dir`.

@@ -19,8 +19,8 @@ use crate::config::BenchmarkConfig;
 use crate::crowd::PedestrianMode;
 use crate::driver::EpisodeError;
 use crate::driver::metrics::FairStats;
-use crate::output::{pct, pct_interval};
 use crate::shard::{Shard, ShardFile, ShardOutput, Sourced, check_parts};
+use mppi_harness::output::{pct, pct_interval};
 
 /// How the planner sees the pedestrians in one table.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -98,7 +98,7 @@ pub fn compared_presets<'a>(
             compare.len()
         ));
     };
-    crate::cli::reject_duplicates("--compare", compare)?;
+    mppi_harness::lists::reject_duplicates("--compare", compare)?;
     let find = |name: &str| {
         presets
             .iter()
@@ -152,7 +152,7 @@ pub fn load_presets(dir: &Path) -> Result<Vec<(PathBuf, BenchmarkConfig)>, Confi
 /// Keeps the presets whose method `rows` names (all when `rows` is empty); a name no preset
 /// of `dir` has, or a name given twice, is an error.
 pub fn select_rows(presets: &mut Vec<(PathBuf, BenchmarkConfig)>, rows: &[String], dir: &Path) -> Result<(), String> {
-    crate::cli::reject_duplicates("--rows", rows)?;
+    mppi_harness::lists::reject_duplicates("--rows", rows)?;
     if rows.is_empty() {
         return Ok(());
     }

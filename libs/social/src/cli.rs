@@ -1,16 +1,20 @@
 //! Command-line options shared by the binaries that run the paper's scenes (`social-nav`,
-//! `safety-filter`): which config, scenes, noise seeds and threads.
+//! `ablation`, `safety-filter`, and `ethucy`'s recordings): which config, scenes, noise seeds
+//! and threads, the episodes to record and how, and the figures' scene.
 
+use std::num::NonZeroUsize;
+use std::ops::Range;
 use std::path::PathBuf;
 use std::str::FromStr;
 
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
+use mppi_harness::lists::reject_duplicates;
 
 use crate::backend::BackendKind;
 use crate::benchmark::RunPlan;
 use crate::config::BenchmarkConfig;
 use crate::crowd::PedestrianMode;
+use crate::episode::Outcome;
 use crate::scenario::Level;
 
 /// The benchmark config and the episodes to run.
@@ -99,32 +103,33 @@ impl RunArgs {
 /// Most noise seeds per scene: the noise seed `1000 * seed + repeat` is unique below it.
 pub const MAX_NOISE_SEEDS: u32 = 1000;
 
-/// Fails, naming `option` and the value, when a list holds a value twice.
-pub fn reject_duplicates<T: PartialEq + std::fmt::Display>(option: &str, values: &[T]) -> Result<(), String> {
-    match first_duplicate(values) {
-        Some(v) => Err(format!("{option}: `{v}` is given twice")),
-        None => Ok(()),
-    }
+/// How a runner's `--record` files are written: the rollouts kept and the viewer pages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Args)]
+pub struct RecordArgs {
+    /// Stride of the rollouts kept in --record's files (at least 1: every rollout).
+    #[arg(long, default_value = "16", requires = "record")]
+    pub record_stride: NonZeroUsize,
+    /// Also write each --record file as a viewer page (`.html` beside it; docs/viewer.md).
+    #[arg(long, requires = "record")]
+    pub viewer: bool,
 }
 
-/// The first value of `values` that an earlier one equals.
-pub fn first_duplicate<T: PartialEq>(values: &[T]) -> Option<&T> {
-    values
-        .iter()
-        .enumerate()
-        .find(|(i, v)| values[..*i].contains(v))
-        .map(|(_, v)| v)
-}
-
-/// A progress bar over `total` episodes (hidden when stderr is not a terminal).
-pub fn progress_bar(total: usize) -> ProgressBar {
-    let bar = ProgressBar::new(total as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} episodes ({eta} left)")
-            .expect("the template is valid")
-            .progress_chars("=> "),
-    );
-    bar
+/// The figures' scene seed (`--figure-seed`): `chosen`, else the first of `seeds` where the
+/// method `worse` ends as `expected` and `better` succeeds (`outcome(method, seed)` of the
+/// run's repeat 0), else the first of `seeds`.
+pub fn figure_seed(
+    chosen: Option<u32>,
+    mut seeds: Range<u32>,
+    (worse, expected): (&str, Outcome),
+    better: &str,
+    outcome: impl Fn(&str, u32) -> Option<Outcome>,
+) -> u32 {
+    let first = seeds.start;
+    chosen.unwrap_or_else(|| {
+        seeds
+            .find(|&s| outcome(worse, s) == Some(expected) && outcome(better, s) == Some(Outcome::Success))
+            .unwrap_or(first)
+    })
 }
 
 /// One episode of a run to record step by step (`--record LEVEL:SEED:REPEAT`).

@@ -4,17 +4,12 @@ use std::fmt::Write as _;
 use std::io;
 use std::path::{Path, PathBuf};
 
+use mppi_harness::output::{pct, pct_interval, write};
+
 use crate::benchmark::{EpisodeRecord, Summary};
 use crate::config::BenchmarkConfig;
 use crate::driver::metrics::{EpisodeMetrics, FairStats};
 use crate::scenario::Scene;
-
-/// Writes `contents` to `dir/name`, naming the file on error.
-fn write(dir: &Path, name: &str, contents: &str) -> io::Result<PathBuf> {
-    let path = dir.join(name);
-    mppi::files::write_file(&path, contents)?;
-    Ok(path)
-}
 
 /// One CSV row per episode: method, level, seed, repeat, noise seed, outcome, steps, path
 /// length, minimum distance, failed solves, mean yaw-rate change, the fair metrics
@@ -48,16 +43,6 @@ pub fn episodes_csv(records: &[EpisodeRecord]) -> String {
         .expect("writing to a String");
     }
     s
-}
-
-/// A rate (0..1) as a whole percentage.
-pub fn pct(x: f64) -> String {
-    format!("{:.0}", 100.0 * x)
-}
-
-/// A 95 % interval of a rate as `[lo, hi]` in whole percent.
-pub fn pct_interval(c: [f64; 2]) -> String {
-    format!("[{}, {}]", pct(c[0]), pct(c[1]))
 }
 
 /// The results beside the paper's Table 1, then the fair metrics, as markdown.

@@ -8,13 +8,16 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand};
 use mppi_harness::exit::{self, Exit, UsageError};
+use mppi_harness::lists::reject_duplicates;
+use mppi_harness::output::write;
+use mppi_harness::progress::progress_bar;
 use mppi_social::ablation::{
     AblationShardOutput, PerceptionMode, StudyPart, compared_presets, load_presets, markdown, merge, run_study,
     select_rows, study_config,
 };
 use mppi_social::backend::Backends;
 use mppi_social::benchmark::{EpisodeRecord, Hooks, RunPlan, noise_seed};
-use mppi_social::cli::{RunArgs, progress_bar, reject_duplicates};
+use mppi_social::cli::{RunArgs, figure_seed};
 use mppi_social::config::BenchmarkConfig;
 use mppi_social::episode::{Outcome, Recording, run_episode};
 use mppi_social::output;
@@ -177,12 +180,6 @@ fn write_tables(out: &Path, plan: &RunPlan, parts: &[StudyPart]) -> Result<Vec<P
     Ok(files)
 }
 
-fn write(dir: &Path, name: &str, contents: &str) -> std::io::Result<PathBuf> {
-    let path = dir.join(name);
-    mppi::files::write_file(&path, contents)?;
-    Ok(path)
-}
-
 /// Traces and planning snapshots of the two compared rows on one scene, under the first mode.
 fn figures(
     args: &Args,
@@ -198,12 +195,8 @@ fn figures(
             .find(|r| r.method == method && r.level == args.figure_level && r.seed == seed && r.repeat == 0)
             .map(|r| r.result.outcome)
     };
-    let mut seeds = args.run.seed_range().map_err(UsageError::new)?;
-    let seed = args.figure_seed.unwrap_or_else(|| {
-        seeds
-            .find(|&s| outcome(published, s) == Some(Outcome::Timeout) && outcome(variant, s) == Some(Outcome::Success))
-            .unwrap_or(args.run.first_seed)
-    });
+    let seeds = args.run.seed_range().map_err(UsageError::new)?;
+    let seed = figure_seed(args.figure_seed, seeds, (published, Outcome::Timeout), variant, outcome);
     let scene = generate(args.figure_level, seed);
     let mut files = Vec::new();
     for (name, path) in [(published, published_path), (variant, variant_path)] {

@@ -15,6 +15,7 @@
 //!   stood against the set the stage computed over the colliding step ([`SetVerdict`]), and
 //!   how often the stage slowed or stopped the robot.
 
+use mppi_harness::output::pct;
 use serde::{Deserialize, Serialize};
 
 use super::passive::{PassiveStats, SetVerdict};
@@ -289,7 +290,6 @@ impl FairStats {
 
     /// The table cells under [`FairStats::HEADER`], without the outer pipes.
     pub fn cells(&self) -> String {
-        let pct = |x: f64| format!("{:.0}", 100.0 * x);
         let metres = |x: Option<f64>| x.map_or("-".into(), |v| format!("{v:.2}"));
         format!(
             "{} ({} / {}) | {} | {:.1} / {:.1} | {} / {} | {:.1} | {} / {}",

@@ -6,6 +6,9 @@
 pub mod animation;
 pub mod browser;
 
+use std::io;
+use std::path::{Path, PathBuf};
+
 use serde::Serialize;
 
 use crate::driver::PedestrianState;
@@ -13,6 +16,19 @@ use crate::driver::record::EpisodeRecording;
 
 /// The page's template; `__RECORDING__` is replaced by the data.
 const TEMPLATE: &str = include_str!("viewer.html");
+
+/// Writes `recording` to `path` as JSON (`--record`) and, with `viewer` (`--viewer`), its
+/// page beside it (`.html`); returns the files written.
+pub fn write_recording(path: &Path, recording: &EpisodeRecording, viewer: bool) -> io::Result<Vec<PathBuf>> {
+    let mut written = vec![(path.to_path_buf(), recording.to_json())];
+    if viewer {
+        written.push((path.with_extension("html"), page(recording)));
+    }
+    for (path, text) in &written {
+        mppi::files::write_file(path, text)?;
+    }
+    Ok(written.into_iter().map(|(path, _)| path).collect())
+}
 
 /// Clearance under which a frame is marked as a near miss (m).
 pub const NEAR_MISS: f64 = 0.2;
