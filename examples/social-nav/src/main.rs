@@ -12,7 +12,8 @@ use mppi_social::benchmark::{Hooks, RunPlan, noise_seed, run_benchmark, scenes, 
 use mppi_social::cli::{RecordArgs, RecordTarget, RunArgs, figure_seed};
 use mppi_social::config::BenchmarkConfig;
 use mppi_social::crowd::PedestrianMode;
-use mppi_social::episode::{Outcome, Recording, run_episode};
+use mppi_social::driver::Outcome;
+use mppi_social::episode::{Recording, run_episode};
 use mppi_social::output;
 use mppi_social::perception::CalibrationWorld;
 use mppi_social::scenario::{Level, generate};

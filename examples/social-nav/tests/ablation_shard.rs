@@ -14,7 +14,7 @@ use mppi_social::shard::{Shard, ShardFile, Sourced};
 /// Each part's episodes without their planning times.
 fn untimed(parts: &[StudyPart]) -> Vec<Vec<EpisodeRecord>> {
     let strip = |r: &EpisodeRecord| EpisodeRecord {
-        result: mppi_social::episode::EpisodeResult {
+        result: mppi_social::driver::EpisodeResult {
             step_ms: Vec::new(),
             ..r.result.clone()
         },

@@ -130,7 +130,7 @@ fn a_merge_refuses_a_non_finite_value_naming_the_shard_file_and_the_record() {
     let outputs = plain_shards();
     let (_, _, merged) = merge(&outputs).unwrap();
     assert_eq!(merged.len(), 6, "the plain shards merge");
-    fn record(o: &mut [Sourced<ShardOutput>]) -> &mut mppi_social::episode::EpisodeResult {
+    fn record(o: &mut [Sourced<ShardOutput>]) -> &mut mppi_social::driver::EpisodeResult {
         &mut o[1].output.records[1].result
     }
     let at = |field| ("shard-1-of-2.toml (shard 1/2)", "pgif easy:2:0", field);

@@ -6,7 +6,7 @@ use mppi_safety_filter::SafetyFilterError;
 use mppi_safety_filter::benchmark::EpisodeFilter;
 use mppi_social::benchmark::{Hooks, OutcomeStats, noise_seed};
 use mppi_social::driver::{CommandFilter, EpisodeError, NoFilter, StepSink};
-use mppi_social::episode::{EpisodeResult, Outcome};
+use mppi_social::driver::{EpisodeResult, Outcome};
 use mppi_social::stats::{mean, wilson_interval};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};

@@ -1,7 +1,7 @@
 //! Per-episode measurements of a replay beyond social-nav's [`EpisodeResult`]: path ratio,
 //! clearance, time near pedestrians and jerk.
 
-use mppi_social::episode::{EpisodeResult, Outcome};
+use mppi_social::driver::{EpisodeResult, Outcome};
 use serde::{Deserialize, Serialize};
 
 /// Clearance thresholds (m) whose share of time is reported.

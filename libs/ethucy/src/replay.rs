@@ -8,7 +8,7 @@
 //! time, every observed pedestrian predicted with the given predictor from its observed track
 //! only (the current state too: the prediction at the current time); the driver solves,
 //! filters the command if a filter is given, moves the robot with social-nav's
-//! [`mppi_social::episode::robot_step`] (the config's heading rule), then checks the
+//! [`mppi_social::driver::robot_step`] (the config's heading rule), then checks the
 //! [`GroundTruth`] positions at the new time: collision first (centres closer than
 //! `episode.collision_distance`), then the goal (`episode.goal_tolerance`). The step limit is
 //! the scenario's.

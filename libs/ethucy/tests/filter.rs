@@ -18,9 +18,9 @@ use mppi_safety_filter::benchmark::{EpisodeFilter, TracedFilter};
 use mppi_social::benchmark::Hooks;
 use mppi_social::config::BenchmarkConfig;
 use mppi_social::crowd::{CrowdConfig, PedestrianMode};
+use mppi_social::driver::Outcome;
 use mppi_social::driver::passive::SetVerdict;
 use mppi_social::driver::{CommandFilter, NoFilter, PassiveSafetyConfig, Planned, Sighting, StepSink, World};
-use mppi_social::episode::Outcome;
 
 const CV: ConstantVelocity = ConstantVelocity { window: 1 };
 

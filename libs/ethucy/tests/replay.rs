@@ -15,7 +15,7 @@ use mppi_ethucy::{load, parse};
 use mppi_predictors::ConstantVelocity;
 use mppi_social::benchmark::Hooks;
 use mppi_social::driver::NoFilter;
-use mppi_social::episode::Outcome;
+use mppi_social::driver::Outcome;
 
 /// A shared data file, relative to this package (tests only; the library never needs it).
 macro_rules! shared {

@@ -4,8 +4,9 @@ use mppi_safety_filter::SafetyFilterConfig;
 use mppi_safety_filter::benchmark::run_one;
 use mppi_social::benchmark::noise_seed;
 use mppi_social::config::BenchmarkConfig;
+use mppi_social::driver::Outcome;
 use mppi_social::driver::{CommandFilter, FilterInput};
-use mppi_social::episode::{Outcome, Recording, run_episode_with_filter};
+use mppi_social::episode::{Recording, run_episode_with_filter};
 use mppi_social::scenario::{Level, generate};
 
 #[test]

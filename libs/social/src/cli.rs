@@ -14,7 +14,7 @@ use crate::backend::BackendKind;
 use crate::benchmark::RunPlan;
 use crate::config::BenchmarkConfig;
 use crate::crowd::PedestrianMode;
-use crate::episode::Outcome;
+use crate::driver::Outcome;
 use crate::scenario::Level;
 
 /// The benchmark config and the episodes to run.

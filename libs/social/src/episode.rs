@@ -1,150 +1,19 @@
 //! The paper's simulator as a driver world ([`SceneWorld`]): one episode of a synthetic scene
 //! ([`run_episode`]), its outcome and measurements, and what it records for the figures.
 
-use std::time::Instant;
-
 use mppi::{AgentPredictions, Backend, ConfigError};
 use mppi_predictors::{MotionModel, PredictError};
-use serde::{Deserialize, Serialize};
 
 use crate::config::{BenchmarkConfig, MethodConfig};
 use crate::crowd::Crowd;
-use crate::driver::metrics::EpisodeMetrics;
 use crate::driver::record::{EpisodeRecording, Recorder};
 use crate::driver::{
-    CommandFilter, EpisodeError, Moved, NoFilter, PedestrianState, Planned, RobotMotion, Setup, Sighting, StepSink,
-    World, drive,
+    CommandFilter, EpisodeError, EpisodeResult, Moved, NoFilter, PedestrianState, Planned, RobotMotion, Setup,
+    Sighting, StepSink, World, drive,
 };
 use crate::figure_data::{EpisodeTrace, Heatmap, PlanningSnapshot};
 use crate::perception::Observer;
 use crate::scenario::{PedestrianMotion, Scene};
-
-/// How an episode ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Outcome {
-    /// Within the goal tolerance without a collision.
-    Success,
-    /// A pedestrian centre came within the collision distance.
-    Collision,
-    /// Neither within the step limit.
-    Timeout,
-}
-
-impl Outcome {
-    /// All outcomes, in report order.
-    pub const ALL: [Outcome; 3] = [Outcome::Success, Outcome::Collision, Outcome::Timeout];
-
-    /// Lowercase name.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Outcome::Success => "success",
-            Outcome::Collision => "collision",
-            Outcome::Timeout => "timeout",
-        }
-    }
-}
-
-/// The measurements of one episode.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct EpisodeResult {
-    /// How it ended.
-    pub outcome: Outcome,
-    /// Planning steps taken.
-    pub steps: usize,
-    /// Sum of the robot's step-to-step distances (m).
-    pub path_length: f64,
-    /// Smallest robot-to-pedestrian centre distance seen after any step (m; infinite with no
-    /// pedestrians).
-    pub min_distance: f64,
-    /// Planning wall time of each step (ms): prediction and solve.
-    pub step_ms: Vec<f64>,
-    /// Solves whose every rollout cost was non-finite (the previous plan was kept).
-    pub failed_solves: usize,
-    /// Control smoothness: mean absolute change of the executed yaw rate per step (rad/s).
-    pub yaw_rate_change: f64,
-    /// Mean over steps of the adaptive human-weight scale (1 with fixed weights).
-    #[serde(default = "one")]
-    pub weight_scale_mean: f64,
-    /// The fair collision and comfort metrics ([`crate::driver::metrics`]).
-    #[serde(default)]
-    pub metrics: EpisodeMetrics,
-}
-
-fn one() -> f64 {
-    1.0
-}
-
-impl EpisodeResult {
-    /// Mean planning time per step (ms).
-    pub fn mean_ms(&self) -> f64 {
-        self.step_ms.iter().sum::<f64>() / self.step_ms.len().max(1) as f64
-    }
-}
-
-/// Measures an episode while the driver ([`crate::driver::drive`]) runs it: planning times,
-/// path length and yaw-rate changes of the moves, the adaptive weight's scale;
-/// [`EpisodeMeter::finish`] turns the sums into the result's means.
-#[derive(Debug, Clone)]
-pub struct EpisodeMeter {
-    /// The measurements so far (outcome, distances and fair metrics are the driver's to set).
-    pub result: EpisodeResult,
-    last_yaw_rate: Option<f64>,
-    scale_sum: f64,
-    adaptive: bool,
-}
-
-impl EpisodeMeter {
-    /// A meter for up to `max_steps` steps; `adaptive` when the method adapts a weight. The
-    /// outcome is a timeout until the loop says otherwise.
-    pub fn new(max_steps: usize, adaptive: bool) -> Self {
-        Self {
-            result: EpisodeResult {
-                outcome: Outcome::Timeout,
-                steps: 0,
-                path_length: 0.0,
-                min_distance: f64::INFINITY,
-                step_ms: Vec::with_capacity(max_steps),
-                failed_solves: 0,
-                yaw_rate_change: 0.0,
-                weight_scale_mean: 1.0,
-                metrics: EpisodeMetrics::default(),
-            },
-            last_yaw_rate: None,
-            scale_sum: 0.0,
-            adaptive,
-        }
-    }
-
-    /// Step `step` planned, starting at `started`; `scale` is the adaptive weight's scale its
-    /// solve used (see [`crate::adaptive::adapt`]).
-    pub fn planned(&mut self, step: usize, started: Instant, scale: Option<f32>) {
-        self.result.step_ms.push(started.elapsed().as_secs_f64() * 1e3);
-        self.result.steps = step + 1;
-        if let Some(s) = scale {
-            self.scale_sum += f64::from(s);
-        }
-    }
-
-    /// The robot moved from `from` to `to` (x, y, heading) in `dt`.
-    pub fn moved(&mut self, from: [f64; 3], to: [f64; 3], dt: f64) {
-        self.result.path_length += (to[0] - from[0]).hypot(to[1] - from[1]);
-        let yaw_rate = (to[2] - from[2]) / dt;
-        if let Some(last) = self.last_yaw_rate.replace(yaw_rate) {
-            self.result.yaw_rate_change += (yaw_rate - last).abs();
-        }
-    }
-
-    /// The finished measurements: mean yaw-rate change per step and mean weight scale.
-    pub fn finish(mut self) -> EpisodeResult {
-        let r = &mut self.result;
-        r.yaw_rate_change /= r.steps.saturating_sub(1).max(1) as f64;
-        if self.adaptive {
-            r.weight_scale_mean = self.scale_sum / r.steps.max(1) as f64;
-        }
-        self.result
-    }
-}
 
 /// What to record besides the measurements.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -199,44 +68,7 @@ impl Episode {
 
 /// The scene's pedestrians as the oracle's exact motion models.
 pub fn motion_models(scene: &Scene) -> Vec<MotionModel> {
-    scene
-        .pedestrians
-        .iter()
-        .map(|p| match p {
-            PedestrianMotion::Linear(l) => MotionModel::Linear {
-                position: [l.x0, l.y0],
-                velocity: [l.vx, l.vy],
-            },
-            PedestrianMotion::Circular(c) => MotionModel::Circular {
-                center: [c.cx, c.cy],
-                radius: c.radius,
-                omega: c.omega,
-                theta0: c.theta0,
-            },
-        })
-        .collect()
-}
-
-/// The robot's move under the optimal sequence `optimal` (time-major speed, yaw rate): the
-/// position moves as the planner's unicycle under the first control (semi-implicit Euler,
-/// heading `psi + omega_0 dt` first), then the heading is set to `psi + dt` times the mean of
-/// the first `yaw_rates` yaw rates (the reference's simulator; 1 is the plain unicycle step).
-pub fn robot_step(pose: [f64; 3], optimal: &[f32], dt: f64, yaw_rates: usize) -> [f64; 3] {
-    let mean_omega = applied_yaw_rate(optimal, yaw_rates);
-    let (v, omega) = (f64::from(optimal[0]), f64::from(optimal[1]));
-    let psi = pose[2] + omega * dt;
-    [
-        pose[0] + v * psi.cos() * dt,
-        pose[1] + v * psi.sin() * dt,
-        pose[2] + mean_omega * dt,
-    ]
-}
-
-/// The yaw rate the robot's heading follows: the mean of the first `yaw_rates` (at least one,
-/// at most all) yaw rates of `optimal` (time-major speed, yaw rate).
-pub fn applied_yaw_rate(optimal: &[f32], yaw_rates: usize) -> f64 {
-    let n = yaw_rates.min(optimal.len() / 2).max(1);
-    (0..n).map(|t| f64::from(optimal[2 * t + 1])).sum::<f64>() / n as f64
+    scene.pedestrians.iter().map(PedestrianMotion::model).collect()
 }
 
 /// A paper scene as a driver [`World`]: the robot starts at the scene's start, the
@@ -663,19 +495,5 @@ mod tests {
         let err = SceneWorld::new(&config, &scene, 0).err().unwrap();
         assert_eq!(err.field(), Some("crowd.mode"));
         assert!(SceneWorld::new(&reactive(0.1), &scene, 0).is_ok());
-    }
-
-    #[test]
-    fn robot_step_moves_with_the_first_control_and_turns_by_the_mean_of_three() {
-        let optimal = [1.0, 0.3, 2.0, 0.6, 2.0, 0.9, 2.0, 1.2];
-        let next = robot_step([1.0, 2.0, 0.5], &optimal, 0.1, 3);
-        let moved = 0.5 + 0.1 * 0.3f32 as f64;
-        assert!(
-            (next[0] - (1.0 + 0.1 * moved.cos())).abs() < 1e-12 && (next[1] - (2.0 + 0.1 * moved.sin())).abs() < 1e-12
-        );
-        let mean = (0.3f32 as f64 + 0.6f32 as f64 + 0.9f32 as f64) / 3.0;
-        assert!((next[2] - (0.5 + 0.1 * mean)).abs() < 1e-12, "{next:?}");
-        let plain = robot_step([0.0, 0.0, 0.0], &optimal, 0.1, 1);
-        assert!((plain[2] - 0.1 * 0.3f32 as f64).abs() < 1e-9);
     }
 }

@@ -8,6 +8,7 @@ use std::f64::consts::TAU;
 use std::fmt;
 use std::str::FromStr;
 
+use mppi_predictors::MotionModel;
 use rand_mt::Mt;
 use serde::{Deserialize, Serialize};
 
@@ -104,7 +105,9 @@ pub struct CircularPedestrian {
     pub theta0: f64,
 }
 
-/// How a pedestrian moves; pedestrians never react to the robot or to each other.
+/// How a pedestrian moves, in the reference's parameters (the scene files' form);
+/// pedestrians never react to the robot or to each other. [`PedestrianMotion::model`] gives
+/// the [`MotionModel`] that evaluates it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "lowercase")]
 pub enum PedestrianMotion {
@@ -114,38 +117,21 @@ pub enum PedestrianMotion {
     Circular(CircularPedestrian),
 }
 
-/// Position (m) and velocity (m/s) of a pedestrian at one instant.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct PedestrianState {
-    /// Position x (m).
-    pub x: f64,
-    /// Position y (m).
-    pub y: f64,
-    /// Velocity x (m/s).
-    pub vx: f64,
-    /// Velocity y (m/s).
-    pub vy: f64,
-}
-
 impl PedestrianMotion {
-    /// Exact state at `t` seconds after the episode starts.
-    pub fn state_at(&self, t: f64) -> PedestrianState {
+    /// The motion as the predictors' [`MotionModel`] (the one whose state the episodes and
+    /// the oracle evaluate): the same parameters, exactly.
+    pub fn model(&self) -> MotionModel {
         match self {
-            PedestrianMotion::Linear(p) => PedestrianState {
-                x: p.x0 + p.vx * t,
-                y: p.y0 + p.vy * t,
-                vx: p.vx,
-                vy: p.vy,
+            PedestrianMotion::Linear(l) => MotionModel::Linear {
+                position: [l.x0, l.y0],
+                velocity: [l.vx, l.vy],
             },
-            PedestrianMotion::Circular(p) => {
-                let (sin, cos) = (p.theta0 + p.omega * t).sin_cos();
-                PedestrianState {
-                    x: p.cx + p.radius * cos,
-                    y: p.cy + p.radius * sin,
-                    vx: -p.radius * p.omega * sin,
-                    vy: p.radius * p.omega * cos,
-                }
-            }
+            PedestrianMotion::Circular(c) => MotionModel::Circular {
+                center: [c.cx, c.cy],
+                radius: c.radius,
+                omega: c.omega,
+                theta0: c.theta0,
+            },
         }
     }
 }
@@ -528,26 +514,20 @@ mod tests {
     }
 
     #[test]
-    fn state_at_closed_form() {
+    fn models_keep_the_parameters() {
         let p = lin(1.0, 3.0, 0.1, -0.8);
-        let s = p.state_at(2.5);
-        assert!((s.x - 1.25).abs() < 1e-12 && (s.y - 1.0).abs() < 1e-12);
-        assert_eq!((s.vx, s.vy), (0.1, -0.8));
+        let (q, v) = p.model().state_at(2.5);
+        assert!((q[0] - 1.25).abs() < 1e-12 && (q[1] - 1.0).abs() < 1e-12);
+        assert_eq!(v, [0.1, -0.8]);
 
         // A quarter turn: theta goes from 0 to pi/2 at omega = pi/4 over 2 s.
         let c = circ(5.0, -0.5, 2.0, std::f64::consts::FRAC_PI_4, 0.0);
-        let s = c.state_at(2.0);
+        let (q, v) = c.model().state_at(2.0);
         let want = [5.0, 1.5, -2.0 * std::f64::consts::FRAC_PI_4, 0.0];
-        for (got, want) in [s.x, s.y, s.vx, s.vy].into_iter().zip(want) {
+        for (got, want) in [q[0], q[1], v[0], v[1]].into_iter().zip(want) {
             assert!((got - want).abs() < 1e-12, "{got} vs {want}");
         }
-        let s0 = c.state_at(0.0);
-        assert_eq!((s0.x, s0.y), (7.0, -0.5));
-        // Clockwise orbit: speed is |r omega| and velocity is tangent to the orbit.
-        let c = circ(0.0, 0.0, 1.5, -0.6, 1.0);
-        let s = c.state_at(3.7);
-        assert!(((s.vx.hypot(s.vy)) - 0.9).abs() < 1e-12);
-        assert!((s.x * s.vx + s.y * s.vy).abs() < 1e-12);
+        assert_eq!(c.model().state_at(0.0).0, [7.0, -0.5]);
     }
 
     #[test]

@@ -22,7 +22,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::benchmark::{EpisodeRecord, RunPlan};
 use crate::config::BenchmarkConfig;
-use crate::episode::EpisodeResult;
+use crate::driver::EpisodeResult;
 use crate::scenario::Level;
 
 /// Part `index` (0-based) of `count` parts of a run's scene seeds (`--shard INDEX/COUNT`).

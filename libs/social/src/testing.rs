@@ -2,7 +2,7 @@
 //! safety filter's and the replay's shard tests build their records from these.
 
 use crate::benchmark::{EpisodeRecord, RunPlan, noise_seed};
-use crate::episode::{EpisodeResult, Outcome};
+use crate::driver::{EpisodeResult, Outcome};
 use crate::scenario::Level;
 
 /// A run over `seeds` of `level`, one repeat each.

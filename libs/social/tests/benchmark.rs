@@ -3,7 +3,8 @@
 use mppi_social::backend::Backends;
 use mppi_social::benchmark::{Hooks, RunPlan, noise_seed, run_benchmark, summarize};
 use mppi_social::config::BenchmarkConfig;
-use mppi_social::episode::{Outcome, Recording, run_episode};
+use mppi_social::driver::Outcome;
+use mppi_social::episode::{Recording, run_episode};
 use mppi_social::output::episodes_csv;
 use mppi_social::scenario::{Level, generate};
 

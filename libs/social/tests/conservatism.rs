@@ -7,7 +7,8 @@ use std::path::Path;
 use mppi_social::ablation::PerceptionMode;
 use mppi_social::benchmark::noise_seed;
 use mppi_social::config::BenchmarkConfig;
-use mppi_social::episode::{EpisodeResult, Outcome, Recording, run_episode};
+use mppi_social::driver::{EpisodeResult, Outcome};
+use mppi_social::episode::{Recording, run_episode};
 use mppi_social::scenario::{Level, generate};
 
 /// The study's best combination (chosen on seeds 100..199).

@@ -5,11 +5,12 @@ use mppi::{AgentPredictions, Backend, ConfigError, Problem, RolloutJob, SerialBa
 use mppi_predictors::PredictError;
 use mppi_social::benchmark::noise_seed;
 use mppi_social::config::BenchmarkConfig;
+use mppi_social::driver::Outcome;
 use mppi_social::driver::record::EpisodeRecording;
 use mppi_social::driver::{
     CommandFilter, Driven, EpisodeError, FilterInput, NoFilter, PedestrianState, Setup, Sighting, World, drive,
 };
-use mppi_social::episode::{Outcome, Recording, run_episode};
+use mppi_social::episode::{Recording, run_episode};
 use mppi_social::scenario::{Level, generate};
 
 /// One pedestrian walking at a constant velocity from `start`; the robot at the origin heading
@@ -206,7 +207,7 @@ fn a_step_recording_round_trips_through_json() {
         Recording::default(),
     )
     .unwrap();
-    let untimed = |mut r: mppi_social::episode::EpisodeResult| {
+    let untimed = |mut r: mppi_social::driver::EpisodeResult| {
         r.step_ms.clear();
         r
     };

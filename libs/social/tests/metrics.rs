@@ -3,7 +3,7 @@
 use mppi_social::cli::RecordTarget;
 use mppi_social::driver::metrics::{Contact, EpisodeMetrics, FairStats, MetricsMeter, PassiveCounts};
 use mppi_social::driver::passive::{PassiveStats, SetVerdict};
-use mppi_social::episode::{EpisodeResult, Outcome};
+use mppi_social::driver::{EpisodeResult, Outcome};
 use mppi_social::scenario::Level;
 
 fn contact(robot_velocity: [f64; 2], pedestrian_velocity: [f64; 2], seen_for: f64) -> Contact {

@@ -6,12 +6,13 @@ use mppi::{AgentPredictions, SerialBackend};
 use mppi_predictors::PredictError;
 use mppi_social::benchmark::noise_seed;
 use mppi_social::config::BenchmarkConfig;
+use mppi_social::driver::Outcome;
 use mppi_social::driver::metrics::Contact;
 use mppi_social::driver::passive::{ReachModel, SetVerdict};
 use mppi_social::driver::{
     CommandFilter, Driven, FilterInput, NoFilter, PassiveSafetyConfig, PedestrianState, Setup, Sighting, World, drive,
 };
-use mppi_social::episode::{Outcome, Recording, run_episode};
+use mppi_social::episode::{Recording, run_episode};
 use mppi_social::scenario::{Level, generate};
 
 const DT: f64 = 0.1;

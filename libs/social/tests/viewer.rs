@@ -8,8 +8,9 @@ use std::path::PathBuf;
 
 use mppi_social::benchmark::noise_seed;
 use mppi_social::config::BenchmarkConfig;
+use mppi_social::driver::Outcome;
 use mppi_social::driver::record::EpisodeRecording;
-use mppi_social::episode::{Outcome, Recording, run_episode};
+use mppi_social::episode::{Recording, run_episode};
 use mppi_social::scenario::{Level, generate};
 use mppi_social::viewer::animation::rgb;
 use mppi_social::viewer::{Layout, browser, page};

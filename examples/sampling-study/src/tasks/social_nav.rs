@@ -6,8 +6,9 @@
 use mppi::{MppiConfig, SerialBackend};
 use mppi_social::benchmark::noise_seed;
 use mppi_social::config::BenchmarkConfig;
+use mppi_social::driver::Outcome;
 use mppi_social::driver::{NoFilter, Planned, Setup, StepSink, drive};
-use mppi_social::episode::{Outcome, SceneWorld};
+use mppi_social::episode::SceneWorld;
 use mppi_social::scenario::{Level, generate};
 
 use crate::task::{RunError, RunMeasure, Task, mean};

@@ -19,7 +19,7 @@ use mppi_harness::output::pct;
 use serde::{Deserialize, Serialize};
 
 use super::passive::{PassiveStats, SetVerdict};
-use crate::episode::{EpisodeResult, Outcome};
+use crate::driver::{EpisodeResult, Outcome};
 
 /// Robot speed (m/s) above which a collision is the robot's fault by the speed rule.
 pub const AT_FAULT_SPEED: f64 = 0.1;

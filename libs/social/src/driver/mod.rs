@@ -16,6 +16,8 @@ mod error;
 pub mod field;
 mod filter;
 pub mod metrics;
+mod motion;
+mod outcome;
 pub mod passive;
 pub mod reach;
 pub mod record;
@@ -30,11 +32,12 @@ pub use error::EpisodeError;
 use field::{CostField, FieldGrid};
 pub use filter::{CommandFilter, FilterInput, NoFilter};
 use metrics::{Contact, MetricsMeter};
+pub use motion::{applied_yaw_rate, robot_step};
+pub use outcome::{EpisodeMeter, EpisodeResult, Outcome};
 pub use passive::{PassiveSafety, PassiveSafetyConfig, Sighting};
 
 use crate::adaptive::{ScaledTerm, adapt};
 use crate::config::{BenchmarkConfig, MethodConfig};
-use crate::episode::{EpisodeMeter, EpisodeResult, Outcome, applied_yaw_rate, robot_step};
 
 /// A pedestrian's true state at some time.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

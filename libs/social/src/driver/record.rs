@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use super::field::{CostField, FieldGrid};
 use super::{Moved, PedestrianState, Planned, StepSink};
-use crate::episode::EpisodeResult;
+use crate::driver::EpisodeResult;
 
 /// The format tag of an [`EpisodeRecording`].
 /// Version 1 lacked the fields marked "since version 2"; they read as empty.
