@@ -7,4 +7,5 @@ pub mod exit;
 pub mod lists;
 pub mod output;
 pub mod progress;
+pub mod sweep;
 pub mod testing;

@@ -126,7 +126,7 @@ pub fn run_benchmark<'py>(
     let config = args.benchmark_config().map_err(crate::errors::config)?;
     let whole = args.plan().map_err(PyValueError::new_err)?;
     let shard = self::shard(shard)?;
-    let plan = shard.map_or_else(|| whole.clone(), |s| s.plan(&whole));
+    let plan = Shard::part(shard, &whole);
     let records = interruptible(py, "run_benchmark", |hooks| {
         benchmark::run_benchmark(&config, &plan, &Backends::Cpu, threads, hooks)
     })?

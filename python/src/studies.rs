@@ -11,7 +11,7 @@ use mppi_safety_filter::shard::FilterShardOutput;
 use mppi_social::ablation::{self, AblationShardOutput, PerceptionMode, StudyPart};
 use mppi_social::backend::Backends;
 use mppi_social::benchmark::RunPlan;
-use mppi_social::shard::ShardFile;
+use mppi_social::shard::{Shard, ShardFile};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -74,7 +74,7 @@ pub fn run_ablation<'py>(
     let paths: Vec<PathBuf> = loaded.into_iter().map(|(p, _)| p).collect();
     let whole = args.plan().map_err(PyValueError::new_err)?;
     let shard = self::shard(shard)?;
-    let plan = shard.map_or_else(|| whole.clone(), |s| s.plan(&whole));
+    let plan = Shard::part(shard, &whole);
     let parts = interruptible(py, "run_ablation", |hooks| {
         ablation::run_study(&paths, &modes, args.pedestrians, &plan, &Backends::Cpu, threads, hooks)
     })?
@@ -162,7 +162,7 @@ pub fn run_safety_filter<'py>(
     let variants = Variant::grid(&methods, &modes.iter().map(with_filter).collect::<PyResult<Vec<_>>>()?);
     let whole = args.plan().map_err(PyValueError::new_err)?;
     let shard = self::shard(shard)?;
-    let plan = shard.map_or_else(|| whole.clone(), |s| s.plan(&whole));
+    let plan = Shard::part(shard, &whole);
     let records = interruptible(py, "run_safety_filter", |hooks| {
         filtered::run_benchmark(&config, &filter, &plan, &variants, &Backends::Cpu, threads, hooks)
     })?

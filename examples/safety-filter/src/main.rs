@@ -166,7 +166,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
             .collect::<Vec<_>>(),
     )
     .map_err(UsageError::new)?;
-    let plan = args.shard.map_or_else(|| whole.clone(), |s| s.plan(&whole));
+    let plan = Shard::part(args.shard, &whole);
     let filtered: Vec<bool> = args.modes.iter().map(|m| *m == Mode::Filtered).collect();
     let variants = Variant::grid(&args.methods, &filtered);
     let total = plan.levels.len() * plan.seeds.len() * plan.noise_seeds as usize * variants.len();

@@ -162,7 +162,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         return calibration(&args, config, &whole);
     }
     config.perception.calibration.for_world(CalibrationWorld::Paper)?;
-    let plan = args.shard.map_or_else(|| whole.clone(), |s| s.plan(&whole));
+    let plan = Shard::part(args.shard, &whole);
     let total = plan.levels.len() * plan.seeds.len() * plan.noise_seeds as usize * config.methods.len();
     let bar = progress_bar(total);
     let backends = Backends::open(args.run.backend)?;

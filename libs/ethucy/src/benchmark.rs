@@ -2,13 +2,13 @@
 //! per (file, scenario kind, method).
 
 use mppi::{ConfigError, SerialBackend};
+use mppi_harness::sweep::run_parallel;
 use mppi_safety_filter::SafetyFilterError;
 use mppi_safety_filter::benchmark::EpisodeFilter;
 use mppi_social::benchmark::{Hooks, OutcomeStats, noise_seed};
 use mppi_social::driver::{CommandFilter, EpisodeError, NoFilter, StepSink};
 use mppi_social::driver::{EpisodeResult, Outcome};
 use mppi_social::stats::{mean, wilson_interval};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::Dataset;
@@ -106,24 +106,16 @@ pub fn run_replays(
                 .flat_map(move |c| methods.iter().map(move |m| (s, c, m)))
         })
         .collect();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| ConfigError::invalid("threads", threads, e.to_string()))?;
-    pool.install(|| {
-        jobs.par_iter()
-            .map(|&(scene, scenario, method)| {
-                let seed = noise_seed(scenario.window as u32, 0);
-                let episode = hooks.episode(|| run_one(method, scene.data, scenario, perception, seed, &mut []))?;
-                Ok(ReplayRecord {
-                    file: scene.name.clone(),
-                    method: method.label(),
-                    scenario: *scenario,
-                    noise_seed: seed,
-                    result: episode.result,
-                })
-            })
-            .collect()
+    run_parallel(&jobs, threads, |&(scene, scenario, method)| {
+        let seed = noise_seed(scenario.window as u32, 0);
+        let episode = hooks.episode(|| run_one(method, scene.data, scenario, perception, seed, &mut []))?;
+        Ok(ReplayRecord {
+            file: scene.name.clone(),
+            method: method.label(),
+            scenario: *scenario,
+            noise_seed: seed,
+            result: episode.result,
+        })
     })
 }
 

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use mppi::Backend;
 use mppi_harness::output::{pct, write};
+use mppi_harness::sweep::run_parallel;
 use mppi_social::backend::Backends;
 use mppi_social::benchmark::{Hooks, OutcomeStats, RunPlan, noise_seed, scenes};
 use mppi_social::config::{BenchmarkConfig, MethodConfig};
@@ -16,7 +17,6 @@ use mppi_social::driver::{EpisodeResult, Outcome};
 use mppi_social::episode::{Episode, Recording, run_episode, run_episode_with_filter};
 use mppi_social::scenario::{Level, Scene};
 use mppi_social::stats;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::filter::{Pedestrian, SafetyFilter, SafetyFilterConfig, SafetyFilterError};
@@ -263,30 +263,22 @@ pub fn run_benchmark(
             }
         }
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| mppi::ConfigError::invalid("threads", threads, e.to_string()))?;
-    pool.install(|| {
-        jobs.par_iter()
-            .map(|&(scene, repeat, variant, method)| {
-                let seed = noise_seed(scene.seed, repeat);
-                let f = variant.filtered.then_some(filter);
-                let (episode, stats) =
-                    hooks.episode(|| run_one(config, method, scene, seed, f, backends.make(), Recording::default()))?;
-                Ok(Record {
-                    variant: variant.label(),
-                    method: variant.method.clone(),
-                    filtered: variant.filtered,
-                    level: scene.level,
-                    seed: scene.seed,
-                    repeat,
-                    noise_seed: seed,
-                    result: episode.result,
-                    filter: stats,
-                })
-            })
-            .collect()
+    run_parallel(&jobs, threads, |&(scene, repeat, variant, method)| {
+        let seed = noise_seed(scene.seed, repeat);
+        let f = variant.filtered.then_some(filter);
+        let (episode, stats) =
+            hooks.episode(|| run_one(config, method, scene, seed, f, backends.make(), Recording::default()))?;
+        Ok(Record {
+            variant: variant.label(),
+            method: variant.method.clone(),
+            filtered: variant.filtered,
+            level: scene.level,
+            seed: scene.seed,
+            repeat,
+            noise_seed: seed,
+            result: episode.result,
+            filter: stats,
+        })
     })
 }
 

@@ -1,8 +1,7 @@
 //! Many episodes: every (level, scene seed, noise seed, method), in parallel, then summaries
 //! per (method, level).
 
-use mppi::ConfigError;
-use rayon::prelude::*;
+use mppi_harness::sweep::run_parallel;
 use serde::{Deserialize, Serialize};
 
 use crate::backend::Backends;
@@ -131,26 +130,18 @@ pub fn run_benchmark(
             }
         }
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| ConfigError::invalid("threads", threads, e.to_string()))?;
-    pool.install(|| {
-        jobs.par_iter()
-            .map(|&(scene, repeat, method)| {
-                let seed = noise_seed(scene.seed, repeat);
-                let episode = hooks
-                    .episode(|| run_episode(config, method, scene, seed, backends.make(), Recording::default()))?;
-                Ok(EpisodeRecord {
-                    method: method.name.clone(),
-                    level: scene.level,
-                    seed: scene.seed,
-                    repeat,
-                    noise_seed: seed,
-                    result: episode.result,
-                })
-            })
-            .collect()
+    run_parallel(&jobs, threads, |&(scene, repeat, method)| {
+        let seed = noise_seed(scene.seed, repeat);
+        let episode =
+            hooks.episode(|| run_episode(config, method, scene, seed, backends.make(), Recording::default()))?;
+        Ok(EpisodeRecord {
+            method: method.name.clone(),
+            level: scene.level,
+            seed: scene.seed,
+            repeat,
+            noise_seed: seed,
+            result: episode.result,
+        })
     })
 }
 

@@ -65,6 +65,11 @@ impl Shard {
         }
     }
 
+    /// The part of `plan` that a run with `--shard shard` runs: all of it without one.
+    pub fn part(shard: Option<Shard>, plan: &RunPlan) -> RunPlan {
+        shard.map_or_else(|| plan.clone(), |s| s.plan(plan))
+    }
+
     /// The shard file's name: `shard-INDEX-of-COUNT.toml`.
     pub fn file_name(&self) -> String {
         format!("shard-{}-of-{}.toml", self.index, self.count)

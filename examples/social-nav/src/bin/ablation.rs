@@ -109,7 +109,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         return Err(UsageError::new("--modes needs at least one mode").into());
     }
     let whole = args.run.plan().map_err(UsageError::new)?;
-    let plan = args.shard.map_or_else(|| whole.clone(), |s| s.plan(&whole));
+    let plan = Shard::part(args.shard, &whole);
     let mut presets = load_presets(&args.presets)?;
     select_rows(&mut presets, &args.rows, &args.presets).map_err(UsageError::new)?;
     reject_duplicates("--modes", &args.modes.iter().map(|m| m.label()).collect::<Vec<_>>()).map_err(UsageError::new)?;
