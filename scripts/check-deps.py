@@ -43,11 +43,13 @@ def violations(metadata, root):
 
 
 def cargo_metadata(manifest):
-    """`cargo metadata` of the workspace of `manifest`, parsed."""
+    """`cargo metadata` of the workspace of `manifest`, parsed (its errors go to stderr)."""
     out = subprocess.run(
         ["cargo", "metadata", "--format-version", "1", "--locked", "--manifest-path", str(manifest)],
-        check=True, capture_output=True, text=True,
+        stdout=subprocess.PIPE, text=True,
     )
+    if out.returncode != 0:
+        sys.exit(f"error: cargo metadata --manifest-path {manifest} failed")
     return json.loads(out.stdout)
 
 
