@@ -19,7 +19,7 @@ use mppi_safety_filter::benchmark::{
 use mppi_safety_filter::shard::{FilterShardOutput, merge};
 use mppi_social::backend::Backends;
 use mppi_social::benchmark::{Hooks, noise_seed};
-use mppi_social::cli::{RecordArgs, RecordTarget, RunArgs, figure_seed};
+use mppi_social::cli::{RecordArgs, RecordTarget, RunArgs};
 use mppi_social::config::BenchmarkConfig;
 use mppi_social::driver::Outcome;
 use mppi_social::episode::Recording;
@@ -238,14 +238,15 @@ fn figure(
             .find(|r| r.variant == variant && r.level == args.figure_level && r.seed == seed && r.repeat == 0)
             .map(|r| r.result.outcome)
     };
-    let seeds = args.run.seed_range().map_err(UsageError::new)?;
-    let seed = figure_seed(
-        args.figure_seed,
-        seeds,
-        ("vanilla", Outcome::Collision),
-        "vanilla+cbf",
-        outcome,
-    );
+    let seed = args
+        .run
+        .figure_seed(
+            args.figure_seed,
+            ("vanilla", Outcome::Collision),
+            "vanilla+cbf",
+            outcome,
+        )
+        .map_err(UsageError::new)?;
     let Some(method) = config.method("vanilla") else {
         return Ok(Vec::new());
     };

@@ -9,7 +9,7 @@ use mppi_harness::exit::{self, Exit, UsageError};
 use mppi_harness::progress::progress_bar;
 use mppi_social::backend::Backends;
 use mppi_social::benchmark::{Hooks, RunPlan, noise_seed, run_benchmark, scenes, summarize};
-use mppi_social::cli::{RecordArgs, RecordTarget, RunArgs, figure_seed};
+use mppi_social::cli::{RecordArgs, RecordTarget, RunArgs};
 use mppi_social::config::BenchmarkConfig;
 use mppi_social::crowd::PedestrianMode;
 use mppi_social::driver::Outcome;
@@ -220,14 +220,10 @@ fn figures(
             .find(|r| r.method == method && r.level == args.figure_level && r.seed == seed && r.repeat == 0)
             .map(|r| r.result.outcome)
     };
-    let seeds = args.run.seed_range().map_err(UsageError::new)?;
-    let seed = figure_seed(
-        args.figure_seed,
-        seeds,
-        ("vanilla", Outcome::Collision),
-        "pgif",
-        outcome,
-    );
+    let seed = args
+        .run
+        .figure_seed(args.figure_seed, ("vanilla", Outcome::Collision), "pgif", outcome)
+        .map_err(UsageError::new)?;
     let scene = generate(args.figure_level, seed);
     let mut files = Vec::new();
     for (index, method) in config.methods.iter().enumerate() {

@@ -3,7 +3,6 @@
 //! and threads, the episodes to record and how, and the figures' scene.
 
 use std::num::NonZeroUsize;
-use std::ops::Range;
 use std::path::PathBuf;
 use std::str::FromStr;
 
@@ -79,6 +78,24 @@ impl RunArgs {
         Ok(self.first_seed..end)
     }
 
+    /// The figures' scene seed (`--figure-seed`): `chosen`, else the first seed of the run
+    /// where the method `worse` ends as `expected` and `better` succeeds (`outcome(method,
+    /// seed)` of repeat 0), else the run's first seed.
+    pub fn figure_seed(
+        &self,
+        chosen: Option<u32>,
+        (worse, expected): (&str, Outcome),
+        better: &str,
+        outcome: impl Fn(&str, u32) -> Option<Outcome>,
+    ) -> Result<u32, String> {
+        let mut seeds = self.seed_range()?;
+        Ok(chosen.unwrap_or_else(|| {
+            seeds
+                .find(|&s| outcome(worse, s) == Some(expected) && outcome(better, s) == Some(Outcome::Success))
+                .unwrap_or(self.first_seed)
+        }))
+    }
+
     /// The episodes to run: at least one seed, 1 to [`MAX_NOISE_SEEDS`] noise seeds (more would
     /// repeat the next scene's: the noise seed is `1000 * seed + repeat`), distinct levels.
     pub fn plan(&self) -> Result<RunPlan, String> {
@@ -112,24 +129,6 @@ pub struct RecordArgs {
     /// Also write each --record file as a viewer page (`.html` beside it; docs/viewer.md).
     #[arg(long, requires = "record")]
     pub viewer: bool,
-}
-
-/// The figures' scene seed (`--figure-seed`): `chosen`, else the first of `seeds` where the
-/// method `worse` ends as `expected` and `better` succeeds (`outcome(method, seed)` of the
-/// run's repeat 0), else the first of `seeds`.
-pub fn figure_seed(
-    chosen: Option<u32>,
-    mut seeds: Range<u32>,
-    (worse, expected): (&str, Outcome),
-    better: &str,
-    outcome: impl Fn(&str, u32) -> Option<Outcome>,
-) -> u32 {
-    let first = seeds.start;
-    chosen.unwrap_or_else(|| {
-        seeds
-            .find(|&s| outcome(worse, s) == Some(expected) && outcome(better, s) == Some(Outcome::Success))
-            .unwrap_or(first)
-    })
 }
 
 /// One episode of a run to record step by step (`--record LEVEL:SEED:REPEAT`).

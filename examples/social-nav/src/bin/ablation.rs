@@ -17,7 +17,7 @@ use mppi_social::ablation::{
 };
 use mppi_social::backend::Backends;
 use mppi_social::benchmark::{EpisodeRecord, Hooks, RunPlan, noise_seed};
-use mppi_social::cli::{RunArgs, figure_seed};
+use mppi_social::cli::RunArgs;
 use mppi_social::config::BenchmarkConfig;
 use mppi_social::driver::Outcome;
 use mppi_social::episode::{Recording, run_episode};
@@ -196,8 +196,10 @@ fn figures(
             .find(|r| r.method == method && r.level == args.figure_level && r.seed == seed && r.repeat == 0)
             .map(|r| r.result.outcome)
     };
-    let seeds = args.run.seed_range().map_err(UsageError::new)?;
-    let seed = figure_seed(args.figure_seed, seeds, (published, Outcome::Timeout), variant, outcome);
+    let seed = args
+        .run
+        .figure_seed(args.figure_seed, (published, Outcome::Timeout), variant, outcome)
+        .map_err(UsageError::new)?;
     let scene = generate(args.figure_level, seed);
     let mut files = Vec::new();
     for (name, path) in [(published, published_path), (variant, variant_path)] {
