@@ -4,17 +4,17 @@
 
 use std::path::PathBuf;
 
+use mppi_social::backend::{BackendKind, Backends};
+use mppi_social::benchmark::{self, EpisodeRecord, RunPlan};
+use mppi_social::cli::RunArgs;
+use mppi_social::config::BenchmarkConfig;
+use mppi_social::crowd::PedestrianMode;
+use mppi_social::scenario::Level;
+use mppi_social::shard::{self, Shard, ShardFile, ShardOutput, Sourced};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use serde::Serialize;
-use social_nav::backend::{BackendKind, Backends};
-use social_nav::benchmark::{self, EpisodeRecord, RunPlan};
-use social_nav::cli::RunArgs;
-use social_nav::config::BenchmarkConfig;
-use social_nav::crowd::PedestrianMode;
-use social_nav::scenario::Level;
-use social_nav::shard::{self, Shard, ShardFile, ShardOutput, Sourced};
 
 use crate::interrupt::interruptible;
 use crate::spec::to_py;
@@ -126,7 +126,7 @@ pub fn run_benchmark<'py>(
     let config = args.benchmark_config().map_err(crate::errors::config)?;
     let whole = args.plan().map_err(PyValueError::new_err)?;
     let shard = self::shard(shard)?;
-    let plan = shard.map_or_else(|| whole.clone(), |s| s.plan(&whole));
+    let plan = Shard::part(shard, &whole);
     let records = interruptible(py, "run_benchmark", |hooks| {
         benchmark::run_benchmark(&config, &plan, &Backends::Cpu, threads, hooks)
     })?

@@ -7,19 +7,22 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Parser;
-use ethucy::benchmark::{ReplayRecord, run_one, summarize};
-use ethucy::eval::{self, Protocol};
-use ethucy::methods::ReplayMethod;
-use ethucy::replay::Perception;
-use ethucy::scenarios::{Scenario, ScenarioKind};
-use ethucy::setup::{DEFAULT_STEPS_PER_METRE, ReplayOptions, ReplaySetup, filter_config};
-use ethucy::shard::{ReplayShardOutput, merge};
-use ethucy::split::Split;
+use mppi_ethucy::benchmark::{ReplayRecord, run_one, summarize};
+use mppi_ethucy::eval::{self, Protocol};
+use mppi_ethucy::methods::ReplayMethod;
+use mppi_ethucy::replay::Perception;
+use mppi_ethucy::scenarios::{Scenario, ScenarioKind};
+use mppi_ethucy::setup::{DEFAULT_STEPS_PER_METRE, ReplayOptions, ReplaySetup, filter_config};
+use mppi_ethucy::shard::{ReplayShardOutput, merge};
+use mppi_ethucy::split::Split;
 use mppi_harness::exit::{self, Exit};
-use social_nav::benchmark::{Hooks, noise_seed};
-use social_nav::crowd::PedestrianMode;
-use social_nav::driver::record::{EpisodeRecording, Recorder};
-use social_nav::shard::{Shard, ShardFile};
+use mppi_harness::output::write;
+use mppi_social::benchmark::{Hooks, noise_seed};
+use mppi_social::cli::RecordArgs;
+use mppi_social::crowd::PedestrianMode;
+use mppi_social::driver::record::{EpisodeRecording, Recorder};
+use mppi_social::shard::{Shard, ShardFile};
+use mppi_social::viewer::write_recording;
 
 /// Scores constant velocity (last step and observation mean), constant turn rate and circular
 /// orbit predictors on ETH/UCY files; writes table.md and results.json into --out. With
@@ -65,6 +68,8 @@ struct Args {
     coverage: Option<PathBuf>,
     #[command(flatten)]
     replay_args: ReplayArgs,
+    #[command(flatten)]
+    recorded: RecordArgs,
 }
 
 /// What to do instead of an evaluation or a replay run.
@@ -145,9 +150,6 @@ struct ReplayArgs {
     /// `tuning` the first, `report` the second; windows across the midpoint are in neither).
     #[arg(long, value_enum)]
     split: Option<Split>,
-    /// Stride of the rollouts kept in --record's files (at least 1: every rollout).
-    #[arg(long, default_value = "16", requires = "record")]
-    record_stride: std::num::NonZeroUsize,
     /// Run only part INDEX (from 0) of COUNT contiguous parts of the windows, e.g. `0/4`, of
     /// every scene and kind, and write its episodes to `shard-INDEX-of-COUNT.toml` in --out
     /// for `ethucy merge` (no other files or recordings).
@@ -165,11 +167,6 @@ fn main() -> ExitCode {
         (None, false) => evaluate(&args),
     };
     exit::finish(run.map(|()| Exit::Ok))
-}
-
-/// Writes `contents` into `out/name` (creating `out`), naming the file on error.
-fn write(out: &Path, name: &str, contents: &str) -> std::io::Result<()> {
-    mppi::files::write_file(&out.join(name), contents)
 }
 
 fn evaluate(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
@@ -226,15 +223,15 @@ fn pedestrian_bounds(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     let r = &args.replay_args;
     let predictor = mppi_predictors::ConstantVelocity { window: r.cv_window };
     let mut files = serde_json::Map::new();
-    let mut all = social_nav::bounds::PedestrianBounds::default();
+    let mut all = mppi_social::bounds::PedestrianBounds::default();
     for path in &args.data {
-        let data = ethucy::load(path, args.frame_step)?;
+        let data = mppi_ethucy::load(path, args.frame_step)?;
         let span = split_span(&data, r.split);
-        let recorded = ethucy::bounds::recording_bounds(&data, &predictor, r.history, span)?;
-        let crowd = social_nav::crowd::CrowdConfig::reactive();
+        let recorded = mppi_ethucy::bounds::recording_bounds(&data, &predictor, r.history, span)?;
+        let crowd = mppi_social::crowd::CrowdConfig::reactive();
         let dt = f64::from(mppi::MppiConfig::paper().dt);
         let stride = (args.frame_step / dt).round().max(1.0) as usize;
-        let reactive = ethucy::bounds::reactive_bounds(&data, &crowd, span, dt, stride, &predictor, r.history)?;
+        let reactive = mppi_ethucy::bounds::reactive_bounds(&data, &crowd, span, dt, stride, &predictor, r.history)?;
         all = all.merge(recorded).merge(reactive);
         let file = serde_json::json!({ "recorded": recorded, "reactive": reactive });
         files.insert(data.file_name(), file);
@@ -245,8 +242,8 @@ fn pedestrian_bounds(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
 }
 
 /// The times (s) of the --split half of `data`'s timeline.
-fn split_span(data: &ethucy::Dataset, split: Option<Split>) -> [f64; 2] {
-    let mid = ethucy::split::midpoint(data);
+fn split_span(data: &mppi_ethucy::Dataset, split: Option<Split>) -> [f64; 2] {
+    let mid = mppi_ethucy::split::midpoint(data);
     match split {
         Some(Split::Tuning) => [f64::NEG_INFINITY, mid],
         Some(Split::Report) => [mid, f64::INFINITY],
@@ -260,20 +257,20 @@ fn calibration(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     let predictor = mppi_predictors::ConstantVelocity { window: r.cv_window };
     let stored = match &args.coverage {
         Some(path) => {
-            let config = social_nav::config::BenchmarkConfig::load(path)?;
+            let config = mppi_social::config::BenchmarkConfig::load(path)?;
             let table = config.perception.calibration.replay;
             Some(table.ok_or_else(|| format!("{} has no [perception.calibration.replay] table", path.display()))?)
         }
         None => None,
     };
     let paper = mppi::MppiConfig::paper();
-    let steps = ethucy::calibration::steps_within(f64::from(paper.dt) * paper.horizon as f64, args.frame_step);
+    let steps = mppi_ethucy::calibration::steps_within(f64::from(paper.dt) * paper.horizon as f64, args.frame_step);
     let mut all = mppi_predictors::ResidualLog::new(steps);
     let mut files = serde_json::Map::new();
     for path in &args.data {
-        let data = ethucy::load(path, args.frame_step)?;
+        let data = mppi_ethucy::load(path, args.frame_step)?;
         let span = split_span(&data, r.split);
-        let log = ethucy::calibration::recording_residuals(&data, &predictor, r.history, steps, span)?;
+        let log = mppi_ethucy::calibration::recording_residuals(&data, &predictor, r.history, steps, span)?;
         if let Some(table) = &stored {
             files.insert(data.file_name(), serde_json::json!(table.coverage(log.residuals())));
         }
@@ -287,7 +284,7 @@ fn calibration(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         println!("{}", serde_json::to_string_pretty(&json)?);
     } else if let Some(alpha) = args.calibrate {
         let table = mppi_predictors::Calibration::split(all.residuals(), alpha, args.frame_step)?;
-        print!("{}", social_nav::calibration::toml_table("replay", &table));
+        print!("{}", mppi_social::calibration::toml_table("replay", &table));
     }
     Ok(())
 }
@@ -376,7 +373,7 @@ fn write_replay(
         run["pedestrians"].as_str().unwrap_or_default(),
         records.len()
     );
-    table += &ethucy::report::replay_table(&summaries);
+    table += &mppi_ethucy::report::replay_table(&summaries);
     print!("{table}");
     write(out, "replay_table.md", &table)?;
     run["wall_s"] = serde_json::json!(wall_s.is_finite().then_some(wall_s));
@@ -409,15 +406,17 @@ fn record(args: &Args, target: &str, setup: &ReplaySetup) -> Result<(), Box<dyn 
     for method in &setup.methods() {
         let stem = format!("{}_{file}_{}_{window}", method.label(), kind.as_str()).replace(['+', '@', '.'], "_");
         let path = args.out.join(format!("record_{stem}.json"));
+        let recorded = &args.recorded;
         let recording = record_one(
             method,
             scene.data,
             scenario,
             setup.perception(),
-            args.replay_args.record_stride.get(),
+            recorded.record_stride.get(),
         )?;
-        write(&args.out, &format!("record_{stem}.json"), &recording.to_json())?;
-        eprintln!("wrote {}", path.display());
+        for path in write_recording(&path, &recording, recorded.viewer)? {
+            eprintln!("wrote {}", path.display());
+        }
     }
     Ok(())
 }
@@ -425,7 +424,7 @@ fn record(args: &Args, target: &str, setup: &ReplaySetup) -> Result<(), Box<dyn 
 /// One replay episode with a step recorder.
 fn record_one(
     method: &ReplayMethod<'_>,
-    data: &ethucy::Dataset,
+    data: &mppi_ethucy::Dataset,
     scenario: &Scenario,
     perception: Perception<'_>,
     stride: usize,

@@ -5,12 +5,12 @@
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
-use ethucy::benchmark::summarize;
-use ethucy::report::replay_table;
-use ethucy::scenarios::ScenarioKind;
-use ethucy::setup::{ReplayOptions, ReplaySetup};
-use social_nav::benchmark::Hooks;
-use social_nav::config::BenchmarkConfig;
+use mppi_ethucy::benchmark::summarize;
+use mppi_ethucy::report::replay_table;
+use mppi_ethucy::scenarios::ScenarioKind;
+use mppi_ethucy::setup::{ReplayOptions, ReplaySetup};
+use mppi_social::benchmark::Hooks;
+use mppi_social::config::BenchmarkConfig;
 
 const HOTEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/ethucy/biwi_hotel.txt");
 
@@ -24,14 +24,14 @@ fn fails(args: &[&str]) -> String {
 
 #[test]
 fn replay_options_without_replay_are_errors() {
-    for option in [
-        &["--shard", "0/2"][..],
-        &["--windows", "3"],
-        &["--filter"],
-        &["--record-stride", "4"],
-    ] {
+    for option in [&["--shard", "0/2"][..], &["--windows", "3"], &["--filter"]] {
         let err = fails(&[&["--data", HOTEL][..], option].concat());
         assert!(err.contains("--replay"), "{option:?}: {err}");
+    }
+    // The recordings' options need --record, which itself needs --replay.
+    for option in [&["--record-stride", "4"][..], &["--viewer"]] {
+        let err = fails(&[&["--data", HOTEL][..], option].concat());
+        assert!(err.contains("--record"), "{option:?}: {err}");
     }
 }
 

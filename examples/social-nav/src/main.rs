@@ -6,17 +6,20 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand};
 use mppi_harness::exit::{self, Exit, UsageError};
-use social_nav::backend::Backends;
-use social_nav::benchmark::{Hooks, RunPlan, noise_seed, run_benchmark, scenes, summarize};
-use social_nav::cli::{RecordTarget, RunArgs, progress_bar};
-use social_nav::config::BenchmarkConfig;
-use social_nav::crowd::PedestrianMode;
-use social_nav::episode::{Outcome, Recording, run_episode};
-use social_nav::figures::{plot_episode, plot_planning_snapshot};
-use social_nav::output;
-use social_nav::perception::CalibrationWorld;
-use social_nav::scenario::{Level, generate};
-use social_nav::shard::{Shard, ShardFile, ShardOutput, merge};
+use mppi_harness::progress::progress_bar;
+use mppi_social::backend::Backends;
+use mppi_social::benchmark::{Hooks, RunPlan, noise_seed, run_benchmark, scenes, summarize};
+use mppi_social::cli::{RecordArgs, RecordTarget, RunArgs};
+use mppi_social::config::BenchmarkConfig;
+use mppi_social::crowd::PedestrianMode;
+use mppi_social::driver::Outcome;
+use mppi_social::episode::{Recording, run_episode};
+use mppi_social::output;
+use mppi_social::perception::CalibrationWorld;
+use mppi_social::scenario::{Level, generate};
+use mppi_social::shard::{Shard, ShardFile, ShardOutput, merge};
+use mppi_social::viewer::write_recording;
+use mppi_social_figures::{plot_episode, plot_planning_snapshot};
 
 /// Runs the paper's social-navigation benchmark (vanilla MPPI vs PGIF MPPI) and writes
 /// summary.json, episodes.csv, scenes.json, table.md, config.toml and figures into --out.
@@ -47,12 +50,8 @@ struct Args {
     /// in --out; format: docs/episode-metrics.md), e.g. `--record medium:3:0`.
     #[arg(long, value_name = "LEVEL:SEED:REPEAT")]
     record: Option<RecordTarget>,
-    /// Stride of the rollouts kept in --record's files (at least 1: every rollout).
-    #[arg(long, default_value = "16", requires = "record")]
-    record_stride: std::num::NonZeroUsize,
-    /// Also write each --record file as a viewer page (`.html` beside it; docs/viewer.md).
-    #[arg(long, requires = "record")]
-    viewer: bool,
+    #[command(flatten)]
+    recorded: RecordArgs,
     /// Print the built-in config as TOML and exit.
     #[arg(long)]
     print_config: bool,
@@ -108,14 +107,14 @@ fn calibration(args: &Args, mut config: BenchmarkConfig, plan: &RunPlan) -> Resu
     if args.coverage && stored.is_none() {
         return Err(missing.into());
     }
-    let residuals = social_nav::calibration::plan_residuals(&mut config, plan, &modes)?;
+    let residuals = mppi_social::calibration::plan_residuals(&mut config, plan, &modes)?;
     match (args.calibrate, stored) {
         (Some(alpha), _) => {
-            let table = social_nav::calibration::calibrate(&residuals, alpha, step_seconds(config.mppi.dt))?;
-            print!("{}", social_nav::calibration::toml_table("paper", &table));
+            let table = mppi_social::calibration::calibrate(&residuals, alpha, step_seconds(config.mppi.dt))?;
+            print!("{}", mppi_social::calibration::toml_table("paper", &table));
         }
         (None, Some(table)) => {
-            let report = social_nav::calibration::coverage(&table, &residuals);
+            let report = mppi_social::calibration::coverage(&table, &residuals);
             println!("{}", serde_json::to_string_pretty(&report)?);
         }
         (None, None) => return Err(missing.into()),
@@ -155,7 +154,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     }
     let whole = args.run.plan().map_err(UsageError::new)?;
     if args.pedestrian_bounds {
-        let bounds = social_nav::bounds::plan_bounds(&config, &whole)?;
+        let bounds = mppi_social::bounds::plan_bounds(&config, &whole)?;
         println!("{}", serde_json::to_string_pretty(&bounds)?);
         return Ok(());
     }
@@ -163,7 +162,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         return calibration(&args, config, &whole);
     }
     config.perception.calibration.for_world(CalibrationWorld::Paper)?;
-    let plan = args.shard.map_or_else(|| whole.clone(), |s| s.plan(&whole));
+    let plan = Shard::part(args.shard, &whole);
     let total = plan.levels.len() * plan.seeds.len() * plan.noise_seeds as usize * config.methods.len();
     let bar = progress_bar(total);
     let backends = Backends::open(args.run.backend)?;
@@ -212,7 +211,7 @@ fn rayon_threads(requested: usize) -> usize {
 fn figures(
     args: &Args,
     config: &BenchmarkConfig,
-    records: &[social_nav::benchmark::EpisodeRecord],
+    records: &[mppi_social::benchmark::EpisodeRecord],
     backends: &Backends,
 ) -> Result<Vec<std::path::PathBuf>, Box<dyn std::error::Error>> {
     let outcome = |method: &str, seed: u32| {
@@ -221,14 +220,10 @@ fn figures(
             .find(|r| r.method == method && r.level == args.figure_level && r.seed == seed && r.repeat == 0)
             .map(|r| r.result.outcome)
     };
-    let mut seeds = args.run.seed_range().map_err(UsageError::new)?;
-    let seed = args.figure_seed.unwrap_or_else(|| {
-        seeds
-            .find(|&s| {
-                outcome("vanilla", s) == Some(Outcome::Collision) && outcome("pgif", s) == Some(Outcome::Success)
-            })
-            .unwrap_or(args.run.first_seed)
-    });
+    let seed = args
+        .run
+        .figure_seed(args.figure_seed, ("vanilla", Outcome::Collision), "pgif", outcome)
+        .map_err(UsageError::new)?;
     let scene = generate(args.figure_level, seed);
     let mut files = Vec::new();
     for (index, method) in config.methods.iter().enumerate() {
@@ -263,21 +258,17 @@ fn record(
     backends: &Backends,
 ) -> Result<Vec<PathBuf>, Box<dyn std::error::Error>> {
     let scene = generate(target.level, target.seed);
-    let recording = Recording::every_step(args.record_stride.get());
+    let recording = Recording::every_step(args.recorded.record_stride.get());
     let mut files = Vec::new();
     for method in &config.methods {
         let seed = noise_seed(target.seed, target.repeat);
         let episode = run_episode(config, method, &scene, seed, backends.make(), recording)?;
         let path = args.out.join(target.file_name(&method.name));
-        let recording = episode.recording.expect("recorded");
-        let mut written = vec![(path.clone(), recording.to_json())];
-        if args.viewer {
-            written.push((path.with_extension("html"), social_nav::viewer::page(&recording)));
-        }
-        for (path, text) in written {
-            mppi::files::write_file(&path, text)?;
-            files.push(path);
-        }
+        files.extend(write_recording(
+            &path,
+            &episode.recording.expect("recorded"),
+            args.recorded.viewer,
+        )?);
     }
     Ok(files)
 }

@@ -8,19 +8,23 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand};
 use mppi_harness::exit::{self, Exit, UsageError};
-use social_nav::ablation::{
+use mppi_harness::lists::reject_duplicates;
+use mppi_harness::output::write;
+use mppi_harness::progress::progress_bar;
+use mppi_social::ablation::{
     AblationShardOutput, PerceptionMode, StudyPart, compared_presets, load_presets, markdown, merge, run_study,
     select_rows, study_config,
 };
-use social_nav::backend::Backends;
-use social_nav::benchmark::{EpisodeRecord, Hooks, RunPlan, noise_seed};
-use social_nav::cli::{RunArgs, progress_bar, reject_duplicates};
-use social_nav::config::BenchmarkConfig;
-use social_nav::episode::{Outcome, Recording, run_episode};
-use social_nav::figures::{plot_episode, plot_planning_snapshot};
-use social_nav::output;
-use social_nav::scenario::{Level, generate};
-use social_nav::shard::{Shard, ShardFile};
+use mppi_social::backend::Backends;
+use mppi_social::benchmark::{EpisodeRecord, Hooks, RunPlan, noise_seed};
+use mppi_social::cli::RunArgs;
+use mppi_social::config::BenchmarkConfig;
+use mppi_social::driver::Outcome;
+use mppi_social::episode::{Recording, run_episode};
+use mppi_social::output;
+use mppi_social::scenario::{Level, generate};
+use mppi_social::shard::{Shard, ShardFile};
+use mppi_social_figures::{plot_episode, plot_planning_snapshot};
 
 /// Runs each preset of --presets (one method each) for each --modes and writes the tables
 /// (markdown and JSON) and figures into --out.
@@ -105,7 +109,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         return Err(UsageError::new("--modes needs at least one mode").into());
     }
     let whole = args.run.plan().map_err(UsageError::new)?;
-    let plan = args.shard.map_or_else(|| whole.clone(), |s| s.plan(&whole));
+    let plan = Shard::part(args.shard, &whole);
     let mut presets = load_presets(&args.presets)?;
     select_rows(&mut presets, &args.rows, &args.presets).map_err(UsageError::new)?;
     reject_duplicates("--modes", &args.modes.iter().map(|m| m.label()).collect::<Vec<_>>()).map_err(UsageError::new)?;
@@ -177,12 +181,6 @@ fn write_tables(out: &Path, plan: &RunPlan, parts: &[StudyPart]) -> Result<Vec<P
     Ok(files)
 }
 
-fn write(dir: &Path, name: &str, contents: &str) -> std::io::Result<PathBuf> {
-    let path = dir.join(name);
-    mppi::files::write_file(&path, contents)?;
-    Ok(path)
-}
-
 /// Traces and planning snapshots of the two compared rows on one scene, under the first mode.
 fn figures(
     args: &Args,
@@ -198,12 +196,10 @@ fn figures(
             .find(|r| r.method == method && r.level == args.figure_level && r.seed == seed && r.repeat == 0)
             .map(|r| r.result.outcome)
     };
-    let mut seeds = args.run.seed_range().map_err(UsageError::new)?;
-    let seed = args.figure_seed.unwrap_or_else(|| {
-        seeds
-            .find(|&s| outcome(published, s) == Some(Outcome::Timeout) && outcome(variant, s) == Some(Outcome::Success))
-            .unwrap_or(args.run.first_seed)
-    });
+    let seed = args
+        .run
+        .figure_seed(args.figure_seed, (published, Outcome::Timeout), variant, outcome)
+        .map_err(UsageError::new)?;
     let scene = generate(args.figure_level, seed);
     let mut files = Vec::new();
     for (name, path) in [(published, published_path), (variant, variant_path)] {

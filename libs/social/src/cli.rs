@@ -1,0 +1,174 @@
+//! Command-line options shared by the binaries that run the paper's scenes (`social-nav`,
+//! `ablation`, `safety-filter`, and `ethucy`'s recordings): which config, scenes, noise seeds
+//! and threads, the episodes to record and how, and the figures' scene.
+
+use std::num::NonZeroUsize;
+use std::path::PathBuf;
+use std::str::FromStr;
+
+use clap::Args;
+use mppi_harness::lists::reject_duplicates;
+
+use crate::backend::BackendKind;
+use crate::benchmark::RunPlan;
+use crate::config::BenchmarkConfig;
+use crate::crowd::PedestrianMode;
+use crate::driver::Outcome;
+use crate::scenario::Level;
+
+/// The benchmark config and the episodes to run.
+#[derive(Debug, Clone, Args)]
+pub struct RunArgs {
+    /// Benchmark config (TOML); default: the paper preset (examples/social-nav/configs/paper.toml).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Number of scene seeds per level, starting at --first-seed.
+    #[arg(long, default_value_t = 100)]
+    pub seeds: u32,
+    /// First scene seed.
+    #[arg(long, default_value_t = 0)]
+    pub first_seed: u32,
+    /// Levels to run, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "easy,medium,hard")]
+    pub levels: Vec<Level>,
+    /// Planner noise seeds per scene, 1 to 1000 (noise seed 1000 * seed + repeat); rates get
+    /// 95 % intervals over them when >= 2.
+    #[arg(long, default_value_t = 1)]
+    pub noise_seeds: u32,
+    /// Worker threads for episodes (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Backend of the rollouts: `cpu`, or `wgpu` (a build with `--features wgpu`).
+    #[arg(long, value_enum, default_value_t = BackendKind::Cpu)]
+    pub backend: BackendKind,
+    /// Pedestrians `scripted` (the paper) or `reactive` (ORCA around the robot and each
+    /// other; needs a `[perception]` predictor); default: the config's `[crowd] mode`.
+    #[arg(long, value_enum)]
+    pub pedestrians: Option<PedestrianMode>,
+}
+
+impl RunArgs {
+    /// The config file's contents, or the paper preset, with the `--pedestrians` mode.
+    pub fn benchmark_config(&self) -> Result<BenchmarkConfig, mppi::ConfigError> {
+        let mut config = self
+            .config
+            .as_deref()
+            .map_or_else(|| Ok(BenchmarkConfig::paper()), BenchmarkConfig::load)?;
+        self.apply_pedestrians(&mut config);
+        Ok(config)
+    }
+
+    /// Sets `config`'s pedestrian mode to `--pedestrians`, if given.
+    pub fn apply_pedestrians(&self, config: &mut BenchmarkConfig) {
+        if let Some(mode) = self.pedestrians {
+            config.crowd.mode = mode;
+        }
+    }
+
+    /// The scene seeds, in order; fails when the last would pass `u32::MAX`.
+    pub fn seed_range(&self) -> Result<std::ops::Range<u32>, String> {
+        let end = self.first_seed.checked_add(self.seeds).ok_or_else(|| {
+            format!(
+                "--first-seed {} + --seeds {} passes the largest seed, {}",
+                self.first_seed,
+                self.seeds,
+                u32::MAX
+            )
+        })?;
+        Ok(self.first_seed..end)
+    }
+
+    /// The figures' scene seed (`--figure-seed`): `chosen`, else the first seed of the run
+    /// where the method `worse` ends as `expected` and `better` succeeds (`outcome(method,
+    /// seed)` of repeat 0), else the run's first seed.
+    pub fn figure_seed(
+        &self,
+        chosen: Option<u32>,
+        (worse, expected): (&str, Outcome),
+        better: &str,
+        outcome: impl Fn(&str, u32) -> Option<Outcome>,
+    ) -> Result<u32, String> {
+        let mut seeds = self.seed_range()?;
+        Ok(chosen.unwrap_or_else(|| {
+            seeds
+                .find(|&s| outcome(worse, s) == Some(expected) && outcome(better, s) == Some(Outcome::Success))
+                .unwrap_or(self.first_seed)
+        }))
+    }
+
+    /// The episodes to run: at least one seed, 1 to [`MAX_NOISE_SEEDS`] noise seeds (more would
+    /// repeat the next scene's: the noise seed is `1000 * seed + repeat`), distinct levels.
+    pub fn plan(&self) -> Result<RunPlan, String> {
+        if self.seeds == 0 || self.noise_seeds == 0 {
+            return Err("--seeds and --noise-seeds must be at least 1".into());
+        }
+        if self.noise_seeds > MAX_NOISE_SEEDS {
+            return Err(format!(
+                "--noise-seeds {} is above {MAX_NOISE_SEEDS}: noise seed 1000 * seed + repeat would repeat the next scene's",
+                self.noise_seeds
+            ));
+        }
+        reject_duplicates("--levels", &self.levels)?;
+        Ok(RunPlan {
+            levels: self.levels.clone(),
+            seeds: self.seed_range()?.collect(),
+            noise_seeds: self.noise_seeds,
+        })
+    }
+}
+
+/// Most noise seeds per scene: the noise seed `1000 * seed + repeat` is unique below it.
+pub const MAX_NOISE_SEEDS: u32 = 1000;
+
+/// How a runner's `--record` files are written: the rollouts kept and the viewer pages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Args)]
+pub struct RecordArgs {
+    /// Stride of the rollouts kept in --record's files (at least 1: every rollout).
+    #[arg(long, default_value = "16", requires = "record")]
+    pub record_stride: NonZeroUsize,
+    /// Also write each --record file as a viewer page (`.html` beside it; docs/viewer.md).
+    #[arg(long, requires = "record")]
+    pub viewer: bool,
+}
+
+/// One episode of a run to record step by step (`--record LEVEL:SEED:REPEAT`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RecordTarget {
+    /// Scene level.
+    pub level: Level,
+    /// Scene seed.
+    pub seed: u32,
+    /// Repeat (noise seed index).
+    pub repeat: u32,
+}
+
+impl RecordTarget {
+    /// The recording's file name for the variant `label`: `record_LABEL_LEVEL_SEED_REPEAT.json`
+    /// (`+` in the label becomes `_`).
+    pub fn file_name(&self, label: &str) -> String {
+        format!(
+            "record_{}_{}_{}_{}.json",
+            label.replace('+', "_"),
+            self.level,
+            self.seed,
+            self.repeat
+        )
+    }
+}
+
+impl FromStr for RecordTarget {
+    type Err = String;
+
+    /// Parses `LEVEL:SEED:REPEAT`, e.g. `medium:3:0`.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let bad = || format!("--record {s}: expected LEVEL:SEED:REPEAT, e.g. medium:3:0");
+        let [level, seed, repeat] = s.split(':').collect::<Vec<_>>()[..] else {
+            return Err(bad());
+        };
+        Ok(Self {
+            level: level.parse().map_err(|_| bad())?,
+            seed: seed.parse().map_err(|_| bad())?,
+            repeat: repeat.parse().map_err(|_| bad())?,
+        })
+    }
+}
