@@ -28,8 +28,10 @@ macro_rules! int_args {
     )*};
 }
 
+int_args!(seed: u64);
+
+#[cfg(feature = "benchmarks")]
 int_args!(
-    seed: u64,
     seeds: u32,
     first_seed: u32,
     noise_seeds: u32,

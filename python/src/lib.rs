@@ -1,22 +1,27 @@
 //! The MPPI framework as a Python module (`import mppi`): a controller from built-in parts
 //! given as dicts or a TOML file, or from Python-written dynamics and costs; NumPy arrays in
-//! and out; built-in models stepped on their own; the paper benchmark's, the ablation study's and the safety-filter benchmark's
-//! runs, shards and merges as plain data; the ETH/UCY recordings, predictor evaluation and
-//! replay benchmark (shards and merges too). See `docs/python.md`.
+//! and out; built-in models stepped on their own. With the `benchmarks` feature also the paper
+//! benchmark's, the ablation study's and the safety-filter benchmark's runs, shards and merges
+//! as plain data, and the ETH/UCY recordings, predictor evaluation and replay benchmark
+//! (shards and merges too). See `docs/python.md`.
 
 use pyo3::prelude::*;
 
 mod args;
 mod arrays;
+#[cfg(feature = "benchmarks")]
 mod bench;
 mod compiled;
 mod controller;
 mod errors;
+#[cfg(feature = "benchmarks")]
 mod interrupt;
 mod models;
 mod parts;
+#[cfg(feature = "benchmarks")]
 mod recordings;
 mod spec;
+#[cfg(feature = "benchmarks")]
 mod studies;
 
 /// The `mppi` module.
@@ -28,6 +33,14 @@ fn mppi(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<parts::PyCost>()?;
     m.add("SolveError", m.py().get_type::<errors::SolveError>())?;
     m.add_function(wrap_pyfunction!(models::step_model, m)?)?;
+    #[cfg(feature = "benchmarks")]
+    add_runners(m)?;
+    Ok(())
+}
+
+/// The benchmark runners, with the `benchmarks` feature (see `docs/python.md`).
+#[cfg(feature = "benchmarks")]
+fn add_runners(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bench::run_benchmark, m)?)?;
     m.add_function(wrap_pyfunction!(bench::merge_benchmark, m)?)?;
     m.add_function(wrap_pyfunction!(studies::run_ablation, m)?)?;

@@ -74,7 +74,9 @@ pub fn to_json(obj: &Bound<'_, PyAny>, at: &str) -> PyResult<Value> {
     }
 }
 
-/// JSON as plain Python data: dicts, lists, numbers, strings, bools and None.
+/// JSON as plain Python data: dicts, lists, numbers, strings, bools and None (the runners'
+/// results).
+#[cfg(feature = "benchmarks")]
 pub fn to_py<'py>(py: Python<'py>, value: &Value) -> PyResult<Bound<'py, PyAny>> {
     Ok(match value {
         Value::Null => py.None().into_bound(py),
