@@ -30,9 +30,9 @@ pub mod terms;
 
 pub use map::{Costmap, CostmapSpec, Inflation, NavigationFunction, NavigationSpec, OccupancyGrid, load_map};
 pub use terms::{
-    AgentClearance, AgentClearanceConfig, ControlEffort, ControlRate, ControlTracking, FixedObstacles, GoalDistance,
-    PathDeviation, PathForm, Pgif, PgifConfig, PredictedClearance, PredictedClearanceConfig, PredictionUncertainty,
-    StandingAgents, StateLimits, StateTracking, TerminalGoal,
+    AgentClearance, AgentClearanceConfig, ControlEffort, ControlRate, ControlTracking, Exponential, FixedObstacles,
+    GoalDistance, PathDeviation, PathForm, Pgif, PgifConfig, PredictedClearance, PredictedClearanceConfig,
+    PredictionUncertainty, StandingAgents, StateLimits, StateTracking, TerminalGoal,
 };
 
 /// Makes sure this crate is linked into the program, so that a config file can name its

@@ -26,10 +26,12 @@ pub struct ProbeValues {
     pub fast_ln: f32,
     /// `mppi::math::fast_sincos_turns(x)`.
     pub fast_sincos_turns: [f32; 2],
+    /// `mppi::math::fast_exp(x)`.
+    pub fast_exp: f32,
 }
 
 /// Words written per input.
-const OUT_WORDS: usize = 13;
+const OUT_WORDS: usize = 14;
 
 /// Evaluates the WGSL twins of the noise (with the key's generator) and math modules on `gpu`
 /// at each `(counter, x)`.
@@ -73,6 +75,7 @@ pub fn probe(gpu: &Gpu, key: NoiseKey, inputs: &[(u32, f32)]) -> Result<Vec<Prob
             sincos_turns: [f(o[8]), f(o[9])],
             fast_ln: f(o[10]),
             fast_sincos_turns: [f(o[11]), f(o[12])],
+            fast_exp: f(o[13]),
         })
         .collect())
 }

@@ -1,7 +1,7 @@
 // Evaluates the noise and math twins at given inputs, for parity checks against the CPU.
-// Per input i: (counter, x) in `inputs`; 13 words out: the generator's two noise words and
-// normal pair, exp(x), ln(x), sin(x), cos(x), sin and cos of x turns, then fast_ln(x) and the
-// fast sin and cos of x turns (floats as their bits).
+// Per input i: (counter, x) in `inputs`; 14 words out: the generator's two noise words and
+// normal pair, exp(x), ln(x), sin(x), cos(x), sin and cos of x turns, then fast_ln(x), the
+// fast sin and cos of x turns and fast_exp(x) (floats as their bits).
 
 @group(0) @binding(0) var<uniform> probe: vec4<u32>;
 @group(0) @binding(1) var<storage, read> inputs: array<u32>;
@@ -20,7 +20,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let sc = mppi_sincos(x);
     let turns = mppi_sincos_turns(x);
     let fast_turns = mppi_fast_sincos_turns(x);
-    let o = 13u * i;
+    let o = 14u * i;
     out[o] = w.x;
     out[o + 1u] = w.y;
     out[o + 2u] = bitcast<u32>(n.x);
@@ -34,4 +34,5 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     out[o + 10u] = bitcast<u32>(mppi_fast_ln(x));
     out[o + 11u] = bitcast<u32>(fast_turns.x);
     out[o + 12u] = bitcast<u32>(fast_turns.y);
+    out[o + 13u] = bitcast<u32>(mppi_fast_exp(x));
 }

@@ -9,9 +9,9 @@ use mppi::sampling::{Interpolation, NoiseKnots};
 use mppi::{AgentState, Backend, Controller, MppiConfig, NoiseGenerator, Problem, SerialBackend, SolveContext};
 use mppi::{NoiseSettings, ReferenceQuirks, UpdateSettings};
 use mppi_costs::{
-    AgentClearanceConfig, ControlEffort, ControlRate, ControlTracking, FixedObstacles, GoalDistance, PathDeviation,
-    PathForm, PgifConfig, PredictedClearanceConfig, PredictionUncertainty, StandingAgents, StateLimits, StateTracking,
-    TerminalGoal,
+    AgentClearanceConfig, ControlEffort, ControlRate, ControlTracking, Exponential, FixedObstacles, GoalDistance,
+    PathDeviation, PathForm, PgifConfig, PredictedClearanceConfig, PredictionUncertainty, StandingAgents, StateLimits,
+    StateTracking, TerminalGoal,
 };
 use mppi_dynamics::{CartPole, DoubleIntegrator, KinematicBicycle, Pendulum, Unicycle, WithControlChange};
 use mppi_wgpu::{Gpu, WgpuBackend};
@@ -42,8 +42,8 @@ fn generator_words_are_equal_and_normals_and_math_agree() {
             let (z0, z1) = key.normal_pair(counter);
             unequal_normals += usize::from(g.normals != [z0, z1]);
             normal = normal.max((g.normals[0] - z0).abs()).max((g.normals[1] - z1).abs());
-            let e = mppi::math::exp(x);
-            exp = exp.max((g.exp - e).abs() / e);
+            let (e, fe) = (mppi::math::exp(x), mppi::math::fast_exp(x));
+            exp = exp.max((g.exp - e).abs() / e).max((g.fast_exp - fe).abs() / fe);
             ln = ln
                 .max((g.ln - mppi::math::ln(x)).abs())
                 .max((g.fast_ln - mppi::math::fast_ln(x)).abs());
@@ -154,6 +154,11 @@ mppi::backend_conformance!(
                 ..base
             }
         }, || navigation(PgifConfig::paper()), &[0.0, 0.0, 0.0])
+            .with_agents(walkers()),
+        Case::new("pgif paper, fast exponential", MppiConfig::paper(), || navigation(PgifConfig {
+            exponential: Exponential::Fast,
+            ..PgifConfig::paper()
+        }), &[0.0, 0.0, 0.0])
             .with_agents(walkers()),
         Case::new("double integrator", MppiConfig { samples: 256, ..MppiConfig::for_bounds(&[-1.0; 2], &[1.0; 2]) }, double_integrator, &[0.0; 4]),
     ],

@@ -23,7 +23,7 @@ pub use fixed_obstacles::FixedObstacles;
 pub use geometry::{doubled_area, is_convex, polygon_distance, segment_distance};
 pub use goal::GoalDistance;
 pub use path::{PathDeviation, PathForm};
-pub use pgif::{Field, Pgif, PgifConfig, PredictionUncertainty, StandingAgents};
+pub use pgif::{Exponential, Field, Pgif, PgifConfig, PredictionUncertainty, StandingAgents};
 pub use predicted_clearance::{PredictedClearance, PredictedClearanceConfig};
 pub use state_limits::StateLimits;
 pub use state_tracking::{StateTracking, wrap_angle};

@@ -2,6 +2,7 @@
 
 use mppi::error::{ConfigError, ensure_positive};
 use mppi::gpu::GpuForm;
+use mppi::math::{EXP_ZERO_BELOW, LANES};
 use mppi::{Batch, Cost, CostSpec, SolveContext, SolveError, WgslCode, WgslData, math};
 use serde::{Deserialize, Serialize};
 
@@ -50,6 +51,18 @@ fn yes() -> bool {
     true
 }
 
+/// Which exponential the field is computed with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Exponential {
+    /// [`mppi::math::exp`]: relative error below 3e-7, the published field's bits.
+    #[default]
+    Standard,
+    /// [`mppi::math::fast_exp`], a lower-degree polynomial: relative error below 5e-6, other
+    /// bits than the standard one (opt-in: `exponential = "fast"`).
+    Fast,
+}
+
 impl PredictionUncertainty {
     /// The widened `(s_front, s_back, sigma_perp)` and the amplitude factor at `sigma_u`.
     pub fn widen(&self, front: f32, back: f32, perp: f32, sigma_u: f32) -> ([f32; 3], f32) {
@@ -75,7 +88,8 @@ impl PredictionUncertainty {
 /// Two options beyond the paper, both off by default (the published field): `discount`
 /// multiplies the field at rollout point `t` by `discount^t` (predicted risk further ahead
 /// counts less; the planner replans every step), and `uncertainty` widens the spreads with
-/// look-ahead ([`PredictionUncertainty`]).
+/// look-ahead ([`PredictionUncertainty`]). `exponential = "fast"` computes the field with a
+/// cheaper exponential ([`Exponential::Fast`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PgifConfig {
@@ -97,6 +111,8 @@ pub struct PgifConfig {
     pub discount: f32,
     /// Spreads widened with look-ahead (published: none).
     pub uncertainty: Option<PredictionUncertainty>,
+    /// The exponential the field is computed with (default: the standard one).
+    pub exponential: Exponential,
 }
 
 impl PgifConfig {
@@ -112,6 +128,7 @@ impl PgifConfig {
             standing: StandingAgents::Reference,
             discount: 1.0,
             uncertainty: None,
+            exponential: Exponential::Standard,
         }
     }
 
@@ -276,40 +293,84 @@ impl Pgif {
     pub fn value(f: &Field, x: f32, y: f32) -> f32 {
         f.amplitude
             * if f.blend >= 1.0 {
-                Self::anisotropic(f, x, y)
+                math::exp(Self::exponent(f, x, y))
             } else {
-                Self::blended(f, x, y)
+                Self::blended(f, x, y, math::exp)
             }
     }
 
-    /// The paper's anisotropic kernel.
+    /// The exponent of the paper's anisotropic kernel at `(x, y)` (the kernel is its `exp`).
     #[inline(always)]
-    fn anisotropic(f: &Field, x: f32, y: f32) -> f32 {
+    fn exponent(f: &Field, x: f32, y: f32) -> f32 {
         let (dx, dy) = (x - f.hx, y - f.hy);
         let along = dx * f.ux + dy * f.uy;
         let across = dy * f.ux - dx * f.uy;
         let a = if along >= 0.0 { f.front } else { f.back };
-        math::exp(-(along * along * a + across * across * f.perp))
+        -(along * along * a + across * across * f.perp)
     }
 
-    /// The anisotropic kernel blended with the isotropic one (slow pedestrians).
+    /// The anisotropic kernel blended with the isotropic one (slow pedestrians), with `exp`.
     #[inline(always)]
-    fn blended(f: &Field, x: f32, y: f32) -> f32 {
+    fn blended(f: &Field, x: f32, y: f32, exp: impl Fn(f32) -> f32) -> f32 {
         let (dx, dy) = (x - f.hx, y - f.hy);
-        f.blend * Self::anisotropic(f, x, y) + (1.0 - f.blend) * math::exp(-(dx * dx + dy * dy) * f.iso)
+        f.blend * exp(Self::exponent(f, x, y)) + (1.0 - f.blend) * exp(-(dx * dx + dy * dy) * f.iso)
     }
 
-    /// Adds `kernel(f, x, y)` of every rollout to its accumulator (times the amplitude when
-    /// it is not 1, so the published field's sums stay bit for bit).
+    /// Adds the `values` of the rollouts to their accumulators (times the amplitude when it
+    /// is not 1, so the published field's sums stay bit for bit).
     #[inline(always)]
-    fn accumulate(f: &Field, x: &[f32], y: &[f32], acc: &mut [f32], kernel: impl Fn(&Field, f32, f32) -> f32) {
+    fn accumulate(f: &Field, acc: &mut [f32], values: impl Iterator<Item = f32>) {
         if f.amplitude == 1.0 {
-            for ((a, &x), &y) in acc.iter_mut().zip(x).zip(y) {
-                *a += kernel(f, x, y);
+            for (a, v) in acc.iter_mut().zip(values) {
+                *a += v;
             }
         } else {
-            for ((a, &x), &y) in acc.iter_mut().zip(x).zip(y) {
-                *a += f.amplitude * kernel(f, x, y);
+            for (a, v) in acc.iter_mut().zip(values) {
+                *a += f.amplitude * v;
+            }
+        }
+    }
+
+    /// Adds the anisotropic kernel (with `exp`) of every rollout to its accumulator, a block
+    /// of [`LANES`] rollouts at a time, and skips a block whose exponents all lie below
+    /// [`EXP_ZERO_BELOW`]: there every term is exactly 0 (times a finite amplitude, +-0), and
+    /// adding 0 leaves a sum's bits as they are, so the result is the unskipped sum's.
+    #[inline(always)]
+    fn accumulate_anisotropic(f: &Field, x: &[f32], y: &[f32], acc: &mut [f32], exp: impl Fn(f32) -> f32 + Copy) {
+        let (acc_blocks, acc_rest) = acc.as_chunks_mut::<LANES>();
+        let ((x_blocks, x_rest), (y_blocks, y_rest)) = (x.as_chunks::<LANES>(), y.as_chunks::<LANES>());
+        for ((acc, x), y) in acc_blocks.iter_mut().zip(x_blocks).zip(y_blocks) {
+            Self::anisotropic_block(f, x, y, acc, exp);
+        }
+        Self::anisotropic_block(f, x_rest, y_rest, acc_rest, exp);
+    }
+
+    /// [`Pgif::accumulate_anisotropic`] on one block of at most [`LANES`] rollouts.
+    #[inline(always)]
+    fn anisotropic_block(f: &Field, x: &[f32], y: &[f32], acc: &mut [f32], exp: impl Fn(f32) -> f32) {
+        let mut exponents = [0.0; LANES];
+        let mut all_zero = true;
+        for ((e, &x), &y) in exponents.iter_mut().zip(x).zip(y) {
+            *e = Self::exponent(f, x, y);
+            all_zero &= *e < EXP_ZERO_BELOW;
+        }
+        if !all_zero {
+            Self::accumulate(f, acc, exponents.iter().map(|&e| exp(e)));
+        }
+    }
+
+    /// [`Cost::running`]'s sum over the fields of one point with `exp`.
+    #[inline(always)]
+    fn add_fields(fields: &[Field], x: &[f32], y: &[f32], acc: &mut [f32], exp: impl Fn(f32) -> f32 + Copy) {
+        for f in fields {
+            // A local copy lets the compiler keep the parameters in registers; the branch
+            // stays outside the loop so the common case computes one exponential.
+            let f = *f;
+            if f.blend >= 1.0 {
+                Self::accumulate_anisotropic(&f, x, y, acc, exp);
+            } else {
+                let values = x.iter().zip(y).map(|(&x, &y)| Self::blended(&f, x, y, exp));
+                Self::accumulate(&f, acc, values);
             }
         }
     }
@@ -352,21 +413,16 @@ impl Cost for Pgif {
     fn running(&self, point: usize, state: &Batch<'_>, _control: &Batch<'_>, acc: &mut [f32]) {
         let [x, y] = state.columns();
         let fields = &self.fields[point * self.agents..(point + 1) * self.agents];
-        mppi::math::vectorized(
-            #[inline(always)]
-            || {
-                for f in fields {
-                    // A local copy lets the compiler keep the parameters in registers; the branch
-                    // stays outside the loop so the common case computes one exponential.
-                    let f = *f;
-                    if f.blend >= 1.0 {
-                        Pgif::accumulate(&f, x, y, acc, Pgif::anisotropic);
-                    } else {
-                        Pgif::accumulate(&f, x, y, acc, Pgif::blended);
-                    }
-                }
-            },
-        );
+        match self.config.exponential {
+            Exponential::Standard => mppi::math::vectorized(
+                #[inline(always)]
+                || Pgif::add_fields(fields, x, y, acc, math::exp),
+            ),
+            Exponential::Fast => mppi::math::vectorized(
+                #[inline(always)]
+                || Pgif::add_fields(fields, x, y, acc, math::fast_exp),
+            ),
+        }
     }
 
     fn finish(&self, acc: &mut [f32]) {
@@ -389,6 +445,7 @@ impl GpuForm for Pgif {
         data.push(PgifHeader {
             weight: self.config.weight,
             agents: self.agents as u32,
+            fast_exp: u32::from(self.config.exponential == Exponential::Fast),
         });
         data.extend(&self.fields);
     }
@@ -400,6 +457,8 @@ mppi::wgsl_record! {
         weight: f32,
         /// Fields per point (pedestrians times modes).
         agents: u32,
+        /// 1: the field with `mppi_fast_exp` ([`Exponential::Fast`]), 0: with `mppi_exp`.
+        fast_exp: u32,
     }
 }
 
@@ -694,6 +753,82 @@ mod tests {
         assert_ne!(with(0.0, Some(&[0.1, 0.2, 0.3, 0.5]), true), grown);
         // Without the uncertainty option the published field ignores the spread.
         assert_eq!(with(0.0, Some(&[0.1, 0.2, 0.3, 0.8]), false), with(0.0, None, false));
+    }
+
+    /// Probes over a 30 m square, `n` of them (not a multiple of the lane block).
+    fn spread_probes(n: usize) -> Vec<[f32; 2]> {
+        (0..n)
+            .map(|i| [(i * 7 % 31) as f32 - 15.0, (i * 13 % 29) as f32 - 14.0])
+            .collect()
+    }
+
+    /// The paper's field of a near and a far pedestrian (as one_agent, two of them).
+    fn near_and_far(cost: &mut Pgif) {
+        let current = [
+            AgentState::new(0.5, 0.2, 1.0, 0.3),
+            AgentState::new(60.0, -40.0, 0.0, 1.2),
+        ];
+        let agents = AgentPredictions::from_fn(&[0.0], &current, |i, _| current[i]);
+        cost.prepare(&SolveContext::new(0.0, &[0.0; 3]).with_agents(&agents), 1)
+            .unwrap();
+    }
+
+    #[test]
+    fn skipping_underflowed_blocks_keeps_the_sums_bits() {
+        let mut cost = PgifConfig::paper().build().unwrap();
+        near_and_far(&mut cost);
+        let probes = spread_probes(37);
+        let got = running_at(&cost, 0, &probes);
+        // Every term added in order, rollout by rollout, zeros included.
+        for (g, p) in got.iter().zip(&probes) {
+            let mut sum = 0.0f32;
+            for f in &cost.fields {
+                sum += Pgif::value(f, p[0], p[1]);
+            }
+            assert_eq!(g.to_bits(), (sum * cost.config.weight).to_bits(), "at {p:?}");
+        }
+        // The far pedestrian's blocks were all beyond the underflow, the near one's not.
+        let exponents = |f: &Field| probes.iter().map(|p| Pgif::exponent(f, p[0], p[1])).collect::<Vec<_>>();
+        assert!(exponents(&cost.fields[1]).iter().all(|&e| e < EXP_ZERO_BELOW));
+        assert!(exponents(&cost.fields[0]).iter().any(|&e| e >= EXP_ZERO_BELOW));
+    }
+
+    #[test]
+    fn the_fast_exponential_is_within_its_bound_of_the_standard_field() {
+        let fast_config = PgifConfig {
+            weight: 1.0,
+            exponential: Exponential::Fast,
+            ..PgifConfig::default()
+        };
+        for standing in [PgifConfig::paper().standing, PgifConfig::default().standing] {
+            let mut standard = PgifConfig {
+                standing,
+                exponential: Exponential::Standard,
+                ..fast_config
+            }
+            .build()
+            .unwrap();
+            let mut fast = PgifConfig {
+                standing,
+                ..fast_config
+            }
+            .build()
+            .unwrap();
+            // A walker and a slow one (blended with the isotropic field by default).
+            for v in [[1.0, 0.3], [0.05, 0.0]] {
+                one_agent(&mut standard, [0.5, 0.2], v, 1);
+                one_agent(&mut fast, [0.5, 0.2], v, 1);
+                let probes = spread_probes(200);
+                let (s, f) = (running_at(&standard, 0, &probes), running_at(&fast, 0, &probes));
+                assert_ne!(s, f, "other bits");
+                for (s, f) in s.iter().zip(&f) {
+                    assert!((s - f).abs() <= 5e-6 * s, "{f} vs {s}");
+                }
+            }
+        }
+        let parsed: PgifConfig = toml::from_str("exponential = \"fast\"").unwrap();
+        assert_eq!(parsed.exponential, Exponential::Fast);
+        assert_eq!(PgifConfig::paper().exponential, Exponential::Standard);
     }
 
     #[test]

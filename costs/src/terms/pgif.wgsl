@@ -6,8 +6,18 @@ fn pgif_initial(base: u32) -> f32 {
     return 0.0f;
 }
 
+// The field's exponential: `mppi_fast_exp` when the header asks for it (`exponential = "fast"`).
+fn pgif_exp(fast: bool, x: f32) -> f32 {
+    if fast {
+        return mppi_fast_exp(x);
+    }
+    return mppi_exp(x);
+}
+
 fn pgif_running(base: u32, point: u32, x: State, u: Control, acc: f32) -> f32 {
-    let agents = PgifHeader_load(base).agents;
+    let header = PgifHeader_load(base);
+    let agents = header.agents;
+    let fast = header.fast_exp != 0u;
     let fields = base + PgifHeader_WORDS;
     var a = acc;
     for (var i = 0u; i < agents; i++) {
@@ -17,10 +27,10 @@ fn pgif_running(base: u32, point: u32, x: State, u: Control, acc: f32) -> f32 {
         let along = dx * f.ux + dy * f.uy;
         let across = dy * f.ux - dx * f.uy;
         let spread = select(f.back, f.front, along >= 0.0f);
-        let anisotropic = mppi_exp(-(along * along * spread + across * across * f.perp));
+        let anisotropic = pgif_exp(fast, -(along * along * spread + across * across * f.perp));
         var value = anisotropic;
         if f.blend < 1.0f {
-            value = f.blend * anisotropic + (1.0f - f.blend) * mppi_exp(-(dx * dx + dy * dy) * f.iso);
+            value = f.blend * anisotropic + (1.0f - f.blend) * pgif_exp(fast, -(dx * dx + dy * dy) * f.iso);
         }
         a += f.amplitude * value;
     }

@@ -15,6 +15,16 @@ fn mppi_exp(x: f32) -> f32 {
     return select(p * scale, 0.0f, x < -87.33f);
 }
 
+fn mppi_fast_exp(x: f32) -> f32 {
+    let clamped = clamp(x, -87.33f, 88.0f);
+    let n = round(clamped * 1.442695f);
+    let ni = i32(n);
+    let r = (clamped - n * 0.69314575f) - n * 1.4286068e-06f;
+    let p = 1.0f + r * (0.9999623f + r * (0.4999937f + r * (0.16792143f + r * 0.041875644f)));
+    let scale = bitcast<f32>(u32(ni + 127) << 23u);
+    return select(p * scale, 0.0f, x < -87.33f);
+}
+
 // x = 2^e m with m in [sqrt(1/2), sqrt(2)), as (e, m).
 fn mppi_log_reduce(x: f32) -> vec2<f32> {
     let bits = bitcast<u32>(x);

@@ -17,11 +17,13 @@
 //! - [`ln`]: error below 2e-7 * max(1, |ln x|) on positive normal inputs.
 //! - [`sin`], [`cos`]: absolute error below 3e-7 for |x| <= 1000.
 //! - [`sincos_turns`]: absolute error below 3e-7 for any turn fraction.
+//! - [`fast_exp`]: relative error below 5e-6 on [-87, 88]; 0 below -87.33, saturates above 88.
 //! - [`fast_ln`]: relative error below 2e-6 on positive normal inputs (so its sign is kept).
 //! - [`fast_sincos_turns`]: absolute error below 2e-6 for any turn fraction.
 //!
 //! The `fast_` forms are lower-degree fits for the fast noise generator
-//! ([`crate::sampling::Fast`]): Chebyshev interpolants (near minimax) instead of Taylor series,
+//! ([`crate::sampling::Fast`]) and opt-in cheaper costs (`fast_exp`: the PGIF cost's
+//! `exponential = "fast"`): Chebyshev interpolants (near minimax) instead of Taylor series,
 //! and no division in `fast_ln`.
 //!
 //! ```
@@ -81,5 +83,7 @@ mod scalar;
 mod simd;
 
 pub use lanes::{LANES, LaneMask, Lanes, Real};
-pub use scalar::{clip, cos, exp, fast_ln, fast_sincos_turns, ln, sin, sincos, sincos_turns, sqrt};
+pub use scalar::{
+    EXP_ZERO_BELOW, clip, cos, exp, fast_exp, fast_ln, fast_sincos_turns, ln, sin, sincos, sincos_turns, sqrt,
+};
 pub use simd::{Level, detected, level, vectorized};

@@ -13,13 +13,17 @@ fn round_with_bits(x: f32) -> (f32, i32) {
     (shifted - ROUND_MAGIC, low_bits)
 }
 
-/// e^x. Returns 0 for x < -87.33 (no denormals) and saturates at e^88.
+/// [`exp`] is exactly 0 for arguments below this (no denormals): a sum of exponentials may skip
+/// such terms without changing its bits.
+pub const EXP_ZERO_BELOW: f32 = -87.33;
+
+/// e^x. Returns 0 for x < [`EXP_ZERO_BELOW`] (no denormals) and saturates at e^88.
 #[inline(always)]
 pub fn exp(x: f32) -> f32 {
     const LOG2E: f32 = std::f32::consts::LOG2_E;
     const LN2_HI: f32 = 0.693_145_75;
     const LN2_LO: f32 = 1.428_606_8e-6;
-    let clamped = x.clamp(-87.33, 88.0);
+    let clamped = x.clamp(EXP_ZERO_BELOW, 88.0);
     let (n, ni) = round_with_bits(clamped * LOG2E);
     let r = (clamped - n * LN2_HI) - n * LN2_LO;
     // Taylor series to degree 7 on |r| <= ln2/2: truncation below 6e-9 relative.
@@ -29,7 +33,26 @@ pub fn exp(x: f32) -> f32 {
                 + r * (1.0 / 6.0 + r * (1.0 / 24.0 + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r * (1.0 / 5040.0)))))));
     let scale = f32::from_bits(((ni + 127) as u32) << 23);
     let y = p * scale;
-    if x < -87.33 { 0.0 } else { y }
+    if x < EXP_ZERO_BELOW { 0.0 } else { y }
+}
+
+/// [`exp`] with a degree-4 polynomial instead of degree 7: relative error below 5e-6 on
+/// [-87, 88] (see the [module](crate::math) doc), the same range handling (0 below
+/// [`EXP_ZERO_BELOW`], saturation at e^88) and six operations fewer.
+#[inline(always)]
+pub fn fast_exp(x: f32) -> f32 {
+    const LOG2E: f32 = std::f32::consts::LOG2_E;
+    const LN2_HI: f32 = 0.693_145_75;
+    const LN2_LO: f32 = 1.428_606_8e-6;
+    let clamped = x.clamp(EXP_ZERO_BELOW, 88.0);
+    let (n, ni) = round_with_bits(clamped * LOG2E);
+    let r = (clamped - n * LN2_HI) - n * LN2_LO;
+    // The Chebyshev interpolant of e^r on |r| <= ln2/2 (its middle node is 0, so p(0) = 1):
+    // truncation below 3.5e-6 relative.
+    let p = 1.0 + r * (0.999_962_3 + r * (0.499_993_7 + r * (0.167_921_43 + r * 0.041_875_644)));
+    let scale = f32::from_bits(((ni + 127) as u32) << 23);
+    let y = p * scale;
+    if x < EXP_ZERO_BELOW { 0.0 } else { y }
 }
 
 /// `x = 2^e m` with `m` in [sqrt(1/2), sqrt(2)), as `(e, m)`, for a positive normal `x`.
@@ -177,6 +200,30 @@ mod tests {
         assert_eq!(exp(-1e30), 0.0);
         assert!(exp(1e30).is_finite());
         assert_eq!(exp(0.0), 1.0);
+    }
+
+    #[test]
+    fn fast_exp_relative_error_bound() {
+        let worst = |reference: fn(f32) -> f64| {
+            grid(-87.0, 88.0, 400_000)
+                .chain(grid(-1.0, 0.0, 100_000))
+                .map(|x| ((fast_exp(x) as f64 - reference(x)) / reference(x)).abs())
+                .fold(0.0, f64::max)
+        };
+        let against_f64 = worst(|x| (x as f64).exp());
+        assert!(against_f64 < 5e-6, "fast_exp worst relative error {against_f64}");
+        // Against libm's f32 exp, which rounds to within an ulp of e^x.
+        let against_f32 = worst(|x| x.exp() as f64);
+        assert!(against_f32 < 5e-6, "fast_exp against f32::exp {against_f32}");
+    }
+
+    #[test]
+    fn fast_exp_has_the_range_of_exp() {
+        for x in [-1e30, -88.0, -87.34, EXP_ZERO_BELOW, -87.0, 0.0, 88.0, 1e30] {
+            assert_eq!(fast_exp(x) == 0.0, exp(x) == 0.0, "{x}");
+            assert_eq!(fast_exp(x).is_finite(), exp(x).is_finite(), "{x}");
+        }
+        assert_eq!(fast_exp(0.0), 1.0);
     }
 
     #[test]
