@@ -63,6 +63,12 @@ pub enum Exponential {
     Fast,
 }
 
+impl Exponential {
+    fn is_standard(&self) -> bool {
+        *self == Self::Standard
+    }
+}
+
 impl PredictionUncertainty {
     /// The widened `(s_front, s_back, sigma_perp)` and the amplitude factor at `sigma_u`.
     pub fn widen(&self, front: f32, back: f32, perp: f32, sigma_u: f32) -> ([f32; 3], f32) {
@@ -111,7 +117,9 @@ pub struct PgifConfig {
     pub discount: f32,
     /// Spreads widened with look-ahead (published: none).
     pub uncertainty: Option<PredictionUncertainty>,
-    /// The exponential the field is computed with (default: the standard one).
+    /// The exponential the field is computed with (default: the standard one, left out of a
+    /// written config so that the published configs read as before).
+    #[serde(skip_serializing_if = "Exponential::is_standard")]
     pub exponential: Exponential,
 }
 
@@ -828,6 +836,8 @@ mod tests {
         }
         let parsed: PgifConfig = toml::from_str("exponential = \"fast\"").unwrap();
         assert_eq!(parsed.exponential, Exponential::Fast);
+        assert!(toml::to_string(&parsed).unwrap().contains("exponential = \"fast\""));
+        assert!(!toml::to_string(&PgifConfig::paper()).unwrap().contains("exponential"));
         assert_eq!(PgifConfig::paper().exponential, Exponential::Standard);
     }
 
