@@ -30,6 +30,7 @@ use mppi::kernel::Chunks;
 use mppi::{Backend, ConfigError, Controller, MppiConfig, Problem, RolloutJob, SolveError};
 use rayon::prelude::*;
 
+mod pace;
 mod pool;
 mod spin;
 

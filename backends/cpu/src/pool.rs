@@ -3,7 +3,8 @@
 //! spins briefly (yielding) on the epoch before it parks, and every thread, the caller
 //! included, claims indices from one atomic counter until none are left. A worker that is slow
 //! to wake (its core busy, or parked) claims nothing, and the caller takes its share: no index
-//! waits for a particular thread.
+//! waits for a particular thread. Between a control loop's solves a parked worker wakes just
+//! before the next one is due ([`Pace`]).
 
 use std::any::Any;
 use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
@@ -12,6 +13,8 @@ use std::sync::atomic::{AtomicBool, AtomicPtr, AtomicU64, AtomicUsize, Ordering:
 use std::sync::{Arc, Mutex, PoisonError};
 use std::thread::{self, JoinHandle, Thread};
 use std::time::{Duration, Instant};
+
+use crate::pace::Pace;
 
 /// How long a waiting thread spins before it parks: longer than the controller's work between
 /// two evaluations (weights and update, tens of microseconds), so back-to-back solves never
@@ -60,6 +63,8 @@ struct Shared {
     /// Workers that may hold a reference to the task (announced before they load it).
     active: AtomicUsize,
     shutdown: AtomicBool,
+    /// When the next run is due, for workers that wait between a control loop's solves.
+    pace: Pace,
 }
 
 /// Spins until `ready`, for at most [`SPIN`], then calls `sleep` between checks. The spin
@@ -81,7 +86,7 @@ fn worker(shared: &Shared) {
     loop {
         wait_until(
             || shared.epoch.load(SeqCst) != seen || shared.shutdown.load(SeqCst),
-            thread::park,
+            || shared.pace.idle(),
         );
         if shared.shutdown.load(SeqCst) {
             return;
@@ -157,6 +162,7 @@ impl Team {
             panic: Mutex::new(None),
         };
         if count > 1 && !self.workers.is_empty() {
+            self.shared.pace.started(SPIN);
             let published = Published(&self.shared);
             // Only the lifetime changes; `Published` ends the workers' use before `task` dies.
             let erased = ptr::from_ref(&task).cast_mut().cast::<Task<'static>>();
@@ -167,6 +173,7 @@ impl Team {
             }
             task.work();
             drop(published);
+            self.shared.pace.ended();
         } else {
             task.work();
         }

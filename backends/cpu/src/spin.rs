@@ -27,7 +27,10 @@ fn lock(slot: &Mutex<Slot>) -> MutexGuard<'_, Slot> {
 /// from one atomic counter until none are left, so a worker whose core is busy simply takes
 /// fewer (none, if it does not wake in time) and the caller does the rest. Idle workers spin
 /// for 200 us, longer than a controller's work between two evaluations, then park: an idle
-/// controller costs nothing, and the first solve after a pause pays one wake-up. Costs are
+/// controller costs nothing, and the first solve after a pause pays one wake-up. In a control
+/// loop (solves at a steady period up to 100 ms) a parked worker wakes 100 us before the next
+/// solve's evaluation is due and spins until it starts (at most 100 us past), so a paced solve
+/// finds it awake at the cost of that spin per period. Costs are
 /// computed per rollout and the weighted update is summed over the chunks in rollout order, so
 /// the result is bit-identical to [`mppi::SerialBackend`] for any thread count and chunk size.
 /// Dropping the backend stops and joins its threads. A panic in a cost or model, on whichever
