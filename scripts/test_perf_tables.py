@@ -27,7 +27,8 @@ def paper_solve_rows(root, serial_ns):
     for peds in perf.PEDESTRIANS:
         times = {"scalar": 20 * serial_ns, "serial": serial_ns, "rayon1": serial_ns, "rayon2": serial_ns,
                  "spin1": serial_ns, "spin2": serial_ns / 2, "serial_fast": 0.8 * serial_ns,
-                 "rayon2_fast": 0.8 * serial_ns, "spin2_fast": 0.4 * serial_ns}
+                 "rayon2_fast": 0.8 * serial_ns, "spin2_fast": 0.4 * serial_ns,
+                 "serial_fast_exp": 0.5 * serial_ns, "spin2_fast_exp": 0.25 * serial_ns}
         for name, ns in times.items():
             write_estimate(root, "paper_solve", f"{name}/{peds}", ns)
 
@@ -72,6 +73,27 @@ class PerfTables(unittest.TestCase):
         with self.assertRaises(perf.Missing) as caught:
             perf.render("<!-- generated: fast_noise -->\n<!-- end -->\n", self.root, META)
         self.assertIn("spin2_fast", str(caught.exception))
+
+    def test_the_fast_exponential_rows_give_the_ratios_to_scalar(self):
+        paper_solve_rows(self.root, 250_000.0)
+        out = perf.render("<!-- generated: fast_exp -->\n<!-- end -->\n", self.root, META)
+        # 7 pedestrians: 0.2 ms and 0.125 ms on one thread, 0.1 and 0.0625 ms on two; scalar 5 ms.
+        self.assertIn("| 7 | 0.2 ms | 0.125 ms | 0.62 | 0.1 ms | 0.0625 ms | 0.62 | 40x | 80x |", out)
+
+    def test_the_paced_rows_carry_the_workers_cpu_time(self):
+        for period in [2, 20]:
+            group = f"paper_solve_paced_{period}ms"
+            write_estimate(self.root, group, "serial", 500_000.0)
+            write_estimate(self.root, group, "spin2", 300_000.0)
+        page = "<!-- generated: paced -->\n<!-- end -->\n"
+        with self.assertRaises(perf.Missing) as caught:
+            perf.render(page, self.root, META)
+        self.assertIn("worker_cpu.json", str(caught.exception))
+        for period in [2, 20]:
+            path = Path(self.root) / f"paper_solve_paced_{period}ms" / "spin2" / "worker_cpu.json"
+            path.write_text(json.dumps({"periods": 10, "solve_ns": 310_000.0, "worker_cpu_ns": 600_000.0}))
+        out = perf.render(page, self.root, META)
+        self.assertIn("| 20 ms | 0.5 ms | 0.3 ms | 0.60 | 0.6 ms | 0.81 ms |", out)
 
     def test_a_block_without_its_estimates_fails(self):
         page = "<!-- generated: busy_core -->\n<!-- end -->\n"

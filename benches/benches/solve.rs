@@ -10,10 +10,11 @@ use mppi::{
     AgentPredictions, Backend, Controller, Cost, CostSpec, MppiConfig, NoiseGenerator, Problem, SerialBackend,
     SolveContext,
 };
-use mppi_benches::{paper_controller, paper_controller_with, paper_pgif, predictions, scalar};
+use mppi_benches::worker_cpu::{self, PacedTally};
+use mppi_benches::{OptIns, paper_controller, paper_controller_with, paper_pgif, predictions, scalar};
 use mppi_costs::{
-    AgentClearanceConfig, ControlEffort, Costmap, GoalDistance, Inflation, OccupancyGrid, PathDeviation, PathForm,
-    TerminalGoal,
+    AgentClearanceConfig, ControlEffort, Costmap, Exponential, GoalDistance, Inflation, OccupancyGrid, PathDeviation,
+    PathForm, TerminalGoal,
 };
 use mppi_cpu::{RayonBackend, SpinBackend};
 use mppi_dynamics::Unicycle;
@@ -40,7 +41,8 @@ fn configure<'a>(c: &'a mut Criterion, name: &str) -> criterion::BenchmarkGroup<
 
 /// The paper's solve (K = 512, T = 40) with 1, 4 and 7 pedestrians: the scalar baseline, the
 /// serial backend, and rayon and the spin backend on 1 and 2 threads; then the serial backend
-/// and rayon and spin on 2 threads with the fast noise generator (`*_fast`).
+/// and rayon and spin on 2 threads with the fast noise generator (`*_fast`), and the serial
+/// backend and spin on 2 threads with it and the PGIF cost's fast exponential (`*_fast_exp`).
 fn paper_solve(c: &mut Criterion) {
     let mut group = configure(c, "paper_solve");
     group.throughput(Throughput::Elements(512 * 40));
@@ -71,14 +73,25 @@ fn paper_solve(c: &mut Criterion) {
             let id = BenchmarkId::new(format!("spin{threads}"), peds);
             group.bench_with_input(id, &peds, |b, _| solve_loop(b, &mut spin, &agents));
         }
-        // The opt-in fast noise generator (`noise_generator = "fast"`).
-        let fast: [(&str, Box<dyn Backend>); 3] = [
-            ("serial_fast", Box::new(SerialBackend::default())),
-            ("rayon2_fast", Box::new(RayonBackend::new(2, 64).unwrap())),
-            ("spin2_fast", Box::new(SpinBackend::new(2, 64).unwrap())),
+        // The opt-in fast noise generator (`noise_generator = "fast"`), and with it the PGIF
+        // cost's fast exponential (`exponential = "fast"`, `*_fast_exp`).
+        let noise = OptIns {
+            generator: NoiseGenerator::Fast,
+            ..OptIns::default()
+        };
+        let both = OptIns {
+            exponential: Exponential::Fast,
+            ..noise
+        };
+        let fast: [(&str, OptIns, Box<dyn Backend>); 5] = [
+            ("serial_fast", noise, Box::new(SerialBackend::default())),
+            ("rayon2_fast", noise, Box::new(RayonBackend::new(2, 64).unwrap())),
+            ("spin2_fast", noise, Box::new(SpinBackend::new(2, 64).unwrap())),
+            ("serial_fast_exp", both, Box::new(SerialBackend::default())),
+            ("spin2_fast_exp", both, Box::new(SpinBackend::new(2, 64).unwrap())),
         ];
-        for (name, backend) in fast {
-            let (mut ctrl, agents) = paper_controller_with(512, 40, peds, NoiseGenerator::Fast, backend);
+        for (name, opt_ins, backend) in fast {
+            let (mut ctrl, agents) = paper_controller_with(512, 40, peds, opt_ins, backend);
             group.bench_with_input(BenchmarkId::new(name, peds), &peds, |b, _| {
                 solve_loop(b, &mut ctrl, &agents)
             });
@@ -87,33 +100,60 @@ fn paper_solve(c: &mut Criterion) {
     group.finish();
 }
 
-/// The paper's solve, 7 pedestrians, one solve every 2 ms (the sleep is not timed): the spin
-/// backend's workers have parked by then, so each solve pays their wake-up, as in a control
-/// loop slower than the 200 us spin.
+/// The paper's solve, 7 pedestrians, one solve every 2 ms and every 20 ms (the sleep is not
+/// timed), as in a control loop slower than the spin backend's 200 us spin: its worker parks
+/// between solves and wakes ahead of the next one. Beside the spin backend's rows,
+/// `worker_cpu.json` holds the mean solve time and the worker's CPU time per period over the
+/// same solves (warm-up included).
 fn paper_solve_paced(c: &mut Criterion) {
-    let mut group = configure(c, "paper_solve_paced_2ms");
-    let paced = |b: &mut criterion::Bencher, ctrl: &mut Controller<Box<dyn Backend>>, agents: &AgentPredictions| {
-        b.iter_custom(|iterations| {
-            let mut timed = Duration::ZERO;
-            for _ in 0..iterations {
-                std::thread::sleep(Duration::from_millis(2));
-                let start = std::time::Instant::now();
-                let report = ctrl.solve(&SolveContext::new(0.0, &STATE).with_agents(agents)).unwrap();
-                black_box(report.command()[0]);
-                timed += start.elapsed();
+    for period_ms in [2, 20] {
+        let group_name = format!("paper_solve_paced_{period_ms}ms");
+        let mut group = configure(c, &group_name);
+        let period = Duration::from_millis(period_ms);
+        if period_ms > 2 {
+            group.sampling_mode(criterion::SamplingMode::Flat).sample_size(10);
+        }
+        let backends: [(&str, Box<dyn Backend>); 2] = [
+            ("serial", Box::new(SerialBackend::default())),
+            ("spin2", Box::new(SpinBackend::new(2, 64).unwrap())),
+        ];
+        for (name, backend) in backends {
+            let (mut ctrl, agents) = paper_controller(512, 40, 7, backend);
+            let mut tally = PacedTally::default();
+            group.bench_function(name, |b| {
+                b.iter_custom(|iterations| paced(&mut ctrl, &agents, period, iterations, &mut tally))
+            });
+            if name.starts_with("spin") {
+                tally.write(&worker_cpu::criterion_dir(&group_name, name)).unwrap();
             }
-            timed
-        })
-    };
-    let backends: [(&str, Box<dyn Backend>); 2] = [
-        ("serial", Box::new(SerialBackend::default())),
-        ("spin2", Box::new(SpinBackend::new(2, 64).unwrap())),
-    ];
-    for (name, backend) in backends {
-        let (mut ctrl, agents) = paper_controller(512, 40, 7, backend);
-        group.bench_function(name, |b| paced(b, &mut ctrl, &agents));
+        }
+        group.finish();
     }
-    group.finish();
+}
+
+/// `iterations` solves, each after a sleep of `period`; returns their summed time and adds
+/// them and the workers' CPU time over them (sleeps included) to `tally`.
+fn paced(
+    ctrl: &mut Controller<Box<dyn Backend>>,
+    agents: &AgentPredictions,
+    period: Duration,
+    iterations: u64,
+    tally: &mut PacedTally,
+) -> Duration {
+    let mut timed = Duration::ZERO;
+    let before = worker_cpu::spin_workers_ns();
+    for _ in 0..iterations {
+        std::thread::sleep(period);
+        let start = std::time::Instant::now();
+        let report = ctrl.solve(&SolveContext::new(0.0, &STATE).with_agents(agents)).unwrap();
+        black_box(report.command()[0]);
+        timed += start.elapsed();
+    }
+    let after = worker_cpu::spin_workers_ns();
+    tally.periods += iterations;
+    tally.solves += timed;
+    tally.worker_ns += after.zip(before).map_or(0, |(a, b)| a - b);
+    timed
 }
 
 /// A solve with almost no work (K = 128 in two chunks, T = 1, an integrator): what a backend's

@@ -5,15 +5,17 @@
 //! the tests, for its numbers. [`pendulum`] is pytorch_mppi's README problem in three forms
 //! (closures, lane form, hand-written batched), for the pendulum bench and the side-by-side
 //! with pytorch_mppi. [`models`] and [`costs`] hold built-in models and cost terms written again in the lane form.
+//! [`worker_cpu`] reads the spin backend's workers' CPU time for the paced benchmarks.
 
 pub mod costs;
 pub mod models;
 pub mod pendulum;
 pub mod scalar;
+pub mod worker_cpu;
 
 use mppi::NoiseSettings;
 use mppi::{AgentPredictions, AgentState, Backend, Controller, MppiConfig, NoiseGenerator};
-use mppi_costs::StandingAgents;
+use mppi_costs::{Exponential, PgifConfig, StandingAgents};
 use social_nav::config::BenchmarkConfig;
 use social_nav::episode::motion_models;
 use social_nav::scenario::{Level, generate};
@@ -40,32 +42,48 @@ pub fn paper_controller<B: Backend>(
     peds: usize,
     backend: B,
 ) -> (Controller<B>, AgentPredictions) {
-    paper_controller_with(samples, horizon, peds, NoiseGenerator::Standard, backend)
+    paper_controller_with(samples, horizon, peds, OptIns::default(), backend)
 }
 
-/// [`paper_controller`] drawing its noise with `generator`.
+/// The opt-ins that change a solve's bits: the noise generator and the PGIF cost's
+/// exponential (the default: the paper's standard ones).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct OptIns {
+    /// The noise generator (`noise_generator`).
+    pub generator: NoiseGenerator,
+    /// The PGIF cost's exponential (`exponential`).
+    pub exponential: Exponential,
+}
+
+/// [`paper_controller`] with the `opt_ins`.
 pub fn paper_controller_with<B: Backend>(
     samples: usize,
     horizon: usize,
     peds: usize,
-    generator: NoiseGenerator,
+    opt_ins: OptIns,
     backend: B,
 ) -> (Controller<B>, AgentPredictions) {
-    let bench = BenchmarkConfig::paper();
+    let mut bench = BenchmarkConfig::paper();
     let config = MppiConfig {
         samples,
         horizon,
         noise: NoiseSettings {
-            generator,
+            generator: opt_ins.generator,
             ..bench.mppi.noise.clone()
         },
         ..bench.mppi.clone()
     };
-    let problem = bench
-        .method("pgif")
-        .expect("paper methods")
-        .problem()
-        .expect("paper problem");
+    let method = bench
+        .methods
+        .iter_mut()
+        .find(|m| m.name == "pgif")
+        .expect("paper methods");
+    let pgif = method.costs.last_mut().expect("the PGIF term last");
+    *pgif = Box::new(PgifConfig {
+        exponential: opt_ins.exponential,
+        ..PgifConfig::paper()
+    });
+    let problem = method.problem().expect("paper problem");
     let controller = Controller::new(config, problem, backend).expect("valid paper config");
     let times: Vec<f32> = controller.prediction_times(0.0).collect();
     let agents = predictions(&pedestrians(peds), &times);

@@ -52,6 +52,20 @@ pub fn config(samples: usize, seed: u64) -> MppiConfig {
     }
 }
 
+/// `config` with the opt-in fast noise generator (`noise_generator = "fast"`).
+pub fn fast_noise(config: MppiConfig) -> MppiConfig {
+    MppiConfig {
+        noise: NoiseSettings {
+            generator: mppi::NoiseGenerator::Fast,
+            ..config.noise
+        },
+        ..config
+    }
+}
+
+/// The forms that run with the fast noise generator too (the closures' time is their calls).
+pub const FAST_FORMS: [Form; 2] = [FORMS[1], FORMS[2]];
+
 /// `theta` wrapped to `[-pi, pi)`, as Python's `(theta + pi) % (2 pi) - pi`.
 #[inline(always)]
 fn wrap<R: Real>(theta: R) -> R {
