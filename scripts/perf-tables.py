@@ -175,7 +175,7 @@ def pendulum(est):
     for k in [1000, 4096]:
         t = {n: est("pendulum_T15", f"{n}/{k}") for n in
              ["closures", "lanes", "batched", "lanes_fast", "batched_fast"]}
-        rows.append([str(k)] + [us(t[n]) for n in ["closures", "lanes", "batched", "lanes_fast", "batched_fast"]]
+        rows.append([str(k)] + [ms(t[n]) for n in ["closures", "lanes", "batched", "lanes_fast", "batched_fast"]]
                     + [ratio(t["lanes"], t["batched"]), ratio(t["lanes_fast"], t["lanes"]),
                        ratio(t["batched_fast"], t["batched"])])
     header = ["K", "closures (`FnDynamics`/`FnCost`, libm)", "lane form", "hand-written batched",
