@@ -17,23 +17,31 @@ fn round_with_bits(x: f32) -> (f32, i32) {
 /// such terms without changing its bits.
 pub const EXP_ZERO_BELOW: f32 = -87.33;
 
-/// e^x. Returns 0 for x < [`EXP_ZERO_BELOW`] (no denormals) and saturates at e^88.
+/// e^x as `2^n p(r)` with `x = n ln2 + r`, `|r| <= ln2/2`: 0 for x < [`EXP_ZERO_BELOW`] (no
+/// denormals), saturated at e^88.
 #[inline(always)]
-pub fn exp(x: f32) -> f32 {
+fn exp_with(x: f32, p: impl Fn(f32) -> f32) -> f32 {
     const LOG2E: f32 = std::f32::consts::LOG2_E;
     const LN2_HI: f32 = 0.693_145_75;
     const LN2_LO: f32 = 1.428_606_8e-6;
     let clamped = x.clamp(EXP_ZERO_BELOW, 88.0);
     let (n, ni) = round_with_bits(clamped * LOG2E);
     let r = (clamped - n * LN2_HI) - n * LN2_LO;
-    // Taylor series to degree 7 on |r| <= ln2/2: truncation below 6e-9 relative.
-    let p = 1.0
-        + r * (1.0
-            + r * (0.5
-                + r * (1.0 / 6.0 + r * (1.0 / 24.0 + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r * (1.0 / 5040.0)))))));
     let scale = f32::from_bits(((ni + 127) as u32) << 23);
-    let y = p * scale;
+    let y = p(r) * scale;
     if x < EXP_ZERO_BELOW { 0.0 } else { y }
+}
+
+/// e^x. Returns 0 for x < [`EXP_ZERO_BELOW`] (no denormals) and saturates at e^88.
+#[inline(always)]
+pub fn exp(x: f32) -> f32 {
+    // Taylor series to degree 7 on |r| <= ln2/2: truncation below 6e-9 relative.
+    exp_with(x, |r| {
+        1.0 + r
+            * (1.0
+                + r * (0.5
+                    + r * (1.0 / 6.0 + r * (1.0 / 24.0 + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r * (1.0 / 5040.0)))))))
+    })
 }
 
 /// [`exp`] with a degree-4 polynomial instead of degree 7: relative error below 5e-6 on
@@ -41,18 +49,11 @@ pub fn exp(x: f32) -> f32 {
 /// [`EXP_ZERO_BELOW`], saturation at e^88) and six operations fewer.
 #[inline(always)]
 pub fn fast_exp(x: f32) -> f32 {
-    const LOG2E: f32 = std::f32::consts::LOG2_E;
-    const LN2_HI: f32 = 0.693_145_75;
-    const LN2_LO: f32 = 1.428_606_8e-6;
-    let clamped = x.clamp(EXP_ZERO_BELOW, 88.0);
-    let (n, ni) = round_with_bits(clamped * LOG2E);
-    let r = (clamped - n * LN2_HI) - n * LN2_LO;
     // The Chebyshev interpolant of e^r on |r| <= ln2/2 (its middle node is 0, so p(0) = 1):
     // truncation below 3.5e-6 relative.
-    let p = 1.0 + r * (0.999_962_3 + r * (0.499_993_7 + r * (0.167_921_43 + r * 0.041_875_644)));
-    let scale = f32::from_bits(((ni + 127) as u32) << 23);
-    let y = p * scale;
-    if x < EXP_ZERO_BELOW { 0.0 } else { y }
+    exp_with(x, |r| {
+        1.0 + r * (0.999_962_3 + r * (0.499_993_7 + r * (0.167_921_43 + r * 0.041_875_644)))
+    })
 }
 
 /// `x = 2^e m` with `m` in [sqrt(1/2), sqrt(2)), as `(e, m)`, for a positive normal `x`.
