@@ -123,13 +123,17 @@ fn paper_solve_paced(c: &mut Criterion) {
             group.bench_function(name, |b| {
                 b.iter_custom(|iterations| paced(&mut ctrl, &agents, period, iterations, &mut tally))
             });
-            if name.starts_with("spin") {
+            // A smoke run (`cargo test --benches`: one solve) leaves the measured file alone.
+            if name.starts_with("spin") && tally.periods >= MEASURED_PERIODS {
                 tally.write(&worker_cpu::criterion_dir(&group_name, name)).unwrap();
             }
         }
         group.finish();
     }
 }
+
+/// Fewer paced periods than this are a smoke run, not a measurement.
+const MEASURED_PERIODS: u64 = 10;
 
 /// `iterations` solves, each after a sleep of `period`; returns their summed time and adds
 /// them and the workers' CPU time over them (sleeps included) to `tally`.
