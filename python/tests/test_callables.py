@@ -76,10 +76,13 @@ def test_callables_get_read_only_views_of_one_workspace():
             a[0, 0] = 1.0
         with pytest.raises(ValueError):
             a.flags.writeable = True
-    # Every step and point sees the same memory: one workspace, the states updated in place.
+    # Every step and point sees the same memory: one workspace, the states updated in place,
+    # the controls in two buffers that trade places after each step (a step's and the one
+    # before's).
     assert all(np.shares_memory(xs[0], x) for x in xs)
-    assert all(np.shares_memory(us[0], u) for u in us)
-    assert not np.shares_memory(xs[0], us[0])
+    other = next(u for u in us if not np.shares_memory(us[0], u))
+    assert all(np.shares_memory(us[0], u) or np.shares_memory(other, u) for u in us)
+    assert not np.shares_memory(xs[0], us[0]) and not np.shares_memory(xs[0], other)
     # A kept view shows what the workspace holds now (the last step's states), not a snapshot.
     assert not np.array_equal(values[0], values[-1])
     np.testing.assert_array_equal(xs[0], xs[-1])
