@@ -8,7 +8,7 @@ import pytest
 import mppi
 
 
-def settings(low, high, **overrides):
+def library_default(low, high, **overrides):
     """The library default for the bounds `low`, `high`, with `overrides`."""
     return {"base": "library_default", "control_min": low, "control_max": high, **overrides}
 
@@ -25,7 +25,7 @@ def test_a_double_integrator_passes_discs_to_its_goal():
     model = {"kind": "double_integrator"}
     discs = [[1.5, 1.4, 0.4], [3.0, 3.2, 0.5], [4.0, 2.0, 0.3]]
     ctrl = mppi.Controller(
-        settings([-1.0, -1.0], [1.0, 1.0], samples=256, horizon=30, seed=3),
+        library_default([-1.0, -1.0], [1.0, 1.0], samples=256, horizon=30, seed=3),
         model,
         [
             {"kind": "terminal_goal", "goal": [5.0, 5.0], "weight": 5.0},
@@ -57,7 +57,7 @@ def test_an_accelerating_unicycle_of_ones_own_and_a_cost_of_ones_own():
         return 10.0 * (x[:, 3] - 0.5) ** 2
 
     ctrl = mppi.Controller(
-        settings([-1.0, -1.5], [1.0, 1.5], samples=256, horizon=20),
+        library_default([-1.0, -1.5], [1.0, 1.5], samples=256, horizon=20),
         mppi.Dynamics(accelerating_unicycle, state_dim=4, control_dim=2),
         [
             {"kind": "state_tracking", "reference": [[0.0, 2.0, 0.0, 0.0]], "weights": [0.0, 1.0, 0.0, 0.0]},
@@ -73,7 +73,7 @@ def test_an_accelerating_unicycle_of_ones_own_and_a_cost_of_ones_own():
 def test_the_goal_changes_mid_run_and_a_bad_weight_is_refused():
     model = {"kind": "double_integrator"}
     ctrl = mppi.Controller(
-        settings([-1.0, -1.0], [1.0, 1.0], samples=256, horizon=20),
+        library_default([-1.0, -1.0], [1.0, 1.0], samples=256, horizon=20),
         model,
         [{"kind": "terminal_goal", "goal": [2.0, 0.0], "weight": 5.0}],
     )
@@ -89,7 +89,7 @@ def test_the_goal_changes_mid_run_and_a_bad_weight_is_refused():
 def test_a_cart_pole_stays_upright_by_tracking_costs():
     model = {"kind": "cart_pole"}
     ctrl = mppi.Controller(
-        settings([-10.0], [10.0], samples=512, horizon=25, dt=0.05, temperature=10.0, noise_sigma=[2.0], seed=1),
+        library_default([-10.0], [10.0], samples=512, horizon=25, dt=0.05, temperature=10.0, noise_sigma=[2.0], seed=1),
         model,
         [{"kind": "state_tracking", "reference": [[0.0, 0.0, 0.0, 0.0]], "weights": [1.0, 0.1, 20.0, 0.5], "angles": [2]}],
     )
@@ -136,7 +136,7 @@ def test_through_the_door_of_a_hand_made_map(tmp_path):
     inflation = {"inscribed_radius": 0.2, "radius": 0.6, "decay": 8.0}
     model = {"kind": "unicycle"}
     ctrl = mppi.Controller(
-        settings([0.0, -1.5], [1.0, 1.5], samples=512, horizon=30),
+        library_default([0.0, -1.5], [1.0, 1.5], samples=512, horizon=30),
         model,
         [
             {"kind": "costmap", "map": room, "weight": 30.0, "inflation": inflation},
