@@ -17,6 +17,7 @@ __all__ = [
     "Dynamics",
     "SolveError",
     "SolveReport",
+    "defaults",
     "evaluate_predictors",
     "load_ethucy",
     "merge_ablation",
@@ -212,13 +213,16 @@ def run_benchmark(
     config: Optional[Union[str, os.PathLike[str]]] = None,
     seeds: int = 100,
     first_seed: int = 0,
-    levels: Optional[Sequence[str]] = None,
+    levels: Sequence[str] = ['easy', 'medium', 'hard'],
     noise_seeds: int = 1,
     threads: int = 0,
-    shard: Optional[str] = None,
     pedestrians: Optional[str] = None,
+    backend: str = 'cpu',
+    shard: Optional[str] = None,
 ) -> dict[str, Any]:
-    """Runs the paper benchmark (Table 1) with the options of `social-nav`; returns
+    """Runs the paper benchmark (Table 1) with the options of `social-nav` (their defaults
+    the command line's: `defaults("run_benchmark")`; a `backend` other than `"cpu"` raises
+    `ValueError`, the package has no GPU backend); returns
     `{"records": [...], "summaries": [...]}` as plain dicts, and with `shard="INDEX/COUNT"`
     only that part of the seeds, plus `"shard_file"`, the text of its shard file. Ctrl-C
     stops it before its next episode with `KeyboardInterrupt`; the finished episodes are
@@ -235,18 +239,21 @@ def merge_benchmark(shards: Sequence[Union[str, os.PathLike[str]]]) -> dict[str,
 def run_ablation(
     presets: Union[str, os.PathLike[str]],
     *,
-    modes: Optional[Sequence[str]] = None,
-    rows: Optional[Sequence[str]] = None,
+    config: Optional[Union[str, os.PathLike[str]]] = None,
     seeds: int = 100,
     first_seed: int = 0,
-    levels: Optional[Sequence[str]] = None,
+    levels: Sequence[str] = ['easy', 'medium', 'hard'],
     noise_seeds: int = 1,
     threads: int = 0,
-    shard: Optional[str] = None,
     pedestrians: Optional[str] = None,
+    backend: str = 'cpu',
+    shard: Optional[str] = None,
+    modes: Sequence[str] = ['oracle', 'cv-0.05', 'cv-0.1'],
+    rows: Sequence[str] = [],
 ) -> dict[str, Any]:
-    """Runs the conservatism study as `ablation` does (each preset of the folder under each
-    perception mode, `"oracle"` or `"cv-SIGMA"`): `{"rows": [...], "episodes": {mode:
+    """Runs the conservatism study as `ablation` does, with its options (each preset of the
+    folder under each perception mode, `"oracle"` or `"cv-SIGMA"`; `config` is refused, as
+    the command line's `--config`): `{"rows": [...], "episodes": {mode:
     [...]}}` as `ablation.json` and `episodes_<mode>.csv`, and with `shard` `"shard_file"`."""
 
 def merge_ablation(shards: Sequence[Union[str, os.PathLike[str]]]) -> dict[str, Any]:
@@ -255,19 +262,22 @@ def merge_ablation(shards: Sequence[Union[str, os.PathLike[str]]]) -> dict[str, 
 def run_safety_filter(
     *,
     config: Optional[Union[str, os.PathLike[str]]] = None,
-    filter: Optional[dict[str, Any]] = None,
-    methods: Optional[Sequence[str]] = None,
-    modes: Optional[Sequence[str]] = None,
     seeds: int = 100,
     first_seed: int = 0,
-    levels: Optional[Sequence[str]] = None,
+    levels: Sequence[str] = ['easy', 'medium', 'hard'],
     noise_seeds: int = 1,
     threads: int = 0,
-    shard: Optional[str] = None,
     pedestrians: Optional[str] = None,
+    backend: str = 'cpu',
+    shard: Optional[str] = None,
+    filter_config: Optional[Union[str, os.PathLike[str]]] = None,
+    filter: dict[str, Any] = {},
+    methods: Sequence[str] = ['vanilla', 'pgif'],
+    modes: Sequence[str] = ['unfiltered', 'filtered'],
 ) -> dict[str, Any]:
-    """Runs the safety-filter benchmark as `safety-filter` does (each method `"unfiltered"`
-    and `"filtered"`, the built-in filter with the fields of `filter`): `{"records": [...],
+    """Runs the safety-filter benchmark as `safety-filter` does, with its options (each
+    method `"unfiltered"` and `"filtered"`, the filter of `filter_config` or the built-in one
+    with the fields of `filter`, the command line's `--set`): `{"records": [...],
     "summaries": [...]}`, and with `shard` `"shard_file"`."""
 
 def step_model(dynamics: _Spec, state: _ArrayLike, control: _ArrayLike, dt: float) -> _F32:
@@ -298,23 +308,30 @@ def run_replay(
     *,
     frame_step: float = 0.4,
     windows: int = 100,
-    kinds: Optional[Sequence[str]] = None,
-    methods: Optional[Sequence[str]] = None,
-    configs: Optional[Sequence[Union[str, os.PathLike[str]]]] = None,
-    steps_per_metre: float = ...,
+    kinds: Sequence[str] = ['crossing', 'along'],
+    methods: Sequence[str] = ['vanilla@paper', 'pgif@paper', 'pgif@library-default'],
+    configs: Sequence[Union[str, os.PathLike[str]]] = [],
+    steps_per_metre: float = 14.285714285714286,
     cv_window: int = 1,
+    hypotheses: bool = False,
     history: int = 8,
     threads: int = 0,
+    pedestrians: Optional[str] = None,
     filter: bool = False,
     filter_config: Optional[Union[str, os.PathLike[str]]] = None,
-    pedestrians: Optional[str] = None,
     split: Optional[str] = None,
     shard: Optional[str] = None,
 ) -> dict[str, Any]:
-    """Runs the `ethucy --replay` benchmark: `{"run", "records", "summaries"}` as
+    """Runs the `ethucy --replay` benchmark with its options (`configs` is its `--config`): `{"run", "records", "summaries"}` as
     `replay_summary.json` and `replay_episodes.json`, and with `shard` (of the windows)
     `"shard_file"`."""
 
 def merge_replay(shards: Sequence[Union[str, os.PathLike[str]]]) -> dict[str, Any]:
     """Merges every shard of one replay run into its run, records and summaries, the same
     except the timings."""
+
+def defaults(function: str) -> dict[str, Any]:
+    """The defaults of a runner's keyword arguments (`run_benchmark`, `run_ablation`,
+    `run_safety_filter`, `run_replay`, `evaluate_predictors`), the command line's: the
+    runners read their keyword arguments into the command line's own options, so an argument
+    not given takes this value; raises `ValueError` for another name."""

@@ -29,14 +29,3 @@ macro_rules! int_args {
 }
 
 int_args!(seed: u64);
-
-#[cfg(feature = "benchmarks")]
-int_args!(
-    seeds: u32,
-    first_seed: u32,
-    noise_seeds: u32,
-    threads: usize,
-    windows: usize,
-    cv_window: usize,
-    history: usize,
-);

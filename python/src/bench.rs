@@ -4,12 +4,10 @@
 
 use std::path::PathBuf;
 
-use mppi_social::backend::{BackendKind, Backends};
+use mppi_social::backend::Backends;
 use mppi_social::benchmark::{self, EpisodeRecord, RunPlan};
 use mppi_social::cli::RunArgs;
 use mppi_social::config::BenchmarkConfig;
-use mppi_social::crowd::PedestrianMode;
-use mppi_social::scenario::Level;
 use mppi_social::shard::{self, Shard, ShardFile, ShardOutput, Sourced};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -39,49 +37,6 @@ pub fn plain<'py, T: Serialize + ?Sized>(py: Python<'py>, value: &T) -> PyResult
     to_py(py, &json)
 }
 
-/// `levels` by name (default: every level), as the CLI's `--levels`.
-pub fn levels(names: Option<Vec<String>>) -> PyResult<Vec<Level>> {
-    let Some(names) = names else {
-        return Ok(Level::ALL.to_vec());
-    };
-    let parse = |l: &String| {
-        l.parse::<Level>()
-            .map_err(|e| PyValueError::new_err(format!("levels: {e}")))
-    };
-    names.iter().map(parse).collect()
-}
-
-/// The CLI's run options (`social-nav --help`) from keyword arguments, checked as it checks them.
-#[allow(clippy::too_many_arguments, reason = "the CLI's options as keyword arguments")]
-pub fn run_args(
-    config: Option<PathBuf>,
-    seeds: u32,
-    first_seed: u32,
-    levels: Option<Vec<String>>,
-    noise_seeds: u32,
-    threads: usize,
-    pedestrians: Option<&str>,
-) -> PyResult<RunArgs> {
-    Ok(RunArgs {
-        config,
-        seeds,
-        first_seed,
-        levels: self::levels(levels)?,
-        noise_seeds,
-        threads,
-        backend: BackendKind::Cpu,
-        pedestrians: pedestrians
-            .map(|p| serde_json::from_value::<PedestrianMode>(p.into()))
-            .transpose()
-            .map_err(|e| PyValueError::new_err(format!("pedestrians: {e}")))?,
-    })
-}
-
-/// A `"INDEX/COUNT"` shard, checked (`ValueError`).
-pub fn shard(shard: Option<&str>) -> PyResult<Option<Shard>> {
-    shard.map(str::parse).transpose().map_err(PyValueError::new_err)
-}
-
 /// Shard files, each given as its text or its path, parsed, each with its source (its path,
 /// or `shards[i]` for a text). The rule, the same for every merge: a `str` holding a line
 /// break is a shard file's text (every shard file has several lines); any other `str`, or an
@@ -104,35 +59,26 @@ pub fn shard_files<T: ShardFile>(shards: &[Bound<'_, PyAny>]) -> PyResult<Vec<So
 /// Runs the paper benchmark, every (level, scene seed, noise seed, method) on `threads`
 /// threads (0: one per core) with the GIL released, and returns `{"records": [...],
 /// "summaries": [...]}` as the CLI's `episodes.csv` and `summary.json` hold them. The options
-/// are the CLI's (`social-nav --help`), checked the same way (`ValueError`). With `shard`
-/// (`"INDEX/COUNT"`) only that part of the seeds runs, and `"shard_file"` holds the text of
-/// its shard file for [`merge_benchmark`]. `pedestrians` (`"scripted"` or `"reactive"`) is
-/// the CLI's `--pedestrians`.
+/// are the CLI's (`social-nav --help`; [`RunArgs`]), read and checked the same way
+/// ([`crate::options`]). With `shard` (`"INDEX/COUNT"`) only that part of the seeds runs, and
+/// `"shard_file"` holds the text of its shard file for [`merge_benchmark`].
 #[pyfunction]
-#[pyo3(signature = (*, config = None, seeds = 100, first_seed = 0, levels = None, noise_seeds = 1, threads = 0, shard = None, pedestrians = None))]
-#[allow(clippy::too_many_arguments, reason = "the CLI's options as keyword arguments")]
-pub fn run_benchmark<'py>(
-    py: Python<'py>,
-    config: Option<PathBuf>,
-    #[pyo3(from_py_with = crate::args::seeds)] seeds: u32,
-    #[pyo3(from_py_with = crate::args::first_seed)] first_seed: u32,
-    levels: Option<Vec<String>>,
-    #[pyo3(from_py_with = crate::args::noise_seeds)] noise_seeds: u32,
-    #[pyo3(from_py_with = crate::args::threads)] threads: usize,
-    shard: Option<&str>,
-    pedestrians: Option<&str>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let args = run_args(config, seeds, first_seed, levels, noise_seeds, threads, pedestrians)?;
+#[pyo3(
+    signature = (**options),
+    text_signature = "(*, config=None, seeds=100, first_seed=0, levels=['easy', 'medium', 'hard'], noise_seeds=1, threads=0, pedestrians=None, backend='cpu', shard=None)"
+)]
+pub fn run_benchmark<'py>(py: Python<'py>, options: Option<&Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyDict>> {
+    let args: RunArgs = crate::options::read(&[], options)?;
     let config = args.benchmark_config().map_err(crate::errors::config)?;
     let whole = args.plan().map_err(PyValueError::new_err)?;
-    let shard = self::shard(shard)?;
-    let plan = Shard::part(shard, &whole);
+    let plan = Shard::part(args.shard, &whole);
+    let backends = Backends::open(args.backend).map_err(crate::errors::config)?;
     let records = interruptible(py, "run_benchmark", |hooks| {
-        benchmark::run_benchmark(&config, &plan, &Backends::Cpu, threads, hooks)
+        benchmark::run_benchmark(&config, &plan, &backends, args.sweep.threads, hooks)
     })?
     .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     let out = results(py, &config, &plan, &records)?;
-    if let Some(shard) = shard {
+    if let Some(shard) = args.shard {
         out.set_item(
             "shard_file",
             ShardOutput::new(&config, &whole, shard, records).to_toml(),

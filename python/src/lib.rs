@@ -17,6 +17,8 @@ mod errors;
 #[cfg(feature = "benchmarks")]
 mod interrupt;
 mod models;
+#[cfg(feature = "benchmarks")]
+mod options;
 mod parts;
 #[cfg(feature = "benchmarks")]
 mod recordings;
@@ -51,5 +53,6 @@ fn add_runners(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(recordings::evaluate_predictors, m)?)?;
     m.add_function(wrap_pyfunction!(recordings::run_replay, m)?)?;
     m.add_function(wrap_pyfunction!(recordings::merge_replay, m)?)?;
+    m.add_function(wrap_pyfunction!(options::defaults, m)?)?;
     Ok(())
 }

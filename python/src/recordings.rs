@@ -6,7 +6,8 @@ use std::path::PathBuf;
 
 use mppi_ethucy::benchmark::{ReplayRecord, summarize};
 use mppi_ethucy::eval::{self, EvalError, Protocol};
-use mppi_ethucy::setup::{DEFAULT_STEPS_PER_METRE, ReplayOptions, ReplaySetup, SetupError};
+use mppi_ethucy::options::{DataArgs, ReplayRun};
+use mppi_ethucy::setup::{ReplaySetup, SetupError};
 use mppi_ethucy::shard::ReplayShardOutput;
 use mppi_ethucy::{Dataset, LoadError, Pedestrian};
 use mppi_social::shard::ShardFile;
@@ -70,22 +71,27 @@ pub fn load_ethucy<'py>(py: Python<'py>, path: PathBuf, frame_step: f64) -> PyRe
 
 /// Scores the `ethucy` CLI's predictors (constant velocity, last step and observation mean;
 /// constant turn rate; circular orbit) on each file of `data` with the standard protocol (8
-/// observed, 12 predicted frames), the GIL released, and returns `results.json`'s
-/// contents: `{"frame_step", "protocol": {"observed", "predicted"}, "rows": [...]}`, one row
-/// `{"file", "predictor", "windows", "pairs", "ade", "fde"}` per (file, predictor); `ade`
-/// and `fde` are None for a file with no complete window.
+/// observed, 12 predicted frames), with the CLI's `frame_step` ([`DataArgs`]), the GIL
+/// released, and returns `results.json`'s contents: `{"frame_step", "protocol": {"observed",
+/// "predicted"}, "rows": [...]}`, one row `{"file", "predictor", "windows", "pairs", "ade",
+/// "fde"}` per (file, predictor); `ade` and `fde` are None for a file with no complete window.
 #[pyfunction]
-#[pyo3(signature = (data, *, frame_step = 0.4))]
-pub fn evaluate_predictors<'py>(py: Python<'py>, data: Vec<PathBuf>, frame_step: f64) -> PyResult<Bound<'py, PyDict>> {
+#[pyo3(signature = (data, **options), text_signature = "(data, *, frame_step=0.4)")]
+pub fn evaluate_predictors<'py>(
+    py: Python<'py>,
+    data: Bound<'py, PyAny>,
+    options: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let args: DataArgs = crate::options::read(&[data], options)?;
     let protocol = Protocol::default();
     let rows = py
-        .detach(|| eval::evaluate_files(&data, frame_step, &protocol))
+        .detach(|| eval::evaluate_files(&args.data, args.frame_step, &protocol))
         .map_err(|e| match e {
             EvalError::Load(e) => load_error(e),
             EvalError::Predict(e) => PyRuntimeError::new_err(e.to_string()),
         })?;
     let out = PyDict::new(py);
-    out.set_item("frame_step", frame_step)?;
+    out.set_item("frame_step", args.frame_step)?;
     out.set_item("protocol", plain(py, &protocol)?)?;
     out.set_item("rows", plain(py, &rows)?)?;
     Ok(out)
@@ -113,63 +119,25 @@ fn replay_results<'py>(
     Ok(out)
 }
 
-/// Runs the `ethucy --replay` benchmark on the files of `data` with its options (`ethucy
-/// --help`; `filter`: also every method through the CBF-QP filter, with `filter_config` a
-/// TOML file or the built-in parameters), the GIL released. Returns `{"run", "records",
+/// Runs the `ethucy --replay` benchmark on the files of `data` with the CLI's options
+/// (`ethucy --help`; [`ReplayRun`]) as keyword arguments (`configs` is the CLI's `--config`;
+/// `filter`: also every method through the CBF-QP safety filter, with `filter_config` a TOML
+/// file or the built-in parameters), the GIL released. Returns `{"run", "records",
 /// "summaries"}` as `replay_summary.json` and `replay_episodes.json` hold them; with `shard`
 /// (`"INDEX/COUNT"` of the windows) also `"shard_file"` for [`merge_replay`].
 #[pyfunction]
-#[pyo3(signature = (data, *, frame_step = 0.4, windows = 100, kinds = None, methods = None, configs = None, steps_per_metre = DEFAULT_STEPS_PER_METRE, cv_window = 1, history = 8, threads = 0, filter = false, filter_config = None, pedestrians = None, split = None, shard = None))]
-#[allow(clippy::too_many_arguments, reason = "the CLI's options as keyword arguments")]
+#[pyo3(
+    signature = (data, **options),
+    text_signature = "(data, *, frame_step=0.4, windows=100, kinds=['crossing', 'along'], methods=['vanilla@paper', 'pgif@paper', 'pgif@library-default'], configs=[], steps_per_metre=14.285714285714286, cv_window=1, hypotheses=False, history=8, filter=False, filter_config=None, split=None, shard=None, threads=0, pedestrians=None)"
+)]
 pub fn run_replay<'py>(
     py: Python<'py>,
-    data: Vec<PathBuf>,
-    frame_step: f64,
-    #[pyo3(from_py_with = crate::args::windows)] windows: usize,
-    kinds: Option<Vec<String>>,
-    methods: Option<Vec<String>>,
-    configs: Option<Vec<PathBuf>>,
-    steps_per_metre: f64,
-    #[pyo3(from_py_with = crate::args::cv_window)] cv_window: usize,
-    #[pyo3(from_py_with = crate::args::history)] history: usize,
-    #[pyo3(from_py_with = crate::args::threads)] threads: usize,
-    filter: bool,
-    filter_config: Option<PathBuf>,
-    pedestrians: Option<&str>,
-    split: Option<&str>,
-    shard: Option<&str>,
+    data: Bound<'py, PyAny>,
+    options: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let defaults = ReplayOptions::new(data);
-    let named = |what: &str, e: serde_json::Error| PyValueError::new_err(format!("{what}: {e}"));
-    let options = ReplayOptions {
-        frame_step,
-        windows,
-        kinds: match kinds {
-            Some(k) => k
-                .iter()
-                .map(|k| k.parse())
-                .collect::<Result<_, _>>()
-                .map_err(PyValueError::new_err)?,
-            None => defaults.kinds.clone(),
-        },
-        methods: methods.unwrap_or_else(|| defaults.methods.clone()),
-        configs: configs.unwrap_or_default(),
-        steps_per_metre,
-        cv_window,
-        history,
-        filter: filter
-            .then(|| mppi_ethucy::setup::filter_config(filter_config.as_deref()))
-            .transpose()
-            .map_err(crate::errors::config)?,
-        pedestrians: pedestrians
-            .map(|p| serde_json::from_value(p.into()).map_err(|e| named("pedestrians", e)))
-            .transpose()?,
-        split: split
-            .map(|s| serde_json::from_value(s.into()).map_err(|e| named("split", e)))
-            .transpose()?,
-        ..defaults
-    };
-    let shard = crate::bench::shard(shard)?;
+    let args: ReplayRun = crate::options::read(&[data], options)?;
+    let options = args.options().map_err(crate::errors::config)?;
+    let (shard, threads) = (args.replay.shard, args.sweep.threads);
     let setup = py.detach(|| ReplaySetup::new(options, &mut |_| {}).map_err(setup_error))?;
     let records = crate::interrupt::interruptible(py, "run_replay", |hooks| setup.run(shard, threads, hooks))?
         .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;

@@ -14,7 +14,7 @@ use serde_json::Value;
 use mppi_costs as _;
 use mppi_dynamics as _;
 
-/// A Python value (dicts, lists, tuples, numbers, strings, None, NumPy arrays and scalars) as
+/// A Python value (dicts, lists, tuples, numbers, strings, None, paths, NumPy arrays and scalars) as
 /// JSON, so serde reads it with the same schema as a TOML file. A float that is not finite is a
 /// `ValueError` and an integer beyond i64 and u64 an `OverflowError`, each naming its field
 /// (`at`, a dotted path: `mppi.seed`, `costs[1].weight`); JSON cannot carry either to the
@@ -63,6 +63,9 @@ pub fn to_json(obj: &Bound<'_, PyAny>, at: &str) -> PyResult<Value> {
             .enumerate()
             .map(|(i, v)| to_json(&v?, &format!("{at}[{i}]")));
         Ok(Value::Array(items.collect::<PyResult<_>>()?))
+    } else if obj.hasattr("__fspath__")? {
+        // A path (`os.PathLike`) as its text.
+        to_json(&obj.call_method0("__fspath__")?, at)
     } else if obj.hasattr("tolist")? {
         // NumPy arrays and scalars.
         to_json(&obj.call_method0("tolist")?, at)

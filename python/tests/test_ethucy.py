@@ -145,7 +145,7 @@ def test_two_replay_shards_merged_equal_the_full_run(full_replay, tmp_path):
 
 
 def test_bad_replay_options_raise():
-    with pytest.raises(ValueError, match="unknown scenario kind"):
+    with pytest.raises(ValueError, match="^kinds: unknown variant `diagonal`, expected `crossing` or `along`"):
         mppi.run_replay([HOTEL], kinds=["diagonal"])
     with pytest.raises(ValueError, match="unknown method; known: vanilla@paper"):
         mppi.run_replay([HOTEL], methods=["pgif@nowhere"])

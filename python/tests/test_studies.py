@@ -96,7 +96,7 @@ def test_bad_study_and_filter_options_raise_value_error(tmp_path):
         mppi.run_ablation(tmp_path, seeds=1)
     with pytest.raises(ValueError, match="expected INDEX/COUNT"):
         mppi.run_ablation(PRESETS, seeds=1, shard="1-2")
-    with pytest.raises(ValueError, match="unknown mode `cbf`"):
+    with pytest.raises(ValueError, match="^modes: unknown variant `cbf`, expected `unfiltered` or `filtered`"):
         mppi.run_safety_filter(modes=["cbf"], seeds=1)
     with pytest.raises(ValueError, match="alpha"):
         mppi.run_safety_filter(filter={"alpha": -1.0}, seeds=1)

@@ -10,18 +10,18 @@ use clap::Parser;
 use mppi_ethucy::benchmark::{ReplayRecord, run_one, summarize};
 use mppi_ethucy::eval::{self, Protocol};
 use mppi_ethucy::methods::ReplayMethod;
+use mppi_ethucy::options::ReplayRun;
 use mppi_ethucy::replay::Perception;
 use mppi_ethucy::scenarios::{Scenario, ScenarioKind};
-use mppi_ethucy::setup::{DEFAULT_STEPS_PER_METRE, ReplayOptions, ReplaySetup, filter_config};
+use mppi_ethucy::setup::ReplaySetup;
 use mppi_ethucy::shard::{ReplayShardOutput, merge};
 use mppi_ethucy::split::Split;
 use mppi_harness::exit::{self, Exit};
 use mppi_harness::output::write;
 use mppi_social::benchmark::{Hooks, noise_seed};
 use mppi_social::cli::RecordArgs;
-use mppi_social::crowd::PedestrianMode;
 use mppi_social::driver::record::{EpisodeRecording, Recorder};
-use mppi_social::shard::{Shard, ShardFile};
+use mppi_social::shard::ShardFile;
 use mppi_social::viewer::write_recording;
 
 /// Scores constant velocity (last step and observation mean), constant turn rate and circular
@@ -31,19 +31,15 @@ use mppi_social::viewer::write_recording;
 #[command(
     version,
     about,
+    // The replay's options, its threads and pedestrians among them, need --replay.
+    mut_group("ReplayArgs", |g| g.requires("replay")),
+    mut_group("SweepArgs", |g| g.requires("replay")),
     args_conflicts_with_subcommands = true,
     subcommand_negates_reqs = true
 )]
 struct Args {
     #[command(subcommand)]
     command: Option<Command>,
-    /// Data files in the `frame id x y` format (repeatable or space separated).
-    #[arg(long, num_args = 1.., required = true)]
-    data: Vec<PathBuf>,
-    /// Seconds per annotated frame (0.4: the benchmark convention; ETH's true step is about
-    /// 0.667 s).
-    #[arg(long, default_value_t = 0.4)]
-    frame_step: f64,
     /// Output folder.
     #[arg(long, default_value = "results/ethucy")]
     out: PathBuf,
@@ -67,7 +63,17 @@ struct Args {
     #[arg(long, value_name = "CONFIG", conflicts_with_all = ["replay", "pedestrian_bounds", "calibrate"])]
     coverage: Option<PathBuf>,
     #[command(flatten)]
-    replay_args: ReplayArgs,
+    run: ReplayRun,
+    /// Record every step of one scenario per method as JSON (`record_METHOD_FILE_KIND_WINDOW.json`
+    /// in --out; format: docs/episode-metrics.md), e.g. `--record crowds_zara01.txt:crossing:3`.
+    #[arg(
+        long,
+        value_name = "FILE:KIND:WINDOW",
+        requires = "replay",
+        conflicts_with = "shard",
+        help_heading = "Replay (with --replay)"
+    )]
+    record: Option<String>,
     #[command(flatten)]
     recorded: RecordArgs,
 }
@@ -88,75 +94,6 @@ enum Command {
     },
 }
 
-/// Options of the replay benchmark: each is an error without `--replay`, where it would do
-/// nothing.
-#[derive(Debug, clap::Args)]
-#[command(next_help_heading = "Replay (with --replay)")]
-#[group(multiple = true, requires = "replay")]
-struct ReplayArgs {
-    /// Start times (windows) per scene and scenario kind.
-    #[arg(long, default_value_t = 100)]
-    windows: usize,
-    /// Scenario kinds, comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "crossing,along")]
-    kinds: Vec<ScenarioKind>,
-    /// Methods as `method@config`; configs: `paper` (built-in preset), `library-default`
-    /// (social-nav's configs/library-default.toml) and the file stem of each --config.
-    #[arg(
-        long,
-        value_delimiter = ',',
-        default_value = "vanilla@paper,pgif@paper,pgif@library-default"
-    )]
-    methods: Vec<String>,
-    /// More benchmark configs (social-nav TOML), named by file stem (repeatable).
-    #[arg(long)]
-    config: Vec<PathBuf>,
-    /// Step limit per metre of start-goal distance (default: the paper's 200 steps for 14 m).
-    #[arg(long, default_value_t = DEFAULT_STEPS_PER_METRE)]
-    steps_per_metre: f64,
-    /// Observation intervals the constant-velocity prediction averages over.
-    #[arg(long, default_value_t = 1)]
-    cv_window: usize,
-    /// Predict every pedestrian with three weighted modes (constant velocity over
-    /// --cv-window, constant turn rate, stopping: the hypotheses predictor at its defaults)
-    /// instead of constant velocity alone; PGIF, the filter and the passive-safety stage read
-    /// every mode. A config whose `[perception]` predictor is `hypotheses` does the same for
-    /// its methods (every selected method's config must then name it).
-    #[arg(long)]
-    hypotheses: bool,
-    /// Annotations kept per observed pedestrian.
-    #[arg(long, default_value_t = 8)]
-    history: usize,
-    /// Worker threads for episodes (0: one per core).
-    #[arg(long, default_value_t = 0)]
-    threads: usize,
-    /// Also run every method through the CBF-QP safety filter (rows `LABEL+cbf`).
-    #[arg(long)]
-    filter: bool,
-    /// Safety filter config (TOML) for --filter; default: the safety-filter crate's built-in
-    /// parameters.
-    #[arg(long, requires = "filter")]
-    filter_config: Option<PathBuf>,
-    /// Record every step of one scenario per method as JSON (`record_METHOD_FILE_KIND_WINDOW.json`
-    /// in --out; format: docs/episode-metrics.md), e.g. `--record crowds_zara01.txt:crossing:3`.
-    #[arg(long, value_name = "FILE:KIND:WINDOW")]
-    record: Option<String>,
-    /// Pedestrians `scripted` (as recorded, the default) or `reactive` (heading for their
-    /// recorded positions, avoiding the robot and each other by ORCA); default: each config's
-    /// `[crowd] mode`.
-    #[arg(long, value_enum)]
-    pedestrians: Option<PedestrianMode>,
-    /// Keep only the windows of one half of each recording's timeline (the fixed protocol:
-    /// `tuning` the first, `report` the second; windows across the midpoint are in neither).
-    #[arg(long, value_enum)]
-    split: Option<Split>,
-    /// Run only part INDEX (from 0) of COUNT contiguous parts of the windows, e.g. `0/4`, of
-    /// every scene and kind, and write its episodes to `shard-INDEX-of-COUNT.toml` in --out
-    /// for `ethucy merge` (no other files or recordings).
-    #[arg(long, value_name = "INDEX/COUNT", conflicts_with = "record")]
-    shard: Option<Shard>,
-}
-
 fn main() -> ExitCode {
     let args: Args = exit::parse();
     let run = match (&args.command, args.replay) {
@@ -171,11 +108,11 @@ fn main() -> ExitCode {
 
 fn evaluate(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     let protocol = Protocol::default();
-    let rows = eval::evaluate_files(&args.data, args.frame_step, &protocol)?;
+    let rows = eval::evaluate_files(&args.run.data.data, args.run.data.frame_step, &protocol)?;
     let mut table = format!(
         "Standard protocol: {} observed, {} predicted frames, frame step {} s.\n\n\
          | file | predictor | windows | pairs | ADE, m | FDE, m |\n|---|---|---|---|---|---|\n",
-        protocol.observed, protocol.predicted, args.frame_step
+        protocol.observed, protocol.predicted, args.run.data.frame_step
     );
     let metres = |v: Option<f64>| v.map_or("n/a".into(), |v| format!("{v:.3}"));
     for r in &rows {
@@ -192,7 +129,7 @@ fn evaluate(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     print!("{table}");
     write(&args.out, "table.md", &table)?;
     let json = serde_json::json!({
-        "frame_step": args.frame_step,
+        "frame_step": args.run.data.frame_step,
         "protocol": protocol,
         "rows": rows,
     });
@@ -220,17 +157,17 @@ fn evaluate(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
 
 /// `ethucy --pedestrian-bounds`: the bounds of each file's --split half and of all.
 fn pedestrian_bounds(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
-    let r = &args.replay_args;
+    let r = &args.run.replay;
     let predictor = mppi_predictors::ConstantVelocity { window: r.cv_window };
     let mut files = serde_json::Map::new();
     let mut all = mppi_social::bounds::PedestrianBounds::default();
-    for path in &args.data {
-        let data = mppi_ethucy::load(path, args.frame_step)?;
+    for path in &args.run.data.data {
+        let data = mppi_ethucy::load(path, args.run.data.frame_step)?;
         let span = split_span(&data, r.split);
         let recorded = mppi_ethucy::bounds::recording_bounds(&data, &predictor, r.history, span)?;
         let crowd = mppi_social::crowd::CrowdConfig::reactive();
         let dt = f64::from(mppi::MppiConfig::paper().dt);
-        let stride = (args.frame_step / dt).round().max(1.0) as usize;
+        let stride = (args.run.data.frame_step / dt).round().max(1.0) as usize;
         let reactive = mppi_ethucy::bounds::reactive_bounds(&data, &crowd, span, dt, stride, &predictor, r.history)?;
         all = all.merge(recorded).merge(reactive);
         let file = serde_json::json!({ "recorded": recorded, "reactive": reactive });
@@ -253,7 +190,7 @@ fn split_span(data: &mppi_ethucy::Dataset, split: Option<Split>) -> [f64; 2] {
 
 /// `ethucy --calibrate ALPHA` and `--coverage CONFIG`: the replay's table, or its coverage.
 fn calibration(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
-    let r = &args.replay_args;
+    let r = &args.run.replay;
     let predictor = mppi_predictors::ConstantVelocity { window: r.cv_window };
     let stored = match &args.coverage {
         Some(path) => {
@@ -264,11 +201,12 @@ fn calibration(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         None => None,
     };
     let paper = mppi::MppiConfig::paper();
-    let steps = mppi_ethucy::calibration::steps_within(f64::from(paper.dt) * paper.horizon as f64, args.frame_step);
+    let steps =
+        mppi_ethucy::calibration::steps_within(f64::from(paper.dt) * paper.horizon as f64, args.run.data.frame_step);
     let mut all = mppi_predictors::ResidualLog::new(steps);
     let mut files = serde_json::Map::new();
-    for path in &args.data {
-        let data = mppi_ethucy::load(path, args.frame_step)?;
+    for path in &args.run.data.data {
+        let data = mppi_ethucy::load(path, args.run.data.frame_step)?;
         let span = split_span(&data, r.split);
         let log = mppi_ethucy::calibration::recording_residuals(&data, &predictor, r.history, steps, span)?;
         if let Some(table) = &stored {
@@ -283,43 +221,20 @@ fn calibration(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             "pooled": table.pooled_coverage(all.residuals()), "samples": samples });
         println!("{}", serde_json::to_string_pretty(&json)?);
     } else if let Some(alpha) = args.calibrate {
-        let table = mppi_predictors::Calibration::split(all.residuals(), alpha, args.frame_step)?;
+        let table = mppi_predictors::Calibration::split(all.residuals(), alpha, args.run.data.frame_step)?;
         print!("{}", mppi_social::calibration::toml_table("replay", &table));
     }
     Ok(())
 }
 
-/// The library's options of the replay flags.
-fn replay_options(args: &Args) -> Result<ReplayOptions, mppi::ConfigError> {
-    let r = &args.replay_args;
-    Ok(ReplayOptions {
-        frame_step: args.frame_step,
-        windows: r.windows,
-        kinds: r.kinds.clone(),
-        methods: r.methods.clone(),
-        configs: r.config.clone(),
-        steps_per_metre: r.steps_per_metre,
-        cv_window: r.cv_window,
-        hypotheses: r.hypotheses,
-        history: r.history,
-        filter: r
-            .filter
-            .then(|| filter_config(r.filter_config.as_deref()))
-            .transpose()?,
-        pedestrians: r.pedestrians,
-        split: r.split,
-        ..ReplayOptions::new(args.data.clone())
-    })
-}
-
 fn replay(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
-    let r = &args.replay_args;
-    let setup = ReplaySetup::new(replay_options(args)?, &mut |line| eprintln!("{line}"))?;
-    if let Some(target) = &r.record {
+    let r = &args.run.replay;
+    let setup = ReplaySetup::new(args.run.options()?, &mut |line| eprintln!("{line}"))?;
+    if let Some(target) = &args.record {
         record(args, target, &setup)?;
     }
     let started = std::time::Instant::now();
-    let records = setup.run(r.shard, r.threads, Hooks::NONE)?;
+    let records = setup.run(r.shard, args.run.sweep.threads, Hooks::NONE)?;
     let wall_s = started.elapsed().as_secs_f64();
     if let Some(shard) = r.shard {
         let output = setup.shard_output(shard, records);
@@ -442,4 +357,26 @@ fn record_one(
     let seed = noise_seed(scenario.window as u32, 0);
     let episode = run_one(method, data, scenario, perception, seed, &mut [&mut recorder])?;
     Ok(recorder.finish(&episode.result.episode))
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+    use mppi_ethucy::options::DataArgs;
+
+    use super::*;
+
+    #[test]
+    fn the_replay_options_default_is_the_command_lines() {
+        // Python's `run_replay` takes `ReplayRun::default()` for what it is not given.
+        let data = DataArgs {
+            data: vec!["a.txt".into()],
+            ..DataArgs::default()
+        };
+        let expected = ReplayRun {
+            data,
+            ..ReplayRun::default()
+        };
+        assert_eq!(Args::parse_from(["ethucy", "--data", "a.txt"]).run, expected);
+    }
 }

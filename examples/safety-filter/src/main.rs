@@ -7,34 +7,25 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{Parser, Subcommand};
 use figure::plot_pair;
 use mppi_harness::exit::{self, Exit, UsageError};
-use mppi_harness::lists::reject_duplicates;
 use mppi_harness::progress::progress_bar;
 use mppi_safety_filter::SafetyFilterConfig;
 use mppi_safety_filter::benchmark::{
     Record, Variant, collisions_markdown, markdown_table, run_benchmark, run_one, summarize, write_all,
 };
+use mppi_safety_filter::options::FilterRunArgs;
 use mppi_safety_filter::shard::{FilterShardOutput, merge};
 use mppi_social::backend::Backends;
 use mppi_social::benchmark::{Hooks, noise_seed};
-use mppi_social::cli::{RecordArgs, RecordTarget, RunArgs};
+use mppi_social::cli::{RecordArgs, RecordTarget};
 use mppi_social::config::BenchmarkConfig;
 use mppi_social::driver::Outcome;
 use mppi_social::episode::Recording;
 use mppi_social::scenario::{Level, generate};
 use mppi_social::shard::{Shard, ShardFile};
 use mppi_social::viewer::write_recording;
-
-/// With or without the filter.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum Mode {
-    /// The planner's command as it is.
-    Unfiltered,
-    /// The command through the safety filter.
-    Filtered,
-}
 
 /// Runs the paper's social-navigation scenes with vanilla and PGIF MPPI, each with and
 /// without the CBF-QP safety filter, and writes summary.json, episodes.csv, collisions.md,
@@ -45,22 +36,10 @@ struct Args {
     #[command(subcommand)]
     command: Option<Command>,
     #[command(flatten)]
-    run: RunArgs,
-    /// Safety filter config (TOML); default: the built-in parameters (`--print-filter-config`).
-    #[arg(long)]
-    filter_config: Option<PathBuf>,
-    /// Override one filter field, e.g. `--set alpha=3` (repeatable; after --filter-config).
-    #[arg(long = "set", value_name = "FIELD=VALUE")]
-    overrides: Vec<String>,
+    bench: FilterRunArgs,
     /// Output folder.
     #[arg(long, default_value = "results/safety-filter")]
     out: PathBuf,
-    /// Methods of the benchmark config, comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "vanilla,pgif")]
-    methods: Vec<String>,
-    /// Modes, comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "unfiltered,filtered")]
-    modes: Vec<Mode>,
     /// Level of the figure's scene.
     #[arg(long, default_value = "medium", conflicts_with_all = ["no_figures", "shard"])]
     figure_level: Level,
@@ -73,18 +52,13 @@ struct Args {
     no_figures: bool,
     /// Record every step of one episode per variant as JSON (`record_VARIANT_LEVEL_SEED_REPEAT.json`
     /// in --out; format: docs/episode-metrics.md), e.g. `--record medium:3:0`.
-    #[arg(long, value_name = "LEVEL:SEED:REPEAT")]
+    #[arg(long, value_name = "LEVEL:SEED:REPEAT", conflicts_with = "shard")]
     record: Option<RecordTarget>,
     #[command(flatten)]
     recorded: RecordArgs,
     /// Print the filter config as TOML and exit.
     #[arg(long)]
     print_filter_config: bool,
-    /// Run only part INDEX (from 0) of COUNT contiguous parts of the scene seeds, e.g. `0/4`,
-    /// and write its episodes to `shard-INDEX-of-COUNT.toml` in --out for `safety-filter
-    /// merge` (no other files, figures or recordings).
-    #[arg(long, value_name = "INDEX/COUNT", conflicts_with = "record")]
-    shard: Option<Shard>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -104,28 +78,6 @@ enum Command {
 
 fn main() -> ExitCode {
     exit::finish(run(exit::parse()).map(|()| Exit::Ok))
-}
-
-/// The filter config: file or built-in, then `--set` overrides, validated.
-fn filter_config(args: &Args) -> Result<SafetyFilterConfig, Box<dyn std::error::Error>> {
-    let base = match &args.filter_config {
-        Some(path) => mppi::files::read_config(path)?,
-        None => toml::to_string(&SafetyFilterConfig::paper())?,
-    };
-    let mut table: toml::Table = toml::from_str(&base)?;
-    for o in &args.overrides {
-        let (key, value) = o
-            .split_once('=')
-            .ok_or_else(|| UsageError::new(format!("--set {o}: expected FIELD=VALUE")))?;
-        let value: toml::Value = toml::from_str::<toml::Table>(&format!("v = {value}"))
-            .map_err(|e| UsageError::new(format!("--set {o}: {e}")))?
-            .remove("v")
-            .expect("parsed");
-        table.insert(key.trim().to_string(), value);
-    }
-    let config: SafetyFilterConfig = table.try_into().map_err(|e| format!("filter config: {e}"))?;
-    config.validate()?;
-    Ok(config)
 }
 
 /// `safety-filter merge`: the shard files of one run as that run's files.
@@ -149,29 +101,19 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     if let Some(Command::Merge { files, out }) = &args.command {
         return merge_shards(files, out);
     }
-    let config = args.run.benchmark_config()?;
-    let filter = filter_config(&args)?;
+    let bench = &args.bench;
+    let config = bench.run.benchmark_config()?;
+    let filter = bench.filter()?;
     if args.print_filter_config {
         print!("{}", toml::to_string(&filter)?);
         return Ok(());
     }
-    let whole = args.run.plan().map_err(UsageError::new)?;
-    reject_duplicates("--methods", &args.methods).map_err(UsageError::new)?;
-    reject_duplicates(
-        "--modes",
-        &args
-            .modes
-            .iter()
-            .map(|m| format!("{m:?}").to_lowercase())
-            .collect::<Vec<_>>(),
-    )
-    .map_err(UsageError::new)?;
-    let plan = Shard::part(args.shard, &whole);
-    let filtered: Vec<bool> = args.modes.iter().map(|m| *m == Mode::Filtered).collect();
-    let variants = Variant::grid(&args.methods, &filtered);
+    let whole = bench.run.plan().map_err(UsageError::new)?;
+    let variants = bench.variants().map_err(UsageError::new)?;
+    let plan = Shard::part(bench.run.shard, &whole);
     let total = plan.levels.len() * plan.seeds.len() * plan.noise_seeds as usize * variants.len();
     let bar = progress_bar(total);
-    let backends = Backends::open(args.run.backend)?;
+    let backends = Backends::open(bench.run.backend)?;
     let started = Instant::now();
     let records = run_benchmark(
         &config,
@@ -179,13 +121,13 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         &plan,
         &variants,
         &backends,
-        args.run.threads,
+        bench.run.sweep.threads,
         Hooks::done(&|| bar.inc(1)),
     )?;
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     let summaries = summarize(&plan, &variants, &records);
-    if let Some(shard) = args.shard {
+    if let Some(shard) = bench.run.shard {
         let output = FilterShardOutput::new(&config, &filter, &whole, &variants, shard, records);
         let path = output.write(&args.out)?;
         println!("{}", markdown_table(&summaries));
@@ -239,6 +181,7 @@ fn figure(
             .map(|r| r.result.outcome)
     };
     let seed = args
+        .bench
         .run
         .figure_seed(
             args.figure_seed,
@@ -301,4 +244,24 @@ fn record(
         )?);
     }
     Ok(files)
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    use super::*;
+
+    #[test]
+    fn the_benchmark_options_default_is_the_command_lines() {
+        // Python's `run_safety_filter` takes `FilterRunArgs::default()` for what it is not given.
+        assert_eq!(Args::parse_from(["safety-filter"]).bench, FilterRunArgs::default());
+        let set = Args::parse_from(["safety-filter", "--set", "alpha=3", "--set", "margin=0.5"]).bench;
+        let fields: Vec<_> = set
+            .overrides
+            .iter()
+            .map(|o| (o.field.as_str(), o.value.to_string()))
+            .collect();
+        assert_eq!(fields, [("alpha", "3".to_string()), ("margin", "0.5".to_string())]);
+    }
 }

@@ -48,7 +48,7 @@ struct Args {
     no_figures: bool,
     /// Record every step of one episode per method as JSON (`record_METHOD_LEVEL_SEED_REPEAT.json`
     /// in --out; format: docs/episode-metrics.md), e.g. `--record medium:3:0`.
-    #[arg(long, value_name = "LEVEL:SEED:REPEAT")]
+    #[arg(long, value_name = "LEVEL:SEED:REPEAT", conflicts_with = "shard")]
     record: Option<RecordTarget>,
     #[command(flatten)]
     recorded: RecordArgs,
@@ -71,11 +71,6 @@ struct Args {
     /// them), and exit.
     #[arg(long, conflicts_with = "calibrate")]
     coverage: bool,
-    /// Run only part INDEX (from 0) of COUNT contiguous parts of the scene seeds, e.g. `0/4`,
-    /// and write its episodes to `shard-INDEX-of-COUNT.toml` in --out for `social-nav merge`
-    /// (no other files, figures or recordings).
-    #[arg(long, value_name = "INDEX/COUNT", conflicts_with = "record")]
-    shard: Option<Shard>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -98,7 +93,7 @@ fn calibration(args: &Args, mut config: BenchmarkConfig, plan: &RunPlan) -> Resu
     if config.perception.is_oracle() {
         return Err("calibration needs a config with a predictor ([perception])".into());
     }
-    let modes = match args.run.pedestrians {
+    let modes = match args.run.sweep.pedestrians {
         Some(mode) => vec![mode],
         None => vec![PedestrianMode::Scripted, PedestrianMode::Reactive],
     };
@@ -162,16 +157,22 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         return calibration(&args, config, &whole);
     }
     config.perception.calibration.for_world(CalibrationWorld::Paper)?;
-    let plan = Shard::part(args.shard, &whole);
+    let plan = Shard::part(args.run.shard, &whole);
     let total = plan.levels.len() * plan.seeds.len() * plan.noise_seeds as usize * config.methods.len();
     let bar = progress_bar(total);
     let backends = Backends::open(args.run.backend)?;
     let started = Instant::now();
-    let records = run_benchmark(&config, &plan, &backends, args.run.threads, Hooks::done(&|| bar.inc(1)))?;
+    let records = run_benchmark(
+        &config,
+        &plan,
+        &backends,
+        args.run.sweep.threads,
+        Hooks::done(&|| bar.inc(1)),
+    )?;
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     let summaries = summarize(&config, &plan, &records);
-    if let Some(shard) = args.shard {
+    if let Some(shard) = args.run.shard {
         let path = ShardOutput::new(&config, &whole, shard, records).write(&args.out)?;
         println!("{}", output::markdown_table(&summaries));
         println!(
@@ -190,7 +191,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     println!("{}", output::markdown_table(&summaries));
     println!(
         "{total} episodes in {wall:.1} s wall time on {} threads, rollouts on {}.",
-        rayon_threads(args.run.threads),
+        rayon_threads(args.run.sweep.threads),
         backends.description()
     );
     for f in files {
@@ -271,4 +272,17 @@ fn record(
         )?);
     }
     Ok(files)
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    use super::*;
+
+    #[test]
+    fn the_run_options_default_is_the_command_lines() {
+        // Python's `run_benchmark` takes `RunArgs::default()` for what it is not given.
+        assert_eq!(Args::parse_from(["social-nav"]).run, RunArgs::default());
+    }
 }

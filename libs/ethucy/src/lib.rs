@@ -16,6 +16,7 @@
 //!   (the markdown table) and [`split`] (the fixed protocol's tuning and report halves of
 //!   each timeline); [`setup`] checks a replay run's options and runs it, whole or a part of
 //!   its windows, and [`shard`] splits the windows across machines and merges the parts.
+//! - [`options`]: the runners' options, the command line's and Python's.
 //!
 //! ```
 //! use mppi_ethucy::{eval, parse};
@@ -38,6 +39,7 @@ pub mod ground_truth;
 pub mod methods;
 pub mod metrics;
 pub mod observation;
+pub mod options;
 pub mod reactive;
 pub mod replay;
 pub mod report;

@@ -3,7 +3,7 @@
 //! scenarios of a run ([`ReplaySetup`]), which runs the whole run or a shard of its windows.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use mppi::ConfigError;
 use mppi_predictors::{ConstantVelocity, Hypotheses};
@@ -15,6 +15,7 @@ use mppi_social::shard::Shard;
 
 use crate::benchmark::{ReplayError, ReplayRecord, ReplayScene, run_replays};
 use crate::methods::{NamedConfig, ReplayMethod, select};
+use crate::options::{DataArgs, ReplayRun};
 use crate::replay::Perception;
 use crate::scenarios::{Scenario, ScenarioKind, ScenarioPlan, SceneGeometry, scenarios};
 use crate::shard::{ReplayShardOutput, restrict};
@@ -62,23 +63,16 @@ pub struct ReplayOptions {
 }
 
 impl ReplayOptions {
-    /// The CLI's defaults on `data`.
+    /// The command line's defaults on `data` ([`ReplayRun`]'s).
     pub fn new(data: Vec<PathBuf>) -> Self {
-        Self {
-            data,
-            frame_step: 0.4,
-            windows: 100,
-            kinds: ScenarioKind::ALL.to_vec(),
-            methods: DEFAULT_METHODS.iter().map(|m| m.to_string()).collect(),
-            configs: Vec::new(),
-            steps_per_metre: DEFAULT_STEPS_PER_METRE,
-            cv_window: 1,
-            hypotheses: false,
-            history: 8,
-            filter: None,
-            pedestrians: None,
-            split: None,
-        }
+        let run = ReplayRun {
+            data: DataArgs {
+                data,
+                ..DataArgs::default()
+            },
+            ..ReplayRun::default()
+        };
+        run.options().expect("the defaults read no filter config")
     }
 }
 
@@ -102,22 +96,6 @@ fn distinct<T: PartialEq + std::fmt::Debug>(field: &str, values: &[T]) -> Result
         Some(v) => Err(ConfigError::invalid(field, v, "given twice")),
         None => Ok(()),
     }
-}
-
-/// The safety filter config of `path` (TOML), or the built-in parameters, validated.
-pub fn filter_config(path: Option<&Path>) -> Result<SafetyFilterConfig, ConfigError> {
-    let config = match path {
-        Some(path) => {
-            let text = mppi::files::read_config(path)?;
-            toml::from_str(&text).map_err(|e| ConfigError::Parse {
-                source_name: path.display().to_string(),
-                message: e.to_string(),
-            })?
-        }
-        None => SafetyFilterConfig::paper(),
-    };
-    config.validate()?;
-    Ok(config)
 }
 
 /// Whether the selected methods' configs name the hypotheses predictor: the replay predicts

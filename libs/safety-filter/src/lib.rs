@@ -9,6 +9,8 @@
 //! - [`benchmark`]: the filter as social-nav's episode hook ([`benchmark::EpisodeFilter`]), the runner
 //!   over (method, filtered or not, level, seed), summaries and output files.
 //! - [`shard`]: a run's seeds split across machines, and the merge of the parts.
+//! - [`options`]: the benchmark's options (the command line's and Python's), and the filter
+//!   config they name.
 //!
 //! ```
 //! use mppi_safety_filter::{Pedestrian, SafetyFilterConfig};
@@ -21,6 +23,7 @@
 
 pub mod benchmark;
 pub mod filter;
+pub mod options;
 pub mod shard;
 
 pub use filter::{

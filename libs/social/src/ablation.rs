@@ -70,6 +70,13 @@ impl PerceptionMode {
     }
 }
 
+impl std::fmt::Display for PerceptionMode {
+    /// Its [`PerceptionMode::label`], which [`str::parse`] reads back.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.label())
+    }
+}
+
 impl std::str::FromStr for PerceptionMode {
     type Err = String;
 

@@ -5,7 +5,8 @@
 use mppi::{Backend, ConfigError, SerialBackend};
 
 /// Which backend evaluates the rollouts.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum BackendKind {
     /// Serial CPU backend per episode (episodes run in parallel on `--threads`).
     #[default]

@@ -1,6 +1,9 @@
 //! Command-line options shared by the binaries that run the paper's scenes (`social-nav`,
 //! `ablation`, `safety-filter`, and `ethucy`'s recordings): which config, scenes, noise seeds
 //! and threads, the episodes to record and how, and the figures' scene.
+//!
+//! The options are serde structs too: Python's runners read their keyword arguments into the
+//! same struct (a missing one takes its [`Default`], the command line's default).
 
 use std::num::NonZeroUsize;
 use std::path::PathBuf;
@@ -8,6 +11,7 @@ use std::str::FromStr;
 
 use clap::Args;
 use mppi_harness::lists::reject_duplicates;
+use serde::{Deserialize, Serialize};
 
 use crate::backend::BackendKind;
 use crate::benchmark::RunPlan;
@@ -15,9 +19,11 @@ use crate::config::BenchmarkConfig;
 use crate::crowd::PedestrianMode;
 use crate::driver::Outcome;
 use crate::scenario::Level;
+use crate::shard::Shard;
 
 /// The benchmark config and the episodes to run.
-#[derive(Debug, Clone, Args)]
+#[derive(Debug, Clone, PartialEq, Args, Serialize, Deserialize)]
+#[serde(default)]
 pub struct RunArgs {
     /// Benchmark config (TOML); default: the paper preset (examples/social-nav/configs/paper.toml).
     #[arg(long)]
@@ -35,14 +41,48 @@ pub struct RunArgs {
     /// 95 % intervals over them when >= 2.
     #[arg(long, default_value_t = 1)]
     pub noise_seeds: u32,
-    /// Worker threads for episodes (0: one per core).
-    #[arg(long, default_value_t = 0)]
-    pub threads: usize,
+    /// Threads and pedestrians.
+    #[command(flatten)]
+    #[serde(flatten)]
+    pub sweep: SweepArgs,
     /// Backend of the rollouts: `cpu`, or `wgpu` (a build with `--features wgpu`).
     #[arg(long, value_enum, default_value_t = BackendKind::Cpu)]
     pub backend: BackendKind,
-    /// Pedestrians `scripted` (the paper) or `reactive` (ORCA around the robot and each
-    /// other; needs a `[perception]` predictor); default: the config's `[crowd] mode`.
+    /// Run only part INDEX (from 0) of COUNT contiguous parts of the scene seeds, e.g. `0/4`,
+    /// and write its episodes to `shard-INDEX-of-COUNT.toml` in --out for the binary's `merge`
+    /// (no other files, figures or recordings).
+    #[arg(long, value_name = "INDEX/COUNT")]
+    #[serde(with = "mppi_harness::text::option")]
+    pub shard: Option<Shard>,
+}
+
+impl Default for RunArgs {
+    /// The command line's defaults.
+    fn default() -> Self {
+        Self {
+            config: None,
+            seeds: 100,
+            first_seed: 0,
+            levels: Level::ALL.to_vec(),
+            noise_seeds: 1,
+            sweep: SweepArgs::default(),
+            backend: BackendKind::Cpu,
+            shard: None,
+        }
+    }
+}
+
+/// How a sweep of episodes runs: its worker threads and its pedestrians (the paper's scenes
+/// and the recordings' replay alike).
+#[derive(Debug, Clone, Default, PartialEq, Args, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SweepArgs {
+    /// Worker threads for episodes (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Pedestrians `scripted` (as scripted or recorded: the paper) or `reactive` (ORCA around
+    /// the robot and each other, heading for their scripted or recorded positions; the paper's
+    /// scenes need a `[perception]` predictor for it); default: each config's `[crowd] mode`.
     #[arg(long, value_enum)]
     pub pedestrians: Option<PedestrianMode>,
 }
@@ -60,7 +100,7 @@ impl RunArgs {
 
     /// Sets `config`'s pedestrian mode to `--pedestrians`, if given.
     pub fn apply_pedestrians(&self, config: &mut BenchmarkConfig) {
-        if let Some(mode) = self.pedestrians {
+        if let Some(mode) = self.sweep.pedestrians {
             config.crowd.mode = mode;
         }
     }

@@ -19,9 +19,10 @@
 //!   (what the driver's passive-safety stage must cover).
 //! - [`perception`]: the oracle or a predictor fed with noisy observations; [`adaptive`]: the
 //!   adaptive human-cost weight; [`ablation`]: the conservatism study (presets per row, three
-//!   perception modes, tables and figures).
+//!   perception modes, tables and figures), [`study_args`] its options.
 //! - [`output`]: the files a run writes; [`figure_data`]: what its figures show (drawn by
-//!   `mppi-social-figures`); [`cli`]: options shared by the binaries; [`backend`]: the
+//!   `mppi-social-figures`); [`cli`]: options shared by the binaries (serde structs too: Python's
+//!   runners read their keyword arguments into them); [`backend`]: the
 //!   rollout backend of a run (`--backend cpu|wgpu`).
 //! - [`viewer`]: a recorded episode as one self-contained HTML page, its browser
 //!   screenshots and animation.
@@ -53,5 +54,6 @@ pub mod perception;
 pub mod scenario;
 pub mod shard;
 pub mod stats;
+pub mod study_args;
 pub mod testing;
 pub mod viewer;

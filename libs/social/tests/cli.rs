@@ -4,29 +4,65 @@
 use std::path::Path;
 
 use mppi_social::ablation::{compared_presets, load_presets};
-use mppi_social::backend::BackendKind;
-use mppi_social::cli::{MAX_NOISE_SEEDS, RunArgs};
+use mppi_social::cli::{MAX_NOISE_SEEDS, RunArgs, SweepArgs};
 use mppi_social::crowd::PedestrianMode;
 use mppi_social::scenario::Level;
 
 fn args() -> RunArgs {
     RunArgs {
-        config: None,
         seeds: 2,
-        first_seed: 0,
         levels: vec![Level::Easy],
-        noise_seeds: 1,
-        threads: 1,
-        backend: BackendKind::Cpu,
-        pedestrians: None,
+        sweep: SweepArgs {
+            threads: 1,
+            pedestrians: None,
+        },
+        ..RunArgs::default()
     }
+}
+
+/// A command line of the options alone.
+#[derive(Debug, clap::Parser)]
+struct Cli {
+    #[command(flatten)]
+    run: RunArgs,
+}
+
+#[test]
+fn the_options_default_is_the_command_lines_and_serde_reads_what_is_given() {
+    use clap::Parser;
+    assert_eq!(Cli::parse_from(["run"]).run, RunArgs::default());
+    let given = Cli::parse_from([
+        "run",
+        "--seeds",
+        "3",
+        "--levels",
+        "hard",
+        "--threads",
+        "2",
+        "--shard",
+        "1/2",
+    ])
+    .run;
+    let json = serde_json::json!({"seeds": 3, "levels": ["hard"], "threads": 2, "shard": "1/2"});
+    assert_eq!(serde_json::from_value::<RunArgs>(json).unwrap(), given);
+    let round_trip = serde_json::to_value(&given).unwrap();
+    assert_eq!(
+        (round_trip["shard"].as_str(), round_trip["backend"].as_str()),
+        (Some("1/2"), Some("cpu"))
+    );
+    assert_eq!(serde_json::from_value::<RunArgs>(round_trip).unwrap(), given);
+    let bad = serde_json::from_value::<RunArgs>(serde_json::json!({"shard": "2/2"})).unwrap_err();
+    assert!(bad.to_string().contains("--shard 2/2"), "{bad}");
 }
 
 #[test]
 fn the_pedestrian_mode_option_sets_the_config() {
     assert!(!args().benchmark_config().unwrap().crowd.is_reactive());
     let reactive = RunArgs {
-        pedestrians: Some(PedestrianMode::Reactive),
+        sweep: SweepArgs {
+            pedestrians: Some(PedestrianMode::Reactive),
+            ..args().sweep
+        },
         ..args()
     };
     assert!(reactive.benchmark_config().unwrap().crowd.is_reactive());

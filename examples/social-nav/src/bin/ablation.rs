@@ -8,22 +8,21 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand};
 use mppi_harness::exit::{self, Exit, UsageError};
-use mppi_harness::lists::reject_duplicates;
 use mppi_harness::output::write;
 use mppi_harness::progress::progress_bar;
 use mppi_social::ablation::{
-    AblationShardOutput, PerceptionMode, StudyPart, compared_presets, load_presets, markdown, merge, run_study,
-    select_rows, study_config,
+    AblationShardOutput, StudyPart, compared_presets, load_presets, markdown, merge, run_study, select_rows,
+    study_config,
 };
 use mppi_social::backend::Backends;
 use mppi_social::benchmark::{EpisodeRecord, Hooks, RunPlan, noise_seed};
-use mppi_social::cli::RunArgs;
 use mppi_social::config::BenchmarkConfig;
 use mppi_social::driver::Outcome;
 use mppi_social::episode::{Recording, run_episode};
 use mppi_social::output;
 use mppi_social::scenario::{Level, generate};
 use mppi_social::shard::{Shard, ShardFile};
+use mppi_social::study_args::StudyArgs;
 use mppi_social_figures::{plot_episode, plot_planning_snapshot};
 
 /// Runs each preset of --presets (one method each) for each --modes and writes the tables
@@ -34,16 +33,7 @@ struct Args {
     #[command(subcommand)]
     command: Option<Command>,
     #[command(flatten)]
-    run: RunArgs,
-    /// Folder of presets, one table row each, in file-name order.
-    #[arg(long, default_value = "examples/social-nav/configs/ablation")]
-    presets: PathBuf,
-    /// Perception modes, comma-separated: `oracle` or `cv-SIGMA`.
-    #[arg(long, value_delimiter = ',', default_value = "oracle,cv-0.05,cv-0.1")]
-    modes: Vec<PerceptionMode>,
-    /// Run only these rows (method names, comma-separated); default: every preset.
-    #[arg(long, value_delimiter = ',')]
-    rows: Vec<String>,
+    study: StudyArgs,
     /// Output folder.
     #[arg(long, default_value = "results/ablation")]
     out: PathBuf,
@@ -63,11 +53,6 @@ struct Args {
     /// Skip the figures.
     #[arg(long)]
     no_figures: bool,
-    /// Run only part INDEX (from 0) of COUNT contiguous parts of the scene seeds, e.g. `0/4`,
-    /// and write its episodes to `shard-INDEX-of-COUNT.toml` in --out for `ablation merge`
-    /// (no tables or figures).
-    #[arg(long, value_name = "INDEX/COUNT")]
-    shard: Option<Shard>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -102,38 +87,32 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         written.iter().for_each(|f| println!("wrote {}", f.display()));
         return Ok(());
     }
-    if args.run.config.is_some() {
-        return Err(UsageError::new("ablation takes its configs from --presets, not --config").into());
-    }
-    if args.modes.is_empty() {
-        return Err(UsageError::new("--modes needs at least one mode").into());
-    }
-    let whole = args.run.plan().map_err(UsageError::new)?;
-    let plan = Shard::part(args.shard, &whole);
-    let mut presets = load_presets(&args.presets)?;
-    select_rows(&mut presets, &args.rows, &args.presets).map_err(UsageError::new)?;
-    reject_duplicates("--modes", &args.modes.iter().map(|m| m.label()).collect::<Vec<_>>()).map_err(UsageError::new)?;
-    if !args.no_figures && args.shard.is_none() {
+    let study = &args.study;
+    let whole = study.plan().map_err(UsageError::new)?;
+    let plan = Shard::part(study.run.shard, &whole);
+    let mut presets = load_presets(&study.presets)?;
+    select_rows(&mut presets, &study.rows, &study.presets).map_err(UsageError::new)?;
+    if !args.no_figures && study.run.shard.is_none() {
         compared_presets(&args.compare, &presets).map_err(UsageError::new)?;
     }
     let per_preset = plan.levels.len() * plan.seeds.len() * plan.noise_seeds as usize;
-    let total = per_preset * presets.len() * args.modes.len();
+    let total = per_preset * presets.len() * study.modes.len();
     let bar = progress_bar(total);
-    let backends = Backends::open(args.run.backend)?;
+    let backends = Backends::open(study.run.backend)?;
     let started = Instant::now();
     let paths: Vec<PathBuf> = presets.iter().map(|(p, _)| p.clone()).collect();
     let parts = run_study(
         &paths,
-        &args.modes,
-        args.run.pedestrians,
+        &study.modes,
+        study.run.sweep.pedestrians,
         &plan,
         &backends,
-        args.run.threads,
+        study.run.sweep.threads,
         Hooks::done(&|| bar.inc(1)),
     )?;
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
-    if let Some(shard) = args.shard {
+    if let Some(shard) = study.run.shard {
         let path = AblationShardOutput::new(&whole, shard, parts).write(&args.out)?;
         println!(
             "shard {shard}: {total} episodes in {wall:.1} s wall time; wrote {}",
@@ -145,7 +124,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     if !args.no_figures {
         let first_mode: Vec<&EpisodeRecord> = parts
             .iter()
-            .take_while(|p| p.mode == args.modes[0])
+            .take_while(|p| p.mode == study.modes[0])
             .flat_map(|p| &p.records)
             .collect();
         files.extend(figures(&args, &presets, &first_mode, &backends)?);
@@ -197,13 +176,14 @@ fn figures(
             .map(|r| r.result.outcome)
     };
     let seed = args
+        .study
         .run
         .figure_seed(args.figure_seed, (published, Outcome::Timeout), variant, outcome)
         .map_err(UsageError::new)?;
     let scene = generate(args.figure_level, seed);
     let mut files = Vec::new();
     for (name, path) in [(published, published_path), (variant, variant_path)] {
-        let config = study_config(path, args.modes[0], None)?;
+        let config = study_config(path, args.study.modes[0], None)?;
         let recording = Recording {
             trace: true,
             snapshot_step: Some(args.figure_step),
@@ -228,4 +208,17 @@ fn figures(
         )?);
     }
     Ok(files)
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    use super::*;
+
+    #[test]
+    fn the_study_options_default_is_the_command_lines() {
+        // Python's `run_ablation` takes `StudyArgs::default()` for what it is not given.
+        assert_eq!(Args::parse_from(["ablation"]).study, StudyArgs::default());
+    }
 }
