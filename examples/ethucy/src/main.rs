@@ -13,7 +13,7 @@ use mppi_ethucy::methods::ReplayMethod;
 use mppi_ethucy::replay::Perception;
 use mppi_ethucy::scenarios::{Scenario, ScenarioKind};
 use mppi_ethucy::setup::{DEFAULT_STEPS_PER_METRE, ReplayOptions, ReplaySetup, filter_config};
-use mppi_ethucy::shard::{ReplayShardOutput, merge};
+use mppi_ethucy::shard::ReplayShardOutput;
 use mppi_ethucy::split::Split;
 use mppi_harness::exit::{self, Exit};
 use mppi_harness::output::write;
@@ -21,6 +21,7 @@ use mppi_social::benchmark::{Hooks, noise_seed};
 use mppi_social::cli::RecordArgs;
 use mppi_social::crowd::PedestrianMode;
 use mppi_social::driver::record::{EpisodeRecording, Recorder};
+use mppi_social::merge::MergeArgs;
 use mppi_social::shard::{Shard, ShardFile};
 use mppi_social::viewer::write_recording;
 
@@ -78,14 +79,8 @@ enum Command {
     /// Merge the shard files of one replay run (`--replay --shard`) into the files one run
     /// over all its windows writes (replay_table.md, replay_summary.json,
     /// replay_episodes.json), the same except the timings.
-    Merge {
-        /// The shard files, every shard of the run once, in any order.
-        #[arg(required = true)]
-        files: Vec<PathBuf>,
-        /// Output folder.
-        #[arg(long, default_value = "results/ethucy")]
-        out: PathBuf,
-    },
+    #[command(mut_arg("out", |a| a.default_value("results/ethucy")))]
+    Merge(MergeArgs),
 }
 
 /// Options of the replay benchmark: each is an error without `--replay`, where it would do
@@ -160,7 +155,7 @@ struct ReplayArgs {
 fn main() -> ExitCode {
     let args: Args = exit::parse();
     let run = match (&args.command, args.replay) {
-        (Some(Command::Merge { files, out }), _) => merge_shards(files, out),
+        (Some(Command::Merge(merge)), _) => merge_shards(merge),
         (None, _) if args.pedestrian_bounds => pedestrian_bounds(&args),
         (None, _) if args.calibrate.is_some() || args.coverage.is_some() => calibration(&args),
         (None, true) => replay(&args),
@@ -335,15 +330,11 @@ fn replay(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
 }
 
 /// `ethucy merge`: the shard files of one run as that run's files.
-fn merge_shards(files: &[PathBuf], out: &Path) -> Result<(), Box<dyn std::error::Error>> {
-    let outputs = files
-        .iter()
-        .map(|f| ReplayShardOutput::load(f))
-        .collect::<Result<Vec<_>, _>>()?;
-    let records = merge(&outputs)?;
-    let run = serde_json::from_str(&outputs[0].output.run).map_err(|e| format!("merge: the shards' run: {e}"))?;
-    write_replay(out, run, &records, f64::NAN)?;
-    eprintln!("{} episodes from {} shards", records.len(), outputs.len());
+fn merge_shards(merge: &MergeArgs) -> Result<(), Box<dyn std::error::Error>> {
+    let ((run, records), shards) = merge.merge::<ReplayShardOutput>()?;
+    let run = serde_json::from_str(&run).map_err(|e| format!("merge: the shards' run: {e}"))?;
+    write_replay(&merge.out, run, &records, f64::NAN)?;
+    eprintln!("{} episodes from {shards} shards", records.len());
     Ok(())
 }
 

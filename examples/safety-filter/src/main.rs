@@ -16,13 +16,14 @@ use mppi_safety_filter::SafetyFilterConfig;
 use mppi_safety_filter::benchmark::{
     Record, Variant, collisions_markdown, markdown_table, run_benchmark, run_one, summarize, write_all,
 };
-use mppi_safety_filter::shard::{FilterShardOutput, merge};
+use mppi_safety_filter::shard::FilterShardOutput;
 use mppi_social::backend::Backends;
 use mppi_social::benchmark::{Hooks, noise_seed};
 use mppi_social::cli::{RecordArgs, RecordTarget, RunArgs};
 use mppi_social::config::BenchmarkConfig;
 use mppi_social::driver::Outcome;
 use mppi_social::episode::Recording;
+use mppi_social::merge::{MergeArgs, print_merged};
 use mppi_social::scenario::{Level, generate};
 use mppi_social::shard::{Shard, ShardFile};
 use mppi_social::viewer::write_recording;
@@ -92,14 +93,8 @@ enum Command {
     /// Merge the shard files of one run (`--shard`) into the files one run over all its seeds
     /// writes (summary.json, episodes.csv, collisions.md, filter.toml, table.md; no figure),
     /// the same except the timings.
-    Merge {
-        /// The shard files, every shard of the run once, in any order.
-        #[arg(required = true)]
-        files: Vec<PathBuf>,
-        /// Output folder.
-        #[arg(long, default_value = "results/safety-filter")]
-        out: PathBuf,
-    },
+    #[command(mut_arg("out", |a| a.default_value("results/safety-filter")))]
+    Merge(MergeArgs),
 }
 
 fn main() -> ExitCode {
@@ -129,25 +124,18 @@ fn filter_config(args: &Args) -> Result<SafetyFilterConfig, Box<dyn std::error::
 }
 
 /// `safety-filter merge`: the shard files of one run as that run's files.
-fn merge_shards(files: &[PathBuf], out: &std::path::Path) -> Result<(), Box<dyn std::error::Error>> {
-    let outputs = files
-        .iter()
-        .map(|f| FilterShardOutput::load(f))
-        .collect::<Result<Vec<_>, _>>()?;
-    let run = merge(&outputs)?;
+fn merge_shards(merge: &MergeArgs) -> Result<(), Box<dyn std::error::Error>> {
+    let (run, shards) = merge.merge::<FilterShardOutput>()?;
     let summaries = summarize(&run.plan, &run.variants, &run.records);
-    let written = write_all(out, &run.filter, &run.records, &summaries)?;
+    let written = write_all(&merge.out, &run.filter, &run.records, &summaries)?;
     println!("{}", markdown_table(&summaries));
-    println!("{} episodes from {} shards.", run.records.len(), outputs.len());
-    for f in written {
-        println!("wrote {}", f.display());
-    }
+    print_merged(run.records.len(), shards, &written);
     Ok(())
 }
 
 fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
-    if let Some(Command::Merge { files, out }) = &args.command {
-        return merge_shards(files, out);
+    if let Some(Command::Merge(merge)) = &args.command {
+        return merge_shards(merge);
     }
     let config = args.run.benchmark_config()?;
     let filter = filter_config(&args)?;

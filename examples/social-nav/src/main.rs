@@ -14,10 +14,11 @@ use mppi_social::config::BenchmarkConfig;
 use mppi_social::crowd::PedestrianMode;
 use mppi_social::driver::Outcome;
 use mppi_social::episode::{Recording, run_episode};
+use mppi_social::merge::{MergeArgs, print_merged};
 use mppi_social::output;
 use mppi_social::perception::CalibrationWorld;
 use mppi_social::scenario::{Level, generate};
-use mppi_social::shard::{Shard, ShardFile, ShardOutput, merge};
+use mppi_social::shard::{Shard, ShardFile, ShardOutput};
 use mppi_social::viewer::write_recording;
 use mppi_social_figures::{plot_episode, plot_planning_snapshot};
 
@@ -83,14 +84,8 @@ enum Command {
     /// Merge the shard files of one run (`--shard`) into the files one run over all its seeds
     /// writes (summary.json, episodes.csv, scenes.json, table.md, config.toml; no figures),
     /// the same except the timings.
-    Merge {
-        /// The shard files, every shard of the run once, in any order.
-        #[arg(required = true)]
-        files: Vec<PathBuf>,
-        /// Output folder.
-        #[arg(long, default_value = "results/paper")]
-        out: PathBuf,
-    },
+    #[command(mut_arg("out", |a| a.default_value("results/paper")))]
+    Merge(MergeArgs),
 }
 
 /// `--calibrate ALPHA` and `--coverage`: the paper world's table, or its coverage.
@@ -132,19 +127,12 @@ fn main() -> ExitCode {
 }
 
 fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
-    if let Some(Command::Merge { files, out }) = &args.command {
-        let outputs = files
-            .iter()
-            .map(|f| ShardOutput::load(f))
-            .collect::<Result<Vec<_>, _>>()?;
-        let (config, plan, records) = merge(&outputs)?;
+    if let Some(Command::Merge(merge)) = &args.command {
+        let ((config, plan, records), shards) = merge.merge::<ShardOutput>()?;
         let summaries = summarize(&config, &plan, &records);
-        let files = output::write_all(out, &config, &scenes(&plan), &records, &summaries)?;
+        let files = output::write_all(&merge.out, &config, &scenes(&plan), &records, &summaries)?;
         println!("{}", output::markdown_table(&summaries));
-        println!("{} episodes from {} shards.", records.len(), outputs.len());
-        for f in files {
-            println!("wrote {}", f.display());
-        }
+        print_merged(records.len(), shards, &files);
         return Ok(());
     }
     let config = args.run.benchmark_config()?;

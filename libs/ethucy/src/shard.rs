@@ -5,6 +5,7 @@
 //! checking every record (social-nav's [`mppi_social::shard::check_shards`]). The
 //! shard files are TOML, written and read by social-nav's [`mppi_social::shard`] helpers ([`mppi_social::shard::ShardFile`]).
 
+use mppi_social::merge::Merge;
 use mppi_social::shard::{
     Shard, ShardFile, ShardRecord, Sourced, all_finite, check_result, check_shards, finite_or_infinite, finite_or_none,
 };
@@ -45,6 +46,17 @@ pub struct ReplayShardOutput {
 impl ShardFile for ReplayShardOutput {
     fn shard(&self) -> Shard {
         self.shard
+    }
+}
+
+impl Merge for ReplayShardOutput {
+    /// The run's options as the shards hold them ([`ReplayShardOutput::run`]), and the
+    /// records of [`merge`].
+    type Merged = (String, Vec<ReplayRecord>);
+
+    fn merge(outputs: &[Sourced<Self>]) -> Result<Self::Merged, String> {
+        let records = merge(outputs)?;
+        Ok((outputs[0].output.run.clone(), records))
     }
 }
 

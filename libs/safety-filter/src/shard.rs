@@ -6,6 +6,7 @@
 
 use mppi_social::benchmark::RunPlan;
 use mppi_social::config::BenchmarkConfig;
+use mppi_social::merge::Merge;
 use mppi_social::shard::{
     PlanEpisode, Shard, ShardFile, ShardRecord, Sourced, all_finite, check_result, check_shards, finite, in_plan_order,
     in_plan_part,
@@ -70,6 +71,14 @@ impl FilterShardOutput {
 impl ShardFile for FilterShardOutput {
     fn shard(&self) -> Shard {
         self.shard
+    }
+}
+
+impl Merge for FilterShardOutput {
+    type Merged = MergedRun;
+
+    fn merge(outputs: &[Sourced<Self>]) -> Result<MergedRun, String> {
+        merge(outputs)
     }
 }
 

@@ -19,6 +19,7 @@ use crate::config::BenchmarkConfig;
 use crate::crowd::PedestrianMode;
 use crate::driver::EpisodeError;
 use crate::driver::metrics::FairStats;
+use crate::merge::Merge;
 use crate::shard::{Shard, ShardFile, ShardOutput, Sourced, check_parts};
 use mppi_harness::output::{pct, pct_interval};
 
@@ -302,6 +303,14 @@ impl AblationShardOutput {
 impl ShardFile for AblationShardOutput {
     fn shard(&self) -> Shard {
         self.shard
+    }
+}
+
+impl Merge for AblationShardOutput {
+    type Merged = (RunPlan, Vec<StudyPart>);
+
+    fn merge(outputs: &[Sourced<Self>]) -> Result<Self::Merged, String> {
+        merge(outputs)
     }
 }
 

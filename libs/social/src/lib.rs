@@ -13,7 +13,8 @@
 //! - [`episode`]: the reference's simulator as a driver world ([`episode::SceneWorld`]) and
 //!   one episode of it ([`episode::run_episode`]).
 //! - [`benchmark`]: many episodes in parallel and their per-(method, level) summaries;
-//!   [`shard`]: a run split into parts of its seeds (one per machine) and merged back.
+//!   [`shard`]: a run split into parts of its seeds (one per machine) and merged back;
+//!   [`merge`]: every runner's `merge` subcommand.
 //! - [`crowd`]: reactive pedestrians (ORCA around the robot and each other), a world option;
 //!   [`bounds`]: the pedestrians' largest speed, acceleration and velocity-estimate error
 //!   (what the driver's passive-safety stage must cover).
@@ -47,6 +48,7 @@ pub mod crowd;
 pub mod driver;
 pub mod episode;
 pub mod figure_data;
+pub mod merge;
 pub mod output;
 pub mod paper;
 pub mod perception;

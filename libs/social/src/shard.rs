@@ -23,6 +23,7 @@ use serde::{Deserialize, Serialize};
 use crate::benchmark::{EpisodeRecord, RunPlan};
 use crate::config::BenchmarkConfig;
 use crate::driver::EpisodeResult;
+use crate::merge::Merge;
 use crate::scenario::Level;
 
 /// Part `index` (0-based) of `count` parts of a run's scene seeds (`--shard INDEX/COUNT`).
@@ -122,6 +123,14 @@ impl ShardOutput {
 impl ShardFile for ShardOutput {
     fn shard(&self) -> Shard {
         self.shard
+    }
+}
+
+impl Merge for ShardOutput {
+    type Merged = (BenchmarkConfig, RunPlan, Vec<EpisodeRecord>);
+
+    fn merge(outputs: &[Sourced<Self>]) -> Result<Self::Merged, String> {
+        merge(outputs)
     }
 }
 

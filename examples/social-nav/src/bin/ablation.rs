@@ -12,8 +12,8 @@ use mppi_harness::lists::reject_duplicates;
 use mppi_harness::output::write;
 use mppi_harness::progress::progress_bar;
 use mppi_social::ablation::{
-    AblationShardOutput, PerceptionMode, StudyPart, compared_presets, load_presets, markdown, merge, run_study,
-    select_rows, study_config,
+    AblationShardOutput, PerceptionMode, StudyPart, compared_presets, load_presets, markdown, run_study, select_rows,
+    study_config,
 };
 use mppi_social::backend::Backends;
 use mppi_social::benchmark::{EpisodeRecord, Hooks, RunPlan, noise_seed};
@@ -21,6 +21,7 @@ use mppi_social::cli::RunArgs;
 use mppi_social::config::BenchmarkConfig;
 use mppi_social::driver::Outcome;
 use mppi_social::episode::{Recording, run_episode};
+use mppi_social::merge::{MergeArgs, print_merged};
 use mppi_social::output;
 use mppi_social::scenario::{Level, generate};
 use mppi_social::shard::{Shard, ShardFile};
@@ -75,14 +76,8 @@ enum Command {
     /// Merge the shard files of one study (`--shard`) into the files one run over all its
     /// seeds writes (the tables, ablation.json, `episodes_<mode>.csv`; no figures), the same
     /// except the timings.
-    Merge {
-        /// The shard files, every shard of the study once, in any order.
-        #[arg(required = true)]
-        files: Vec<PathBuf>,
-        /// Output folder.
-        #[arg(long, default_value = "results/ablation")]
-        out: PathBuf,
-    },
+    #[command(mut_arg("out", |a| a.default_value("results/ablation")))]
+    Merge(MergeArgs),
 }
 
 fn main() -> ExitCode {
@@ -90,16 +85,10 @@ fn main() -> ExitCode {
 }
 
 fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
-    if let Some(Command::Merge { files, out }) = &args.command {
-        let outputs = files
-            .iter()
-            .map(|f| AblationShardOutput::load(f))
-            .collect::<Result<Vec<_>, _>>()?;
-        let (plan, parts) = merge(&outputs)?;
-        let written = write_tables(out, &plan, &parts)?;
-        let episodes: usize = parts.iter().map(|p| p.records.len()).sum();
-        println!("{episodes} episodes from {} shards.", outputs.len());
-        written.iter().for_each(|f| println!("wrote {}", f.display()));
+    if let Some(Command::Merge(merge)) = &args.command {
+        let ((plan, parts), shards) = merge.merge::<AblationShardOutput>()?;
+        let written = write_tables(&merge.out, &plan, &parts)?;
+        print_merged(parts.iter().map(|p| p.records.len()).sum(), shards, &written);
         return Ok(());
     }
     if args.run.config.is_some() {
