@@ -23,7 +23,6 @@ use mppi_social::crowd::PedestrianMode;
 use mppi_social::driver::record::{EpisodeRecording, Recorder};
 use mppi_social::merge::MergeArgs;
 use mppi_social::shard::{Shard, ShardFile};
-use mppi_social::viewer::write_recording;
 
 /// Scores constant velocity (last step and observation mean), constant turn rate and circular
 /// orbit predictors on ETH/UCY files; writes table.md and results.json into --out. With
@@ -394,20 +393,16 @@ fn record(args: &Args, target: &str, setup: &ReplaySetup) -> Result<(), Box<dyn 
         .iter()
         .find(|s| s.kind == kind && s.window == window)
         .ok_or_else(bad)?;
-    for method in &setup.methods() {
+    let methods = setup.methods();
+    let named = methods.iter().map(|method| {
         let stem = format!("{}_{file}_{}_{window}", method.label(), kind.as_str()).replace(['+', '@', '.'], "_");
-        let path = args.out.join(format!("record_{stem}.json"));
-        let recorded = &args.recorded;
-        let recording = record_one(
-            method,
-            scene.data,
-            scenario,
-            setup.perception(),
-            recorded.record_stride.get(),
-        )?;
-        for path in write_recording(&path, &recording, recorded.viewer)? {
-            eprintln!("wrote {}", path.display());
-        }
+        (format!("record_{stem}.json"), method)
+    });
+    let files = args.recorded.write_each(&args.out, named, |method, stride| {
+        record_one(method, scene.data, scenario, setup.perception(), stride)
+    })?;
+    for path in files {
+        eprintln!("wrote {}", path.display());
     }
     Ok(())
 }

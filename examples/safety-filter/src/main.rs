@@ -26,7 +26,6 @@ use mppi_social::episode::Recording;
 use mppi_social::merge::{MergeArgs, print_merged};
 use mppi_social::scenario::{Level, generate};
 use mppi_social::shard::{Shard, ShardFile};
-use mppi_social::viewer::write_recording;
 
 /// With or without the filter.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -271,22 +270,13 @@ fn record(
     variants: &[Variant],
     backends: &Backends,
 ) -> Result<Vec<PathBuf>, Box<dyn std::error::Error>> {
-    let scene = generate(target.level, target.seed);
-    let recording = Recording::every_step(args.recorded.record_stride.get());
-    let mut files = Vec::new();
-    for v in variants {
+    let labelled = variants.iter().map(|v| (v.label(), v));
+    target.record(&args.recorded, &args.out, labelled, |v, scene, seed, recording| {
         let method = config
             .method(&v.method)
             .ok_or_else(|| format!("no method `{}` in the benchmark config", v.method))?;
         let f = v.filtered.then_some(filter);
-        let seed = noise_seed(target.seed, target.repeat);
-        let (episode, _) = run_one(config, method, &scene, seed, f, backends.make(), recording)?;
-        let path = args.out.join(target.file_name(&v.label()));
-        files.extend(write_recording(
-            &path,
-            &episode.recording.expect("recorded"),
-            args.recorded.viewer,
-        )?);
-    }
-    Ok(files)
+        let (episode, _) = run_one(config, method, scene, seed, f, backends.make(), recording)?;
+        Ok::<_, Box<dyn std::error::Error>>(episode)
+    })
 }

@@ -19,7 +19,6 @@ use mppi_social::output;
 use mppi_social::perception::CalibrationWorld;
 use mppi_social::scenario::{Level, generate};
 use mppi_social::shard::{Shard, ShardFile, ShardOutput};
-use mppi_social::viewer::write_recording;
 use mppi_social_figures::{plot_episode, plot_planning_snapshot};
 
 /// Runs the paper's social-navigation benchmark (vanilla MPPI vs PGIF MPPI) and writes
@@ -245,18 +244,8 @@ fn record(
     config: &BenchmarkConfig,
     backends: &Backends,
 ) -> Result<Vec<PathBuf>, Box<dyn std::error::Error>> {
-    let scene = generate(target.level, target.seed);
-    let recording = Recording::every_step(args.recorded.record_stride.get());
-    let mut files = Vec::new();
-    for method in &config.methods {
-        let seed = noise_seed(target.seed, target.repeat);
-        let episode = run_episode(config, method, &scene, seed, backends.make(), recording)?;
-        let path = args.out.join(target.file_name(&method.name));
-        files.extend(write_recording(
-            &path,
-            &episode.recording.expect("recorded"),
-            args.recorded.viewer,
-        )?);
-    }
-    Ok(files)
+    let methods = config.methods.iter().map(|m| (m.name.clone(), m));
+    target.record(&args.recorded, &args.out, methods, |method, scene, seed, recording| {
+        run_episode(config, method, scene, seed, backends.make(), recording)
+    })
 }

@@ -1,20 +1,25 @@
 //! Command-line options shared by the binaries that run the paper's scenes (`social-nav`,
 //! `ablation`, `safety-filter`, and `ethucy`'s recordings): which config, scenes, noise seeds
-//! and threads, the episodes to record and how, and the figures' scene.
+//! and threads, the episodes to record and how (and the `--record` loop every runner shares),
+//! and the figures' scene.
 
+use std::error::Error;
 use std::num::NonZeroUsize;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
 use clap::Args;
 use mppi_harness::lists::reject_duplicates;
 
 use crate::backend::BackendKind;
-use crate::benchmark::RunPlan;
+use crate::benchmark::{RunPlan, noise_seed};
 use crate::config::BenchmarkConfig;
 use crate::crowd::PedestrianMode;
 use crate::driver::Outcome;
-use crate::scenario::Level;
+use crate::driver::record::EpisodeRecording;
+use crate::episode::{Episode, Recording};
+use crate::scenario::{Level, Scene, generate};
+use crate::viewer::write_recording;
 
 /// The benchmark config and the episodes to run.
 #[derive(Debug, Clone, Args)]
@@ -131,6 +136,30 @@ pub struct RecordArgs {
     pub viewer: bool,
 }
 
+impl RecordArgs {
+    /// A runner's `--record`: for each `(file name, variant)` of `variants`, in order,
+    /// `record(variant, stride)` runs the variant's episode with a step recorder that keeps
+    /// every `stride`-th rollout (`--record-stride`), and the recording is written to
+    /// `out/NAME`, with `--viewer` its page beside it ([`write_recording`]). Returns the files
+    /// written.
+    pub fn write_each<V, E>(
+        &self,
+        out: &Path,
+        variants: impl IntoIterator<Item = (String, V)>,
+        mut record: impl FnMut(V, usize) -> Result<EpisodeRecording, E>,
+    ) -> Result<Vec<PathBuf>, Box<dyn Error>>
+    where
+        Box<dyn Error>: From<E>,
+    {
+        let mut files = Vec::new();
+        for (name, variant) in variants {
+            let recording = record(variant, self.record_stride.get())?;
+            files.extend(write_recording(&out.join(name), &recording, self.viewer)?);
+        }
+        Ok(files)
+    }
+}
+
 /// One episode of a run to record step by step (`--record LEVEL:SEED:REPEAT`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct RecordTarget {
@@ -153,6 +182,29 @@ impl RecordTarget {
             self.seed,
             self.repeat
         )
+    }
+
+    /// A scene runner's `--record` of this episode: for each `(label, variant)` of
+    /// `variants`, `run(variant, scene, noise_seed, recording)` runs the variant on the
+    /// target's scene with its noise seed ([`noise_seed`]) and `recording` (every step), and
+    /// the recording goes to `out` as [`RecordTarget::file_name`] ([`RecordArgs::write_each`]).
+    pub fn record<V, E>(
+        &self,
+        args: &RecordArgs,
+        out: &Path,
+        variants: impl IntoIterator<Item = (String, V)>,
+        mut run: impl FnMut(V, &Scene, u64, Recording) -> Result<Episode, E>,
+    ) -> Result<Vec<PathBuf>, Box<dyn Error>>
+    where
+        Box<dyn Error>: From<E>,
+    {
+        let scene = generate(self.level, self.seed);
+        let seed = noise_seed(self.seed, self.repeat);
+        let named = variants.into_iter().map(|(label, v)| (self.file_name(&label), v));
+        args.write_each(out, named, |variant, stride| {
+            let episode = run(variant, &scene, seed, Recording::every_step(stride))?;
+            Ok::<_, E>(episode.recording.expect("recorded every step"))
+        })
     }
 }
 

@@ -17,8 +17,8 @@ use mppi_social::ablation::{
 };
 use mppi_social::backend::Backends;
 use mppi_social::benchmark::{EpisodeRecord, Hooks, RunPlan, noise_seed};
-use mppi_social::cli::RunArgs;
-use mppi_social::config::BenchmarkConfig;
+use mppi_social::cli::{RecordArgs, RecordTarget, RunArgs};
+use mppi_social::config::{BenchmarkConfig, MethodConfig};
 use mppi_social::driver::Outcome;
 use mppi_social::episode::{Recording, run_episode};
 use mppi_social::merge::{MergeArgs, print_merged};
@@ -64,10 +64,17 @@ struct Args {
     /// Skip the figures.
     #[arg(long)]
     no_figures: bool,
+    /// Record every step of one episode per row and mode as JSON
+    /// (`record_ROW_MODE_LEVEL_SEED_REPEAT.json` in --out; format: docs/episode-metrics.md),
+    /// e.g. `--record hard:3:0`.
+    #[arg(long, value_name = "LEVEL:SEED:REPEAT")]
+    record: Option<RecordTarget>,
+    #[command(flatten)]
+    recorded: RecordArgs,
     /// Run only part INDEX (from 0) of COUNT contiguous parts of the scene seeds, e.g. `0/4`,
     /// and write its episodes to `shard-INDEX-of-COUNT.toml` in --out for `ablation merge`
-    /// (no tables or figures).
-    #[arg(long, value_name = "INDEX/COUNT")]
+    /// (no tables, figures or recordings).
+    #[arg(long, value_name = "INDEX/COUNT", conflicts_with = "record")]
     shard: Option<Shard>,
 }
 
@@ -139,6 +146,9 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
             .collect();
         files.extend(figures(&args, &presets, &first_mode, &backends)?);
     }
+    if let Some(target) = args.record {
+        files.extend(record(&args, target, &parts, &backends)?);
+    }
     println!("{total} episodes in {wall:.1} s wall time.");
     for f in files {
         println!("wrote {}", f.display());
@@ -168,6 +178,25 @@ fn write_tables(out: &Path, plan: &RunPlan, parts: &[StudyPart]) -> Result<Vec<P
     }
     files.push(write(out, "ablation.json", &serde_json::to_string_pretty(&all_rows)?)?);
     Ok(files)
+}
+
+/// Every row's run of `target` under every mode, recorded step by step into --out.
+fn record<'a>(
+    args: &Args,
+    target: RecordTarget,
+    parts: &'a [StudyPart],
+    backends: &Backends,
+) -> Result<Vec<PathBuf>, Box<dyn std::error::Error>> {
+    let labelled = parts.iter().flat_map(|p| {
+        let row = |method: &'a MethodConfig| (format!("{}_{}", method.name, p.mode.label()), (&p.config, method));
+        p.config.methods.iter().map(row)
+    });
+    target.record(
+        &args.recorded,
+        &args.out,
+        labelled,
+        |(config, method), scene, seed, recording| run_episode(config, method, scene, seed, backends.make(), recording),
+    )
 }
 
 /// Traces and planning snapshots of the two compared rows on one scene, under the first mode.
