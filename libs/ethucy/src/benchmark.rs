@@ -8,7 +8,7 @@ use mppi_safety_filter::benchmark::EpisodeFilter;
 use mppi_social::benchmark::{Hooks, OutcomeStats, noise_seed};
 use mppi_social::driver::{CommandFilter, EpisodeError, NoFilter, StepSink};
 use mppi_social::driver::{EpisodeResult, Outcome};
-use mppi_social::stats::{mean, wilson_interval};
+use mppi_social::stats::mean;
 use serde::{Deserialize, Serialize};
 
 use crate::Dataset;
@@ -128,15 +128,10 @@ pub struct ReplaySummary {
     pub kind: ScenarioKind,
     /// Method label.
     pub method: String,
-    /// Rates, path lengths, centre distances, planning times (social-nav's statistics).
+    /// Rates with Wilson intervals, path lengths, centre distances, planning times
+    /// (social-nav's statistics).
     #[serde(flatten)]
     pub stats: OutcomeStats,
-    /// Wilson 95 % interval of the success rate.
-    pub success_rate_ci95: [f64; 2],
-    /// Wilson 95 % interval of the collision rate.
-    pub collision_rate_ci95: [f64; 2],
-    /// Wilson 95 % interval of the timeout rate.
-    pub timeout_rate_ci95: [f64; 2],
     /// Mean time to goal over successes (s).
     pub time_to_goal_mean: Option<f64>,
     /// Mean path length ratio over successes.
@@ -202,7 +197,6 @@ pub fn summarize(records: &[ReplayRecord]) -> Vec<ReplaySummary> {
 fn summary_of(file: &str, kind: ScenarioKind, method: &str, group: &[&ReplayResult]) -> ReplaySummary {
     let episodes: Vec<&EpisodeResult> = group.iter().map(|r| &r.episode).collect();
     let n = group.len();
-    let interval = |o: Outcome| wilson_interval(OutcomeStats::count(&episodes, o), n);
     let all = |f: fn(&ReplayResult) -> f64| mean(&group.iter().map(|r| f(r)).collect::<Vec<_>>());
     let successes: Vec<&&ReplayResult> = group.iter().filter(|r| r.episode.outcome == Outcome::Success).collect();
     let finite_clearances: Vec<f64> = group
@@ -216,10 +210,7 @@ fn summary_of(file: &str, kind: ScenarioKind, method: &str, group: &[&ReplayResu
         file: file.into(),
         kind,
         method: method.into(),
-        stats: OutcomeStats::of(&episodes),
-        success_rate_ci95: interval(Outcome::Success),
-        collision_rate_ci95: interval(Outcome::Collision),
-        timeout_rate_ci95: interval(Outcome::Timeout),
+        stats: OutcomeStats::wilson(&episodes, true),
         time_to_goal_mean: mean_of(&successes.iter().filter_map(|r| r.time_to_goal).collect::<Vec<_>>()),
         path_ratio_success_mean: mean_of(&successes.iter().map(|r| r.path_ratio).collect::<Vec<_>>()),
         min_clearance_mean: mean_of(&finite_clearances),

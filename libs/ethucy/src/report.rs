@@ -7,8 +7,8 @@ use mppi_social::driver::metrics::FairStats;
 
 use crate::benchmark::ReplaySummary;
 
-fn rate(x: f64, ci: [f64; 2]) -> String {
-    format!("{} {}", pct(x), pct_interval(ci))
+fn rate(x: f64, ci: Option<[f64; 2]>) -> String {
+    format!("{} {}", pct(x), ci.map_or("-".into(), pct_interval))
 }
 
 fn opt(x: Option<f64>, digits: usize) -> String {
@@ -36,11 +36,11 @@ pub fn replay_table(summaries: &[ReplaySummary]) -> String {
             x.kind.as_str(),
             x.method,
             st.episodes,
-            rate(st.success_rate, x.success_rate_ci95),
-            rate(st.collision_rate, x.collision_rate_ci95),
+            rate(st.success_rate, Some(st.success_rate_ci95)),
+            rate(st.collision_rate, Some(st.collision_rate_ci95)),
             x.collisions_robot_slow,
             x.collisions_just_seen,
-            rate(st.timeout_rate, x.timeout_rate_ci95),
+            rate(st.timeout_rate, st.timeout_rate_ci95),
             opt(x.time_to_goal_mean, 1),
             opt(x.path_ratio_success_mean, 2),
             x.min_clearance_mean.map_or("none".into(), |v| format!("{v:.2}")),

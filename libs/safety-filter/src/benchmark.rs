@@ -6,7 +6,7 @@ use std::io;
 use std::path::{Path, PathBuf};
 
 use mppi::Backend;
-use mppi_harness::output::{pct, write};
+use mppi_harness::output::{pct, pct_interval, write};
 use mppi_harness::sweep::run_parallel;
 use mppi_social::backend::Backends;
 use mppi_social::benchmark::{Hooks, OutcomeStats, RunPlan, noise_seed, scenes};
@@ -289,13 +289,10 @@ pub struct Summary {
     pub variant: String,
     /// Level.
     pub level: Level,
-    /// Rates, path lengths, distances, timings (planning time includes the filter).
+    /// Rates with Wilson intervals (no timeout interval), path lengths, distances, timings
+    /// (planning time includes the filter).
     #[serde(flatten)]
     pub stats: OutcomeStats,
-    /// Wilson 95 % interval of the success rate.
-    pub success_rate_ci95: [f64; 2],
-    /// Wilson 95 % interval of the collision rate.
-    pub collision_rate_ci95: [f64; 2],
     /// Filtered variants: share of steps whose command the filter changed.
     pub changed_share: Option<f64>,
     /// Filtered variants: steps with an active slack.
@@ -336,7 +333,6 @@ pub fn summarize(plan: &RunPlan, variants: &[Variant], records: &[Record]) -> Ve
 
 fn summary_of(variant: &str, level: Level, rs: &[&Record]) -> Summary {
     let results: Vec<&EpisodeResult> = rs.iter().map(|r| &r.result).collect();
-    let wilson = |o: Outcome| stats::wilson_interval(OutcomeStats::count(&results, o), results.len());
     let fs: Vec<&FilterStats> = rs.iter().filter_map(|r| r.filter.as_ref()).collect();
     let filtered = !fs.is_empty();
     let qp: Vec<f64> = fs.iter().flat_map(|f| f.qp_us.iter().copied()).collect();
@@ -345,9 +341,7 @@ fn summary_of(variant: &str, level: Level, rs: &[&Record]) -> Summary {
     Summary {
         variant: variant.into(),
         level,
-        stats: OutcomeStats::of(&results),
-        success_rate_ci95: wilson(Outcome::Success),
-        collision_rate_ci95: wilson(Outcome::Collision),
+        stats: OutcomeStats::wilson(&results, false),
         changed_share: filtered.then(|| sum(|f| f.changed) as f64 / filter_steps.max(1) as f64),
         slack_steps: filtered.then(|| sum(|f| f.slack_steps)),
         slack_episodes: filtered.then(|| fs.iter().filter(|f| f.slack_steps > 0).count()),
@@ -376,16 +370,15 @@ pub fn markdown_table(summaries: &[Summary]) -> String {
     .expect("writing to a String");
     let opt = |v: Option<String>| v.unwrap_or_else(|| "-".into());
     for x in summaries {
-        let ci = |c: [f64; 2]| format!("[{}, {}]", pct(c[0]), pct(c[1]));
         writeln!(
             s,
             "| {} | {} | {} {} | {} {} | {} | {:.2} / {:.2} | {} | {} | {} | {} | {} | {} | {:.2} | {} |",
             x.variant,
             x.level,
             pct(x.stats.success_rate),
-            ci(x.success_rate_ci95),
+            pct_interval(x.stats.success_rate_ci95),
             pct(x.stats.collision_rate),
-            ci(x.collision_rate_ci95),
+            pct_interval(x.stats.collision_rate_ci95),
             pct(x.stats.timeout_rate),
             x.stats.min_distance_mean,
             x.stats.min_distance_min,

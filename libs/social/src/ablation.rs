@@ -375,11 +375,11 @@ pub fn markdown(rows: &[AblationRow]) -> String {
             x.method,
             x.level,
             pct(x.stats.success_rate),
-            pct_interval(x.success_rate_ci95),
+            pct_interval(x.stats.success_rate_ci95),
             pct(x.stats.collision_rate),
-            pct_interval(x.collision_rate_ci95),
+            pct_interval(x.stats.collision_rate_ci95),
             pct(x.stats.timeout_rate),
-            pct_interval(x.timeout_rate_ci95),
+            x.stats.timeout_rate_ci95.map_or("-".into(), pct_interval),
             x.stats
                 .path_length_success_mean
                 .map_or("-".into(), |v| format!("{v:.2}")),

@@ -145,7 +145,9 @@ pub fn run_benchmark(
     })
 }
 
-/// Outcome statistics of a group of episodes (one method and level, or any other grouping).
+/// Outcome statistics of a group of episodes (one method and level, or any other grouping)
+/// with the 95 % intervals of its rates: what every runner's summary reports of its episodes
+/// (social-nav's [`Summary`], the safety filter's and the replay's, each flattening it).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct OutcomeStats {
     /// Episodes in the group.
@@ -176,11 +178,27 @@ pub struct OutcomeStats {
     pub yaw_rate_change_mean: f64,
     /// The fair collision and comfort metrics beside the raw rates.
     pub fair: FairStats,
+    /// 95 % interval of the success rate.
+    pub success_rate_ci95: [f64; 2],
+    /// 95 % interval of the collision rate.
+    pub collision_rate_ci95: [f64; 2],
+    /// 95 % interval of the timeout rate; absent from the summaries that leave it out (the
+    /// safety filter's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub timeout_rate_ci95: Option<[f64; 2]>,
 }
 
 impl OutcomeStats {
-    /// Statistics of `results` (at least one).
-    pub fn of(results: &[&EpisodeResult]) -> Self {
+    /// Statistics of `results` (at least one) with Wilson score intervals over the episodes,
+    /// the timeout rate's only `with_timeout`.
+    pub fn wilson(results: &[&EpisodeResult], with_timeout: bool) -> Self {
+        let interval = |o: Outcome| stats::wilson_interval(Self::count(results, o), results.len());
+        Self::of(results, interval, with_timeout)
+    }
+
+    /// Statistics of `results` (at least one) with `interval(outcome)` as each rate's 95 %
+    /// interval, the timeout rate's only `with_timeout`.
+    pub fn of(results: &[&EpisodeResult], interval: impl Fn(Outcome) -> [f64; 2], with_timeout: bool) -> Self {
         let n = results.len();
         let rate = |o: Outcome| Self::count(results, o) as f64 / n as f64;
         let paths: Vec<f64> = results.iter().map(|r| r.path_length).collect();
@@ -206,6 +224,9 @@ impl OutcomeStats {
             failed_solves: results.iter().map(|r| r.failed_solves).sum(),
             yaw_rate_change_mean: results.iter().map(|r| r.yaw_rate_change).sum::<f64>() / n as f64,
             fair: FairStats::of(results),
+            success_rate_ci95: interval(Outcome::Success),
+            collision_rate_ci95: interval(Outcome::Collision),
+            timeout_rate_ci95: with_timeout.then(|| interval(Outcome::Timeout)),
         }
     }
 
@@ -224,15 +245,10 @@ pub struct Summary {
     pub level: Level,
     /// Noise seeds per scene.
     pub noise_seeds: u32,
-    /// Rates, path lengths, distances, timings.
+    /// Rates with their intervals (Student t over the noise seeds' rates with two or more,
+    /// else Wilson over the episodes), path lengths, distances, timings.
     #[serde(flatten)]
     pub stats: OutcomeStats,
-    /// 95 % interval of the success rate.
-    pub success_rate_ci95: [f64; 2],
-    /// 95 % interval of the collision rate.
-    pub collision_rate_ci95: [f64; 2],
-    /// 95 % interval of the timeout rate.
-    pub timeout_rate_ci95: [f64; 2],
     /// How the intervals were computed.
     pub interval_method: &'static str,
     /// The paper's published row, where there is one.
@@ -275,10 +291,7 @@ fn summary_of(method: &str, level: Level, noise_seeds: u32, rs: &[&EpisodeRecord
         method: method.into(),
         level,
         noise_seeds,
-        stats: OutcomeStats::of(&results),
-        success_rate_ci95: interval(Outcome::Success),
-        collision_rate_ci95: interval(Outcome::Collision),
-        timeout_rate_ci95: interval(Outcome::Timeout),
+        stats: OutcomeStats::of(&results, interval, true),
         interval_method: if noise_seeds >= 2 {
             "student t over noise seeds"
         } else {

@@ -63,7 +63,12 @@ fn summaries_are_consistent_and_runs_repeat_exactly() {
             "{s:?}"
         );
         assert_eq!(s.stats.episodes, 4);
-        for ci in [s.success_rate_ci95, s.collision_rate_ci95, s.timeout_rate_ci95] {
+        let st = &s.stats;
+        for ci in [
+            st.success_rate_ci95,
+            st.collision_rate_ci95,
+            st.timeout_rate_ci95.unwrap(),
+        ] {
             assert!(0.0 <= ci[0] && ci[0] <= ci[1] && ci[1] <= 1.0, "{ci:?}");
         }
         assert!(s.paper.is_some());
