@@ -20,7 +20,9 @@ use mppi_social::config::BenchmarkConfig;
 use mppi_social::crowd::{CrowdConfig, PedestrianMode};
 use mppi_social::driver::Outcome;
 use mppi_social::driver::passive::SetVerdict;
-use mppi_social::driver::{CommandFilter, NoFilter, PassiveSafetyConfig, Planned, Sighting, StepSink, World};
+use mppi_social::driver::{
+    CommandFilter, NoFilter, PassiveSafetyConfig, PedestrianState, Planned, Sighting, StepSink, World,
+};
 
 const CV: ConstantVelocity = ConstantVelocity { window: 1 };
 
@@ -181,9 +183,7 @@ fn a_sighting_is_the_last_annotation_with_its_age() {
         world.observe(step, now, &[(now + 0.1) as f32], &mut agents).unwrap();
         world.sightings(&mut seen);
         let Sighting {
-            id,
-            position,
-            velocity,
+            state: PedestrianState { id, position, velocity },
             age: got,
         } = seen[0];
         assert_eq!((seen.len(), id), (1, 0));

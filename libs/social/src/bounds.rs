@@ -130,7 +130,7 @@ pub fn scene_bounds(
 
 /// The velocity estimated for pedestrian `id`, if observed.
 fn estimate(sightings: &[Sighting], id: usize) -> Option<[f64; 2]> {
-    sightings.iter().find(|s| s.id == id).map(|s| s.velocity)
+    sightings.iter().find(|s| s.state.id == id).map(|s| s.state.velocity)
 }
 
 /// The stand-in robot after one step of `dt` towards `goal` at [`STAND_IN_SPEED`], stopping

@@ -64,7 +64,8 @@ pub fn plan_residuals(
                         one.truth.predicted(w.step, i, &predicted);
                     }
                     for s in w.sightings {
-                        one.observed.observed(w.step, s.id, s.position.map(|v| v as f32));
+                        one.observed
+                            .observed(w.step, s.state.id, s.state.position.map(|v| v as f32));
                     }
                     for p in w.pedestrians {
                         one.truth.observed(w.step, p.id, p.position.map(|v| v as f32));

@@ -13,7 +13,7 @@ use mppi::{AgentPredictions, AgentState};
 use mppi_predictors::{Calibrated, Calibration, MotionModel, Oracle, PredictError, Predictor, PredictorSpec, Track};
 use serde::{Deserialize, Serialize};
 
-use crate::driver::Sighting;
+use crate::driver::{PedestrianState, Sighting};
 
 /// Separates the observation noise from the planner's noise of the same seed.
 pub const OBSERVATION_STREAM: u64 = 0x6f62_7365_7276_6500;
@@ -215,10 +215,9 @@ pub fn mode_sightings(
 ) -> impl Iterator<Item = Sighting> + '_ {
     (0..view.modes()).map(move |m| {
         let v = view.at_mode(i, m, 0).velocity;
+        let velocity = [f64::from(v[0]), f64::from(v[1])];
         Sighting {
-            id,
-            position,
-            velocity: [f64::from(v[0]), f64::from(v[1])],
+            state: PedestrianState { id, position, velocity },
             age,
         }
     })
@@ -290,9 +289,7 @@ impl Observer {
             Source::Oracle(_) => out.extend(self.models.iter().enumerate().map(|(id, m)| {
                 let (position, velocity) = m.state_at(now);
                 Sighting {
-                    id,
-                    position,
-                    velocity,
+                    state: PedestrianState { id, position, velocity },
                     age: 0.0,
                 }
             })),
@@ -454,8 +451,11 @@ mod tests {
         oracle.fill(2, 0.2, &[0.3], &mut agents).unwrap();
         oracle.sightings(0.2, &mut seen);
         assert_eq!(seen.len(), 1);
-        assert_eq!((seen[0].id, seen[0].age, seen[0].velocity), (0, 0.0, [0.5, -1.0]));
-        assert!((seen[0].position[0] - 1.1).abs() < 1e-12 && (seen[0].position[1] - 1.8).abs() < 1e-12);
+        assert_eq!(
+            (seen[0].state.id, seen[0].age, seen[0].state.velocity),
+            (0, 0.0, [0.5, -1.0])
+        );
+        assert!((seen[0].state.position[0] - 1.1).abs() < 1e-12 && (seen[0].state.position[1] - 1.8).abs() < 1e-12);
         // Observed: the noisy position of this step and the predictor's velocity.
         let perception = Perception {
             predictor: Some(Box::new(ConstantVelocity { window: 2 })),
@@ -471,9 +471,9 @@ mod tests {
             unreachable!("a predictor observes")
         };
         let last = positions[0].last().unwrap();
-        assert_eq!(seen[0].position, [f64::from(last[0]), f64::from(last[1])]);
+        assert_eq!(seen[0].state.position, [f64::from(last[0]), f64::from(last[1])]);
         let v = agents.current()[0].velocity;
-        assert_eq!(seen[0].velocity, [f64::from(v[0]), f64::from(v[1])]);
+        assert_eq!(seen[0].state.velocity, [f64::from(v[0]), f64::from(v[1])]);
         assert!(seen[0].age.abs() < 1e-6, "{:?}", seen[0]);
     }
 
@@ -495,10 +495,13 @@ mod tests {
         // Observed now, so every mode's velocity now is the estimate's: the walker's.
         for s in &seen {
             assert!(
-                (s.velocity[0] - 0.5).abs() < 1e-4 && (s.velocity[1] + 1.0).abs() < 1e-4,
+                (s.state.velocity[0] - 0.5).abs() < 1e-4 && (s.state.velocity[1] + 1.0).abs() < 1e-4,
                 "{s:?}"
             );
-            assert_eq!((s.id, s.position), (seen[0].id, seen[0].position));
+            assert_eq!(
+                (s.state.id, s.state.position),
+                (seen[0].state.id, seen[0].state.position)
+            );
         }
         // The current state and mode 0 are the constant-velocity prediction; the stopping
         // mode lags behind it.

@@ -105,10 +105,9 @@ impl World for Walkers {
                 Seen::Hidden => return None,
                 Seen::Misplaced(p) => p,
             };
+            let velocity = w.velocity;
             Some(Sighting {
-                id,
-                position,
-                velocity: w.velocity,
+                state: PedestrianState { id, position, velocity },
                 age: self.now - self.observed_at,
             })
         }));

@@ -39,7 +39,9 @@ pub use passive::{PassiveSafety, PassiveSafetyConfig, Sighting};
 use crate::adaptive::{ScaledTerm, adapt};
 use crate::config::{BenchmarkConfig, MethodConfig};
 
-/// A pedestrian's true state at some time.
+/// A pedestrian at an instant: the one type of every world, crowd and recording. A world's
+/// [`World::pedestrians`] are the true states; a [`Sighting`] holds one as the planner last
+/// saw it (observed position, estimated velocity).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PedestrianState {
     /// The world's id of the pedestrian.

@@ -22,17 +22,18 @@
 use mppi::error::{ConfigError, ensure, ensure_non_negative, ensure_positive};
 use serde::{Deserialize, Serialize};
 
+use super::PedestrianState;
 use super::reach::{AccelerationBounds, GrowingDisc, acceleration_reach, fastest_safe_speed, speed_reach};
 
-/// The last observation of one pedestrian in the planner's view, as a world reports it.
+/// The last observation of one pedestrian in the planner's view, as a world reports it: the
+/// pedestrian as seen then (the observed position, the velocity estimated at the
+/// observation) and how long ago.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Sighting {
-    /// The world's id of the pedestrian.
-    pub id: usize,
-    /// The observed position (m).
-    pub position: [f64; 2],
-    /// The estimated velocity at the observation (m/s).
-    pub velocity: [f64; 2],
+    /// The pedestrian at the observation: the world's id, the observed position (m) and the
+    /// estimated velocity (m/s).
+    #[serde(flatten)]
+    pub state: PedestrianState,
     /// How long before the step's start the observation was taken (s, at least 0).
     pub age: f64,
 }
@@ -194,16 +195,16 @@ impl PassiveSafety {
         self.sets.clear();
         for s in sightings {
             let age = s.age.max(0.0);
-            self.ids.push(s.id);
+            self.ids.push(s.state.id);
             self.sets.push(match c.reach {
-                ReachModel::Speed => speed_reach(s.position, age, c.max_speed, self.margin),
+                ReachModel::Speed => speed_reach(s.state.position, age, c.max_speed, self.margin),
                 ReachModel::Acceleration => {
                     let bounds = AccelerationBounds {
                         max_acceleration: c.max_acceleration,
                         velocity_error: c.velocity_error,
                         margin: self.margin,
                     };
-                    acceleration_reach(s.position, s.velocity, age, dt, bounds)
+                    acceleration_reach(s.state.position, s.state.velocity, age, dt, bounds)
                 }
             });
         }
@@ -242,9 +243,7 @@ mod tests {
 
     fn seen(id: usize, position: [f64; 2], velocity: [f64; 2], age: f64) -> Sighting {
         Sighting {
-            id,
-            position,
-            velocity,
+            state: PedestrianState { id, position, velocity },
             age,
         }
     }
