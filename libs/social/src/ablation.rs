@@ -19,6 +19,7 @@ use crate::config::BenchmarkConfig;
 use crate::crowd::PedestrianMode;
 use crate::driver::EpisodeError;
 use crate::driver::metrics::FairStats;
+use crate::merge::Merge;
 use crate::shard::{Shard, ShardFile, ShardOutput, Sourced, check_parts};
 use mppi_harness::output::{pct, pct_interval};
 
@@ -312,6 +313,14 @@ impl ShardFile for AblationShardOutput {
     }
 }
 
+impl Merge for AblationShardOutput {
+    type Merged = (RunPlan, Vec<StudyPart>);
+
+    fn merge(outputs: &[Sourced<Self>]) -> Result<Self::Merged, String> {
+        merge(outputs)
+    }
+}
+
 /// The outputs of every shard of one study as that study's plan and parts, each part's
 /// episodes in the order one run gives them. Fails, naming the shard's file (and the part and
 /// record), when the outputs come from different studies or runs, when a shard is missing or
@@ -373,11 +382,11 @@ pub fn markdown(rows: &[AblationRow]) -> String {
             x.method,
             x.level,
             pct(x.stats.success_rate),
-            pct_interval(x.success_rate_ci95),
+            pct_interval(x.stats.success_rate_ci95),
             pct(x.stats.collision_rate),
-            pct_interval(x.collision_rate_ci95),
+            pct_interval(x.stats.collision_rate_ci95),
             pct(x.stats.timeout_rate),
-            pct_interval(x.timeout_rate_ci95),
+            x.stats.timeout_rate_ci95.map_or("-".into(), pct_interval),
             x.stats
                 .path_length_success_mean
                 .map_or("-".into(), |v| format!("{v:.2}")),

@@ -11,14 +11,15 @@ use mppi_harness::exit::{self, Exit, UsageError};
 use mppi_harness::output::write;
 use mppi_harness::progress::progress_bar;
 use mppi_social::ablation::{
-    AblationShardOutput, StudyPart, compared_presets, load_presets, markdown, merge, run_study, select_rows,
-    study_config,
+    AblationShardOutput, StudyPart, compared_presets, load_presets, markdown, run_study, select_rows, study_config,
 };
 use mppi_social::backend::Backends;
 use mppi_social::benchmark::{EpisodeRecord, Hooks, RunPlan, noise_seed};
-use mppi_social::config::BenchmarkConfig;
+use mppi_social::cli::{RecordArgs, RecordTarget};
+use mppi_social::config::{BenchmarkConfig, MethodConfig};
 use mppi_social::driver::Outcome;
 use mppi_social::episode::{Recording, run_episode};
+use mppi_social::merge::{MergeArgs, print_merged};
 use mppi_social::output;
 use mppi_social::scenario::{Level, generate};
 use mppi_social::shard::{Shard, ShardFile};
@@ -53,6 +54,13 @@ struct Args {
     /// Skip the figures.
     #[arg(long)]
     no_figures: bool,
+    /// Record every step of one episode per row and mode as JSON
+    /// (`record_ROW_MODE_LEVEL_SEED_REPEAT.json` in --out; format: docs/episode-metrics.md),
+    /// e.g. `--record hard:3:0`.
+    #[arg(long, value_name = "LEVEL:SEED:REPEAT", conflicts_with = "shard")]
+    record: Option<RecordTarget>,
+    #[command(flatten)]
+    recorded: RecordArgs,
 }
 
 #[derive(Debug, Subcommand)]
@@ -60,14 +68,8 @@ enum Command {
     /// Merge the shard files of one study (`--shard`) into the files one run over all its
     /// seeds writes (the tables, ablation.json, `episodes_<mode>.csv`; no figures), the same
     /// except the timings.
-    Merge {
-        /// The shard files, every shard of the study once, in any order.
-        #[arg(required = true)]
-        files: Vec<PathBuf>,
-        /// Output folder.
-        #[arg(long, default_value = "results/ablation")]
-        out: PathBuf,
-    },
+    #[command(mut_arg("out", |a| a.default_value("results/ablation")))]
+    Merge(MergeArgs),
 }
 
 fn main() -> ExitCode {
@@ -75,16 +77,10 @@ fn main() -> ExitCode {
 }
 
 fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
-    if let Some(Command::Merge { files, out }) = &args.command {
-        let outputs = files
-            .iter()
-            .map(|f| AblationShardOutput::load(f))
-            .collect::<Result<Vec<_>, _>>()?;
-        let (plan, parts) = merge(&outputs)?;
-        let written = write_tables(out, &plan, &parts)?;
-        let episodes: usize = parts.iter().map(|p| p.records.len()).sum();
-        println!("{episodes} episodes from {} shards.", outputs.len());
-        written.iter().for_each(|f| println!("wrote {}", f.display()));
+    if let Some(Command::Merge(merge)) = &args.command {
+        let ((plan, parts), shards) = merge.merge::<AblationShardOutput>()?;
+        let written = write_tables(&merge.out, &plan, &parts)?;
+        print_merged(parts.iter().map(|p| p.records.len()).sum(), shards, &written);
         return Ok(());
     }
     let study = &args.study;
@@ -129,6 +125,9 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
             .collect();
         files.extend(figures(&args, &presets, &first_mode, &backends)?);
     }
+    if let Some(target) = args.record {
+        files.extend(record(&args, target, &parts, &backends)?);
+    }
     println!("{total} episodes in {wall:.1} s wall time.");
     for f in files {
         println!("wrote {}", f.display());
@@ -158,6 +157,25 @@ fn write_tables(out: &Path, plan: &RunPlan, parts: &[StudyPart]) -> Result<Vec<P
     }
     files.push(write(out, "ablation.json", &serde_json::to_string_pretty(&all_rows)?)?);
     Ok(files)
+}
+
+/// Every row's run of `target` under every mode, recorded step by step into --out.
+fn record<'a>(
+    args: &Args,
+    target: RecordTarget,
+    parts: &'a [StudyPart],
+    backends: &Backends,
+) -> Result<Vec<PathBuf>, Box<dyn std::error::Error>> {
+    let labelled = parts.iter().flat_map(|p| {
+        let row = |method: &'a MethodConfig| (format!("{}_{}", method.name, p.mode.label()), (&p.config, method));
+        p.config.methods.iter().map(row)
+    });
+    target.record(
+        &args.recorded,
+        &args.out,
+        labelled,
+        |(config, method), scene, seed, recording| run_episode(config, method, scene, seed, backends.make(), recording),
+    )
 }
 
 /// Traces and planning snapshots of the two compared rows on one scene, under the first mode.
