@@ -65,20 +65,20 @@ pub fn shard_files<T: ShardFile>(shards: &[Bound<'_, PyAny>]) -> PyResult<Vec<So
 #[pyfunction]
 #[pyo3(
     signature = (**options),
-    text_signature = "(*, config=None, seeds=100, first_seed=0, levels=['easy', 'medium', 'hard'], noise_seeds=1, threads=0, pedestrians=None, backend='cpu', shard=None)"
+    text_signature = "(*, config=None, seeds=100, first_seed=0, levels=['easy', 'medium', 'hard'], noise_seeds=1, threads=0, pedestrians=None, shard=None, backend='cpu')"
 )]
 pub fn run_benchmark<'py>(py: Python<'py>, options: Option<&Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyDict>> {
     let args: RunArgs = crate::options::read(&[], options)?;
     let config = args.benchmark_config().map_err(crate::errors::config)?;
     let whole = args.plan().map_err(PyValueError::new_err)?;
-    let plan = Shard::part(args.shard, &whole);
+    let plan = Shard::part(args.sweep.shard, &whole);
     let backends = Backends::open(args.backend).map_err(crate::errors::config)?;
     let records = interruptible(py, "run_benchmark", |hooks| {
         benchmark::run_benchmark(&config, &plan, &backends, args.sweep.threads, hooks)
     })?
     .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     let out = results(py, &config, &plan, &records)?;
-    if let Some(shard) = args.shard {
+    if let Some(shard) = args.sweep.shard {
         out.set_item(
             "shard_file",
             ShardOutput::new(&config, &whole, shard, records).to_toml(),

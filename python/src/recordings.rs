@@ -128,7 +128,7 @@ fn replay_results<'py>(
 #[pyfunction]
 #[pyo3(
     signature = (data, **options),
-    text_signature = "(data, *, frame_step=0.4, windows=100, kinds=['crossing', 'along'], methods=['vanilla@paper', 'pgif@paper', 'pgif@library-default'], configs=[], steps_per_metre=14.285714285714286, cv_window=1, hypotheses=False, history=8, filter=False, filter_config=None, split=None, shard=None, threads=0, pedestrians=None)"
+    text_signature = "(data, *, frame_step=0.4, windows=100, kinds=['crossing', 'along'], methods=['vanilla@paper', 'pgif@paper', 'pgif@library-default'], configs=[], steps_per_metre=14.285714285714286, cv_window=1, hypotheses=False, history=8, filter=False, filter_config=None, split=None, threads=0, pedestrians=None, shard=None)"
 )]
 pub fn run_replay<'py>(
     py: Python<'py>,
@@ -137,7 +137,7 @@ pub fn run_replay<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let args: ReplayRun = crate::options::read(&[data], options)?;
     let options = args.options().map_err(crate::errors::config)?;
-    let (shard, threads) = (args.replay.shard, args.sweep.threads);
+    let (shard, threads) = (args.sweep.shard, args.sweep.threads);
     let setup = py.detach(|| ReplaySetup::new(options, &mut |_| {}).map_err(setup_error))?;
     let records = crate::interrupt::interruptible(py, "run_replay", |hooks| setup.run(shard, threads, hooks))?
         .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;

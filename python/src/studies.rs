@@ -42,7 +42,7 @@ fn study<'py>(py: Python<'py>, plan: &RunPlan, parts: &[StudyPart]) -> PyResult<
 #[pyfunction]
 #[pyo3(
     signature = (presets, **options),
-    text_signature = "(presets, *, config=None, seeds=100, first_seed=0, levels=['easy', 'medium', 'hard'], noise_seeds=1, threads=0, pedestrians=None, backend='cpu', shard=None, modes=['oracle', 'cv-0.05', 'cv-0.1'], rows=[])"
+    text_signature = "(presets, *, config=None, seeds=100, first_seed=0, levels=['easy', 'medium', 'hard'], noise_seeds=1, threads=0, pedestrians=None, shard=None, backend='cpu', modes=['oracle', 'cv-0.05', 'cv-0.1'], rows=[])"
 )]
 pub fn run_ablation<'py>(
     py: Python<'py>,
@@ -55,7 +55,7 @@ pub fn run_ablation<'py>(
     ablation::select_rows(&mut loaded, &args.rows, &args.presets).map_err(PyValueError::new_err)?;
     let paths: Vec<PathBuf> = loaded.into_iter().map(|(p, _)| p).collect();
     let run = &args.run;
-    let plan = Shard::part(run.shard, &whole);
+    let plan = Shard::part(run.sweep.shard, &whole);
     let backends = Backends::open(run.backend).map_err(crate::errors::config)?;
     let parts = interruptible(py, "run_ablation", |hooks| {
         ablation::run_study(
@@ -70,7 +70,7 @@ pub fn run_ablation<'py>(
     })?
     .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     let out = study(py, &plan, &parts)?;
-    if let Some(shard) = run.shard {
+    if let Some(shard) = run.sweep.shard {
         out.set_item("shard_file", AblationShardOutput::new(&whole, shard, parts).to_toml())?;
     }
     Ok(out)
@@ -108,7 +108,7 @@ fn filtered_results<'py>(
 #[pyfunction]
 #[pyo3(
     signature = (**options),
-    text_signature = "(*, config=None, seeds=100, first_seed=0, levels=['easy', 'medium', 'hard'], noise_seeds=1, threads=0, pedestrians=None, backend='cpu', shard=None, filter_config=None, filter={}, methods=['vanilla', 'pgif'], modes=['unfiltered', 'filtered'])"
+    text_signature = "(*, config=None, seeds=100, first_seed=0, levels=['easy', 'medium', 'hard'], noise_seeds=1, threads=0, pedestrians=None, shard=None, backend='cpu', filter_config=None, filter={}, methods=['vanilla', 'pgif'], modes=['unfiltered', 'filtered'])"
 )]
 pub fn run_safety_filter<'py>(py: Python<'py>, options: Option<&Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyDict>> {
     let args: FilterRunArgs = crate::options::read(&[], options)?;
@@ -117,7 +117,7 @@ pub fn run_safety_filter<'py>(py: Python<'py>, options: Option<&Bound<'py, PyDic
     let filter = args.filter().map_err(crate::errors::config)?;
     let whole = run.plan().map_err(PyValueError::new_err)?;
     let variants = args.variants().map_err(PyValueError::new_err)?;
-    let plan = Shard::part(run.shard, &whole);
+    let plan = Shard::part(run.sweep.shard, &whole);
     let backends = Backends::open(run.backend).map_err(crate::errors::config)?;
     let records = interruptible(py, "run_safety_filter", |hooks| {
         filtered::run_benchmark(&config, &filter, &plan, &variants, &backends, run.sweep.threads, hooks)
@@ -127,7 +127,7 @@ pub fn run_safety_filter<'py>(py: Python<'py>, options: Option<&Bound<'py, PyDic
         e => PyRuntimeError::new_err(e.to_string()),
     })?;
     let out = filtered_results(py, &plan, &variants, &records)?;
-    if let Some(shard) = run.shard {
+    if let Some(shard) = run.sweep.shard {
         let file = FilterShardOutput::new(&config, &filter, &whole, &variants, shard, records);
         out.set_item("shard_file", file.to_toml())?;
     }

@@ -222,15 +222,15 @@ fn calibration(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
 }
 
 fn replay(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
-    let r = &args.run.replay;
+    let sweep = &args.run.sweep;
     let setup = ReplaySetup::new(args.run.options()?, &mut |line| eprintln!("{line}"))?;
     if let Some(target) = &args.record {
         record(args, target, &setup)?;
     }
     let started = std::time::Instant::now();
-    let records = setup.run(r.shard, args.run.sweep.threads, Hooks::NONE)?;
+    let records = setup.run(sweep.shard, sweep.threads, Hooks::NONE)?;
     let wall_s = started.elapsed().as_secs_f64();
-    if let Some(shard) = r.shard {
+    if let Some(shard) = sweep.shard {
         let output = setup.shard_output(shard, records);
         let path = output.write(&args.out)?;
         println!(

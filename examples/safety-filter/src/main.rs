@@ -97,7 +97,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     }
     let whole = bench.run.plan().map_err(UsageError::new)?;
     let variants = bench.variants().map_err(UsageError::new)?;
-    let plan = Shard::part(bench.run.shard, &whole);
+    let plan = Shard::part(bench.run.sweep.shard, &whole);
     let total = plan.levels.len() * plan.seeds.len() * plan.noise_seeds as usize * variants.len();
     let bar = progress_bar(total);
     let backends = Backends::open(bench.run.backend)?;
@@ -114,7 +114,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     let summaries = summarize(&plan, &variants, &records);
-    if let Some(shard) = bench.run.shard {
+    if let Some(shard) = bench.run.sweep.shard {
         let output = FilterShardOutput::new(&config, &filter, &whole, &variants, shard, records);
         let path = output.write(&args.out)?;
         println!("{}", markdown_table(&summaries));

@@ -144,7 +144,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         return calibration(&args, config, &whole);
     }
     config.perception.calibration.for_world(CalibrationWorld::Paper)?;
-    let plan = Shard::part(args.run.shard, &whole);
+    let plan = Shard::part(args.run.sweep.shard, &whole);
     let total = plan.levels.len() * plan.seeds.len() * plan.noise_seeds as usize * config.methods.len();
     let bar = progress_bar(total);
     let backends = Backends::open(args.run.backend)?;
@@ -159,7 +159,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     let summaries = summarize(&config, &plan, &records);
-    if let Some(shard) = args.run.shard {
+    if let Some(shard) = args.run.sweep.shard {
         let path = ShardOutput::new(&config, &whole, shard, records).write(&args.out)?;
         println!("{}", output::markdown_table(&summaries));
         println!(

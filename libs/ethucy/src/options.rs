@@ -8,7 +8,6 @@ use clap::Args;
 use mppi::ConfigError;
 use mppi_safety_filter::options::load_filter_config;
 use mppi_social::cli::SweepArgs;
-use mppi_social::shard::Shard;
 use serde::{Deserialize, Serialize};
 
 use crate::scenarios::ScenarioKind;
@@ -88,12 +87,6 @@ pub struct ReplayArgs {
     /// `tuning` the first, `report` the second; windows across the midpoint are in neither).
     #[arg(long, value_enum)]
     pub split: Option<Split>,
-    /// Run only part INDEX (from 0) of COUNT contiguous parts of the windows, e.g. `0/4`, of
-    /// every scene and kind, and write its episodes to `shard-INDEX-of-COUNT.toml` in --out
-    /// for `ethucy merge` (no other files or recordings).
-    #[arg(long, value_name = "INDEX/COUNT")]
-    #[serde(with = "mppi_harness::text::option")]
-    pub shard: Option<Shard>,
 }
 
 impl Default for ReplayArgs {
@@ -111,7 +104,6 @@ impl Default for ReplayArgs {
             filter: false,
             filter_config: None,
             split: None,
-            shard: None,
         }
     }
 }
@@ -129,7 +121,7 @@ pub struct ReplayRun {
     #[command(flatten)]
     #[serde(flatten)]
     pub replay: ReplayArgs,
-    /// Its threads and pedestrians.
+    /// Its threads, pedestrians and shard.
     #[command(flatten)]
     #[serde(flatten)]
     pub sweep: SweepArgs,

@@ -46,19 +46,13 @@ pub struct RunArgs {
     /// 95 % intervals over them when >= 2.
     #[arg(long, default_value_t = 1)]
     pub noise_seeds: u32,
-    /// Threads and pedestrians.
+    /// Threads, pedestrians and shard.
     #[command(flatten)]
     #[serde(flatten)]
     pub sweep: SweepArgs,
     /// Backend of the rollouts: `cpu`, or `wgpu` (a build with `--features wgpu`).
     #[arg(long, value_enum, default_value_t = BackendKind::Cpu)]
     pub backend: BackendKind,
-    /// Run only part INDEX (from 0) of COUNT contiguous parts of the scene seeds, e.g. `0/4`,
-    /// and write its episodes to `shard-INDEX-of-COUNT.toml` in --out for the binary's `merge`
-    /// (no other files, figures or recordings).
-    #[arg(long, value_name = "INDEX/COUNT")]
-    #[serde(with = "mppi_harness::text::option")]
-    pub shard: Option<Shard>,
 }
 
 impl Default for RunArgs {
@@ -72,13 +66,12 @@ impl Default for RunArgs {
             noise_seeds: 1,
             sweep: SweepArgs::default(),
             backend: BackendKind::Cpu,
-            shard: None,
         }
     }
 }
 
-/// How a sweep of episodes runs: its worker threads and its pedestrians (the paper's scenes
-/// and the recordings' replay alike).
+/// How a sweep of episodes runs: its worker threads, its pedestrians and which part of it (the
+/// paper's scenes and the recordings' replay alike).
 #[derive(Debug, Clone, Default, PartialEq, Args, Serialize, Deserialize)]
 #[serde(default)]
 pub struct SweepArgs {
@@ -90,6 +83,13 @@ pub struct SweepArgs {
     /// scenes need a `[perception]` predictor for it); default: each config's `[crowd] mode`.
     #[arg(long, value_enum)]
     pub pedestrians: Option<PedestrianMode>,
+    /// Run only part INDEX (from 0) of COUNT contiguous parts of the run (the scene seeds, or
+    /// the replay's windows of every scene and kind), e.g. `0/4`, and write its episodes to
+    /// `shard-INDEX-of-COUNT.toml` in --out for the binary's `merge` (no other files, figures
+    /// or recordings).
+    #[arg(long, value_name = "INDEX/COUNT")]
+    #[serde(with = "mppi_harness::text::option")]
+    pub shard: Option<Shard>,
 }
 
 impl RunArgs {

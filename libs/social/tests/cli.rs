@@ -14,7 +14,7 @@ fn args() -> RunArgs {
         levels: vec![Level::Easy],
         sweep: SweepArgs {
             threads: 1,
-            pedestrians: None,
+            ..SweepArgs::default()
         },
         ..RunArgs::default()
     }

@@ -85,10 +85,10 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     }
     let study = &args.study;
     let whole = study.plan().map_err(UsageError::new)?;
-    let plan = Shard::part(study.run.shard, &whole);
+    let plan = Shard::part(study.run.sweep.shard, &whole);
     let mut presets = load_presets(&study.presets)?;
     select_rows(&mut presets, &study.rows, &study.presets).map_err(UsageError::new)?;
-    if !args.no_figures && study.run.shard.is_none() {
+    if !args.no_figures && study.run.sweep.shard.is_none() {
         compared_presets(&args.compare, &presets).map_err(UsageError::new)?;
     }
     let per_preset = plan.levels.len() * plan.seeds.len() * plan.noise_seeds as usize;
@@ -108,7 +108,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     )?;
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
-    if let Some(shard) = study.run.shard {
+    if let Some(shard) = study.run.sweep.shard {
         let path = AblationShardOutput::new(&whole, shard, parts).write(&args.out)?;
         println!(
             "shard {shard}: {total} episodes in {wall:.1} s wall time; wrote {}",
