@@ -48,9 +48,10 @@ pub trait RealCost: Send + Sync + 'static {
 /// Calls `group(rw, a, b, stride, k)` for rollouts `k..k + LANES` of a chunk of `n` rollouts
 /// whose columns (component-major, `stride` rollouts each) are `rw` (read and written), `a` and
 /// `b` (read): first for every whole group in place, then once for the rest on copies padded
-/// with their last rollout, of which only the real rollouts are written back.
+/// with their last rollout, of which only the real rollouts are written back. `CAP` bounds the
+/// components of each (the padded copies are cleared per call).
 #[inline(always)]
-fn for_each_group(
+fn for_each_group<const CAP: usize>(
     n: usize,
     rw: &mut [f32],
     a: &[f32],
@@ -62,8 +63,8 @@ fn for_each_group(
         group(rw, a, b, n, k);
     }
     if whole < n {
-        let mut padded = [[0.0f32; LANES * MAX_SAMPLE_DIM]; 3];
-        let [prw, pa, pb] = &mut padded;
+        let mut padded = [[[0.0f32; LANES]; CAP]; 3];
+        let [prw, pa, pb] = padded.each_mut().map(|p| p.as_flattened_mut());
         let (lrw, la, lb) = (pad(rw, n, whole, prw), pad(a, n, whole, pa), pad(b, n, whole, pb));
         group(&mut prw[..lrw], &pa[..la], &pb[..lb], LANES, 0);
         for (column, lanes) in rw.chunks_exact_mut(n).zip(prw.chunks_exact(LANES)) {
@@ -91,12 +92,12 @@ fn load(out: &mut [Lanes], columns: &[f32], stride: usize, k: usize) {
 }
 
 /// Steps a chunk of `n` rollouts. The dimensions come from the model, where they are usually
-/// constants, so that the buffers below live in registers.
+/// constants, so that the buffers below live in registers. The buffers hold `CAP` components.
 #[inline(always)]
-fn step_chunk<M: RealDynamics>(model: &M, state: &mut [f32], control: &[f32], n: usize, dt: f32) {
+fn step_chunk<M: RealDynamics, const CAP: usize>(model: &M, state: &mut [f32], control: &[f32], n: usize, dt: f32) {
     let (nx, nu) = (model.state_dim(), model.control_dim());
-    let (mut x, mut u) = ([Lanes::splat(0.0); MAX_SAMPLE_DIM], [Lanes::splat(0.0); MAX_SAMPLE_DIM]);
-    for_each_group(
+    let (mut x, mut u) = ([Lanes::splat(0.0); CAP], [Lanes::splat(0.0); CAP]);
+    for_each_group::<CAP>(
         n,
         state,
         control,
@@ -135,7 +136,7 @@ fn accumulate_chunk<M: RealCost, const CAP: usize>(
     let n = acc.len();
     let (nx, nu) = (state.len() / n, control.len() / n);
     let (mut x, mut u) = ([Lanes::splat(0.0); CAP], [Lanes::splat(0.0); CAP]);
-    for_each_group(
+    for_each_group::<CAP>(
         n,
         acc,
         state,
@@ -153,8 +154,9 @@ fn accumulate_chunk<M: RealCost, const CAP: usize>(
     );
 }
 
-/// Components a cost's buffers hold when the model is small: clearing 32 components of lanes
-/// per call would cost more than a small model's arithmetic.
+/// Components a model's or cost's buffers hold when the model is small: clearing 32 components
+/// of lanes per call (and of padded copies on a ragged chunk, such as the one-rollout replays of
+/// every solve) would cost more than a small model's arithmetic.
 const SMALL: usize = 4;
 
 /// [`accumulate_chunk`] with buffers sized to the chunk's dimensions.
@@ -264,7 +266,11 @@ impl<M: RealDynamics> Dynamics for LaneDynamics<M> {
 pub fn step_lanes<M: RealDynamics>(model: &M, state: &mut BatchMut<'_>, control: &Batch<'_>, dt: f32) {
     let n = state.len();
     let (state, control) = (state.as_mut_slice(), control.as_slice());
-    crate::vectorize!(step_chunk(model, state, control, n, dt));
+    if model.state_dim().max(model.control_dim()) <= SMALL {
+        crate::vectorize!(step_chunk::<M, SMALL>(model, state, control, n, dt));
+    } else {
+        crate::vectorize!(step_chunk::<M, MAX_SAMPLE_DIM>(model, state, control, n, dt));
+    }
 }
 
 /// A [`RealCost`] term as a batched [`Cost`].
