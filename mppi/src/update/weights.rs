@@ -25,23 +25,29 @@ pub struct WeightStats {
     pub temperature: f32,
 }
 
+/// `weights[k] = exp(-(costs[k] - min) * inv)`, or 0 for a non-finite cost or one beyond the
+/// cutoff. The slices come in as arguments, which tells the compiler they do not alias: captured
+/// by the closure given to `vectorized` they might, and the loop stays scalar.
+#[inline(always)]
+fn fill_raw_weights(costs: &[f32], min: f32, inv: f32, weights: &mut [f32]) {
+    for (w, &c) in weights.iter_mut().zip(costs) {
+        // The best cost gets exp(0) even where 1 / temperature overflows (0 * inf is NaN).
+        let arg = if c == min { 0.0 } else { (c - min) * inv };
+        *w = if c.is_finite() && arg <= WEIGHT_CUTOFF {
+            crate::math::exp(-arg)
+        } else {
+            0.0
+        };
+    }
+}
+
 /// Unnormalised weights `exp(-(S - min) / lambda)` (0 for non-finite costs and below the
 /// cutoff); returns their sum and sum of squares.
 fn raw_weights(costs: &[f32], min: f32, temperature: f32, weights: &mut [f32]) -> (f64, f64) {
     let inv = 1.0 / temperature;
     crate::math::vectorized(
         #[inline(always)]
-        || {
-            for (w, &c) in weights.iter_mut().zip(costs) {
-                // The best cost gets exp(0) even where 1 / temperature overflows (0 * inf is NaN).
-                let arg = if c == min { 0.0 } else { (c - min) * inv };
-                *w = if c.is_finite() && arg <= WEIGHT_CUTOFF {
-                    crate::math::exp(-arg)
-                } else {
-                    0.0
-                };
-            }
-        },
+        || fill_raw_weights(costs, min, inv, weights),
     );
     weights.iter().fold((0.0, 0.0), |(s, q), &w| {
         (s + f64::from(w), q + f64::from(w) * f64::from(w))
