@@ -106,13 +106,17 @@ impl Workspace {
             let valid = BLOCK.min(values - first);
             let mut sums = [0.0f64; BLOCK];
             sums[..valid].copy_from_slice(&update[first..first + valid]);
-            // Past the last value, re-read it; those sums are dropped.
-            let rows: [usize; BLOCK] = std::array::from_fn(|i| (first + i).min(values - 1) * len);
+            // Past the last value, re-read it; those sums are dropped. Rows as slices of the
+            // weights' length, so that indexing them by a weight's index needs no bounds check.
+            let rows: [&[f32]; BLOCK] = std::array::from_fn(|i| {
+                let start = (first + i).min(values - 1) * len;
+                &self.history[start..start + len]
+            });
             for (j, &w) in weights.iter().enumerate() {
                 if w > 0.0 {
                     let w = f64::from(w);
                     for (sum, row) in sums.iter_mut().zip(rows) {
-                        *sum += w * f64::from(self.history[row + j]);
+                        *sum += w * f64::from(row[j]);
                     }
                 }
             }
