@@ -17,7 +17,7 @@ import mppi
 # The benchmark runners are an optional part (the `benchmarks` feature, docs/python.md): a
 # build without them leaves out the modules that use them.
 if not hasattr(mppi, "run_benchmark"):
-    collect_ignore = ["test_benchmark.py", "test_docs.py", "test_ethucy.py", "test_reliability.py", "test_studies.py"]
+    collect_ignore = ["test_benchmark.py", "test_docs.py", "test_ethucy.py", "test_options.py", "test_reliability.py", "test_studies.py"]
 
 
 def settings(**overrides: object) -> dict:
