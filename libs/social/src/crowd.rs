@@ -28,7 +28,7 @@ pub enum PedestrianMode {
     /// Exactly as scripted or recorded, blind to the robot (the paper; the default).
     #[default]
     Scripted,
-    /// A [`Crowd`]: preferred velocities from the script, adjusted by ORCA.
+    /// Preferred velocities from the script, adjusted by ORCA around the robot and each other.
     Reactive,
 }
 
