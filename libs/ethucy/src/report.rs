@@ -2,14 +2,9 @@
 
 use std::fmt::Write as _;
 
-use mppi_harness::output::{pct, pct_interval};
 use mppi_social::driver::metrics::FairStats;
 
 use crate::benchmark::ReplaySummary;
-
-fn rate(x: f64, ci: Option<[f64; 2]>) -> String {
-    format!("{} {}", pct(x), ci.map_or("-".into(), pct_interval))
-}
 
 fn opt(x: Option<f64>, digits: usize) -> String {
     x.map_or("-".into(), |v| format!("{v:.digits$}"))
@@ -29,6 +24,7 @@ pub fn replay_table(summaries: &[ReplaySummary]) -> String {
     );
     for x in summaries {
         let st = &x.stats;
+        let [success, collision, timeout] = st.rate_cells();
         writeln!(
             s,
             "| {} | {} | {} | {} | {} | {} ({} / {}) | {} | {} | {} | {} | {:.1} | {:.1} | {} | {:.2} / {:.2} | {} |",
@@ -36,11 +32,11 @@ pub fn replay_table(summaries: &[ReplaySummary]) -> String {
             x.kind.as_str(),
             x.method,
             st.episodes,
-            rate(st.success_rate, Some(st.success_rate_ci95)),
-            rate(st.collision_rate, Some(st.collision_rate_ci95)),
+            success,
+            collision,
             x.collisions_robot_slow,
             x.collisions_just_seen,
-            rate(st.timeout_rate, st.timeout_rate_ci95),
+            timeout,
             opt(x.time_to_goal_mean, 1),
             opt(x.path_ratio_success_mean, 2),
             x.min_clearance_mean.map_or("none".into(), |v| format!("{v:.2}")),

@@ -6,7 +6,7 @@ use std::io;
 use std::path::{Path, PathBuf};
 
 use mppi::Backend;
-use mppi_harness::output::{pct, pct_interval, write};
+use mppi_harness::output::write;
 use mppi_harness::sweep::run_parallel;
 use mppi_social::backend::Backends;
 use mppi_social::benchmark::{Hooks, OutcomeStats, RunPlan, noise_seed, scenes};
@@ -370,16 +370,15 @@ pub fn markdown_table(summaries: &[Summary]) -> String {
     .expect("writing to a String");
     let opt = |v: Option<String>| v.unwrap_or_else(|| "-".into());
     for x in summaries {
+        let [success, collision, timeout] = x.stats.rate_cells();
         writeln!(
             s,
-            "| {} | {} | {} {} | {} {} | {} | {:.2} / {:.2} | {} | {} | {} | {} | {} | {} | {:.2} | {} |",
+            "| {} | {} | {} | {} | {} | {:.2} / {:.2} | {} | {} | {} | {} | {} | {} | {:.2} | {} |",
             x.variant,
             x.level,
-            pct(x.stats.success_rate),
-            pct_interval(x.stats.success_rate_ci95),
-            pct(x.stats.collision_rate),
-            pct_interval(x.stats.collision_rate_ci95),
-            pct(x.stats.timeout_rate),
+            success,
+            collision,
+            timeout,
             x.stats.min_distance_mean,
             x.stats.min_distance_min,
             opt(x.stats.path_length_success_mean.map(|v| format!("{v:.2}"))),

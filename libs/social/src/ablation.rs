@@ -21,7 +21,6 @@ use crate::driver::EpisodeError;
 use crate::driver::metrics::FairStats;
 use crate::merge::Merge;
 use crate::shard::{Shard, ShardFile, ShardOutput, Sourced, check_parts};
-use mppi_harness::output::{pct, pct_interval};
 
 /// How the planner sees the pedestrians in one table.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -376,17 +375,15 @@ pub fn markdown(rows: &[AblationRow]) -> String {
     sorted.sort_by_key(|r| crate::scenario::Level::ALL.iter().position(|&l| l == r.summary.level));
     for r in sorted {
         let x = &r.summary;
+        let [success, collision, timeout] = x.stats.rate_cells();
         writeln!(
             s,
-            "| {} | {} | {} {} | {} {} | {} {} | {} | {:.2} / {:.2} | {:.2} | {:.3} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {:.2} / {:.2} | {:.2} | {:.3} | {} |",
             x.method,
             x.level,
-            pct(x.stats.success_rate),
-            pct_interval(x.stats.success_rate_ci95),
-            pct(x.stats.collision_rate),
-            pct_interval(x.stats.collision_rate_ci95),
-            pct(x.stats.timeout_rate),
-            x.stats.timeout_rate_ci95.map_or("-".into(), pct_interval),
+            success,
+            collision,
+            timeout,
             x.stats
                 .path_length_success_mean
                 .map_or("-".into(), |v| format!("{v:.2}")),

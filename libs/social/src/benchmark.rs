@@ -1,6 +1,7 @@
 //! Many episodes: every (level, scene seed, noise seed, method), in parallel, then summaries
 //! per (method, level).
 
+use mppi_harness::output::{pct, pct_interval};
 use mppi_harness::sweep::run_parallel;
 use serde::{Deserialize, Serialize};
 
@@ -189,6 +190,20 @@ pub struct OutcomeStats {
 }
 
 impl OutcomeStats {
+    /// The success, collision and timeout cells of a markdown table, each `rate [interval]`
+    /// (the timeout's rate alone in a summary without its interval).
+    pub fn rate_cells(&self) -> [String; 3] {
+        let cell = |rate: f64, ci: Option<[f64; 2]>| match ci {
+            Some(ci) => format!("{} {}", pct(rate), pct_interval(ci)),
+            None => pct(rate),
+        };
+        [
+            cell(self.success_rate, Some(self.success_rate_ci95)),
+            cell(self.collision_rate, Some(self.collision_rate_ci95)),
+            cell(self.timeout_rate, self.timeout_rate_ci95),
+        ]
+    }
+
     /// Statistics of `results` (at least one) with Wilson score intervals over the episodes,
     /// the timeout rate's only `with_timeout`.
     pub fn wilson(results: &[&EpisodeResult], with_timeout: bool) -> Self {

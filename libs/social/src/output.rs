@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 use std::io;
 use std::path::{Path, PathBuf};
 
-use mppi_harness::output::{pct, pct_interval, write};
+use mppi_harness::output::write;
 
 use crate::benchmark::{EpisodeRecord, Summary};
 use crate::config::BenchmarkConfig;
@@ -61,19 +61,17 @@ pub fn markdown_table(summaries: &[Summary]) -> String {
                 .as_ref()
                 .map_or("-".to_string(), |p| format!("{:.*}", digits, f(p)))
         };
+        let [success, collision, timeout] = x.stats.rate_cells();
         writeln!(
             s,
-            "| {} | {} | {} {} ({}) | {} {} ({}) | {} {} ({}) | {:.2} ({}) | {} | {:.2} | {:.3} | {:.3} / {:.3} ({}) | {} |",
+            "| {} | {} | {} ({}) | {} ({}) | {} ({}) | {:.2} ({}) | {} | {:.2} | {:.3} | {:.3} / {:.3} ({}) | {} |",
             x.method,
             x.level,
-            pct(x.stats.success_rate),
-            pct_interval(x.stats.success_rate_ci95),
+            success,
             paper(|p| p.success, 0),
-            pct(x.stats.collision_rate),
-            pct_interval(x.stats.collision_rate_ci95),
+            collision,
             paper(|p| p.collision, 0),
-            pct(x.stats.timeout_rate),
-            x.stats.timeout_rate_ci95.map_or("-".into(), pct_interval),
+            timeout,
             paper(|p| p.timeout, 0),
             x.stats.path_length_mean,
             paper(|p| p.path_length, 2),
