@@ -78,14 +78,15 @@ pub fn read<T: RunnerOptions>(positional: &[Bound<'_, PyAny>], keywords: Option<
         return Err(PyTypeError::new_err(format!("{}() {unexpected} '{key}'", T::FUNCTION)));
     }
     let values: Vec<Value> = given.iter().map(|(k, obj)| to_json(obj, k)).collect::<PyResult<_>>()?;
-    let with = |fields: &Map<String, Value>, args: &mut dyn Iterator<Item = usize>| {
-        let mut fields = fields.clone();
-        fields.extend(args.map(|i| (given[i].0.clone(), values[i].clone())));
+    // The defaults with the arguments `which` (indices into `given`) in their place, read.
+    let with = |which: &mut dyn Iterator<Item = usize>| {
+        let mut fields = defaults.clone();
+        fields.extend(which.map(|i| (given[i].0.clone(), values[i].clone())));
         serde_json::from_value::<T>(Value::Object(fields))
     };
-    with(&defaults, &mut (0..given.len())).map_err(|e| {
+    with(&mut (0..given.len())).map_err(|e| {
         // The first argument that fails on its own, among the defaults, is the one to name.
-        let failing = (0..given.len()).find_map(|i| with(&defaults, &mut std::iter::once(i)).err().map(|e| (i, e)));
+        let failing = (0..given.len()).find_map(|i| with(&mut std::iter::once(i)).err().map(|e| (i, e)));
         match failing {
             Some((i, e)) => named(&given[i], &values[i], defaults.get(&given[i].0), &e),
             None => PyValueError::new_err(format!("{}: {e}", T::FUNCTION)),
